@@ -1,0 +1,81 @@
+cmake_minimum_required(VERSION 3.16)
+project(abical VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(ABICAL_TOP_LEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(ABICAL_TOP_LEVEL ON)
+endif()
+option(ABICAL_BUILD_TESTS "Build the tests" ${ABICAL_TOP_LEVEL})
+option(ABICAL_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ${ABICAL_TOP_LEVEL})
+option(ABICAL_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(ABICAL_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.0 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+if(ABICAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The library: every .cc under src/lib.
+file(GLOB ABICAL_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/*.cc)
+add_library(abical ${ABICAL_LIB_SOURCES})
+add_library(abical::abical ALIAS abical)
+target_include_directories(abical PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(abical
+  PUBLIC Eigen3::Eigen Threads::Threads
+  PRIVATE Ceres::ceres yaml-cpp)
+target_compile_options(abical PRIVATE -Wall -Wextra)
+set_target_properties(abical PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The command-line tool: every .cc under src/cli.
+file(GLOB ABICAL_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cc)
+add_executable(abical_cli ${ABICAL_CLI_SOURCES})
+set_target_properties(abical_cli PROPERTIES OUTPUT_NAME abical)
+target_link_libraries(abical_cli PRIVATE abical::abical)
+target_compile_options(abical_cli PRIVATE -Wall -Wextra)
+
+# Install with an exported config so that find_package(abical) works.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS abical abical_cli EXPORT abicalTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/abical DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT abicalTargets NAMESPACE abical:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/abical)
+configure_package_config_file(cmake/abicalConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/abicalConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/abical)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/abicalConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/abicalConfig.cmake ${PROJECT_BINARY_DIR}/abicalConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/abical)
+
+if(ABICAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ABICAL_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: bench/ is not built")
+  endif()
+endif()
+if(ABICAL_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,74 @@
+// Options of a run, as read from a config YAML. Every field has its default
+// here; the loader reports every unknown or bad key at once.
+#ifndef ABICAL_CONFIG_H_
+#define ABICAL_CONFIG_H_
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "abical/model.h"
+#include "abical/scheme.h"
+#include "abical/status.h"
+
+namespace abical {
+
+// The plan of a run: what simulate, design and montecarlo use.
+struct PlanOptions {
+  std::string scheme = "eight";        // eight | twelve | path to a scheme YAML
+  double tilt_deg = kOptimalTiltDeg;   // theta1 of the eight scheme
+  int samples_per_position = 100;      // samples averaged at each position
+};
+
+struct NoiseOptions {
+  double sigma = 1e-5;              // per-sample output noise, output units (plan, prediction)
+  double sigma_floor = 0.0;         // lower bound on each axis' per-sample scatter in the fit
+  double angle_sigma_arcsec = 0.0;  // table angle-setting error per position, 1 sigma
+};
+
+struct ModelOptions {
+  std::string type = "full";        // full | linear
+  std::vector<int> turntable;       // turntable errors to estimate (model.h ids)
+  bool nonlinearity = false;        // estimate k2_x, k2_y, k2_z
+  bool hold_unobservable = false;   // hold, rather than refuse, what cannot be estimated
+  std::map<int, double> held;       // values of parameters not estimated (default 0)
+};
+
+struct RobustOptions {
+  std::string loss = "none";        // none | huber | cauchy
+  double loss_scale = 3.0;          // in sigma units of the whitened residual
+  double outlier_threshold = 4.0;   // a position whose normalised residual exceeds this is listed
+};
+
+struct SensorOptions {
+  std::string output_unit = "g";    // V, mA, counts or g: for people only
+  double nominal_scale = 1.0;       // output units per g; ppm deviations are against it
+};
+
+struct QaLimit {
+  double min = -1e300;              // allowed range of the value, file units
+  double max = 1e300;
+  double drift = 0.0;               // allowed |change| between calibrations (0: none set)
+};
+
+struct Config {
+  std::string source;               // file it came from ("" for defaults)
+  PlanOptions plan;
+  NoiseOptions noise;
+  ModelOptions model;
+  RobustOptions robust;
+  SensorOptions sensor;
+  std::map<int, QaLimit> qa;        // per parameter id
+
+  Status Validate() const;
+};
+
+Expected<Config> LoadConfigFile(const std::string& path);
+Expected<Config> ParseConfigYaml(const std::string& text, const std::string& source);
+
+// "tilt_zero,tilt_axis_level" -> ids; errors name the bad entry.
+Expected<std::vector<int>> ParseTurntableList(const std::string& list);
+
+}  // namespace abical
+
+#endif  // ABICAL_CONFIG_H_

@@ -1,0 +1,64 @@
+// Calibration data: per-position statistics of a CSV, computed in one pass.
+//
+// CSV columns (any order, header row first): position, tilt_deg, rotary_deg,
+// vx, vy, vz; optional time_s, temp_c; other columns are ignored with a note.
+// Many rows per position (a raw log) or one row per position (averaged).
+#ifndef ABICAL_DATASET_H_
+#define ABICAL_DATASET_H_
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "abical/status.h"
+
+namespace abical {
+
+// Numerically stable running mean and scatter (Welford), per axis.
+struct RunningStats {
+  long count = 0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Vector3d m2 = Eigen::Vector3d::Zero();  // sum of squared deviations
+
+  void Add(const Eigen::Vector3d& v) {
+    ++count;
+    const Eigen::Vector3d d = v - mean;
+    mean += d / static_cast<double>(count);
+    m2 += d.cwiseProduct(v - mean);
+  }
+  // Sample standard deviation (n - 1); zero for a single sample.
+  Eigen::Vector3d Stddev() const {
+    if (count < 2) return Eigen::Vector3d::Zero();
+    return (m2 / static_cast<double>(count - 1)).cwiseSqrt();
+  }
+};
+
+struct PositionData {
+  std::string label;        // the CSV's position field
+  double tilt_deg = 0.0;    // commanded
+  double rotary_deg = 0.0;  // commanded
+  long count = 0;           // samples
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();    // output units
+  Eigen::Vector3d stddev = Eigen::Vector3d::Zero();  // per-sample scatter
+  double temp_mean_c = 0.0;      // NaN when the CSV has no temp_c
+  double temp_min_c = 0.0, temp_max_c = 0.0;
+  double time_first_s = 0.0, time_last_s = 0.0;  // NaN without time_s
+  long first_line = 0, last_line = 0;
+};
+
+struct Dataset {
+  std::string source;
+  std::vector<PositionData> positions;  // in order of first appearance
+  long total_samples = 0;
+  std::vector<std::string> notes;  // things the user should know (ignored columns...)
+  // One row per position everywhere: uncertainty must come from residuals.
+  bool SingleSamplePositions() const;
+};
+
+Expected<Dataset> ReadDatasetCsv(const std::string& path);
+Expected<Dataset> ParseDatasetCsv(const std::string& text, const std::string& source);
+
+}  // namespace abical
+
+#endif  // ABICAL_DATASET_H_

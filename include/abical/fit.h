@@ -1,0 +1,56 @@
+// The full nonlinear calibration (MODEL.md's exact model) with Ceres.
+//
+// Residual of position k (3 rows), whitened by the observation noise:
+//   r_k = L_k^-1 (v_model(theta_k, psi_k; params) - vbar_k),  Sigma_k = L_k L_k^T
+// Parameter blocks by meaning: bias(3), scale(3), mis(6), k2(3), table(3);
+// what is not estimated is held by Ceres (constant block or SubsetManifold).
+// Starts from the linear least-squares solution.
+#ifndef ABICAL_FIT_H_
+#define ABICAL_FIT_H_
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "abical/config.h"
+#include "abical/dataset.h"
+#include "abical/observability.h"
+#include "abical/result.h"
+#include "abical/status.h"
+
+namespace abical {
+
+struct FullFitOptions {
+  NoiseOptions noise;              // floor and angle-setting noise
+  std::vector<int> turntable;      // turntable errors to estimate (ids)
+  bool nonlinearity = false;       // estimate k2
+  bool hold_unobservable = false;  // hold what cannot be estimated instead of refusing
+  std::map<int, double> held;      // values of the parameters not estimated (default 0)
+  RobustOptions robust;            // loss and outlier threshold
+  int max_iterations = 200;        // Levenberg-Marquardt iterations
+  std::string output_unit = "g";
+  double nominal_scale = 1.0;
+  int num_threads = 1;
+};
+
+// Which of the requested parameters the positions can separate.
+struct ObservabilityCheck {
+  std::vector<int> free;           // estimable requested parameters, canonical order
+  std::vector<int> unobservable;   // requested but not separable
+  std::vector<std::string> messages;  // one per unobservable parameter, for people
+  RankAnalysis analysis;           // of the Jacobian over `free`
+};
+
+// The whitened Jacobian's rank at `at`, adding optional parameters one by
+// one to the 12 (so that each refusal names the parameter it is about and
+// the ones it is confounded with).
+ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
+                                      const std::vector<Eigen::Matrix3d>& noise_cov,
+                                      const Calibration& at,
+                                      const std::vector<int>& requested);
+
+Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& options);
+
+}  // namespace abical
+
+#endif  // ABICAL_FIT_H_

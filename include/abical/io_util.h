@@ -1,0 +1,29 @@
+// Small file helpers shared by the loaders and writers.
+#ifndef ABICAL_IO_UTIL_H_
+#define ABICAL_IO_UTIL_H_
+
+#include <string>
+#include <vector>
+
+#include "abical/status.h"
+
+namespace abical {
+
+Expected<std::string> ReadWholeFile(const std::string& path);
+
+// Writes `contents` to `path` atomically: a temporary file beside it, then
+// rename. Refuses to write over any of `inputs` (compared as real paths).
+Status WriteFileAtomic(const std::string& path, const std::string& contents,
+                       const std::vector<std::string>& inputs = {});
+
+// True when two paths name the same existing file (or the same spelling).
+bool SamePath(const std::string& a, const std::string& b);
+
+std::string JoinLines(const std::vector<std::string>& lines);
+
+// Shortest round-trip text of a double ("%.17g", trimmed).
+std::string FormatDouble(double v);
+
+}  // namespace abical
+
+#endif  // ABICAL_IO_UTIL_H_

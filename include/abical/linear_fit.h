@@ -1,0 +1,33 @@
+// The paper's estimator: per axis i, weighted linear least squares of
+//   v_ki = K_i . f_k + V0_i      over the positions k,
+// with f_k the ideal table's specific force (MODEL.md), then the exact
+// parameters from K (scale_i = |K_i|, angles from u_i = K_i / scale_i) and
+// their covariance through the Jacobian of that conversion.
+#ifndef ABICAL_LINEAR_FIT_H_
+#define ABICAL_LINEAR_FIT_H_
+
+#include "abical/config.h"
+#include "abical/dataset.h"
+#include "abical/result.h"
+#include "abical/status.h"
+
+namespace abical {
+
+struct LinearFitOptions {
+  NoiseOptions noise;               // floor and angle-setting noise
+  double outlier_threshold = 4.0;   // Mahalanobis norm of a position's studentised residual
+  std::string output_unit = "g";
+  double nominal_scale = 1.0;
+};
+
+// Refuses a dataset with fewer than 4 positions, a design whose positions
+// cannot separate the 12 parameters (naming them), and unknown scatter.
+Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOptions& options);
+
+// Warnings about a dataset that a user should see (angles that look like
+// radians, ...). Shared by every estimator.
+std::vector<std::string> DatasetWarnings(const Dataset& data);
+
+}  // namespace abical
+
+#endif  // ABICAL_LINEAR_FIT_H_

@@ -1,0 +1,171 @@
+// The measurement model of MODEL.md, written once.
+//
+// Turntable:  f_b = Rz(psi)^T Ry(rotary_nonorth)^T Rx(theta + tilt_zero)^T
+//                   Rz(tilt_axis_level)^T (0, 1, 0)^T            [g]
+// Triad:      v_i = bias_i + scale_i (u_i . f_b) + k2_i (u_i . f_b)^2
+// Input axes: u_x = ( cos(mis_xy) cos(mis_xz), sin(mis_xy) cos(mis_xz), sin(mis_xz) )
+//             u_y = ( sin(mis_yx) cos(mis_yz), cos(mis_yx) cos(mis_yz), sin(mis_yz) )
+//             u_z = ( sin(mis_zx) cos(mis_zy), sin(mis_zy), cos(mis_zx) cos(mis_zy) )
+//
+// The templates take double or ceres::Jet; the simulator, the fits, the
+// Jacobians and the design analysis all call these and nothing else.
+#ifndef ABICAL_MODEL_H_
+#define ABICAL_MODEL_H_
+
+#include <array>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace abical {
+
+// Parameter blocks, by meaning.
+enum class Block { kBias = 0, kScale, kMis, kK2, kTable };
+constexpr int kNumBlocks = 5;
+constexpr int BlockSize(Block b) {
+  return b == Block::kMis ? 6 : 3;
+}
+
+// Every parameter of MODEL.md in its canonical order (the order of result
+// files and covariance matrices).
+constexpr int kNumParams = 18;
+constexpr int kNumTriadLinear = 12;  // bias, scale, mis: the paper's 12
+
+// Name <-> index <-> (block, index in block): the one table that knows.
+const char* ParamName(int id);
+std::optional<int> ParamIdFromName(const std::string& name);
+Block BlockOf(int id);
+int IndexInBlock(int id);
+int ParamId(Block b, int index_in_block);
+// Is the parameter an angle (radians in files, arcseconds for people)?
+bool IsAngle(int id);
+// Convenience ids.
+namespace pid {
+constexpr int kBiasX = 0, kBiasY = 1, kBiasZ = 2;
+constexpr int kScaleX = 3, kScaleY = 4, kScaleZ = 5;
+constexpr int kMisXY = 6, kMisXZ = 7, kMisYX = 8, kMisYZ = 9, kMisZX = 10,
+              kMisZY = 11;
+constexpr int kK2X = 12, kK2Y = 13, kK2Z = 14;
+constexpr int kTiltZero = 15, kTiltAxisLevel = 16, kRotaryNonorth = 17;
+}  // namespace pid
+
+// A full set of model parameters, stored by block. Default = ideal sensor on
+// an ideal table: unit scale, everything else zero.
+struct Calibration {
+  std::array<double, 3> bias{0.0, 0.0, 0.0};    // output units
+  std::array<double, 3> scale{1.0, 1.0, 1.0};   // output units per g
+  std::array<double, 6> mis{};                  // rad: xy xz yx yz zx zy
+  std::array<double, 3> k2{0.0, 0.0, 0.0};      // output units per g^2
+  std::array<double, 3> table{0.0, 0.0, 0.0};   // rad: tilt_zero,
+                                                // tilt_axis_level,
+                                                // rotary_nonorth
+  double* BlockData(Block b);
+  const double* BlockData(Block b) const;
+  double Get(int id) const { return BlockData(BlockOf(id))[IndexInBlock(id)]; }
+  void Set(int id, double v) { BlockData(BlockOf(id))[IndexInBlock(id)] = v; }
+  std::array<double, kNumParams> ToArray() const;
+};
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegToRad = kPi / 180.0;
+constexpr double kRadToArcsec = 180.0 / kPi * 3600.0;
+constexpr double kArcsecToRad = 1.0 / kRadToArcsec;
+
+template <typename T>
+using Vec3 = Eigen::Matrix<T, 3, 1>;
+template <typename T>
+using Mat3 = Eigen::Matrix<T, 3, 3>;
+
+// Specific force in the body frame, in g, for the commanded angles and the
+// turntable errors `table` = (tilt_zero, tilt_axis_level, rotary_nonorth).
+template <typename T>
+Vec3<T> SpecificForceBody(const T& tilt_rad, const T& rotary_rad,
+                          const T* table) {
+  using std::cos;
+  using std::sin;
+  // Rz(g)^T (0,1,0) = (sin g, cos g, 0)
+  const T g = table[1];
+  Vec3<T> f(sin(g), cos(g), T(0.0));
+  // Rx(a)^T f: (x, c y + s z, -s y + c z)
+  const T a = tilt_rad + table[0];
+  const T ca = cos(a), sa = sin(a);
+  f = Vec3<T>(f[0], ca * f[1] + sa * f[2], -sa * f[1] + ca * f[2]);
+  // Ry(e)^T f: (c x - s z, y, s x + c z)
+  const T e = table[2];
+  const T ce = cos(e), se = sin(e);
+  f = Vec3<T>(ce * f[0] - se * f[2], f[1], se * f[0] + ce * f[2]);
+  // Rz(p)^T f: (c x + s y, -s x + c y, z)
+  const T cp = cos(rotary_rad), sp = sin(rotary_rad);
+  return Vec3<T>(cp * f[0] + sp * f[1], -sp * f[0] + cp * f[1], f[2]);
+}
+
+// Rows are the unit input axes u_x, u_y, u_z in the body frame.
+template <typename T>
+Mat3<T> InputAxes(const T* mis) {
+  using std::cos;
+  using std::sin;
+  const T& xy = mis[0];
+  const T& xz = mis[1];
+  const T& yx = mis[2];
+  const T& yz = mis[3];
+  const T& zx = mis[4];
+  const T& zy = mis[5];
+  Mat3<T> u;
+  u << cos(xy) * cos(xz), sin(xy) * cos(xz), sin(xz),  //
+      sin(yx) * cos(yz), cos(yx) * cos(yz), sin(yz),   //
+      sin(zx) * cos(zy), sin(zy), cos(zx) * cos(zy);
+  return u;
+}
+
+// v = bias + scale .* p + k2 .* p.^2 with p = U f_b.
+template <typename T>
+Vec3<T> TriadOutput(const T* bias, const T* scale, const T* mis, const T* k2,
+                    const Vec3<T>& f_body_g) {
+  const Vec3<T> p = InputAxes(mis) * f_body_g;
+  Vec3<T> v;
+  for (int i = 0; i < 3; ++i) {
+    v[i] = bias[i] + scale[i] * p[i] + k2[i] * p[i] * p[i];
+  }
+  return v;
+}
+
+// K = diag(scale) U, the matrix of the paper's linear model.
+template <typename T>
+Mat3<T> KMatrix(const T* scale, const T* mis) {
+  Mat3<T> k = InputAxes(mis);
+  for (int i = 0; i < 3; ++i) k.row(i) *= scale[i];
+  return k;
+}
+
+// The whole forward model for one commanded position.
+template <typename T>
+Vec3<T> PredictOutput(const T* bias, const T* scale, const T* mis, const T* k2,
+                      const T* table, const T& tilt_rad, const T& rotary_rad) {
+  return TriadOutput(bias, scale, mis, k2,
+                     SpecificForceBody(tilt_rad, rotary_rad, table));
+}
+
+// Double-precision conveniences over a Calibration.
+Eigen::Vector3d SpecificForceBody(const Calibration& c, double tilt_deg,
+                                  double rotary_deg);
+Eigen::Vector3d PredictOutput(const Calibration& c, double tilt_deg,
+                              double rotary_deg);
+
+// The linear model of the paper: v = K f_b + V0, K = diag(scale) U.
+Eigen::Matrix3d KFromCalibration(const Calibration& c);
+// Exact inverse: scale_i = |K_i|, u_i = K_i / scale_i, angles by asin/atan2.
+// Fails (returns false) when a row of K is zero.
+bool CalibrationFromK(const Eigen::Matrix3d& K, const Eigen::Vector3d& V0,
+                      Calibration* c);
+
+// Readings back to specific force in the body frame [g]: first order
+// a = K^-1 (v - V0), and exactly per axis when k2 != 0 (the root of the
+// quadratic nearest the linear one).
+Eigen::Vector3d CorrectReading(const Calibration& c, const Eigen::Vector3d& v);
+
+}  // namespace abical
+
+#endif  // ABICAL_MODEL_H_

@@ -1,0 +1,41 @@
+// The observation noise of a position mean:
+//   Sigma_k = diag(max(s_ki, floor)^2 / n_k) + G_k diag(sa^2, sa^2) G_k^T
+// with s_ki the per-sample scatter of axis i, G_k = dv/d(tilt, rotary) of the
+// model at position k, and sa the table's angle-setting sigma (rad).
+#ifndef ABICAL_NOISE_H_
+#define ABICAL_NOISE_H_
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "abical/config.h"
+#include "abical/dataset.h"
+#include "abical/model.h"
+#include "abical/status.h"
+
+namespace abical {
+
+struct ObservationNoise {
+  std::vector<Eigen::Matrix3d> cov;  // per position, output units^2
+  Eigen::Vector3d sample_sigma = Eigen::Vector3d::Zero();  // pooled per-sample sigma per axis
+  // True when every position is a single row: the scatter is unknown, and
+  // `cov` holds unit weights (or the floor) to be rescaled by the residuals.
+  bool from_residuals = false;
+};
+
+// Fails with a message naming the position when a position's scatter is
+// unknown (one sample, or zero scatter) and no floor is configured.
+Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data,
+                                                   const Calibration& at,
+                                                   const NoiseOptions& noise);
+
+// The same model for a planned design (no data): per-sample sigma, n samples.
+std::vector<Eigen::Matrix3d> PlannedObservationNoise(const std::vector<Position>& positions,
+                                                     const Calibration& at,
+                                                     double sigma, int samples,
+                                                     double angle_sigma_arcsec);
+
+}  // namespace abical
+
+#endif  // ABICAL_NOISE_H_

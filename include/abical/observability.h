@@ -1,0 +1,44 @@
+// Which parameters a set of positions can separate: the rank of the
+// column-normalised, noise-whitened Jacobian by SVD.
+#ifndef ABICAL_OBSERVABILITY_H_
+#define ABICAL_OBSERVABILITY_H_
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace abical {
+
+// Singular values below this fraction of the largest are taken as zero. The
+// Jacobian's columns are first scaled to unit norm, so the threshold does not
+// depend on units; exact confounding gives ~1e-15, while the weakest genuinely
+// observable direction of any sensible design is far above 1e-9.
+constexpr double kRankRelativeTolerance = 1e-9;
+
+struct NullDirection {
+  // (parameter id, component) of a unit vector in the normalised parameter
+  // space, largest first; only components above 1e-6 kept.
+  std::vector<std::pair<int, double>> components;
+};
+
+struct RankAnalysis {
+  int rank = 0;
+  int num_params = 0;
+  double condition_number = 0.0;  // of the normalised Jacobian (inf if singular)
+  Eigen::VectorXd singular_values;
+  std::vector<NullDirection> null_directions;
+  bool FullRank() const { return rank == num_params; }
+};
+
+// `jacobian` columns correspond to `param_ids` (model.h ids).
+RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian,
+                         const std::vector<int>& param_ids,
+                         double relative_tolerance = kRankRelativeTolerance);
+
+// "tilt_zero +0.58, scale_x -0.33, ..." for people.
+std::string DescribeDirection(const NullDirection& d);
+
+}  // namespace abical
+
+#endif  // ABICAL_OBSERVABILITY_H_

@@ -1,0 +1,75 @@
+// A calibration result, and its YAML file (the contract every later part
+// reads: calibrate writes it; report, compare, apply and montecarlo read it).
+#ifndef ABICAL_RESULT_H_
+#define ABICAL_RESULT_H_
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "abical/model.h"
+#include "abical/status.h"
+
+namespace abical {
+
+struct SolverInfo {
+  bool used = false;           // false for the linear fit
+  std::string termination;     // Ceres' termination type
+  std::string message;         // Ceres' message
+  int iterations = 0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+};
+
+struct FitInfo {
+  int positions = 0;
+  long samples = 0;
+  int dof = 0;                   // 3 x positions - estimated parameters
+  Eigen::Vector3d rms = Eigen::Vector3d::Zero();          // residual RMS per axis, output units
+  Eigen::Vector3d noise_sigma = Eigen::Vector3d::Zero();  // per-sample sigma per axis used
+  double chi2 = 0.0;             // sum of squared whitened residuals
+  double p_value = 1.0;          // P(chi2_dof > chi2)
+  std::string sigma_source;      // "scatter" (from the samples) or "residuals"
+};
+
+struct PositionResidual {
+  std::string label;
+  double tilt_deg = 0.0, rotary_deg = 0.0;
+  long count = 0;
+  Eigen::Vector3d residual = Eigen::Vector3d::Zero();    // observed - model, output units
+  Eigen::Vector3d normalized = Eigen::Vector3d::Zero();  // per axis, in sigma
+  double norm = 0.0;             // sqrt(r' Sigma^-1 r / 3): RMS of the whitened residual
+  bool outlier = false;
+};
+
+struct CalibrationResult {
+  std::string model = "linear";      // linear | full
+  Calibration calibration;           // all parameters (estimated and held)
+  std::vector<int> estimated;        // ids of the estimated parameters, canonical order
+  std::vector<int> held;             // ids of parameters held fixed that the user asked about
+  Eigen::MatrixXd cov_estimated;     // over `estimated`
+  Eigen::MatrixXd cov_predicted;     // over `estimated`, from the information matrix
+  double sigma_rel_diff = 0.0;       // max over parameters of |sigma_est / sigma_pred - 1|
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d K_inv = Eigen::Matrix3d::Identity();
+  FitInfo fit;
+  SolverInfo solver;
+  std::vector<PositionResidual> residuals;
+  std::vector<std::string> warnings;
+  std::string output_unit = "g";
+  double nominal_scale = 1.0;
+
+  // 1 sigma of a parameter (0 when held or absent).
+  double Sigma(int id) const;
+  // Index of `id` in `estimated`, or -1.
+  int IndexOf(int id) const;
+};
+
+std::string ResultToYaml(const CalibrationResult& r);
+Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::string& source);
+Expected<CalibrationResult> LoadResultFile(const std::string& path);
+
+}  // namespace abical
+
+#endif  // ABICAL_RESULT_H_

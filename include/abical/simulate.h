@@ -1,0 +1,41 @@
+// Simulated calibration runs through the one forward model (model.h).
+#ifndef ABICAL_SIMULATE_H_
+#define ABICAL_SIMULATE_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "abical/dataset.h"
+#include "abical/model.h"
+#include "abical/scheme.h"
+#include "abical/status.h"
+
+namespace abical {
+
+struct SimulationOptions {
+  int samples_per_position = 100;   // rows per position
+  double sigma = 1e-5;              // per-sample output noise, output units (all axes)
+  double angle_sigma_arcsec = 0.0;  // one random tilt and rotary error per position
+  uint64_t seed = 1;
+  double sample_rate_hz = 100.0;    // for the time_s column
+};
+
+// A truth file: a flat map of MODEL.md names to values (angles in rad); a
+// name left out is 0, a scale left out is 1.
+Expected<Calibration> ParseTruthYaml(const std::string& text, const std::string& source);
+Expected<Calibration> LoadTruthFile(const std::string& path);
+std::string TruthToYaml(const Calibration& truth);
+
+// The CSV text (position,tilt_deg,rotary_deg,time_s,vx,vy,vz).
+std::string SimulateCsv(const Calibration& truth, const Scheme& scheme,
+                        const SimulationOptions& options);
+
+// The same run as per-position statistics, without text (for Monte Carlo):
+// identical numbers to reading SimulateCsv's output, up to text rounding.
+Dataset SimulateDataset(const Calibration& truth, const Scheme& scheme,
+                        const SimulationOptions& options);
+
+}  // namespace abical
+
+#endif  // ABICAL_SIMULATE_H_

@@ -1,0 +1,118 @@
+// abical calibrate CONFIG DATA [-o RESULT] [flags]
+#include <iostream>
+
+#include "abical/config.h"
+#include "abical/dataset.h"
+#include "abical/fit.h"
+#include "abical/io_util.h"
+#include "abical/linear_fit.h"
+#include "abical/result.h"
+#include "abical/summary.h"
+#include "cli.h"
+
+namespace abical::cli {
+namespace {
+
+const char kUsage[] =
+    "abical calibrate CONFIG.yaml DATA.csv [-o RESULT.yaml] [--model full|linear] "
+    "[--turntable LIST] [--nonlinearity] [--loss none|huber|cauchy] [--loss-scale S] "
+    "[--angle-sigma-arcsec A] [--sigma-floor S] [--hold-unobservable]";
+
+const std::vector<FlagSpec> kFlags = {
+    {"-o", true, "write the result YAML here (atomically; never over an input)"},
+    {"--model", true, "full (default) or linear: overrides model.type"},
+    {"--turntable", true,
+     "comma list of turntable errors to estimate (tilt_zero,tilt_axis_level,rotary_nonorth) "
+     "or 'none': overrides model.turntable"},
+    {"--nonlinearity", false, "estimate k2_x, k2_y, k2_z: sets model.nonlinearity"},
+    {"--loss", true, "none, huber or cauchy: overrides robust.loss"},
+    {"--loss-scale", true, "robust loss scale in sigma: overrides robust.loss_scale"},
+    {"--angle-sigma-arcsec", true,
+     "table angle-setting noise, 1 sigma: overrides noise.angle_sigma_arcsec"},
+    {"--sigma-floor", true, "lower bound on per-sample sigma: overrides noise.sigma_floor"},
+    {"--hold-unobservable", false,
+     "hold parameters the positions cannot separate instead of refusing"},
+};
+
+}  // namespace
+
+int RunCalibrate(const std::vector<std::string>& args) {
+  for (const auto& a : args) {
+    if (a == "--help" || a == "-h") {
+      std::cout << HelpText(kUsage,
+                            "Fits the calibration to the positions in DATA.csv (the positions "
+                            "come from its angles)\nand prints a summary; -o writes the result "
+                            "file.",
+                            kFlags);
+      return 0;
+    }
+  }
+  auto flags = Flags::Parse(args, kFlags);
+  if (!flags.ok()) return UsageError("calibrate", flags.status().message(), kUsage);
+  if (flags->positional().size() != 2) {
+    return UsageError("calibrate", "expected CONFIG.yaml and DATA.csv", kUsage);
+  }
+  const std::string config_path = flags->positional()[0];
+  const std::string data_path = flags->positional()[1];
+  auto config = LoadConfigFile(config_path);
+  if (!config.ok()) return Fail("calibrate", config.status());
+  Config c = *config;
+  if (flags->Has("--model")) c.model.type = flags->Get("--model");
+  if (flags->Has("--turntable")) {
+    auto t = ParseTurntableList(flags->Get("--turntable"));
+    if (!t.ok()) return UsageError("calibrate", t.status().message(), kUsage);
+    c.model.turntable = *t;
+  }
+  if (flags->Has("--nonlinearity")) c.model.nonlinearity = true;
+  if (flags->Has("--hold-unobservable")) c.model.hold_unobservable = true;
+  if (flags->Has("--loss")) c.robust.loss = flags->Get("--loss");
+  for (auto [flag, field] : {std::pair{"--loss-scale", &c.robust.loss_scale},
+                             std::pair{"--angle-sigma-arcsec", &c.noise.angle_sigma_arcsec},
+                             std::pair{"--sigma-floor", &c.noise.sigma_floor}}) {
+    auto v = flags->GetDouble(flag, *field);
+    if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
+    *field = *v;
+  }
+  if (Status s = c.Validate(); !s.ok()) return Fail("calibrate", s);
+  const std::string out_path = flags->Get("-o");
+  if (!out_path.empty() && (SamePath(out_path, config_path) || SamePath(out_path, data_path))) {
+    return Fail("calibrate", InvalidInput(out_path + ": output path is also an input; "
+                                                     "refusing to overwrite it"));
+  }
+
+  auto data = ReadDatasetCsv(data_path);
+  if (!data.ok()) return Fail("calibrate", data.status());
+  for (const auto& note : data->notes) std::cerr << "note: " << note << "\n";
+
+  Expected<CalibrationResult> result = InvalidInput("no model");
+  if (c.model.type == "linear") {
+    LinearFitOptions o;
+    o.noise = c.noise;
+    o.outlier_threshold = c.robust.outlier_threshold;
+    o.output_unit = c.sensor.output_unit;
+    o.nominal_scale = c.sensor.nominal_scale;
+    result = FitLinear(*data, o);
+  } else {
+    FullFitOptions o;
+    o.noise = c.noise;
+    o.turntable = c.model.turntable;
+    o.nonlinearity = c.model.nonlinearity;
+    o.hold_unobservable = c.model.hold_unobservable;
+    o.held = c.model.held;
+    o.robust = c.robust;
+    o.output_unit = c.sensor.output_unit;
+    o.nominal_scale = c.sensor.nominal_scale;
+    result = FitFull(*data, o);
+  }
+  if (!result.ok()) return Fail("calibrate", result.status());
+  for (const auto& w : result->warnings) std::cerr << "warning: " << w << "\n";
+  std::cout << FormatSummary(*result);
+  if (!out_path.empty()) {
+    Status s = WriteFileAtomic(out_path, ResultToYaml(*result), {config_path, data_path});
+    if (!s.ok()) return Fail("calibrate", s);
+    std::cout << "result written to " << out_path << "\n";
+  }
+  return 0;
+}
+
+}  // namespace abical::cli

@@ -1,0 +1,95 @@
+#include "cli.h"
+
+#include <charconv>
+#include <cmath>
+#include <iostream>
+
+namespace abical::cli {
+
+Expected<Flags> Flags::Parse(const std::vector<std::string>& args,
+                             const std::vector<FlagSpec>& specs) {
+  Flags f;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(a[1]) || a[1] == '.'))) {
+      std::string name = a, value;
+      bool inline_value = false;
+      if (const size_t eq = a.find('='); eq != std::string::npos && a.rfind("--", 0) == 0) {
+        name = a.substr(0, eq);
+        value = a.substr(eq + 1);
+        inline_value = true;
+      }
+      const FlagSpec* spec = nullptr;
+      for (const auto& s : specs)
+        if (s.name == name) spec = &s;
+      if (spec == nullptr) return InvalidInput("unknown flag '" + name + "'");
+      if (spec->takes_value) {
+        if (!inline_value) {
+          if (i + 1 >= args.size()) return InvalidInput("flag '" + name + "' needs a value");
+          value = args[++i];
+        }
+      } else if (inline_value) {
+        return InvalidInput("flag '" + name + "' takes no value");
+      }
+      f.values_[name] = value;
+    } else {
+      f.positional_.push_back(a);
+    }
+  }
+  return f;
+}
+
+std::string Flags::Get(const std::string& name, const std::string& fallback) const {
+  auto it = values_.find(name);
+  return it == values_.end() ? fallback : it->second;
+}
+
+Expected<double> Flags::GetDouble(const std::string& name, double fallback) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  double v = 0.0;
+  const std::string& s = it->second;
+  auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v)) {
+    return InvalidInput("flag '" + name + "': expected a number, found '" + s + "'");
+  }
+  return v;
+}
+
+Expected<long> Flags::GetInt(const std::string& name, long fallback) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  long v = 0;
+  const std::string& s = it->second;
+  auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) {
+    return InvalidInput("flag '" + name + "': expected an integer, found '" + s + "'");
+  }
+  return v;
+}
+
+std::string HelpText(const std::string& usage, const std::string& about,
+                     const std::vector<FlagSpec>& specs) {
+  std::string s = "usage: " + usage + "\n\n" + about + "\n\nflags:\n";
+  for (const auto& f : specs) {
+    std::string left = "  " + f.name + (f.takes_value ? " VALUE" : "");
+    if (left.size() < 28) left += std::string(28 - left.size(), ' ');
+    s += left + " " + f.help + "\n";
+  }
+  s += "  --help                     show this text\n";
+  return s;
+}
+
+int Fail(const std::string& command, const Status& s) {
+  std::cerr << "abical " << command << ": " << s.message() << "\n";
+  return ExitCode(s);
+}
+
+int UsageError(const std::string& command, const std::string& message,
+               const std::string& usage) {
+  std::cerr << "abical " << command << ": " << message << "\nusage: " << usage
+            << "\n(see abical " << command << " --help)\n";
+  return 2;
+}
+
+}  // namespace abical::cli

@@ -1,0 +1,52 @@
+// Shared plumbing of the subcommands: flag parsing and reporting. No
+// algorithm lives in src/cli.
+#ifndef ABICAL_CLI_CLI_H_
+#define ABICAL_CLI_CLI_H_
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "abical/status.h"
+
+namespace abical::cli {
+
+struct FlagSpec {
+  std::string name;      // "--model" or "-o"
+  bool takes_value;
+  std::string help;      // one line; "VALUE: what it does"
+};
+
+class Flags {
+ public:
+  // Parses argv after the subcommand name. Unknown flags and missing values
+  // are errors.
+  static Expected<Flags> Parse(const std::vector<std::string>& args,
+                               const std::vector<FlagSpec>& specs);
+  bool Has(const std::string& name) const { return values_.count(name) > 0; }
+  std::string Get(const std::string& name, const std::string& fallback = "") const;
+  Expected<double> GetDouble(const std::string& name, double fallback) const;
+  Expected<long> GetInt(const std::string& name, long fallback) const;
+  const std::vector<std::string>& positional() const { return positional_; }
+
+ private:
+  std::map<std::string, std::string> values_;
+  std::vector<std::string> positional_;
+};
+
+std::string HelpText(const std::string& usage, const std::string& about,
+                     const std::vector<FlagSpec>& specs);
+
+// Prints a failed status to stderr as "abical COMMAND: message" and returns
+// its exit code.
+int Fail(const std::string& command, const Status& s);
+int UsageError(const std::string& command, const std::string& message,
+               const std::string& usage);
+
+int RunCalibrate(const std::vector<std::string>& args);
+int RunDesign(const std::vector<std::string>& args);
+int RunSimulate(const std::vector<std::string>& args);
+
+}  // namespace abical::cli
+
+#endif  // ABICAL_CLI_CLI_H_

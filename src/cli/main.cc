@@ -1,0 +1,62 @@
+// abical: calibration of accelerometer triads on two-axis turntables.
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cli.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  int (*run)(const std::vector<std::string>&);
+  const char* about;
+};
+
+const Command kCommands[] = {
+    {"calibrate", abical::cli::RunCalibrate, "fit a calibration to a CSV of positions"},
+    {"design", abical::cli::RunDesign, "analyse (or optimise) a position scheme"},
+    {"simulate", abical::cli::RunSimulate, "write a simulated calibration run as CSV"},
+};
+
+void PrintHelp(std::ostream& o) {
+  o << "abical: calibration of accelerometer triads on two-axis turntables\n\n"
+       "usage: abical COMMAND [ARGS...]\n\ncommands:\n";
+  for (const auto& c : kCommands) {
+    std::string n = c.name;
+    o << "  " << n << std::string(12 - n.size(), ' ') << c.about << "\n";
+  }
+  o << "\n'abical COMMAND --help' lists every flag of a command.\n"
+       "exit codes: 0 ok, 1 a check failed (or the solver did not converge), 2 bad input or usage\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) {
+    PrintHelp(std::cerr);
+    return 2;
+  }
+  if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    PrintHelp(std::cout);
+    return 0;
+  }
+  if (args[0] == "--version") {
+    std::cout << "abical 0.1.0\n";
+    return 0;
+  }
+  for (const auto& c : kCommands) {
+    if (args[0] == c.name) {
+      try {
+        return c.run(std::vector<std::string>(args.begin() + 1, args.end()));
+      } catch (const std::exception& e) {
+        std::cerr << "abical " << c.name << ": internal error: " << e.what() << "\n";
+        return 3;
+      }
+    }
+  }
+  std::cerr << "abical: unknown command '" << args[0] << "'\n\n";
+  PrintHelp(std::cerr);
+  return 2;
+}

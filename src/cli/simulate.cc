@@ -1,0 +1,85 @@
+// abical simulate --truth TRUTH.yaml [--scheme ...] --samples N --sigma S --seed K -o DATA.csv
+#include <iostream>
+
+#include "abical/config.h"
+#include "abical/io_util.h"
+#include "abical/scheme.h"
+#include "abical/simulate.h"
+#include "cli.h"
+
+namespace abical::cli {
+namespace {
+
+const char kUsage[] =
+    "abical simulate [CONFIG.yaml] --truth TRUTH.yaml [--scheme eight|twelve|FILE.yaml] "
+    "[--tilt DEG] --samples N --sigma S [--angle-sigma-arcsec A] --seed K -o DATA.csv";
+
+const std::vector<FlagSpec> kFlags = {
+    {"--truth", true, "truth YAML: MODEL.md names to values (angles rad; missing = 0, scale = 1)"},
+    {"--scheme", true, "eight, twelve or a scheme YAML (default: the config's plan.scheme)"},
+    {"--tilt", true, "theta1 of the eight scheme in degrees (default 35.264)"},
+    {"--samples", true, "samples per position (default: plan.samples_per_position)"},
+    {"--sigma", true, "per-sample output noise, 1 sigma, output units (default: noise.sigma)"},
+    {"--angle-sigma-arcsec", true, "angle-setting noise per position, 1 sigma (default: config)"},
+    {"--seed", true, "random seed (same seed, same file)"},
+    {"--rate", true, "sample rate for time_s in Hz (default 100)"},
+    {"-o", true, "the CSV to write"},
+};
+
+}  // namespace
+
+int RunSimulate(const std::vector<std::string>& args) {
+  for (const auto& a : args) {
+    if (a == "--help" || a == "-h") {
+      std::cout << HelpText(kUsage, "Writes a simulated run of the scheme through the model.",
+                            kFlags);
+      return 0;
+    }
+  }
+  auto flags = Flags::Parse(args, kFlags);
+  if (!flags.ok()) return UsageError("simulate", flags.status().message(), kUsage);
+  Config c;
+  if (flags->positional().size() == 1) {
+    auto loaded = LoadConfigFile(flags->positional()[0]);
+    if (!loaded.ok()) return Fail("simulate", loaded.status());
+    c = *loaded;
+  } else if (!flags->positional().empty()) {
+    return UsageError("simulate", "at most one positional argument (the config)", kUsage);
+  }
+  if (!flags->Has("--truth")) return UsageError("simulate", "--truth is required", kUsage);
+  if (!flags->Has("-o")) return UsageError("simulate", "-o DATA.csv is required", kUsage);
+  if (!flags->Has("--seed")) return UsageError("simulate", "--seed is required", kUsage);
+  auto truth = LoadTruthFile(flags->Get("--truth"));
+  if (!truth.ok()) return Fail("simulate", truth.status());
+  auto tilt = flags->GetDouble("--tilt", c.plan.tilt_deg);
+  auto samples = flags->GetInt("--samples", c.plan.samples_per_position);
+  auto sigma = flags->GetDouble("--sigma", c.noise.sigma);
+  auto angle = flags->GetDouble("--angle-sigma-arcsec", c.noise.angle_sigma_arcsec);
+  auto seed = flags->GetInt("--seed", 1);
+  auto rate = flags->GetDouble("--rate", 100.0);
+  for (const Status* s : {&tilt.status(), &samples.status(), &sigma.status(), &angle.status(),
+                          &seed.status(), &rate.status()}) {
+    if (!s->ok()) return UsageError("simulate", s->message(), kUsage);
+  }
+  if (*samples < 1) return UsageError("simulate", "--samples must be >= 1", kUsage);
+  if (*sigma < 0 || *angle < 0) return UsageError("simulate", "sigmas must be >= 0", kUsage);
+  if (!(*rate > 0)) return UsageError("simulate", "--rate must be > 0", kUsage);
+  auto scheme = ResolveScheme(flags->Get("--scheme", c.plan.scheme), *tilt);
+  if (!scheme.ok()) return Fail("simulate", scheme.status());
+  SimulationOptions o;
+  o.samples_per_position = static_cast<int>(*samples);
+  o.sigma = *sigma;
+  o.angle_sigma_arcsec = *angle;
+  o.seed = static_cast<uint64_t>(*seed);
+  o.sample_rate_hz = *rate;
+  std::vector<std::string> inputs = {flags->Get("--truth")};
+  if (!flags->positional().empty()) inputs.push_back(flags->positional()[0]);
+  if (flags->Has("--scheme")) inputs.push_back(flags->Get("--scheme"));
+  Status s = WriteFileAtomic(flags->Get("-o"), SimulateCsv(*truth, *scheme, o), inputs);
+  if (!s.ok()) return Fail("simulate", s);
+  std::cerr << "simulated " << scheme->positions.size() << " positions x " << o.samples_per_position
+            << " samples into " << flags->Get("-o") << "\n";
+  return 0;
+}
+
+}  // namespace abical::cli

@@ -1,0 +1,236 @@
+#include "abical/config.h"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "abical/io_util.h"
+
+namespace abical {
+namespace {
+
+class Loader {
+ public:
+  explicit Loader(const std::string& source) : source_(source) {}
+
+  std::string Where(const YAML::Node& n) const {
+    return source_ + ":" + std::to_string(n.Mark().line + 1);
+  }
+
+  void Error(const YAML::Node& n, const std::string& what) {
+    errors_.push_back(Where(n) + ": " + what);
+  }
+
+  // Checks that `map` has only `keys`; reports each unknown one.
+  void OnlyKeys(const YAML::Node& map, const std::string& section,
+                const std::set<std::string>& keys) {
+    if (!map.IsMap()) {
+      Error(map, "'" + section + "' must be a map");
+      return;
+    }
+    for (const auto& kv : map) {
+      const std::string k = kv.first.Scalar();
+      if (!keys.count(k)) {
+        std::string list;
+        for (const auto& s : keys) list += (list.empty() ? "" : ", ") + s;
+        errors_.push_back(Where(kv.first) + ": unknown key '" +
+                          (section.empty() ? k : section + "." + k) +
+                          "' (known: " + list + ")");
+      }
+    }
+  }
+
+  template <typename T>
+  void Get(const YAML::Node& map, const std::string& key, const std::string& path,
+           T* out) {
+    const YAML::Node n = map[key];
+    if (!n) return;
+    try {
+      *out = n.as<T>();
+    } catch (const YAML::Exception&) {
+      Error(n, "'" + path + "' has a value of the wrong type ('" +
+                   (n.IsScalar() ? n.Scalar() : std::string("not a scalar")) + "')");
+      return;
+    }
+    if constexpr (std::is_floating_point_v<T>) {
+      if (!std::isfinite(*out)) Error(n, "'" + path + "' must be finite");
+    }
+  }
+
+  std::vector<std::string> errors_;
+
+ private:
+  const std::string& source_;
+};
+
+}  // namespace
+
+Expected<std::vector<int>> ParseTurntableList(const std::string& list) {
+  std::vector<int> ids;
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty() || item == "none") continue;
+    auto id = ParamIdFromName(item);
+    if (!id || BlockOf(*id) != Block::kTable) {
+      return InvalidInput("unknown turntable error '" + item +
+                          "' (expected tilt_zero, tilt_axis_level, rotary_nonorth)");
+    }
+    bool dup = false;
+    for (int x : ids) dup |= x == *id;
+    if (!dup) ids.push_back(*id);
+  }
+  return ids;
+}
+
+Status Config::Validate() const {
+  std::vector<std::string> e;
+  const std::string where = source.empty() ? "config" : source;
+  if (plan.samples_per_position < 1) e.push_back(where + ": plan.samples_per_position must be >= 1");
+  if (!(noise.sigma >= 0.0)) e.push_back(where + ": noise.sigma must be >= 0");
+  if (!(noise.sigma_floor >= 0.0)) e.push_back(where + ": noise.sigma_floor must be >= 0");
+  if (!(noise.angle_sigma_arcsec >= 0.0))
+    e.push_back(where + ": noise.angle_sigma_arcsec must be >= 0");
+  if (model.type != "full" && model.type != "linear")
+    e.push_back(where + ": model.type must be 'full' or 'linear', not '" + model.type + "'");
+  if (robust.loss != "none" && robust.loss != "huber" && robust.loss != "cauchy")
+    e.push_back(where + ": robust.loss must be none, huber or cauchy, not '" + robust.loss + "'");
+  if (!(robust.loss_scale > 0.0)) e.push_back(where + ": robust.loss_scale must be > 0");
+  if (!(robust.outlier_threshold > 0.0))
+    e.push_back(where + ": robust.outlier_threshold must be > 0");
+  if (!(sensor.nominal_scale != 0.0) || !std::isfinite(sensor.nominal_scale))
+    e.push_back(where + ": sensor.nominal_scale must be a finite non-zero number");
+  if (model.type == "linear" && (!model.turntable.empty() || model.nonlinearity))
+    e.push_back(where + ": the linear model has no turntable errors or k2; use model.type: full");
+  if (!e.empty()) return InvalidInput(JoinLines(e));
+  return Status::Ok();
+}
+
+Expected<Config> ParseConfigYaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& ex) {
+    return InvalidInput(source + ":" + std::to_string(ex.mark.line + 1) + ":" +
+                        std::to_string(ex.mark.column + 1) + ": not valid YAML: " + ex.msg);
+  }
+  Config c;
+  c.source = source;
+  if (root.IsNull()) return c;  // an empty config: all defaults
+  Loader L(source);
+  if (!root.IsMap()) return InvalidInput(source + ": a config file is a YAML map");
+  L.OnlyKeys(root, "", {"abical_config", "plan", "noise", "model", "robust", "sensor", "qa"});
+  if (const YAML::Node n = root["plan"]) {
+    L.OnlyKeys(n, "plan", {"scheme", "tilt_deg", "samples_per_position"});
+    if (n.IsMap()) {
+      L.Get(n, "scheme", "plan.scheme", &c.plan.scheme);
+      L.Get(n, "tilt_deg", "plan.tilt_deg", &c.plan.tilt_deg);
+      L.Get(n, "samples_per_position", "plan.samples_per_position",
+            &c.plan.samples_per_position);
+    }
+  }
+  if (const YAML::Node n = root["noise"]) {
+    L.OnlyKeys(n, "noise", {"sigma", "sigma_floor", "angle_sigma_arcsec"});
+    if (n.IsMap()) {
+      L.Get(n, "sigma", "noise.sigma", &c.noise.sigma);
+      L.Get(n, "sigma_floor", "noise.sigma_floor", &c.noise.sigma_floor);
+      L.Get(n, "angle_sigma_arcsec", "noise.angle_sigma_arcsec", &c.noise.angle_sigma_arcsec);
+    }
+  }
+  if (const YAML::Node n = root["model"]) {
+    L.OnlyKeys(n, "model", {"type", "turntable", "nonlinearity", "hold_unobservable", "held"});
+    if (n.IsMap()) {
+      L.Get(n, "type", "model.type", &c.model.type);
+      L.Get(n, "nonlinearity", "model.nonlinearity", &c.model.nonlinearity);
+      L.Get(n, "hold_unobservable", "model.hold_unobservable", &c.model.hold_unobservable);
+      if (const YAML::Node t = n["turntable"]) {
+        if (!t.IsSequence()) {
+          L.Error(t, "'model.turntable' must be a list such as [tilt_axis_level]");
+        } else {
+          for (const auto& item : t) {
+            auto id = ParamIdFromName(item.IsScalar() ? item.Scalar() : "");
+            if (!id || BlockOf(*id) != Block::kTable) {
+              L.Error(item, "'model.turntable': unknown turntable error '" +
+                                (item.IsScalar() ? item.Scalar() : "?") +
+                                "' (expected tilt_zero, tilt_axis_level, rotary_nonorth)");
+            } else {
+              c.model.turntable.push_back(*id);
+            }
+          }
+        }
+      }
+      if (const YAML::Node h = n["held"]) {
+        if (!h.IsMap()) {
+          L.Error(h, "'model.held' must be a map of parameter names to values");
+        } else {
+          for (const auto& kv : h) {
+            auto id = ParamIdFromName(kv.first.Scalar());
+            double v = 0.0;
+            if (!id) {
+              L.Error(kv.first, "'model.held': unknown parameter '" + kv.first.Scalar() + "'");
+              continue;
+            }
+            try {
+              v = kv.second.as<double>();
+            } catch (const YAML::Exception&) {
+              L.Error(kv.second, "'model.held." + kv.first.Scalar() + "' must be a number");
+              continue;
+            }
+            c.model.held[*id] = v;
+          }
+        }
+      }
+    }
+  }
+  if (const YAML::Node n = root["robust"]) {
+    L.OnlyKeys(n, "robust", {"loss", "loss_scale", "outlier_threshold"});
+    if (n.IsMap()) {
+      L.Get(n, "loss", "robust.loss", &c.robust.loss);
+      L.Get(n, "loss_scale", "robust.loss_scale", &c.robust.loss_scale);
+      L.Get(n, "outlier_threshold", "robust.outlier_threshold", &c.robust.outlier_threshold);
+    }
+  }
+  if (const YAML::Node n = root["sensor"]) {
+    L.OnlyKeys(n, "sensor", {"output_unit", "nominal_scale"});
+    if (n.IsMap()) {
+      L.Get(n, "output_unit", "sensor.output_unit", &c.sensor.output_unit);
+      L.Get(n, "nominal_scale", "sensor.nominal_scale", &c.sensor.nominal_scale);
+    }
+  }
+  if (const YAML::Node n = root["qa"]) {
+    if (!n.IsMap()) {
+      L.Error(n, "'qa' must be a map of parameter names to {min, max, drift}");
+    } else {
+      for (const auto& kv : n) {
+        const std::string name = kv.first.Scalar();
+        auto id = ParamIdFromName(name);
+        if (!id) {
+          L.Error(kv.first, "'qa': unknown parameter '" + name + "'");
+          continue;
+        }
+        QaLimit lim;
+        L.OnlyKeys(kv.second, "qa." + name, {"min", "max", "drift"});
+        if (kv.second.IsMap()) {
+          L.Get(kv.second, "min", "qa." + name + ".min", &lim.min);
+          L.Get(kv.second, "max", "qa." + name + ".max", &lim.max);
+          L.Get(kv.second, "drift", "qa." + name + ".drift", &lim.drift);
+        }
+        c.qa[*id] = lim;
+      }
+    }
+  }
+  if (!L.errors_.empty()) return InvalidInput(JoinLines(L.errors_));
+  Status v = c.Validate();
+  if (!v.ok()) return v;
+  return c;
+}
+
+Expected<Config> LoadConfigFile(const std::string& path) {
+  auto text = ReadWholeFile(path);
+  if (!text.ok()) return text.status();
+  return ParseConfigYaml(*text, path);
+}
+
+}  // namespace abical

@@ -1,0 +1,283 @@
+#include "abical/csv.h"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+
+namespace abical {
+namespace {
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
+  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') {
+    s = s.substr(1, s.size() - 2);
+  }
+  return s;
+}
+
+std::string Printable(std::string_view s) {
+  std::string out;
+  for (unsigned char c : s.substr(0, 40)) {
+    if (c >= 32 && c < 127) {
+      out += static_cast<char>(c);
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\x%02x", c);
+      out += buf;
+    }
+  }
+  if (s.size() > 40) out += "...";
+  return out;
+}
+
+// Parses the lines of a CSV; fed one complete line at a time.
+class LineParser {
+ public:
+  LineParser(const std::string& source, const CsvSpec& spec,
+             const CsvRowFn& on_row, CsvHeaderInfo* header)
+      : source_(source), spec_(spec), on_row_(on_row), header_(header) {
+    ncols_ = spec.required.size() + spec.optional.size();
+    values_.assign(ncols_, NAN);
+  }
+
+  Status Line(std::string_view line) {
+    ++line_no_;
+    if (line_no_ == 1 && line.size() >= 3 &&
+        static_cast<unsigned char>(line[0]) == 0xEF &&
+        static_cast<unsigned char>(line[1]) == 0xBB &&
+        static_cast<unsigned char>(line[2]) == 0xBF) {
+      line.remove_prefix(3);  // UTF-8 byte order mark
+    }
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    std::string_view t = Trim(line);
+    if (t.empty() || t.front() == '#') return Status::Ok();
+    if (!have_header_) return Header(line);
+    return Data(line);
+  }
+
+  Status Finish() {
+    if (!have_header_) {
+      return InvalidInput(source_ + ": empty file: expected a header row with columns " +
+                          ExpectedColumns());
+    }
+    if (rows_ == 0) {
+      return InvalidInput(source_ + ":" + std::to_string(line_no_) +
+                          ": the file has a header but no data rows");
+    }
+    return Status::Ok();
+  }
+
+ private:
+  std::string ExpectedColumns() const {
+    std::string s;
+    if (!spec_.text_column.empty() && spec_.text_required) s += spec_.text_column;
+    for (const auto& c : spec_.required) s += (s.empty() ? "" : ",") + c;
+    return s;
+  }
+
+  Status Header(std::string_view line) {
+    have_header_ = true;
+    header_line_ = line_no_;
+    header_->present.assign(ncols_, false);
+    field_map_.clear();
+    std::vector<std::string> seen;
+    size_t start = 0;
+    int col = 0;
+    while (true) {
+      size_t comma = line.find(',', start);
+      std::string_view f =
+          Trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
+                                                                  : comma - start));
+      ++col;
+      std::string name(f);
+      for (const auto& s : seen) {
+        if (s == name) {
+          return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" +
+                              std::to_string(col) + ": duplicate column '" + name + "'");
+        }
+      }
+      seen.push_back(name);
+      int target = -2;  // -2 ignored, -1 text column, >= 0 value index
+      if (!spec_.text_column.empty() && name == spec_.text_column) {
+        target = -1;
+        header_->has_text_column = true;
+      }
+      for (size_t i = 0; i < spec_.required.size(); ++i)
+        if (name == spec_.required[i]) target = static_cast<int>(i);
+      for (size_t i = 0; i < spec_.optional.size(); ++i)
+        if (name == spec_.optional[i])
+          target = static_cast<int>(spec_.required.size() + i);
+      if (target >= 0) header_->present[target] = true;
+      if (target == -2) {
+        header_->notes.push_back(source_ + ": column '" + Printable(name) +
+                                 "' is not used and was ignored");
+      }
+      field_map_.push_back(target);
+      if (comma == std::string_view::npos) break;
+      start = comma + 1;
+    }
+    std::vector<std::string> missing;
+    if (spec_.text_required && !header_->has_text_column)
+      missing.push_back(spec_.text_column);
+    for (size_t i = 0; i < spec_.required.size(); ++i)
+      if (!header_->present[i]) missing.push_back(spec_.required[i]);
+    if (!missing.empty()) {
+      std::string m;
+      for (const auto& s : missing) m += (m.empty() ? "'" : ", '") + s + "'";
+      return InvalidInput(source_ + ":" + std::to_string(line_no_) +
+                          ": missing required column" +
+                          (missing.size() > 1 ? "s " : " ") + m +
+                          " (the header must name " + ExpectedColumns() + ")");
+    }
+    return Status::Ok();
+  }
+
+  Status Data(std::string_view line) {
+    size_t start = 0;
+    size_t col = 0;
+    std::string_view text;
+    for (size_t i = spec_.required.size(); i < ncols_; ++i) values_[i] = NAN;
+    while (true) {
+      size_t comma = line.find(',', start);
+      std::string_view raw = line.substr(
+          start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+      if (col >= field_map_.size()) {
+        return InvalidInput(
+            source_ + ":" + std::to_string(line_no_) + ": " + std::to_string(CountFields(line)) +
+            " fields where the header (line " + std::to_string(header_line_) + ") has " +
+            std::to_string(field_map_.size()) +
+            (line.find('"') == std::string_view::npos ? " (a decimal comma such as '1,5'?)" : ""));
+      }
+      const int target = field_map_[col];
+      if (target == -1) {
+        text = Trim(raw);
+        if (text.empty()) return FieldError(col, "", "an empty position label");
+      } else if (target >= 0) {
+        std::string_view f = Trim(raw);
+        double v = 0.0;
+        const char* b = f.data();
+        const char* e = f.data() + f.size();
+        if (!f.empty() && *b == '+') ++b;
+        auto r = std::from_chars(b, e, v);
+        if (f.empty() || r.ec == std::errc::invalid_argument || r.ptr != e) {
+          return FieldError(col, f, "a number");
+        }
+        if (r.ec == std::errc::result_out_of_range || !std::isfinite(v)) {
+          return FieldError(col, f, "a finite number (NaN, Inf and overflow are refused)");
+        }
+        values_[target] = v;
+      }
+      ++col;
+      if (comma == std::string_view::npos) break;
+      start = comma + 1;
+    }
+    if (col != field_map_.size()) {
+      return InvalidInput(source_ + ":" + std::to_string(line_no_) + ": " +
+                          std::to_string(col) + " fields where the header (line " +
+                          std::to_string(header_line_) + ") has " +
+                          std::to_string(field_map_.size()) +
+                          " (a truncated line?)");
+    }
+    ++rows_;
+    CsvRow row;
+    row.line = line_no_;
+    row.text = text;
+    row.values = values_.data();
+    return on_row_(row);
+  }
+
+  static size_t CountFields(std::string_view line) {
+    size_t n = 1;
+    for (char c : line) n += (c == ',');
+    return n;
+  }
+
+  Status FieldError(size_t col, std::string_view text, const char* expected) {
+    const int target = field_map_[col];
+    std::string name = target == -1 ? spec_.text_column
+                       : target < static_cast<int>(spec_.required.size())
+                           ? spec_.required[target]
+                           : spec_.optional[target - spec_.required.size()];
+    return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" +
+                        std::to_string(col + 1) + ": column '" + name +
+                        "': expected " + expected + ", found '" + Printable(text) + "'");
+  }
+
+  const std::string& source_;
+  const CsvSpec& spec_;
+  const CsvRowFn& on_row_;
+  CsvHeaderInfo* header_;
+  size_t ncols_ = 0;
+  std::vector<double> values_;
+  std::vector<int> field_map_;
+  long line_no_ = 0;
+  long header_line_ = 0;
+  long rows_ = 0;
+  bool have_header_ = false;
+};
+
+}  // namespace
+
+Status ParseCsvText(std::string_view text, const std::string& source,
+                    const CsvSpec& spec, const CsvRowFn& on_row,
+                    CsvHeaderInfo* header) {
+  LineParser p(source, spec, on_row, header);
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t nl = text.find('\n', start);
+    if (nl == std::string_view::npos) nl = text.size();
+    Status s = p.Line(text.substr(start, nl - start));
+    if (!s.ok()) return s;
+    start = nl + 1;
+  }
+  return p.Finish();
+}
+
+Status ReadCsvFile(const std::string& path, const CsvSpec& spec,
+                   const CsvRowFn& on_row, CsvHeaderInfo* header) {
+  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  LineParser p(path, spec, on_row, header);
+  constexpr size_t kChunk = 1 << 20;
+  std::vector<char> buf(kChunk);
+  std::string carry;  // a line split across two chunks
+  while (true) {
+    const size_t n = std::fread(buf.data(), 1, kChunk, f.get());
+    if (n == 0) break;
+    std::string_view chunk(buf.data(), n);
+    size_t start = 0;
+    while (true) {
+      size_t nl = chunk.find('\n', start);
+      if (nl == std::string_view::npos) {
+        carry.append(chunk.substr(start));
+        if (carry.size() > (64u << 20)) {
+          return InvalidInput(path + ": a line longer than 64 MiB: not a CSV file?");
+        }
+        break;
+      }
+      Status s;
+      if (!carry.empty()) {
+        carry.append(chunk.substr(start, nl - start));
+        s = p.Line(carry);
+        carry.clear();
+      } else {
+        s = p.Line(chunk.substr(start, nl - start));
+      }
+      if (!s.ok()) return s;
+      start = nl + 1;
+    }
+  }
+  if (std::ferror(f.get())) return IoError(path + ": read error");
+  if (!carry.empty()) {
+    Status s = p.Line(carry);
+    if (!s.ok()) return s;
+  }
+  return p.Finish();
+}
+
+}  // namespace abical

@@ -1,0 +1,138 @@
+#include "abical/dataset.h"
+
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include "abical/csv.h"
+
+namespace abical {
+namespace {
+
+// Rows of one position must agree on the commanded angles to this (deg);
+// commanded angles are exact, so this only forgives text rounding.
+constexpr double kAngleAgreementDeg = 1e-6;
+
+enum Col { kTilt = 0, kRotary, kVx, kVy, kVz, kTime, kTemp };
+
+CsvSpec DatasetSpec() {
+  CsvSpec s;
+  s.required = {"tilt_deg", "rotary_deg", "vx", "vy", "vz"};
+  s.optional = {"time_s", "temp_c"};
+  s.text_column = "position";
+  s.text_required = true;
+  return s;
+}
+
+class Accumulator {
+ public:
+  explicit Accumulator(const std::string& source) : source_(source) {}
+
+  Status Row(const CsvRow& r) {
+    auto it = index_.find(std::string(r.text));
+    size_t k;
+    if (it == index_.end()) {
+      k = pos_.size();
+      index_.emplace(std::string(r.text), k);
+      pos_.emplace_back();
+      PositionData& p = pos_.back().data;
+      p.label = std::string(r.text);
+      p.tilt_deg = r.values[kTilt];
+      p.rotary_deg = r.values[kRotary];
+      p.first_line = r.line;
+      p.time_first_s = r.values[kTime];
+      p.temp_min_c = std::numeric_limits<double>::infinity();
+      p.temp_max_c = -std::numeric_limits<double>::infinity();
+    } else {
+      k = it->second;
+    }
+    Slot& s = pos_[k];
+    PositionData& p = s.data;
+    if (std::abs(p.tilt_deg - r.values[kTilt]) > kAngleAgreementDeg ||
+        std::abs(p.rotary_deg - r.values[kRotary]) > kAngleAgreementDeg) {
+      return InvalidInput(source_ + ":" + std::to_string(r.line) + ": position '" + p.label +
+                          "' has tilt_deg " + FormatNum(r.values[kTilt]) + ", rotary_deg " +
+                          FormatNum(r.values[kRotary]) + " but line " +
+                          std::to_string(p.first_line) + " gave it " + FormatNum(p.tilt_deg) +
+                          ", " + FormatNum(p.rotary_deg) +
+                          ": the rows of one position must agree on its angles");
+    }
+    s.stats.Add(Eigen::Vector3d(r.values[kVx], r.values[kVy], r.values[kVz]));
+    const double temp = r.values[kTemp];
+    if (!std::isnan(temp)) {
+      s.temp_sum += temp;
+      ++s.temp_n;
+      p.temp_min_c = std::min(p.temp_min_c, temp);
+      p.temp_max_c = std::max(p.temp_max_c, temp);
+    }
+    p.last_line = r.line;
+    p.time_last_s = r.values[kTime];
+    ++total_;
+    return Status::Ok();
+  }
+
+  Dataset Finish(std::vector<std::string> notes) {
+    Dataset d;
+    d.source = source_;
+    d.total_samples = total_;
+    d.notes = std::move(notes);
+    for (Slot& s : pos_) {
+      PositionData p = s.data;
+      p.count = s.stats.count;
+      p.mean = s.stats.mean;
+      p.stddev = s.stats.Stddev();
+      if (s.temp_n > 0) {
+        p.temp_mean_c = s.temp_sum / static_cast<double>(s.temp_n);
+      } else {
+        p.temp_mean_c = p.temp_min_c = p.temp_max_c = NAN;
+      }
+      d.positions.push_back(std::move(p));
+    }
+    return d;
+  }
+
+ private:
+  static std::string FormatNum(double v) {
+    char b[32];
+    std::snprintf(b, sizeof(b), "%.10g", v);
+    return b;
+  }
+  struct Slot {
+    PositionData data;
+    RunningStats stats;
+    double temp_sum = 0.0;
+    long temp_n = 0;
+  };
+  const std::string& source_;
+  std::unordered_map<std::string, size_t> index_;
+  std::vector<Slot> pos_;
+  long total_ = 0;
+};
+
+}  // namespace
+
+bool Dataset::SingleSamplePositions() const {
+  for (const auto& p : positions)
+    if (p.count > 1) return false;
+  return true;
+}
+
+Expected<Dataset> ReadDatasetCsv(const std::string& path) {
+  Accumulator acc(path);
+  CsvHeaderInfo header;
+  Status s = ReadCsvFile(path, DatasetSpec(),
+                         [&](const CsvRow& r) { return acc.Row(r); }, &header);
+  if (!s.ok()) return s;
+  return acc.Finish(header.notes);
+}
+
+Expected<Dataset> ParseDatasetCsv(const std::string& text, const std::string& source) {
+  Accumulator acc(source);
+  CsvHeaderInfo header;
+  Status s = ParseCsvText(text, source, DatasetSpec(),
+                          [&](const CsvRow& r) { return acc.Row(r); }, &header);
+  if (!s.ok()) return s;
+  return acc.Finish(header.notes);
+}
+
+}  // namespace abical

@@ -1,0 +1,147 @@
+#include "abical/model.h"
+
+#include <algorithm>
+
+#include <Eigen/Dense>
+
+namespace abical {
+namespace {
+
+struct ParamInfo {
+  const char* name;
+  Block block;
+  int index;
+};
+
+// The single table of names, in canonical order.
+constexpr ParamInfo kParams[kNumParams] = {
+    {"bias_x", Block::kBias, 0},
+    {"bias_y", Block::kBias, 1},
+    {"bias_z", Block::kBias, 2},
+    {"scale_x", Block::kScale, 0},
+    {"scale_y", Block::kScale, 1},
+    {"scale_z", Block::kScale, 2},
+    {"mis_xy", Block::kMis, 0},
+    {"mis_xz", Block::kMis, 1},
+    {"mis_yx", Block::kMis, 2},
+    {"mis_yz", Block::kMis, 3},
+    {"mis_zx", Block::kMis, 4},
+    {"mis_zy", Block::kMis, 5},
+    {"k2_x", Block::kK2, 0},
+    {"k2_y", Block::kK2, 1},
+    {"k2_z", Block::kK2, 2},
+    {"tilt_zero", Block::kTable, 0},
+    {"tilt_axis_level", Block::kTable, 1},
+    {"rotary_nonorth", Block::kTable, 2},
+};
+
+}  // namespace
+
+const char* ParamName(int id) { return kParams[id].name; }
+
+std::optional<int> ParamIdFromName(const std::string& name) {
+  for (int i = 0; i < kNumParams; ++i) {
+    if (name == kParams[i].name) return i;
+  }
+  return std::nullopt;
+}
+
+Block BlockOf(int id) { return kParams[id].block; }
+int IndexInBlock(int id) { return kParams[id].index; }
+
+int ParamId(Block b, int index_in_block) {
+  for (int i = 0; i < kNumParams; ++i) {
+    if (kParams[i].block == b && kParams[i].index == index_in_block) return i;
+  }
+  return -1;
+}
+
+bool IsAngle(int id) {
+  const Block b = BlockOf(id);
+  return b == Block::kMis || b == Block::kTable;
+}
+
+double* Calibration::BlockData(Block b) {
+  return const_cast<double*>(static_cast<const Calibration*>(this)->BlockData(b));
+}
+
+const double* Calibration::BlockData(Block b) const {
+  switch (b) {
+    case Block::kBias:
+      return bias.data();
+    case Block::kScale:
+      return scale.data();
+    case Block::kMis:
+      return mis.data();
+    case Block::kK2:
+      return k2.data();
+    case Block::kTable:
+      return table.data();
+  }
+  return nullptr;
+}
+
+std::array<double, kNumParams> Calibration::ToArray() const {
+  std::array<double, kNumParams> a{};
+  for (int i = 0; i < kNumParams; ++i) a[i] = Get(i);
+  return a;
+}
+
+Eigen::Vector3d SpecificForceBody(const Calibration& c, double tilt_deg,
+                                  double rotary_deg) {
+  return SpecificForceBody<double>(tilt_deg * kDegToRad, rotary_deg * kDegToRad,
+                                   c.table.data());
+}
+
+Eigen::Vector3d PredictOutput(const Calibration& c, double tilt_deg,
+                              double rotary_deg) {
+  return PredictOutput<double>(c.bias.data(), c.scale.data(), c.mis.data(),
+                               c.k2.data(), c.table.data(),
+                               tilt_deg * kDegToRad, rotary_deg * kDegToRad);
+}
+
+Eigen::Matrix3d KFromCalibration(const Calibration& c) {
+  const Eigen::Matrix3d u = InputAxes(c.mis.data());
+  return Eigen::Vector3d(c.scale[0], c.scale[1], c.scale[2]).asDiagonal() * u;
+}
+
+bool CalibrationFromK(const Eigen::Matrix3d& K, const Eigen::Vector3d& V0,
+                      Calibration* c) {
+  for (int i = 0; i < 3; ++i) {
+    const double s = K.row(i).norm();
+    if (!(s > 0.0) || !std::isfinite(s)) return false;
+    c->scale[i] = s;
+    c->bias[i] = V0[i];
+  }
+  const Eigen::Vector3d ux = K.row(0).transpose() / c->scale[0];
+  const Eigen::Vector3d uy = K.row(1).transpose() / c->scale[1];
+  const Eigen::Vector3d uz = K.row(2).transpose() / c->scale[2];
+  // mis_ij: axis i leans toward body axis j; asin for the second-named angle.
+  c->mis[0] = std::atan2(ux[1], ux[0]);                     // xy
+  c->mis[1] = std::asin(std::clamp(ux[2], -1.0, 1.0));      // xz
+  c->mis[2] = std::atan2(uy[0], uy[1]);                     // yx
+  c->mis[3] = std::asin(std::clamp(uy[2], -1.0, 1.0));      // yz
+  c->mis[4] = std::atan2(uz[0], uz[2]);                     // zx
+  c->mis[5] = std::asin(std::clamp(uz[1], -1.0, 1.0));      // zy
+  return true;
+}
+
+Eigen::Vector3d CorrectReading(const Calibration& c, const Eigen::Vector3d& v) {
+  Eigen::Vector3d p;
+  for (int i = 0; i < 3; ++i) {
+    const double r = v[i] - c.bias[i];
+    const double a = c.k2[i], b = c.scale[i];
+    if (a == 0.0) {
+      p[i] = r / b;
+    } else {
+      // a p^2 + b p - r = 0; the root that tends to r/b as a -> 0, written
+      // without cancellation.
+      const double disc = b * b + 4.0 * a * r;
+      const double sq = std::sqrt(std::max(disc, 0.0));
+      p[i] = 2.0 * r / (b + std::copysign(sq, b));
+    }
+  }
+  return InputAxes(c.mis.data()).inverse() * p;
+}
+
+}  // namespace abical

@@ -1,0 +1,76 @@
+#include "abical/noise.h"
+
+#include <cmath>
+
+#include "abical/jacobian.h"
+
+namespace abical {
+namespace {
+
+Eigen::Matrix3d AngleCovariance(const Calibration& at, double tilt_deg, double rotary_deg,
+                                double angle_sigma_arcsec) {
+  if (angle_sigma_arcsec <= 0.0) return Eigen::Matrix3d::Zero();
+  const double sa = angle_sigma_arcsec * kArcsecToRad;
+  const Eigen::Matrix<double, 3, 2> g =
+      EvaluateModelJacobian(at, tilt_deg, rotary_deg).angles;
+  return sa * sa * g * g.transpose();
+}
+
+}  // namespace
+
+Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Calibration& at,
+                                                   const NoiseOptions& noise) {
+  ObservationNoise out;
+  out.from_residuals = data.SingleSamplePositions();
+  Eigen::Vector3d pooled_ss = Eigen::Vector3d::Zero();
+  long pooled_dof = 0;
+  for (const PositionData& p : data.positions) {
+    Eigen::Vector3d var;
+    if (out.from_residuals) {
+      const double s = noise.sigma_floor > 0.0 ? noise.sigma_floor : 1.0;
+      var.setConstant(s * s);
+    } else {
+      for (int i = 0; i < 3; ++i) {
+        const double s = std::max(p.stddev[i], noise.sigma_floor);
+        if (p.count < 2 && noise.sigma_floor <= 0.0) {
+          return InvalidInput(data.source + ":" + std::to_string(p.first_line) +
+                              ": position '" + p.label +
+                              "' has a single sample while others have many: its scatter is "
+                              "unknown; set noise.sigma_floor or give every position its samples");
+        }
+        if (!(s > 0.0)) {
+          return InvalidInput(data.source + ":" + std::to_string(p.first_line) +
+                              ": position '" + p.label + "' has zero scatter on axis " +
+                              "xyz"[i] +
+                              " (quantised output?): set noise.sigma_floor to the output's "
+                              "resolution / sqrt(12)");
+        }
+        var[i] = s * s / static_cast<double>(p.count);
+      }
+      if (p.count > 1) {
+        pooled_ss += p.stddev.cwiseProduct(p.stddev) * static_cast<double>(p.count - 1);
+        pooled_dof += p.count - 1;
+      }
+    }
+    Eigen::Matrix3d cov = var.asDiagonal();
+    cov += AngleCovariance(at, p.tilt_deg, p.rotary_deg, noise.angle_sigma_arcsec);
+    out.cov.push_back(cov);
+  }
+  if (pooled_dof > 0) out.sample_sigma = (pooled_ss / static_cast<double>(pooled_dof)).cwiseSqrt();
+  return out;
+}
+
+std::vector<Eigen::Matrix3d> PlannedObservationNoise(const std::vector<Position>& positions,
+                                                     const Calibration& at, double sigma,
+                                                     int samples, double angle_sigma_arcsec) {
+  std::vector<Eigen::Matrix3d> out;
+  const double var = sigma * sigma / std::max(1, samples);
+  for (const Position& p : positions) {
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Identity() * var;
+    cov += AngleCovariance(at, p.tilt_deg, p.rotary_deg, angle_sigma_arcsec);
+    out.push_back(cov);
+  }
+  return out;
+}
+
+}  // namespace abical

@@ -1,0 +1,69 @@
+#include "abical/observability.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include <Eigen/SVD>
+
+#include "abical/model.h"
+
+namespace abical {
+
+RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian,
+                         const std::vector<int>& param_ids,
+                         double relative_tolerance) {
+  RankAnalysis out;
+  const int p = static_cast<int>(jacobian.cols());
+  out.num_params = p;
+  if (p == 0) return out;
+  Eigen::MatrixXd j = jacobian;
+  for (int c = 0; c < p; ++c) {
+    const double n = j.col(c).norm();
+    if (n > 0.0) j.col(c) /= n;
+  }
+  // A tall matrix padded to at least p rows so the SVD returns p singular
+  // values even when there are fewer observations than parameters.
+  if (j.rows() < p) {
+    Eigen::MatrixXd padded = Eigen::MatrixXd::Zero(p, p);
+    padded.topRows(j.rows()) = j;
+    j = padded;
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeFullV);
+  out.singular_values = svd.singularValues();
+  const double smax = out.singular_values[0];
+  int rank = 0;
+  for (int i = 0; i < p; ++i) {
+    if (out.singular_values[i] > relative_tolerance * smax) ++rank;
+  }
+  out.rank = rank;
+  out.condition_number = rank == p ? smax / out.singular_values[p - 1]
+                                   : std::numeric_limits<double>::infinity();
+  for (int i = rank; i < p; ++i) {
+    NullDirection d;
+    const Eigen::VectorXd v = svd.matrixV().col(i);
+    for (int c = 0; c < p; ++c) {
+      if (std::abs(v[c]) > 1e-6) d.components.push_back({param_ids[c], v[c]});
+    }
+    std::sort(d.components.begin(), d.components.end(),
+              [](const auto& a, const auto& b) {
+                return std::abs(a.second) > std::abs(b.second);
+              });
+    out.null_directions.push_back(d);
+  }
+  return out;
+}
+
+std::string DescribeDirection(const NullDirection& d) {
+  std::string s;
+  for (const auto& [id, w] : d.components) {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%s%s %+.2f", s.empty() ? "" : ", ",
+                  ParamName(id), w);
+    s += buf;
+  }
+  return s;
+}
+
+}  // namespace abical

@@ -1,0 +1,295 @@
+#include "abical/result.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Dense>
+#include <yaml-cpp/yaml.h>
+
+#include "abical/io_util.h"
+
+namespace abical {
+namespace {
+
+std::string F(double v) { return FormatDouble(v); }
+
+std::string Quote(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (c == '\n') {
+      o += "\\n";
+      continue;
+    }
+    o += c;
+  }
+  return o + "\"";
+}
+
+void WriteMatrix(std::ostringstream& o, const Eigen::MatrixXd& m, const std::string& indent) {
+  o << "\n";
+  for (int i = 0; i < m.rows(); ++i) {
+    o << indent << "- [";
+    for (int j = 0; j < m.cols(); ++j) o << (j ? ", " : "") << F(m(i, j));
+    o << "]\n";
+  }
+}
+
+std::string Row3(const Eigen::Vector3d& v) {
+  return "[" + F(v[0]) + ", " + F(v[1]) + ", " + F(v[2]) + "]";
+}
+
+}  // namespace
+
+int CalibrationResult::IndexOf(int id) const {
+  for (size_t i = 0; i < estimated.size(); ++i)
+    if (estimated[i] == id) return static_cast<int>(i);
+  return -1;
+}
+
+double CalibrationResult::Sigma(int id) const {
+  const int i = IndexOf(id);
+  if (i < 0 || i >= cov_estimated.rows()) return 0.0;
+  return std::sqrt(std::max(0.0, cov_estimated(i, i)));
+}
+
+std::string ResultToYaml(const CalibrationResult& r) {
+  std::ostringstream o;
+  o << "abical_result: 1\n";
+  o << "model: " << r.model << "\n";
+  o << "output_unit: " << Quote(r.output_unit) << "\n";
+  o << "nominal_scale: " << F(r.nominal_scale) << "\n";
+  o << "parameters:   # estimated; angles in rad, bias in output units, scale in output units/g\n";
+  for (size_t i = 0; i < r.estimated.size(); ++i) {
+    const int id = r.estimated[i];
+    o << "  " << ParamName(id) << ": {value: " << F(r.calibration.Get(id))
+      << ", sigma: " << F(r.Sigma(id)) << "}\n";
+  }
+  o << "held:";
+  if (r.held.empty()) o << " {}";
+  o << "\n";
+  for (int id : r.held) o << "  " << ParamName(id) << ": " << F(r.calibration.Get(id)) << "\n";
+  o << "K:";
+  WriteMatrix(o, r.K, "  ");
+  o << "K_inv:";
+  WriteMatrix(o, r.K_inv, "  ");
+  o << "bias: " << Row3(Eigen::Vector3d(r.calibration.bias[0], r.calibration.bias[1],
+                                        r.calibration.bias[2]))
+    << "\n";
+  o << "covariance:\n  names: [";
+  for (size_t i = 0; i < r.estimated.size(); ++i)
+    o << (i ? ", " : "") << ParamName(r.estimated[i]);
+  o << "]\n  estimated:";
+  WriteMatrix(o, r.cov_estimated, "    ");
+  o << "  predicted:";
+  WriteMatrix(o, r.cov_predicted, "    ");
+  o << "  max_sigma_rel_diff: " << F(r.sigma_rel_diff) << "   # max |sigma_est/sigma_pred - 1|\n";
+  o << "fit:\n";
+  o << "  positions: " << r.fit.positions << "\n";
+  o << "  samples: " << r.fit.samples << "\n";
+  o << "  dof: " << r.fit.dof << "\n";
+  o << "  rms: " << Row3(r.fit.rms) << "\n";
+  o << "  noise_sigma: " << Row3(r.fit.noise_sigma) << "\n";
+  o << "  chi2: " << F(r.fit.chi2) << "\n";
+  o << "  p_value: " << F(r.fit.p_value) << "\n";
+  o << "  sigma_source: " << r.fit.sigma_source << "\n";
+  if (r.solver.used) {
+    o << "  solver:\n";
+    o << "    termination: " << r.solver.termination << "\n";
+    o << "    message: " << Quote(r.solver.message) << "\n";
+    o << "    iterations: " << r.solver.iterations << "\n";
+    o << "    initial_cost: " << F(r.solver.initial_cost) << "\n";
+    o << "    final_cost: " << F(r.solver.final_cost) << "\n";
+  }
+  o << "residuals:   # observed - model per position; normalized in sigma\n";
+  for (const auto& p : r.residuals) {
+    o << "  - {position: " << Quote(p.label) << ", tilt_deg: " << F(p.tilt_deg)
+      << ", rotary_deg: " << F(p.rotary_deg) << ", samples: " << p.count
+      << ", residual: " << Row3(p.residual) << ", normalized: " << Row3(p.normalized)
+      << ", norm: " << F(p.norm) << ", outlier: " << (p.outlier ? "true" : "false") << "}\n";
+  }
+  o << "outliers: [";
+  bool first = true;
+  for (const auto& p : r.residuals) {
+    if (!p.outlier) continue;
+    o << (first ? "" : ", ") << Quote(p.label);
+    first = false;
+  }
+  o << "]\n";
+  o << "warnings:";
+  if (r.warnings.empty()) o << " []";
+  o << "\n";
+  for (const auto& w : r.warnings) o << "  - " << Quote(w) << "\n";
+  return o.str();
+}
+
+namespace {
+
+Status ReadMatrix(const YAML::Node& n, int rows, int cols, Eigen::MatrixXd* m,
+                  const std::string& what) {
+  if (!n || !n.IsSequence() || static_cast<int>(n.size()) != rows) {
+    return InvalidInput(what + ": expected a list of " + std::to_string(rows) + " rows");
+  }
+  m->resize(rows, cols);
+  for (int i = 0; i < rows; ++i) {
+    if (!n[i].IsSequence() || static_cast<int>(n[i].size()) != cols) {
+      return InvalidInput(what + ": row " + std::to_string(i + 1) + " must have " +
+                          std::to_string(cols) + " numbers");
+    }
+    for (int j = 0; j < cols; ++j) (*m)(i, j) = n[i][j].as<double>();
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    return InvalidInput(source + ":" + std::to_string(e.mark.line + 1) + ":" +
+                        std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
+  }
+  if (!root.IsMap() || !root["abical_result"]) {
+    return InvalidInput(source + ": not an abical result file (no 'abical_result' key)");
+  }
+  CalibrationResult r;
+  try {
+    r.model = root["model"] ? root["model"].as<std::string>() : "linear";
+    if (root["output_unit"]) r.output_unit = root["output_unit"].as<std::string>();
+    if (root["nominal_scale"]) r.nominal_scale = root["nominal_scale"].as<double>();
+    const YAML::Node params = root["parameters"];
+    if (!params || !params.IsMap()) {
+      return InvalidInput(source + ": missing 'parameters' map");
+    }
+    for (const auto& kv : params) {
+      auto id = ParamIdFromName(kv.first.Scalar());
+      if (!id) {
+        return InvalidInput(source + ":" + std::to_string(kv.first.Mark().line + 1) +
+                            ": unknown parameter '" + kv.first.Scalar() + "'");
+      }
+      if (!kv.second.IsMap() || !kv.second["value"]) {
+        return InvalidInput(source + ":" + std::to_string(kv.second.Mark().line + 1) +
+                            ": parameter '" + kv.first.Scalar() + "' needs {value, sigma}");
+      }
+      r.calibration.Set(*id, kv.second["value"].as<double>());
+      r.estimated.push_back(*id);
+    }
+    if (const YAML::Node held = root["held"]; held && held.IsMap()) {
+      for (const auto& kv : held) {
+        auto id = ParamIdFromName(kv.first.Scalar());
+        if (!id) {
+          return InvalidInput(source + ":" + std::to_string(kv.first.Mark().line + 1) +
+                              ": unknown held parameter '" + kv.first.Scalar() + "'");
+        }
+        r.calibration.Set(*id, kv.second.as<double>());
+        r.held.push_back(*id);
+      }
+    }
+    const int n = static_cast<int>(r.estimated.size());
+    const YAML::Node cov = root["covariance"];
+    if (cov && cov.IsMap()) {
+      if (const YAML::Node names = cov["names"]) {
+        if (!names.IsSequence() || static_cast<int>(names.size()) != n) {
+          return InvalidInput(source + ": covariance.names must list the " +
+                              std::to_string(n) + " estimated parameters");
+        }
+        for (int i = 0; i < n; ++i) {
+          if (names[i].as<std::string>() != ParamName(r.estimated[i])) {
+            return InvalidInput(source + ": covariance.names[" + std::to_string(i) + "] is '" +
+                                names[i].as<std::string>() + "', expected '" +
+                                ParamName(r.estimated[i]) + "' (the order of 'parameters')");
+          }
+        }
+      }
+      Status s = ReadMatrix(cov["estimated"], n, n, &r.cov_estimated,
+                            source + ": covariance.estimated");
+      if (!s.ok()) return s;
+      if (cov["max_sigma_rel_diff"]) r.sigma_rel_diff = cov["max_sigma_rel_diff"].as<double>();
+      if (cov["predicted"]) {
+        s = ReadMatrix(cov["predicted"], n, n, &r.cov_predicted, source + ": covariance.predicted");
+        if (!s.ok()) return s;
+      }
+    } else {
+      // No covariance: use the sigmas alone.
+      r.cov_estimated = Eigen::MatrixXd::Zero(n, n);
+      for (int i = 0; i < n; ++i) {
+        const YAML::Node sg = params[ParamName(r.estimated[i])]["sigma"];
+        const double s = sg ? sg.as<double>() : 0.0;
+        r.cov_estimated(i, i) = s * s;
+      }
+    }
+    for (int i = 0; i < r.cov_estimated.rows(); ++i) {
+      for (int j = 0; j < r.cov_estimated.cols(); ++j) {
+        if (!std::isfinite(r.cov_estimated(i, j))) {
+          return InvalidInput(source + ": covariance.estimated has a non-finite entry");
+        }
+      }
+    }
+    for (int id = 0; id < kNumParams; ++id) {
+      if (!std::isfinite(r.calibration.Get(id))) {
+        return InvalidInput(source + ": parameter '" + ParamName(id) + "' is not finite");
+      }
+    }
+    r.K = KFromCalibration(r.calibration);
+    if (std::abs(r.K.determinant()) < 1e-300) {
+      return InvalidInput(source + ": the calibration's K matrix is singular");
+    }
+    r.K_inv = r.K.inverse();
+    if (const YAML::Node fit = root["fit"]; fit && fit.IsMap()) {
+      if (fit["positions"]) r.fit.positions = fit["positions"].as<int>();
+      if (fit["samples"]) r.fit.samples = fit["samples"].as<long>();
+      if (fit["dof"]) r.fit.dof = fit["dof"].as<int>();
+      if (fit["chi2"]) r.fit.chi2 = fit["chi2"].as<double>();
+      if (fit["p_value"]) r.fit.p_value = fit["p_value"].as<double>();
+      if (fit["sigma_source"]) r.fit.sigma_source = fit["sigma_source"].as<std::string>();
+      for (const char* key : {"rms", "noise_sigma"}) {
+        const YAML::Node v = fit[key];
+        if (v && v.IsSequence() && v.size() == 3) {
+          Eigen::Vector3d x(v[0].as<double>(), v[1].as<double>(), v[2].as<double>());
+          if (std::string(key) == "rms") r.fit.rms = x; else r.fit.noise_sigma = x;
+        }
+      }
+      if (const YAML::Node s = fit["solver"]; s && s.IsMap()) {
+        r.solver.used = true;
+        if (s["termination"]) r.solver.termination = s["termination"].as<std::string>();
+        if (s["message"]) r.solver.message = s["message"].as<std::string>();
+        if (s["iterations"]) r.solver.iterations = s["iterations"].as<int>();
+        if (s["initial_cost"]) r.solver.initial_cost = s["initial_cost"].as<double>();
+        if (s["final_cost"]) r.solver.final_cost = s["final_cost"].as<double>();
+      }
+    }
+    if (const YAML::Node res = root["residuals"]; res && res.IsSequence()) {
+      for (const auto& item : res) {
+        PositionResidual p;
+        p.label = item["position"].as<std::string>();
+        p.tilt_deg = item["tilt_deg"].as<double>();
+        p.rotary_deg = item["rotary_deg"].as<double>();
+        if (item["samples"]) p.count = item["samples"].as<long>();
+        for (int i = 0; i < 3; ++i) {
+          p.residual[i] = item["residual"][i].as<double>();
+          p.normalized[i] = item["normalized"][i].as<double>();
+        }
+        if (item["norm"]) p.norm = item["norm"].as<double>();
+        if (item["outlier"]) p.outlier = item["outlier"].as<bool>();
+        r.residuals.push_back(p);
+      }
+    }
+    if (const YAML::Node w = root["warnings"]; w && w.IsSequence()) {
+      for (const auto& item : w) r.warnings.push_back(item.as<std::string>());
+    }
+  } catch (const YAML::Exception& e) {
+    return InvalidInput(source + ":" + std::to_string(e.mark.line + 1) +
+                        ": a value of the wrong type or shape: " + e.msg);
+  }
+  return r;
+}
+
+Expected<CalibrationResult> LoadResultFile(const std::string& path) {
+  auto text = ReadWholeFile(path);
+  if (!text.ok()) return text.status();
+  return ParseResultYaml(*text, path);
+}
+
+}  // namespace abical

@@ -1,0 +1,129 @@
+#include "abical/simulate.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "abical/io_util.h"
+#include "abical/stats.h"
+
+namespace abical {
+
+Expected<Calibration> ParseTruthYaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    return InvalidInput(source + ":" + std::to_string(e.mark.line + 1) + ":" +
+                        std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
+  }
+  if (!root.IsMap()) return InvalidInput(source + ": a truth file is a map of parameter names to values");
+  Calibration c;
+  std::vector<std::string> errors;
+  for (const auto& kv : root) {
+    const std::string key = kv.first.Scalar();
+    const std::string where = source + ":" + std::to_string(kv.first.Mark().line + 1);
+    if (key == "abical_truth") continue;
+    auto id = ParamIdFromName(key);
+    if (!id) {
+      errors.push_back(where + ": unknown parameter '" + key + "' (MODEL.md names)");
+      continue;
+    }
+    double v = 0.0;
+    try {
+      v = kv.second.as<double>();
+    } catch (const YAML::Exception&) {
+      errors.push_back(where + ": '" + key + "' must be a number");
+      continue;
+    }
+    if (!std::isfinite(v)) {
+      errors.push_back(where + ": '" + key + "' must be finite");
+      continue;
+    }
+    c.Set(*id, v);
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (c.scale[i] == 0.0) errors.push_back(source + ": scale_" + "xyz"[i] + " must not be 0");
+  }
+  if (!errors.empty()) return InvalidInput(JoinLines(errors));
+  return c;
+}
+
+Expected<Calibration> LoadTruthFile(const std::string& path) {
+  auto text = ReadWholeFile(path);
+  if (!text.ok()) return text.status();
+  return ParseTruthYaml(*text, path);
+}
+
+std::string TruthToYaml(const Calibration& truth) {
+  std::string s;
+  for (int id = 0; id < kNumParams; ++id) {
+    s += std::string(ParamName(id)) + ": " + FormatDouble(truth.Get(id)) + "\n";
+  }
+  return s;
+}
+
+namespace {
+
+// Calls on_sample(position index, sample index, v) in file order.
+template <typename Fn>
+void Generate(const Calibration& truth, const Scheme& scheme, const SimulationOptions& o,
+              Fn&& on_sample) {
+  NormalRng rng(o.seed);
+  const double sa = o.angle_sigma_arcsec * kArcsecToRad;
+  for (size_t k = 0; k < scheme.positions.size(); ++k) {
+    const Position& p = scheme.positions[k];
+    const double dt = sa * rng.Normal();
+    const double dr = sa * rng.Normal();
+    const Eigen::Vector3d clean = PredictOutput<double>(
+        truth.bias.data(), truth.scale.data(), truth.mis.data(), truth.k2.data(),
+        truth.table.data(), p.tilt_deg * kDegToRad + dt, p.rotary_deg * kDegToRad + dr);
+    for (int s = 0; s < o.samples_per_position; ++s) {
+      Eigen::Vector3d v;
+      for (int i = 0; i < 3; ++i) v[i] = clean[i] + o.sigma * rng.Normal();
+      on_sample(k, s, v);
+    }
+  }
+}
+
+}  // namespace
+
+std::string SimulateCsv(const Calibration& truth, const Scheme& scheme,
+                        const SimulationOptions& o) {
+  std::string out = "position,tilt_deg,rotary_deg,time_s,vx,vy,vz\n";
+  long sample = 0;
+  Generate(truth, scheme, o, [&](size_t k, int, const Eigen::Vector3d& v) {
+    const Position& p = scheme.positions[k];
+    out += std::to_string(k + 1) + "," + FormatDouble(p.tilt_deg) + "," +
+           FormatDouble(p.rotary_deg) + "," +
+           FormatDouble(static_cast<double>(sample++) / o.sample_rate_hz) + "," +
+           FormatDouble(v[0]) + "," + FormatDouble(v[1]) + "," + FormatDouble(v[2]) + "\n";
+  });
+  return out;
+}
+
+Dataset SimulateDataset(const Calibration& truth, const Scheme& scheme,
+                        const SimulationOptions& o) {
+  Dataset d;
+  d.source = "simulated";
+  std::vector<RunningStats> stats(scheme.positions.size());
+  Generate(truth, scheme, o,
+           [&](size_t k, int, const Eigen::Vector3d& v) { stats[k].Add(v); });
+  for (size_t k = 0; k < scheme.positions.size(); ++k) {
+    PositionData p;
+    p.label = std::to_string(k + 1);
+    p.tilt_deg = scheme.positions[k].tilt_deg;
+    p.rotary_deg = scheme.positions[k].rotary_deg;
+    p.count = stats[k].count;
+    p.mean = stats[k].mean;
+    p.stddev = stats[k].Stddev();
+    p.temp_mean_c = p.temp_min_c = p.temp_max_c = NAN;
+    p.time_first_s = p.time_last_s = NAN;
+    d.positions.push_back(p);
+    d.total_samples += p.count;
+  }
+  return d;
+}
+
+}  // namespace abical

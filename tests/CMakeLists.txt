@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per *_test.cc (so a helper adding a test touches no
+# list), all sharing one small support library.
+file(GLOB ABICAL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+add_library(abical_test_support STATIC test_support.cc)
+target_link_libraries(abical_test_support PUBLIC abical::abical GTest::gtest)
+target_compile_definitions(abical_test_support PUBLIC
+  ABICAL_CLI="$<TARGET_FILE:abical_cli>"
+  ABICAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  ABICAL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+foreach(src ${ABICAL_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE abical_test_support GTest::gtest_main)
+  add_dependencies(${name} abical_cli)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()

@@ -1,0 +1,120 @@
+#include "abical/model.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "abical/jacobian.h"
+#include "abical/stats.h"
+#include "test_support.h"
+
+namespace abical {
+namespace {
+
+constexpr double kExact = 1e-14;  // double-precision round-off of a few operations
+
+TEST(Model, HomePositionSeesOneGAlongY) {
+  const Calibration ideal;
+  const Eigen::Vector3d f = SpecificForceBody(ideal, 0.0, 0.0);
+  EXPECT_NEAR(f[0], 0.0, kExact);
+  EXPECT_NEAR(f[1], 1.0, kExact);
+  EXPECT_NEAR(f[2], 0.0, kExact);
+}
+
+TEST(Model, TiltAndRotaryFollowMODEL) {
+  const Calibration ideal;
+  // Rx(90)^T (0,1,0) = (0, 0, -1): body z points down.
+  Eigen::Vector3d f = SpecificForceBody(ideal, 90.0, 0.0);
+  EXPECT_NEAR(f[2], -1.0, kExact);
+  // Rz(90)^T (0,1,0) = (1, 0, 0).
+  f = SpecificForceBody(ideal, 0.0, 90.0);
+  EXPECT_NEAR(f[0], 1.0, kExact);
+  EXPECT_NEAR(f[1], 0.0, kExact);
+}
+
+TEST(Model, SpecificForceIsAUnitVectorWithTableErrors) {
+  Calibration c;
+  c.table = {1e-4, -2e-4, 3e-4};
+  for (double t : {0.0, 35.0, 123.0, 270.0})
+    for (double r : {0.0, 45.0, 200.0})
+      EXPECT_NEAR(SpecificForceBody(c, t, r).norm(), 1.0, kExact);
+}
+
+TEST(Model, InputAxesMatchTheFormulas) {
+  const double m[6] = {0.01, -0.02, 0.03, 0.015, -0.025, 0.005};
+  const Eigen::Matrix3d u = InputAxes(m);
+  EXPECT_NEAR(u(0, 0), std::cos(0.01) * std::cos(-0.02), kExact);
+  EXPECT_NEAR(u(1, 0), std::sin(0.03) * std::cos(0.015), kExact);
+  EXPECT_NEAR(u(2, 1), std::sin(0.005), kExact);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(u.row(i).norm(), 1.0, kExact);
+}
+
+TEST(Model, KRoundTripIsExact) {
+  NormalRng rng(7);
+  for (int trial = 0; trial < 100; ++trial) {
+    Calibration c;
+    for (int i = 0; i < 3; ++i) {
+      c.scale[i] = 0.5 + rng.Uniform() * 3.0;
+      c.bias[i] = rng.Normal() * 0.01;
+    }
+    // Angles up to a few degrees: no small-angle approximation anywhere.
+    for (double& m : c.mis) m = rng.Normal() * 0.05;
+    Calibration back;
+    ASSERT_TRUE(CalibrationFromK(KFromCalibration(c), Eigen::Vector3d(c.bias.data()), &back));
+    for (int id = 0; id < kNumTriadLinear; ++id) {
+      EXPECT_NEAR(back.Get(id), c.Get(id), 1e-13 * std::max(1.0, std::abs(c.Get(id))))
+          << ParamName(id);
+    }
+  }
+}
+
+TEST(Model, ZeroRowOfKIsRefused) {
+  Eigen::Matrix3d k = Eigen::Matrix3d::Identity();
+  k.row(1).setZero();
+  Calibration c;
+  EXPECT_FALSE(CalibrationFromK(k, Eigen::Vector3d::Zero(), &c));
+}
+
+TEST(Model, CorrectReadingInvertsTheModelExactlyWithK2) {
+  Calibration c = test::QuartzFlexTruth();
+  c.k2 = {3e-4, -2e-4, 5e-4};
+  for (double t : {0.0, 35.26, 150.0})
+    for (double r : {0.0, 90.0, 222.0}) {
+      const Eigen::Vector3d f = SpecificForceBody(c, t, r);
+      const Eigen::Vector3d a = CorrectReading(c, PredictOutput(c, t, r));
+      EXPECT_LT((a - f).norm(), 1e-13);
+    }
+}
+
+TEST(Model, NamesRoundTrip) {
+  for (int id = 0; id < kNumParams; ++id) {
+    auto back = ParamIdFromName(ParamName(id));
+    ASSERT_TRUE(back.has_value());
+    EXPECT_EQ(*back, id);
+    EXPECT_EQ(ParamId(BlockOf(id), IndexInBlock(id)), id);
+  }
+  EXPECT_FALSE(ParamIdFromName("bias_w").has_value());
+}
+
+TEST(Jacobian, MatchesCentralDifferences) {
+  Calibration c = test::QuartzFlexTruth();
+  c.k2 = {1e-3, 2e-3, -1e-3};
+  c.table = {1e-4, 2e-4, -3e-4};
+  const double t = 47.0, r = 123.0;
+  const ModelJacobian j = EvaluateModelJacobian(c, t, r);
+  EXPECT_LT((j.value - PredictOutput(c, t, r)).norm(), kExact);
+  const double h = 1e-6;
+  for (int id = 0; id < kNumParams; ++id) {
+    Calibration a = c, b = c;
+    a.Set(id, c.Get(id) + h);
+    b.Set(id, c.Get(id) - h);
+    const Eigen::Vector3d num = (PredictOutput(a, t, r) - PredictOutput(b, t, r)) / (2 * h);
+    EXPECT_LT((num - j.params.col(id)).norm(), 1e-8) << ParamName(id);
+  }
+  const double hd = h / kDegToRad;
+  const Eigen::Vector3d dt = (PredictOutput(c, t + hd, r) - PredictOutput(c, t - hd, r)) / (2 * h);
+  EXPECT_LT((dt - j.angles.col(0)).norm(), 1e-8);
+}
+
+}  // namespace
+}  // namespace abical
