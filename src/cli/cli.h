@@ -46,6 +46,10 @@ int UsageError(const std::string& command, const std::string& message,
 int RunCalibrate(const std::vector<std::string>& args);
 int RunDesign(const std::vector<std::string>& args);
 int RunSimulate(const std::vector<std::string>& args);
+int RunMonteCarlo(const std::vector<std::string>& args);
+int RunReport(const std::vector<std::string>& args);
+int RunCompare(const std::vector<std::string>& args);
+int RunApply(const std::vector<std::string>& args);
 
 }  // namespace abical::cli
 

@@ -17,6 +17,10 @@ const Command kCommands[] = {
     {"calibrate", abical::cli::RunCalibrate, "fit a calibration to a CSV of positions"},
     {"design", abical::cli::RunDesign, "analyse (or optimise) a position scheme"},
     {"simulate", abical::cli::RunSimulate, "write a simulated calibration run as CSV"},
+    {"montecarlo", abical::cli::RunMonteCarlo, "check reported sigmas against simulated trials"},
+    {"report", abical::cli::RunReport, "write a self-contained HTML report of a result"},
+    {"compare", abical::cli::RunCompare, "compare two calibrations for drift"},
+    {"apply", abical::cli::RunApply, "correct readings: specific force, inclination, toolface"},
 };
 
 void PrintHelp(std::ostream& o) {

@@ -1,0 +1,13 @@
+// TODO(issue 4): placeholder until the command lands; it refuses to run.
+#include <iostream>
+
+#include "cli.h"
+
+namespace abical::cli {
+
+int RunApply(const std::vector<std::string>&) {
+  std::cerr << "abical apply: not available in this build yet\n";
+  return 2;
+}
+
+}  // namespace abical::cli
