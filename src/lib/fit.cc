@@ -19,7 +19,8 @@
 namespace abical {
 namespace {
 
-// r_k = L_k^-1 (v(theta_k, psi_k; bias, scale, mis, k2, table) - vbar_k)
+// r_k = W_k (v(theta_k, psi_k; bias, scale, mis, k2, table) - vbar_k),
+// W_k = L_k^-1 with Sigma_k = L_k L_k^T (lower triangular).
 struct PositionCost {
   PositionCost(double tilt_rad, double rotary_rad, const Eigen::Vector3d& mean,
                const Eigen::Matrix3d& sqrt_info)
@@ -29,9 +30,11 @@ struct PositionCost {
   bool operator()(const T* bias, const T* scale, const T* mis, const T* k2, const T* table,
                   T* residual) const {
     const Vec3<T> v = PredictOutput(bias, scale, mis, k2, table, T(tilt_rad), T(rotary_rad));
-    const Vec3<T> d = v - mean.cast<T>();
-    Eigen::Map<Vec3<T>> r(residual);
-    r = sqrt_info.cast<T>() * d;
+    const T d[3] = {v[0] - mean[0], v[1] - mean[1], v[2] - mean[2]};
+    // W is lower triangular and holds doubles: scalar products, no Jet x Jet.
+    residual[0] = sqrt_info(0, 0) * d[0];
+    residual[1] = sqrt_info(1, 0) * d[0] + sqrt_info(1, 1) * d[1];
+    residual[2] = sqrt_info(2, 0) * d[0] + sqrt_info(2, 1) * d[1] + sqrt_info(2, 2) * d[2];
     return true;
   }
 
@@ -48,26 +51,53 @@ struct PositionCost {
   const Eigen::Matrix3d sqrt_info;
 };
 
-// L^-1 for Sigma = L L^T.
-Eigen::Matrix3d SqrtInformation(const Eigen::Matrix3d& cov) {
+// W = L^-1 for Sigma = L L^T; false when Sigma is not positive definite.
+bool SqrtInformation(const Eigen::Matrix3d& cov, Eigen::Matrix3d* w) {
   Eigen::LLT<Eigen::Matrix3d> llt(cov);
-  return llt.matrixL().solve(Eigen::Matrix3d::Identity());
+  if (llt.info() != Eigen::Success) return false;
+  *w = llt.matrixL().solve(Eigen::Matrix3d::Identity());
+  w->triangularView<Eigen::StrictlyUpper>().setZero();
+  return true;
 }
 
-// The whitened Jacobian over `ids` (rows: 3 per position).
+std::vector<Eigen::Matrix3d> SqrtInformations(const std::vector<Eigen::Matrix3d>& cov) {
+  std::vector<Eigen::Matrix3d> w(cov.size());
+  for (size_t k = 0; k < cov.size(); ++k) {
+    if (!SqrtInformation(cov[k], &w[k])) w[k].setZero();
+  }
+  return w;
+}
+
+// The whitened Jacobian over all kNumParams parameters (rows: 3 per position).
 Eigen::MatrixXd WhitenedJacobian(const std::vector<Position>& positions,
-                                 const std::vector<Eigen::Matrix3d>& noise_cov,
-                                 const Calibration& at, const std::vector<int>& ids) {
-  Eigen::MatrixXd j(3 * positions.size(), ids.size());
+                                 const std::vector<Eigen::Matrix3d>& sqrt_info,
+                                 const Calibration& at) {
+  Eigen::MatrixXd j(3 * positions.size(), kNumParams);
   for (size_t k = 0; k < positions.size(); ++k) {
     const ModelJacobian mj =
         EvaluateModelJacobian(at, positions[k].tilt_deg, positions[k].rotary_deg);
-    const Eigen::Matrix3d w = SqrtInformation(noise_cov[k]);
-    for (size_t c = 0; c < ids.size(); ++c) {
-      j.block<3, 1>(3 * k, c) = w * mj.params.col(ids[c]);
-    }
+    j.middleRows<3>(3 * k) = sqrt_info[k] * mj.params;
   }
   return j;
+}
+
+Eigen::MatrixXd Columns(const Eigen::MatrixXd& j, const std::vector<int>& ids) {
+  Eigen::MatrixXd out(j.rows(), ids.size());
+  for (size_t c = 0; c < ids.size(); ++c) out.col(c) = j.col(ids[c]);
+  return out;
+}
+
+// The rank of the columns `ids` of `j`. The SVD runs on the p x p factor R of
+// j = Q R (same singular values and right vectors, same column norms), which
+// is far cheaper than on the tall j.
+RankAnalysis RankOf(const Eigen::MatrixXd& j, const std::vector<int>& ids) {
+  const Eigen::MatrixXd js = Columns(j, ids);
+  const int p = static_cast<int>(ids.size());
+  if (js.rows() <= p) return AnalyzeRank(js, ids);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(js);
+  const Eigen::MatrixXd r =
+      qr.matrixQR().topRows(p).triangularView<Eigen::Upper>().toDenseMatrix();
+  return AnalyzeRank(r, ids);
 }
 
 std::string Hint(int id) {
@@ -83,13 +113,18 @@ std::string Hint(int id) {
   }
 }
 
+// Components of a null direction below this fraction of its largest are not
+// named: near-identity misalignments make the scale directions lean on the
+// angles by ~1e-4, which would only clutter the message.
+constexpr double kNamedComponentFraction = 0.05;
+
 std::string Refusal(int id, const NullDirection& d) {
   std::vector<int> others;
   bool all_scales = true;
   double top = 0.0;
-  for (const auto& [pid_, w] : d.components) top = std::max(top, std::abs(w));
+  for (const auto& [p, w] : d.components) top = std::max(top, std::abs(w));
   for (const auto& [p, w] : d.components) {
-    if (p == id || std::abs(w) < 0.05 * top) continue;
+    if (p == id || std::abs(w) < kNamedComponentFraction * top) continue;
     others.push_back(p);
     all_scales &= BlockOf(p) == Block::kScale;
   }
@@ -103,15 +138,31 @@ std::string Refusal(int id, const NullDirection& d) {
          "; " + Hint(id) + " or hold it (--hold-unobservable)";
 }
 
-ceres::LossFunction* MakeLoss(const RobustOptions& r) {
-  if (r.loss == "huber") return new ceres::HuberLoss(r.loss_scale);
-  if (r.loss == "cauchy") return new ceres::CauchyLoss(r.loss_scale);
+std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& loss, double scale) {
+  if (loss == "huber") return std::make_unique<ceres::HuberLoss>(scale);
+  if (loss == "cauchy") return std::make_unique<ceres::CauchyLoss>(scale);
   return nullptr;
 }
 
-std::string TerminationName(ceres::TerminationType t) {
-  return ceres::TerminationTypeToString(t);
+Status NotConverged(const std::string& source, const ceres::Solver::Summary& s) {
+  return Status(StatusCode::kNotConverged,
+                source + ": the nonlinear fit did not converge (" +
+                    ceres::TerminationTypeToString(s.termination_type) + "): " + s.message);
 }
+
+// Inverse of a symmetric positive definite matrix; false when it is not.
+bool InverseSpd(const Eigen::MatrixXd& m, Eigen::MatrixXd* inv) {
+  Eigen::LLT<Eigen::MatrixXd> llt(m);
+  if (llt.info() != Eigen::Success) return false;
+  *inv = llt.solve(Eigen::MatrixXd::Identity(m.rows(), m.cols()));
+  *inv = 0.5 * (*inv + inv->transpose());
+  return true;
+}
+
+// Eigenvalues of a residual covariance below this fraction of its largest
+// are directions the fit has absorbed completely (leverage 1): they carry no
+// residual and are left out of the Mahalanobis norm.
+constexpr double kResidualNullFraction = 1e-12;
 
 }  // namespace
 
@@ -119,25 +170,41 @@ ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
                                       const std::vector<Eigen::Matrix3d>& noise_cov,
                                       const Calibration& at, const std::vector<int>& requested) {
   ObservabilityCheck out;
+  const Eigen::MatrixXd j = WhitenedJacobian(positions, SqrtInformations(noise_cov), at);
   std::vector<int> core, optional;
-  for (int id : requested) (id < kNumTriadLinear ? core : optional).push_back(id);
+  for (int id : requested) {
+    std::vector<int>& list = id < kNumTriadLinear ? core : optional;
+    if (std::find(list.begin(), list.end(), id) == list.end()) list.push_back(id);
+  }
   std::sort(core.begin(), core.end());
-  out.free = core;
-  RankAnalysis base =
-      AnalyzeRank(WhitenedJacobian(positions, noise_cov, at, core), core);
+
+  // The common case first: everything requested is separable.
+  std::vector<int> all = core;
+  all.insert(all.end(), optional.begin(), optional.end());
+  std::sort(all.begin(), all.end());
+  RankAnalysis ra_all = RankOf(j, all);
+  if (ra_all.FullRank()) {
+    out.free = all;
+    out.analysis = ra_all;
+    return out;
+  }
+
+  // Otherwise add the optional parameters one at a time to the 12, so that
+  // each refusal names its parameter and what it is confounded with.
+  RankAnalysis base = RankOf(j, core);
   if (!base.FullRank()) {
     for (const NullDirection& d : base.null_directions) {
       out.messages.push_back("these positions cannot separate " + DescribeDirection(d));
     }
     out.analysis = base;
-    for (int id : core) out.unobservable.push_back(id);
-    out.free.clear();
+    out.unobservable = core;
     return out;
   }
+  out.free = core;
   for (int id : optional) {
     std::vector<int> trial = out.free;
     trial.push_back(id);
-    RankAnalysis ra = AnalyzeRank(WhitenedJacobian(positions, noise_cov, at, trial), trial);
+    RankAnalysis ra = RankOf(j, trial);
     if (ra.FullRank()) {
       out.free = trial;
     } else {
@@ -146,7 +213,7 @@ ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
     }
   }
   std::sort(out.free.begin(), out.free.end());
-  out.analysis = AnalyzeRank(WhitenedJacobian(positions, noise_cov, at, out.free), out.free);
+  out.analysis = RankOf(j, out.free);
   return out;
 }
 
@@ -159,7 +226,7 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   auto linear = FitLinear(data, lo);
   if (!linear.ok()) return linear.status();
 
-  // The start: the linear solution, with held values for what it lacks.
+  // The start: the linear solution, with the configured values for what it lacks.
   Calibration cal = linear->calibration;
   for (const auto& [id, v] : options.held) cal.Set(id, v);
   std::vector<int> requested;
@@ -175,13 +242,14 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   if (!noise.ok()) return noise.status();
   std::vector<Eigen::Matrix3d> cov = noise->cov;
   const bool from_residuals = noise->from_residuals;
-  if (from_residuals) {
-    // Per-axis sigma from the linear fit's residuals (RSS / (n - 4)).
-    for (int k = 0; k < n; ++k) {
-      Eigen::Vector3d s = linear->fit.noise_sigma;
-      cov[k] = s.cwiseProduct(s).asDiagonal();
-    }
-  }
+  // Single-row positions: the sigma of each axis comes from the residuals,
+  // first the linear fit's (RSS / (n - 4)), then the full fit's own.
+  Eigen::Vector3d residual_sigma = linear->fit.noise_sigma;
+  auto residual_cov = [&]() {
+    const Eigen::Vector3d var = residual_sigma.cwiseProduct(residual_sigma);
+    for (int k = 0; k < n; ++k) cov[k] = var.asDiagonal();
+  };
+  if (from_residuals) residual_cov();
 
   ObservabilityCheck obs = CheckObservability(positions, cov, cal, requested);
   CalibrationResult out;
@@ -196,10 +264,11 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
     }
   }
   const std::vector<int>& free = obs.free;
-  const int dof = 3 * n - static_cast<int>(free.size());
+  const int p = static_cast<int>(free.size());
+  const int dof = 3 * n - p;
   if (dof < 0) {
-    return InvalidInput(data.source + ": " + std::to_string(free.size()) +
-                        " parameters from " + std::to_string(3 * n) + " measurements");
+    return InvalidInput(data.source + ": " + std::to_string(p) + " parameters from " +
+                        std::to_string(3 * n) + " measurements");
   }
   if (from_residuals && dof == 0) {
     return InvalidInput(data.source + ": single-row positions with no degrees of freedom left: "
@@ -213,106 +282,122 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
     }
   }
   std::sort(out.held.begin(), out.held.end());
+  std::vector<bool> is_free(kNumParams, false);
+  for (int id : free) is_free[id] = true;
 
-  auto solve = [&](const std::vector<Eigen::Matrix3d>& obs_cov, Calibration* c,
-                   ceres::Solver::Summary* summary, std::unique_ptr<ceres::Problem>* keep) {
-    ceres::Problem::Options po;
-    auto problem = std::make_unique<ceres::Problem>(po);
+  // One Ceres solve from `cal` with the observation covariance `cov`.
+  int iterations = 0;
+  double initial_cost = -1.0;
+  auto solve = [&](const std::string& loss, ceres::Solver::Summary* summary) -> Status {
+    std::vector<Eigen::Matrix3d> w(n);
     for (int k = 0; k < n; ++k) {
-      const PositionData& p = data.positions[k];
-      problem->AddResidualBlock(
-          PositionCost::Create(p.tilt_deg * kDegToRad, p.rotary_deg * kDegToRad, p.mean,
-                               SqrtInformation(obs_cov[k])),
-          MakeLoss(options.robust), c->bias.data(), c->scale.data(), c->mis.data(),
-          c->k2.data(), c->table.data());
+      if (!SqrtInformation(cov[k], &w[k])) {
+        return InvalidInput(data.source + ":" + std::to_string(data.positions[k].first_line) +
+                            ": position '" + data.positions[k].label +
+                            "' has an observation covariance that is not positive definite");
+      }
     }
+    ceres::Problem problem;
+    for (int k = 0; k < n; ++k) {
+      const PositionData& d = data.positions[k];
+      problem.AddResidualBlock(
+          PositionCost::Create(d.tilt_deg * kDegToRad, d.rotary_deg * kDegToRad, d.mean, w[k]),
+          MakeLoss(loss, options.robust.loss_scale).release(), cal.bias.data(),
+          cal.scale.data(), cal.mis.data(), cal.k2.data(), cal.table.data());
+    }
+    // What is not estimated is held by Ceres, never by the residual.
     for (int b = 0; b < kNumBlocks; ++b) {
       const Block block = static_cast<Block>(b);
       std::vector<int> held_idx;
       for (int i = 0; i < BlockSize(block); ++i) {
-        const int id = ParamId(block, i);
-        if (std::find(free.begin(), free.end(), id) == free.end()) held_idx.push_back(i);
+        if (!is_free[ParamId(block, i)]) held_idx.push_back(i);
       }
-      double* ptr = c->BlockData(block);
+      double* ptr = cal.BlockData(block);
       if (static_cast<int>(held_idx.size()) == BlockSize(block)) {
-        problem->SetParameterBlockConstant(ptr);
+        problem.SetParameterBlockConstant(ptr);
       } else if (!held_idx.empty()) {
-        problem->SetManifold(ptr, new ceres::SubsetManifold(BlockSize(block), held_idx));
+        problem.SetManifold(ptr, new ceres::SubsetManifold(BlockSize(block), held_idx));
       }
     }
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_QR;
     so.max_num_iterations = options.max_iterations;
+    // Tight: the fit must reproduce the linear solution to ~1e-12 where the
+    // models coincide; the problem is small, so the last iterations are cheap.
     so.function_tolerance = 1e-16;
     so.gradient_tolerance = 1e-16;
     so.parameter_tolerance = 1e-15;
     so.num_threads = options.num_threads;
     so.logging_type = ceres::SILENT;
     so.minimizer_progress_to_stdout = false;
-    ceres::Solve(so, problem.get(), summary);
-    *keep = std::move(problem);
+    ceres::Solve(so, &problem, summary);
+    iterations += static_cast<int>(summary->iterations.size()) - 1;
+    if (initial_cost < 0.0) initial_cost = summary->initial_cost;
+    if (!summary->IsSolutionUsable() || summary->termination_type != ceres::CONVERGENCE) {
+      return NotConverged(data.source, *summary);
+    }
+    return Status::Ok();
   };
 
   ceres::Solver::Summary summary;
-  std::unique_ptr<ceres::Problem> problem;
-  solve(cov, &cal, &summary, &problem);
-  if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE) {
-    return Status(StatusCode::kNotConverged,
-                  data.source + ": the nonlinear fit did not converge (" +
-                      TerminationName(summary.termination_type) + "): " + summary.message);
+  // Cauchy's loss is not convex: from a start that an outlier has dragged
+  // away, every residual can sit in its flat tail. Huber's loss (convex) with
+  // the same scale brings the fit to the inliers first.
+  if (options.robust.loss == "cauchy") {
+    if (Status s = solve("huber", &summary); !s.ok()) return s;
   }
+  if (Status s = solve(options.robust.loss, &summary); !s.ok()) return s;
 
-  // With angle noise the observation covariance depends on the parameters:
-  // evaluate it again at the solution, and solve once more if it moved.
-  if (options.noise.angle_sigma_arcsec > 0.0 && !from_residuals) {
+  // The observation covariance depends on the solution: with angle noise
+  // through the model's sensitivity to the angles, with single-row positions
+  // through the residuals. Evaluate it there and solve once more.
+  if (from_residuals) {
+    Eigen::Vector3d rss = Eigen::Vector3d::Zero();
+    for (int k = 0; k < n; ++k) {
+      const PositionData& d = data.positions[k];
+      const Eigen::Vector3d r = d.mean - PredictOutput(cal, d.tilt_deg, d.rotary_deg);
+      rss += r.cwiseProduct(r);
+    }
+    // Each axis carries a third of the parameters' degrees of freedom.
+    residual_sigma = (rss * 3.0 / static_cast<double>(dof)).cwiseSqrt();
+    residual_cov();
+    if (Status s = solve(options.robust.loss, &summary); !s.ok()) return s;
+  } else if (options.noise.angle_sigma_arcsec > 0.0) {
     auto again = ComputeObservationNoise(data, cal, options.noise);
     if (!again.ok()) return again.status();
     cov = again->cov;
-    solve(cov, &cal, &summary, &problem);
-    if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE) {
-      return Status(StatusCode::kNotConverged,
-                    data.source + ": the nonlinear fit did not converge (" +
-                        TerminationName(summary.termination_type) + "): " + summary.message);
-    }
+    if (Status s = solve(options.robust.loss, &summary); !s.ok()) return s;
   }
 
-  // Covariance from Ceres, over the free parameters.
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::DENSE_SVD;
-  co.num_threads = 1;
-  ceres::Covariance covariance(co);
-  std::vector<const double*> blocks;
-  for (int b = 0; b < kNumBlocks; ++b) {
-    const Block block = static_cast<Block>(b);
-    if (!problem->IsParameterBlockConstant(cal.BlockData(block))) blocks.push_back(cal.BlockData(block));
-  }
-  std::vector<std::pair<const double*, const double*>> pairs;
-  for (size_t i = 0; i < blocks.size(); ++i)
-    for (size_t j = i; j < blocks.size(); ++j) pairs.push_back({blocks[i], blocks[j]});
-  if (!covariance.Compute(pairs, problem.get())) {
-    return Status(StatusCode::kNotConverged,
-                  data.source + ": Ceres could not compute the covariance (rank-deficient at the "
-                                "solution)");
-  }
-  const int p = static_cast<int>(free.size());
-  out.cov_estimated.resize(p, p);
-  for (int a = 0; a < p; ++a) {
-    for (int b = 0; b < p; ++b) {
-      const Block ba = BlockOf(free[a]), bb = BlockOf(free[b]);
-      const int na = BlockSize(ba), nb = BlockSize(bb);
-      std::vector<double> m(na * nb);
-      covariance.GetCovarianceBlock(cal.BlockData(ba), cal.BlockData(bb), m.data());
-      out.cov_estimated(a, b) = m[IndexInBlock(free[a]) * nb + IndexInBlock(free[b])];
+  // Covariance from the whitened Jacobian at the solution. A robust loss
+  // enters through its weights rho'(|e_k|^2) (the normal equations of the
+  // iteratively reweighted fit); `predicted` leaves them out.
+  const std::vector<Eigen::Matrix3d> w = SqrtInformations(cov);
+  const Eigen::MatrixXd jw = Columns(WhitenedJacobian(positions, w, cal), free);
+  const std::unique_ptr<ceres::LossFunction> loss =
+      MakeLoss(options.robust.loss, options.robust.loss_scale);
+  std::vector<Eigen::Vector3d> resid(n), whitened(n);
+  Eigen::VectorXd weight = Eigen::VectorXd::Ones(n);
+  for (int k = 0; k < n; ++k) {
+    const PositionData& d = data.positions[k];
+    resid[k] = d.mean - PredictOutput(cal, d.tilt_deg, d.rotary_deg);
+    whitened[k] = w[k] * resid[k];
+    if (loss) {
+      double rho[3];
+      loss->Evaluate(whitened[k].squaredNorm(), rho);
+      weight[k] = rho[1];
     }
   }
-  out.cov_estimated = 0.5 * (out.cov_estimated + out.cov_estimated.transpose());
-
-  // Prediction from the design and the noise model alone.
-  {
-    auto pred_noise = from_residuals ? noise : ComputeObservationNoise(data, cal, options.noise);
-    std::vector<Eigen::Matrix3d> pc = from_residuals ? cov : pred_noise->cov;
-    const Eigen::MatrixXd j = WhitenedJacobian(positions, pc, cal, free);
-    out.cov_predicted = (j.transpose() * j).inverse();
+  Eigen::MatrixXd info = jw.transpose() * jw;
+  Eigen::MatrixXd info_robust = info;
+  if (loss) {
+    const Eigen::VectorXd rows = weight.replicate(1, 3).transpose().reshaped();
+    info_robust = jw.transpose() * rows.asDiagonal() * jw;
+  }
+  if (!InverseSpd(info, &out.cov_predicted) || !InverseSpd(info_robust, &out.cov_estimated)) {
+    return Unobservable(data.source +
+                        ": the information matrix is singular at the solution: the "
+                        "parameters cannot all be estimated there");
   }
   for (int a = 0; a < p; ++a) {
     const double se = std::sqrt(out.cov_estimated(a, a)), sp = std::sqrt(out.cov_predicted(a, a));
@@ -327,35 +412,48 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   out.K = KFromCalibration(cal);
   out.K_inv = out.K.inverse();
   out.solver.used = true;
-  out.solver.termination = TerminationName(summary.termination_type);
+  out.solver.termination = ceres::TerminationTypeToString(summary.termination_type);
   out.solver.message = summary.message;
-  out.solver.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  out.solver.initial_cost = summary.initial_cost;
+  out.solver.iterations = iterations;       // over every solve above
+  out.solver.initial_cost = initial_cost;   // of the first solve, at the linear start
   out.solver.final_cost = summary.final_cost;
 
-  // Residuals, studentised by their own covariance Sigma_k - J_k C J_k^T.
-  const Eigen::MatrixXd jw = WhitenedJacobian(positions, cov, cal, free);
+  // Residuals, studentised by their own covariance
+  //   R_k = Sigma_k - rho'_k L_k J_k C J_k^T L_k^T   (whitened hat matrix block),
+  // per axis and as the Mahalanobis norm sqrt(r' R_k^-1 r).
   double chi2 = 0.0;
   Eigen::Vector3d ss = Eigen::Vector3d::Zero();
   for (int k = 0; k < n; ++k) {
     const PositionData& d = data.positions[k];
-    const Eigen::Vector3d r = d.mean - PredictOutput(cal, d.tilt_deg, d.rotary_deg);
-    const Eigen::Matrix3d w = SqrtInformation(cov[k]);
-    chi2 += (w * r).squaredNorm();
+    const Eigen::Vector3d& r = resid[k];
+    chi2 += whitened[k].squaredNorm();
     ss += r.cwiseProduct(r);
-    // Whitened hat matrix block: H_kk = J_k (J^T J)^-1 J_k^T.
     const Eigen::MatrixXd jk = jw.middleRows(3 * k, 3);
-    const Eigen::Matrix3d hkk = jk * out.cov_predicted * jk.transpose();
-    const Eigen::Matrix3d l = w.inverse();
-    const Eigen::Matrix3d rc = cov[k] - l * hkk * l.transpose();
+    const Eigen::Matrix3d hkk = weight[k] * (jk * out.cov_estimated * jk.transpose());
+    const Eigen::Matrix3d l = w[k].triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
+    Eigen::Matrix3d rc = cov[k] - l * hkk * l.transpose();
+    rc = 0.5 * (rc + rc.transpose());
     PositionResidual pr;
     pr.label = d.label;
     pr.tilt_deg = d.tilt_deg;
     pr.rotary_deg = d.rotary_deg;
     pr.count = d.count;
     pr.residual = r;
-    for (int i = 0; i < 3; ++i) pr.normalized[i] = rc(i, i) > 1e-30 * cov[k](i, i) ? r[i] / std::sqrt(rc(i, i)) : 0.0;
-    pr.norm = pr.normalized.norm();
+    for (int i = 0; i < 3; ++i) {
+      pr.normalized[i] =
+          rc(i, i) > kResidualNullFraction * cov[k](i, i) ? r[i] / std::sqrt(rc(i, i)) : 0.0;
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(rc);
+    const double top = es.eigenvalues().maxCoeff();
+    double m2 = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const double lambda = es.eigenvalues()[i];
+      if (lambda > kResidualNullFraction * top) {
+        const double c = es.eigenvectors().col(i).dot(r);
+        m2 += c * c / lambda;
+      }
+    }
+    pr.norm = std::sqrt(m2);
     pr.outlier = pr.norm > options.robust.outlier_threshold;
     out.residuals.push_back(pr);
   }
@@ -363,12 +461,12 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   out.fit.samples = data.total_samples;
   out.fit.dof = dof;
   out.fit.rms = (ss / n).cwiseSqrt();
-  out.fit.noise_sigma = linear->fit.noise_sigma;
+  out.fit.noise_sigma = from_residuals ? residual_sigma : linear->fit.noise_sigma;
   out.fit.chi2 = chi2;
   out.fit.p_value = dof > 0 ? Chi2SurvivalFunction(chi2, dof) : 1.0;
   out.fit.sigma_source = from_residuals ? "residuals" : "scatter";
 
-  for (const auto& w : DatasetWarnings(data)) out.warnings.push_back(w);
+  for (const auto& warning : DatasetWarnings(data)) out.warnings.push_back(warning);
   if (!from_residuals && dof > 0 && out.fit.p_value < 1e-3) {
     out.warnings.push_back("chi2 = " + FormatDouble(chi2) + " for " + std::to_string(dof) +
                            " dof (p = " + FormatDouble(out.fit.p_value) +
@@ -378,7 +476,7 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   if (out.sigma_rel_diff > 0.05) {
     out.warnings.push_back("reported and predicted sigmas differ by up to " +
                            FormatDouble(std::round(out.sigma_rel_diff * 1000) / 10) +
-                           "%: the noise model or the data is wrong");
+                           "%: the robust loss has down-weighted some positions");
   }
   for (const auto& r : out.residuals) {
     if (r.outlier) {
