@@ -7,6 +7,8 @@
 #include "abical/io_util.h"
 #include "abical/linear_fit.h"
 #include "abical/result.h"
+#include "abical/scheme.h"
+#include "abical/static_detect.h"
 #include "abical/summary.h"
 #include "cli.h"
 
@@ -16,7 +18,7 @@ namespace {
 const char kUsage[] =
     "abical calibrate CONFIG.yaml DATA.csv [-o RESULT.yaml] [--model full|linear] "
     "[--turntable LIST] [--nonlinearity] [--loss none|huber|cauchy] [--loss-scale S] "
-    "[--angle-sigma-arcsec A] [--sigma-floor S] [--hold-unobservable]";
+    "[--angle-sigma-arcsec A] [--sigma-floor S] [--hold-unobservable] [--scheme eight|twelve|FILE] [--min-dwell S] [--settle S]";
 
 const std::vector<FlagSpec> kFlags = {
     {"-o", true, "write the result YAML here (atomically; never over an input)"},
@@ -32,6 +34,11 @@ const std::vector<FlagSpec> kFlags = {
     {"--sigma-floor", true, "lower bound on per-sample sigma: overrides noise.sigma_floor"},
     {"--hold-unobservable", false,
      "hold parameters the positions cannot separate instead of refusing"},
+    {"--scheme", true,
+     "a continuous log (no position column): the positions its static intervals are, in "
+     "order (default: plan.scheme)"},
+    {"--min-dwell", true, "continuous log: shortest static interval in s (default 3)"},
+    {"--settle", true, "continuous log: cut at each end of a static interval in s (default 0.5)"},
 };
 
 }  // namespace
@@ -80,9 +87,34 @@ int RunCalibrate(const std::vector<std::string>& args) {
                                                      "refusing to overwrite it"));
   }
 
-  auto data = ReadDatasetCsv(data_path);
+  // A log without a position column is continuous: its positions are its
+  // static intervals, matched in order to the scheme.
+  auto has_position = CsvHasPositionColumn(data_path);
+  if (!has_position.ok()) return Fail("calibrate", has_position.status());
+  Expected<Dataset> data = InvalidInput("no data");
+  Scheme scheme;
+  std::vector<StaticInterval> intervals;
+  if (*has_position) {
+    data = ReadDatasetCsv(data_path);
+  } else {
+    auto resolved = ResolveScheme(flags->Get("--scheme", c.plan.scheme), c.plan.tilt_deg);
+    if (!resolved.ok()) return Fail("calibrate", resolved.status());
+    scheme = *resolved;
+    StaticDetectOptions so;
+    for (auto [flag, field] : {std::pair{"--min-dwell", &so.min_dwell_s},
+                               std::pair{"--settle", &so.settle_s}}) {
+      auto v = flags->GetDouble(flag, *field);
+      if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
+      *field = *v;
+    }
+    auto detected = DetectStaticCsv(data_path, scheme, so);
+    if (!detected.ok()) return Fail("calibrate", detected.status());
+    intervals = detected->intervals;
+    data = std::move(detected->data);
+  }
   if (!data.ok()) return Fail("calibrate", data.status());
   for (const auto& note : data->notes) std::cerr << "note: " << note << "\n";
+  for (const auto& iv : intervals) std::cerr << "static: " << DescribeInterval(iv, scheme) << "\n";
 
   Expected<CalibrationResult> result = InvalidInput("no model");
   if (c.model.type == "linear") {
@@ -108,7 +140,8 @@ int RunCalibrate(const std::vector<std::string>& args) {
   for (const auto& w : result->warnings) std::cerr << "warning: " << w << "\n";
   std::cout << FormatSummary(*result);
   if (!out_path.empty()) {
-    Status s = WriteFileAtomic(out_path, ResultToYaml(*result), {config_path, data_path});
+    Status s = WriteFileAtomic(out_path, ResultToYaml(*result) + StaticIntervalsToYaml(intervals, scheme),
+                               {config_path, data_path});
     if (!s.ok()) return Fail("calibrate", s);
     std::cout << "result written to " << out_path << "\n";
   }

@@ -5,6 +5,7 @@
 #include "abical/io_util.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "abical/simulate_continuous.h"
 #include "cli.h"
 
 namespace abical::cli {
@@ -12,7 +13,8 @@ namespace {
 
 const char kUsage[] =
     "abical simulate [CONFIG.yaml] --truth TRUTH.yaml [--scheme eight|twelve|FILE.yaml] "
-    "[--tilt DEG] --samples N --sigma S [--angle-sigma-arcsec A] --seed K -o DATA.csv";
+    "[--tilt DEG] --samples N --sigma S [--angle-sigma-arcsec A] --seed K -o DATA.csv "
+    "[--continuous [--dwell S] [--dwell-jitter F] [--overshoot DEG] [--vibration V]]";
 
 const std::vector<FlagSpec> kFlags = {
     {"--truth", true, "truth YAML: MODEL.md names to values (angles rad; missing = 0, scale = 1)"},
@@ -24,6 +26,13 @@ const std::vector<FlagSpec> kFlags = {
     {"--seed", true, "random seed (same seed, same file)"},
     {"--rate", true, "sample rate for time_s in Hz (default 100)"},
     {"-o", true, "the CSV to write"},
+    {"--continuous", false,
+     "a continuous log (time_s,vx,vy,vz,temp_c; no position column) with table motion between "
+     "the positions, as the acquisition system records it"},
+    {"--dwell", true, "continuous: mean dwell per position in s (default 10)"},
+    {"--dwell-jitter", true, "continuous: each dwell is dwell * (1 + F * U(-1,1)) (default 0)"},
+    {"--overshoot", true, "continuous: arrival overshoot in deg (default 0.2)"},
+    {"--vibration", true, "continuous: vibration while moving, output units (default 1e-3)"},
 };
 
 }  // namespace
@@ -75,6 +84,40 @@ int RunSimulate(const std::vector<std::string>& args) {
   std::vector<std::string> inputs = {flags->Get("--truth")};
   if (!flags->positional().empty()) inputs.push_back(flags->positional()[0]);
   if (flags->Has("--scheme")) inputs.push_back(flags->Get("--scheme"));
+  if (flags->Has("--continuous")) {
+    if (!truth.ok()) {
+      return UsageError("simulate", "--continuous does not combine with --temps", kUsage);
+    }
+    ContinuousSimulationOptions co;
+    co.sample_rate_hz = o.sample_rate_hz;
+    co.sigma = o.sigma;
+    co.angle_sigma_arcsec = o.angle_sigma_arcsec;
+    co.seed = o.seed;
+    co.overshoot_deg = 0.2;
+    co.vibration = 1e-3;
+    for (auto [flag, field] : {std::pair{"--dwell", &co.dwell_s},
+                               std::pair{"--dwell-jitter", &co.dwell_jitter},
+                               std::pair{"--overshoot", &co.overshoot_deg},
+                               std::pair{"--vibration", &co.vibration}}) {
+      auto v = flags->GetDouble(flag, *field);
+      if (!v.ok()) return UsageError("simulate", v.status().message(), kUsage);
+      *field = *v;
+    }
+    if (!(co.dwell_s > 0) || co.dwell_jitter < 0 || co.dwell_jitter >= 1) {
+      return UsageError("simulate", "--dwell must be > 0 and --dwell-jitter in [0, 1)", kUsage);
+    }
+    for (const auto& in : inputs) {
+      if (SamePath(flags->Get("-o"), in)) {
+        return Fail("simulate", InvalidInput(flags->Get("-o") + ": output path is also an input; "
+                                                                "refusing to overwrite it"));
+      }
+    }
+    Status s = WriteContinuousCsv(flags->Get("-o"), *truth, *scheme, co);
+    if (!s.ok()) return Fail("simulate", s);
+    std::cerr << "simulated a continuous log of " << scheme->positions.size()
+              << " positions into " << flags->Get("-o") << "\n";
+    return 0;
+  }
   Status s = WriteFileAtomic(flags->Get("-o"), SimulateCsv(*truth, *scheme, o), inputs);
   if (!s.ok()) return Fail("simulate", s);
   std::cerr << "simulated " << scheme->positions.size() << " positions x " << o.samples_per_position

@@ -29,9 +29,14 @@ class Accumulator {
   explicit Accumulator(const std::string& source) : source_(source) {}
 
   Status Row(const CsvRow& r) {
-    auto it = index_.find(std::string(r.text));
+    // Raw logs hold long runs of one label: compare with the last label
+    // before the map lookup, which would build a std::string per row.
     size_t k;
-    if (it == index_.end()) {
+    if (last_ < pos_.size() && r.text == pos_[last_].data.label) {
+      k = last_;
+    } else if (auto it = index_.find(std::string(r.text)); it != index_.end()) {
+      k = it->second;
+    } else {
       k = pos_.size();
       index_.emplace(std::string(r.text), k);
       pos_.emplace_back();
@@ -43,9 +48,8 @@ class Accumulator {
       p.time_first_s = r.values[kTime];
       p.temp_min_c = std::numeric_limits<double>::infinity();
       p.temp_max_c = -std::numeric_limits<double>::infinity();
-    } else {
-      k = it->second;
     }
+    last_ = k;
     Slot& s = pos_[k];
     PositionData& p = s.data;
     if (std::abs(p.tilt_deg - r.values[kTilt]) > kAngleAgreementDeg ||
@@ -106,6 +110,7 @@ class Accumulator {
   const std::string& source_;
   std::unordered_map<std::string, size_t> index_;
   std::vector<Slot> pos_;
+  size_t last_ = static_cast<size_t>(-1);  // slot of the previous row
   long total_ = 0;
 };
 
