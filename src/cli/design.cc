@@ -1,10 +1,14 @@
 // abical design [CONFIG.yaml] [--scheme ...] [--tilt DEG] [--sweep-tilt FROM:TO:STEP]
+//               [model flags] [--optimize --positions N | --smallest ...]
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
 
 #include "abical/config.h"
 #include "abical/design.h"
+#include "abical/design_optimize.h"
+#include "abical/io_util.h"
 #include "abical/scheme.h"
 #include "cli.h"
 
@@ -13,14 +17,228 @@ namespace {
 
 const char kUsage[] =
     "abical design [CONFIG.yaml] [--scheme eight|twelve|FILE.yaml] [--tilt DEG] "
-    "[--sweep-tilt FROM:TO:STEP]";
+    "[--sweep-tilt FROM:TO:STEP] [--turntable LIST] [--nonlinearity] [--sigma S] "
+    "[--samples N] [--angle-sigma-arcsec A] [--optimize (--positions N | --smallest) "
+    "[--criterion D|A|E] [--structure free|eight] [--tilt-range FROM:TO] "
+    "[--rotary-range FROM:TO] [--grid-step DEG] [--starts K] [--seed S]] "
+    "[--format text|yaml] [-o FILE.yaml]";
 
 const std::vector<FlagSpec> kFlags = {
     {"--scheme", true, "eight, twelve or a scheme YAML (default: the config's plan.scheme)"},
     {"--tilt", true, "theta1 of the eight scheme in degrees (default 35.264)"},
     {"--sweep-tilt", true,
      "FROM:TO:STEP in degrees: the eight scheme's |M| against theta1 (the paper's Table 1)"},
+    {"--turntable", true,
+     "turntable errors estimated: tilt_zero,tilt_axis_level,rotary_nonorth, all or none "
+     "(default: model.turntable); the others are aliased"},
+    {"--nonlinearity", false, "estimate k2_x, k2_y, k2_z (default: model.nonlinearity)"},
+    {"--sigma", true, "per-sample output noise, 1 sigma, output units (default: noise.sigma)"},
+    {"--samples", true, "samples averaged per position (default: plan.samples_per_position)"},
+    {"--angle-sigma-arcsec", true, "angle-setting noise per position, 1 sigma (default: config)"},
+    {"--optimize", false, "search for the best design instead of analysing one"},
+    {"--positions", true, "N: the number of positions of the design to find"},
+    {"--smallest", false, "find the smallest N whose best design makes every free parameter "
+                          "observable, and that design"},
+    {"--max-positions", true, "largest N tried by --smallest (default 24)"},
+    {"--criterion", true, "D (default), A or E"},
+    {"--structure", true,
+     "free (default) or eight: (t1, psi), (t1 + 180, psi), psi quarter turns; t1 searched"},
+    {"--tilt-range", true, "FROM:TO in degrees, the tilt axis' limits (default 0:360, the whole "
+                           "circle; 0:90 for t1 of --structure eight)"},
+    {"--rotary-range", true, "FROM:TO in degrees, the rotary axis' limits (default 0:360)"},
+    {"--grid-step", true, "candidate grid spacing in degrees (default 15)"},
+    {"--starts", true, "random starts of the exchange (default 8)"},
+    {"--seed", true, "random seed of the starts (default 1; same seed, same design)"},
+    {"--format", true, "text (default: the tables for people) or yaml (the design YAML)"},
+    {"-o", true, "write the design YAML (a scheme simulate and calibrate read) to this file"},
 };
+
+Expected<AngleRange> ParseAngleRange(const std::string& flag, const std::string& s) {
+  const size_t colon = s.find(':');
+  AngleRange r;
+  try {
+    if (colon == std::string::npos) throw std::invalid_argument(s);
+    size_t used = 0;
+    const std::string a = s.substr(0, colon), b = s.substr(colon + 1);
+    r.from_deg = std::stod(a, &used);
+    if (used != a.size()) throw std::invalid_argument(a);
+    r.to_deg = std::stod(b, &used);
+    if (used != b.size()) throw std::invalid_argument(b);
+  } catch (const std::exception&) {
+    return InvalidInput(flag + ": expected FROM:TO in degrees, found '" + s + "'");
+  }
+  if (!(r.to_deg >= r.from_deg)) return InvalidInput(flag + ": expected FROM <= TO");
+  return r;
+}
+
+// The model flags over the config.
+Expected<DesignModel> ModelFromFlags(const Flags& f, const Config& c) {
+  DesignModel m;
+  m.turntable = c.model.turntable;
+  if (f.Has("--turntable")) {
+    const std::string list = f.Get("--turntable");
+    if (list == "all") {
+      m.turntable = {pid::kTiltZero, pid::kTiltAxisLevel, pid::kRotaryNonorth};
+    } else {
+      auto ids = ParseTurntableList(list);
+      if (!ids.ok()) return InvalidInput("--turntable: " + ids.status().message());
+      m.turntable = *ids;
+    }
+  }
+  m.nonlinearity = c.model.nonlinearity || f.Has("--nonlinearity");
+  auto sigma = f.GetDouble("--sigma", c.noise.sigma);
+  auto samples = f.GetInt("--samples", c.plan.samples_per_position);
+  auto angle = f.GetDouble("--angle-sigma-arcsec", c.noise.angle_sigma_arcsec);
+  for (const Status* s : {&sigma.status(), &samples.status(), &angle.status()})
+    if (!s->ok()) return *s;
+  m.sigma = *sigma;
+  m.samples = static_cast<int>(*samples);
+  m.angle_sigma_arcsec = *angle;
+  m.nominal_scale = c.sensor.nominal_scale;
+  Status v = m.Validate();
+  if (!v.ok()) return v;
+  return m;
+}
+
+Expected<DesignSearchOptions> SearchFromFlags(const Flags& f) {
+  DesignSearchOptions o;
+  if (f.Has("--criterion")) {
+    auto c = ParseDesignCriterion(f.Get("--criterion"));
+    if (!c.ok()) return c.status();
+    o.criterion = *c;
+  }
+  const std::string structure = f.Get("--structure", "free");
+  if (structure == "eight") {
+    o.structure = DesignStructure::kEight;
+    o.num_positions = 8;
+    o.tilt = {0.0, 90.0};
+  } else if (structure != "free") {
+    return InvalidInput("--structure: expected free or eight, found '" + structure + "'");
+  }
+  if (f.Has("--tilt-range")) {
+    auto r = ParseAngleRange("--tilt-range", f.Get("--tilt-range"));
+    if (!r.ok()) return r.status();
+    o.tilt = *r;
+  }
+  if (f.Has("--rotary-range")) {
+    auto r = ParseAngleRange("--rotary-range", f.Get("--rotary-range"));
+    if (!r.ok()) return r.status();
+    o.rotary = *r;
+  }
+  auto step = f.GetDouble("--grid-step", o.grid_step_deg);
+  auto starts = f.GetInt("--starts", o.starts);
+  auto seed = f.GetInt("--seed", 1);
+  auto n = f.GetInt("--positions", o.num_positions);
+  for (const Status* s : {&step.status(), &starts.status(), &seed.status(), &n.status()})
+    if (!s->ok()) return *s;
+  if (*seed < 0) return InvalidInput("--seed must be >= 0");
+  o.grid_step_deg = *step;
+  o.starts = static_cast<int>(*starts);
+  o.seed = static_cast<uint64_t>(*seed);
+  o.num_positions = static_cast<int>(*n);
+  Status v = o.Validate();
+  if (!v.ok()) return v;
+  return o;
+}
+
+std::string RangeText(const AngleRange& r) {
+  return "[" + FormatDouble(r.from_deg) + ", " + FormatDouble(r.to_deg) + "]";
+}
+
+// Prints the tables, or writes the YAML (to stdout with --format yaml, and
+// to -o).
+int Emit(const Flags& f, const std::vector<std::string>& inputs, const std::string& table,
+         const std::string& yaml) {
+  const std::string format = f.Get("--format", "text");
+  if (f.Has("-o")) {
+    Status s = WriteFileAtomic(f.Get("-o"), yaml, inputs);
+    if (!s.ok()) return Fail("design", s);
+  }
+  std::cout << (format == "yaml" ? yaml : table);
+  return 0;
+}
+
+int RunOptimize(const Flags& f, const Config& c, const std::vector<std::string>& inputs) {
+  auto model = ModelFromFlags(f, c);
+  if (!model.ok()) return Fail("design", model.status());
+  auto search = SearchFromFlags(f);
+  if (!search.ok()) return Fail("design", search.status());
+  if (f.Has("--smallest") && f.Has("--positions")) {
+    return UsageError("design", "--smallest finds N itself: give no --positions", kUsage);
+  }
+  if (!f.Has("--smallest") && !f.Has("--positions") &&
+      search->structure == DesignStructure::kFree) {
+    return UsageError("design", "--optimize needs --positions N (or --smallest)", kUsage);
+  }
+  auto max_n = f.GetInt("--max-positions", 24);
+  if (!max_n.ok()) return UsageError("design", max_n.status().message(), kUsage);
+  auto found = f.Has("--smallest")
+                   ? SmallestObservableDesign(*model, *search, static_cast<int>(*max_n))
+                   : OptimizeDesign(*model, *search);
+  if (!found.ok()) return Fail("design", found.status());
+  auto a = AnalyzeDesign(found->scheme.positions, *model, found->log_det);
+  if (!a.ok()) return Fail("design", a.status());
+  const int n = static_cast<int>(found->scheme.positions.size());
+
+  std::ostringstream t;
+  t << "optimal design: criterion " << DesignCriterionName(search->criterion) << ", "
+    << (search->structure == DesignStructure::kEight ? "eight structure" : "free positions")
+    << ", " << n << " positions (" << found->starts_full_rank << " of " << found->starts_run
+    << " starts of full rank)\n";
+  if (f.Has("--smallest")) {
+    t << "smallest N making all " << a->free.size() << " free parameters observable: " << n
+      << "\n";
+  }
+  t << "positions [tilt_deg, rotary_deg]:\n";
+  char buf[128];
+  for (const Position& p : found->scheme.positions) {
+    std::snprintf(buf, sizeof(buf), "  [%12.6f, %12.6f]\n", p.tilt_deg, p.rotary_deg);
+    t << buf;
+  }
+  t << FormatDesignAnalysis(*a, *model);
+
+  std::string extra = "design:\n";
+  extra += std::string("  criterion: ") + DesignCriterionName(search->criterion) + "\n";
+  extra += std::string("  structure: ") +
+           (search->structure == DesignStructure::kEight ? "eight" : "free") + "\n";
+  extra += "  search: {tilt_range_deg: " + RangeText(search->tilt) +
+           ", rotary_range_deg: " + RangeText(search->rotary) +
+           ", grid_step_deg: " + FormatDouble(search->grid_step_deg) +
+           ", starts: " + std::to_string(search->starts) +
+           ", seed: " + std::to_string(search->seed) +
+           ", smallest_n: " + (f.Has("--smallest") ? "true" : "false") + "}\n";
+  extra += DesignAnalysisYaml(*a, *model, 2);
+  return Emit(f, inputs, t.str(), SchemeToYaml(found->scheme, extra));
+}
+
+int RunAnalysis(const Flags& f, const Config& c, const Scheme& scheme,
+                const std::vector<std::string>& inputs, const std::string& legacy) {
+  auto model = ModelFromFlags(f, c);
+  if (!model.ok()) return Fail("design", model.status());
+  std::optional<double> reference;
+  std::string note;
+  if (!model->IsLinear12()) {
+    // No closed form: the reference is the best design the optimiser finds.
+    auto search = SearchFromFlags(f);
+    if (!search.ok()) return Fail("design", search.status());
+    search->num_positions = static_cast<int>(scheme.positions.size());
+    search->structure = DesignStructure::kFree;
+    auto best = OptimizeDesign(*model, *search);
+    if (best.ok()) {
+      reference = best->log_det;
+    } else {
+      note = "no D-efficiency reference: " + best.status().message() + "\n";
+    }
+  }
+  auto a = AnalyzeDesign(scheme.positions, *model, reference);
+  if (!a.ok()) return Fail("design", a.status());
+  if (a->d_efficiency > 1.0) {
+    note += "the given design is better than any the optimiser found (D-efficiency > 1)\n";
+  }
+  const std::string table = legacy + "\n" + FormatDesignAnalysis(*a, *model) + note;
+  Scheme named = scheme;
+  return Emit(f, inputs, table, SchemeToYaml(named, "design:\n" + DesignAnalysisYaml(*a, *model, 2)));
+}
 
 Expected<std::vector<double>> ParseRange(const std::string& s) {
   std::vector<double> v;
@@ -55,6 +273,10 @@ int RunDesign(const std::vector<std::string>& args) {
   }
   auto flags = Flags::Parse(args, kFlags);
   if (!flags.ok()) return UsageError("design", flags.status().message(), kUsage);
+  const std::string format = flags->Get("--format", "text");
+  if (format != "text" && format != "yaml") {
+    return UsageError("design", "--format: expected text or yaml, found '" + format + "'", kUsage);
+  }
   Config c;
   if (flags->positional().size() == 1) {
     auto loaded = LoadConfigFile(flags->positional()[0]);
@@ -80,17 +302,41 @@ int RunDesign(const std::vector<std::string>& args) {
                 opt, kOptimalTiltDeg, LinearInfoDet12(EightPositionScheme(opt).positions));
     return 0;
   }
+  std::vector<std::string> inputs;
+  if (!flags->positional().empty()) inputs.push_back(flags->positional()[0]);
+  if (flags->Has("--scheme")) inputs.push_back(flags->Get("--scheme"));
+  if (flags->Has("--optimize")) {
+    if (flags->Has("--scheme") || flags->Has("--tilt")) {
+      return UsageError("design", "--optimize finds the positions: give no --scheme or --tilt",
+                        kUsage);
+    }
+    return RunOptimize(*flags, c, inputs);
+  }
+  for (const char* only : {"--positions", "--smallest", "--criterion", "--structure",
+                           "--max-positions"}) {
+    if (flags->Has(only)) {
+      return UsageError("design", std::string(only) + " needs --optimize", kUsage);
+    }
+  }
   auto tilt = flags->GetDouble("--tilt", c.plan.tilt_deg);
   if (!tilt.ok()) return UsageError("design", tilt.status().message(), kUsage);
   auto scheme = ResolveScheme(flags->Get("--scheme", c.plan.scheme), *tilt);
   if (!scheme.ok()) return Fail("design", scheme.status());
   const auto& pos = scheme->positions;
-  std::printf("scheme %s: %zu positions\n", scheme->name.c_str(), pos.size());
-  std::printf("|sum h h^T| = %.6g (bound for %zu positions: %.6g)\n", LinearInfoDet4(pos),
-              pos.size(), LinearInfoDet4Bound(static_cast<int>(pos.size())));
-  std::printf("|M| (12-parameter linear model, unit noise) = %.6g\n", LinearInfoDet12(pos));
-  std::printf("D-efficiency = %.6f\n", LinearDEfficiency(pos));
-  return 0;
+  std::ostringstream legacy;
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "scheme %s: %zu positions\n", scheme->name.c_str(), pos.size());
+  legacy << buf;
+  std::snprintf(buf, sizeof(buf), "|sum h h^T| = %.6g (bound for %zu positions: %.6g)\n",
+                LinearInfoDet4(pos), pos.size(),
+                LinearInfoDet4Bound(static_cast<int>(pos.size())));
+  legacy << buf;
+  std::snprintf(buf, sizeof(buf), "|M| (12-parameter linear model, unit noise) = %.6g\n",
+                LinearInfoDet12(pos));
+  legacy << buf;
+  std::snprintf(buf, sizeof(buf), "D-efficiency = %.6f\n", LinearDEfficiency(pos));
+  legacy << buf;
+  return RunAnalysis(*flags, c, *scheme, inputs, legacy.str());
 }
 
 }  // namespace abical::cli
