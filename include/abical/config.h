@@ -3,6 +3,7 @@
 #ifndef ABICAL_CONFIG_H_
 #define ABICAL_CONFIG_H_
 
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 #include "abical/model.h"
 #include "abical/scheme.h"
 #include "abical/status.h"
+#include "abical/thermal_model.h"
 
 namespace abical {
 
@@ -45,6 +47,16 @@ struct SensorOptions {
   double nominal_scale = 1.0;       // output units per g; ppm deviations are against it
 };
 
+// Temperature dependence of the triad (thermal_model.h, issue 9): each
+// group's parameters are polynomials in T - t_ref_c; all orders 0 = the
+// isothermal fit.
+struct ThermalOptions {
+  double t_ref_c = NAN;             // reference temperature, degC; NaN (absent) = mean plateau temperature
+  ThermalOrders orders;             // keys bias, scale, mis, k2: order 0..3 of each group (default 0)
+  double plateau_tolerance_c = 2.0; // positions whose mean temperatures differ less are one plateau
+  double max_drift_c = 1.0;         // a position whose temp_c spans more during its dwell is flagged
+};
+
 struct QaLimit {
   double min = -1e300;              // allowed range of the value, file units
   double max = 1e300;
@@ -58,6 +70,7 @@ struct Config {
   ModelOptions model;
   RobustOptions robust;
   SensorOptions sensor;
+  ThermalOptions thermal;
   std::map<int, QaLimit> qa;        // per parameter id
 
   Status Validate() const;

@@ -10,6 +10,7 @@
 
 #include "abical/model.h"
 #include "abical/status.h"
+#include "abical/thermal_model.h"
 
 namespace abical {
 
@@ -44,7 +45,7 @@ struct PositionResidual {
 };
 
 struct CalibrationResult {
-  std::string model = "linear";      // linear | full
+  std::string model = "linear";      // linear | full | thermal
   Calibration calibration;           // all parameters (estimated and held)
   std::vector<int> estimated;        // ids of the estimated parameters, canonical order
   std::vector<int> held;             // ids of parameters held fixed that the user asked about
@@ -59,6 +60,9 @@ struct CalibrationResult {
   std::vector<std::string> warnings;
   std::string output_unit = "g";
   double nominal_scale = 1.0;
+  // model thermal: the coefficients p_tk and the joint covariance; empty
+  // otherwise. `calibration` then holds the parameters at thermal.t_ref_c.
+  ThermalCalibration thermal;
 
   // 1 sigma of a parameter (0 when held or absent).
   double Sigma(int id) const;

@@ -10,6 +10,7 @@
 #include "abical/scheme.h"
 #include "abical/static_detect.h"
 #include "abical/summary.h"
+#include "abical/thermal.h"
 #include "cli.h"
 
 namespace abical::cli {
@@ -17,7 +18,7 @@ namespace {
 
 const char kUsage[] =
     "abical calibrate CONFIG.yaml DATA.csv [-o RESULT.yaml] [--model full|linear] "
-    "[--turntable LIST] [--nonlinearity] [--loss none|huber|cauchy] [--loss-scale S] "
+    "[--turntable LIST] [--nonlinearity] [--thermal bias:2,scale:2,mis:1] [--loss none|huber|cauchy] [--loss-scale S] "
     "[--angle-sigma-arcsec A] [--sigma-floor S] [--hold-unobservable] [--scheme eight|twelve|FILE] [--min-dwell S] [--settle S]";
 
 const std::vector<FlagSpec> kFlags = {
@@ -27,6 +28,9 @@ const std::vector<FlagSpec> kFlags = {
      "comma list of turntable errors to estimate (tilt_zero,tilt_axis_level,rotary_nonorth) "
      "or 'none': overrides model.turntable"},
     {"--nonlinearity", false, "estimate k2_x, k2_y, k2_z: sets model.nonlinearity"},
+    {"--thermal", true,
+     "polynomial orders in temperature, e.g. bias:2,scale:2,mis:1 (groups left out: 0; "
+     "'none': isothermal): overrides the config's thermal orders; needs temp_c"},
     {"--loss", true, "none, huber or cauchy: overrides robust.loss"},
     {"--loss-scale", true, "robust loss scale in sigma: overrides robust.loss_scale"},
     {"--angle-sigma-arcsec", true,
@@ -71,6 +75,11 @@ int RunCalibrate(const std::vector<std::string>& args) {
     c.model.turntable = *t;
   }
   if (flags->Has("--nonlinearity")) c.model.nonlinearity = true;
+  if (flags->Has("--thermal")) {
+    auto t = ParseThermalOrders(flags->Get("--thermal"));
+    if (!t.ok()) return UsageError("calibrate", t.status().message(), kUsage);
+    c.thermal.orders = *t;
+  }
   if (flags->Has("--hold-unobservable")) c.model.hold_unobservable = true;
   if (flags->Has("--loss")) c.robust.loss = flags->Get("--loss");
   for (auto [flag, field] : {std::pair{"--loss-scale", &c.robust.loss_scale},
@@ -117,7 +126,9 @@ int RunCalibrate(const std::vector<std::string>& args) {
   for (const auto& iv : intervals) std::cerr << "static: " << DescribeInterval(iv, scheme) << "\n";
 
   Expected<CalibrationResult> result = InvalidInput("no model");
-  if (c.model.type == "linear") {
+  if (c.thermal.orders.Any()) {
+    result = FitThermal(*data, ThermalFitOptionsFromConfig(c));
+  } else if (c.model.type == "linear") {
     LinearFitOptions o;
     o.noise = c.noise;
     o.outlier_threshold = c.robust.outlier_threshold;

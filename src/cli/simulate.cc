@@ -1,11 +1,15 @@
 // abical simulate --truth TRUTH.yaml [--scheme ...] --samples N --sigma S --seed K -o DATA.csv
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
+#include <sstream>
 
 #include "abical/config.h"
 #include "abical/io_util.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
+#include "abical/thermal.h"
 #include "cli.h"
 
 namespace abical::cli {
@@ -13,7 +17,8 @@ namespace {
 
 const char kUsage[] =
     "abical simulate [CONFIG.yaml] --truth TRUTH.yaml [--scheme eight|twelve|FILE.yaml] "
-    "[--tilt DEG] --samples N --sigma S [--angle-sigma-arcsec A] --seed K -o DATA.csv "
+    "[--tilt DEG] --samples N --sigma S [--angle-sigma-arcsec A] [--temps T1,T2,...] "
+    "[--temp-noise C] --seed K -o DATA.csv "
     "[--continuous [--dwell S] [--dwell-jitter F] [--overshoot DEG] [--vibration V]]";
 
 const std::vector<FlagSpec> kFlags = {
@@ -25,6 +30,10 @@ const std::vector<FlagSpec> kFlags = {
     {"--angle-sigma-arcsec", true, "angle-setting noise per position, 1 sigma (default: config)"},
     {"--seed", true, "random seed (same seed, same file)"},
     {"--rate", true, "sample rate for time_s in Hz (default 100)"},
+    {"--temps", true,
+     "temperature plateaus in degC, e.g. 25,60,100,150: the scheme at each, a temp_c column, "
+     "and a truth that may hold thermal coefficients (bias_x_t1, ..., t_ref_c)"},
+    {"--temp-noise", true, "--temps: per-sample temperature noise, 1 sigma, degC (default 0)"},
     {"-o", true, "the CSV to write"},
     {"--continuous", false,
      "a continuous log (time_s,vx,vy,vz,temp_c; no position column) with table motion between "
@@ -58,8 +67,33 @@ int RunSimulate(const std::vector<std::string>& args) {
   if (!flags->Has("--truth")) return UsageError("simulate", "--truth is required", kUsage);
   if (!flags->Has("-o")) return UsageError("simulate", "-o DATA.csv is required", kUsage);
   if (!flags->Has("--seed")) return UsageError("simulate", "--seed is required", kUsage);
-  auto truth = LoadTruthFile(flags->Get("--truth"));
-  if (!truth.ok()) return Fail("simulate", truth.status());
+  std::vector<double> temps;
+  if (flags->Has("--temps")) {
+    std::stringstream ss(flags->Get("--temps"));
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      char* end = nullptr;
+      const double t = std::strtod(item.c_str(), &end);
+      if (item.empty() || *end != '\0' || !std::isfinite(t)) {
+        return UsageError("simulate", "--temps: '" + item + "' is not a temperature in degC", kUsage);
+      }
+      temps.push_back(t);
+    }
+    if (temps.empty()) return UsageError("simulate", "--temps: no temperatures", kUsage);
+  }
+  auto temp_noise = flags->GetDouble("--temp-noise", 0.0);
+  if (!temp_noise.ok() || *temp_noise < 0) {
+    return UsageError("simulate", "--temp-noise must be a number >= 0", kUsage);
+  }
+  Expected<ThermalTruth> thermal_truth = InvalidInput("no thermal truth");
+  Expected<Calibration> truth = InvalidInput("no truth");
+  if (!temps.empty()) {
+    thermal_truth = LoadThermalTruthFile(flags->Get("--truth"));
+    if (!thermal_truth.ok()) return Fail("simulate", thermal_truth.status());
+  } else {
+    truth = LoadTruthFile(flags->Get("--truth"));
+    if (!truth.ok()) return Fail("simulate", truth.status());
+  }
   auto tilt = flags->GetDouble("--tilt", c.plan.tilt_deg);
   auto samples = flags->GetInt("--samples", c.plan.samples_per_position);
   auto sigma = flags->GetDouble("--sigma", c.noise.sigma);
@@ -118,9 +152,13 @@ int RunSimulate(const std::vector<std::string>& args) {
               << " positions into " << flags->Get("-o") << "\n";
     return 0;
   }
-  Status s = WriteFileAtomic(flags->Get("-o"), SimulateCsv(*truth, *scheme, o), inputs);
+  const std::string csv = temps.empty()
+                              ? SimulateCsv(*truth, *scheme, o)
+                              : SimulateThermalCsv(*thermal_truth, *scheme, temps, o, *temp_noise);
+  Status s = WriteFileAtomic(flags->Get("-o"), csv, inputs);
   if (!s.ok()) return Fail("simulate", s);
-  std::cerr << "simulated " << scheme->positions.size() << " positions x " << o.samples_per_position
+  std::cerr << "simulated " << scheme->positions.size() * std::max<size_t>(1, temps.size())
+            << " positions x " << o.samples_per_position
             << " samples into " << flags->Get("-o") << "\n";
   return 0;
 }

@@ -102,6 +102,21 @@ Status Config::Validate() const {
     e.push_back(where + ": robust.outlier_threshold must be > 0");
   if (!(sensor.nominal_scale != 0.0) || !std::isfinite(sensor.nominal_scale))
     e.push_back(where + ": sensor.nominal_scale must be a finite non-zero number");
+  for (auto [name, order] : {std::pair{"bias", thermal.orders.bias},
+                             std::pair{"scale", thermal.orders.scale},
+                             std::pair{"mis", thermal.orders.mis},
+                             std::pair{"k2", thermal.orders.k2}}) {
+    if (order < 0 || order > kMaxThermalOrder)
+      e.push_back(where + ": thermal." + name + " must be an order 0.." +
+                  std::to_string(kMaxThermalOrder) + ", not " + std::to_string(order));
+  }
+  if (!(thermal.plateau_tolerance_c > 0.0))
+    e.push_back(where + ": thermal.plateau_tolerance_c must be > 0");
+  if (!(thermal.max_drift_c > 0.0)) e.push_back(where + ": thermal.max_drift_c must be > 0");
+  if (thermal.orders.Any() && model.type == "linear")
+    e.push_back(where + ": thermal terms need the full model; use model.type: full");
+  if (thermal.orders.k2 > 0 && !model.nonlinearity)
+    e.push_back(where + ": thermal.k2 > 0 needs model.nonlinearity: true (k2 estimated)");
   if (model.type == "linear" && (!model.turntable.empty() || model.nonlinearity))
     e.push_back(where + ": the linear model has no turntable errors or k2; use model.type: full");
   if (!e.empty()) return InvalidInput(JoinLines(e));
@@ -121,7 +136,8 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   if (root.IsNull()) return c;  // an empty config: all defaults
   Loader L(source);
   if (!root.IsMap()) return InvalidInput(source + ": a config file is a YAML map");
-  L.OnlyKeys(root, "", {"abical_config", "plan", "noise", "model", "robust", "sensor", "qa"});
+  L.OnlyKeys(root, "", {"abical_config", "plan", "noise", "model", "robust", "sensor", "thermal",
+                        "qa"});
   if (const YAML::Node n = root["plan"]) {
     L.OnlyKeys(n, "plan", {"scheme", "tilt_deg", "samples_per_position"});
     if (n.IsMap()) {
@@ -197,6 +213,20 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
     if (n.IsMap()) {
       L.Get(n, "output_unit", "sensor.output_unit", &c.sensor.output_unit);
       L.Get(n, "nominal_scale", "sensor.nominal_scale", &c.sensor.nominal_scale);
+    }
+  }
+  if (const YAML::Node n = root["thermal"]) {
+    L.OnlyKeys(n, "thermal",
+               {"t_ref_c", "bias", "scale", "mis", "k2", "plateau_tolerance_c", "max_drift_c"});
+    if (n.IsMap()) {
+      L.Get(n, "t_ref_c", "thermal.t_ref_c", &c.thermal.t_ref_c);
+      L.Get(n, "bias", "thermal.bias", &c.thermal.orders.bias);
+      L.Get(n, "scale", "thermal.scale", &c.thermal.orders.scale);
+      L.Get(n, "mis", "thermal.mis", &c.thermal.orders.mis);
+      L.Get(n, "k2", "thermal.k2", &c.thermal.orders.k2);
+      L.Get(n, "plateau_tolerance_c", "thermal.plateau_tolerance_c",
+            &c.thermal.plateau_tolerance_c);
+      L.Get(n, "max_drift_c", "thermal.max_drift_c", &c.thermal.max_drift_c);
     }
   }
   if (const YAML::Node n = root["qa"]) {

@@ -84,6 +84,7 @@ std::string ResultToYaml(const CalibrationResult& r) {
   o << "  predicted:";
   WriteMatrix(o, r.cov_predicted, "    ");
   o << "  max_sigma_rel_diff: " << F(r.sigma_rel_diff) << "   # max |sigma_est/sigma_pred - 1|\n";
+  o << ThermalToYaml(r.thermal, r.estimated);
   o << "fit:\n";
   o << "  positions: " << r.fit.positions << "\n";
   o << "  samples: " << r.fit.samples << "\n";
@@ -187,6 +188,7 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
         r.held.push_back(*id);
       }
     }
+    if (Status t = ParseThermalYaml(text, source, r.estimated, &r.thermal); !t.ok()) return t;
     const int n = static_cast<int>(r.estimated.size());
     const YAML::Node cov = root["covariance"];
     if (cov && cov.IsMap()) {
