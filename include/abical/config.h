@@ -47,6 +47,14 @@ struct SensorOptions {
   double nominal_scale = 1.0;       // output units per g; ppm deviations are against it
 };
 
+// The field calibration without known orientations (model gravity_norm):
+// every still interval's |f_b| equals the local gravity, which is an input
+// (it cannot be estimated: it is indistinguishable from a common scale).
+struct GravityOptions {
+  double local = 1.0;               // magnitude of local gravity, in `unit`
+  std::string unit = "g";           // g (scales per that g) | m/s2 (scales per 9.80665 m/s^2)
+};
+
 // Temperature dependence of the triad (thermal_model.h, issue 9): each
 // group's parameters are polynomials in T - t_ref_c; all orders 0 = the
 // isothermal fit.
@@ -70,6 +78,7 @@ struct Config {
   ModelOptions model;
   RobustOptions robust;
   SensorOptions sensor;
+  GravityOptions gravity;
   ThermalOptions thermal;
   std::map<int, QaLimit> qa;        // per parameter id
 

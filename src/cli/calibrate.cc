@@ -4,6 +4,7 @@
 #include "abical/config.h"
 #include "abical/dataset.h"
 #include "abical/fit.h"
+#include "abical/gravity_fit.h"
 #include "abical/io_util.h"
 #include "abical/linear_fit.h"
 #include "abical/result.h"
@@ -19,7 +20,8 @@ namespace {
 const char kUsage[] =
     "abical calibrate CONFIG.yaml DATA.csv [-o RESULT.yaml] [--model full|linear] "
     "[--turntable LIST] [--nonlinearity] [--thermal bias:2,scale:2,mis:1] [--loss none|huber|cauchy] [--loss-scale S] "
-    "[--angle-sigma-arcsec A] [--sigma-floor S] [--hold-unobservable] [--scheme eight|twelve|FILE] [--min-dwell S] [--settle S]";
+    "[--angle-sigma-arcsec A] [--sigma-floor S] [--hold-unobservable] [--scheme eight|twelve|FILE] [--min-dwell S] [--settle S] "
+    "[--orientation known|unknown] [--gravity G] [--gravity-unit g|m/s2] [--format auto|csv|imu_tk]";
 
 const std::vector<FlagSpec> kFlags = {
     {"-o", true, "write the result YAML here (atomically; never over an input)"},
@@ -43,6 +45,12 @@ const std::vector<FlagSpec> kFlags = {
      "order (default: plan.scheme)"},
     {"--min-dwell", true, "continuous log: shortest static interval in s (default 3)"},
     {"--settle", true, "continuous log: cut at each end of a static interval in s (default 0.5)"},
+    {"--orientation", true,
+     "known (default: a turntable log) or unknown: a handheld tumble, calibrated from the "
+     "magnitude of gravity alone (model gravity_norm)"},
+    {"--gravity", true, "--orientation unknown: local gravity, in --gravity-unit: overrides gravity.local"},
+    {"--gravity-unit", true, "g or m/s2: overrides gravity.unit"},
+    {"--format", true, "--orientation unknown: the log's format, auto (default), csv or imu_tk (t x y z text)"},
 };
 
 }  // namespace
@@ -89,6 +97,21 @@ int RunCalibrate(const std::vector<std::string>& args) {
     if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
     *field = *v;
   }
+  if (flags->Has("--gravity-unit")) c.gravity.unit = flags->Get("--gravity-unit");
+  if (auto v = flags->GetDouble("--gravity", c.gravity.local); v.ok()) {
+    c.gravity.local = *v;
+  } else {
+    return UsageError("calibrate", v.status().message(), kUsage);
+  }
+  const std::string orientation = flags->Get("--orientation", "known");
+  if (orientation != "known" && orientation != "unknown") {
+    return UsageError("calibrate", "--orientation must be known or unknown", kUsage);
+  }
+  if (orientation == "unknown" &&
+      (c.model.nonlinearity || !c.model.turntable.empty() || c.thermal.orders.Any())) {
+    return UsageError("calibrate", "--orientation unknown (model gravity_norm) estimates no k2, "
+                                   "no turntable errors and no thermal model", kUsage);
+  }
   if (Status s = c.Validate(); !s.ok()) return Fail("calibrate", s);
   const std::string out_path = flags->Get("-o");
   if (!out_path.empty() && (SamePath(out_path, config_path) || SamePath(out_path, data_path))) {
@@ -103,7 +126,21 @@ int RunCalibrate(const std::vector<std::string>& args) {
   Expected<Dataset> data = InvalidInput("no data");
   Scheme scheme;
   std::vector<StaticInterval> intervals;
-  if (*has_position) {
+  if (orientation == "unknown") {
+    // A handheld tumble: every still interval is a position of unknown orientation.
+    StaticDetectOptions so;
+    for (auto [flag, field] : {std::pair{"--min-dwell", &so.min_dwell_s},
+                               std::pair{"--settle", &so.settle_s}}) {
+      auto v = flags->GetDouble(flag, *field);
+      if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
+      *field = *v;
+    }
+    auto log = DetectTumbleLog(data_path, flags->Get("--format", "auto"), so);
+    if (!log.ok()) return Fail("calibrate", log.status());
+    scheme = log->scheme;
+    intervals = log->detection.intervals;
+    data = std::move(log->detection.data);
+  } else if (*has_position) {
     data = ReadDatasetCsv(data_path);
   } else {
     auto resolved = ResolveScheme(flags->Get("--scheme", c.plan.scheme), c.plan.tilt_deg);
@@ -126,7 +163,9 @@ int RunCalibrate(const std::vector<std::string>& args) {
   for (const auto& iv : intervals) std::cerr << "static: " << DescribeInterval(iv, scheme) << "\n";
 
   Expected<CalibrationResult> result = InvalidInput("no model");
-  if (c.thermal.orders.Any()) {
+  if (orientation == "unknown") {
+    result = FitGravityNorm(*data, GravityFitOptionsFromConfig(c));
+  } else if (c.thermal.orders.Any()) {
     result = FitThermal(*data, ThermalFitOptionsFromConfig(c));
   } else if (c.model.type == "linear") {
     LinearFitOptions o;

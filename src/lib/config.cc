@@ -102,6 +102,10 @@ Status Config::Validate() const {
     e.push_back(where + ": robust.outlier_threshold must be > 0");
   if (!(sensor.nominal_scale != 0.0) || !std::isfinite(sensor.nominal_scale))
     e.push_back(where + ": sensor.nominal_scale must be a finite non-zero number");
+  if (!(gravity.local > 0.0) || !std::isfinite(gravity.local))
+    e.push_back(where + ": gravity.local must be a finite number > 0");
+  if (gravity.unit != "g" && gravity.unit != "m/s2")
+    e.push_back(where + ": gravity.unit must be 'g' or 'm/s2', not '" + gravity.unit + "'");
   for (auto [name, order] : {std::pair{"bias", thermal.orders.bias},
                              std::pair{"scale", thermal.orders.scale},
                              std::pair{"mis", thermal.orders.mis},
@@ -136,8 +140,8 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   if (root.IsNull()) return c;  // an empty config: all defaults
   Loader L(source);
   if (!root.IsMap()) return InvalidInput(source + ": a config file is a YAML map");
-  L.OnlyKeys(root, "", {"abical_config", "plan", "noise", "model", "robust", "sensor", "thermal",
-                        "qa"});
+  L.OnlyKeys(root, "", {"abical_config", "plan", "noise", "model", "robust", "sensor", "gravity",
+                        "thermal", "qa"});
   if (const YAML::Node n = root["plan"]) {
     L.OnlyKeys(n, "plan", {"scheme", "tilt_deg", "samples_per_position"});
     if (n.IsMap()) {
@@ -213,6 +217,13 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
     if (n.IsMap()) {
       L.Get(n, "output_unit", "sensor.output_unit", &c.sensor.output_unit);
       L.Get(n, "nominal_scale", "sensor.nominal_scale", &c.sensor.nominal_scale);
+    }
+  }
+  if (const YAML::Node n = root["gravity"]) {
+    L.OnlyKeys(n, "gravity", {"local", "unit"});
+    if (n.IsMap()) {
+      L.Get(n, "local", "gravity.local", &c.gravity.local);
+      L.Get(n, "unit", "gravity.unit", &c.gravity.unit);
     }
   }
   if (const YAML::Node n = root["thermal"]) {

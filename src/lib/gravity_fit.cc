@@ -1,0 +1,531 @@
+// The gravity-norm field calibration. The one translation unit that
+// instantiates Ceres' automatic differentiation for it.
+#include "abical/gravity_fit.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+
+#include <ceres/ceres.h>
+#include <Eigen/Dense>
+
+#include "abical/io_util.h"
+#include "abical/noise.h"
+#include "abical/observability.h"
+#include "abical/stats.h"
+
+namespace abical {
+namespace {
+
+// Held by the gauge (the instrument's own body frame): indices in the mis block.
+constexpr int kMisHeldIdx[3] = {0, 1, 3};  // mis_xy, mis_xz, mis_yz
+// Quadric fits whose second-smallest singular value is below this fraction
+// of the largest have a second quadric through the readings: the ellipsoid
+// is not determined (readings on one plane or conic, e.g. turns about one axis).
+constexpr double kQuadricDegenerateTolerance = 1e-9;
+
+// r = (|K^-1 (vbar - bias)| - g) / sigma,  K = diag(scale) U(mis)  (model.h)
+struct GravityNormCost {
+  GravityNormCost(const Eigen::Vector3d& mean, double gravity_g, double sigma)
+      : mean(mean), gravity_g(gravity_g), inv_sigma(1.0 / sigma) {}
+
+  template <typename T>
+  bool operator()(const T* bias, const T* scale, const T* mis, T* residual) const {
+    const Mat3<T> k = KMatrix(scale, mis);
+    Vec3<T> d;
+    for (int i = 0; i < 3; ++i) d[i] = T(mean[i]) - bias[i];
+    const Vec3<T> f = k.inverse() * d;
+    residual[0] = (f.norm() - T(gravity_g)) * T(inv_sigma);
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Vector3d& mean, double gravity_g,
+                                     double sigma) {
+    return new ceres::AutoDiffCostFunction<GravityNormCost, 1, 3, 3, 6>(
+        new GravityNormCost(mean, gravity_g, sigma));
+  }
+
+  const Eigen::Vector3d mean;
+  const double gravity_g;
+  const double inv_sigma;
+};
+
+ceres::LossFunction* MakeLoss(const RobustOptions& r) {
+  if (r.loss == "huber") return new ceres::HuberLoss(r.loss_scale);
+  if (r.loss == "cauchy") return new ceres::CauchyLoss(r.loss_scale);
+  return nullptr;
+}
+
+std::string Fixed(double v, int decimals) {
+  char b[48];
+  std::snprintf(b, sizeof(b), "%.*f", decimals, v);
+  return b;
+}
+
+// sigma_k of |f_k|: the interval mean's covariance carried through K^-1
+// onto the gravity direction.
+std::vector<double> NormSigmas(const Dataset& data, const std::vector<Eigen::Matrix3d>& cov,
+                               const Calibration& c) {
+  const Eigen::Matrix3d k_inv = KFromCalibration(c).inverse();
+  std::vector<double> s;
+  for (size_t k = 0; k < data.positions.size(); ++k) {
+    const Eigen::Vector3d f = CorrectReading(c, data.positions[k].mean);
+    const Eigen::Vector3d n = f.normalized();
+    s.push_back(std::sqrt(n.dot(k_inv * cov[k] * k_inv.transpose() * n)));
+  }
+  return s;
+}
+
+// Whitened Jacobian (one row per interval) over GravityNormEstimated().
+Eigen::MatrixXd NormJacobian(const Dataset& data, const std::vector<double>& sigma,
+                             double gravity_g, const Calibration& c, Eigen::VectorXd* r) {
+  const int n = static_cast<int>(data.positions.size());
+  Eigen::MatrixXd j(n, 9);
+  if (r) r->resize(n);
+  const double* params[3] = {c.bias.data(), c.scale.data(), c.mis.data()};
+  for (int k = 0; k < n; ++k) {
+    std::unique_ptr<ceres::CostFunction> cost(
+        GravityNormCost::Create(data.positions[k].mean, gravity_g, sigma[k]));
+    double res = 0.0, jb[3], js[3], jm[6];
+    double* jac[3] = {jb, js, jm};
+    cost->Evaluate(params, &res, jac);
+    j.row(k) << jb[0], jb[1], jb[2], js[0], js[1], js[2], jm[2], jm[4], jm[5];
+    if (r) (*r)[k] = res;
+  }
+  return j;
+}
+
+// "the 18 gravity directions lie within 31.2 deg of (0.02, 0.99, 0.11)".
+std::string DescribeSpread(const Dataset& data, const Calibration& c) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> dirs;
+  for (const auto& p : data.positions) {
+    dirs.push_back(CorrectReading(c, p.mean).normalized());
+    sum += dirs.back();
+  }
+  const std::string count = std::to_string(dirs.size()) + " gravity directions";
+  if (sum.norm() < 1e-6 * static_cast<double>(dirs.size())) return "the " + count;
+  const Eigen::Vector3d axis = sum.normalized();
+  double max_deg = 0.0;
+  for (const auto& d : dirs)
+    max_deg = std::max(max_deg, std::acos(std::clamp(d.dot(axis), -1.0, 1.0)) / kDegToRad);
+  return "the " + count + " lie within " + Fixed(max_deg, 1) + " deg of (" + Fixed(axis.x(), 2) +
+         ", " + Fixed(axis.y(), 2) + ", " + Fixed(axis.z(), 2) + ") in the body frame";
+}
+
+}  // namespace
+
+const std::vector<int>& GravityNormEstimated() {
+  static const std::vector<int> ids = {pid::kBiasX,  pid::kBiasY,  pid::kBiasZ,
+                                       pid::kScaleX, pid::kScaleY, pid::kScaleZ,
+                                       pid::kMisYX,  pid::kMisZX,  pid::kMisZY};
+  return ids;
+}
+
+const std::vector<int>& GravityNormHeld() {
+  static const std::vector<int> ids = {pid::kMisXY, pid::kMisXZ, pid::kMisYZ};
+  return ids;
+}
+
+double GravityNormG(const GravityOptions& g) {
+  return g.unit == "m/s2" ? g.local / kStandardGravityMs2 : g.local;
+}
+
+double GravityUnitMs2(const GravityOptions& g) {
+  return g.unit == "m/s2" ? kStandardGravityMs2 : 0.0;
+}
+
+Expected<Calibration> EllipsoidFit(const std::vector<Eigen::Vector3d>& readings,
+                                   double gravity_norm_g, const std::string& source) {
+  const int n = static_cast<int>(readings.size());
+  if (n < kGravityMinIntervals) {
+    return Unobservable(source + ": " + std::to_string(n) +
+                        " still orientations; the ellipsoid needs at least " +
+                        std::to_string(kGravityMinIntervals));
+  }
+  // Centre and scale the readings (raw counts reach 1e4: their squares would
+  // swamp the linear terms).
+  Eigen::Vector3d c0 = Eigen::Vector3d::Zero();
+  for (const auto& v : readings) c0 += v;
+  c0 /= n;
+  double s0 = 0.0;
+  for (const auto& v : readings) s0 = std::max(s0, (v - c0).cwiseAbs().maxCoeff());
+  if (!(s0 > 0.0)) return Unobservable(source + ": every still interval reads the same");
+  // w^T A w + 2 p^T w + c = 0, coefficients up to scale: the smallest right
+  // singular vector.
+  Eigen::MatrixXd d(n, 10);
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector3d w = (readings[k] - c0) / s0;
+    d.row(k) << w.x() * w.x(), w.y() * w.y(), w.z() * w.z(), 2 * w.x() * w.y(),
+        2 * w.x() * w.z(), 2 * w.y() * w.z(), 2 * w.x(), 2 * w.y(), 2 * w.z(), 1.0;
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(d, Eigen::ComputeFullV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  if (sv[8] <= kQuadricDegenerateTolerance * sv[0]) {
+    return Unobservable(source + ": the still readings lie on more than one quadric (one "
+                                 "plane or conic: turns about a single axis?); the ellipsoid "
+                                 "is not determined");
+  }
+  const Eigen::VectorXd a = svd.matrixV().col(9);
+  Eigen::Matrix3d A;
+  A << a[0], a[3], a[4], a[3], a[1], a[5], a[4], a[5], a[2];
+  const Eigen::Vector3d p(a[6], a[7], a[8]);
+  Eigen::FullPivLU<Eigen::Matrix3d> lu(A);
+  if (!lu.isInvertible()) {
+    return Unobservable(source + ": the quadric through the still readings has no centre: "
+                                 "not an ellipsoid");
+  }
+  const Eigen::Vector3d bw = -lu.solve(p);
+  const double rho = bw.dot(A * bw) - a[9];
+  Eigen::Matrix3d m = A / rho;  // (w - bw)^T m (w - bw) = 1
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
+  if (!(rho != 0.0) || eig.eigenvalues().minCoeff() <= 0.0) {
+    return Unobservable(source + ": the quadric through the still readings is not an "
+                                 "ellipsoid (orientations too few or too close together)");
+  }
+  // In v: (v - b)^T (m / s0^2) (v - b) = 1 = |f|^2 / g^2 with |f|^2 =
+  // (v - b)^T K^-T K^-1 (v - b), so K K^T = s0^2 g^2 m^-1: K is its Cholesky
+  // factor (lower triangular: the gauge of the header).
+  const Eigen::Matrix3d kkt = (s0 * s0 * gravity_norm_g * gravity_norm_g) * m.inverse();
+  Eigen::LLT<Eigen::Matrix3d> llt(kkt);
+  if (llt.info() != Eigen::Success) {
+    return Unobservable(source + ": the ellipsoid through the still readings is degenerate");
+  }
+  const Eigen::Matrix3d k = llt.matrixL();
+  Calibration cal;
+  if (!CalibrationFromK(k, c0 + s0 * bw, &cal)) {
+    return Unobservable(source + ": the ellipsoid fit gave a singular scale matrix");
+  }
+  return cal;
+}
+
+Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
+                                           const GravityFitOptions& options) {
+  const int n = static_cast<int>(data.positions.size());
+  const std::string& src = data.source;
+  if (n < kGravityMinIntervals) {
+    return Unobservable(src + ": " + std::to_string(n) + " still interval" +
+                        (n == 1 ? "" : "s") + ", but the gravity-norm fit estimates 9 "
+                        "parameters (3 bias, 3 scale, 3 misalignment) from one magnitude "
+                        "each and needs at least " + std::to_string(kGravityMinIntervals) +
+                        " (12 or more, covering every axis up and down, to check the fit)");
+  }
+  const double g = GravityNormG(options.gravity);
+  std::vector<Eigen::Vector3d> means;
+  for (const auto& p : data.positions) means.push_back(p.mean);
+  auto start = EllipsoidFit(means, g, src);
+  if (!start.ok()) return start.status();
+  Calibration cal = *start;
+
+  NoiseOptions no = options.noise;
+  no.angle_sigma_arcsec = 0.0;  // no table: no angle-setting noise
+  auto noise = ComputeObservationNoise(data, cal, no);
+  if (!noise.ok()) return noise.status();
+  const bool from_residuals = noise->from_residuals;
+  const std::vector<int>& free = GravityNormEstimated();
+  const int dof = n - static_cast<int>(free.size());
+  if (from_residuals && dof == 0) {
+    return InvalidInput(src + ": single-sample intervals with no degrees of freedom left: the "
+                              "uncertainty cannot be estimated");
+  }
+
+  std::vector<double> sigma = NormSigmas(data, noise->cov, cal);
+  {
+    RankAnalysis ra = AnalyzeRank(NormJacobian(data, sigma, g, cal, nullptr), free,
+                                  kGravityRankTolerance);
+    if (!ra.FullRank()) {
+      std::string weak;
+      for (const auto& nd : ra.null_directions)
+        weak += (weak.empty() ? "" : "; ") + DescribeDirection(nd);
+      const Eigen::VectorXd& sv = ra.singular_values;
+      const double cond = sv.minCoeff() > 0.0 ? sv.maxCoeff() / sv.minCoeff() : INFINITY;
+      return Unobservable(src + ": " + DescribeSpread(data, cal) +
+                          ": they cannot separate " + weak + " (normalised condition number " +
+                          Fixed(cond, 0) + ", limit " +
+                          Fixed(1.0 / kGravityRankTolerance, 0) +
+                          "); tumble the unit so that each axis points up and down");
+    }
+  }
+
+  auto solve = [&](Calibration* c, ceres::Solver::Summary* summary,
+                   std::unique_ptr<ceres::Problem>* keep) {
+    auto problem = std::make_unique<ceres::Problem>();
+    for (int k = 0; k < n; ++k) {
+      problem->AddResidualBlock(GravityNormCost::Create(data.positions[k].mean, g, sigma[k]),
+                                MakeLoss(options.robust), c->bias.data(), c->scale.data(),
+                                c->mis.data());
+    }
+    problem->SetManifold(c->mis.data(),
+                         new ceres::SubsetManifold(6, {kMisHeldIdx[0], kMisHeldIdx[1],
+                                                       kMisHeldIdx[2]}));
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = options.max_iterations;
+    so.function_tolerance = 1e-16;
+    so.gradient_tolerance = 1e-16;
+    so.parameter_tolerance = 1e-15;
+    so.num_threads = 1;
+    so.logging_type = ceres::SILENT;
+    so.minimizer_progress_to_stdout = false;
+    ceres::Solve(so, problem.get(), summary);
+    *keep = std::move(problem);
+  };
+  auto failed = [&](const ceres::Solver::Summary& s) {
+    return Status(StatusCode::kNotConverged,
+                  src + ": the gravity-norm fit did not converge (" +
+                      ceres::TerminationTypeToString(s.termination_type) + "): " + s.message);
+  };
+  ceres::Solver::Summary summary;
+  std::unique_ptr<ceres::Problem> problem;
+  solve(&cal, &summary, &problem);
+  if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE)
+    return failed(summary);
+  // sigma_k depends on K: evaluate it at the solution (and, with unknown
+  // scatter, rescale the unit weights by the residuals), then solve again.
+  sigma = NormSigmas(data, noise->cov, cal);
+  if (from_residuals) {
+    Eigen::VectorXd r;
+    NormJacobian(data, sigma, g, cal, &r);
+    const double s = std::sqrt(r.squaredNorm() / dof);
+    for (double& v : sigma) v *= s > 0.0 ? s : 1.0;
+  }
+  solve(&cal, &summary, &problem);
+  if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE)
+    return failed(summary);
+
+  CalibrationResult out;
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.num_threads = 1;
+  ceres::Covariance covariance(co);
+  const double* blocks[3] = {cal.bias.data(), cal.scale.data(), cal.mis.data()};
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (int a = 0; a < 3; ++a)
+    for (int b = a; b < 3; ++b) pairs.push_back({blocks[a], blocks[b]});
+  if (!covariance.Compute(pairs, problem.get())) {
+    return Status(StatusCode::kNotConverged,
+                  src + ": Ceres could not compute the covariance (rank-deficient at the "
+                        "solution)");
+  }
+  const int p = static_cast<int>(free.size());
+  out.cov_estimated.resize(p, p);
+  for (int a = 0; a < p; ++a) {
+    for (int b = 0; b < p; ++b) {
+      const Block ba = BlockOf(free[a]), bb = BlockOf(free[b]);
+      const int nb = BlockSize(bb);
+      std::vector<double> m(BlockSize(ba) * nb);
+      covariance.GetCovarianceBlock(cal.BlockData(ba), cal.BlockData(bb), m.data());
+      out.cov_estimated(a, b) = m[IndexInBlock(free[a]) * nb + IndexInBlock(free[b])];
+    }
+  }
+  out.cov_estimated = 0.5 * (out.cov_estimated + out.cov_estimated.transpose());
+  Eigen::VectorXd r;
+  const Eigen::MatrixXd jw = NormJacobian(data, sigma, g, cal, &r);
+  out.cov_predicted = (jw.transpose() * jw).inverse();
+  for (int a = 0; a < p; ++a) {
+    const double se = std::sqrt(out.cov_estimated(a, a)), sp = std::sqrt(out.cov_predicted(a, a));
+    if (sp > 0.0) out.sigma_rel_diff = std::max(out.sigma_rel_diff, std::abs(se / sp - 1.0));
+  }
+
+  out.model = "gravity_norm";
+  out.output_unit = options.output_unit;
+  out.nominal_scale = options.nominal_scale;
+  out.calibration = cal;
+  out.estimated = free;
+  out.held = GravityNormHeld();
+  out.K = KFromCalibration(cal);
+  out.K_inv = out.K.inverse();
+  out.solver.used = true;
+  out.solver.termination = ceres::TerminationTypeToString(summary.termination_type);
+  out.solver.message = summary.message;
+  out.solver.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  out.solver.initial_cost = summary.initial_cost;
+  out.solver.final_cost = summary.final_cost;
+
+  // Residuals: observed minus the model's output for a specific force of
+  // magnitude g along the interval's own direction (output units); the
+  // studentised scalar residual (1 - h_kk leverage) is `norm`.
+  Eigen::Vector3d ss = Eigen::Vector3d::Zero();
+  for (int k = 0; k < n; ++k) {
+    const PositionData& d = data.positions[k];
+    const Eigen::Vector3d f = CorrectReading(cal, d.mean);
+    const Eigen::Vector3d model = TriadOutput(cal.bias.data(), cal.scale.data(), cal.mis.data(),
+                                              cal.k2.data(), Eigen::Vector3d(g * f.normalized()));
+    PositionResidual pr;
+    pr.label = d.label;
+    pr.count = d.count;
+    pr.residual = d.mean - model;
+    for (int i = 0; i < 3; ++i) {
+      const double s = std::sqrt(noise->cov[k](i, i));
+      pr.normalized[i] = s > 0.0 && !from_residuals ? pr.residual[i] / s : 0.0;
+    }
+    const double h = jw.row(k) * out.cov_predicted * jw.row(k).transpose();
+    pr.norm = h < 1.0 ? std::abs(r[k]) / std::sqrt(1.0 - h) : 0.0;
+    pr.outlier = pr.norm > options.robust.outlier_threshold;
+    ss += pr.residual.cwiseProduct(pr.residual);
+    out.residuals.push_back(pr);
+  }
+  out.fit.positions = n;
+  out.fit.samples = data.total_samples;
+  out.fit.dof = dof;
+  out.fit.rms = (ss / n).cwiseSqrt();
+  out.fit.noise_sigma = noise->sample_sigma;
+  out.fit.chi2 = r.squaredNorm();
+  out.fit.p_value = dof > 0 ? Chi2SurvivalFunction(out.fit.chi2, dof) : 1.0;
+  out.fit.sigma_source = from_residuals ? "residuals" : "scatter";
+
+  out.warnings.push_back(
+      "gravity_norm: the body frame is the instrument's own (x along the x input axis, y in "
+      "the plane of the x and y input axes), so mis_xy, mis_xz and mis_yz are 0 by "
+      "definition, not measured; the orientation of the triad against a mounting frame is "
+      "not determined, and the scales are per " +
+      std::string(options.gravity.unit == "m/s2" ? "9.80665 m/s^2"
+                                                 : "g of the given local gravity") +
+      " (local gravity " + FormatDouble(options.gravity.local) + " " + options.gravity.unit +
+      ", an input: it cannot be estimated)");
+  if (!from_residuals && dof > 0 && out.fit.p_value < 1e-3) {
+    out.warnings.push_back("chi2 = " + FormatDouble(out.fit.chi2) + " for " +
+                           std::to_string(dof) + " dof (p = " + FormatDouble(out.fit.p_value) +
+                           "): the residuals exceed the noise model; the model or the noise "
+                           "model does not fit the data");
+  }
+  if (out.sigma_rel_diff > 0.05) {
+    out.warnings.push_back("reported and predicted sigmas differ by up to " +
+                           FormatDouble(std::round(out.sigma_rel_diff * 1000) / 10) +
+                           "%: the noise model or the data is wrong");
+  }
+  for (const auto& res : out.residuals) {
+    if (res.outlier) {
+      out.warnings.push_back("still interval '" + res.label +
+                             "' is an outlier: studentised residual " +
+                             FormatDouble(std::round(res.norm * 100) / 100) + " sigma");
+    }
+  }
+  return out;
+}
+
+NormCheck CheckGravityNorm(const Calibration& c, const std::vector<Eigen::Vector3d>& samples,
+                           const GravityOptions& gravity) {
+  NormCheck out;
+  const double g = GravityNormG(gravity);
+  double ss = 0.0;
+  for (const auto& v : samples) {
+    const double e = CorrectReading(c, v).norm() - g;
+    ss += e * e;
+    out.max_abs_g = std::max(out.max_abs_g, std::abs(e));
+  }
+  out.samples = static_cast<long>(samples.size());
+  if (out.samples > 0) out.rms_g = std::sqrt(ss / static_cast<double>(out.samples));
+  const double unit = GravityUnitMs2(gravity);
+  out.rms_ms2 = out.rms_g * unit;
+  out.max_abs_ms2 = out.max_abs_g * unit;
+  return out;
+}
+
+Status ReadImuTkText(const std::string& path, const CsvRowFn& on_row) {
+  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  std::string line;
+  long line_no = 0;
+  double values[5];
+  values[4] = NAN;  // no temperature column
+  bool eof = false;
+  while (!eof) {
+    line.clear();
+    int ch;
+    while ((ch = std::fgetc(f.get())) != EOF && ch != '\n') line += static_cast<char>(ch);
+    eof = ch == EOF;
+    if (eof && line.empty()) break;
+    ++line_no;
+    size_t pos = 0;
+    int field = 0;
+    const auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+    while (pos < line.size() && is_space(line[pos])) ++pos;
+    if (pos == line.size() || line[pos] == '#') continue;
+    while (pos < line.size()) {
+      const size_t begin = pos;
+      while (pos < line.size() && !is_space(line[pos])) ++pos;
+      const std::string token = line.substr(begin, pos - begin);
+      const std::string where = path + ":" + std::to_string(line_no) + ":" +
+                                std::to_string(begin + 1) + ": ";
+      if (field >= 4) {
+        return InvalidInput(where + "more than 4 fields; an imu_tk log has `t x y z` per line");
+      }
+      char* end = nullptr;
+      errno = 0;
+      const double v = std::strtod(token.c_str(), &end);
+      if (end != token.c_str() + token.size() || errno == ERANGE || !std::isfinite(v)) {
+        return InvalidInput(where + "field " + std::to_string(field + 1) + " ('" + "txyz"[field] +
+                            "') is '" + token + "', not a finite number");
+      }
+      values[field++] = v;
+      while (pos < line.size() && is_space(line[pos])) ++pos;
+    }
+    if (field != 4) {
+      return InvalidInput(path + ":" + std::to_string(line_no) + ": " + std::to_string(field) +
+                          " fields; an imu_tk log has `t x y z` per line");
+    }
+    CsvRow row;
+    row.line = line_no;
+    row.values = values;
+    Status s = on_row(row);
+    if (!s.ok()) return s;
+  }
+  if (std::ferror(f.get())) return IoError(path + ": read error");
+  return Status::Ok();
+}
+
+Expected<std::string> SniffLogFormat(const std::string& path) {
+  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  std::string line;
+  for (int c = 0; (c = std::fgetc(f.get())) != EOF;) {
+    if (c != '\n') {
+      if (line.size() < (1u << 16)) line += static_cast<char>(c);
+      continue;
+    }
+    const size_t b = line.find_first_not_of(" \t\r");
+    if (b != std::string::npos && line[b] != '#') break;
+    line.clear();
+  }
+  return std::string(line.find(',') != std::string::npos ? "csv" : "imu_tk");
+}
+
+Expected<TumbleLog> DetectTumbleLog(const std::string& path, const std::string& format,
+                                    const StaticDetectOptions& options) {
+  TumbleLog out;
+  out.format = format;
+  if (format == "auto") {
+    auto sniffed = SniffLogFormat(path);
+    if (!sniffed.ok()) return sniffed.status();
+    out.format = *sniffed;
+  }
+  ContinuousReadFn read;
+  if (out.format == "csv") {
+    read = ContinuousCsvReader(path);
+  } else if (out.format == "imu_tk") {
+    read = [path](const CsvRowFn& fn, CsvHeaderInfo*) { return ReadImuTkText(path, fn); };
+  } else {
+    return InvalidInput("unknown log format '" + format + "' (expected auto, csv or imu_tk)");
+  }
+  auto det = DetectStaticIntervals(path, options, read, &out.scheme);
+  if (!det.ok()) return det.status();
+  out.detection = std::move(*det);
+  return out;
+}
+
+GravityFitOptions GravityFitOptionsFromConfig(const Config& c) {
+  GravityFitOptions o;
+  o.gravity = c.gravity;
+  o.noise = c.noise;
+  o.robust = c.robust;
+  o.output_unit = c.sensor.output_unit;
+  o.nominal_scale = c.sensor.nominal_scale;
+  return o;
+}
+
+}  // namespace abical
