@@ -137,50 +137,53 @@ class LineParser {
     return Status::Ok();
   }
 
+  // The hot loop: one pass over the line, numbers parsed in place. A field
+  // the fast path does not take (quoted, empty, malformed) goes through
+  // Field(), which also words the errors.
   Status Data(std::string_view line) {
-    size_t start = 0;
+    const char* p = line.data();
+    const char* const end = p + line.size();
     size_t col = 0;
     std::string_view text;
     for (size_t i = spec_.required.size(); i < ncols_; ++i) values_[i] = NAN;
+    const size_t nfields = field_map_.size();
     while (true) {
-      size_t comma = line.find(',', start);
-      std::string_view raw = line.substr(
-          start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
-      if (col >= field_map_.size()) {
+      if (col >= nfields) {
         return InvalidInput(
             source_ + ":" + std::to_string(line_no_) + ": " + std::to_string(CountFields(line)) +
             " fields where the header (line " + std::to_string(header_line_) + ") has " +
-            std::to_string(field_map_.size()) +
+            std::to_string(nfields) +
             (line.find('"') == std::string_view::npos ? " (a decimal comma such as '1,5'?)" : ""));
       }
       const int target = field_map_[col];
-      if (target == -1) {
-        text = Trim(raw);
-        if (text.empty()) return FieldError(col, "", "an empty position label");
-      } else if (target >= 0) {
-        std::string_view f = Trim(raw);
+      const char* next = nullptr;  // the field's comma, or end
+      if (target >= 0) {
+        const char* b = p;
+        while (b < end && (*b == ' ' || *b == '\t')) ++b;
+        if (b < end && *b == '+') ++b;
         double v = 0.0;
-        const char* b = f.data();
-        const char* e = f.data() + f.size();
-        if (!f.empty() && *b == '+') ++b;
-        auto r = std::from_chars(b, e, v);
-        if (f.empty() || r.ec == std::errc::invalid_argument || r.ptr != e) {
-          return FieldError(col, f, "a number");
+        const auto r = std::from_chars(b, end, v);
+        const char* q = r.ptr;
+        while (q < end && (*q == ' ' || *q == '\t')) ++q;
+        if (r.ec == std::errc() && q > b && (q == end || *q == ',') && std::isfinite(v)) {
+          values_[target] = v;
+          next = q;
         }
-        if (r.ec == std::errc::result_out_of_range || !std::isfinite(v)) {
-          return FieldError(col, f, "a finite number (NaN, Inf and overflow are refused)");
-        }
-        values_[target] = v;
+      }
+      if (next == nullptr) {
+        next = static_cast<const char*>(std::memchr(p, ',', static_cast<size_t>(end - p)));
+        if (next == nullptr) next = end;
+        Status s = Field(col, std::string_view(p, static_cast<size_t>(next - p)), &text);
+        if (!s.ok()) return s;
       }
       ++col;
-      if (comma == std::string_view::npos) break;
-      start = comma + 1;
+      if (next == end) break;
+      p = next + 1;
     }
-    if (col != field_map_.size()) {
+    if (col != nfields) {
       return InvalidInput(source_ + ":" + std::to_string(line_no_) + ": " +
                           std::to_string(col) + " fields where the header (line " +
-                          std::to_string(header_line_) + ") has " +
-                          std::to_string(field_map_.size()) +
+                          std::to_string(header_line_) + ") has " + std::to_string(nfields) +
                           " (a truncated line?)");
     }
     ++rows_;
@@ -189,6 +192,30 @@ class LineParser {
     row.text = text;
     row.values = values_.data();
     return on_row_(row);
+  }
+
+  // One field the slow way: trimmed, unquoted, checked.
+  Status Field(size_t col, std::string_view raw, std::string_view* text) {
+    const int target = field_map_[col];
+    if (target == -1) {
+      *text = Trim(raw);
+      if (text->empty()) return FieldError(col, "", "an empty position label");
+    } else if (target >= 0) {
+      std::string_view f = Trim(raw);
+      double v = 0.0;
+      const char* b = f.data();
+      const char* e = f.data() + f.size();
+      if (!f.empty() && *b == '+') ++b;
+      auto r = std::from_chars(b, e, v);
+      if (f.empty() || r.ec == std::errc::invalid_argument || r.ptr != e) {
+        return FieldError(col, f, "a number");
+      }
+      if (r.ec == std::errc::result_out_of_range || !std::isfinite(v)) {
+        return FieldError(col, f, "a finite number (NaN, Inf and overflow are refused)");
+      }
+      values_[target] = v;
+    }
+    return Status::Ok();
   }
 
   static size_t CountFields(std::string_view line) {
