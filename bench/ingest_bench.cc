@@ -125,6 +125,7 @@ BENCHMARK(BM_StaticDetection)->Unit(benchmark::kMillisecond);
 struct ChildRun {
   double wall_s = 0.0;
   double peak_mb = 0.0;
+  double cpu_s = 0.0;  // user + system
   int status = -1;
 };
 
@@ -146,6 +147,8 @@ ChildRun Run(const std::vector<std::string>& argv) {
   ::wait4(pid, &status, 0, &ru);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.peak_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
+  r.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+            1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   posix_spawn_file_actions_destroy(&fa);
   return r;
@@ -160,7 +163,7 @@ void BM_CalibrateEndToEnd(benchmark::State& state) {
     std::ofstream(config) << "plan:\n  scheme: eight\nsensor:\n  output_unit: mA\n"
                              "  nominal_scale: 1.25\n";
   }
-  double wc_s = 0.0, cal_s = 0.0, peak_mb = 0.0;
+  double wc_s = 0.0, cal_s = 0.0, wc_cpu = 0.0, cal_cpu = 0.0, peak_mb = 0.0;
   for (auto _ : state) {
     const ChildRun wc = Run({"wc", "-l", log});
     const ChildRun cal = Run({ABICAL_CLI, "calibrate", config, log});
@@ -171,12 +174,17 @@ void BM_CalibrateEndToEnd(benchmark::State& state) {
     state.SetIterationTime(cal.wall_s);
     wc_s += wc.wall_s;
     cal_s += cal.wall_s;
+    wc_cpu += wc.cpu_s;
+    cal_cpu += cal.cpu_s;
     peak_mb = std::max(peak_mb, cal.peak_mb);
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["wc_l_s"] = wc_s / n;
   state.counters["peak_MB"] = peak_mb;
   state.counters["x_wc_l"] = cal_s / wc_s;  // target: <= 2
+  // The same in CPU time: what a loaded machine does not distort.
+  state.counters["cpu_s"] = cal_cpu / n;
+  state.counters["x_wc_l_cpu"] = cal_cpu / wc_cpu;
   state.SetBytesProcessed(state.iterations() * FileBytes(log));
   state.SetLabel(continuous ? "continuous log" : "positions log");
 }

@@ -3,6 +3,8 @@
 // second on every core.
 #include <benchmark/benchmark.h>
 
+#include <sys/resource.h>
+
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -60,6 +62,13 @@ void BM_MonteCarloFitsPerSecond(benchmark::State& state) {
   long fits = 0;
   double wall = 0.0;
   std::atomic<int> failed{0};
+  auto process_cpu_s = [] {
+    struct rusage ru {};
+    ::getrusage(RUSAGE_SELF, &ru);
+    return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+           1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+  };
+  const double cpu0 = process_cpu_s();
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::thread> pool;
@@ -83,6 +92,9 @@ void BM_MonteCarloFitsPerSecond(benchmark::State& state) {
   if (failed > 0) state.SkipWithError("some Monte Carlo fits failed");
   state.counters["fits_per_s"] = static_cast<double>(fits) / wall;
   state.counters["threads"] = threads;
+  // Per CPU-second times the cores: the wall figure of an otherwise idle machine.
+  state.counters["fits_per_cpu_s_x_cores"] =
+      static_cast<double>(fits) / (process_cpu_s() - cpu0) * threads;
 }
 BENCHMARK(BM_MonteCarloFitsPerSecond)->Arg(500)->UseManualTime()->Unit(benchmark::kMillisecond);
 
