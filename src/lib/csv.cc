@@ -35,6 +35,19 @@ std::string Printable(std::string_view s) {
   return out;
 }
 
+// The comma ending the field that starts at `start`, or npos. A field that
+// starts with '"' runs to its closing quote, so "1,5" stays one field (and is
+// then refused as a number with a decimal-comma hint, not miscounted).
+size_t FieldEnd(std::string_view line, size_t start) {
+  size_t p = start;
+  while (p < line.size() && (line[p] == ' ' || line[p] == '\t')) ++p;
+  if (p < line.size() && line[p] == '"') {
+    const size_t close = line.find('"', p + 1);
+    if (close != std::string_view::npos) p = close + 1;
+  }
+  return line.find(',', p);
+}
+
 // Parses the lines of a CSV; fed one complete line at a time.
 class LineParser {
  public:
@@ -89,7 +102,7 @@ class LineParser {
     size_t start = 0;
     int col = 0;
     while (true) {
-      size_t comma = line.find(',', start);
+      size_t comma = FieldEnd(line, start);
       std::string_view f =
           Trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
                                                                   : comma - start));
@@ -171,8 +184,8 @@ class LineParser {
         }
       }
       if (next == nullptr) {
-        next = static_cast<const char*>(std::memchr(p, ',', static_cast<size_t>(end - p)));
-        if (next == nullptr) next = end;
+        const size_t comma = FieldEnd(line, static_cast<size_t>(p - line.data()));
+        next = comma == std::string_view::npos ? end : line.data() + comma;
         Status s = Field(col, std::string_view(p, static_cast<size_t>(next - p)), &text);
         if (!s.ok()) return s;
       }
@@ -199,7 +212,7 @@ class LineParser {
     const int target = field_map_[col];
     if (target == -1) {
       *text = Trim(raw);
-      if (text->empty()) return FieldError(col, "", "an empty position label");
+      if (text->empty()) return FieldError(col, "", "a non-empty position label");
     } else if (target >= 0) {
       std::string_view f = Trim(raw);
       double v = 0.0;
@@ -220,7 +233,7 @@ class LineParser {
 
   static size_t CountFields(std::string_view line) {
     size_t n = 1;
-    for (char c : line) n += (c == ',');
+    for (size_t c = FieldEnd(line, 0); c != std::string_view::npos; c = FieldEnd(line, c + 1)) ++n;
     return n;
   }
 
@@ -232,7 +245,10 @@ class LineParser {
                            : spec_.optional[target - spec_.required.size()];
     return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" +
                         std::to_string(col + 1) + ": column '" + name +
-                        "': expected " + expected + ", found '" + Printable(text) + "'");
+                        "': expected " + expected + ", found '" + Printable(text) + "'" +
+                        (text.find(',') != std::string_view::npos
+                             ? " (a decimal comma? write 1.5, not 1,5)"
+                             : ""));
   }
 
   const std::string& source_;
