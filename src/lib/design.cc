@@ -298,9 +298,10 @@ Expected<DesignAnalysis> AnalyzeDesign(const std::vector<Position>& positions,
     ref = reference_log_det;
     a.d_reference = "optimiser";
   }
-  a.d_efficiency = !ref ? std::numeric_limits<double>::quiet_NaN()
-                   : a.FullRank() ? std::exp((log_det - *ref) / p)
-                                  : 0.0;
+  // A singular design has efficiency 0 against any reference.
+  a.d_efficiency = !a.FullRank() ? 0.0
+                   : ref         ? std::exp((log_det - *ref) / p)
+                                 : std::numeric_limits<double>::quiet_NaN();
 
   // A = (J^T W J)^-1 J^T W J_u by least squares on the whitened rows.
   if (a.FullRank()) {
@@ -346,7 +347,9 @@ std::string FormatDesignAnalysis(const DesignAnalysis& a, const DesignModel& mod
                 "criteria (relative units): D = %.6g, A = %.6g, E = %.6g; log10|M| = %.6g\n",
                 a.d_criterion, a.a_criterion, a.e_criterion, a.log10_det);
   o << buf;
-  if (a.d_reference.empty()) {
+  if (!a.FullRank()) {
+    o << "D-efficiency = 0 (the design is singular for these free parameters)\n";
+  } else if (a.d_reference.empty()) {
     o << "D-efficiency: no reference (run with --optimize to find one)\n";
   } else {
     std::snprintf(buf, sizeof(buf), "D-efficiency = %.9f (against %s)\n", a.d_efficiency,
