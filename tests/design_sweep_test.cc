@@ -70,7 +70,7 @@ TEST(Design, DEfficiencyIsOneForEightAtOptimumAndForTwelve) {
   EXPECT_GT(at35, 0.999);
   EXPECT_NEAR(LinearDEfficiency(EightPositionScheme(20.0).positions),
               std::pow(EightDet4ClosedForm(20.0) / LinearInfoDet4Bound(8), 0.25), 1e-12);
-  // A singular design: |M| is round-off (~1e-31), so the efficiency is ~1e-8.
+  // A singular design (no gravity along z): no efficiency, up to round-off.
   EXPECT_LT(LinearDEfficiency(EightPositionScheme(0.0).positions), 1e-6);
   EXPECT_NEAR(LinearInfoDet4Bound(8), 4096.0 / 27.0, 1e-12);
 }
