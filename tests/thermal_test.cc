@@ -315,6 +315,46 @@ TEST(ThermalCli, SimulateThenCalibrate) {
   auto bad = test::RunCli("calibrate " + dir.File("config.yaml") + " " + dir.File("data.csv") +
                           " --thermal bias:x");
   EXPECT_EQ(bad.exit_code, 2);
+#ifdef ABICAL_HAVE_APPLY
+  // apply at an intermediate temperature, noiseless readings: each row is
+  // corrected with the parameters at its own temp_c.
+  auto mid = test::RunCli("simulate --truth " + dir.File("truth.yaml") +
+                          " --temps 80 --samples 1 --sigma 0 --seed 1 -o " + dir.File("mid.csv"));
+  ASSERT_EQ(mid.exit_code, 0) << mid.err;
+  auto applied = test::RunCli("apply " + dir.File("r.yaml") + " " + dir.File("mid.csv") + " -o " +
+                              dir.File("out.csv") + " --row-sigma 0");
+  ASSERT_EQ(applied.exit_code, 0) << applied.err;
+  const std::string out = test::ReadText(dir.File("out.csv"));
+  auto scheme = ResolveScheme("eight", kOptimalTiltDeg);
+  size_t at = out.find('\n') + 1;
+  int rows = 0;
+  for (const Position& p : scheme->positions) {
+    // position,tilt_deg,rotary_deg,fx_g,fy_g,fz_g,fx_sigma_g,...
+    std::vector<double> v;
+    size_t end = out.find('\n', at);
+    std::string line = out.substr(at, end - at);
+    at = end + 1;
+    size_t c = line.find(',');
+    while (c != std::string::npos) {
+      v.push_back(std::strtod(line.c_str() + c + 1, nullptr));
+      c = line.find(',', c + 1);
+    }
+    ASSERT_GE(v.size(), 8u) << line;
+    const Eigen::Vector3d f = SpecificForceBody(Calibration(), p.tilt_deg, p.rotary_deg);
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_GT(v[5 + i], 0.0);
+      EXPECT_LT(std::abs(v[2 + i] - f[i]), kSigmaBound * v[5 + i]) << line;
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, 8);
+  // Without temp_c a thermal result is refused.
+  test::WriteText(dir.File("notemp.csv"), "vx,vy,vz\n0.1,1.2,0.1\n");
+  auto notemp = test::RunCli("apply " + dir.File("r.yaml") + " " + dir.File("notemp.csv") +
+                             " -o " + dir.File("o2.csv"));
+  EXPECT_EQ(notemp.exit_code, 2);
+  EXPECT_NE(notemp.err.find("needs each row's temp_c"), std::string::npos) << notemp.err;
+#endif
 }
 
 }  // namespace
