@@ -355,12 +355,17 @@ TEST(ImuTkLog, CalibratesThePublishedXsensLog) {
     EXPECT_GT(r->calibration.bias[i], lo);
     EXPECT_LT(r->calibration.bias[i], hi);
   }
-  std::vector<Eigen::Vector3d> used;
+  // Every averaged sample, and (imu_tk's choice) the first 100 of each interval.
+  constexpr long kImuTkSamplesPerInterval = 100;
+  std::vector<Eigen::Vector3d> used, first100;
   size_t k = 0;
   Status s = ReadImuTkText(path, [&](const CsvRow& row) {
     while (k < det->intervals.size() && row.line > det->intervals[k].last_line) ++k;
-    if (k < det->intervals.size() && row.line >= det->intervals[k].first_line)
+    if (k < det->intervals.size() && row.line >= det->intervals[k].first_line) {
       used.emplace_back(row.values[1], row.values[2], row.values[3]);
+      if (row.line < det->intervals[k].first_line + kImuTkSamplesPerInterval)
+        first100.push_back(used.back());
+    }
     return Status::Ok();
   });
   ASSERT_TRUE(s.ok()) << s.message();
@@ -371,6 +376,10 @@ TEST(ImuTkLog, CalibratesThePublishedXsensLog) {
   std::vector<Eigen::Vector3d> means;
   for (const auto& p : det->data.positions) means.push_back(p.mean);
   const NormCheck per_interval = CheckGravityNorm(r->calibration, means, o.gravity);
+  const NormCheck like_imu_tk = CheckGravityNorm(r->calibration, first100, o.gravity);
+  std::printf("imu_tk log, first %ld samples of each interval: %ld samples, |a| - g RMS %.5f "
+              "m/s^2, max %.4f m/s^2\n", kImuTkSamplesPerInterval, like_imu_tk.samples,
+              like_imu_tk.rms_ms2, like_imu_tk.max_abs_ms2);
   std::printf("imu_tk log: %d still intervals, %ld samples, |a| - g RMS %.5f m/s^2, max %.4f "
               "m/s^2; interval means: RMS %.5f m/s^2, max %.4f m/s^2; scales %.2f %.2f %.2f "
               "counts per 9.80665 m/s^2\n",

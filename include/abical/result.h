@@ -45,7 +45,7 @@ struct PositionResidual {
 };
 
 struct CalibrationResult {
-  std::string model = "linear";      // linear | full | thermal
+  std::string model = "linear";      // linear | full | thermal | gravity_norm
   Calibration calibration;           // all parameters (estimated and held)
   std::vector<int> estimated;        // ids of the estimated parameters, canonical order
   std::vector<int> held;             // ids of parameters held fixed that the user asked about
