@@ -8,6 +8,7 @@
 
 #include "abical/config.h"
 #include "abical/dataset.h"
+#include "abical/observability.h"
 #include "abical/result.h"
 #include "abical/status.h"
 
@@ -27,6 +28,12 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
 // Warnings about a dataset that a user should see (angles that look like
 // radians, ...). Shared by every estimator.
 std::vector<std::string> DatasetWarnings(const Dataset& data);
+
+// A warning when `whitened` (the rank analysis of the fit's whitened
+// Jacobian over r.estimated) has a condition number above
+// kIllConditionedThreshold: it names the weakest combination and the sigma
+// of its main parameters. "" for a well-conditioned design.
+std::string ConditioningWarning(const RankAnalysis& whitened, const CalibrationResult& r);
 
 }  // namespace abical
 

@@ -16,6 +16,13 @@ namespace abical {
 // observable direction of any sensible design is far above 1e-9.
 constexpr double kRankRelativeTolerance = 1e-9;
 
+// A design whose normalised, whitened Jacobian has a condition number above
+// this is nearly singular: its weakest parameter combination is determined
+// 1e4 times worse than its best, so noise and small model errors become large
+// parameter errors. The fits still report (with sigma) but warn. The eight
+// and twelve schemes sit near 2; an eight scheme at 0.01 deg tilt near 1e4.
+constexpr double kIllConditionedThreshold = 1e4;
+
 struct NullDirection {
   // (parameter id, component) of a unit vector in the normalised parameter
   // space, largest first; only components above 1e-6 kept.
@@ -28,6 +35,9 @@ struct RankAnalysis {
   double condition_number = 0.0;  // of the normalised Jacobian (inf if singular)
   Eigen::VectorXd singular_values;
   std::vector<NullDirection> null_directions;
+  // The right singular vector of the smallest singular value (the weakest
+  // combination), in the form of a NullDirection; empty when num_params == 0.
+  NullDirection weakest;
   bool FullRank() const { return rank == num_params; }
 };
 

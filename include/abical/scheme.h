@@ -36,6 +36,15 @@ Scheme TwelvePositionScheme();
 Expected<Scheme> LoadSchemeFile(const std::string& path);
 Expected<Scheme> ParseSchemeYaml(const std::string& text,
                                  const std::string& source);
+// A calibration needs at least this many distinct positions: 12 parameters,
+// 3 readings per position (a design may still analyse fewer).
+constexpr int kMinCalibrationPositions = 4;
+// Positions with different (tilt, rotary), compared exactly.
+int DistinctPositions(const Scheme& scheme);
+// Refuses a scheme with fewer than kMinCalibrationPositions distinct
+// positions; `where` names it (the file) in the message.
+Status CheckCalibrationScheme(const Scheme& scheme, const std::string& where);
+
 // "eight" (with tilt1_deg), "twelve", or a path to a scheme YAML.
 Expected<Scheme> ResolveScheme(const std::string& spec, double tilt1_deg);
 // The YAML text of a scheme (the format above), with optional extra

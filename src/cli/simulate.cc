@@ -109,6 +109,10 @@ int RunSimulate(const std::vector<std::string>& args) {
   if (!(*rate > 0)) return UsageError("simulate", "--rate must be > 0", kUsage);
   auto scheme = ResolveScheme(flags->Get("--scheme", c.plan.scheme), *tilt);
   if (!scheme.ok()) return Fail("simulate", scheme.status());
+  if (Status enough = CheckCalibrationScheme(*scheme, flags->Get("--scheme", c.plan.scheme));
+      !enough.ok()) {
+    return Fail("simulate", enough);
+  }
   SimulationOptions o;
   o.samples_per_position = static_cast<int>(*samples);
   o.sigma = *sigma;

@@ -1,6 +1,7 @@
 #include "abical/dataset.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <unordered_map>
 
@@ -14,6 +15,30 @@ namespace {
 constexpr double kAngleAgreementDeg = 1e-6;
 
 enum Col { kTilt = 0, kRotary, kVx, kVy, kVz, kTime, kTemp };
+
+// Largest |output| accepted, in any unit: far beyond any sensor (32-bit
+// counts are 4e9), and small enough that sums of squares over billions of
+// samples cannot overflow. 1e308 is finite, but its square is not.
+constexpr double kMaxAbsOutput = 1e15;
+// Largest |commanded angle| accepted, deg (~280 turns): beyond it the angle's
+// text has lost the resolution a calibration needs.
+constexpr double kMaxAbsAngleDeg = 1e5;
+
+const char* const kColName[] = {"tilt_deg", "rotary_deg", "vx", "vy", "vz"};
+
+// Refuses values that are finite but cannot be a reading or a table angle.
+Status CheckRange(const std::string& source, const CsvRow& r) {
+  for (int c = kTilt; c <= kVz; ++c) {
+    const double limit = c <= kRotary ? kMaxAbsAngleDeg : kMaxAbsOutput;
+    if (std::abs(r.values[c]) > limit) {
+      char b[160];
+      std::snprintf(b, sizeof(b), ": column '%s': %.17g is out of range (|value| <= %g)",
+                    kColName[c], r.values[c], limit);
+      return InvalidInput(source + ":" + std::to_string(r.line) + b);
+    }
+  }
+  return Status::Ok();
+}
 
 CsvSpec DatasetSpec() {
   CsvSpec s;
@@ -29,6 +54,7 @@ class Accumulator {
   explicit Accumulator(const std::string& source) : source_(source) {}
 
   Status Row(const CsvRow& r) {
+    if (Status s = CheckRange(source_, r); !s.ok()) return s;
     // Raw logs hold long runs of one label: compare with the last label
     // before the map lookup, which would build a std::string per row.
     size_t k;

@@ -467,6 +467,7 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   out.fit.sigma_source = from_residuals ? "residuals" : "scatter";
 
   for (const auto& warning : DatasetWarnings(data)) out.warnings.push_back(warning);
+  if (std::string w = ConditioningWarning(obs.analysis, out); !w.empty()) out.warnings.push_back(w);
   if (!from_residuals && dof > 0 && out.fit.p_value < 1e-3) {
     out.warnings.push_back("chi2 = " + FormatDouble(chi2) + " for " + std::to_string(dof) +
                            " dof (p = " + FormatDouble(out.fit.p_value) +

@@ -65,6 +65,23 @@ std::vector<std::string> DatasetWarnings(const Dataset& data) {
   return w;
 }
 
+std::string ConditioningWarning(const RankAnalysis& whitened, const CalibrationResult& r) {
+  if (whitened.num_params == 0 || !(whitened.condition_number > kIllConditionedThreshold)) {
+    return "";
+  }
+  std::string sigmas;
+  for (const auto& [id, w] : whitened.weakest.components) {
+    if (std::abs(w) < 0.1) continue;  // the combination's main parameters only
+    sigmas += (sigmas.empty() ? "" : ", ") + std::string(ParamName(id)) + " " +
+              FormatDouble(r.Sigma(id)) + (IsAngle(id) ? " rad" : "");
+  }
+  return "the design is nearly singular: condition number " +
+         FormatDouble(whitened.condition_number) + " of the whitened Jacobian exceeds " +
+         FormatDouble(kIllConditionedThreshold) + "; weakest combination " +
+         DescribeDirection(whitened.weakest) + "; sigma " + sigmas +
+         " (file units): add positions that separate them";
+}
+
 Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOptions& options) {
   const int n = static_cast<int>(data.positions.size());
   if (n < 4) {
@@ -188,6 +205,18 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
     out.residuals.push_back(pr);
   }
   out.warnings = DatasetWarnings(data);
+  {
+    // Conditioning of the whitened Jacobian over the 12 parameters.
+    Eigen::MatrixXd j(3 * n, kNumTriadLinear);
+    for (int k = 0; k < n; ++k) {
+      const PositionData& p = data.positions[k];
+      const Eigen::Matrix3d l = noise->cov[k].llt().matrixL();
+      j.middleRows(3 * k, 3) = l.triangularView<Eigen::Lower>().solve(
+          EvaluateModelJacobian(cal, p.tilt_deg, p.rotary_deg).params.leftCols(kNumTriadLinear));
+    }
+    std::string w = ConditioningWarning(AnalyzeRank(j, out.estimated), out);
+    if (!w.empty()) out.warnings.push_back(w);
+  }
   if (!from_residuals && out.fit.dof > 0 && out.fit.p_value < 1e-3) {
     out.warnings.push_back("chi2 = " + FormatDouble(chi2) + " for " +
                            std::to_string(out.fit.dof) + " dof (p = " +

@@ -40,7 +40,7 @@ RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian,
   out.rank = rank;
   out.condition_number = rank == p ? smax / out.singular_values[p - 1]
                                    : std::numeric_limits<double>::infinity();
-  for (int i = rank; i < p; ++i) {
+  auto direction = [&](int i) {
     NullDirection d;
     const Eigen::VectorXd v = svd.matrixV().col(i);
     for (int c = 0; c < p; ++c) {
@@ -50,8 +50,10 @@ RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian,
               [](const auto& a, const auto& b) {
                 return std::abs(a.second) > std::abs(b.second);
               });
-    out.null_directions.push_back(d);
-  }
+    return d;
+  };
+  for (int i = rank; i < p; ++i) out.null_directions.push_back(direction(i));
+  out.weakest = direction(p - 1);
   return out;
 }
 

@@ -98,6 +98,30 @@ Expected<Scheme> ParseSchemeYaml(const std::string& text,
   return s;
 }
 
+int DistinctPositions(const Scheme& scheme) {
+  int n = 0;
+  for (size_t i = 0; i < scheme.positions.size(); ++i) {
+    bool seen = false;
+    for (size_t j = 0; j < i && !seen; ++j) {
+      seen = scheme.positions[j].tilt_deg == scheme.positions[i].tilt_deg &&
+             scheme.positions[j].rotary_deg == scheme.positions[i].rotary_deg;
+    }
+    n += !seen;
+  }
+  return n;
+}
+
+Status CheckCalibrationScheme(const Scheme& scheme, const std::string& where) {
+  const int n = DistinctPositions(scheme);
+  if (n < kMinCalibrationPositions) {
+    return InvalidInput(where + ": " + std::to_string(n) +
+                        " distinct positions; a calibration needs at least " +
+                        std::to_string(kMinCalibrationPositions) +
+                        " (12 parameters, 3 readings per position)");
+  }
+  return Status::Ok();
+}
+
 Expected<Scheme> LoadSchemeFile(const std::string& path) {
   auto text = ReadWholeFile(path);
   if (!text.ok()) return text.status();

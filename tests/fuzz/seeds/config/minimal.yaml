@@ -1,0 +1,2 @@
+noise:
+  sigma: 1e-5

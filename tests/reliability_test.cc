@@ -1,0 +1,167 @@
+// Degenerate numerics and determinism: a nearly singular design warns (and
+// still reports sigma), raw ADC counts fit from the linear start, and the
+// same inputs and seed give byte-identical files across runs and threads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "abical/fit.h"
+#include "abical/linear_fit.h"
+#include "abical/result.h"
+#include "abical/scheme.h"
+#include "abical/simulate.h"
+#include "test_support.h"
+
+namespace abical {
+namespace {
+
+// A 16-bit-style ADC read as raw counts: bias at mid-scale 32768 counts,
+// scale 16384 counts/g, misalignments of tens of arcseconds.
+Calibration RawCountsTruth() {
+  Calibration c;
+  const double as = kArcsecToRad;
+  c.bias = {32768.0 + 41.0, 32768.0 - 37.0, 32768.0 + 32.0};
+  c.scale = {16384.0 * 1.0004, 16384.0 * 0.9987, 16384.0 * 1.0019};
+  c.mis = {25 * as, -40 * as, 18 * as, 33 * as, -27 * as, 12 * as};
+  return c;
+}
+
+Dataset Simulated(const Calibration& truth, const Scheme& scheme, double sigma, uint64_t seed,
+                  int samples = 50) {
+  SimulationOptions o;
+  o.samples_per_position = samples;
+  o.sigma = sigma;
+  o.seed = seed;
+  return SimulateDataset(truth, scheme, o);
+}
+
+std::string JoinWarnings(const CalibrationResult& r) {
+  std::string s;
+  for (const auto& w : r.warnings) s += w + "\n";
+  return s;
+}
+
+bool HasWarning(const CalibrationResult& r, const std::string& text) {
+  for (const auto& w : r.warnings)
+    if (w.find(text) != std::string::npos) return true;
+  return false;
+}
+
+constexpr double kWithin = 4.0;  // a noisy estimate lies within 4 sigma of the truth
+
+TEST(RawCounts, FullFitConvergesFromTheLinearStartWithinSigma) {
+  const Calibration truth = RawCountsTruth();
+  const Dataset d = Simulated(truth, EightPositionScheme(), 2.0, 11);  // 2 counts a sample
+  FullFitOptions o;
+  o.output_unit = "counts";
+  o.nominal_scale = 16384.0;
+  auto r = FitFull(d, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->solver.termination, "CONVERGENCE");
+  for (int id : r->estimated) {
+    SCOPED_TRACE(ParamName(id));
+    const double s = r->Sigma(id);
+    ASSERT_GT(s, 0.0);
+    EXPECT_LT(std::abs(r->calibration.Get(id) - truth.Get(id)), kWithin * s);
+  }
+  EXPECT_FALSE(HasWarning(*r, "nearly singular"));
+}
+
+TEST(RawCounts, NoiselessRecoveryIsExact) {
+  // Relative round-off of a fit on values near 5e4: ~1e-16 * 5e4 / 1.6e4.
+  constexpr double kRelative = 1e-9;
+  const Calibration truth = RawCountsTruth();
+  const Dataset d = Simulated(truth, EightPositionScheme(), 0.0, 1, 2);
+  FullFitOptions o;
+  o.noise.sigma_floor = 1e-6;  // zero scatter: the floor sets the weights
+  auto r = FitFull(d, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  for (int id : r->estimated) {
+    SCOPED_TRACE(ParamName(id));
+    const double scale = IsAngle(id) ? 1.0 : std::abs(truth.Get(id));
+    EXPECT_NEAR(r->calibration.Get(id), truth.Get(id), kRelative * scale);
+  }
+}
+
+// An eight scheme tilted only 0.01 deg: the z axis sees +-1.7e-4 g, so its
+// bias and scale are almost confounded.
+TEST(NearlySingular, BothFitsWarnAndStillReportSigma) {
+  const Calibration truth = test::QuartzFlexTruth();
+  const Dataset d = Simulated(truth, EightPositionScheme(0.01), 1e-5, 5);
+  for (const std::string model : {"linear", "full"}) {
+    SCOPED_TRACE(model);
+    Expected<CalibrationResult> r = InvalidInput("unset");
+    if (model == "linear") {
+      r = FitLinear(d, LinearFitOptions{});
+    } else {
+      r = FitFull(d, FullFitOptions{});
+    }
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    ASSERT_TRUE(HasWarning(*r, "nearly singular")) << JoinWarnings(*r);
+    std::string w;
+    for (const auto& x : r->warnings)
+      if (x.find("nearly singular") != std::string::npos) w = x;
+    EXPECT_NE(w.find("scale_z"), std::string::npos) << w;
+    EXPECT_NE(w.find("sigma"), std::string::npos) << w;
+    // The sigma it shows is the large one.
+    EXPECT_GT(r->Sigma(pid::kScaleZ), 100.0 * r->Sigma(pid::kScaleX));
+  }
+  // The paper's scheme is far from the threshold.
+  auto good = FitLinear(Simulated(truth, EightPositionScheme(), 1e-5, 5), LinearFitOptions{});
+  ASSERT_TRUE(good.ok());
+  EXPECT_FALSE(HasWarning(*good, "nearly singular"));
+}
+
+TEST(Determinism, SameSeedSameBytesAcrossRunsAndThreads) {
+  const Calibration truth = test::QuartzFlexTruth();
+  SimulationOptions so;
+  so.samples_per_position = 30;
+  so.sigma = 1e-5;
+  so.angle_sigma_arcsec = 2.0;
+  so.seed = 42;
+  EXPECT_EQ(SimulateCsv(truth, TwelvePositionScheme(), so),
+            SimulateCsv(truth, TwelvePositionScheme(), so));
+  const Dataset d = SimulateDataset(truth, TwelvePositionScheme(), so);
+  FullFitOptions o;
+  o.noise.angle_sigma_arcsec = 2.0;
+  o.turntable = {pid::kTiltAxisLevel};
+  std::string first;
+  for (int threads : {1, 1, 2, 4}) {
+    SCOPED_TRACE(threads);
+    o.num_threads = threads;
+    auto r = FitFull(d, o);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    const std::string yaml = ResultToYaml(*r);
+    if (first.empty()) first = yaml;
+    EXPECT_EQ(yaml, first);
+  }
+}
+
+TEST(Determinism, CliFilesAreByteIdentical) {
+  test::TempDir dir;
+  test::WriteText(dir.File("truth.yaml"), TruthToYaml(test::QuartzFlexTruth()));
+  test::WriteText(dir.File("config.yaml"), "noise:\n  sigma: 1e-5\n");
+  for (const char* name : {"a", "b"}) {
+    auto s = test::RunCli("simulate --truth '" + dir.File("truth.yaml") +
+                          "' --samples 20 --sigma 1e-5 --seed 9 -o '" +
+                          dir.File(std::string(name) + ".csv") + "'");
+    ASSERT_EQ(s.exit_code, 0) << s.err;
+    // The same input file both times (the result may name its source).
+    auto c = test::RunCli("calibrate '" + dir.File("config.yaml") + "' '" + dir.File("a.csv") +
+                          "' -o '" + dir.File(std::string(name) + ".yaml") + "'");
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+  }
+  EXPECT_EQ(test::ReadText(dir.File("a.csv")), test::ReadText(dir.File("b.csv")));
+  const std::string a = test::ReadText(dir.File("a.yaml"));
+  EXPECT_NE(a.find("abical_result"), std::string::npos);
+  EXPECT_EQ(a, test::ReadText(dir.File("b.yaml")));
+  // A different seed is a different file: the comparison can fail.
+  auto s = test::RunCli("simulate --truth '" + dir.File("truth.yaml") +
+                        "' --samples 20 --sigma 1e-5 --seed 10 -o '" + dir.File("c.csv") + "'");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_NE(test::ReadText(dir.File("a.csv")), test::ReadText(dir.File("c.csv")));
+}
+
+}  // namespace
+}  // namespace abical
