@@ -1,13 +1,65 @@
-// TODO(issue 4): placeholder until the command lands; it refuses to run.
+// abical apply RESULT.yaml DATA.csv -o OUT.csv [--row-sigma S]
 #include <iostream>
 
+#include "abical/apply.h"
+#include "abical/io_util.h"
+#include "abical/result.h"
 #include "cli.h"
 
 namespace abical::cli {
+namespace {
 
-int RunApply(const std::vector<std::string>&) {
-  std::cerr << "abical apply: not available in this build yet\n";
-  return 2;
+const char kUsage[] = "abical apply RESULT.yaml DATA.csv -o OUT.csv [--row-sigma S]";
+
+const std::vector<FlagSpec> kFlags = {
+    {"-o", true, "the CSV to write (atomically; never over an input)"},
+    {"--row-sigma", true,
+     "noise of one input row, 1 sigma, output units, all axes (default: the result's "
+     "per-sample sigma fit.noise_sigma; 0 for the calibration's share alone)"},
+};
+
+}  // namespace
+
+int RunApply(const std::vector<std::string>& args) {
+  for (const auto& a : args) {
+    if (a == "--help" || a == "-h") {
+      std::cout << HelpText(kUsage,
+                            "Corrects each row's readings (columns vx, vy, vz; position, "
+                            "tilt_deg, rotary_deg\nare copied when present) to the specific "
+                            "force in g, the inclination and the gravity\ntoolface, each with "
+                            "its 1 sigma from the calibration covariance and the row's noise.",
+                            kFlags);
+      return 0;
+    }
+  }
+  auto flags = Flags::Parse(args, kFlags);
+  if (!flags.ok()) return UsageError("apply", flags.status().message(), kUsage);
+  if (flags->positional().size() != 2) {
+    return UsageError("apply", "expected RESULT.yaml and DATA.csv", kUsage);
+  }
+  if (!flags->Has("-o")) return UsageError("apply", "-o OUT.csv is required", kUsage);
+  const std::string result_path = flags->positional()[0];
+  const std::string data_path = flags->positional()[1];
+  const std::string out_path = flags->Get("-o");
+  ApplyOptions o;
+  if (flags->Has("--row-sigma")) {
+    auto s = flags->GetDouble("--row-sigma", 0.0);
+    if (!s.ok()) return UsageError("apply", s.status().message(), kUsage);
+    if (*s < 0.0) return UsageError("apply", "--row-sigma must be >= 0", kUsage);
+    o.row_sigma.setConstant(*s);
+  }
+  if (SamePath(out_path, result_path) || SamePath(out_path, data_path)) {
+    return Fail("apply", InvalidInput(out_path + ": output path is also an input; refusing to "
+                                                 "overwrite it"));
+  }
+  auto result = LoadResultFile(result_path);
+  if (!result.ok()) return Fail("apply", result.status());
+  auto text = ApplyCalibrationCsv(*result, data_path, o);
+  if (!text.ok()) return Fail("apply", text.status());
+  Status s = WriteFileAtomic(out_path, *text, {result_path, data_path});
+  if (!s.ok()) return Fail("apply", s);
+  std::cerr << "corrected readings written to " << out_path << "\n";
+  return 0;
 }
 
 }  // namespace abical::cli

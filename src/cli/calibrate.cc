@@ -7,6 +7,7 @@
 #include "abical/gravity_fit.h"
 #include "abical/io_util.h"
 #include "abical/linear_fit.h"
+#include "abical/report.h"
 #include "abical/result.h"
 #include "abical/scheme.h"
 #include "abical/static_detect.h"
@@ -20,7 +21,7 @@ namespace {
 const char kUsage[] =
     "abical calibrate CONFIG.yaml DATA.csv [-o RESULT.yaml] [--model full|linear] "
     "[--turntable LIST] [--nonlinearity] [--thermal bias:2,scale:2,mis:1] [--loss none|huber|cauchy] [--loss-scale S] "
-    "[--angle-sigma-arcsec A] [--sigma-floor S] [--hold-unobservable] [--scheme eight|twelve|FILE] [--min-dwell S] [--settle S] "
+    "[--angle-sigma-arcsec A] [--sigma-floor S] [--hold-unobservable] [--scheme eight|twelve|FILE] [--min-dwell S] [--settle S] [--report FILE.html] "
     "[--orientation known|unknown] [--gravity G] [--gravity-unit g|m/s2] [--format auto|csv|imu_tk]";
 
 const std::vector<FlagSpec> kFlags = {
@@ -51,6 +52,8 @@ const std::vector<FlagSpec> kFlags = {
     {"--gravity", true, "--orientation unknown: local gravity, in --gravity-unit: overrides gravity.local"},
     {"--gravity-unit", true, "g or m/s2: overrides gravity.unit"},
     {"--format", true, "--orientation unknown: the log's format, auto (default), csv or imu_tk (t x y z text)"},
+    {"--report", true,
+     "also write the HTML report (abical report), QA limits from the config's qa section"},
 };
 
 }  // namespace
@@ -114,6 +117,13 @@ int RunCalibrate(const std::vector<std::string>& args) {
   }
   if (Status s = c.Validate(); !s.ok()) return Fail("calibrate", s);
   const std::string out_path = flags->Get("-o");
+  const std::string report_path = flags->Get("--report");
+  if (!report_path.empty() &&
+      (SamePath(report_path, config_path) || SamePath(report_path, data_path) ||
+       SamePath(report_path, out_path))) {
+    return Fail("calibrate", InvalidInput(report_path + ": report path is also an input or the "
+                                                        "result; refusing to overwrite it"));
+  }
   if (!out_path.empty() && (SamePath(out_path, config_path) || SamePath(out_path, data_path))) {
     return Fail("calibrate", InvalidInput(out_path + ": output path is also an input; "
                                                      "refusing to overwrite it"));
@@ -194,6 +204,18 @@ int RunCalibrate(const std::vector<std::string>& args) {
                                {config_path, data_path});
     if (!s.ok()) return Fail("calibrate", s);
     std::cout << "result written to " << out_path << "\n";
+  }
+  if (!report_path.empty()) {
+    ReportOptions ro;
+    ro.limits = c.qa;
+    ro.limits_source = config_path;
+    ro.result_source = out_path.empty() ? data_path : out_path;
+    const Report rep = RenderReport(*result, ro);
+    for (const auto& n : rep.notes) std::cerr << "note: " << n << "\n";
+    Status s = WriteFileAtomic(report_path, rep.html, {config_path, data_path});
+    if (!s.ok()) return Fail("calibrate", s);
+    std::cout << "report written to " << report_path
+              << (rep.QaPassed() ? "" : " (QA limits FAILED: see the report)") << "\n";
   }
   return 0;
 }

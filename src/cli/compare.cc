@@ -1,13 +1,75 @@
-// TODO(issue 4): placeholder until the command lands; it refuses to run.
+// abical compare OLD.yaml NEW.yaml [--config C] [--z Z] [-o DRIFT.yaml]
 #include <iostream>
 
+#include "abical/compare.h"
+#include "abical/config.h"
+#include "abical/io_util.h"
+#include "abical/result.h"
 #include "cli.h"
 
 namespace abical::cli {
+namespace {
 
-int RunCompare(const std::vector<std::string>&) {
-  std::cerr << "abical compare: not available in this build yet\n";
-  return 2;
+const char kUsage[] = "abical compare OLD.yaml NEW.yaml [--config CONFIG.yaml] [--z Z] [-o DRIFT.yaml]";
+
+const std::vector<FlagSpec> kFlags = {
+    {"--config", true, "a config whose qa.NAME.drift entries limit the allowed change"},
+    {"--z", true, "significance threshold in sigma of the change (default 3)"},
+    {"-o", true, "write the comparison as YAML (atomically)"},
+};
+
+}  // namespace
+
+int RunCompare(const std::vector<std::string>& args) {
+  for (const auto& a : args) {
+    if (a == "--help" || a == "-h") {
+      std::cout << HelpText(kUsage,
+                            "Compares two calibrations parameter by parameter: the change, its "
+                            "sigma from both\ncovariances, the z-score, flags beyond Z sigma or "
+                            "beyond the configured drift limits.\nExit 0: no significant drift; "
+                            "1: drift.",
+                            kFlags);
+      return 0;
+    }
+  }
+  auto flags = Flags::Parse(args, kFlags);
+  if (!flags.ok()) return UsageError("compare", flags.status().message(), kUsage);
+  if (flags->positional().size() != 2) {
+    return UsageError("compare", "expected OLD.yaml and NEW.yaml", kUsage);
+  }
+  auto z = flags->GetDouble("--z", 3.0);
+  if (!z.ok()) return UsageError("compare", z.status().message(), kUsage);
+  if (!(*z > 0.0)) return UsageError("compare", "--z must be > 0", kUsage);
+  const std::string old_path = flags->positional()[0], new_path = flags->positional()[1];
+  const std::string out_path = flags->Get("-o");
+  std::vector<std::string> inputs = {old_path, new_path};
+  if (flags->Has("--config")) inputs.push_back(flags->Get("--config"));
+  if (!out_path.empty()) {
+    for (const auto& in : inputs) {
+      if (SamePath(out_path, in)) {
+        return Fail("compare", InvalidInput(out_path + ": output path is also an input; "
+                                                       "refusing to overwrite it"));
+      }
+    }
+  }
+  DriftOptions o;
+  o.z_threshold = *z;
+  if (flags->Has("--config")) {
+    auto config = LoadConfigFile(flags->Get("--config"));
+    if (!config.ok()) return Fail("compare", config.status());
+    o.limits = config->qa;
+  }
+  auto old_result = LoadResultFile(old_path);
+  if (!old_result.ok()) return Fail("compare", old_result.status());
+  auto new_result = LoadResultFile(new_path);
+  if (!new_result.ok()) return Fail("compare", new_result.status());
+  const DriftReport d = CompareResults(*old_result, *new_result, o);
+  std::cout << FormatDrift(d, *new_result);
+  if (!out_path.empty()) {
+    Status s = WriteFileAtomic(out_path, DriftToYaml(d), inputs);
+    if (!s.ok()) return Fail("compare", s);
+  }
+  return d.Drift() ? 1 : 0;
 }
 
 }  // namespace abical::cli

@@ -1,13 +1,93 @@
-// TODO(issue 4): placeholder until the command lands; it refuses to run.
+// abical montecarlo CONFIG TRUTH.yaml --trials N --seed S [-o MC.yaml] [--threads T]
+#include <unistd.h>
+
+#include <cstdio>
 #include <iostream>
 
+#include "abical/config.h"
+#include "abical/io_util.h"
+#include "abical/montecarlo.h"
+#include "abical/simulate.h"
 #include "cli.h"
 
 namespace abical::cli {
+namespace {
 
-int RunMonteCarlo(const std::vector<std::string>&) {
-  std::cerr << "abical montecarlo: not available in this build yet\n";
-  return 2;
+const char kUsage[] =
+    "abical montecarlo CONFIG.yaml TRUTH.yaml --trials N --seed S [-o MC.yaml] [--threads T]";
+
+const std::vector<FlagSpec> kFlags = {
+    {"--trials", true, "number of simulated runs (>= 2)"},
+    {"--seed", true, "random seed; trial i uses a seed derived from S and i (default 1)"},
+    {"--threads", true, "worker threads (default: every core); results do not depend on it"},
+    {"-o", true, "write the per-parameter statistics as YAML (atomically)"},
+};
+
+}  // namespace
+
+int RunMonteCarlo(const std::vector<std::string>& args) {
+  for (const auto& a : args) {
+    if (a == "--help" || a == "-h") {
+      std::cout << HelpText(kUsage,
+                            "Simulates N runs of the config's plan (scheme, samples, noise) "
+                            "from TRUTH.yaml, fits\neach as calibrate would, and compares the "
+                            "scatter of the estimates with the reported\nsigmas (ratio within "
+                            "4 standard errors) and the mean NEES with its chi2 interval.\n"
+                            "Exit 0 when they agree, 1 when not.",
+                            kFlags);
+      return 0;
+    }
+  }
+  auto flags = Flags::Parse(args, kFlags);
+  if (!flags.ok()) return UsageError("montecarlo", flags.status().message(), kUsage);
+  if (flags->positional().size() != 2) {
+    return UsageError("montecarlo", "expected CONFIG.yaml and TRUTH.yaml", kUsage);
+  }
+  if (!flags->Has("--trials")) return UsageError("montecarlo", "--trials is required", kUsage);
+  auto trials = flags->GetInt("--trials", 0);
+  auto seed = flags->GetInt("--seed", 1);
+  auto threads = flags->GetInt("--threads", 0);
+  for (const Status* s : {&trials.status(), &seed.status(), &threads.status()}) {
+    if (!s->ok()) return UsageError("montecarlo", s->message(), kUsage);
+  }
+  if (*trials < 2) return UsageError("montecarlo", "--trials must be >= 2", kUsage);
+  if (*threads < 0) return UsageError("montecarlo", "--threads must be >= 0", kUsage);
+  const std::string config_path = flags->positional()[0];
+  const std::string truth_path = flags->positional()[1];
+  const std::string out_path = flags->Get("-o");
+  if (!out_path.empty() && (SamePath(out_path, config_path) || SamePath(out_path, truth_path))) {
+    return Fail("montecarlo", InvalidInput(out_path + ": output path is also an input; "
+                                                      "refusing to overwrite it"));
+  }
+  auto config = LoadConfigFile(config_path);
+  if (!config.ok()) return Fail("montecarlo", config.status());
+  auto truth = LoadTruthFile(truth_path);
+  if (!truth.ok()) return Fail("montecarlo", truth.status());
+
+  MonteCarloOptions o;
+  o.trials = static_cast<int>(*trials);
+  o.seed = static_cast<uint64_t>(*seed);
+  o.threads = static_cast<int>(*threads);
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  if (tty) {
+    o.progress = [](int done, int total) {
+      std::fprintf(stderr, "\rmontecarlo: %d/%d trials", done, total);
+      if (done == total) std::fprintf(stderr, "\n");
+      std::fflush(stderr);
+    };
+  }
+  auto summary = RunMonteCarlo(*config, *truth, o);
+  if (!summary.ok()) return Fail("montecarlo", summary.status());
+  std::cout << FormatMonteCarlo(*summary);
+  if (!out_path.empty()) {
+    std::vector<std::string> inputs = {config_path, truth_path};
+    if (config->plan.scheme != "eight" && config->plan.scheme != "twelve")
+      inputs.push_back(config->plan.scheme);
+    Status s = WriteFileAtomic(out_path, MonteCarloToYaml(*summary), inputs);
+    if (!s.ok()) return Fail("montecarlo", s);
+    std::cout << "statistics written to " << out_path << "\n";
+  }
+  return summary->AllOk() ? 0 : 1;
 }
 
 }  // namespace abical::cli

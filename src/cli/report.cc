@@ -1,13 +1,79 @@
-// TODO(issue 4): placeholder until the command lands; it refuses to run.
+// abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--gnuplot PATH] [--no-plots]
 #include <iostream>
 
+#include "abical/config.h"
+#include "abical/io_util.h"
+#include "abical/report.h"
+#include "abical/result.h"
 #include "cli.h"
 
 namespace abical::cli {
+namespace {
 
-int RunReport(const std::vector<std::string>&) {
-  std::cerr << "abical report: not available in this build yet\n";
-  return 2;
+const char kUsage[] =
+    "abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--gnuplot PATH] "
+    "[--no-plots]";
+
+const std::vector<FlagSpec> kFlags = {
+    {"-o", true, "the HTML page to write (atomically; never over an input)"},
+    {"--config", true, "a config whose qa section gives the pass/fail limits"},
+    {"--gnuplot", true, "the gnuplot executable (default: gnuplot on PATH)"},
+    {"--no-plots", false, "do not run gnuplot; the page says the plots are missing"},
+};
+
+}  // namespace
+
+int RunReport(const std::vector<std::string>& args) {
+  for (const auto& a : args) {
+    if (a == "--help" || a == "-h") {
+      std::cout << HelpText(kUsage,
+                            "Writes one self-contained HTML page of a result: parameters in "
+                            "people's units with\n1 sigma, K and K_inv, the correlation heat map, "
+                            "residuals per position, fit diagnostics,\nwarnings and pass/fail "
+                            "against the config's QA limits. Exit 1 when a QA limit fails.",
+                            kFlags);
+      return 0;
+    }
+  }
+  auto flags = Flags::Parse(args, kFlags);
+  if (!flags.ok()) return UsageError("report", flags.status().message(), kUsage);
+  if (flags->positional().size() != 1) return UsageError("report", "expected RESULT.yaml", kUsage);
+  if (!flags->Has("-o")) return UsageError("report", "-o report.html is required", kUsage);
+  const std::string result_path = flags->positional()[0];
+  const std::string out_path = flags->Get("-o");
+  std::vector<std::string> inputs = {result_path};
+  ReportOptions o;
+  o.result_source = result_path;
+  if (flags->Has("--gnuplot")) o.gnuplot = flags->Get("--gnuplot");
+  if (flags->Has("--no-plots")) o.gnuplot.clear();
+  if (flags->Has("--config")) {
+    inputs.push_back(flags->Get("--config"));
+    auto config = LoadConfigFile(flags->Get("--config"));
+    if (!config.ok()) return Fail("report", config.status());
+    o.limits = config->qa;
+    o.limits_source = flags->Get("--config");
+  }
+  for (const auto& in : inputs) {
+    if (SamePath(out_path, in)) {
+      return Fail("report", InvalidInput(out_path + ": output path is also an input; refusing "
+                                                    "to overwrite it"));
+    }
+  }
+  auto result = LoadResultFile(result_path);
+  if (!result.ok()) return Fail("report", result.status());
+  const Report rep = RenderReport(*result, o);
+  for (const auto& n : rep.notes) std::cerr << "note: " << n << "\n";
+  Status s = WriteFileAtomic(out_path, rep.html, inputs);
+  if (!s.ok()) return Fail("report", s);
+  int failed = 0;
+  for (const auto& c : rep.checks) failed += !c.pass;
+  std::cout << "report written to " << out_path << " (QA: "
+            << (rep.checks.empty() ? std::string("no limits")
+                                   : failed ? std::to_string(failed) + " of " +
+                                                  std::to_string(rep.checks.size()) + " limits failed"
+                                            : std::string("pass"))
+            << ")\n";
+  return failed ? 1 : 0;
 }
 
 }  // namespace abical::cli

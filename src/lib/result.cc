@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <yaml-cpp/yaml.h>
 
+#include "abical/covariance.h"
 #include "abical/io_util.h"
 
 namespace abical {
@@ -73,6 +74,11 @@ std::string ResultToYaml(const CalibrationResult& r) {
   WriteMatrix(o, r.K, "  ");
   o << "K_inv:";
   WriteMatrix(o, r.K_inv, "  ");
+  const KUncertainty ku = PropagateToK(r.calibration, r.estimated, r.cov_estimated);
+  o << "K_sigma:   # 1 sigma of K, first order through dK/dp";
+  WriteMatrix(o, ku.K_sigma, "  ");
+  o << "K_inv_sigma:   # 1 sigma of K_inv";
+  WriteMatrix(o, ku.K_inv_sigma, "  ");
   o << "bias: " << Row3(Eigen::Vector3d(r.calibration.bias[0], r.calibration.bias[1],
                                         r.calibration.bias[2]))
     << "\n";
@@ -83,6 +89,8 @@ std::string ResultToYaml(const CalibrationResult& r) {
   WriteMatrix(o, r.cov_estimated, "    ");
   o << "  predicted:";
   WriteMatrix(o, r.cov_predicted, "    ");
+  o << "  correlation:   # of estimated";
+  WriteMatrix(o, CorrelationFromCovariance(r.cov_estimated), "    ");
   o << "  max_sigma_rel_diff: " << F(r.sigma_rel_diff) << "   # max |sigma_est/sigma_pred - 1|\n";
   o << ThermalToYaml(r.thermal, r.estimated);
   o << "fit:\n";

@@ -1,0 +1,64 @@
+// Using a calibration: readings back to specific force, inclination and
+// gravity toolface, each with its 1 sigma.
+//
+// Frame (MODEL.md's body frame): zb is the tool axis (the rotary axis of the
+// calibration table, about which the tool turns), xb and yb span its cross
+// section. With f = CorrectReading(v) the specific force in g and g = -f the
+// gravity direction (g_z = +1 with the tool pointing straight down):
+//   inclination  I = atan2(sqrt(g_x^2 + g_y^2), g_z)        in [0, 180] deg
+//   toolface     T = atan2(f_y, f_x) = atan2(-g_y, -g_x)     in [0, 360) deg
+// T is the angle about +zb from xb to the high side (the upward direction in
+// the cross section): 0 when xb points to the high side; undefined (NaN) for
+// a vertical tool.
+//
+// Uncertainty, first order: v = TriadOutput(p, f) holds exactly for the
+// corrected f, so by the implicit function theorem
+//   df = A^-1 dv - A^-1 B dp,   A = dv/df, B = dv/dp (automatic differentiation)
+//   C_f = A^-1 (Sigma_v + B C_p B^T) A^-T
+// and sigma(I), sigma(T) follow through the gradients of the formulas above.
+#ifndef ABICAL_APPLY_H_
+#define ABICAL_APPLY_H_
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "abical/result.h"
+#include "abical/status.h"
+
+namespace abical {
+
+struct AppliedReading {
+  Eigen::Vector3d f_g = Eigen::Vector3d::Zero();        // corrected specific force, g
+  Eigen::Matrix3d f_cov = Eigen::Matrix3d::Zero();      // its covariance, g^2
+  Eigen::Vector3d f_sigma = Eigen::Vector3d::Zero();    // sqrt(diag f_cov)
+  Eigen::Matrix3d f_cov_calibration = Eigen::Matrix3d::Zero();  // the calibration's share
+  double inclination_deg = 0.0, inclination_sigma_deg = 0.0;
+  double toolface_deg = 0.0, toolface_sigma_deg = 0.0;  // NaN when vertical
+};
+
+// `v` in output units; `v_cov` the reading's noise covariance (output units^2).
+AppliedReading ApplyCalibration(const CalibrationResult& r, const Eigen::Vector3d& v,
+                                const Eigen::Matrix3d& v_cov);
+
+// Inclination and toolface (deg) of a specific force f (g), by the formulas above.
+double InclinationDeg(const Eigen::Vector3d& f_g);
+double ToolfaceDeg(const Eigen::Vector3d& f_g);
+
+struct ApplyOptions {
+  // Per-axis noise of one input row, output units; a negative entry means
+  // "the calibration's per-sample sigma" (fit.noise_sigma of the result).
+  Eigen::Vector3d row_sigma = Eigen::Vector3d::Constant(-1.0);
+};
+
+// Reads a CSV with columns vx, vy, vz (required) and position, tilt_deg,
+// rotary_deg (optional, copied through), and returns the output CSV text:
+//   [position,][tilt_deg,rotary_deg,]fx_g,fy_g,fz_g,fx_sigma_g,fy_sigma_g,fz_sigma_g,
+//   inclination_deg,inclination_sigma_deg,toolface_deg,toolface_sigma_deg
+Expected<std::string> ApplyCalibrationCsv(const CalibrationResult& r, const std::string& csv_path,
+                                          const ApplyOptions& options);
+
+}  // namespace abical
+
+#endif  // ABICAL_APPLY_H_

@@ -1,0 +1,55 @@
+// Recalibration drift: two results of the same instrument compared
+// parameter by parameter.
+//   change = new - old,  sigma_change = sqrt(sigma_old^2 + sigma_new^2)
+// (independent calibrations), z = change / sigma_change. A parameter drifts
+// significantly when |z| > z_threshold, and beyond its limit when a
+// configured drift limit (qa.NAME.drift, file units) is exceeded.
+// Over the parameters estimated in both, d^T (C_old + C_new)^-1 d is
+// chi2(p) without drift: reported with its p-value for a joint view.
+#ifndef ABICAL_COMPARE_H_
+#define ABICAL_COMPARE_H_
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "abical/config.h"
+#include "abical/result.h"
+
+namespace abical {
+
+struct DriftOptions {
+  double z_threshold = 3.0;          // |z| above this is significant
+  std::map<int, QaLimit> limits;     // qa section of a config (drift > 0 used)
+};
+
+struct ParamDrift {
+  int id = 0;
+  double old_value = 0.0, new_value = 0.0, change = 0.0;
+  double old_sigma = 0.0, new_sigma = 0.0, sigma = 0.0;  // sigma of the change
+  double z = 0.0;                    // 0 when sigma is 0
+  double limit = 0.0;                // configured drift limit (0: none)
+  bool in_old = false, in_new = false;  // estimated there (else held)
+  bool significant = false;          // |z| > threshold
+  bool beyond_limit = false;         // limit > 0 and |change| > limit
+};
+
+struct DriftReport {
+  std::vector<ParamDrift> params;    // every parameter estimated in either, canonical order
+  double z_threshold = 3.0;
+  double chi2 = 0.0;                 // joint, over the parameters estimated in both
+  int chi2_dof = 0;
+  double chi2_p_value = 1.0;
+  std::vector<std::string> notes;    // e.g. a model change between the two
+  bool Drift() const;                // any parameter significant or beyond its limit
+};
+
+DriftReport CompareResults(const CalibrationResult& old_result,
+                           const CalibrationResult& new_result, const DriftOptions& options);
+
+std::string FormatDrift(const DriftReport& d, const CalibrationResult& new_result);
+std::string DriftToYaml(const DriftReport& d);
+
+}  // namespace abical
+
+#endif  // ABICAL_COMPARE_H_

@@ -1,0 +1,56 @@
+// The calibration report for people: one self-contained HTML page (inline
+// CSS, inline SVG, no external resources) with the parameter table in the
+// units people read (ug, ppm, arcsec) and 1 sigma, K and K^-1 with their
+// sigmas, the correlation matrix as a heat map, the residuals per position
+// (table and plot), the fit diagnostics, the warnings and pass/fail against
+// the config's QA limits (qa.NAME.min/max, file units).
+//
+// Plots are drawn by gnuplot run as a subprocess (SVG terminal). Without
+// gnuplot, or when it fails, the page keeps every table and says which plots
+// are missing and why; the reason is also in Report::notes.
+#ifndef ABICAL_REPORT_H_
+#define ABICAL_REPORT_H_
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "abical/config.h"
+#include "abical/result.h"
+#include "abical/status.h"
+
+namespace abical {
+
+struct ReportOptions {
+  std::map<int, QaLimit> limits;   // a config's qa section; empty: no pass/fail
+  std::string limits_source;       // where the limits came from (for the page)
+  std::string result_source;       // the result file's name (for the page)
+  std::string gnuplot = "gnuplot"; // executable, looked up on PATH; "" draws no plots
+  std::string title = "abical calibration report";
+};
+
+struct QaCheck {
+  int id = 0;
+  double value = 0.0;
+  QaLimit limit;
+  bool pass = false;
+};
+
+struct Report {
+  std::string html;
+  std::vector<QaCheck> checks;     // one per parameter with a min or max limit
+  std::vector<std::string> notes;  // e.g. "plots missing: gnuplot not found"
+  bool QaPassed() const;           // every check passes (true when there are none)
+};
+
+Report RenderReport(const CalibrationResult& r, const ReportOptions& options);
+
+// Runs `gnuplot` on `script` with `data` in the file named by the script's
+// DATAFILE token and the SVG written to OUTFILE (both tokens replaced by
+// paths in a private temporary folder); returns the SVG element text.
+Expected<std::string> RenderSvgWithGnuplot(const std::string& gnuplot, const std::string& script,
+                                           const std::string& data);
+
+}  // namespace abical
+
+#endif  // ABICAL_REPORT_H_

@@ -1,0 +1,166 @@
+#include "abical/apply.h"
+
+#include <cmath>
+#include <limits>
+
+#include <ceres/jet.h>
+#include <Eigen/Dense>
+
+#include "abical/csv.h"
+#include "abical/io_util.h"
+#include "abical/thermal.h"
+
+namespace abical {
+namespace {
+
+constexpr int kTriadParams = 15;  // bias, scale, mis, k2: what TriadOutput reads
+
+template <typename T>
+T Inclination(const Vec3<T>& f) {
+  using std::atan2;
+  using std::sqrt;
+  // g = -f; sqrt(g_x^2 + g_y^2) = sqrt(f_x^2 + f_y^2).
+  return atan2(sqrt(f[0] * f[0] + f[1] * f[1]), -f[2]);
+}
+
+template <typename T>
+T Toolface(const Vec3<T>& f) {
+  using std::atan2;
+  return atan2(f[1], f[0]);
+}
+
+std::string CsvField(std::string_view text) {
+  if (text.find_first_of(",\"\n") == std::string_view::npos) return std::string(text);
+  std::string q = "\"";
+  for (char ch : text) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
+double Degrees0To360(double rad) {
+  double d = rad / kDegToRad;
+  if (d < 0.0) d += 360.0;
+  if (d >= 360.0) d -= 360.0;
+  return d;
+}
+
+}  // namespace
+
+double InclinationDeg(const Eigen::Vector3d& f_g) { return Inclination<double>(f_g) / kDegToRad; }
+
+double ToolfaceDeg(const Eigen::Vector3d& f_g) {
+  if (f_g[0] == 0.0 && f_g[1] == 0.0) return std::numeric_limits<double>::quiet_NaN();
+  return Degrees0To360(Toolface<double>(f_g));
+}
+
+AppliedReading ApplyCalibration(const CalibrationResult& r, const Eigen::Vector3d& v,
+                                const Eigen::Matrix3d& v_cov) {
+  AppliedReading out;
+  const Calibration& c = r.calibration;
+  out.f_g = CorrectReading(c, v);
+
+  // A = dv/df and B = dv/dp of the one model at (p, f).
+  using J = ceres::Jet<double, kTriadParams + 3>;
+  J p[kTriadParams];
+  for (int id = 0; id < kTriadParams; ++id) p[id] = J(c.Get(id), id);
+  const Vec3<J> fj(J(out.f_g[0], kTriadParams), J(out.f_g[1], kTriadParams + 1),
+                   J(out.f_g[2], kTriadParams + 2));
+  const Vec3<J> vj = TriadOutput<J>(p + pid::kBiasX, p + pid::kScaleX, p + pid::kMisXY,
+                                    p + pid::kK2X, fj);
+  Eigen::Matrix3d a;
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(3, r.estimated.size());
+  for (int i = 0; i < 3; ++i) {
+    a.row(i) = vj[i].v.tail<3>().transpose();
+    for (size_t k = 0; k < r.estimated.size(); ++k) {
+      const int id = r.estimated[k];
+      if (id < kTriadParams) b(i, k) = vj[i].v[id];  // table errors do not enter
+    }
+  }
+  const Eigen::Matrix3d a_inv = a.inverse();
+  Eigen::Matrix3d cal = Eigen::Matrix3d::Zero();
+  if (r.cov_estimated.rows() == b.cols()) cal = b * r.cov_estimated * b.transpose();
+  out.f_cov_calibration = a_inv * cal * a_inv.transpose();
+  out.f_cov = a_inv * (v_cov + cal) * a_inv.transpose();
+  out.f_sigma = out.f_cov.diagonal().cwiseMax(0.0).cwiseSqrt();
+
+  using J3 = ceres::Jet<double, 3>;
+  const Vec3<J3> f3(J3(out.f_g[0], 0), J3(out.f_g[1], 1), J3(out.f_g[2], 2));
+  const J3 inc = Inclination<J3>(f3);
+  out.inclination_deg = inc.a / kDegToRad;
+  out.inclination_sigma_deg = std::sqrt(std::max(0.0, inc.v.dot(out.f_cov * inc.v))) / kDegToRad;
+  if (out.f_g[0] == 0.0 && out.f_g[1] == 0.0) {
+    out.toolface_deg = out.toolface_sigma_deg = std::numeric_limits<double>::quiet_NaN();
+  } else {
+    const J3 tf = Toolface<J3>(f3);
+    out.toolface_deg = Degrees0To360(tf.a);
+    out.toolface_sigma_deg = std::sqrt(std::max(0.0, tf.v.dot(out.f_cov * tf.v))) / kDegToRad;
+  }
+  return out;
+}
+
+Expected<std::string> ApplyCalibrationCsv(const CalibrationResult& r, const std::string& csv_path,
+                                          const ApplyOptions& options) {
+  Eigen::Vector3d sigma = options.row_sigma;
+  for (int i = 0; i < 3; ++i) {
+    if (sigma[i] < 0.0) sigma[i] = r.fit.noise_sigma[i];
+    if (!std::isfinite(sigma[i])) {
+      return InvalidInput("the per-row noise sigma of axis " + std::string(1, "xyz"[i]) +
+                          " is not finite");
+    }
+  }
+  const Eigen::Matrix3d v_cov = sigma.cwiseProduct(sigma).asDiagonal();
+  CsvSpec spec;
+  spec.required = {"vx", "vy", "vz"};
+  spec.optional = {"tilt_deg", "rotary_deg", "temp_c"};  // temp_c: thermal results
+  spec.text_column = "position";
+  CsvHeaderInfo header;
+  std::string out;
+  bool first = true;
+  bool with_angles = false;
+  CalibrationResult at;  // r at at_temp_c (thermal results only)
+  double at_temp_c = NAN;
+  Status s = ReadCsvFile(
+      csv_path, spec,
+      [&](const CsvRow& row) -> Status {
+        if (first) {
+          with_angles = header.present[3] && header.present[4];
+          if (header.has_text_column) out += "position,";
+          if (with_angles) out += "tilt_deg,rotary_deg,";
+          out +=
+              "fx_g,fy_g,fz_g,fx_sigma_g,fy_sigma_g,fz_sigma_g,inclination_deg,"
+              "inclination_sigma_deg,toolface_deg,toolface_sigma_deg\n";
+          first = false;
+        }
+        const Eigen::Vector3d v(row.values[0], row.values[1], row.values[2]);
+        if (!r.thermal.Empty() && !header.present[5]) {
+          return InvalidInput(csv_path + ": a thermal calibration needs each row's temp_c");
+        }
+        // A thermal result is applied at each row's temperature (AtTemperature).
+        if (!r.thermal.Empty() && row.values[5] != at_temp_c) {
+          at_temp_c = row.values[5];
+          if (!std::isfinite(at_temp_c)) {
+            return InvalidInput(csv_path + ":" + std::to_string(row.line) +
+                                ": temp_c is missing or not finite");
+          }
+          at = AtTemperature(r, at_temp_c);
+        }
+        const AppliedReading a = ApplyCalibration(r.thermal.Empty() ? r : at, v, v_cov);
+        if (!a.f_g.allFinite()) {
+          return InvalidInput(csv_path + ":" + std::to_string(row.line) +
+                              ": the reading is outside the calibration's range (k2 has no "
+                              "real inverse there)");
+        }
+        if (header.has_text_column) out += CsvField(row.text) + ",";
+        if (with_angles) out += FormatDouble(row.values[3]) + "," + FormatDouble(row.values[4]) + ",";
+        for (int i = 0; i < 3; ++i) out += FormatDouble(a.f_g[i]) + ",";
+        for (int i = 0; i < 3; ++i) out += FormatDouble(a.f_sigma[i]) + ",";
+        auto num = [](double x) { return std::isfinite(x) ? FormatDouble(x) : std::string("nan"); };
+        out += num(a.inclination_deg) + "," + num(a.inclination_sigma_deg) + "," +
+               num(a.toolface_deg) + "," + num(a.toolface_sigma_deg) + "\n";
+        return Status::Ok();
+      },
+      &header);
+  if (!s.ok()) return s;
+  return out;
+}
+
+}  // namespace abical

@@ -1,0 +1,131 @@
+#include "abical/compare.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <Eigen/Dense>
+
+#include "abical/io_util.h"
+#include "abical/stats.h"
+#include "abical/summary.h"
+
+namespace abical {
+
+bool DriftReport::Drift() const {
+  for (const auto& p : params)
+    if (p.significant || p.beyond_limit) return true;
+  return false;
+}
+
+DriftReport CompareResults(const CalibrationResult& a, const CalibrationResult& b,
+                           const DriftOptions& options) {
+  DriftReport d;
+  d.z_threshold = options.z_threshold;
+  if (a.model != b.model) {
+    d.notes.push_back("the models differ (" + a.model + " then " + b.model +
+                      "): parameters estimated in only one are compared with the other's "
+                      "held value");
+  }
+  std::vector<int> common;
+  for (int id = 0; id < kNumParams; ++id) {
+    const bool in_a = a.IndexOf(id) >= 0, in_b = b.IndexOf(id) >= 0;
+    if (!in_a && !in_b) continue;
+    ParamDrift p;
+    p.id = id;
+    p.in_old = in_a;
+    p.in_new = in_b;
+    p.old_value = a.calibration.Get(id);
+    p.new_value = b.calibration.Get(id);
+    p.change = p.new_value - p.old_value;
+    p.old_sigma = a.Sigma(id);
+    p.new_sigma = b.Sigma(id);
+    p.sigma = std::hypot(p.old_sigma, p.new_sigma);
+    p.z = p.sigma > 0.0 ? p.change / p.sigma : 0.0;
+    p.significant = std::abs(p.z) > options.z_threshold;
+    if (auto it = options.limits.find(id); it != options.limits.end() && it->second.drift > 0.0) {
+      p.limit = it->second.drift;
+      p.beyond_limit = std::abs(p.change) > p.limit;
+    }
+    if (in_a && in_b) common.push_back(id);
+    d.params.push_back(p);
+  }
+  if (!common.empty()) {
+    const int n = static_cast<int>(common.size());
+    Eigen::VectorXd delta(n);
+    Eigen::MatrixXd c(n, n);
+    for (int i = 0; i < n; ++i) {
+      delta[i] = b.calibration.Get(common[i]) - a.calibration.Get(common[i]);
+      for (int j = 0; j < n; ++j) {
+        const int ai = a.IndexOf(common[i]), aj = a.IndexOf(common[j]);
+        const int bi = b.IndexOf(common[i]), bj = b.IndexOf(common[j]);
+        c(i, j) = a.cov_estimated(ai, aj) + b.cov_estimated(bi, bj);
+      }
+    }
+    Eigen::LDLT<Eigen::MatrixXd> ldlt(c);
+    if (ldlt.info() == Eigen::Success && ldlt.isPositive()) {
+      d.chi2 = delta.dot(ldlt.solve(delta));
+      d.chi2_dof = n;
+      d.chi2_p_value = Chi2SurvivalFunction(d.chi2, n);
+    } else {
+      d.notes.push_back("the summed covariance is singular: no joint chi2");
+    }
+  }
+  return d;
+}
+
+std::string FormatDrift(const DriftReport& d, const CalibrationResult& r) {
+  std::string o;
+  char line[320];
+  std::snprintf(line, sizeof(line), "%-16s %14s %14s %11s %11s %8s  %-20s %s\n", "parameter",
+                "old", "new", "change", "sigma", "z", "change for people", "flags");
+  o += line;
+  for (const auto& p : d.params) {
+    // The change in people's units, at the new calibration's scale.
+    CalibrationResult tmp;
+    tmp.calibration = r.calibration;
+    tmp.nominal_scale = r.nominal_scale;
+    tmp.calibration.Set(p.id, p.change + (BlockOf(p.id) == Block::kScale ? r.nominal_scale : 0.0));
+    const PeopleValue pv = ToPeopleUnits(tmp, p.id);
+    std::string flags;
+    if (p.significant) flags += " >" + FormatDouble(d.z_threshold) + "sigma";
+    if (p.beyond_limit) flags += " >limit(" + FormatDouble(p.limit) + ")";
+    if (!p.in_old) flags += " (held in old)";
+    if (!p.in_new) flags += " (held in new)";
+    char people[64];
+    std::snprintf(people, sizeof(people), "%+.3f %s", pv.value, pv.unit);
+    std::snprintf(line, sizeof(line), "%-16s %14.8g %14.8g %11.3g %11.3g %8.2f  %-20s%s\n",
+                  ParamName(p.id), p.old_value, p.new_value, p.change, p.sigma, p.z, people,
+                  flags.c_str());
+    o += line;
+  }
+  if (d.chi2_dof > 0) {
+    std::snprintf(line, sizeof(line), "joint: chi2 = %.4g for %d parameters (p = %.3g)\n", d.chi2,
+                  d.chi2_dof, d.chi2_p_value);
+    o += line;
+  }
+  for (const auto& n : d.notes) o += "note: " + n + "\n";
+  o += d.Drift() ? "DRIFT: at least one parameter changed significantly or beyond its limit\n"
+                 : "no significant drift\n";
+  return o;
+}
+
+std::string DriftToYaml(const DriftReport& d) {
+  std::string o = "abical_compare: 1\n";
+  o += "z_threshold: " + FormatDouble(d.z_threshold) + "\n";
+  o += "parameters:\n";
+  for (const auto& p : d.params) {
+    o += std::string("  ") + ParamName(p.id) + ": {old: " + FormatDouble(p.old_value) +
+         ", new: " + FormatDouble(p.new_value) + ", change: " + FormatDouble(p.change) +
+         ", old_sigma: " + FormatDouble(p.old_sigma) + ", new_sigma: " +
+         FormatDouble(p.new_sigma) + ", sigma: " + FormatDouble(p.sigma) +
+         ", z: " + FormatDouble(p.z) + ", limit: " + FormatDouble(p.limit) +
+         ", significant: " + (p.significant ? "true" : "false") +
+         ", beyond_limit: " + (p.beyond_limit ? "true" : "false") + "}\n";
+  }
+  o += "joint: {chi2: " + FormatDouble(d.chi2) + ", dof: " + std::to_string(d.chi2_dof) +
+       ", p_value: " + FormatDouble(d.chi2_p_value) + "}\n";
+  o += std::string("drift: ") + (d.Drift() ? "true" : "false") + "\n";
+  return o;
+}
+
+}  // namespace abical

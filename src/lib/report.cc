@@ -1,0 +1,424 @@
+#include "abical/report.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+
+#include "abical/covariance.h"
+#include "abical/io_util.h"
+#include "abical/summary.h"
+
+extern char** environ;
+
+namespace abical {
+namespace {
+
+std::string Esc(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string Num(const char* fmt, double v) {
+  if (!std::isfinite(v)) return "&ndash;";
+  char b[64];
+  std::snprintf(b, sizeof(b), fmt, v);
+  return b;
+}
+
+std::string ReplaceAll(std::string s, const std::string& from, const std::string& to) {
+  for (size_t pos = s.find(from); pos != std::string::npos; pos = s.find(from, pos + to.size()))
+    s.replace(pos, from.size(), to);
+  return s;
+}
+
+// Value of `id` in people's units if it were `v` (the conversion of summary.h).
+PeopleValue PeopleAt(const CalibrationResult& r, int id, double v) {
+  CalibrationResult tmp;
+  tmp.calibration = r.calibration;
+  tmp.nominal_scale = r.nominal_scale;
+  tmp.calibration.Set(id, v);
+  return ToPeopleUnits(tmp, id);
+}
+
+std::string FileUnit(const CalibrationResult& r, int id) {
+  switch (BlockOf(id)) {
+    case Block::kBias: return r.output_unit;
+    case Block::kScale: return r.output_unit + "/g";
+    case Block::kK2: return r.output_unit + "/g^2";
+    default: return "rad";
+  }
+}
+
+bool HasMin(const QaLimit& l) { return l.min > -1e299; }
+bool HasMax(const QaLimit& l) { return l.max < 1e299; }
+
+// Diverging blue - white - red for rho in [-1, 1].
+std::string HeatColor(double rho) {
+  rho = std::max(-1.0, std::min(1.0, rho));
+  const double t = std::abs(rho);
+  const int r0 = rho >= 0 ? 178 : 33, g0 = rho >= 0 ? 24 : 102, b0 = rho >= 0 ? 43 : 172;
+  const int r = static_cast<int>(255 + (r0 - 255) * t), g = static_cast<int>(255 + (g0 - 255) * t),
+            b = static_cast<int>(255 + (b0 - 255) * t);
+  char c[16];
+  std::snprintf(c, sizeof(c), "#%02x%02x%02x", r, g, b);
+  return c;
+}
+
+const char kStyle[] = R"(<style>
+body{font-family:sans-serif;margin:24px;color:#222;max-width:1150px}
+h1{font-size:1.5em;margin-bottom:4px} h2{font-size:1.15em;border-bottom:1px solid #ccc;padding-bottom:3px;margin-top:28px}
+table{border-collapse:collapse;margin:8px 0;font-size:0.85em}
+th,td{border:1px solid #ccc;padding:3px 7px;text-align:right}
+th{background:#f2f2f2} td.l,th.l{text-align:left}
+.pass{background:#d8f0d8;color:#145214;font-weight:bold} .fail{background:#f8d0d0;color:#8b0000;font-weight:bold}
+.banner{display:inline-block;padding:6px 14px;margin:6px 8px 6px 0;border-radius:4px}
+.warn{background:#fff3cd;color:#664d03} .missing{background:#eee;padding:10px;border:1px dashed #999}
+.heat td{width:38px;height:24px;text-align:center;font-size:0.8em;padding:1px}
+.small{color:#666;font-size:0.85em} svg{max-width:100%;height:auto}
+</style>
+)";
+
+std::string ResidualData(const CalibrationResult& r) {
+  std::string d;
+  char line[400];
+  for (size_t k = 0; k < r.residuals.size(); ++k) {
+    const auto& p = r.residuals[k];
+    std::string label = ReplaceAll(p.label, "\"", "'");
+    std::snprintf(line, sizeof(line), "%zu \"%s\" %.10g %.10g %.10g %.10g %.10g %.10g %.10g\n",
+                  k + 1, label.c_str(), p.residual[0], p.residual[1], p.residual[2],
+                  p.normalized[0], p.normalized[1], p.normalized[2], p.norm);
+    d += line;
+  }
+  return d;
+}
+
+std::string ResidualScript(const CalibrationResult& r, bool normalized, double threshold) {
+  const int n = static_cast<int>(r.residuals.size());
+  std::string s =
+      "set terminal svg size 1000,330 dynamic enhanced font 'sans,11' background rgb 'white'\n"
+      "set output 'OUTFILE'\n"
+      "set grid ytics\nset key outside right top\nset xzeroaxis lt -1\n"
+      "set offsets 0, 0, graph 0.08, graph 0.08\n"
+      "set xrange [0.5:" + std::to_string(n) + ".5]\n"
+      "set xlabel 'position'\n";
+  if (n > 24) s += "set xtics rotate by -60\n";
+  const std::string w = n > 24 ? "2" : "4";
+  if (normalized) {
+    s += "set title 'studentised residuals per position'\nset ylabel 'residual / sigma'\n";
+    s += "plot 'DATAFILE' using ($1-0.2):6:xtic(2) with impulses lw " + w +
+         " lc rgb '#1f77b4' title 'x', '' using 1:7 with impulses lw " + w +
+         " lc rgb '#2ca02c' title 'y', '' using ($1+0.2):8 with impulses lw " + w +
+         " lc rgb '#d62728' title 'z', '' using 1:9 with points pt 7 ps 0.8 lc rgb 'black' "
+         "title 'norm', " + FormatDouble(threshold) +
+         " with lines dt 2 lc rgb '#888888' title 'outlier if norm > " + FormatDouble(threshold) +
+         "'\n";
+  } else {
+    s += "set title 'residuals per position (observed - model)'\nset ylabel 'residual [" +
+         ReplaceAll(r.output_unit, "'", "") + "]'\nset format y '%.1te%+T'\n";
+    s += "plot 'DATAFILE' using ($1-0.2):3:xtic(2) with impulses lw " + w +
+         " lc rgb '#1f77b4' title 'x', '' using 1:4 with impulses lw " + w +
+         " lc rgb '#2ca02c' title 'y', '' using ($1+0.2):5 with impulses lw " + w +
+         " lc rgb '#d62728' title 'z'\n";
+  }
+  return s;
+}
+
+}  // namespace
+
+bool Report::QaPassed() const {
+  for (const auto& c : checks)
+    if (!c.pass) return false;
+  return true;
+}
+
+Expected<std::string> RenderSvgWithGnuplot(const std::string& gnuplot, const std::string& script,
+                                           const std::string& data) {
+  const char* tmp_env = std::getenv("TMPDIR");
+  std::string tmpl = std::string(tmp_env && *tmp_env ? tmp_env : "/tmp") + "/abical-plot-XXXXXX";
+  std::vector<char> buf(tmpl.begin(), tmpl.end());
+  buf.push_back('\0');
+  if (mkdtemp(buf.data()) == nullptr) {
+    return IoError("cannot create a temporary folder for gnuplot in " + tmpl + ": " +
+                   std::strerror(errno));
+  }
+  const std::string dir = buf.data();
+  const std::string data_path = dir + "/data.txt", script_path = dir + "/plot.gp",
+                    svg_path = dir + "/plot.svg", log_path = dir + "/gnuplot.log";
+  auto cleanup = [&]() {
+    for (const auto& f : {data_path, script_path, svg_path, log_path}) std::remove(f.c_str());
+    rmdir(dir.c_str());
+  };
+  {
+    std::ofstream(data_path) << data;
+    std::ofstream(script_path) << ReplaceAll(ReplaceAll(script, "DATAFILE", data_path), "OUTFILE",
+                                             svg_path);
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::vector<char*> argv = {const_cast<char*>(gnuplot.c_str()),
+                             const_cast<char*>(script_path.c_str()), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, gnuplot.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    cleanup();
+    return IoError("gnuplot ('" + gnuplot + "') could not be run: " + std::strerror(rc) +
+                   " (install gnuplot-nox)");
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  std::string log;
+  if (auto l = ReadWholeFile(log_path); l.ok()) log = *l;
+  if (log.size() > 400) log = "..." + log.substr(log.size() - 400);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    cleanup();
+    return IoError("gnuplot ('" + gnuplot + "') failed" +
+                   (WIFEXITED(status) ? " with exit code " + std::to_string(WEXITSTATUS(status))
+                                      : std::string(" (killed by a signal)")) +
+                   (log.empty() ? "" : ": " + log));
+  }
+  auto svg = ReadWholeFile(svg_path);
+  cleanup();
+  if (!svg.ok()) return IoError("gnuplot ('" + gnuplot + "') wrote no SVG" + (log.empty() ? "" : ": " + log));
+  const size_t start = svg->find("<svg");
+  if (start == std::string::npos) return IoError("gnuplot ('" + gnuplot + "') wrote no <svg> element");
+  return svg->substr(start);
+}
+
+Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
+  Report rep;
+  // QA checks first: the verdict goes at the top.
+  for (const auto& [id, lim] : options.limits) {
+    if (!HasMin(lim) && !HasMax(lim)) continue;
+    QaCheck c;
+    c.id = id;
+    c.value = r.calibration.Get(id);
+    c.limit = lim;
+    c.pass = c.value >= lim.min && c.value <= lim.max;
+    rep.checks.push_back(c);
+  }
+  auto check_of = [&](int id) -> const QaCheck* {
+    for (const auto& c : rep.checks)
+      if (c.id == id) return &c;
+    return nullptr;
+  };
+
+  // Plots (may fail: the page says so and keeps the tables).
+  std::vector<std::string> svgs;
+  std::string plot_problem;
+  if (r.residuals.empty()) {
+    plot_problem = "the result has no residuals to plot";
+  } else if (options.gnuplot.empty()) {
+    plot_problem = "plots were not requested (no gnuplot)";
+  } else {
+    // The fit's default outlier threshold (robust.outlier_threshold); the
+    // result file does not record the one used.
+    const double threshold = RobustOptions().outlier_threshold;
+    for (bool normalized : {false, true}) {
+      auto svg = RenderSvgWithGnuplot(options.gnuplot, ResidualScript(r, normalized, threshold),
+                                      ResidualData(r));
+      if (!svg.ok()) {
+        plot_problem = svg.status().message();
+        svgs.clear();
+        break;
+      }
+      svgs.push_back(*svg);
+    }
+  }
+  if (!plot_problem.empty()) rep.notes.push_back("plots missing: " + plot_problem);
+
+  std::string h;
+  h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" +
+       Esc(options.title) + "</title>\n" + kStyle + "</head><body>\n";
+  h += "<h1>" + Esc(options.title) + "</h1>\n<div class=\"small\">";
+  if (!options.result_source.empty()) h += "result: " + Esc(options.result_source) + " &middot; ";
+  h += "model " + Esc(r.model) + " &middot; " + std::to_string(r.fit.positions) + " positions, " +
+       std::to_string(r.fit.samples) + " samples &middot; output unit " + Esc(r.output_unit) +
+       "</div>\n<div>";
+  if (rep.checks.empty()) {
+    h += "<span class=\"banner warn\">no QA limits given" +
+         std::string(options.limits_source.empty() ? " (pass --config)" : "") + "</span>";
+  } else {
+    int failed = 0;
+    for (const auto& c : rep.checks) failed += !c.pass;
+    h += rep.QaPassed() ? "<span class=\"banner pass\">QA PASS: " +
+                              std::to_string(rep.checks.size()) + " limits met</span>"
+                        : "<span class=\"banner fail\">QA FAIL: " + std::to_string(failed) +
+                              " of " + std::to_string(rep.checks.size()) + " limits violated</span>";
+  }
+  if (!r.warnings.empty()) {
+    h += "<span class=\"banner warn\">" + std::to_string(r.warnings.size()) +
+         " warning(s): see below</span>";
+  }
+  h += "</div>\n";
+
+  // Parameters.
+  h += "<h2>Parameters</h2>\n<table><tr><th class=\"l\">parameter</th><th>value</th><th>1&sigma;</th>"
+       "<th class=\"l\">unit</th><th>for people</th><th>1&sigma;</th><th class=\"l\">unit</th>"
+       "<th>|for people|/&sigma;</th><th>QA limit</th><th>QA</th></tr>\n";
+  auto param_row = [&](int id, bool held) {
+    const PeopleValue pv = ToPeopleUnits(r, id);
+    const double sigma = held ? 0.0 : r.Sigma(id);
+    std::string limit = "&ndash;", verdict = "&ndash;", cls;
+    if (const QaCheck* c = check_of(id)) {
+      const PeopleValue lo = PeopleAt(r, id, c->limit.min), hi = PeopleAt(r, id, c->limit.max);
+      limit = (HasMin(c->limit) ? Num("%.4g", lo.value) : "&minus;&infin;") + " &hellip; " +
+              (HasMax(c->limit) ? Num("%.4g", hi.value) : "&infin;") + " " + pv.unit;
+      verdict = c->pass ? "pass" : "FAIL";
+      cls = c->pass ? " class=\"pass\"" : " class=\"fail\"";
+    }
+    h += "<tr><td class=\"l\">" + std::string(ParamName(id)) + (held ? " (held)" : "") + "</td><td>" +
+         Num("%.10g", r.calibration.Get(id)) + "</td><td>" + (held ? "held" : Num("%.3g", sigma)) +
+         "</td><td class=\"l\">" + Esc(FileUnit(r, id)) + "</td><td>" + Num("%+.3f", pv.value) +
+         "</td><td>" + (held ? "&ndash;" : Num("%.3f", pv.sigma)) + "</td><td class=\"l\">" +
+         Esc(pv.unit) + "</td><td>" +
+         (held || pv.sigma <= 0 ? "&ndash;" : Num("%.1f", std::abs(pv.value) / pv.sigma)) +
+         "</td><td>" + limit + "</td><td" + cls + ">" + verdict + "</td></tr>\n";
+  };
+  for (int id : r.estimated) param_row(id, false);
+  for (int id : r.held) param_row(id, true);
+  h += "</table>\n<div class=\"small\">bias for people: bias/scale in &micro;g; scale: "
+       "(scale/nominal &minus; 1) in ppm against nominal " + Esc(FormatDouble(r.nominal_scale)) +
+       " " + Esc(r.output_unit) + "/g; angles in arcsec.</div>\n";
+  // QA limits on parameters not in the table.
+  for (const auto& c : rep.checks) {
+    if (r.IndexOf(c.id) < 0 &&
+        std::find(r.held.begin(), r.held.end(), c.id) == r.held.end()) {
+      h += "<div class=\"" + std::string(c.pass ? "" : "fail") + "\">QA limit on " +
+           ParamName(c.id) + " (not estimated, value " + Esc(FormatDouble(c.value)) + "): " +
+           (c.pass ? "pass" : "FAIL") + "</div>\n";
+    }
+  }
+
+  // K and K^-1.
+  const KUncertainty ku = PropagateToK(r.calibration, r.estimated, r.cov_estimated);
+  auto matrix_table = [&](const std::string& name, const Eigen::Matrix3d& m,
+                          const Eigen::Matrix3d& s, const std::string& unit) {
+    h += "<table style=\"display:inline-table;margin-right:24px\"><tr><th colspan=\"3\">" + name +
+         " [" + Esc(unit) + "] &plusmn; 1&sigma;</th></tr>\n";
+    for (int i = 0; i < 3; ++i) {
+      h += "<tr>";
+      for (int j = 0; j < 3; ++j)
+        h += "<td>" + Num("%.9f", m(i, j)) + " &plusmn; " + Num("%.2g", s(i, j)) + "</td>";
+      h += "</tr>\n";
+    }
+    h += "</table>\n";
+  };
+  h += "<h2>Linear model: v = K f + V0</h2>\n";
+  matrix_table("K", r.K, ku.K_sigma, r.output_unit + "/g");
+  matrix_table("K<sup>&minus;1</sup>", r.K_inv, ku.K_inv_sigma, "g/" + r.output_unit);
+
+  // Correlations.
+  h += "<h2>Correlation of the estimated parameters</h2>\n";
+  const Eigen::MatrixXd rho = CorrelationFromCovariance(r.cov_estimated);
+  if (rho.rows() == static_cast<Eigen::Index>(r.estimated.size()) && rho.rows() > 0) {
+    h += "<table class=\"heat\"><tr><th></th>";
+    for (int id : r.estimated) h += "<th style=\"writing-mode:vertical-rl\">" + std::string(ParamName(id)) + "</th>";
+    h += "</tr>\n";
+    for (size_t i = 0; i < r.estimated.size(); ++i) {
+      h += "<tr><th class=\"l\">" + std::string(ParamName(r.estimated[i])) + "</th>";
+      for (size_t j = 0; j < r.estimated.size(); ++j) {
+        const double v = rho(i, j);
+        h += "<td style=\"background:" + HeatColor(v) +
+             (std::abs(v) > 0.6 ? ";color:white" : "") + "\" title=\"" +
+             ParamName(r.estimated[i]) + " / " + ParamName(r.estimated[j]) + "\">" +
+             Num("%.2f", v) + "</td>";
+      }
+      h += "</tr>\n";
+    }
+    h += "</table>\n<div class=\"small\">colour: <span style=\"background:" + HeatColor(-1) +
+         ";color:white;padding:0 6px\">&minus;1</span><span style=\"background:" + HeatColor(-0.5) +
+         ";padding:0 6px\">&minus;0.5</span><span style=\"padding:0 6px\">0</span>"
+         "<span style=\"background:" + HeatColor(0.5) + ";padding:0 6px\">+0.5</span><span "
+         "style=\"background:" + HeatColor(1) + ";color:white;padding:0 6px\">+1</span></div>\n";
+  } else {
+    h += "<p>no covariance in the result</p>\n";
+  }
+
+  // Residuals.
+  h += "<h2>Residuals per position</h2>\n";
+  if (!svgs.empty()) {
+    for (const auto& s : svgs) h += "<div class=\"plot\">" + s + "</div>\n";
+  } else {
+    h += "<div class=\"missing\">Plots are missing: " + Esc(plot_problem) +
+         ". Every number is in the tables.</div>\n";
+  }
+  h += "<table><tr><th class=\"l\">position</th><th>tilt [deg]</th><th>rotary [deg]</th>"
+       "<th>samples</th><th>r<sub>x</sub></th><th>r<sub>y</sub></th><th>r<sub>z</sub></th>"
+       "<th>r<sub>x</sub>/&sigma;</th><th>r<sub>y</sub>/&sigma;</th><th>r<sub>z</sub>/&sigma;</th>"
+       "<th>norm</th><th>outlier</th></tr>\n";
+  for (const auto& p : r.residuals) {
+    h += "<tr><td class=\"l\">" + Esc(p.label) + "</td><td>" + Num("%.4f", p.tilt_deg) +
+         "</td><td>" + Num("%.4f", p.rotary_deg) + "</td><td>" + std::to_string(p.count) + "</td>";
+    for (int i = 0; i < 3; ++i) h += "<td>" + Num("%.3g", p.residual[i]) + "</td>";
+    for (int i = 0; i < 3; ++i) h += "<td>" + Num("%+.2f", p.normalized[i]) + "</td>";
+    h += "<td>" + Num("%.2f", p.norm) + "</td><td" + (p.outlier ? " class=\"fail\">yes" : ">no") +
+         "</td></tr>\n";
+  }
+  h += "</table>\n";
+
+  // Diagnostics.
+  h += "<h2>Fit diagnostics</h2>\n<table>\n";
+  auto row = [&](const std::string& k, const std::string& v) {
+    h += "<tr><th class=\"l\">" + k + "</th><td class=\"l\">" + v + "</td></tr>\n";
+  };
+  row("model", Esc(r.model));
+  row("positions / samples", std::to_string(r.fit.positions) + " / " + std::to_string(r.fit.samples));
+  row("degrees of freedom", std::to_string(r.fit.dof));
+  row("&chi;&sup2;", Num("%.5g", r.fit.chi2) + " (p = " + Num("%.3g", r.fit.p_value) + ")");
+  row("residual RMS x, y, z [" + Esc(r.output_unit) + "]",
+      Num("%.3g", r.fit.rms[0]) + ", " + Num("%.3g", r.fit.rms[1]) + ", " + Num("%.3g", r.fit.rms[2]));
+  row("per-sample &sigma; x, y, z [" + Esc(r.output_unit) + "]",
+      Num("%.3g", r.fit.noise_sigma[0]) + ", " + Num("%.3g", r.fit.noise_sigma[1]) + ", " +
+          Num("%.3g", r.fit.noise_sigma[2]));
+  row("uncertainty from", Esc(r.fit.sigma_source));
+  row("max |&sigma;<sub>est</sub>/&sigma;<sub>pred</sub> &minus; 1|",
+      Num("%.2f", 100.0 * r.sigma_rel_diff) + " %");
+  if (r.solver.used) {
+    row("solver", Esc(r.solver.termination) + " after " + std::to_string(r.solver.iterations) +
+                      " iterations, cost " + Num("%.6g", r.solver.initial_cost) + " &rarr; " +
+                      Num("%.6g", r.solver.final_cost));
+    row("solver message", Esc(r.solver.message));
+  }
+  h += "</table>\n";
+
+  h += "<h2>Warnings</h2>\n";
+  if (r.warnings.empty()) {
+    h += "<p>none</p>\n";
+  } else {
+    h += "<ul>\n";
+    for (const auto& w : r.warnings) h += "<li class=\"warn\">" + Esc(w) + "</li>\n";
+    h += "</ul>\n";
+  }
+  if (!options.limits_source.empty())
+    h += "<p class=\"small\">QA limits from " + Esc(options.limits_source) + ".</p>\n";
+  h += "<p class=\"small\">written by abical</p>\n</body></html>\n";
+  rep.html = std::move(h);
+  return rep;
+}
+
+}  // namespace abical

@@ -1,0 +1,109 @@
+// The HTML report: tables always, plots when gnuplot runs, QA verdicts.
+#include "abical/report.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "abical/calibrate.h"
+#include "abical/simulate.h"
+#include "test_support.h"
+
+namespace abical {
+namespace {
+
+CalibrationResult Fitted() {
+  SimulationOptions so;
+  so.samples_per_position = 100;
+  so.sigma = 2e-5;
+  so.seed = 4;
+  auto r = FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), so),
+                         Config());
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  return *r;
+}
+
+bool HaveGnuplot() { return std::system("gnuplot --version >/dev/null 2>&1") == 0; }
+
+size_t Count(const std::string& s, const std::string& what) {
+  size_t n = 0;
+  for (size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
+  return n;
+}
+
+TEST(Report, WithoutGnuplotEveryTableIsThereAndThePageSaysPlotsAreMissing) {
+  const CalibrationResult r = Fitted();
+  ReportOptions o;
+  o.gnuplot = "/nonexistent/gnuplot";
+  const Report rep = RenderReport(r, o);
+  ASSERT_EQ(rep.notes.size(), 1u);
+  EXPECT_NE(rep.notes[0].find("/nonexistent/gnuplot"), std::string::npos) << rep.notes[0];
+  EXPECT_NE(rep.html.find("Plots are missing"), std::string::npos);
+  EXPECT_EQ(rep.html.find("<svg"), std::string::npos);
+  for (int id : r.estimated) EXPECT_NE(rep.html.find(ParamName(id)), std::string::npos);
+  EXPECT_NE(rep.html.find("class=\"heat\""), std::string::npos);
+  // 12 x 12 heat map cells.
+  EXPECT_EQ(Count(rep.html, "<td style=\"background:"), 144u);
+  EXPECT_NE(rep.html.find("&chi;&sup2;"), std::string::npos);
+  EXPECT_NE(rep.html.find("no QA limits given"), std::string::npos);
+  // Self-contained: no external resources.
+  EXPECT_EQ(rep.html.find("src="), std::string::npos);
+  EXPECT_EQ(rep.html.find("href="), std::string::npos);
+}
+
+TEST(Report, GnuplotDrawsInlineSvgPlots) {
+  if (!HaveGnuplot()) GTEST_SKIP() << "gnuplot not installed";
+  const Report rep = RenderReport(Fitted(), ReportOptions());
+  EXPECT_TRUE(rep.notes.empty()) << rep.notes[0];
+  EXPECT_EQ(Count(rep.html, "<svg"), 2u);
+  EXPECT_EQ(rep.html.find("<?xml"), std::string::npos);
+  EXPECT_EQ(rep.html.find("Plots are missing"), std::string::npos);
+}
+
+TEST(Report, QaLimitsPassAndFail) {
+  const CalibrationResult r = Fitted();
+  ReportOptions o;
+  o.gnuplot.clear();
+  o.limits[pid::kBiasX] = {0.0, 5e-3, 0.0};             // truth 2.1e-3: pass
+  o.limits[pid::kScaleY] = {1.249, 1.26, 0.0};          // truth 1.2487: fail
+  o.limits[pid::kMisXY].drift = 1e-4;                   // drift only: not a range check
+  const Report rep = RenderReport(r, o);
+  ASSERT_EQ(rep.checks.size(), 2u);
+  EXPECT_TRUE(rep.checks[0].pass);
+  EXPECT_FALSE(rep.checks[1].pass);
+  EXPECT_FALSE(rep.QaPassed());
+  EXPECT_NE(rep.html.find("QA FAIL: 1 of 2"), std::string::npos);
+  o.limits.erase(pid::kScaleY);
+  EXPECT_TRUE(RenderReport(r, o).QaPassed());
+}
+
+TEST(Report, GnuplotFailureIsAStatusNamingTheProblem) {
+  if (!HaveGnuplot()) GTEST_SKIP() << "gnuplot not installed";
+  auto svg = RenderSvgWithGnuplot("gnuplot", "this is not gnuplot\n", "");
+  ASSERT_FALSE(svg.ok());
+  EXPECT_NE(svg.status().message().find("gnuplot"), std::string::npos);
+}
+
+TEST(ReportCli, WritesThePageAndExitCodeFollowsQa) {
+  test::TempDir dir;
+  test::WriteText(dir.File("r.yaml"), ResultToYaml(Fitted()));
+  test::WriteText(dir.File("qa.yaml"), "qa:\n  scale_y: {min: 1.249, max: 1.26}\n");
+  auto run = test::RunCli("report '" + dir.File("r.yaml") + "' -o '" + dir.File("a.html") +
+                          "' --no-plots");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(test::ReadText(dir.File("a.html")).find("</html>"), std::string::npos);
+  run = test::RunCli("report '" + dir.File("r.yaml") + "' -o '" + dir.File("b.html") +
+                     "' --no-plots --config '" + dir.File("qa.yaml") + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_TRUE(test::FileExists(dir.File("b.html")));
+  run = test::RunCli("report '" + dir.File("r.yaml") + "' -o '" + dir.File("r.yaml") + "'");
+  EXPECT_EQ(run.exit_code, 2);
+  test::WriteText(dir.File("junk.yaml"), "abical_result: 1\nparameters: 3\n");
+  run = test::RunCli("report '" + dir.File("junk.yaml") + "' -o '" + dir.File("c.html") + "'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("junk.yaml"), std::string::npos) << run.err;
+  EXPECT_FALSE(test::FileExists(dir.File("c.html")));
+}
+
+}  // namespace
+}  // namespace abical
