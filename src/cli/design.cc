@@ -217,7 +217,9 @@ int RunAnalysis(const Flags& f, const Config& c, const Scheme& scheme,
   if (!model.ok()) return Fail("design", model.status());
   std::optional<double> reference;
   std::string note;
-  if (!model->IsLinear12()) {
+  auto first = AnalyzeDesign(scheme.positions, *model);
+  if (!first.ok()) return Fail("design", first.status());
+  if (!model->IsLinear12() && first->FullRank()) {
     // No closed form: the reference is the best design the optimiser finds.
     auto search = SearchFromFlags(f);
     if (!search.ok()) return Fail("design", search.status());
@@ -265,8 +267,10 @@ int RunDesign(const std::vector<std::string>& args) {
   for (const auto& a : args) {
     if (a == "--help" || a == "-h") {
       std::cout << HelpText(kUsage,
-                            "Prints the information-matrix determinant |M| of a scheme and its "
-                            "D-efficiency\n(the ratio to the best design of as many positions).",
+                            "Analyses a scheme for a model (rank, condition, predicted sigma, "
+                            "D/A/E criteria,\nD-efficiency against the best design of as many "
+                            "positions, alias of unmodelled errors),\nor with --optimize finds "
+                            "the best positions. README: 'Design analysis and optimal designs'.",
                             kFlags);
       return 0;
     }
