@@ -71,6 +71,8 @@ int RunMonteCarlo(const std::vector<std::string>& args) {
   const bool tty = isatty(STDERR_FILENO) != 0;
   if (tty) {
     o.progress = [](int done, int total) {
+      // At most one update per percent.
+      if (done != total && (100L * done) / total == (100L * (done - 1)) / total) return;
       std::fprintf(stderr, "\rmontecarlo: %d/%d trials", done, total);
       if (done == total) std::fprintf(stderr, "\n");
       std::fflush(stderr);
