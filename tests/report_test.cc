@@ -84,6 +84,22 @@ TEST(Report, GnuplotFailureIsAStatusNamingTheProblem) {
   EXPECT_NE(svg.status().message().find("gnuplot"), std::string::npos);
 }
 
+TEST(Report, RendersInHeadlessChromium) {
+  // The browser check of scripts/check-report, when a browser is here.
+  if (std::system("command -v chromium >/dev/null 2>&1") != 0) GTEST_SKIP() << "no chromium";
+  if (!HaveGnuplot()) GTEST_SKIP() << "gnuplot not installed";
+  test::TempDir dir;
+  ReportOptions o;
+  o.limits[pid::kBiasX] = {0.0, 5e-3, 0.0};
+  test::WriteText(dir.File("r.html"), RenderReport(Fitted(), o).html);
+  const std::string cmd = "ABICAL_NO_INSTALL=1 '" + test::SourceDir() + "/scripts/check-report' '" +
+                          dir.File("r.html") + "' '" + dir.File("shot.png") + "' >'" +
+                          dir.File("log") + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  EXPECT_EQ(rc, 0) << test::ReadText(dir.File("log"));
+  EXPECT_TRUE(test::FileExists(dir.File("shot.png")));
+}
+
 TEST(ReportCli, WritesThePageAndExitCodeFollowsQa) {
   test::TempDir dir;
   test::WriteText(dir.File("r.yaml"), ResultToYaml(Fitted()));
