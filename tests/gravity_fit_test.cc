@@ -199,6 +199,51 @@ TEST(GravityFit, LocalGravityIsACommonScale) {
   }
 }
 
+TEST(GravityFit, RobustLossKeepsAKnockedIntervalOut) {
+  // One of 30 intervals knocked by 200 sigma of its mean: plain least squares
+  // flags it, the Cauchy loss keeps the estimates within 4 sigma of the
+  // truth. (With 18, 9 parameters give each interval a leverage near 0.5: the
+  // fit bends to the outlier and no loss can tell it apart.)
+  const Calibration truth = GaugeTruth();
+  NormalRng rng(31);
+  Dataset d = Tumble(truth, RandomDirections(30, 32), kSampleSigma, 1.0, rng);
+  d.positions[5].mean *= 1.0 + 200.0 * kSampleSigma / std::sqrt(double(kSamples));
+  auto plain = FitGravityNorm(d, GravityFitOptions());
+  ASSERT_TRUE(plain.ok()) << plain.status().message();
+  EXPECT_TRUE(plain->residuals[5].outlier);
+  GravityFitOptions o;
+  o.robust.loss = "cauchy";
+  auto robust = FitGravityNorm(d, o);
+  ASSERT_TRUE(robust.ok()) << robust.status().message();
+  for (int id : GravityNormEstimated())
+    EXPECT_LE(std::abs(robust->calibration.Get(id) - truth.Get(id)), kSigmas * robust->Sigma(id))
+        << ParamName(id);
+}
+
+TEST(GravityFit, SingleSampleIntervalsTakeSigmaFromTheResiduals) {
+  // Averaged means only (one row each): sigma comes from the residuals.
+  const Calibration truth = GaugeTruth();
+  NormalRng rng(41);
+  Dataset d = Tumble(truth, RandomDirections(30, 42), kSampleSigma, 1.0, rng);
+  for (auto& p : d.positions) {
+    p.count = 1;
+    p.stddev.setZero();
+  }
+  auto r = FitGravityNorm(d, GravityFitOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->fit.sigma_source, "residuals");
+  for (int id : GravityNormEstimated())
+    EXPECT_LE(std::abs(r->calibration.Get(id) - truth.Get(id)), kSigmas * r->Sigma(id))
+        << ParamName(id);
+  // The residual-based sigma is that of the means (kSampleSigma / sqrt(kSamples)) to
+  // within the chi-square scatter of 21 dof (+-40% at 3 standard errors).
+  constexpr double kResidualSigmaTol = 0.4;
+  auto scatter = FitGravityNorm(Tumble(truth, RandomDirections(30, 42), kSampleSigma, 1.0, rng),
+                                GravityFitOptions());
+  ASSERT_TRUE(scatter.ok());
+  EXPECT_NEAR(r->Sigma(pid::kScaleX) / scatter->Sigma(pid::kScaleX), 1.0, kResidualSigmaTol);
+}
+
 TEST(GravityFit, FewerThanNineIntervalsIsAnObservabilityError) {
   NormalRng rng(1);
   const Dataset d = Tumble(GaugeTruth(), RandomDirections(8, 2), kSampleSigma, 1.0, rng);

@@ -251,12 +251,12 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
     }
   }
 
-  auto solve = [&](Calibration* c, ceres::Solver::Summary* summary,
+  auto solve = [&](const RobustOptions& robust, Calibration* c, ceres::Solver::Summary* summary,
                    std::unique_ptr<ceres::Problem>* keep) {
     auto problem = std::make_unique<ceres::Problem>();
     for (int k = 0; k < n; ++k) {
       problem->AddResidualBlock(GravityNormCost::Create(data.positions[k].mean, g, sigma[k]),
-                                MakeLoss(options.robust), c->bias.data(), c->scale.data(),
+                                MakeLoss(robust), c->bias.data(), c->scale.data(),
                                 c->mis.data());
     }
     problem->SetManifold(c->mis.data(),
@@ -281,7 +281,18 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   };
   ceres::Solver::Summary summary;
   std::unique_ptr<ceres::Problem> problem;
-  solve(&cal, &summary, &problem);
+  // Cauchy's loss is not convex: from the closed-form start, which an outlier
+  // drags, every residual can sit in its flat tail. Huber's (convex, same
+  // scale) brings the fit to the inliers first.
+  if (options.robust.loss == "cauchy") {
+    RobustOptions huber = options.robust;
+    huber.loss = "huber";
+    solve(huber, &cal, &summary, &problem);
+    // Only a start: Huber's kink at the loss scale can keep the 1e-16
+    // tolerances from being met; the Cauchy solve below must converge.
+    if (!summary.IsSolutionUsable()) return failed(summary);
+  }
+  solve(options.robust, &cal, &summary, &problem);
   if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE)
     return failed(summary);
   // sigma_k depends on K: evaluate it at the solution (and, with unknown
@@ -293,7 +304,7 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
     const double s = std::sqrt(r.squaredNorm() / dof);
     for (double& v : sigma) v *= s > 0.0 ? s : 1.0;
   }
-  solve(&cal, &summary, &problem);
+  solve(options.robust, &cal, &summary, &problem);
   if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE)
     return failed(summary);
 
