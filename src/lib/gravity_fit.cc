@@ -181,9 +181,10 @@ Expected<Calibration> EllipsoidFit(const std::vector<Eigen::Vector3d>& readings,
   }
   const Eigen::Vector3d bw = -lu.solve(p);
   const double rho = bw.dot(A * bw) - a[9];
-  Eigen::Matrix3d m = A / rho;  // (w - bw)^T m (w - bw) = 1
+  const Eigen::Matrix3d m = rho != 0.0 ? Eigen::Matrix3d(A / rho) : Eigen::Matrix3d::Zero();
+  // (w - bw)^T m (w - bw) = 1: an ellipsoid when m is positive definite.
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
-  if (!(rho != 0.0) || eig.eigenvalues().minCoeff() <= 0.0) {
+  if (eig.eigenvalues().minCoeff() <= 0.0) {
     return Unobservable(source + ": the quadric through the still readings is not an "
                                  "ellipsoid (orientations too few or too close together)");
   }
