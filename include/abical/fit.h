@@ -41,9 +41,13 @@ struct ObservabilityCheck {
   RankAnalysis analysis;           // of the Jacobian over `free`
 };
 
-// The whitened Jacobian's rank at `at`, adding optional parameters one by
-// one to the 12 (so that each refusal names the parameter it is about and
-// the ones it is confounded with).
+// The whitened Jacobian's rank (SVD, kRankRelativeTolerance of
+// observability.h) at `at` with its misalignments and turntable errors set
+// to zero: what the positions can separate is a property of the design, not
+// of the sensor's small imperfections, which would otherwise make exactly
+// confounded parameters look separable through a 1e-4 lever. The optional
+// parameters are added one by one to the 12, so that each refusal names the
+// parameter it is about and the ones it is confounded with.
 ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
                                       const std::vector<Eigen::Matrix3d>& noise_cov,
                                       const Calibration& at,

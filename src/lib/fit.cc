@@ -170,7 +170,13 @@ ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
                                       const std::vector<Eigen::Matrix3d>& noise_cov,
                                       const Calibration& at, const std::vector<int>& requested) {
   ObservabilityCheck out;
-  const Eigen::MatrixXd j = WhitenedJacobian(positions, SqrtInformations(noise_cov), at);
+  // At the nominal geometry: misalignments of tens of arcseconds would make
+  // an exactly confounded pair (k2_z and bias_z on the eight scheme) look
+  // separable through a 1e-4 lever, with a sigma 1e4 times the signal.
+  Calibration nominal = at;
+  nominal.mis.fill(0.0);
+  nominal.table.fill(0.0);
+  const Eigen::MatrixXd j = WhitenedJacobian(positions, SqrtInformations(noise_cov), nominal);
   std::vector<int> core, optional;
   for (int id : requested) {
     std::vector<int>& list = id < kNumTriadLinear ? core : optional;
