@@ -87,17 +87,8 @@ Eigen::MatrixXd Columns(const Eigen::MatrixXd& j, const std::vector<int>& ids) {
   return out;
 }
 
-// The rank of the columns `ids` of `j`. The SVD runs on the p x p factor R of
-// j = Q R (same singular values and right vectors, same column norms), which
-// is far cheaper than on the tall j.
 RankAnalysis RankOf(const Eigen::MatrixXd& j, const std::vector<int>& ids) {
-  const Eigen::MatrixXd js = Columns(j, ids);
-  const int p = static_cast<int>(ids.size());
-  if (js.rows() <= p) return AnalyzeRank(js, ids);
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(js);
-  const Eigen::MatrixXd r =
-      qr.matrixQR().topRows(p).triangularView<Eigen::Upper>().toDenseMatrix();
-  return AnalyzeRank(r, ids);
+  return AnalyzeRank(Columns(j, ids), ids);
 }
 
 std::string Hint(int id) {
@@ -326,7 +317,9 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
       }
     }
     ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
+    // Normal equations: 15 columns, Jacobi-scaled to a condition of ~10 on
+    // any design the observability check lets through.
+    so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
     so.max_num_iterations = options.max_iterations;
     // Tight: the fit must reproduce the linear solution to ~1e-12 where the
     // models coincide; the problem is small, so the last iterations are cheap.

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "abical/model.h"
@@ -23,12 +25,45 @@ RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian,
     const double n = j.col(c).norm();
     if (n > 0.0) j.col(c) /= n;
   }
+  auto direction = [&](const Eigen::VectorXd& v) {
+    NullDirection d;
+    for (int c = 0; c < p; ++c) {
+      if (std::abs(v[c]) > 1e-6) d.components.push_back({param_ids[c], v[c]});
+    }
+    std::sort(d.components.begin(), d.components.end(),
+              [](const auto& a, const auto& b) {
+                return std::abs(a.second) > std::abs(b.second);
+              });
+    return d;
+  };
+  // Fast path for a clearly well-conditioned j: the eigenvalues of the p x p
+  // Gram matrix are the squared singular values, good to ~1e-16 cond^2
+  // relative (1e-6 at the limit), at a small fraction of the Jacobi SVD's
+  // cost. Anything near singular goes to the SVD below.
+  constexpr double kGramConditionLimit = 1e5;
+  if (j.rows() >= p) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(j.transpose() * j);
+    const Eigen::VectorXd lambda = es.eigenvalues();  // ascending
+    if (es.info() == Eigen::Success &&
+        lambda[0] * kGramConditionLimit * kGramConditionLimit > lambda[p - 1]) {
+      out.rank = p;
+      out.singular_values = lambda.reverse().cwiseSqrt();
+      out.condition_number = std::sqrt(lambda[p - 1] / lambda[0]);
+      out.weakest = direction(es.eigenvectors().col(0));
+      return out;
+    }
+  }
   // A tall matrix padded to at least p rows so the SVD returns p singular
   // values even when there are fewer observations than parameters.
   if (j.rows() < p) {
     Eigen::MatrixXd padded = Eigen::MatrixXd::Zero(p, p);
     padded.topRows(j.rows()) = j;
     j = padded;
+  } else if (j.rows() > p) {
+    // The SVD of a tall j runs on its p x p factor R (j = Q R): the same
+    // singular values and right vectors, at a fraction of the cost.
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(j);
+    j = qr.matrixQR().topRows(p).triangularView<Eigen::Upper>();
   }
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeFullV);
   out.singular_values = svd.singularValues();
@@ -40,20 +75,8 @@ RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian,
   out.rank = rank;
   out.condition_number = rank == p ? smax / out.singular_values[p - 1]
                                    : std::numeric_limits<double>::infinity();
-  auto direction = [&](int i) {
-    NullDirection d;
-    const Eigen::VectorXd v = svd.matrixV().col(i);
-    for (int c = 0; c < p; ++c) {
-      if (std::abs(v[c]) > 1e-6) d.components.push_back({param_ids[c], v[c]});
-    }
-    std::sort(d.components.begin(), d.components.end(),
-              [](const auto& a, const auto& b) {
-                return std::abs(a.second) > std::abs(b.second);
-              });
-    return d;
-  };
-  for (int i = rank; i < p; ++i) out.null_directions.push_back(direction(i));
-  out.weakest = direction(p - 1);
+  for (int i = rank; i < p; ++i) out.null_directions.push_back(direction(svd.matrixV().col(i)));
+  out.weakest = direction(svd.matrixV().col(p - 1));
   return out;
 }
 
