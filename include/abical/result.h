@@ -39,8 +39,10 @@ struct PositionResidual {
   double tilt_deg = 0.0, rotary_deg = 0.0;
   long count = 0;
   Eigen::Vector3d residual = Eigen::Vector3d::Zero();    // observed - model, output units
-  Eigen::Vector3d normalized = Eigen::Vector3d::Zero();  // per axis, in sigma
-  double norm = 0.0;             // sqrt(r' Sigma^-1 r / 3): RMS of the whitened residual
+  Eigen::Vector3d normalized = Eigen::Vector3d::Zero();  // per axis, studentised, in sigma
+  // sqrt(r' R^-1 r) with R the residual's own covariance (the observation
+  // covariance less the fit's share): ~ sqrt(chi2 with 3 dof) for a good position.
+  double norm = 0.0;
   bool outlier = false;
 };
 
