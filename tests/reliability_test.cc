@@ -84,11 +84,24 @@ TEST(RawCounts, NoiselessRecoveryIsExact) {
   }
 }
 
-// An eight scheme tilted only 0.01 deg: the z axis sees +-1.7e-4 g, so its
-// bias and scale are almost confounded.
+// Two tilt levels only 0.01 deg apart, four rotary angles each: the z axis
+// sees the same -sin(35 deg) everywhere (to 1.4e-4 g), so each bias is nearly
+// confounded with what multiplies f_z (bias_z with scale_z, bias_x with
+// mis_xz, bias_y with mis_yz): condition number 1.7e4 > kIllConditionedThreshold.
+Scheme CloseTiltLevels() {
+  Scheme s;
+  for (double tilt : {35.26, 35.27})
+    for (double rotary : {0.0, 90.0, 180.0, 270.0}) s.positions.push_back({tilt, rotary});
+  return s;
+}
+
 TEST(NearlySingular, BothFitsWarnAndStillReportSigma) {
   const Calibration truth = test::QuartzFlexTruth();
-  const Dataset d = Simulated(truth, EightPositionScheme(0.01), 1e-5, 5);
+  const Dataset d = Simulated(truth, CloseTiltLevels(), 1e-5, 5);
+  auto good = FitLinear(Simulated(truth, EightPositionScheme(), 1e-5, 5), LinearFitOptions{});
+  ASSERT_TRUE(good.ok()) << good.status().message();
+  // The paper's scheme is perfectly conditioned.
+  EXPECT_FALSE(HasWarning(*good, "nearly singular")) << JoinWarnings(*good);
   for (const std::string model : {"linear", "full"}) {
     SCOPED_TRACE(model);
     Expected<CalibrationResult> r = InvalidInput("unset");
@@ -98,19 +111,19 @@ TEST(NearlySingular, BothFitsWarnAndStillReportSigma) {
       r = FitFull(d, FullFitOptions{});
     }
     ASSERT_TRUE(r.ok()) << r.status().message();
-    ASSERT_TRUE(HasWarning(*r, "nearly singular")) << JoinWarnings(*r);
     std::string w;
     for (const auto& x : r->warnings)
       if (x.find("nearly singular") != std::string::npos) w = x;
-    EXPECT_NE(w.find("scale_z"), std::string::npos) << w;
-    EXPECT_NE(w.find("sigma"), std::string::npos) << w;
-    // The sigma it shows is the large one.
-    EXPECT_GT(r->Sigma(pid::kScaleZ), 100.0 * r->Sigma(pid::kScaleX));
+    ASSERT_FALSE(w.empty()) << JoinWarnings(*r);
+    for (const char* s : {"condition number", "bias_", "sigma"}) {
+      EXPECT_NE(w.find(s), std::string::npos) << s << " in " << w;
+    }
+    EXPECT_TRUE(w.find("scale_z") != std::string::npos || w.find("mis_xz") != std::string::npos ||
+                w.find("mis_yz") != std::string::npos)
+        << w;
+    // It reports sigma, and the sigma is the large one it warns about.
+    EXPECT_GT(r->Sigma(pid::kScaleZ), 1000.0 * good->Sigma(pid::kScaleZ));
   }
-  // The paper's scheme is far from the threshold.
-  auto good = FitLinear(Simulated(truth, EightPositionScheme(), 1e-5, 5), LinearFitOptions{});
-  ASSERT_TRUE(good.ok());
-  EXPECT_FALSE(HasWarning(*good, "nearly singular"));
 }
 
 TEST(Determinism, SameSeedSameBytesAcrossRunsAndThreads) {

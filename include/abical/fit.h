@@ -30,7 +30,8 @@ struct FullFitOptions {
   int max_iterations = 200;        // Levenberg-Marquardt iterations
   std::string output_unit = "g";
   double nominal_scale = 1.0;
-  int num_threads = 1;
+  int num_threads = 1;             // ignored: the solve runs on one thread so that results
+                                   // are byte-identical whatever the count (see fit.cc)
 };
 
 // Which of the requested parameters the positions can separate.

@@ -19,8 +19,10 @@ constexpr double kRankRelativeTolerance = 1e-9;
 // A design whose normalised, whitened Jacobian has a condition number above
 // this is nearly singular: its weakest parameter combination is determined
 // 1e4 times worse than its best, so noise and small model errors become large
-// parameter errors. The fits still report (with sigma) but warn. The eight
-// and twelve schemes sit near 2; an eight scheme at 0.01 deg tilt near 1e4.
+// parameter errors. The fits still report (with sigma) but warn. It measures
+// confounding, not weak sensitivity (columns are normalised): the eight and
+// twelve schemes have 1, and so does an eight scheme at 1 deg tilt (its
+// z sigmas are merely large); two tilt levels 0.01 deg apart have 1.7e4.
 constexpr double kIllConditionedThreshold = 1e4;
 
 struct NullDirection {

@@ -326,7 +326,10 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
     so.function_tolerance = 1e-16;
     so.gradient_tolerance = 1e-16;
     so.parameter_tolerance = 1e-15;
-    so.num_threads = options.num_threads;
+    // One thread whatever options.num_threads asks: Ceres sums the cost over
+    // threads in no fixed order, which changes the last digits of the costs
+    // (and can change the step taken); results must be byte-identical.
+    so.num_threads = 1;
     so.logging_type = ceres::SILENT;
     so.minimizer_progress_to_stdout = false;
     ceres::Solve(so, &problem, summary);

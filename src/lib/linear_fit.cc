@@ -1,6 +1,7 @@
 #include "abical/linear_fit.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/Dense>
 
@@ -69,16 +70,22 @@ std::string ConditioningWarning(const RankAnalysis& whitened, const CalibrationR
   if (whitened.num_params == 0 || !(whitened.condition_number > kIllConditionedThreshold)) {
     return "";
   }
+  // The combination's main parameters only.
+  NullDirection main;
   std::string sigmas;
   for (const auto& [id, w] : whitened.weakest.components) {
-    if (std::abs(w) < 0.1) continue;  // the combination's main parameters only
-    sigmas += (sigmas.empty() ? "" : ", ") + std::string(ParamName(id)) + " " +
-              FormatDouble(r.Sigma(id)) + (IsAngle(id) ? " rad" : "");
+    if (std::abs(w) < 0.1) continue;
+    main.components.push_back({id, w});
+    char b[96];
+    std::snprintf(b, sizeof(b), "%s%s %.3g%s", sigmas.empty() ? "" : ", ", ParamName(id),
+                  r.Sigma(id), IsAngle(id) ? " rad" : "");
+    sigmas += b;
   }
-  return "the design is nearly singular: condition number " +
-         FormatDouble(whitened.condition_number) + " of the whitened Jacobian exceeds " +
-         FormatDouble(kIllConditionedThreshold) + "; weakest combination " +
-         DescribeDirection(whitened.weakest) + "; sigma " + sigmas +
+  char c[160];
+  std::snprintf(c, sizeof(c), "condition number %.3g of the whitened Jacobian exceeds %.3g",
+                whitened.condition_number, kIllConditionedThreshold);
+  return "the design is nearly singular: " + std::string(c) + "; weakest combination " +
+         DescribeDirection(main) + "; sigma " + sigmas +
          " (file units): add positions that separate them";
 }
 
