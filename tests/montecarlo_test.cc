@@ -128,12 +128,14 @@ TEST(MonteCarlo, CatchesAFitThatIgnoresAngleNoise) {
   EXPECT_NE(FormatMonteCarlo(*s).find("CHECK FAILED"), std::string::npos);
 }
 
-TEST(MonteCarlo, ShowsTheOptimismOfScatterWeightsWithFewSamples) {
+TEST(MonteCarlo, ScatterWeightsWithFewSamplesAreNotOptimistic) {
   // Weighting each position by its own sample variance s^2 of n samples:
-  // E[1/s^2] = (n-1)/(n-3) / sigma^2, so at n = 10 a single position's
-  // reported sigma would be sqrt(7/9) = 0.88 of the truth; pooling over 8
-  // positions softens it (measured: emp/rep ~1.08 to 1.12). The Monte Carlo
-  // must see the optimism.
+  // E[1/s^2] = (n-1)/(n-3) / sigma^2, so raw 1/s^2 weights make the reported
+  // sigma too small (measured before noise.cc inflated them by (n-1)/(n-3):
+  // emp/rep 1.08 to 1.12 at n = 10). With the inflation the mean ratio is
+  // 0.985 over 4000 trials (`abical montecarlo` with samples_per_position 10).
+  // Over 200 trials the mean of the 12 ratios is known to ~0.03: the bounds
+  // reject the uncorrected weights (> 1.04) and an over-correction (< 0.9).
   Config c = BaseConfig();
   c.plan.samples_per_position = 10;
   MonteCarloOptions o;
@@ -143,11 +145,8 @@ TEST(MonteCarlo, ShowsTheOptimismOfScatterWeightsWithFewSamples) {
   ASSERT_TRUE(s.ok()) << s.status().message();
   double mean_ratio = 0.0;
   for (const auto& q : s->params) mean_ratio += q.ratio_empirical_reported / s->params.size();
-  // The mean over 12 ratios, each known to ~5%: clearly above 1, and not
-  // beyond the single-position bound.
-  EXPECT_GT(mean_ratio, 1.04);
-  EXPECT_LT(mean_ratio, std::sqrt(9.0 / 7.0) + 0.04);
-  EXPECT_FALSE(s->nees_ok) << s->mean_nees;
+  EXPECT_LT(mean_ratio, 1.04);
+  EXPECT_GT(mean_ratio, 0.90);
 }
 
 TEST(MonteCarlo, RefusesTooFewTrials) {

@@ -155,6 +155,40 @@ bool InverseSpd(const Eigen::MatrixXd& m, Eigen::MatrixXd* inv) {
 // residual and are left out of the Mahalanobis norm.
 constexpr double kResidualNullFraction = 1e-12;
 
+// Ceres' covariance of the free parameters, in the order of `free`.
+Status CeresCovariance(ceres::Problem* problem, const std::vector<int>& free,
+                       Calibration* cal, Eigen::MatrixXd* out) {
+  ceres::Covariance::Options co;
+  // Dense SVD: at most 18 columns, and it reports rank deficiency honestly.
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.num_threads = 1;
+  ceres::Covariance covariance(co);
+  std::vector<const double*> blocks;
+  for (int b = 0; b < kNumBlocks; ++b) {
+    const double* ptr = cal->BlockData(static_cast<Block>(b));
+    if (!problem->IsParameterBlockConstant(ptr)) blocks.push_back(ptr);
+  }
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (size_t i = 0; i < blocks.size(); ++i)
+    for (size_t j = i; j < blocks.size(); ++j) pairs.push_back({blocks[i], blocks[j]});
+  if (!covariance.Compute(pairs, problem)) {
+    return Unobservable(
+        "Ceres could not compute the covariance: the Jacobian is rank-deficient at the solution");
+  }
+  const int p = static_cast<int>(free.size());
+  out->resize(p, p);
+  double m[6 * 6];
+  for (int a = 0; a < p; ++a) {
+    for (int b = 0; b < p; ++b) {
+      const Block ba = BlockOf(free[a]), bb = BlockOf(free[b]);
+      covariance.GetCovarianceBlock(cal->BlockData(ba), cal->BlockData(bb), m);
+      (*out)(a, b) = m[IndexInBlock(free[a]) * BlockSize(bb) + IndexInBlock(free[b])];
+    }
+  }
+  *out = 0.5 * (*out + out->transpose());
+  return Status::Ok();
+}
+
 }  // namespace
 
 ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
@@ -285,6 +319,8 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   // One Ceres solve from `cal` with the observation covariance `cov`.
   int iterations = 0;
   double initial_cost = -1.0;
+  // The last solve's problem: ceres::Covariance evaluates it at the solution.
+  std::unique_ptr<ceres::Problem> last_problem;
   auto solve = [&](const std::string& loss, ceres::Solver::Summary* summary) -> Status {
     std::vector<Eigen::Matrix3d> w(n);
     for (int k = 0; k < n; ++k) {
@@ -294,7 +330,8 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
                             "' has an observation covariance that is not positive definite");
       }
     }
-    ceres::Problem problem;
+    last_problem = std::make_unique<ceres::Problem>();
+    ceres::Problem& problem = *last_problem;
     for (int k = 0; k < n; ++k) {
       const PositionData& d = data.positions[k];
       problem.AddResidualBlock(
@@ -396,10 +433,17 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
     const Eigen::VectorXd rows = weight.replicate(1, 3).transpose().reshaped();
     info_robust = jw.transpose() * rows.asDiagonal() * jw;
   }
-  if (!InverseSpd(info, &out.cov_predicted) || !InverseSpd(info_robust, &out.cov_estimated)) {
+  Eigen::MatrixXd cov_irls;
+  if (!InverseSpd(info, &out.cov_predicted) || !InverseSpd(info_robust, &cov_irls)) {
     return Unobservable(data.source +
                         ": the information matrix is singular at the solution: the "
                         "parameters cannot all be estimated there");
+  }
+  // `estimated` is Ceres' own covariance of the free parameters at the
+  // solution (robust loss included as Ceres corrects the Jacobian for it);
+  // `predicted` above comes from the design and the noise model alone.
+  if (Status s = CeresCovariance(last_problem.get(), free, &cal, &out.cov_estimated); !s.ok()) {
+    return Status(s.code(), data.source + ": " + s.message());
   }
   for (int a = 0; a < p; ++a) {
     const double se = std::sqrt(out.cov_estimated(a, a)), sp = std::sqrt(out.cov_predicted(a, a));
@@ -431,7 +475,7 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
     chi2 += whitened[k].squaredNorm();
     ss += r.cwiseProduct(r);
     const Eigen::MatrixXd jk = jw.middleRows(3 * k, 3);
-    const Eigen::Matrix3d hkk = weight[k] * (jk * out.cov_estimated * jk.transpose());
+    const Eigen::Matrix3d hkk = weight[k] * (jk * cov_irls * jk.transpose());
     const Eigen::Matrix3d l = w[k].triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
     Eigen::Matrix3d rc = cov[k] - l * hkk * l.transpose();
     rc = 0.5 * (rc + rc.transpose());
@@ -479,7 +523,8 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   if (out.sigma_rel_diff > 0.05) {
     out.warnings.push_back("reported and predicted sigmas differ by up to " +
                            FormatDouble(std::round(out.sigma_rel_diff * 1000) / 10) +
-                           "%: the robust loss has down-weighted some positions");
+                           "%: the noise model or the data is wrong, or a robust loss has "
+                           "down-weighted some positions");
   }
   for (const auto& r : out.residuals) {
     if (r.outlier) {
