@@ -1,18 +1,16 @@
 // abical calibrate CONFIG DATA [-o RESULT] [flags]
 #include <iostream>
 
+#include "abical/calibrate.h"
 #include "abical/config.h"
 #include "abical/dataset.h"
-#include "abical/fit.h"
 #include "abical/gravity_fit.h"
 #include "abical/io_util.h"
-#include "abical/linear_fit.h"
 #include "abical/report.h"
 #include "abical/result.h"
 #include "abical/scheme.h"
 #include "abical/static_detect.h"
 #include "abical/summary.h"
-#include "abical/thermal.h"
 #include "cli.h"
 
 namespace abical::cli {
@@ -175,26 +173,8 @@ int RunCalibrate(const std::vector<std::string>& args) {
   Expected<CalibrationResult> result = InvalidInput("no model");
   if (orientation == "unknown") {
     result = FitGravityNorm(*data, GravityFitOptionsFromConfig(c));
-  } else if (c.thermal.orders.Any()) {
-    result = FitThermal(*data, ThermalFitOptionsFromConfig(c));
-  } else if (c.model.type == "linear") {
-    LinearFitOptions o;
-    o.noise = c.noise;
-    o.outlier_threshold = c.robust.outlier_threshold;
-    o.output_unit = c.sensor.output_unit;
-    o.nominal_scale = c.sensor.nominal_scale;
-    result = FitLinear(*data, o);
   } else {
-    FullFitOptions o;
-    o.noise = c.noise;
-    o.turntable = c.model.turntable;
-    o.nonlinearity = c.model.nonlinearity;
-    o.hold_unobservable = c.model.hold_unobservable;
-    o.held = c.model.held;
-    o.robust = c.robust;
-    o.output_unit = c.sensor.output_unit;
-    o.nominal_scale = c.sensor.nominal_scale;
-    result = FitFull(*data, o);
+    result = FitWithConfig(*data, c);
   }
   if (!result.ok()) return Fail("calibrate", result.status());
   for (const auto& w : result->warnings) std::cerr << "warning: " << w << "\n";
