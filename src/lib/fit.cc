@@ -445,10 +445,6 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   if (Status s = CeresCovariance(last_problem.get(), free, &cal, &out.cov_estimated); !s.ok()) {
     return Status(s.code(), data.source + ": " + s.message());
   }
-  for (int a = 0; a < p; ++a) {
-    const double se = std::sqrt(out.cov_estimated(a, a)), sp = std::sqrt(out.cov_predicted(a, a));
-    if (sp > 0.0) out.sigma_rel_diff = std::max(out.sigma_rel_diff, std::abs(se / sp - 1.0));
-  }
 
   out.model = "full";
   out.output_unit = options.output_unit;
@@ -514,24 +510,7 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
 
   for (const auto& warning : DatasetWarnings(data)) out.warnings.push_back(warning);
   if (std::string w = ConditioningWarning(obs.analysis, out); !w.empty()) out.warnings.push_back(w);
-  if (!from_residuals && dof > 0 && out.fit.p_value < 1e-3) {
-    out.warnings.push_back("chi2 = " + FormatDouble(chi2) + " for " + std::to_string(dof) +
-                           " dof (p = " + FormatDouble(out.fit.p_value) +
-                           "): the residuals exceed the noise model; the model or the noise "
-                           "model does not fit the data");
-  }
-  if (out.sigma_rel_diff > 0.05) {
-    out.warnings.push_back("reported and predicted sigmas differ by up to " +
-                           FormatDouble(std::round(out.sigma_rel_diff * 1000) / 10) +
-                           "%: the noise model or the data is wrong, or a robust loss has "
-                           "down-weighted some positions");
-  }
-  for (const auto& r : out.residuals) {
-    if (r.outlier) {
-      out.warnings.push_back("position '" + r.label + "' is an outlier: studentised residual " +
-                             FormatDouble(std::round(r.norm * 100) / 100) + " sigma");
-    }
-  }
+  FinishFitDiagnostics("position", "the model or the noise model does not fit the data", &out);
   return out;
 }
 

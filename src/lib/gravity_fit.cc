@@ -338,10 +338,6 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   Eigen::VectorXd r;
   const Eigen::MatrixXd jw = NormJacobian(data, sigma, g, cal, &r);
   out.cov_predicted = (jw.transpose() * jw).inverse();
-  for (int a = 0; a < p; ++a) {
-    const double se = std::sqrt(out.cov_estimated(a, a)), sp = std::sqrt(out.cov_predicted(a, a));
-    if (sp > 0.0) out.sigma_rel_diff = std::max(out.sigma_rel_diff, std::abs(se / sp - 1.0));
-  }
 
   out.model = "gravity_norm";
   out.output_unit = options.output_unit;
@@ -399,24 +395,7 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
                                                  : "g of the given local gravity") +
       " (local gravity " + FormatDouble(options.gravity.local) + " " + options.gravity.unit +
       ", an input: it cannot be estimated)");
-  if (!from_residuals && dof > 0 && out.fit.p_value < 1e-3) {
-    out.warnings.push_back("chi2 = " + FormatDouble(out.fit.chi2) + " for " +
-                           std::to_string(dof) + " dof (p = " + FormatDouble(out.fit.p_value) +
-                           "): the residuals exceed the noise model; the model or the noise "
-                           "model does not fit the data");
-  }
-  if (out.sigma_rel_diff > 0.05) {
-    out.warnings.push_back("reported and predicted sigmas differ by up to " +
-                           FormatDouble(std::round(out.sigma_rel_diff * 1000) / 10) +
-                           "%: the noise model or the data is wrong");
-  }
-  for (const auto& res : out.residuals) {
-    if (res.outlier) {
-      out.warnings.push_back("still interval '" + res.label +
-                             "' is an outlier: studentised residual " +
-                             FormatDouble(std::round(res.norm * 100) / 100) + " sigma");
-    }
-  }
+  FinishFitDiagnostics("still interval", "the model or the noise model does not fit the data", &out);
   return out;
 }
 

@@ -40,12 +40,14 @@ RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian,
   // Gram matrix are the squared singular values, good to ~1e-16 cond^2
   // relative (1e-6 at the limit), at a small fraction of the Jacobi SVD's
   // cost. Anything near singular goes to the SVD below.
+  // The fast path may only say "full rank" where the caller's tolerance
+  // would too (a caller asking for 1e-3 means a condition limit of 1e3).
   constexpr double kGramConditionLimit = 1e5;
+  const double limit = std::min(kGramConditionLimit, 1.0 / relative_tolerance);
   if (j.rows() >= p) {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(j.transpose() * j);
     const Eigen::VectorXd lambda = es.eigenvalues();  // ascending
-    if (es.info() == Eigen::Success &&
-        lambda[0] * kGramConditionLimit * kGramConditionLimit > lambda[p - 1]) {
+    if (es.info() == Eigen::Success && lambda[0] * limit * limit > lambda[p - 1]) {
       out.rank = p;
       out.singular_values = lambda.reverse().cwiseSqrt();
       out.condition_number = std::sqrt(lambda[p - 1] / lambda[0]);

@@ -42,6 +42,37 @@ std::string Row3(const Eigen::Vector3d& v) {
 
 }  // namespace
 
+void FinishFitDiagnostics(const std::string& item, const std::string& chi2_hint,
+                          CalibrationResult* r) {
+  // A max with what the estimator set already (the thermal fit's joint one).
+  const int p = static_cast<int>(r->cov_estimated.rows());
+  if (r->cov_predicted.rows() == p) {
+    for (int a = 0; a < p; ++a) {
+      const double se = std::sqrt(r->cov_estimated(a, a));
+      const double sp = std::sqrt(r->cov_predicted(a, a));
+      if (sp > 0.0) r->sigma_rel_diff = std::max(r->sigma_rel_diff, std::abs(se / sp - 1.0));
+    }
+  }
+  const FitInfo& f = r->fit;
+  if (f.sigma_source != "residuals" && f.dof > 0 && f.p_value < 1e-3) {
+    r->warnings.push_back("chi2 = " + F(f.chi2) + " for " + std::to_string(f.dof) +
+                          " dof (p = " + F(f.p_value) +
+                          "): the residuals exceed the noise model; " + chi2_hint);
+  }
+  if (r->sigma_rel_diff > 0.05) {
+    r->warnings.push_back("reported and predicted sigmas differ by up to " +
+                          F(std::round(r->sigma_rel_diff * 1000) / 10) +
+                          "%: the noise model or the data is wrong, or a robust loss has "
+                          "down-weighted some " + item + "s");
+  }
+  for (const auto& res : r->residuals) {
+    if (res.outlier) {
+      r->warnings.push_back(item + " '" + res.label + "' is an outlier: studentised residual " +
+                            F(std::round(res.norm * 100) / 100) + " sigma");
+    }
+  }
+}
+
 int CalibrationResult::IndexOf(int id) const {
   for (size_t i = 0; i < estimated.size(); ++i)
     if (estimated[i] == id) return static_cast<int>(i);

@@ -536,23 +536,7 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
                              FormatDouble(to.max_drift_c) + "); its mean is used");
     }
   }
-  if (!from_residuals && dof > 0 && out.fit.p_value < 1e-3) {
-    out.warnings.push_back("chi2 = " + FormatDouble(chi2) + " for " + std::to_string(dof) +
-                           " dof (p = " + FormatDouble(out.fit.p_value) +
-                           "): the residuals exceed the noise model; the thermal orders or the "
-                           "noise model do not fit the data");
-  }
-  if (out.sigma_rel_diff > 0.05) {
-    out.warnings.push_back("reported and predicted sigmas differ by up to " +
-                           FormatDouble(std::round(out.sigma_rel_diff * 1000) / 10) +
-                           "%: the noise model or the data is wrong");
-  }
-  for (const auto& r : out.residuals) {
-    if (r.outlier) {
-      out.warnings.push_back("position '" + r.label + "' is an outlier: studentised residual " +
-                             FormatDouble(std::round(r.norm * 100) / 100) + " sigma");
-    }
-  }
+  FinishFitDiagnostics("position", "the thermal orders or the noise model do not fit the data", &out);
   return out;
 }
 
