@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "abical/linear_fit.h"
+#include "abical/result.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "test_support.h"
@@ -272,6 +274,37 @@ TEST(BadInputCatalogue, RadianWarningIsInTheResultFile) {
   const size_t w = result.find("\nwarnings:");
   ASSERT_NE(w, std::string::npos);
   EXPECT_NE(result.find("radians", w), std::string::npos) << result.substr(w);
+}
+
+// Counts in a result file (fit.samples, fit.positions, a residual's
+// samples) are refused when negative, naming the file, line and key.
+TEST(BadInputCatalogue, NegativeCountsInAResultAreRefused) {
+  SimulationOptions o;
+  o.samples_per_position = 20;
+  o.sigma = 1e-5;
+  o.seed = 3;
+  auto fit = FitLinear(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), o),
+                       LinearFitOptions{});
+  ASSERT_TRUE(fit.ok()) << fit.status().message();
+  const std::string good = ResultToYaml(*fit);
+  ASSERT_TRUE(ParseResultYaml(good, "r.yaml").ok());
+  struct Row {
+    std::string from, to, key;
+  };
+  for (const Row& row : {Row{"  samples: 160\n", "  samples: -160\n", "fit.samples"},
+                         Row{"  positions: 8\n", "  positions: -8\n", "fit.positions"},
+                         Row{"samples: 20,", "samples: -20,", "'samples'"}}) {
+    SCOPED_TRACE(row.to);
+    std::string bad = good;
+    const size_t at = bad.find(row.from);
+    ASSERT_NE(at, std::string::npos) << row.from;
+    bad.replace(at, row.from.size(), row.to);
+    auto r = ParseResultYaml(bad, "r.yaml");
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(ExitCode(r.status()), 2);
+    EXPECT_EQ(r.status().message().rfind("r.yaml:", 0), 0u) << r.status().message();
+    EXPECT_NE(r.status().message().find(row.key), std::string::npos) << r.status().message();
+  }
 }
 
 }  // namespace

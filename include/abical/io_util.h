@@ -21,6 +21,10 @@ bool SamePath(const std::string& a, const std::string& b);
 
 std::string JoinLines(const std::vector<std::string>& lines);
 
+// `s` as a YAML double-quoted scalar that reads back to exactly `s`: quotes,
+// backslashes and control bytes escaped ("a: b" or "#x" stay text).
+std::string QuoteYamlString(const std::string& s);
+
 // Shortest round-trip text of a double ("%.17g", trimmed).
 std::string FormatDouble(double v);
 

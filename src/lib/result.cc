@@ -216,6 +216,9 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
       r.calibration.Set(*id, kv.second["value"].as<double>());
       r.estimated.push_back(*id);
     }
+    if (r.estimated.empty()) {
+      return InvalidInput(source + ": 'parameters' lists no estimated parameter");
+    }
     if (const YAML::Node held = root["held"]; held && held.IsMap()) {
       for (const auto& kv : held) {
         auto id = ParamIdFromName(kv.first.Scalar());
@@ -248,7 +251,7 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
                             source + ": covariance.estimated");
       if (!s.ok()) return s;
       if (cov["max_sigma_rel_diff"]) r.sigma_rel_diff = cov["max_sigma_rel_diff"].as<double>();
-      if (cov["predicted"]) {
+      if (cov["predicted"] && !cov["predicted"].IsNull()) {  // empty: not given
         s = ReadMatrix(cov["predicted"], n, n, &r.cov_predicted, source + ": covariance.predicted");
         if (!s.ok()) return s;
       }
@@ -285,6 +288,10 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
       if (fit["chi2"]) r.fit.chi2 = fit["chi2"].as<double>();
       if (fit["p_value"]) r.fit.p_value = fit["p_value"].as<double>();
       if (fit["sigma_source"]) r.fit.sigma_source = fit["sigma_source"].as<std::string>();
+      if (r.fit.positions < 0 || r.fit.samples < 0) {
+        return InvalidInput(source + ":" + std::to_string(fit.Mark().line + 1) +
+                            ": fit.positions and fit.samples are counts: they must be >= 0");
+      }
       for (const char* key : {"rms", "noise_sigma"}) {
         const YAML::Node v = fit[key];
         if (v && v.IsSequence() && v.size() == 3) {
@@ -308,6 +315,10 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
         p.tilt_deg = item["tilt_deg"].as<double>();
         p.rotary_deg = item["rotary_deg"].as<double>();
         if (item["samples"]) p.count = item["samples"].as<long>();
+        if (p.count < 0) {
+          return InvalidInput(source + ":" + std::to_string(item.Mark().line + 1) +
+                              ": residuals: 'samples' is a count: it must be >= 0");
+        }
         for (int i = 0; i < 3; ++i) {
           p.residual[i] = item["residual"][i].as<double>();
           p.normalized[i] = item["normalized"][i].as<double>();

@@ -138,7 +138,7 @@ std::string SchemeToYaml(const Scheme& scheme, const std::string& extra) {
   std::ostringstream o;
   o.precision(17);
   o << "abical_scheme: 1\n";
-  o << "name: " << scheme.name << "\n";
+  o << "name: " << QuoteYamlString(scheme.name) << "\n";
   o << "positions:   # [tilt_deg, rotary_deg]\n";
   for (const Position& p : scheme.positions) {
     o << "  - [" << p.tilt_deg << ", " << p.rotary_deg << "]\n";

@@ -1,0 +1,2 @@
+abical_result: 1
+parameters: {}

@@ -1,0 +1,3 @@
+positions:
+  - [0.1, 0]
+name: ""
