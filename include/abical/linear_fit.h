@@ -19,6 +19,9 @@ struct LinearFitOptions {
   double outlier_threshold = 4.0;   // Mahalanobis norm of a position's studentised residual
   std::string output_unit = "g";
   double nominal_scale = 1.0;
+  // Check the whitened Jacobian's conditioning and warn (a rank analysis per
+  // call). Off where the fit is only a start and the caller checks itself.
+  bool check_conditioning = true;
 };
 
 // Refuses a dataset with fewer than 4 positions, a design whose positions

@@ -254,6 +254,7 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   lo.outlier_threshold = options.robust.outlier_threshold;
   lo.output_unit = options.output_unit;
   lo.nominal_scale = options.nominal_scale;
+  lo.check_conditioning = false;  // the start only: conditioning is checked below
   auto linear = FitLinear(data, lo);
   if (!linear.ok()) return linear.status();
 

@@ -212,7 +212,7 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
     out.residuals.push_back(pr);
   }
   out.warnings = DatasetWarnings(data);
-  {
+  if (options.check_conditioning) {
     // Conditioning of the whitened Jacobian over the 12 parameters.
     Eigen::MatrixXd j(3 * n, kNumTriadLinear);
     for (int k = 0; k < n; ++k) {
