@@ -25,6 +25,11 @@ find_package(Threads REQUIRED)
 if(ABICAL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan, Eigen switches to its own aligned malloc (Memory.h tests
+  # __SANITIZE_ADDRESS__), but the prebuilt static libceres.a does not: mixed
+  # inline instantiations then free() what Eigen's aligned malloc returned.
+  # glibc's and ASan's malloc both align to 16 on x86-64, so keep plain malloc.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # The library: every .cc under src/lib.

@@ -121,8 +121,10 @@ StackedJacobian Stack(const std::vector<Position>& positions, const DesignModel&
     for (size_t c = 0; c < ids.size(); ++c) {
       out.raw.block<3, 1>(3 * k, c) = mj.params.col(ids[c]);
     }
-    out.white.middleRows(3 * k, 3) =
-        l.triangularView<Eigen::Lower>().solve(out.raw.middleRows(3 * k, 3));
+    if (!ids.empty()) {  // Eigen's solve on a 0-column block binds a null reference (UBSan)
+      out.white.middleRows(3 * k, 3) =
+          l.triangularView<Eigen::Lower>().solve(out.raw.middleRows(3 * k, 3));
+    }
   }
   return out;
 }
