@@ -72,6 +72,12 @@ std::string QuoteYamlString(const std::string& s) {
     if (c == '"' || c == '\\') {
       o += '\\';
       o += static_cast<char>(c);
+    } else if (c == '\n') {
+      o += "\\n";
+    } else if (c == '\t') {
+      o += "\\t";
+    } else if (c == '\r') {
+      o += "\\r";
     } else if (c < 0x20 || c == 0x7f) {
       char b[8];
       std::snprintf(b, sizeof(b), "\\x%02x", c);

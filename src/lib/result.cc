@@ -1,5 +1,6 @@
 #include "abical/result.h"
 
+#include <cctype>
 #include <cmath>
 #include <sstream>
 
@@ -14,18 +15,8 @@ namespace {
 
 std::string F(double v) { return FormatDouble(v); }
 
-std::string Quote(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (c == '\n') {
-      o += "\\n";
-      continue;
-    }
-    o += c;
-  }
-  return o + "\"";
-}
+// Control bytes too: a raw CR or tab inside quotes would not read back.
+std::string Quote(const std::string& s) { return QuoteYamlString(s); }
 
 void WriteMatrix(std::ostringstream& o, const Eigen::MatrixXd& m, const std::string& indent) {
   o << "\n";
@@ -165,6 +156,23 @@ std::string ResultToYaml(const CalibrationResult& r) {
 
 namespace {
 
+// A bare word of the result file (model, fit.sigma_source, the solver's
+// termination): written unquoted, so only [A-Za-z0-9_.-] reads back the same;
+// empty (null) keeps `*out`.
+Status ReadWord(const YAML::Node& n, const std::string& key, const std::string& source,
+                std::string* out) {
+  if (!n || n.IsNull()) return Status::Ok();
+  const std::string w = n.as<std::string>();
+  bool ok = !w.empty();
+  for (char c : w) ok &= std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
+  if (!ok) {
+    return InvalidInput(source + ":" + std::to_string(n.Mark().line + 1) + ": '" + key +
+                        "' must be a word such as linear, full, scatter or CONVERGENCE");
+  }
+  *out = w;
+  return Status::Ok();
+}
+
 Status ReadMatrix(const YAML::Node& n, int rows, int cols, Eigen::MatrixXd* m,
                   const std::string& what) {
   if (!n || !n.IsSequence() || static_cast<int>(n.size()) != rows) {
@@ -196,7 +204,7 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
   }
   CalibrationResult r;
   try {
-    r.model = root["model"] ? root["model"].as<std::string>() : "linear";
+    if (Status s = ReadWord(root["model"], "model", source, &r.model); !s.ok()) return s;
     if (root["output_unit"]) r.output_unit = root["output_unit"].as<std::string>();
     if (root["nominal_scale"]) r.nominal_scale = root["nominal_scale"].as<double>();
     const YAML::Node params = root["parameters"];
@@ -287,7 +295,10 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
       if (fit["dof"]) r.fit.dof = fit["dof"].as<int>();
       if (fit["chi2"]) r.fit.chi2 = fit["chi2"].as<double>();
       if (fit["p_value"]) r.fit.p_value = fit["p_value"].as<double>();
-      if (fit["sigma_source"]) r.fit.sigma_source = fit["sigma_source"].as<std::string>();
+      if (Status w = ReadWord(fit["sigma_source"], "fit.sigma_source", source, &r.fit.sigma_source);
+          !w.ok()) {
+        return w;
+      }
       if (r.fit.positions < 0 || r.fit.samples < 0) {
         return InvalidInput(source + ":" + std::to_string(fit.Mark().line + 1) +
                             ": fit.positions and fit.samples are counts: they must be >= 0");
@@ -301,7 +312,11 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
       }
       if (const YAML::Node s = fit["solver"]; s && s.IsMap()) {
         r.solver.used = true;
-        if (s["termination"]) r.solver.termination = s["termination"].as<std::string>();
+        if (Status w = ReadWord(s["termination"], "fit.solver.termination", source,
+                                &r.solver.termination);
+            !w.ok()) {
+          return w;
+        }
         if (s["message"]) r.solver.message = s["message"].as<std::string>();
         if (s["iterations"]) r.solver.iterations = s["iterations"].as<int>();
         if (s["initial_cost"]) r.solver.initial_cost = s["initial_cost"].as<double>();
