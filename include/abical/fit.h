@@ -54,6 +54,15 @@ ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
                                       const Calibration& at,
                                       const std::vector<int>& requested);
 
+// What every estimator does with the check: refuses (kUnobservable, every
+// message) when a parameter cannot be estimated and `hold_unobservable` is off
+// or one of the 12 is among them; else holds each at its value in `at`, listed
+// under out->held with a warning. Parameters given values in `configured_held`
+// that are not estimated are listed as held too (sorted).
+Status HoldOrRefuse(const ObservabilityCheck& check, bool hold_unobservable,
+                    const std::map<int, double>& configured_held, const Calibration& at,
+                    const std::string& source, CalibrationResult* out);
+
 Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& options);
 
 }  // namespace abical

@@ -2,7 +2,9 @@
 #ifndef ABICAL_IO_UTIL_H_
 #define ABICAL_IO_UTIL_H_
 
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "abical/status.h"
@@ -15,6 +17,11 @@ Expected<std::string> ReadWholeFile(const std::string& path);
 // rename. Refuses to write over any of `inputs` (compared as real paths).
 Status WriteFileAtomic(const std::string& path, const std::string& contents,
                        const std::vector<std::string>& inputs = {});
+// The same for output produced piece by piece (too large to hold in memory):
+// `produce` is given a sink that appends to the temporary file.
+Status WriteFileAtomicStreamed(const std::string& path,
+                               const std::function<void(const std::function<void(std::string_view)>&)>& produce,
+                               const std::vector<std::string>& inputs = {});
 
 // True when two paths name the same existing file (or the same spelling).
 bool SamePath(const std::string& a, const std::string& b);

@@ -36,6 +36,18 @@ std::vector<Eigen::Matrix3d> PlannedObservationNoise(const std::vector<Position>
                                                      double sigma, int samples,
                                                      double angle_sigma_arcsec);
 
+// Whitening: W = L^-1 for Sigma = L L^T, so that W r has unit covariance.
+// False (and `w` unchanged) when Sigma is not positive definite.
+bool SqrtInformation(const Eigen::Matrix3d& cov, Eigen::Matrix3d* w);
+
+// The model's Jacobian over all kNumParams parameters (model.h order) at
+// `at`, whitened position by position: rows 3k..3k+2 are W_k dv_k/dp. The
+// one whitened Jacobian of the fits, the observability check and the
+// conditioning warning.
+Eigen::MatrixXd WhitenedModelJacobian(const std::vector<Position>& positions,
+                                      const std::vector<Eigen::Matrix3d>& sqrt_info,
+                                      const Calibration& at);
+
 }  // namespace abical
 
 #endif  // ABICAL_NOISE_H_

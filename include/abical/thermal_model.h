@@ -99,12 +99,11 @@ struct ThermalCalibration {
   int IndexOf(int param_id, int power) const;
 };
 
-// The result file's `thermal:` section (empty text for an isothermal result),
-// and its reader (leaves `out` empty when the section is absent). `estimated`
-// names the first rows of the joint covariance.
+// The result file's `thermal:` section (empty text for an isothermal result)
+// (its reader, over the already-parsed result document, is private to the
+// library: src/lib/thermal_yaml.h). `estimated` names the first rows of the
+// joint covariance.
 std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<int>& estimated);
-Status ParseThermalYaml(const std::string& text, const std::string& source,
-                        const std::vector<int>& estimated, ThermalCalibration* out);
 
 // A truth for thermal simulation: MODEL.md names, thermal names and t_ref_c
 // (default 25) in one flat YAML map.

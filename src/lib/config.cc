@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "abical/io_util.h"
+#include "yaml_util.h"
 
 namespace abical {
 namespace {
@@ -128,13 +129,9 @@ Status Config::Validate() const {
 }
 
 Expected<Config> ParseConfigYaml(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& ex) {
-    return InvalidInput(source + ":" + std::to_string(ex.mark.line + 1) + ":" +
-                        std::to_string(ex.mark.column + 1) + ": not valid YAML: " + ex.msg);
-  }
+  auto doc = yaml::Load(text, source);
+  if (!doc.ok()) return doc.status();
+  const YAML::Node& root = *doc;
   Config c;
   c.source = source;
   if (root.IsNull()) return c;  // an empty config: all defaults

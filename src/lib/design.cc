@@ -13,6 +13,7 @@
 #include "abical/model.h"
 #include "abical/noise.h"
 #include "abical/observability.h"
+#include "golden_section.h"
 
 namespace abical {
 
@@ -53,27 +54,9 @@ std::vector<TiltSweepRow> SweepEightTilt(double from_deg, double to_deg, double 
 }
 
 double OptimalEightTiltDeg() {
-  auto f = [](double t) { return LinearInfoDet4(EightPositionScheme(t).positions); };
-  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
-  double a = 1.0, b = 89.0;
-  double c = b - g * (b - a), d = a + g * (b - a);
-  double fc = f(c), fd = f(d);
-  while (b - a > 1e-10) {
-    if (fc > fd) {
-      b = d;
-      d = c;
-      fd = fc;
-      c = b - g * (b - a);
-      fc = f(c);
-    } else {
-      a = c;
-      c = d;
-      fc = fd;
-      d = a + g * (b - a);
-      fd = f(d);
-    }
-  }
-  return 0.5 * (a + b);
+  return GoldenSectionMax(
+      [](double t) { return LinearInfoDet4(EightPositionScheme(t).positions); }, 1.0, 89.0,
+      1e-10);
 }
 
 // ---------------------------------------------------------------------------

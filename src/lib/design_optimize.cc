@@ -9,6 +9,7 @@
 #include "abical/io_util.h"
 #include "abical/model.h"
 #include "abical/stats.h"
+#include "golden_section.h"
 
 namespace abical {
 namespace {
@@ -274,25 +275,7 @@ Expected<DesignSearchResult> SearchEight(const DesignModel& model, const DesignS
       a = std::max(a, o.tilt.from_deg);
       b = std::min(b, o.tilt.to_deg);
     }
-    const double r = (std::sqrt(5.0) - 1.0) / 2.0;
-    double c = b - r * (b - a), d = a + r * (b - a);
-    double fc = value(c), fd = value(d);
-    while (b - a > 1e-10) {
-      if (fc > fd) {
-        b = d;
-        d = c;
-        fd = fc;
-        c = b - r * (b - a);
-        fc = value(c);
-      } else {
-        a = c;
-        c = d;
-        fc = fd;
-        d = a + r * (b - a);
-        fd = value(d);
-      }
-    }
-    const double t = 0.5 * (a + b);
+    const double t = GoldenSectionMax(value, a, b, 1e-10);
     if (value(t) >= best_v) best_t = t;
   }
   DesignSearchResult out;

@@ -15,6 +15,7 @@
 #include "abical/model.h"
 #include "abical/noise.h"
 #include "abical/stats.h"
+#include "ceres_util.h"
 
 namespace abical {
 namespace {
@@ -51,34 +52,12 @@ struct PositionCost {
   const Eigen::Matrix3d sqrt_info;
 };
 
-// W = L^-1 for Sigma = L L^T; false when Sigma is not positive definite.
-bool SqrtInformation(const Eigen::Matrix3d& cov, Eigen::Matrix3d* w) {
-  Eigen::LLT<Eigen::Matrix3d> llt(cov);
-  if (llt.info() != Eigen::Success) return false;
-  *w = llt.matrixL().solve(Eigen::Matrix3d::Identity());
-  w->triangularView<Eigen::StrictlyUpper>().setZero();
-  return true;
-}
-
 std::vector<Eigen::Matrix3d> SqrtInformations(const std::vector<Eigen::Matrix3d>& cov) {
   std::vector<Eigen::Matrix3d> w(cov.size());
   for (size_t k = 0; k < cov.size(); ++k) {
     if (!SqrtInformation(cov[k], &w[k])) w[k].setZero();
   }
   return w;
-}
-
-// The whitened Jacobian over all kNumParams parameters (rows: 3 per position).
-Eigen::MatrixXd WhitenedJacobian(const std::vector<Position>& positions,
-                                 const std::vector<Eigen::Matrix3d>& sqrt_info,
-                                 const Calibration& at) {
-  Eigen::MatrixXd j(3 * positions.size(), kNumParams);
-  for (size_t k = 0; k < positions.size(); ++k) {
-    const ModelJacobian mj =
-        EvaluateModelJacobian(at, positions[k].tilt_deg, positions[k].rotary_deg);
-    j.middleRows<3>(3 * k) = sqrt_info[k] * mj.params;
-  }
-  return j;
 }
 
 Eigen::MatrixXd Columns(const Eigen::MatrixXd& j, const std::vector<int>& ids) {
@@ -129,18 +108,6 @@ std::string Refusal(int id, const NullDirection& d) {
          "; " + Hint(id) + " or hold it (--hold-unobservable)";
 }
 
-std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& loss, double scale) {
-  if (loss == "huber") return std::make_unique<ceres::HuberLoss>(scale);
-  if (loss == "cauchy") return std::make_unique<ceres::CauchyLoss>(scale);
-  return nullptr;
-}
-
-Status NotConverged(const std::string& source, const ceres::Solver::Summary& s) {
-  return Status(StatusCode::kNotConverged,
-                source + ": the nonlinear fit did not converge (" +
-                    ceres::TerminationTypeToString(s.termination_type) + "): " + s.message);
-}
-
 // Inverse of a symmetric positive definite matrix; false when it is not.
 bool InverseSpd(const Eigen::MatrixXd& m, Eigen::MatrixXd* inv) {
   Eigen::LLT<Eigen::MatrixXd> llt(m);
@@ -155,40 +122,6 @@ bool InverseSpd(const Eigen::MatrixXd& m, Eigen::MatrixXd* inv) {
 // residual and are left out of the Mahalanobis norm.
 constexpr double kResidualNullFraction = 1e-12;
 
-// Ceres' covariance of the free parameters, in the order of `free`.
-Status CeresCovariance(ceres::Problem* problem, const std::vector<int>& free,
-                       Calibration* cal, Eigen::MatrixXd* out) {
-  ceres::Covariance::Options co;
-  // Dense SVD: at most 18 columns, and it reports rank deficiency honestly.
-  co.algorithm_type = ceres::DENSE_SVD;
-  co.num_threads = 1;
-  ceres::Covariance covariance(co);
-  std::vector<const double*> blocks;
-  for (int b = 0; b < kNumBlocks; ++b) {
-    const double* ptr = cal->BlockData(static_cast<Block>(b));
-    if (!problem->IsParameterBlockConstant(ptr)) blocks.push_back(ptr);
-  }
-  std::vector<std::pair<const double*, const double*>> pairs;
-  for (size_t i = 0; i < blocks.size(); ++i)
-    for (size_t j = i; j < blocks.size(); ++j) pairs.push_back({blocks[i], blocks[j]});
-  if (!covariance.Compute(pairs, problem)) {
-    return Unobservable(
-        "Ceres could not compute the covariance: the Jacobian is rank-deficient at the solution");
-  }
-  const int p = static_cast<int>(free.size());
-  out->resize(p, p);
-  double m[6 * 6];
-  for (int a = 0; a < p; ++a) {
-    for (int b = 0; b < p; ++b) {
-      const Block ba = BlockOf(free[a]), bb = BlockOf(free[b]);
-      covariance.GetCovarianceBlock(cal->BlockData(ba), cal->BlockData(bb), m);
-      (*out)(a, b) = m[IndexInBlock(free[a]) * BlockSize(bb) + IndexInBlock(free[b])];
-    }
-  }
-  *out = 0.5 * (*out + out->transpose());
-  return Status::Ok();
-}
-
 }  // namespace
 
 ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
@@ -201,7 +134,7 @@ ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
   Calibration nominal = at;
   nominal.mis.fill(0.0);
   nominal.table.fill(0.0);
-  const Eigen::MatrixXd j = WhitenedJacobian(positions, SqrtInformations(noise_cov), nominal);
+  const Eigen::MatrixXd j = WhitenedModelJacobian(positions, SqrtInformations(noise_cov), nominal);
   std::vector<int> core, optional;
   for (int id : requested) {
     std::vector<int>& list = id < kNumTriadLinear ? core : optional;
@@ -248,6 +181,30 @@ ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
   return out;
 }
 
+Status HoldOrRefuse(const ObservabilityCheck& check, bool hold_unobservable,
+                    const std::map<int, double>& configured_held, const Calibration& at,
+                    const std::string& source, CalibrationResult* out) {
+  if (!check.unobservable.empty()) {
+    if (!hold_unobservable || check.unobservable[0] < kNumTriadLinear) {
+      return Unobservable(source + ": " + JoinLines(check.messages));
+    }
+    for (size_t i = 0; i < check.unobservable.size(); ++i) {
+      const int id = check.unobservable[i];
+      out->held.push_back(id);
+      out->warnings.push_back(check.messages[i] + " -> held at " + FormatDouble(at.Get(id)));
+    }
+  }
+  const std::vector<int>& free = check.free;
+  for (const auto& [id, v] : configured_held) {
+    if (std::find(free.begin(), free.end(), id) == free.end() &&
+        std::find(out->held.begin(), out->held.end(), id) == out->held.end()) {
+      out->held.push_back(id);
+    }
+  }
+  std::sort(out->held.begin(), out->held.end());
+  return Status::Ok();
+}
+
 Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& options) {
   LinearFitOptions lo;
   lo.noise = options.noise;
@@ -285,15 +242,9 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
 
   ObservabilityCheck obs = CheckObservability(positions, cov, cal, requested);
   CalibrationResult out;
-  if (!obs.unobservable.empty()) {
-    if (!options.hold_unobservable || obs.unobservable[0] < kNumTriadLinear) {
-      return Unobservable(data.source + ": " + JoinLines(obs.messages));
-    }
-    for (size_t i = 0; i < obs.unobservable.size(); ++i) {
-      const int id = obs.unobservable[i];
-      out.held.push_back(id);
-      out.warnings.push_back(obs.messages[i] + " -> held at " + FormatDouble(cal.Get(id)));
-    }
+  if (Status s = HoldOrRefuse(obs, options.hold_unobservable, options.held, cal, data.source, &out);
+      !s.ok()) {
+    return s;
   }
   const std::vector<int>& free = obs.free;
   const int p = static_cast<int>(free.size());
@@ -306,17 +257,6 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
     return InvalidInput(data.source + ": single-row positions with no degrees of freedom left: "
                         "the uncertainty cannot be estimated");
   }
-  // Parameters the user gave values for but does not estimate are listed as held.
-  for (const auto& [id, v] : options.held) {
-    if (std::find(free.begin(), free.end(), id) == free.end() &&
-        std::find(out.held.begin(), out.held.end(), id) == out.held.end()) {
-      out.held.push_back(id);
-    }
-  }
-  std::sort(out.held.begin(), out.held.end());
-  std::vector<bool> is_free(kNumParams, false);
-  for (int id : free) is_free[id] = true;
-
   // One Ceres solve from `cal` with the observation covariance `cov`.
   int iterations = 0;
   double initial_cost = -1.0;
@@ -337,44 +277,23 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
       const PositionData& d = data.positions[k];
       problem.AddResidualBlock(
           PositionCost::Create(d.tilt_deg * kDegToRad, d.rotary_deg * kDegToRad, d.mean, w[k]),
-          MakeLoss(loss, options.robust.loss_scale).release(), cal.bias.data(),
+          ceres_util::MakeLoss(loss, options.robust.loss_scale).release(), cal.bias.data(),
           cal.scale.data(), cal.mis.data(), cal.k2.data(), cal.table.data());
     }
     // What is not estimated is held by Ceres, never by the residual.
     for (int b = 0; b < kNumBlocks; ++b) {
       const Block block = static_cast<Block>(b);
-      std::vector<int> held_idx;
-      for (int i = 0; i < BlockSize(block); ++i) {
-        if (!is_free[ParamId(block, i)]) held_idx.push_back(i);
-      }
-      double* ptr = cal.BlockData(block);
-      if (static_cast<int>(held_idx.size()) == BlockSize(block)) {
-        problem.SetParameterBlockConstant(ptr);
-      } else if (!held_idx.empty()) {
-        problem.SetManifold(ptr, new ceres::SubsetManifold(BlockSize(block), held_idx));
-      }
+      ceres_util::HoldAllBut(&problem, block, cal.BlockData(block), free);
     }
-    ceres::Solver::Options so;
     // Normal equations: 15 columns, Jacobi-scaled to a condition of ~10 on
     // any design the observability check lets through.
-    so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-    so.max_num_iterations = options.max_iterations;
-    // Tight: the fit must reproduce the linear solution to ~1e-12 where the
-    // models coincide; the problem is small, so the last iterations are cheap.
-    so.function_tolerance = 1e-16;
-    so.gradient_tolerance = 1e-16;
-    so.parameter_tolerance = 1e-15;
-    // One thread whatever options.num_threads asks: Ceres sums the cost over
-    // threads in no fixed order, which changes the last digits of the costs
-    // (and can change the step taken); results must be byte-identical.
-    so.num_threads = 1;
-    so.logging_type = ceres::SILENT;
-    so.minimizer_progress_to_stdout = false;
+    const ceres::Solver::Options so =
+        ceres_util::TightOptions(ceres::DENSE_NORMAL_CHOLESKY, options.max_iterations);
     ceres::Solve(so, &problem, summary);
     iterations += static_cast<int>(summary->iterations.size()) - 1;
     if (initial_cost < 0.0) initial_cost = summary->initial_cost;
     if (!summary->IsSolutionUsable() || summary->termination_type != ceres::CONVERGENCE) {
-      return NotConverged(data.source, *summary);
+      return ceres_util::NotConverged(data.source, "nonlinear fit", *summary);
     }
     return Status::Ok();
   };
@@ -413,9 +332,9 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   // enters through its weights rho'(|e_k|^2) (the normal equations of the
   // iteratively reweighted fit); `predicted` leaves them out.
   const std::vector<Eigen::Matrix3d> w = SqrtInformations(cov);
-  const Eigen::MatrixXd jw = Columns(WhitenedJacobian(positions, w, cal), free);
+  const Eigen::MatrixXd jw = Columns(WhitenedModelJacobian(positions, w, cal), free);
   const std::unique_ptr<ceres::LossFunction> loss =
-      MakeLoss(options.robust.loss, options.robust.loss_scale);
+      ceres_util::MakeLoss(options.robust.loss, options.robust.loss_scale);
   std::vector<Eigen::Vector3d> resid(n), whitened(n);
   Eigen::VectorXd weight = Eigen::VectorXd::Ones(n);
   for (int k = 0; k < n; ++k) {
@@ -443,7 +362,7 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   // `estimated` is Ceres' own covariance of the free parameters at the
   // solution (robust loss included as Ceres corrects the Jacobian for it);
   // `predicted` above comes from the design and the noise model alone.
-  if (Status s = CeresCovariance(last_problem.get(), free, &cal, &out.cov_estimated); !s.ok()) {
+  if (Status s = ceres_util::CovarianceOfFree(last_problem.get(), free, &cal, &out.cov_estimated); !s.ok()) {
     return Status(s.code(), data.source + ": " + s.message());
   }
 
@@ -454,12 +373,9 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   out.estimated = free;
   out.K = KFromCalibration(cal);
   out.K_inv = out.K.inverse();
-  out.solver.used = true;
-  out.solver.termination = ceres::TerminationTypeToString(summary.termination_type);
-  out.solver.message = summary.message;
+  out.solver = ceres_util::SolverInfoFrom(summary);
   out.solver.iterations = iterations;       // over every solve above
   out.solver.initial_cost = initial_cost;   // of the first solve, at the linear start
-  out.solver.final_cost = summary.final_cost;
 
   // Residuals, studentised by their own covariance
   //   R_k = Sigma_k - rho'_k L_k J_k C J_k^T L_k^T   (whitened hat matrix block),

@@ -17,12 +17,11 @@
 #include "abical/noise.h"
 #include "abical/observability.h"
 #include "abical/stats.h"
+#include "ceres_util.h"
 
 namespace abical {
 namespace {
 
-// Held by the gauge (the instrument's own body frame): indices in the mis block.
-constexpr int kMisHeldIdx[3] = {0, 1, 3};  // mis_xy, mis_xz, mis_yz
 // Quadric fits whose second-smallest singular value is below this fraction
 // of the largest have a second quadric through the readings: the ellipsoid
 // is not determined (readings on one plane or conic, e.g. turns about one axis).
@@ -53,12 +52,6 @@ struct GravityNormCost {
   const double gravity_g;
   const double inv_sigma;
 };
-
-ceres::LossFunction* MakeLoss(const RobustOptions& r) {
-  if (r.loss == "huber") return new ceres::HuberLoss(r.loss_scale);
-  if (r.loss == "cauchy") return new ceres::CauchyLoss(r.loss_scale);
-  return nullptr;
-}
 
 std::string Fixed(double v, int decimals) {
   char b[48];
@@ -257,28 +250,17 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
     auto problem = std::make_unique<ceres::Problem>();
     for (int k = 0; k < n; ++k) {
       problem->AddResidualBlock(GravityNormCost::Create(data.positions[k].mean, g, sigma[k]),
-                                MakeLoss(robust), c->bias.data(), c->scale.data(),
+                                ceres_util::MakeLoss(robust.loss, robust.loss_scale).release(), c->bias.data(), c->scale.data(),
                                 c->mis.data());
     }
-    problem->SetManifold(c->mis.data(),
-                         new ceres::SubsetManifold(6, {kMisHeldIdx[0], kMisHeldIdx[1],
-                                                       kMisHeldIdx[2]}));
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
-    so.max_num_iterations = options.max_iterations;
-    so.function_tolerance = 1e-16;
-    so.gradient_tolerance = 1e-16;
-    so.parameter_tolerance = 1e-15;
-    so.num_threads = 1;
-    so.logging_type = ceres::SILENT;
-    so.minimizer_progress_to_stdout = false;
+    ceres_util::HoldAllBut(problem.get(), Block::kMis, c->mis.data(), free);
+    const ceres::Solver::Options so =
+        ceres_util::TightOptions(ceres::DENSE_QR, options.max_iterations);
     ceres::Solve(so, problem.get(), summary);
     *keep = std::move(problem);
   };
   auto failed = [&](const ceres::Solver::Summary& s) {
-    return Status(StatusCode::kNotConverged,
-                  src + ": the gravity-norm fit did not converge (" +
-                      ceres::TerminationTypeToString(s.termination_type) + "): " + s.message);
+    return ceres_util::NotConverged(src, "gravity-norm fit", s);
   };
   ceres::Solver::Summary summary;
   std::unique_ptr<ceres::Problem> problem;
@@ -310,31 +292,10 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
     return failed(summary);
 
   CalibrationResult out;
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::DENSE_SVD;
-  co.num_threads = 1;
-  ceres::Covariance covariance(co);
-  const double* blocks[3] = {cal.bias.data(), cal.scale.data(), cal.mis.data()};
-  std::vector<std::pair<const double*, const double*>> pairs;
-  for (int a = 0; a < 3; ++a)
-    for (int b = a; b < 3; ++b) pairs.push_back({blocks[a], blocks[b]});
-  if (!covariance.Compute(pairs, problem.get())) {
-    return Status(StatusCode::kNotConverged,
-                  src + ": Ceres could not compute the covariance (rank-deficient at the "
-                        "solution)");
+  if (Status st = ceres_util::CovarianceOfFree(problem.get(), free, &cal, &out.cov_estimated);
+      !st.ok()) {
+    return Status(st.code(), src + ": " + st.message());
   }
-  const int p = static_cast<int>(free.size());
-  out.cov_estimated.resize(p, p);
-  for (int a = 0; a < p; ++a) {
-    for (int b = 0; b < p; ++b) {
-      const Block ba = BlockOf(free[a]), bb = BlockOf(free[b]);
-      const int nb = BlockSize(bb);
-      std::vector<double> m(BlockSize(ba) * nb);
-      covariance.GetCovarianceBlock(cal.BlockData(ba), cal.BlockData(bb), m.data());
-      out.cov_estimated(a, b) = m[IndexInBlock(free[a]) * nb + IndexInBlock(free[b])];
-    }
-  }
-  out.cov_estimated = 0.5 * (out.cov_estimated + out.cov_estimated.transpose());
   Eigen::VectorXd r;
   const Eigen::MatrixXd jw = NormJacobian(data, sigma, g, cal, &r);
   out.cov_predicted = (jw.transpose() * jw).inverse();
@@ -347,12 +308,7 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   out.held = GravityNormHeld();
   out.K = KFromCalibration(cal);
   out.K_inv = out.K.inverse();
-  out.solver.used = true;
-  out.solver.termination = ceres::TerminationTypeToString(summary.termination_type);
-  out.solver.message = summary.message;
-  out.solver.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  out.solver.initial_cost = summary.initial_cost;
-  out.solver.final_cost = summary.final_cost;
+  out.solver = ceres_util::SolverInfoFrom(summary);
 
   // Residuals: observed minus the model's output for a specific force of
   // magnitude g along the interval's own direction (output units); the

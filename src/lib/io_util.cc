@@ -32,6 +32,14 @@ bool SamePath(const std::string& a, const std::string& b) {
 
 Status WriteFileAtomic(const std::string& path, const std::string& contents,
                        const std::vector<std::string>& inputs) {
+  return WriteFileAtomicStreamed(
+      path, [&](const std::function<void(std::string_view)>& sink) { sink(contents); }, inputs);
+}
+
+Status WriteFileAtomicStreamed(
+    const std::string& path,
+    const std::function<void(const std::function<void(std::string_view)>&)>& produce,
+    const std::vector<std::string>& inputs) {
   for (const std::string& in : inputs) {
     if (SamePath(path, in)) {
       return InvalidInput(path + ": output path is also an input; refusing to overwrite it");
@@ -42,10 +50,13 @@ Status WriteFileAtomic(const std::string& path, const std::string& contents,
   if (f == nullptr) {
     return IoError(path + ": cannot write: " + std::strerror(errno));
   }
-  const size_t n = std::fwrite(contents.data(), 1, contents.size(), f);
+  bool written = true;
+  produce([&](std::string_view piece) {
+    written = written && std::fwrite(piece.data(), 1, piece.size(), f) == piece.size();
+  });
   const bool flushed = std::fflush(f) == 0;
   const bool closed = std::fclose(f) == 0;
-  if (n != contents.size() || !flushed || !closed) {
+  if (!written || !flushed || !closed) {
     std::remove(tmp.c_str());
     return IoError(path + ": write failed: " + std::strerror(errno));
   }

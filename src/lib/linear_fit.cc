@@ -214,13 +214,14 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
   out.warnings = DatasetWarnings(data);
   if (options.check_conditioning) {
     // Conditioning of the whitened Jacobian over the 12 parameters.
-    Eigen::MatrixXd j(3 * n, kNumTriadLinear);
+    std::vector<Position> positions;
+    std::vector<Eigen::Matrix3d> sqrt_info(n, Eigen::Matrix3d::Zero());
     for (int k = 0; k < n; ++k) {
-      const PositionData& p = data.positions[k];
-      const Eigen::Matrix3d l = noise->cov[k].llt().matrixL();
-      j.middleRows(3 * k, 3) = l.triangularView<Eigen::Lower>().solve(
-          EvaluateModelJacobian(cal, p.tilt_deg, p.rotary_deg).params.leftCols(kNumTriadLinear));
+      positions.push_back({data.positions[k].tilt_deg, data.positions[k].rotary_deg});
+      SqrtInformation(noise->cov[k], &sqrt_info[k]);
     }
+    const Eigen::MatrixXd j =
+        WhitenedModelJacobian(positions, sqrt_info, cal).leftCols(kNumTriadLinear);
     std::string w = ConditioningWarning(AnalyzeRank(j, out.estimated), out);
     if (!w.empty()) out.warnings.push_back(w);
   }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <Eigen/Cholesky>
+
 #include "abical/jacobian.h"
 
 namespace abical {
@@ -76,6 +78,26 @@ std::vector<Eigen::Matrix3d> PlannedObservationNoise(const std::vector<Position>
     out.push_back(cov);
   }
   return out;
+}
+
+bool SqrtInformation(const Eigen::Matrix3d& cov, Eigen::Matrix3d* w) {
+  Eigen::LLT<Eigen::Matrix3d> llt(cov);
+  if (llt.info() != Eigen::Success) return false;
+  *w = llt.matrixL().solve(Eigen::Matrix3d::Identity());
+  w->triangularView<Eigen::StrictlyUpper>().setZero();
+  return true;
+}
+
+Eigen::MatrixXd WhitenedModelJacobian(const std::vector<Position>& positions,
+                                      const std::vector<Eigen::Matrix3d>& sqrt_info,
+                                      const Calibration& at) {
+  Eigen::MatrixXd j(3 * positions.size(), kNumParams);
+  for (size_t k = 0; k < positions.size(); ++k) {
+    const ModelJacobian mj =
+        EvaluateModelJacobian(at, positions[k].tilt_deg, positions[k].rotary_deg);
+    j.middleRows<3>(3 * k) = sqrt_info[k] * mj.params;
+  }
+  return j;
 }
 
 }  // namespace abical

@@ -9,6 +9,8 @@
 
 #include "abical/covariance.h"
 #include "abical/io_util.h"
+#include "thermal_yaml.h"
+#include "yaml_util.h"
 
 namespace abical {
 namespace {
@@ -173,32 +175,12 @@ Status ReadWord(const YAML::Node& n, const std::string& key, const std::string& 
   return Status::Ok();
 }
 
-Status ReadMatrix(const YAML::Node& n, int rows, int cols, Eigen::MatrixXd* m,
-                  const std::string& what) {
-  if (!n || !n.IsSequence() || static_cast<int>(n.size()) != rows) {
-    return InvalidInput(what + ": expected a list of " + std::to_string(rows) + " rows");
-  }
-  m->resize(rows, cols);
-  for (int i = 0; i < rows; ++i) {
-    if (!n[i].IsSequence() || static_cast<int>(n[i].size()) != cols) {
-      return InvalidInput(what + ": row " + std::to_string(i + 1) + " must have " +
-                          std::to_string(cols) + " numbers");
-    }
-    for (int j = 0; j < cols; ++j) (*m)(i, j) = n[i][j].as<double>();
-  }
-  return Status::Ok();
-}
-
 }  // namespace
 
 Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    return InvalidInput(source + ":" + std::to_string(e.mark.line + 1) + ":" +
-                        std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
-  }
+  auto doc = yaml::Load(text, source);
+  if (!doc.ok()) return doc.status();
+  const YAML::Node& root = *doc;
   if (!root.IsMap() || !root["abical_result"]) {
     return InvalidInput(source + ": not an abical result file (no 'abical_result' key)");
   }
@@ -238,7 +220,7 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
         r.held.push_back(*id);
       }
     }
-    if (Status t = ParseThermalYaml(text, source, r.estimated, &r.thermal); !t.ok()) return t;
+    if (Status t = ParseThermalNode(root, source, r.estimated, &r.thermal); !t.ok()) return t;
     const int n = static_cast<int>(r.estimated.size());
     const YAML::Node cov = root["covariance"];
     if (cov && cov.IsMap()) {
@@ -255,12 +237,11 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
           }
         }
       }
-      Status s = ReadMatrix(cov["estimated"], n, n, &r.cov_estimated,
-                            source + ": covariance.estimated");
+      Status s = yaml::ReadMatrix(cov["estimated"], n, n, source + ": covariance.estimated", &r.cov_estimated);
       if (!s.ok()) return s;
       if (cov["max_sigma_rel_diff"]) r.sigma_rel_diff = cov["max_sigma_rel_diff"].as<double>();
       if (cov["predicted"] && !cov["predicted"].IsNull()) {  // empty: not given
-        s = ReadMatrix(cov["predicted"], n, n, &r.cov_predicted, source + ": covariance.predicted");
+        s = yaml::ReadMatrix(cov["predicted"], n, n, source + ": covariance.predicted", &r.cov_predicted);
         if (!s.ok()) return s;
       }
     } else {

@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "abical/io_util.h"
+#include "yaml_util.h"
 
 namespace abical {
 
@@ -32,14 +33,9 @@ Scheme TwelvePositionScheme() {
 
 Expected<Scheme> ParseSchemeYaml(const std::string& text,
                                  const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    return InvalidInput(source + ":" + std::to_string(e.mark.line + 1) + ":" +
-                        std::to_string(e.mark.column + 1) +
-                        ": not valid YAML: " + e.msg);
-  }
+  auto doc = yaml::Load(text, source);
+  if (!doc.ok()) return doc.status();
+  const YAML::Node& root = *doc;
   if (!root.IsMap()) {
     return InvalidInput(source + ": a scheme file is a map with a 'positions' list");
   }

@@ -3,46 +3,28 @@
 #include <cmath>
 #include <sstream>
 
-#include <yaml-cpp/yaml.h>
-
 #include "abical/io_util.h"
 #include "abical/stats.h"
+#include "yaml_util.h"
 
 namespace abical {
 
 Expected<Calibration> ParseTruthYaml(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    return InvalidInput(source + ":" + std::to_string(e.mark.line + 1) + ":" +
-                        std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
-  }
-  if (!root.IsMap()) return InvalidInput(source + ": a truth file is a map of parameter names to values");
+  auto root = yaml::Load(text, source);
+  if (!root.ok()) return root.status();
+  if (!root->IsMap()) return InvalidInput(source + ": a truth file is a map of parameter names to values");
   Calibration c;
   std::vector<std::string> errors;
-  for (const auto& kv : root) {
-    const std::string key = kv.first.Scalar();
-    const std::string where = source + ":" + std::to_string(kv.first.Mark().line + 1);
-    if (key == "abical_truth") continue;
-    auto id = ParamIdFromName(key);
-    if (!id) {
-      errors.push_back(where + ": unknown parameter '" + key + "' (MODEL.md names)");
-      continue;
-    }
-    double v = 0.0;
-    try {
-      v = kv.second.as<double>();
-    } catch (const YAML::Exception&) {
-      errors.push_back(where + ": '" + key + "' must be a number");
-      continue;
-    }
-    if (!std::isfinite(v)) {
-      errors.push_back(where + ": '" + key + "' must be finite");
-      continue;
-    }
-    c.Set(*id, v);
-  }
+  yaml::ForEachNumber(
+      *root, source, "abical_truth",
+      [&](const std::string& key, double v, const std::string& where) {
+        if (auto id = ParamIdFromName(key)) {
+          c.Set(*id, v);
+        } else {
+          errors.push_back(where + ": unknown parameter '" + key + "' (MODEL.md names)");
+        }
+      },
+      &errors);
   for (int i = 0; i < 3; ++i) {
     if (c.scale[i] == 0.0) errors.push_back(source + ": scale_" + "xyz"[i] + " must not be 0");
   }

@@ -168,26 +168,12 @@ std::string SimulateContinuousCsv(const Calibration& truth, const Scheme& scheme
 Status WriteContinuousCsv(const std::string& path, const Calibration& truth,
                           const Scheme& scheme, const ContinuousSimulationOptions& options,
                           std::vector<SimulatedDwell>* dwells) {
-  const std::string tmp = path + ".tmp." + std::to_string(getpid());
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) return IoError(path + ": cannot write: " + std::strerror(errno));
-  bool ok = true;
-  auto d = SimulateContinuous(truth, scheme, options, [&](std::string_view piece) {
-    ok = ok && std::fwrite(piece.data(), 1, piece.size(), f) == piece.size();
+  std::vector<SimulatedDwell> d;
+  Status s = WriteFileAtomicStreamed(path, [&](const std::function<void(std::string_view)>& sink) {
+    d = SimulateContinuous(truth, scheme, options, sink);
   });
-  ok = std::fflush(f) == 0 && ok;
-  ok = std::fclose(f) == 0 && ok;
-  if (!ok) {
-    std::remove(tmp.c_str());
-    return IoError(path + ": write failed: " + std::strerror(errno));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    return IoError(path + ": cannot move the finished file into place: " + why);
-  }
-  if (dwells) *dwells = std::move(d);
-  return Status::Ok();
+  if (s.ok() && dwells) *dwells = std::move(d);
+  return s;
 }
 
 }  // namespace abical

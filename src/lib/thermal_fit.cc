@@ -17,6 +17,7 @@
 #include "abical/noise.h"
 #include "abical/observability.h"
 #include "abical/stats.h"
+#include "ceres_util.h"
 
 namespace abical {
 namespace {
@@ -128,9 +129,11 @@ struct Column {
   std::string name;
 };
 
-Eigen::Matrix3d SqrtInformation(const Eigen::Matrix3d& cov) {
-  Eigen::LLT<Eigen::Matrix3d> llt(cov);
-  return llt.matrixL().solve(Eigen::Matrix3d::Identity());
+// The noise model's covariances are positive definite by construction.
+Eigen::Matrix3d SqrtInformationOf(const Eigen::Matrix3d& cov) {
+  Eigen::Matrix3d w = Eigen::Matrix3d::Zero();
+  SqrtInformation(cov, &w);
+  return w;
 }
 
 // The positions' data as the cost function needs it.
@@ -156,7 +159,7 @@ Eigen::MatrixXd JointJacobian(const std::vector<Observation>& obs,
   for (size_t k = 0; k < obs.size(); ++k) {
     std::unique_ptr<ceres::CostFunction> f(
         ThermalPositionCost::Create(obs[k].tilt_rad, obs[k].rotary_rad, obs[k].dt_c, blocks,
-                                    obs[k].mean, SqrtInformation(cov[k])));
+                                    obs[k].mean, SqrtInformationOf(cov[k])));
     double r[3];
     f->Evaluate(ptrs.data(), r, jac_ptrs.data());
     for (size_t c = 0; c < cols.size(); ++c) {
@@ -177,18 +180,6 @@ std::string DescribeNull(const NullDirection& d, const std::vector<Column>& cols
     s += (s.empty() ? "" : ", ") + cols[c].name + buf;
   }
   return s;
-}
-
-Status NotConverged(const std::string& source, const ceres::Solver::Summary& s) {
-  return Status(StatusCode::kNotConverged,
-                source + ": the thermal fit did not converge (" +
-                    ceres::TerminationTypeToString(s.termination_type) + "): " + s.message);
-}
-
-ceres::LossFunction* MakeLoss(const RobustOptions& r) {
-  if (r.loss == "huber") return new ceres::HuberLoss(r.loss_scale);
-  if (r.loss == "cauchy") return new ceres::CauchyLoss(r.loss_scale);
-  return nullptr;
 }
 
 }  // namespace
@@ -318,29 +309,17 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
   for (int id : fo.turntable) requested.push_back(id);
   ObservabilityCheck check = CheckObservability(positions, cov, blocks.base, requested);
   CalibrationResult out;
-  if (!check.unobservable.empty()) {
-    if (!fo.hold_unobservable || check.unobservable[0] < kNumTriadLinear) {
-      return Unobservable(data.source + ": " + JoinLines(check.messages));
-    }
-    for (size_t i = 0; i < check.unobservable.size(); ++i) {
-      const int id = check.unobservable[i];
-      if (BlockOf(id) == Block::kK2 && orders.k2 > 0) {
-        return Unobservable(data.source + ": " + check.messages[i] +
-                            "; its thermal terms (thermal.k2) cannot be estimated either");
-      }
-      out.held.push_back(id);
-      out.warnings.push_back(check.messages[i] + " -> held at " +
-                             FormatDouble(blocks.base.Get(id)));
+  if (Status s = HoldOrRefuse(check, fo.hold_unobservable, fo.held, blocks.base, data.source, &out);
+      !s.ok()) {
+    return s;
+  }
+  for (size_t i = 0; i < check.unobservable.size(); ++i) {
+    if (BlockOf(check.unobservable[i]) == Block::kK2 && orders.k2 > 0) {
+      return Unobservable(data.source + ": " + check.messages[i] +
+                          "; its thermal terms (thermal.k2) cannot be estimated either");
     }
   }
   const std::vector<int>& free = check.free;
-  for (const auto& [id, v] : fo.held) {
-    if (std::find(free.begin(), free.end(), id) == free.end() &&
-        std::find(out.held.begin(), out.held.end(), id) == out.held.end()) {
-      out.held.push_back(id);
-    }
-  }
-  std::sort(out.held.begin(), out.held.end());
 
   // The joint columns: free order-0 parameters, then every coefficient.
   std::vector<Column> cols;
@@ -377,30 +356,14 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
     for (int k = 0; k < n; ++k) {
       problem->AddResidualBlock(
           ThermalPositionCost::Create(obs[k].tilt_rad, obs[k].rotary_rad, obs[k].dt_c, blocks,
-                                      obs[k].mean, SqrtInformation(cov[k])),
-          MakeLoss(fo.robust), ptrs);
+                                      obs[k].mean, SqrtInformationOf(cov[k])),
+          ceres_util::MakeLoss(fo.robust.loss, fo.robust.loss_scale).release(), ptrs);
     }
     for (int b = 0; b < kNumBlocks; ++b) {
-      const Block block = static_cast<Block>(b);
-      std::vector<int> held_idx;
-      for (int i = 0; i < BlockSize(block); ++i) {
-        if (std::find(free.begin(), free.end(), ParamId(block, i)) == free.end())
-          held_idx.push_back(i);
-      }
-      if (static_cast<int>(held_idx.size()) == BlockSize(block)) {
-        problem->SetParameterBlockConstant(ptrs[b]);
-      } else if (!held_idx.empty()) {
-        problem->SetManifold(ptrs[b], new ceres::SubsetManifold(BlockSize(block), held_idx));
-      }
+      ceres_util::HoldAllBut(problem.get(), static_cast<Block>(b), ptrs[b], free);
     }
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
-    so.max_num_iterations = fo.max_iterations;
-    so.function_tolerance = 1e-16;
-    so.gradient_tolerance = 1e-16;
-    so.parameter_tolerance = 1e-15;
-    so.num_threads = fo.num_threads;
-    so.logging_type = ceres::SILENT;
+    const ceres::Solver::Options so =
+        ceres_util::TightOptions(ceres::DENSE_QR, fo.max_iterations);
     ceres::Solve(so, problem.get(), summary);
     *keep = std::move(problem);
     return summary->IsSolutionUsable() && summary->termination_type != ceres::NO_CONVERGENCE;
@@ -413,14 +376,14 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
 
   ceres::Solver::Summary summary;
   std::unique_ptr<ceres::Problem> problem;
-  if (!solve(&summary, &problem)) return NotConverged(data.source, summary);
+  if (!solve(&summary, &problem)) return ceres_util::NotConverged(data.source, "thermal fit", summary);
   if (from_residuals) {
     // Single-row positions: per-axis sigma from the residuals, then again.
     Eigen::Vector3d ss = Eigen::Vector3d::Zero();
     for (int k = 0; k < n; ++k) ss += residual_of(k).cwiseAbs2();
     const Eigen::Vector3d var = ss / (static_cast<double>(dof) / 3.0);
     for (int k = 0; k < n; ++k) cov[k] = var.asDiagonal();
-    if (!solve(&summary, &problem)) return NotConverged(data.source, summary);
+    if (!solve(&summary, &problem)) return ceres_util::NotConverged(data.source, "thermal fit", summary);
   } else if (fo.noise.angle_sigma_arcsec > 0.0) {
     // The angle part of Sigma_k depends on the parameters at T_k.
     const ThermalCalibration th = blocks.Thermal(t_ref);
@@ -432,7 +395,7 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
       if (!again.ok()) return again.status();
       cov[k] = again->cov[0];
     }
-    if (!solve(&summary, &problem)) return NotConverged(data.source, summary);
+    if (!solve(&summary, &problem)) return ceres_util::NotConverged(data.source, "thermal fit", summary);
   }
 
   // Joint covariance from Ceres.
@@ -484,12 +447,7 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
   }
   out.K = KFromCalibration(out.calibration);
   out.K_inv = out.K.inverse();
-  out.solver.used = true;
-  out.solver.termination = ceres::TerminationTypeToString(summary.termination_type);
-  out.solver.message = summary.message;
-  out.solver.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  out.solver.initial_cost = summary.initial_cost;
-  out.solver.final_cost = summary.final_cost;
+  out.solver = ceres_util::SolverInfoFrom(summary);
 
   // Residuals, studentised by their own covariance Sigma_k - J_k C J_k^T.
   double chi2 = 0.0;
@@ -497,7 +455,7 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
   for (int k = 0; k < n; ++k) {
     const PositionData& d = data.positions[k];
     const Eigen::Vector3d r = residual_of(k);
-    const Eigen::Matrix3d w = SqrtInformation(cov[k]);
+    const Eigen::Matrix3d w = SqrtInformationOf(cov[k]);
     chi2 += (w * r).squaredNorm();
     ss += r.cwiseAbs2();
     const Eigen::MatrixXd jk = jw.middleRows(3 * k, 3);

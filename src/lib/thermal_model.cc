@@ -4,9 +4,9 @@
 #include <cmath>
 #include <sstream>
 
-#include <yaml-cpp/yaml.h>
-
 #include "abical/io_util.h"
+#include "thermal_yaml.h"
+#include "yaml_util.h"
 
 namespace abical {
 namespace {
@@ -20,10 +20,6 @@ int* OrderField(ThermalOrders* o, int group) {
     case 2: return &o->mis;
     default: return &o->k2;
   }
-}
-
-std::string Line(const std::string& source, const YAML::Node& n) {
-  return source + ":" + std::to_string(n.Mark().line + 1);
 }
 
 }  // namespace
@@ -167,36 +163,29 @@ std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<int>& e
   return o.str();
 }
 
-Status ParseThermalYaml(const std::string& text, const std::string& source,
+Status ParseThermalNode(const YAML::Node& root, const std::string& source,
                         const std::vector<int>& estimated, ThermalCalibration* out) {
   *out = ThermalCalibration();
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    return InvalidInput(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " +
-                        e.msg);
-  }
   const YAML::Node th = root.IsMap() ? root["thermal"] : YAML::Node();
   if (!th) return Status::Ok();
   try {
     if (!th.IsMap() || !th["t_ref_c"] || !th["coefficients"] || !th["coefficients"].IsMap()) {
-      return InvalidInput(Line(source, th) + ": 'thermal' needs t_ref_c and coefficients");
+      return InvalidInput(yaml::Where(source, th) + ": 'thermal' needs t_ref_c and coefficients");
     }
     out->t_ref_c = th["t_ref_c"].as<double>();
     for (const auto& kv : th["coefficients"]) {
       auto term = ThermalTermFromName(kv.first.Scalar());
       if (!term) {
-        return InvalidInput(Line(source, kv.first) + ": unknown thermal coefficient '" +
+        return InvalidInput(yaml::Where(source, kv.first) + ": unknown thermal coefficient '" +
                             kv.first.Scalar() + "' (names like bias_x_t1, scale_y_t2)");
       }
       if (!kv.second.IsMap() || !kv.second["value"]) {
-        return InvalidInput(Line(source, kv.second) + ": '" + kv.first.Scalar() +
+        return InvalidInput(yaml::Where(source, kv.second) + ": '" + kv.first.Scalar() +
                             "' needs {value, sigma}");
       }
       term->value = kv.second["value"].as<double>();
       if (!std::isfinite(term->value)) {
-        return InvalidInput(Line(source, kv.second) + ": '" + kv.first.Scalar() +
+        return InvalidInput(yaml::Where(source, kv.second) + ": '" + kv.first.Scalar() +
                             "' is not finite");
       }
       int* order = OrderField(&out->orders, static_cast<int>(BlockOf(term->param_id)));
@@ -220,20 +209,20 @@ Status ParseThermalYaml(const std::string& text, const std::string& source,
         const YAML::Node m = cov[key];
         if (!m) continue;
         if (!m.IsSequence() || static_cast<int>(m.size()) != n) {
-          return InvalidInput(Line(source, m) + ": thermal.covariance." + key + " must have " +
+          return InvalidInput(yaml::Where(source, m) + ": thermal.covariance." + key + " must have " +
                               std::to_string(n) + " rows (parameters + coefficients)");
         }
         Eigen::MatrixXd x(n, n);
         for (int i = 0; i < n; ++i) {
           if (!m[i].IsSequence() || static_cast<int>(m[i].size()) != n) {
-            return InvalidInput(Line(source, m[i]) + ": thermal.covariance." + key + " row " +
+            return InvalidInput(yaml::Where(source, m[i]) + ": thermal.covariance." + key + " row " +
                                 std::to_string(i + 1) + " must have " + std::to_string(n) +
                                 " numbers");
           }
           for (int j = 0; j < n; ++j) x(i, j) = m[i][j].as<double>();
         }
         if (!x.allFinite()) {
-          return InvalidInput(Line(source, m) + ": thermal.covariance." + key +
+          return InvalidInput(yaml::Where(source, m) + ": thermal.covariance." + key +
                               " has a non-finite entry");
         }
         (std::string(key) == "estimated" ? out->cov_estimated : out->cov_predicted) = x;
@@ -247,49 +236,33 @@ Status ParseThermalYaml(const std::string& text, const std::string& source,
 }
 
 Expected<ThermalTruth> ParseThermalTruthYaml(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    return InvalidInput(source + ":" + std::to_string(e.mark.line + 1) + ":" +
-                        std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
-  }
-  if (!root.IsMap()) {
+  auto root = yaml::Load(text, source);
+  if (!root.ok()) return root.status();
+  if (!root->IsMap()) {
     return InvalidInput(source + ": a truth file is a map of parameter names to values");
   }
   ThermalTruth truth;
   truth.thermal.t_ref_c = 25.0;
   std::vector<ThermalTerm> given;
   std::vector<std::string> errors;
-  for (const auto& kv : root) {
-    const std::string key = kv.first.Scalar();
-    const std::string where = Line(source, kv.first);
-    if (key == "abical_truth") continue;
-    double v = 0.0;
-    try {
-      v = kv.second.as<double>();
-    } catch (const YAML::Exception&) {
-      errors.push_back(where + ": '" + key + "' must be a number");
-      continue;
-    }
-    if (!std::isfinite(v)) {
-      errors.push_back(where + ": '" + key + "' must be finite");
-      continue;
-    }
-    if (key == "t_ref_c") {
-      truth.thermal.t_ref_c = v;
-    } else if (auto id = ParamIdFromName(key)) {
-      truth.base.Set(*id, v);
-    } else if (auto term = ThermalTermFromName(key)) {
-      term->value = v;
-      given.push_back(*term);
-      int* order = OrderField(&truth.thermal.orders, static_cast<int>(BlockOf(term->param_id)));
-      *order = std::max(*order, term->power);
-    } else {
-      errors.push_back(where + ": unknown parameter '" + key +
-                       "' (MODEL.md names, thermal names such as bias_x_t1, or t_ref_c)");
-    }
-  }
+  yaml::ForEachNumber(
+      *root, source, "abical_truth",
+      [&](const std::string& key, double v, const std::string& where) {
+        if (key == "t_ref_c") {
+          truth.thermal.t_ref_c = v;
+        } else if (auto id = ParamIdFromName(key)) {
+          truth.base.Set(*id, v);
+        } else if (auto term = ThermalTermFromName(key)) {
+          term->value = v;
+          given.push_back(*term);
+          int* order = OrderField(&truth.thermal.orders, static_cast<int>(BlockOf(term->param_id)));
+          *order = std::max(*order, term->power);
+        } else {
+          errors.push_back(where + ": unknown parameter '" + key +
+                           "' (MODEL.md names, thermal names such as bias_x_t1, or t_ref_c)");
+        }
+      },
+      &errors);
   for (int i = 0; i < 3; ++i) {
     if (truth.base.scale[i] == 0.0)
       errors.push_back(source + ": scale_" + "xyz"[i] + " must not be 0");
