@@ -22,7 +22,7 @@ CalibrationResult Calibrate(const Calibration& truth, uint64_t seed) {
 
 TEST(Compare, SameInstrumentTwiceShowsNoDrift) {
   const Calibration truth = test::QuartzFlexTruth();
-  const DriftReport d = CompareResults(Calibrate(truth, 1), Calibrate(truth, 2), DriftOptions());
+  const DriftReport d = *CompareResults(Calibrate(truth, 1), Calibrate(truth, 2), DriftOptions());
   ASSERT_EQ(d.params.size(), 12u);
   for (const auto& p : d.params) {
     EXPECT_FALSE(p.significant) << ParamName(p.id) << " z = " << p.z;
@@ -42,7 +42,7 @@ TEST(Compare, SimulatedDriftIsFlaggedOnThatParameter) {
   const double sm = std::hypot(before.Sigma(pid::kMisZX), before.Sigma(pid::kMisZX));
   drifted.bias[1] += 10 * sb;
   drifted.mis[4] += 8 * sm;
-  const DriftReport d = CompareResults(before, Calibrate(drifted, 2), DriftOptions());
+  const DriftReport d = *CompareResults(before, Calibrate(drifted, 2), DriftOptions());
   for (const auto& p : d.params) {
     const bool should = p.id == pid::kBiasY || p.id == pid::kMisZX;
     EXPECT_EQ(p.significant, should) << ParamName(p.id) << " z = " << p.z;
@@ -58,7 +58,7 @@ TEST(Compare, ConfiguredDriftLimitFlagsASmallButTooLargeChange) {
   const double change = std::abs(b.calibration.scale[0] - a.calibration.scale[0]);
   o.limits[pid::kScaleX].drift = 0.5 * change;  // tighter than the change
   o.limits[pid::kScaleY].drift = 1.0;           // generous
-  const DriftReport d = CompareResults(a, b, o);
+  const DriftReport d = *CompareResults(a, b, o);
   for (const auto& p : d.params) {
     EXPECT_EQ(p.beyond_limit, p.id == pid::kScaleX) << ParamName(p.id);
   }

@@ -44,8 +44,12 @@ struct DriftReport {
   bool Drift() const;                // any parameter significant or beyond its limit
 };
 
-DriftReport CompareResults(const CalibrationResult& old_result,
-                           const CalibrationResult& new_result, const DriftOptions& options);
+// Fails closed: refuses (kInvalidInput) when either result cannot be judged
+// (ValidateResult: sigmas missing or zero, a covariance that is not
+// symmetric positive semi-definite, ...), naming "old result"/"new result".
+Expected<DriftReport> CompareResults(const CalibrationResult& old_result,
+                                     const CalibrationResult& new_result,
+                                     const DriftOptions& options);
 
 std::string FormatDrift(const DriftReport& d, const CalibrationResult& new_result);
 std::string DriftToYaml(const DriftReport& d);

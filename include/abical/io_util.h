@@ -1,8 +1,20 @@
 // Small file helpers shared by the loaders and writers.
+//
+// Inputs: every file abical reads must be a regular file (a directory, a FIFO,
+// a device or a socket is refused with its kind named), and files read whole
+// (configs, results, schemes, truths) are capped at kMaxWholeFileBytes.
+// Outputs: written to a temporary created with mkstemp beside the target
+// (O_EXCL, never following a planted link), then renamed over it; the target
+// must be absent or a regular file (a symlink, a device, a FIFO or a folder is
+// refused, never replaced). The temporary is removed on every failure path,
+// including SIGINT, SIGTERM, SIGHUP, SIGPIPE and SIGXFSZ. Inputs and outputs
+// are compared by canonical path whether or not the output exists yet.
 #ifndef ABICAL_IO_UTIL_H_
 #define ABICAL_IO_UTIL_H_
 
+#include <cstdio>
 #include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -11,10 +23,23 @@
 
 namespace abical {
 
+// Files read whole (YAML) are refused above this size, with the cap named.
+constexpr long long kMaxWholeFileBytes = 64LL << 20;  // 64 MiB
+
+// Refuses (kIoError / kInvalidInput, naming the path) when `path` cannot be
+// opened or is not a regular file (after following links): "is a directory",
+// "is a FIFO (pipe)", "is a character device", ...
+Status CheckRegularInput(const std::string& path);
+
 Expected<std::string> ReadWholeFile(const std::string& path);
 
+// A FILE* for streaming a regular input file ("rb"), or the refusal.
+using FilePtr = std::unique_ptr<FILE, int (*)(FILE*)>;
+Expected<FilePtr> OpenInputFile(const std::string& path);
+
 // Writes `contents` to `path` atomically: a temporary file beside it, then
-// rename. Refuses to write over any of `inputs` (compared as real paths).
+// rename. Refuses to write over any of `inputs` (compared as canonical paths)
+// and over anything that is not a regular file.
 Status WriteFileAtomic(const std::string& path, const std::string& contents,
                        const std::vector<std::string>& inputs = {});
 // The same for output produced piece by piece (too large to hold in memory):
@@ -23,8 +48,23 @@ Status WriteFileAtomicStreamed(const std::string& path,
                                const std::function<void(const std::function<void(std::string_view)>&)>& produce,
                                const std::vector<std::string>& inputs = {});
 
-// True when two paths name the same existing file (or the same spelling).
+// The canonical absolute form of `path` whether or not it exists: its folder
+// resolved with realpath, and the last component resolved too when it is an
+// existing link. Empty when the folder does not exist.
+std::string CanonicalPath(const std::string& path);
+
+// True when two paths name the same file, existing or not (same canonical
+// path, or same device and inode).
 bool SamePath(const std::string& a, const std::string& b);
+
+// Checks a command's outputs before any work: each output (empty ones are
+// skipped) must differ from every input and from every other output (by
+// canonical path, existing or not) and be writable as a regular file
+// (absent or a regular file; its folder exists). `flags` names each output's
+// flag for the message ("-o", "--report"); same length as `outputs`.
+Status CheckOutputs(const std::vector<std::string>& outputs,
+                    const std::vector<std::string>& flags,
+                    const std::vector<std::string>& inputs);
 
 std::string JoinLines(const std::vector<std::string>& lines);
 

@@ -48,9 +48,8 @@ int RunApply(const std::vector<std::string>& args) {
     if (*s < 0.0) return UsageError("apply", "--row-sigma must be >= 0", kUsage);
     o.row_sigma.setConstant(*s);
   }
-  if (SamePath(out_path, result_path) || SamePath(out_path, data_path)) {
-    return Fail("apply", InvalidInput(out_path + ": output path is also an input; refusing to "
-                                                 "overwrite it"));
+  if (Status s = CheckOutputs({out_path}, {"-o"}, {result_path, data_path}); !s.ok()) {
+    return Fail("apply", s);
   }
   auto result = LoadResultFile(result_path);
   if (!result.ok()) return Fail("apply", result.status());

@@ -116,15 +116,13 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (Status s = c.Validate(); !s.ok()) return Fail("calibrate", s);
   const std::string out_path = flags->Get("-o");
   const std::string report_path = flags->Get("--report");
-  if (!report_path.empty() &&
-      (SamePath(report_path, config_path) || SamePath(report_path, data_path) ||
-       SamePath(report_path, out_path))) {
-    return Fail("calibrate", InvalidInput(report_path + ": report path is also an input or the "
-                                                        "result; refusing to overwrite it"));
-  }
-  if (!out_path.empty() && (SamePath(out_path, config_path) || SamePath(out_path, data_path))) {
-    return Fail("calibrate", InvalidInput(out_path + ": output path is also an input; "
-                                                     "refusing to overwrite it"));
+  // Every input, including a scheme file the flags or the config name; the
+  // outputs are checked against them and each other before any work.
+  std::vector<std::string> inputs = {config_path, data_path};
+  const std::string scheme_spec = flags->Get("--scheme", c.plan.scheme);
+  if (scheme_spec != "eight" && scheme_spec != "twelve") inputs.push_back(scheme_spec);
+  if (Status s = CheckOutputs({out_path, report_path}, {"-o", "--report"}, inputs); !s.ok()) {
+    return Fail("calibrate", s);
   }
 
   // A log without a position column is continuous: its positions are its
@@ -151,7 +149,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   } else if (*has_position) {
     data = ReadDatasetCsv(data_path);
   } else {
-    auto resolved = ResolveScheme(flags->Get("--scheme", c.plan.scheme), c.plan.tilt_deg);
+    auto resolved = ResolveScheme(scheme_spec, c.plan.tilt_deg);
     if (!resolved.ok()) return Fail("calibrate", resolved.status());
     scheme = *resolved;
     StaticDetectOptions so;
@@ -181,7 +179,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   std::cout << FormatSummary(*result);
   if (!out_path.empty()) {
     Status s = WriteFileAtomic(out_path, ResultToYaml(*result) + StaticIntervalsToYaml(intervals, scheme),
-                               {config_path, data_path});
+                               inputs);
     if (!s.ok()) return Fail("calibrate", s);
     std::cout << "result written to " << out_path << "\n";
   }
@@ -192,10 +190,14 @@ int RunCalibrate(const std::vector<std::string>& args) {
     ro.result_source = out_path.empty() ? data_path : out_path;
     const Report rep = RenderReport(*result, ro);
     for (const auto& n : rep.notes) std::cerr << "note: " << n << "\n";
-    Status s = WriteFileAtomic(report_path, rep.html, {config_path, data_path});
+    std::vector<std::string> report_inputs = inputs;
+    if (!out_path.empty()) report_inputs.push_back(out_path);
+    Status s = WriteFileAtomic(report_path, rep.html, report_inputs);
     if (!s.ok()) return Fail("calibrate", s);
     std::cout << "report written to " << report_path
               << (rep.QaPassed() ? "" : " (QA limits FAILED: see the report)") << "\n";
+    // One rule with `abical report`: exit 1 when a QA limit fails.
+    if (!rep.QaPassed()) return 1;
   }
   return 0;
 }

@@ -44,14 +44,7 @@ int RunCompare(const std::vector<std::string>& args) {
   const std::string out_path = flags->Get("-o");
   std::vector<std::string> inputs = {old_path, new_path};
   if (flags->Has("--config")) inputs.push_back(flags->Get("--config"));
-  if (!out_path.empty()) {
-    for (const auto& in : inputs) {
-      if (SamePath(out_path, in)) {
-        return Fail("compare", InvalidInput(out_path + ": output path is also an input; "
-                                                       "refusing to overwrite it"));
-      }
-    }
-  }
+  if (Status s = CheckOutputs({out_path}, {"-o"}, inputs); !s.ok()) return Fail("compare", s);
   DriftOptions o;
   o.z_threshold = *z;
   if (flags->Has("--config")) {
@@ -63,7 +56,9 @@ int RunCompare(const std::vector<std::string>& args) {
   if (!old_result.ok()) return Fail("compare", old_result.status());
   auto new_result = LoadResultFile(new_path);
   if (!new_result.ok()) return Fail("compare", new_result.status());
-  const DriftReport d = CompareResults(*old_result, *new_result, o);
+  auto compared = CompareResults(*old_result, *new_result, o);
+  if (!compared.ok()) return Fail("compare", compared.status());
+  const DriftReport& d = *compared;
   std::cout << FormatDrift(d, *new_result);
   if (!out_path.empty()) {
     Status s = WriteFileAtomic(out_path, DriftToYaml(d), inputs);

@@ -308,7 +308,13 @@ int RunDesign(const std::vector<std::string>& args) {
   }
   std::vector<std::string> inputs;
   if (!flags->positional().empty()) inputs.push_back(flags->positional()[0]);
-  if (flags->Has("--scheme")) inputs.push_back(flags->Get("--scheme"));
+  if (const std::string spec = flags->Get("--scheme", c.plan.scheme);
+      spec != "eight" && spec != "twelve") {
+    inputs.push_back(spec);
+  }
+  if (Status s = CheckOutputs({flags->Get("-o")}, {"-o"}, inputs); !s.ok()) {
+    return Fail("design", s);
+  }
   if (flags->Has("--optimize")) {
     if (flags->Has("--scheme") || flags->Has("--tilt")) {
       return UsageError("design", "--optimize finds the positions: give no --scheme or --tilt",

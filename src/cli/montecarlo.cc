@@ -55,12 +55,12 @@ int RunMonteCarlo(const std::vector<std::string>& args) {
   const std::string config_path = flags->positional()[0];
   const std::string truth_path = flags->positional()[1];
   const std::string out_path = flags->Get("-o");
-  if (!out_path.empty() && (SamePath(out_path, config_path) || SamePath(out_path, truth_path))) {
-    return Fail("montecarlo", InvalidInput(out_path + ": output path is also an input; "
-                                                      "refusing to overwrite it"));
-  }
   auto config = LoadConfigFile(config_path);
   if (!config.ok()) return Fail("montecarlo", config.status());
+  std::vector<std::string> inputs = {config_path, truth_path};
+  if (config->plan.scheme != "eight" && config->plan.scheme != "twelve")
+    inputs.push_back(config->plan.scheme);
+  if (Status s = CheckOutputs({out_path}, {"-o"}, inputs); !s.ok()) return Fail("montecarlo", s);
   auto truth = LoadTruthFile(truth_path);
   if (!truth.ok()) return Fail("montecarlo", truth.status());
 
@@ -82,9 +82,6 @@ int RunMonteCarlo(const std::vector<std::string>& args) {
   if (!summary.ok()) return Fail("montecarlo", summary.status());
   std::cout << FormatMonteCarlo(*summary);
   if (!out_path.empty()) {
-    std::vector<std::string> inputs = {config_path, truth_path};
-    if (config->plan.scheme != "eight" && config->plan.scheme != "twelve")
-      inputs.push_back(config->plan.scheme);
     Status s = WriteFileAtomic(out_path, MonteCarloToYaml(*summary), inputs);
     if (!s.ok()) return Fail("montecarlo", s);
     std::cout << "statistics written to " << out_path << "\n";

@@ -53,12 +53,7 @@ int RunReport(const std::vector<std::string>& args) {
     o.limits = config->qa;
     o.limits_source = flags->Get("--config");
   }
-  for (const auto& in : inputs) {
-    if (SamePath(out_path, in)) {
-      return Fail("report", InvalidInput(out_path + ": output path is also an input; refusing "
-                                                    "to overwrite it"));
-    }
-  }
+  if (Status s = CheckOutputs({out_path}, {"-o"}, inputs); !s.ok()) return Fail("report", s);
   auto result = LoadResultFile(result_path);
   if (!result.ok()) return Fail("report", result.status());
   const Report rep = RenderReport(*result, o);

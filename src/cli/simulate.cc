@@ -121,7 +121,13 @@ int RunSimulate(const std::vector<std::string>& args) {
   o.sample_rate_hz = *rate;
   std::vector<std::string> inputs = {flags->Get("--truth")};
   if (!flags->positional().empty()) inputs.push_back(flags->positional()[0]);
-  if (flags->Has("--scheme")) inputs.push_back(flags->Get("--scheme"));
+  if (const std::string spec = flags->Get("--scheme", c.plan.scheme);
+      spec != "eight" && spec != "twelve") {
+    inputs.push_back(spec);
+  }
+  if (Status s = CheckOutputs({flags->Get("-o")}, {"-o"}, inputs); !s.ok()) {
+    return Fail("simulate", s);
+  }
   if (flags->Has("--continuous")) {
     if (!truth.ok()) {
       return UsageError("simulate", "--continuous does not combine with --temps", kUsage);
@@ -143,12 +149,6 @@ int RunSimulate(const std::vector<std::string>& args) {
     }
     if (!(co.dwell_s > 0) || co.dwell_jitter < 0 || co.dwell_jitter >= 1) {
       return UsageError("simulate", "--dwell must be > 0 and --dwell-jitter in [0, 1)", kUsage);
-    }
-    for (const auto& in : inputs) {
-      if (SamePath(flags->Get("-o"), in)) {
-        return Fail("simulate", InvalidInput(flags->Get("-o") + ": output path is also an input; "
-                                                                "refusing to overwrite it"));
-      }
     }
     Status s = WriteContinuousCsv(flags->Get("-o"), *truth, *scheme, co);
     if (!s.ok()) return Fail("simulate", s);

@@ -17,8 +17,10 @@ bool DriftReport::Drift() const {
   return false;
 }
 
-DriftReport CompareResults(const CalibrationResult& a, const CalibrationResult& b,
-                           const DriftOptions& options) {
+Expected<DriftReport> CompareResults(const CalibrationResult& a, const CalibrationResult& b,
+                                     const DriftOptions& options) {
+  if (Status s = ValidateResult(a, "old result"); !s.ok()) return s;
+  if (Status s = ValidateResult(b, "new result"); !s.ok()) return s;
   DriftReport d;
   d.z_threshold = options.z_threshold;
   if (a.model != b.model) {

@@ -195,6 +195,10 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
               L.Error(kv.second, "'model.held." + kv.first.Scalar() + "' must be a number");
               continue;
             }
+            if (!std::isfinite(v)) {
+              L.Error(kv.second, "'model.held." + kv.first.Scalar() + "' must be finite");
+              continue;
+            }
             c.model.held[*id] = v;
           }
         }

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <memory>
 
+#include "abical/io_util.h"
+
 namespace abical {
 namespace {
 
@@ -18,6 +20,45 @@ std::string_view Trim(std::string_view s) {
     s = s.substr(1, s.size() - 2);
   }
   return s;
+}
+
+// What a header that names none of the required columns looks like, when it
+// is a common near-miss: UTF-16, binary data, CR-only line ends, another
+// separator. Empty when it looks like an ordinary comma-separated header.
+std::string DescribeHeaderShape(std::string_view line) {
+  size_t nul = 0, control = 0, cr = 0, commas = 0, tabs = 0, semis = 0;
+  for (char x : line) {
+    const unsigned char u = static_cast<unsigned char>(x);
+    nul += u == 0;
+    cr += x == '\r';
+    commas += x == ',';
+    tabs += x == '\t';
+    semis += x == ';';
+    control += (u < 0x20 && x != '\t' && x != '\r') || u == 0x7f;
+  }
+  const bool bom16 = line.size() >= 2 && ((static_cast<unsigned char>(line[0]) == 0xFF &&
+                                           static_cast<unsigned char>(line[1]) == 0xFE) ||
+                                          (static_cast<unsigned char>(line[0]) == 0xFE &&
+                                           static_cast<unsigned char>(line[1]) == 0xFF));
+  if (bom16 || (nul > 0 && 3 * nul >= line.size())) {
+    return "; the file looks like UTF-16 (a byte order mark or every other byte NUL): save it "
+           "as UTF-8";
+  }
+  if (nul > 0 || 20 * control > line.size()) {
+    return "; the file does not look like text (control bytes in its first line)";
+  }
+  if (cr > 0) {
+    return "; the file's lines end in CR alone (classic Mac line ends): convert them to LF "
+           "or CRLF";
+  }
+  if (tabs > commas && tabs >= semis) {
+    return "; the header is separated by tabs: abical reads comma-separated files";
+  }
+  if (semis > commas) {
+    return "; the header is separated by semicolons: abical reads comma-separated files "
+           "(with '.' as the decimal point)";
+  }
+  return "";
 }
 
 std::string Printable(std::string_view s) {
@@ -95,6 +136,16 @@ class LineParser {
 
   Status Header(std::string_view line) {
     have_header_ = true;
+    // UTF-16, binary data and CR-only line ends are never a header: say so
+    // before the columns are looked at (their fields would mislead).
+    if (line.find('\0') != std::string_view::npos || line.find('\r') != std::string_view::npos ||
+        (line.size() >= 2 && static_cast<unsigned char>(line[0]) == 0xFF &&
+         static_cast<unsigned char>(line[1]) == 0xFE)) {
+      return InvalidInput(source_ + ":" + std::to_string(line_no_) +
+                          ": missing required columns (the header must name " +
+                          ExpectedColumns() + "): the first line is not a comma-separated UTF-8 "
+                          "header" + DescribeHeaderShape(line));
+    }
     header_line_ = line_no_;
     header_->present.assign(ncols_, false);
     field_map_.clear();
@@ -145,7 +196,8 @@ class LineParser {
       return InvalidInput(source_ + ":" + std::to_string(line_no_) +
                           ": missing required column" +
                           (missing.size() > 1 ? "s " : " ") + m +
-                          " (the header must name " + ExpectedColumns() + ")");
+                          " (the header must name " + ExpectedColumns() + ")" +
+                          DescribeHeaderShape(line));
     }
     return Status::Ok();
   }
@@ -283,8 +335,9 @@ Status ParseCsvText(std::string_view text, const std::string& source,
 
 Status ReadCsvFile(const std::string& path, const CsvSpec& spec,
                    const CsvRowFn& on_row, CsvHeaderInfo* header) {
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  auto opened = OpenInputFile(path);
+  if (!opened.ok()) return opened.status();
+  FilePtr f = std::move(*opened);
   LineParser p(path, spec, on_row, header);
   constexpr size_t kChunk = 1 << 20;
   std::vector<char> buf(kChunk);

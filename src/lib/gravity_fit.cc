@@ -374,8 +374,9 @@ NormCheck CheckGravityNorm(const Calibration& c, const std::vector<Eigen::Vector
 }
 
 Status ReadImuTkText(const std::string& path, const CsvRowFn& on_row) {
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  auto opened = OpenInputFile(path);
+  if (!opened.ok()) return opened.status();
+  FilePtr f = std::move(*opened);
   std::string line;
   long line_no = 0;
   double values[5];
@@ -427,8 +428,9 @@ Status ReadImuTkText(const std::string& path, const CsvRowFn& on_row) {
 }
 
 Expected<std::string> SniffLogFormat(const std::string& path) {
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  auto opened = OpenInputFile(path);
+  if (!opened.ok()) return opened.status();
+  FilePtr f = std::move(*opened);
   std::string line;
   for (int c = 0; (c = std::fgetc(f.get())) != EOF;) {
     if (c != '\n') {

@@ -1,33 +1,264 @@
 #include "abical/io_util.h"
 
+#include <fcntl.h>
+#include <limits.h>
+#include <signal.h>
+#include <stdlib.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
+#include <mutex>
 
 namespace abical {
+namespace {
+
+std::string KindOf(mode_t m) {
+  if (S_ISDIR(m)) return "a directory";
+  if (S_ISFIFO(m)) return "a FIFO (pipe)";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISSOCK(m)) return "a socket";
+  if (S_ISLNK(m)) return "a symbolic link";
+  return "not a regular file";
+}
+
+// Opens `path` for reading without blocking on a FIFO and without becoming
+// a controlling terminal, then refuses anything that is not a regular file
+// (checked on the open descriptor, so a swap after the check cannot fool it).
+Expected<int> OpenRegular(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  struct stat st;
+  if (::fstat(fd, &st) != 0) {
+    const std::string why = std::strerror(errno);
+    ::close(fd);
+    return IoError(path + ": cannot stat: " + why);
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return InvalidInput(path + ": is " + KindOf(st.st_mode) +
+                        ", not a regular file; abical reads its inputs from regular files "
+                        "(save a stream to a file first)");
+  }
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+  return fd;
+}
+
+// The temporaries being written, removed by the signal handler. Plain
+// fixed-size storage: the handler may only use async-signal-safe calls.
+constexpr int kMaxTemps = 8;
+char g_temps[kMaxTemps][PATH_MAX];
+std::atomic<bool> g_temp_used[kMaxTemps];
+std::mutex g_temp_mutex;
+
+extern "C" void RemoveTempsAndReraise(int sig) {
+  for (int i = 0; i < kMaxTemps; ++i) {
+    if (g_temp_used[i].load()) ::unlink(g_temps[i]);
+  }
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+// Installs the cleanup handler for the signals that end a process, where the
+// program has not installed its own; SIGXFSZ is ignored so that a file-size
+// limit makes the write fail (and the temporary be removed) instead of
+// killing the process.
+void InstallSignalCleanup() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT}) {
+      struct sigaction old;
+      if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_DFL) {
+        struct sigaction sa;
+        std::memset(&sa, 0, sizeof(sa));
+        sa.sa_handler = RemoveTempsAndReraise;
+        sigemptyset(&sa.sa_mask);
+        ::sigaction(sig, &sa, nullptr);
+      }
+    }
+    struct sigaction old;
+    if (::sigaction(SIGXFSZ, nullptr, &old) == 0 && old.sa_handler == SIG_DFL) {
+      ::signal(SIGXFSZ, SIG_IGN);
+    }
+  });
+}
+
+// Registers a temporary for the signal handler; -1 when the table is full
+// (the file is still removed on every ordinary failure path).
+int RegisterTemp(const std::string& path) {
+  std::lock_guard<std::mutex> lock(g_temp_mutex);
+  if (path.size() >= PATH_MAX) return -1;
+  for (int i = 0; i < kMaxTemps; ++i) {
+    if (!g_temp_used[i].load()) {
+      std::memcpy(g_temps[i], path.c_str(), path.size() + 1);
+      g_temp_used[i].store(true);
+      return i;
+    }
+  }
+  return -1;
+}
+
+void UnregisterTemp(int slot) {
+  if (slot < 0) return;
+  std::lock_guard<std::mutex> lock(g_temp_mutex);
+  g_temp_used[slot].store(false);
+}
+
+mode_t CurrentUmask() {
+  static const mode_t mask = [] {
+    const mode_t m = ::umask(022);
+    ::umask(m);
+    return m;
+  }();
+  return mask;
+}
+
+std::string DirName(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return path.substr(0, slash);
+}
+
+std::string BaseName(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+// Refuses an output target that exists and is not a regular file.
+Status CheckOutputTarget(const std::string& path, const std::string& flag) {
+  const std::string who = flag.empty() ? path : path + " (" + flag + ")";
+  if (path.empty() || path.back() == '/') return InvalidInput(who + ": not a file name");
+  struct stat st;
+  if (::lstat(path.c_str(), &st) == 0) {
+    if (S_ISLNK(st.st_mode)) {
+      return InvalidInput(who + ": is a symbolic link; abical does not write through links or "
+                                "replace them (name the file itself)");
+    }
+    if (!S_ISREG(st.st_mode)) {
+      return InvalidInput(who + ": is " + KindOf(st.st_mode) +
+                          ", not a regular file; abical only writes regular files and never "
+                          "replaces anything else");
+    }
+  } else if (errno != ENOENT && errno != ENOTDIR) {
+    return IoError(who + ": cannot write: " + std::strerror(errno));
+  }
+  struct stat dst;
+  const std::string dir = DirName(path);
+  if (::stat(dir.c_str(), &dst) != 0 || !S_ISDIR(dst.st_mode)) {
+    return IoError(who + ": cannot write: '" + dir + "' is not an existing folder");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status CheckRegularInput(const std::string& path) {
+  auto fd = OpenRegular(path);
+  if (!fd.ok()) return fd.status();
+  ::close(*fd);
+  return Status::Ok();
+}
 
 Expected<std::string> ReadWholeFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  auto fd = OpenRegular(path);
+  if (!fd.ok()) return fd.status();
+  struct stat st;
+  if (::fstat(*fd, &st) == 0 && st.st_size > kMaxWholeFileBytes) {
+    ::close(*fd);
+    return InvalidInput(path + ": " + std::to_string(st.st_size) + " bytes is over the " +
+                        std::to_string(kMaxWholeFileBytes >> 20) +
+                        " MiB that abical reads of a YAML file");
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return IoError(path + ": read error");
-  return ss.str();
+  std::string out;
+  char buf[1 << 16];
+  while (true) {
+    const ssize_t n = ::read(*fd, buf, sizeof(buf));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const std::string why = std::strerror(errno);
+      ::close(*fd);
+      return IoError(path + ": read error: " + why);
+    }
+    if (n == 0) break;
+    out.append(buf, static_cast<size_t>(n));
+    if (static_cast<long long>(out.size()) > kMaxWholeFileBytes) {
+      ::close(*fd);
+      return InvalidInput(path + ": over the " + std::to_string(kMaxWholeFileBytes >> 20) +
+                          " MiB that abical reads of a YAML file");
+    }
+  }
+  ::close(*fd);
+  return out;
+}
+
+Expected<FilePtr> OpenInputFile(const std::string& path) {
+  auto fd = OpenRegular(path);
+  if (!fd.ok()) return fd.status();
+  FILE* f = ::fdopen(*fd, "rb");
+  if (f == nullptr) {
+    const std::string why = std::strerror(errno);
+    ::close(*fd);
+    return IoError(path + ": cannot open for reading: " + why);
+  }
+  return FilePtr(f, &std::fclose);
+}
+
+std::string CanonicalPath(const std::string& path) {
+  if (path.empty()) return "";
+  char buf[PATH_MAX];
+  struct stat st;
+  const bool exists = ::lstat(path.c_str(), &st) == 0;
+  if (exists && (S_ISLNK(st.st_mode) || S_ISDIR(st.st_mode))) {
+    if (::realpath(path.c_str(), buf) != nullptr) return buf;
+  }
+  const std::string base = BaseName(path);
+  if (base.empty() || base == "." || base == "..") {
+    return ::realpath(path.c_str(), buf) != nullptr ? std::string(buf) : std::string();
+  }
+  if (::realpath(DirName(path).c_str(), buf) == nullptr) return "";
+  std::string dir = buf;
+  return (dir == "/" ? dir : dir + "/") + base;
 }
 
 bool SamePath(const std::string& a, const std::string& b) {
   if (a == b) return true;
+  const std::string ca = CanonicalPath(a), cb = CanonicalPath(b);
+  if (!ca.empty() && ca == cb) return true;
   struct stat sa, sb;
-  if (stat(a.c_str(), &sa) != 0 || stat(b.c_str(), &sb) != 0) return false;
+  if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
   return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+Status CheckOutputs(const std::vector<std::string>& outputs,
+                    const std::vector<std::string>& flags,
+                    const std::vector<std::string>& inputs) {
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    const std::string& out = outputs[i];
+    if (out.empty()) continue;
+    const std::string flag = i < flags.size() ? flags[i] : std::string();
+    const std::string who = flag.empty() ? out : out + " (" + flag + ")";
+    for (const std::string& in : inputs) {
+      if (!in.empty() && SamePath(out, in)) {
+        return InvalidInput(who + ": is also an input (" + in + "); refusing to overwrite it");
+      }
+    }
+    for (size_t j = 0; j < i; ++j) {
+      if (!outputs[j].empty() && SamePath(out, outputs[j])) {
+        const std::string other = j < flags.size() ? flags[j] : outputs[j];
+        return InvalidInput(who + ": names the same file as " + other + " (" + outputs[j] +
+                            "); give each output its own file");
+      }
+    }
+    if (Status s = CheckOutputTarget(out, flag); !s.ok()) return s;
+  }
+  return Status::Ok();
 }
 
 Status WriteFileAtomic(const std::string& path, const std::string& contents,
@@ -40,34 +271,63 @@ Status WriteFileAtomicStreamed(
     const std::string& path,
     const std::function<void(const std::function<void(std::string_view)>&)>& produce,
     const std::vector<std::string>& inputs) {
-  for (const std::string& in : inputs) {
-    if (SamePath(path, in)) {
-      return InvalidInput(path + ": output path is also an input; refusing to overwrite it");
-    }
-  }
-  const std::string tmp = path + ".tmp." + std::to_string(getpid());
-  FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (Status s = CheckOutputs({path}, {""}, inputs); !s.ok()) return s;
+  InstallSignalCleanup();
+  // mkstemp: a fresh, unpredictable name created with O_EXCL in the output's
+  // own folder (so the rename stays on one file system).
+  std::string tmpl = DirName(path) + "/." + BaseName(path) + ".tmp.XXXXXX";
+  std::vector<char> name(tmpl.begin(), tmpl.end());
+  name.push_back('\0');
+  const int fd = ::mkostemp(name.data(), O_CLOEXEC);
+  if (fd < 0) return IoError(path + ": cannot create a temporary file beside it: " + std::strerror(errno));
+  const std::string tmp(name.data());
+  const int slot = RegisterTemp(tmp);
+  auto fail = [&](const std::string& what, int err) {
+    ::unlink(tmp.c_str());
+    UnregisterTemp(slot);
+    return IoError(path + ": " + what + (err ? std::string(": ") + std::strerror(err) : ""));
+  };
+  ::fchmod(fd, 0666 & ~CurrentUmask());
+  FILE* f = ::fdopen(fd, "wb");
   if (f == nullptr) {
-    return IoError(path + ": cannot write: " + std::strerror(errno));
+    const int err = errno;
+    ::close(fd);
+    return fail("cannot write", err);
   }
   bool written = true;
+  int err = 0;
   produce([&](std::string_view piece) {
-    written = written && std::fwrite(piece.data(), 1, piece.size(), f) == piece.size();
+    if (!written) return;
+    if (std::fwrite(piece.data(), 1, piece.size(), f) != piece.size()) {
+      written = false;
+      err = errno;
+    }
   });
-  const bool flushed = std::fflush(f) == 0;
-  const bool closed = std::fclose(f) == 0;
-  if (!written || !flushed || !closed) {
-    std::remove(tmp.c_str());
-    return IoError(path + ": write failed: " + std::strerror(errno));
+  if (written && std::fflush(f) != 0) {
+    written = false;
+    err = errno;
+  }
+  if (written && ::fsync(fileno(f)) != 0 && errno != EINVAL) {
+    written = false;
+    err = errno;
+  }
+  if (std::fclose(f) != 0 && written) {
+    written = false;
+    err = errno;
+  }
+  if (!written) return fail("write failed", err);
+  // The target may have changed while we wrote: check it once more.
+  if (Status s = CheckOutputTarget(path, ""); !s.ok()) {
+    ::unlink(tmp.c_str());
+    UnregisterTemp(slot);
+    return s;
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    return IoError(path + ": cannot move the finished file into place: " + why);
+    return fail("cannot move the finished file into place", errno);
   }
+  UnregisterTemp(slot);
   return Status::Ok();
 }
-
 std::string JoinLines(const std::vector<std::string>& lines) {
   std::string s;
   for (size_t i = 0; i < lines.size(); ++i) {

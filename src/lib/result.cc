@@ -331,7 +331,93 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
     return InvalidInput(source + ":" + std::to_string(e.mark.line + 1) +
                         ": a value of the wrong type or shape: " + e.msg);
   }
+  if (Status v = ValidateResult(r, source); !v.ok()) return v;
   return r;
+}
+
+namespace {
+
+// "" when `m` (n x n) is a finite, symmetric, positive semi-definite matrix
+// whose diagonal is > 0; else what is wrong with it.
+std::string CovarianceProblem(const Eigen::MatrixXd& m, const std::vector<int>& ids) {
+  const int n = static_cast<int>(ids.size());
+  if (m.rows() != n || m.cols() != n) {
+    return "is " + std::to_string(m.rows()) + " x " + std::to_string(m.cols()) + ", expected " +
+           std::to_string(n) + " x " + std::to_string(n) + " (the estimated parameters)";
+  }
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (!std::isfinite(m(i, j))) return "has a non-finite entry";
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    if (!(m(i, i) > 0.0)) {
+      return std::string("gives ") + ParamName(ids[i]) + " a variance of " +
+             FormatDouble(m(i, i)) + " (it must be > 0)";
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      const double tol = 1e-8 * std::sqrt(m(i, i) * m(j, j));
+      if (std::abs(m(i, j) - m(j, i)) > tol) {
+        return std::string("is not symmetric (") + ParamName(ids[i]) + "/" + ParamName(ids[j]) +
+               ": " + FormatDouble(m(i, j)) + " against " + FormatDouble(m(j, i)) + ")";
+      }
+      if (std::abs(m(i, j)) > (1.0 + 1e-9) * std::sqrt(m(i, i) * m(j, j))) {
+        return std::string("is not positive semi-definite (the covariance of ") +
+               ParamName(ids[i]) + " and " + ParamName(ids[j]) +
+               " exceeds the product of their sigmas)";
+      }
+    }
+  }
+  // Correlation form, so that the test is free of the parameters' units.
+  const Eigen::VectorXd d = m.diagonal().cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd corr = d.asDiagonal() * (0.5 * (m + m.transpose())) * d.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(corr, Eigen::EigenvaluesOnly);
+  if (es.info() != Eigen::Success || es.eigenvalues().minCoeff() < -1e-9 * n) {
+    return "is not positive semi-definite (smallest eigenvalue of its correlation matrix " +
+           FormatDouble(es.eigenvalues().minCoeff()) + ")";
+  }
+  return "";
+}
+
+}  // namespace
+
+Status ValidateResult(const CalibrationResult& r, const std::string& source) {
+  std::vector<std::string> e;
+  if (!std::isfinite(r.nominal_scale) || r.nominal_scale == 0.0) {
+    e.push_back(source + ": nominal_scale must be a finite non-zero number, not " +
+                FormatDouble(r.nominal_scale));
+  }
+  if (!std::isfinite(r.fit.chi2) || r.fit.chi2 < 0.0) {
+    e.push_back(source + ": fit.chi2 must be a finite number >= 0, not " +
+                FormatDouble(r.fit.chi2));
+  }
+  if (!(r.fit.p_value >= 0.0 && r.fit.p_value <= 1.0)) {
+    e.push_back(source + ": fit.p_value must be in [0, 1], not " + FormatDouble(r.fit.p_value));
+  }
+  if (r.fit.dof < 0) e.push_back(source + ": fit.dof must be >= 0");
+  if (!std::isfinite(r.sigma_rel_diff) || r.sigma_rel_diff < 0.0) {
+    e.push_back(source + ": covariance.max_sigma_rel_diff must be a finite number >= 0");
+  }
+  if (std::string p = CovarianceProblem(r.cov_estimated, r.estimated); !p.empty()) {
+    e.push_back(source + ": covariance.estimated " + p);
+  }
+  if (r.cov_predicted.size() > 0) {
+    if (std::string p = CovarianceProblem(r.cov_predicted, r.estimated); !p.empty()) {
+      e.push_back(source + ": covariance.predicted " + p);
+    }
+  }
+  for (const auto& res : r.residuals) {
+    if (!res.residual.allFinite() || !res.normalized.allFinite() || !std::isfinite(res.norm) ||
+        res.norm < 0.0) {
+      e.push_back(source + ": residuals: position '" + res.label +
+                  "' has a non-finite residual or a negative norm");
+      break;
+    }
+  }
+  if (!e.empty()) return InvalidInput(JoinLines(e));
+  return Status::Ok();
 }
 
 Expected<CalibrationResult> LoadResultFile(const std::string& path) {

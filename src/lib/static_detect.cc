@@ -523,8 +523,9 @@ ContinuousReadFn ContinuousCsvReader(const std::string& path) {
 }
 
 Expected<bool> CsvHasPositionColumn(const std::string& path) {
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  auto opened = OpenInputFile(path);
+  if (!opened.ok()) return opened.status();
+  FilePtr f = std::move(*opened);
   std::string line;
   bool first = true;
   for (int c = 0; (c = std::fgetc(f.get())) != EOF;) {
