@@ -156,10 +156,31 @@ Eigen::Vector3d PredictOutput(const Calibration& c, double tilt_deg,
 
 // The linear model of the paper: v = K f_b + V0, K = diag(scale) U.
 Eigen::Matrix3d KFromCalibration(const Calibration& c);
-// Exact inverse: scale_i = |K_i|, u_i = K_i / scale_i, angles by asin/atan2.
-// Fails (returns false) when a row of K is zero.
+// Exact inverse: scale_i = +-|K_i|, u_i = K_i / scale_i, angles by
+// asin/atan2. Sets bias, scale and mis only. Fails (returns false) when a row
+// of K is zero.
+//
+// Sign branch: (scale_i, u_i) and (-scale_i, -u_i) give the same row K_i, i.e.
+// (s, atan2 angle a, asin angle b) ~ (-s, a + pi, -b). The branch returned is
+// the one with the atan2 angle in (-pi/2, pi/2] (the input axis' own body
+// component of u_i positive): a reversed axis comes back as a negative scale
+// with small misalignments, never as +|s| with a misalignment near 180 deg.
 bool CalibrationFromK(const Eigen::Matrix3d& K, const Eigen::Vector3d& V0,
                       Calibration* c);
+
+// True when every axis of `c` is on CalibrationFromK's branch: the atan2
+// angles (mis_xy, mis_yx, mis_zx) in (-pi/2, pi/2] and the asin angles
+// (mis_xz, mis_yz, mis_zy) in [-pi/2, pi/2].
+bool OnCanonicalBranch(const Calibration& c);
+
+// Moves `c` onto that branch without changing K, bias, k2 or the table
+// (k2 is unchanged: p_i and scale_i flip together, k2_i p_i^2 does not), and
+// returns the diagonal of d(new parameters)/d(old) over kNumParams, so that a
+// covariance follows as D C D: per axis, scale_i and the asin angle change
+// sign when the axis flips (the asin angle also when it was beyond +-pi/2),
+// the atan2 angle only moves by a multiple of pi. All ones (and `c`
+// untouched) when `c` is already canonical.
+Eigen::Matrix<double, kNumParams, 1> CanonicalizeAxisSigns(Calibration* c);
 
 // Readings back to specific force in the body frame [g]: first order
 // a = K^-1 (v - V0), and exactly per axis when k2 != 0 (the root of the

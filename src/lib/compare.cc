@@ -84,7 +84,13 @@ std::string FormatDrift(const DriftReport& d, const CalibrationResult& r) {
     CalibrationResult tmp;
     tmp.calibration = r.calibration;
     tmp.nominal_scale = r.nominal_scale;
-    tmp.calibration.Set(p.id, p.change + (BlockOf(p.id) == Block::kScale ? r.nominal_scale : 0.0));
+    // A scale's change against the nominal with the axis' own sign (a
+    // reversed axis has a negative scale): its relative change in ppm.
+    const double nominal =
+        BlockOf(p.id) == Block::kScale
+            ? std::copysign(std::abs(r.nominal_scale), r.calibration.Get(p.id))
+            : 0.0;
+    tmp.calibration.Set(p.id, p.change + nominal);
     const PeopleValue pv = ToPeopleUnits(tmp, p.id);
     std::string flags;
     if (p.significant) flags += " >" + FormatDouble(d.z_threshold) + "sigma";

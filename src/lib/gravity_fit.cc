@@ -290,6 +290,25 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   solve(options.robust, &cal, &summary, &problem);
   if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE)
     return failed(summary);
+  // |f| is sign-blind: K and K Q (Q orthogonal, reflections included) fit
+  // alike, so the sign of an axis is part of the gauge, and the gauge's
+  // convention (the ellipsoid's Cholesky factor) has every scale positive. A
+  // reversed axis, a negative scale on a turntable, is reported positive here:
+  // said in the warning below. The solve moves only locally from the start;
+  // should it still end with a negative diagonal, move it back (K D, D =
+  // diag(+-1), the same |f|) and solve there so that the covariance is of
+  // the convention's parameters.
+  if (const Eigen::Matrix3d k = KFromCalibration(cal); (k.diagonal().array() < 0.0).any()) {
+    Eigen::Vector3d sign;
+    for (int i = 0; i < 3; ++i) sign[i] = k(i, i) < 0.0 ? -1.0 : 1.0;
+    Calibration moved = cal;
+    if (CalibrationFromK(k * sign.asDiagonal(), Eigen::Vector3d(cal.bias.data()), &moved)) {
+      cal = moved;
+      solve(options.robust, &cal, &summary, &problem);
+      if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE)
+        return failed(summary);
+    }
+  }
 
   CalibrationResult out;
   if (Status st = ceres_util::CovarianceOfFree(problem.get(), free, &cal, &out.cov_estimated);
@@ -350,7 +369,10 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
       std::string(options.gravity.unit == "m/s2" ? "9.80665 m/s^2"
                                                  : "g of the given local gravity") +
       " (local gravity " + FormatDouble(options.gravity.local) + " " + options.gravity.unit +
-      ", an input: it cannot be estimated)");
+      ", an input: it cannot be estimated); |f| cannot see the sign of an axis either, so every "
+      "scale is positive by this convention: an axis mounted reversed reads with a positive "
+      "scale (and, with one or three reversed, the instrument frame is mirrored); the magnitude "
+      "of the corrected readings is right either way");
   FinishFitDiagnostics("still interval", "the model or the noise model does not fit the data", &out);
   return out;
 }

@@ -105,12 +105,33 @@ Eigen::Matrix3d KFromCalibration(const Calibration& c) {
   return Eigen::Vector3d(c.scale[0], c.scale[1], c.scale[2]).asDiagonal() * u;
 }
 
+namespace {
+
+// Per axis i: the component of K_i (or u_i) that the atan2 angle takes as its
+// cosine (the axis' own body axis), and the one it takes as its sine.
+constexpr int kOwnComponent[3] = {0, 1, 2};
+constexpr int kAtan2SineComponent[3] = {1, 0, 0};
+// Index in Calibration::mis of axis i's atan2 and asin angles.
+constexpr int kAtan2Angle[3] = {0, 2, 4};  // xy, yx, zx
+constexpr int kAsinAngle[3] = {1, 3, 5};   // xz, yz, zy
+
+// +1 or -1: the sign of scale_i on the branch with the atan2 angle in
+// (-pi/2, pi/2]: the own component positive, or (when it is exactly zero)
+// the sine component positive (atan2(+, 0) = +pi/2 is in the range).
+double BranchSign(const Eigen::Vector3d& row, int i) {
+  const double own = row[kOwnComponent[i]];
+  if (own != 0.0) return own > 0.0 ? 1.0 : -1.0;
+  return row[kAtan2SineComponent[i]] < 0.0 ? -1.0 : 1.0;
+}
+
+}  // namespace
+
 bool CalibrationFromK(const Eigen::Matrix3d& K, const Eigen::Vector3d& V0,
                       Calibration* c) {
   for (int i = 0; i < 3; ++i) {
     const double s = K.row(i).norm();
     if (!(s > 0.0) || !std::isfinite(s)) return false;
-    c->scale[i] = s;
+    c->scale[i] = BranchSign(K.row(i).transpose(), i) * s;
     c->bias[i] = V0[i];
   }
   const Eigen::Vector3d ux = K.row(0).transpose() / c->scale[0];
@@ -124,6 +145,34 @@ bool CalibrationFromK(const Eigen::Matrix3d& K, const Eigen::Vector3d& V0,
   c->mis[4] = std::atan2(uz[0], uz[2]);                     // zx
   c->mis[5] = std::asin(std::clamp(uz[1], -1.0, 1.0));      // zy
   return true;
+}
+
+bool OnCanonicalBranch(const Calibration& c) {
+  for (int i = 0; i < 3; ++i) {
+    const double a = c.mis[kAtan2Angle[i]], b = c.mis[kAsinAngle[i]];
+    if (!(a > -kPi / 2 && a <= kPi / 2) || !(std::abs(b) <= kPi / 2)) return false;
+  }
+  return true;
+}
+
+Eigen::Matrix<double, kNumParams, 1> CanonicalizeAxisSigns(Calibration* c) {
+  Eigen::Matrix<double, kNumParams, 1> d = Eigen::Matrix<double, kNumParams, 1>::Ones();
+  if (OnCanonicalBranch(*c)) return d;
+  Calibration out = *c;
+  if (!CalibrationFromK(KFromCalibration(*c), Eigen::Vector3d(c->bias[0], c->bias[1], c->bias[2]),
+                        &out)) {
+    return d;  // a zero row: no direction to put on a branch
+  }
+  for (int i = 0; i < 3; ++i) {
+    // s' u(a', b') = s u(a, b): s' = sigma s, tan a' = tan a, sin b' = sigma sin b
+    // with cos b' >= 0, so db'/db = sigma sign(cos b).
+    const double sigma = (out.scale[i] > 0.0) == (c->scale[i] > 0.0) ? 1.0 : -1.0;
+    const double cos_b = std::cos(c->mis[kAsinAngle[i]]);
+    d[pid::kScaleX + i] = sigma;
+    d[ParamId(Block::kMis, kAsinAngle[i])] = cos_b < 0.0 ? -sigma : sigma;
+  }
+  *c = out;
+  return d;
 }
 
 Eigen::Vector3d CorrectReading(const Calibration& c, const Eigen::Vector3d& v) {

@@ -13,8 +13,12 @@ PeopleValue ToPeopleUnits(const CalibrationResult& r, int id) {
       const double sc = r.calibration.scale[IndexInBlock(id)];
       return {v / sc * 1e6, s / std::abs(sc) * 1e6, "ug"};
     }
-    case Block::kScale:
-      return {(v / r.nominal_scale - 1.0) * 1e6, s / std::abs(r.nominal_scale) * 1e6, "ppm"};
+    case Block::kScale: {
+      // Against the nominal with the axis' sign: a reversed axis (negative
+      // scale) reads as its deviation from -nominal, not as -2e6 ppm.
+      const double nominal = std::copysign(std::abs(r.nominal_scale), v);
+      return {(v / nominal - 1.0) * 1e6, s / std::abs(r.nominal_scale) * 1e6, "ppm"};
+    }
     case Block::kK2: {
       const double sc = r.calibration.scale[IndexInBlock(id)];
       return {v / sc * 1e6, s / std::abs(sc) * 1e6, "ug/g^2"};
