@@ -50,6 +50,8 @@ file(GLOB ABICAL_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.c
 add_executable(abical_cli ${ABICAL_CLI_SOURCES})
 set_target_properties(abical_cli PROPERTIES OUTPUT_NAME abical)
 target_link_libraries(abical_cli PRIVATE abical::abical)
+# main.cc silences glog (Ceres' logger) once; glog::glog comes with Ceres' config.
+target_link_libraries(abical_cli PRIVATE glog::glog)
 target_compile_options(abical_cli PRIVATE -Wall -Wextra)
 
 # Install with an exported config so that find_package(abical) works.

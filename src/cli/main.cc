@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include <glog/logging.h>
+
 #include "cli.h"
 
 namespace {
@@ -36,7 +38,25 @@ void PrintHelp(std::ostream& o) {
 
 }  // namespace
 
+namespace {
+
+// Ceres logs through glog: uninitialised, glog writes its warnings to stderr
+// as raw "W1215 12:00:00.000000 123 file.cc:42] ..." lines, and initialised
+// with its defaults it writes log files under /tmp. Everything a user must
+// know already comes back as a Status or a result warning, so glog is
+// initialised once here to log to stderr only at FATAL (a CHECK failure, a
+// programmer error) and to no files at all.
+void QuietSolverLogging(const char* argv0) {
+  FLAGS_logtostderr = true;  // no log files
+  FLAGS_minloglevel = google::GLOG_FATAL;
+  FLAGS_stderrthreshold = google::GLOG_FATAL;
+  google::InitGoogleLogging(argv0);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  QuietSolverLogging(argv[0]);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     PrintHelp(std::cerr);

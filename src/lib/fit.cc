@@ -205,16 +205,80 @@ Status HoldOrRefuse(const ObservabilityCheck& check, bool hold_unobservable,
   return Status::Ok();
 }
 
-Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& options) {
-  LinearFitOptions lo;
-  lo.noise = options.noise;
-  lo.outlier_threshold = options.robust.outlier_threshold;
-  lo.output_unit = options.output_unit;
-  lo.nominal_scale = options.nominal_scale;
-  lo.check_conditioning = false;  // the start only: conditioning is checked below
-  auto linear = FitLinear(data, lo);
-  if (!linear.ok()) return linear.status();
+namespace {
 
+// Output-unit scaling of the full fit. Ceres' solver, its covariance (a
+// relative rank tolerance over the unscaled Jacobian) and the fit's tolerances
+// see bias, scale and k2 in output units next to angles in rad: at 1e9
+// counts/g (or 1e-12 units/g) the Jacobian's columns differ by 1e9 and more,
+// and the covariance is refused as rank-deficient. The full fit therefore runs
+// on readings divided by `unit`, a power of two near the linear start's mean
+// |scale|: dividing by it is exact in binary floating point, so the mapping
+// back is exact too, and a sensor near 1 unit/g (unit 1) is not touched.
+// Bias, scale and k2 (v = bias + scale p + k2 p^2, p in g) are in output units
+// and scale by `unit`; angles and turntable errors do not; whitened residuals,
+// chi2 and the solver's costs are dimensionless.
+double NormalisingUnit(const Calibration& linear_start) {
+  const double mean_abs_scale = (std::abs(linear_start.scale[0]) + std::abs(linear_start.scale[1]) +
+                                 std::abs(linear_start.scale[2])) / 3.0;
+  if (!(mean_abs_scale > 0.0) || !std::isfinite(mean_abs_scale)) return 1.0;
+  return std::ldexp(1.0, static_cast<int>(std::lround(std::log2(mean_abs_scale))));
+}
+
+bool InOutputUnits(int id) {
+  const Block b = BlockOf(id);
+  return b == Block::kBias || b == Block::kScale || b == Block::kK2;
+}
+
+// Multiplies everything in output units by `f` (a power of two: exact).
+void ScaleCalibration(double f, Calibration* c) {
+  for (int id = 0; id < kNumParams; ++id)
+    if (InOutputUnits(id)) c->Set(id, c->Get(id) * f);
+}
+
+void ScaleCovariance(double f, const std::vector<int>& ids, Eigen::MatrixXd* cov) {
+  if (cov->rows() != static_cast<int>(ids.size())) return;
+  Eigen::VectorXd d(ids.size());
+  for (size_t i = 0; i < ids.size(); ++i) d[i] = InOutputUnits(ids[i]) ? f : 1.0;
+  *cov = d.asDiagonal() * *cov * d.asDiagonal();
+}
+
+void ScaleResult(double f, CalibrationResult* r) {
+  ScaleCalibration(f, &r->calibration);
+  ScaleCovariance(f, r->estimated, &r->cov_estimated);
+  ScaleCovariance(f, r->estimated, &r->cov_predicted);
+  r->K = KFromCalibration(r->calibration);
+  r->K_inv = r->K.inverse();
+  r->fit.rms *= f;
+  r->fit.noise_sigma *= f;
+  for (PositionResidual& p : r->residuals) p.residual *= f;
+}
+
+Dataset ScaledDataset(const Dataset& data, double f) {
+  Dataset out = data;
+  for (PositionData& p : out.positions) {
+    p.mean *= f;
+    p.stddev *= f;
+  }
+  return out;
+}
+
+FullFitOptions ScaledOptions(const FullFitOptions& options, double f) {
+  FullFitOptions out = options;
+  out.noise.sigma_floor *= f;
+  for (auto& [id, v] : out.held)
+    if (InOutputUnits(id)) v *= f;
+  return out;
+}
+
+// The full fit of `data` in units of `unit` output units (data, options and
+// the linear start already divided by it; `unit` only for messages), without
+// the conditioning warning and the final diagnostics, which FitFull adds in
+// output units.
+Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFitOptions& options,
+                                              const CalibrationResult& linear_start, double unit,
+                                              RankAnalysis* analysis) {
+  const CalibrationResult* linear = &linear_start;
   // The start: the linear solution, with the configured values for what it lacks.
   Calibration cal = linear->calibration;
   for (const auto& [id, v] : options.held) cal.Set(id, v);
@@ -242,7 +306,10 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
 
   ObservabilityCheck obs = CheckObservability(positions, cov, cal, requested);
   CalibrationResult out;
-  if (Status s = HoldOrRefuse(obs, options.hold_unobservable, options.held, cal, data.source, &out);
+  Calibration cal_in_output_units = cal;  // for the "held at" messages
+  ScaleCalibration(unit, &cal_in_output_units);
+  if (Status s = HoldOrRefuse(obs, options.hold_unobservable, options.held, cal_in_output_units,
+                              data.source, &out);
       !s.ok()) {
     return s;
   }
@@ -327,6 +394,11 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
     cov = again->cov;
     if (Status s = solve(options.robust.loss, &summary); !s.ok()) return s;
   }
+  // The linear start is on CalibrationFromK's branch (a reversed axis as a
+  // negative scale, small angles) and the solve moves only locally; should it
+  // still end beyond +-90 deg, move it back: same K, and the covariances
+  // below are evaluated at the moved point, so they are on the branch too.
+  CanonicalizeAxisSigns(&cal);
 
   // Covariance from the whitened Jacobian at the solution. A robust loss
   // enters through its weights rho'(|e_k|^2) (the normal equations of the
@@ -426,8 +498,38 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   out.fit.sigma_source = from_residuals ? "residuals" : "scatter";
 
   for (const auto& warning : DatasetWarnings(data)) out.warnings.push_back(warning);
-  if (std::string w = ConditioningWarning(obs.analysis, out); !w.empty()) out.warnings.push_back(w);
-  FinishFitDiagnostics("position", "the model or the noise model does not fit the data", &out);
+  *analysis = obs.analysis;
+  return out;
+}
+
+}  // namespace
+
+Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& options) {
+  LinearFitOptions lo;
+  lo.noise = options.noise;
+  lo.outlier_threshold = options.robust.outlier_threshold;
+  lo.output_unit = options.output_unit;
+  lo.nominal_scale = options.nominal_scale;
+  lo.check_conditioning = false;  // the start only: conditioning is checked below
+  auto linear = FitLinear(data, lo);
+  if (!linear.ok()) return linear.status();
+
+  const double unit = NormalisingUnit(linear->calibration);
+  RankAnalysis analysis;
+  Expected<CalibrationResult> out = [&]() -> Expected<CalibrationResult> {
+    if (unit == 1.0) return FitFullNormalised(data, options, *linear, unit, &analysis);
+    CalibrationResult start = *linear;
+    ScaleResult(1.0 / unit, &start);
+    auto r = FitFullNormalised(ScaledDataset(data, 1.0 / unit), ScaledOptions(options, 1.0 / unit),
+                               start, unit, &analysis);
+    if (r.ok()) ScaleResult(unit, &*r);
+    return r;
+  }();
+  if (!out.ok()) return out;
+  // In output units: the warning quotes sigmas. The rank analysis is of the
+  // column-normalised Jacobian, the same in any unit.
+  if (std::string w = ConditioningWarning(analysis, *out); !w.empty()) out->warnings.push_back(w);
+  FinishFitDiagnostics("position", "the model or the noise model does not fit the data", &*out);
   return out;
 }
 
