@@ -343,18 +343,32 @@ TEST(ScaleRange, K2ScalesLikeTheReadings) {
   }
 }
 
+// glog's prefix: severity, then MMDD (glog < 0.6) or YYYYMMDD (0.6, the
+// default log_year_in_prefix, e.g. "E20261215 21:06:29.611495 27927
+// covariance_impl.cc:772] ..."), and its notice before initialisation.
 bool HasGlogLine(const std::string& err) {
-  static const std::regex kGlog("^[IWEF][0-9]{4} ");
+  static const std::regex kGlog("^[IWEF]([0-9]{4}|[0-9]{8}) ");
   std::istringstream in(err);
   std::string line;
-  while (std::getline(in, line))
+  while (std::getline(in, line)) {
     if (std::regex_search(line, kGlog)) return true;
+    if (line.find("Logging before InitGoogleLogging") != std::string::npos) return true;
+  }
   return false;
+}
+
+TEST(GlogLines, ThePatternMatchesGlogsPrefixes) {
+  EXPECT_TRUE(HasGlogLine("E20261215 21:06:29.611495 27927 covariance_impl.cc:772] Error"));
+  EXPECT_TRUE(HasGlogLine("ok\nW1215 21:06:29.611495 27927 x.cc:1] w\n"));
+  EXPECT_TRUE(HasGlogLine("WARNING: Logging before InitGoogleLogging() is written to STDERR"));
+  EXPECT_FALSE(HasGlogLine("abical calibrate: dt.csv: Ceres could not compute the covariance"));
 }
 
 // Ceres' glog lines (raw "W1215 12:00:00.000 ... ]") never reach stderr.
 // The thermal fit at 1e9 counts/g is not normalised: Ceres' covariance
-// refuses it and logs its warnings through glog.
+// refuses it and logs an E line through glog (measured in-process without
+// glog initialised: "E20261215 ... covariance_impl.cc:772] Error: Covariance
+// matrix is near rank deficient ...").
 TEST(GlogLines, NoCommandPrintsARawGlogLine) {
   test::TempDir dir;
   ThermalTruth t;
@@ -374,6 +388,10 @@ TEST(GlogLines, NoCommandPrintsARawGlogLine) {
   const test::CliRun run = test::RunCli("calibrate '" + dir.File("c.yaml") + "' '" +
                                         dir.File("thermal.csv") + "' --thermal bias:1 -o '" +
                                         dir.File("r.yaml") + "'");
+  // The path that logs through glog is taken (should the thermal fit be
+  // normalised one day, this case needs another trigger).
+  EXPECT_NE(run.err.find("could not compute the thermal covariance"), std::string::npos)
+      << run.err;
   EXPECT_FALSE(HasGlogLine(run.err)) << run.err;
   EXPECT_FALSE(HasGlogLine(run.out)) << run.out;
   // And a rank-deficient design through every fitting path.
