@@ -24,7 +24,7 @@ noise:
 
 # What is estimated.
 model:
-  type: full                  # full (Ceres, MODEL.md's exact model) | linear (the paper's v = K f + V0);
+  type: full                  # full (Ceres, docs/model.md's exact model) | linear (the paper's v = K f + V0);
                               # with no turntable errors and no k2 the two give the same fit
   turntable: []               # turntable errors to estimate: tilt_zero, tilt_axis_level, rotary_nonorth
                               # (full model only; refused when the positions cannot separate them)
@@ -43,7 +43,7 @@ sensor:
   output_unit: mA             # V | mA | counts | g: the unit of vx, vy, vz
   nominal_scale: 1.25         # output units per g; ppm deviations of scale are against it
 
-# Acceptance limits per parameter (MODEL.md names, file units: mA, mA/g, rad).
+# Acceptance limits per parameter (docs/model.md names, file units: mA, mA/g, rad).
 # min/max: allowed range of the value; drift: allowed |change| between two
 # calibrations (0 = not checked).
 qa:

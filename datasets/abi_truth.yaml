@@ -1,5 +1,5 @@
 # The simulated quartz-flex ABI behind datasets/abi_eight.csv and
-# datasets/abi_twelve.csv (MODEL.md names; output in mA, angles in rad).
+# datasets/abi_twelve.csv (docs/model.md names; output in mA, angles in rad).
 # Parameters left out (k2_*, tilt_zero, tilt_axis_level, rotary_nonorth) are 0:
 # a linear sensor on an ideal table, so the paper's 12-parameter model is exact.
 bias_x: 4.1e-3                   # mA  (+3279 ug at 1.2504 mA/g)
