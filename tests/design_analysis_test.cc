@@ -98,7 +98,7 @@ TEST(DesignAnalysis, DEfficiencyFollowsTheLinearBound) {
 }
 
 TEST(DesignAnalysis, TiltZeroAliasesIntoTheScalesWithoutResidual) {
-  // MODEL.md: tilt_zero d adds d to theta, so at (theta1, psi) and
+  // docs/model.md: tilt_zero d adds d to theta, so at (theta1, psi) and
   // (theta1 + 180, psi) the horizontal components of f scale by (1 - tan(theta1) d)
   // and the vertical one by (1 + cot(theta1) d): exactly a scale error.
   const auto a = AnalyzeDesign(EightPositionScheme().positions, DesignModel{});
@@ -120,7 +120,7 @@ TEST(DesignAnalysis, TiltZeroAliasesIntoTheScalesWithoutResidual) {
 TEST(DesignAnalysis, RotaryNonorthAliasesIntoTheXYMisalignments) {
   // Ry(e)^T after the tilt gives f_x += e tan(theta1) f_y and
   // f_y -= e tan(theta1) f_x on both tilts: mis_xy = +e tan(theta1),
-  // mis_yx = -e tan(theta1) under MODEL.md's u_x, u_y.
+  // mis_yx = -e tan(theta1) under docs/model.md's u_x, u_y.
   const auto a = AnalyzeDesign(EightPositionScheme().positions, DesignModel{});
   ASSERT_TRUE(a.ok());
   const AliasColumn& c = AliasOf(*a, pid::kRotaryNonorth);

@@ -119,7 +119,7 @@ struct SeedStats {
   }
 };
 
-// The recovery claim of README's "Why the full model": run this test to
+// The recovery claim of docs/estimators.md's "Why the full model": run this test to
 // print the table.
 TEST(FullFitRecovery, TurntableErrorsOnTheGrid) {
   const Calibration truth = TruthWithTable();

@@ -1,7 +1,7 @@
 // The paper's comparison, reproduced on the bundled datasets: the eight- and
 // twelve-position methods agree on K^-1's diagonal and on the biases to
 // about 1e-5 relative and on the misalignments to within 2 arcsec, and both
-// are within 4 sigma of the truth. Prints the table of README's section
+// are within 4 sigma of the truth. Prints the table of docs/design.md's section
 // "The paper's comparison, reproduced".
 #include <gtest/gtest.h>
 
@@ -62,7 +62,7 @@ Fits Calibrate(const std::string& config, const std::string& data) {
   return run;
 }
 
-// README's table (people's units), printed by the agreement test.
+// docs/design.md's table (people's units), printed by the agreement test.
 void PrintTable(const Calibration& truth, const Fits& eight, const Fits& twelve) {
   std::printf("| parameter | truth | eight ± 1σ | twelve ± 1σ |\n|---|---|---|---|\n");
   CalibrationResult truth_result = eight.linear;

@@ -1,7 +1,7 @@
 // Using a calibration: readings back to specific force, inclination and
 // gravity toolface, each with its 1 sigma.
 //
-// Frame (MODEL.md's body frame): zb is the tool axis (the rotary axis of the
+// Frame (docs/model.md's body frame): zb is the tool axis (the rotary axis of the
 // calibration table, about which the tool turns), xb and yb span its cross
 // section. With f = CorrectReading(v) the specific force in g and g = -f the
 // gravity direction (g_z = +1 with the tool pointing straight down):

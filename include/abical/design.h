@@ -38,7 +38,7 @@ std::vector<TiltSweepRow> SweepEightTilt(double from_deg, double to_deg, double 
 double OptimalEightTiltDeg();
 
 // ---------------------------------------------------------------------------
-// Analysis of a design under the full model of MODEL.md, linearised at the
+// Analysis of a design under the full model of docs/model.md, linearised at the
 // nominal sensor (scale = nominal_scale, everything else 0).
 //
 //   M = sum_k J_k^T Sigma_k^-1 J_k      over the free parameters (file units)
@@ -133,7 +133,7 @@ Expected<DesignAnalysis> AnalyzeDesign(const std::vector<Position>& positions,
 
 // For people and for files.
 std::string FormatDesignAnalysis(const DesignAnalysis& a, const DesignModel& model);
-// YAML lines (indented by `indent` spaces) with the keys of README's
+// YAML lines (indented by `indent` spaces) with the keys of docs/design.md's
 // "Design analysis" section: rank, condition_number, d_efficiency, ...
 std::string DesignAnalysisYaml(const DesignAnalysis& a, const DesignModel& model, int indent);
 

@@ -1,4 +1,4 @@
-// The full nonlinear calibration (MODEL.md's exact model) with Ceres.
+// The full nonlinear calibration (docs/model.md's exact model) with Ceres.
 //
 // Residual of position k (3 rows), whitened by the observation noise:
 //   r_k = L_k^-1 (v_model(theta_k, psi_k; params) - vbar_k),  Sigma_k = L_k L_k^T

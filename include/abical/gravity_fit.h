@@ -3,7 +3,7 @@
 // gravity is known, not its direction.
 //
 // Per still interval k (mean output vbar_k), with the triad model of
-// MODEL.md inverted (k2 = 0):
+// docs/model.md inverted (k2 = 0):
 //   f_k = K^-1 (vbar_k - bias),  K = diag(scale) U(mis)          [g]
 //   r_k = (|f_k| - g_local) / sigma_k,
 //   sigma_k^2 = n_k^T K^-1 Sigma_k K^-T n_k,  n_k = f_k / |f_k|,

@@ -1,6 +1,6 @@
 // The paper's estimator: per axis i, weighted linear least squares of
 //   v_ki = K_i . f_k + V0_i      over the positions k,
-// with f_k the ideal table's specific force (MODEL.md), then the exact
+// with f_k the ideal table's specific force (docs/model.md), then the exact
 // parameters from K (scale_i = |K_i|, angles from u_i = K_i / scale_i) and
 // their covariance through the Jacobian of that conversion.
 #ifndef ABICAL_LINEAR_FIT_H_

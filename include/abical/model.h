@@ -1,4 +1,4 @@
-// The measurement model of MODEL.md, written once.
+// The measurement model of docs/model.md, written once.
 //
 // Turntable:  f_b = Rz(psi)^T Ry(rotary_nonorth)^T Rx(theta + tilt_zero)^T
 //                   Rz(tilt_axis_level)^T (0, 1, 0)^T            [g]
@@ -29,7 +29,7 @@ constexpr int BlockSize(Block b) {
   return b == Block::kMis ? 6 : 3;
 }
 
-// Every parameter of MODEL.md in its canonical order (the order of result
+// Every parameter of docs/model.md in its canonical order (the order of result
 // files and covariance matrices).
 constexpr int kNumParams = 18;
 constexpr int kNumTriadLinear = 12;  // bias, scale, mis: the paper's 12

@@ -24,7 +24,7 @@ struct Scheme {
 
 // The paper's scheme: (t1, psi) and (t1 + 180, psi), psi = 0, 90, 180, 270.
 Scheme EightPositionScheme(double tilt1_deg = kOptimalTiltDeg);
-// The classical 12-position tumble of MODEL.md.
+// The classical 12-position tumble of docs/model.md.
 Scheme TwelvePositionScheme();
 
 // A scheme YAML:

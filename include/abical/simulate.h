@@ -21,7 +21,7 @@ struct SimulationOptions {
   double sample_rate_hz = 100.0;    // for the time_s column
 };
 
-// A truth file: a flat map of MODEL.md names to values (angles in rad); a
+// A truth file: a flat map of docs/model.md names to values (angles in rad); a
 // name left out is 0, a scale left out is 1.
 Expected<Calibration> ParseTruthYaml(const std::string& text, const std::string& source);
 Expected<Calibration> LoadTruthFile(const std::string& path);

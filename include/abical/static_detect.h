@@ -15,7 +15,7 @@
 //
 // Matching is in order, one interval per scheme position. The order check
 // compares each interval's mean output direction with the ideal specific
-// force of its position (MODEL.md): it assumes positive scales and biases and
+// force of its position (docs/model.md): it assumes positive scales and biases and
 // misalignments small against the scale, as for any triad worth calibrating.
 #ifndef ABICAL_STATIC_DETECT_H_
 #define ABICAL_STATIC_DETECT_H_

@@ -4,7 +4,7 @@
 // dwell) is predicted by model.h's PredictOutput with every triad parameter
 // evaluated at T_k (thermal_model.h):
 //   r_k = L_k^-1 (v_model(theta_k, psi_k; p(T_k), table) - vbar_k)
-// The unknowns are the order-0 parameters (MODEL.md names, at T_ref), the
+// The unknowns are the order-0 parameters (docs/model.md names, at T_ref), the
 // turntable errors (constant) and the coefficients p_tk. Covariance by
 // ceres::Covariance, predicted covariance from the information matrix, as
 // for the isothermal fit (fit.h).

@@ -3,7 +3,7 @@
 //   p(T) = p_0 + sum_{k=1..n_g} p_tk * dT^k,   dT = T - T_ref   [degC]
 //
 // for every triad parameter p of group g (bias, scale, mis, k2), with n_g in
-// 0..3 the group's order. p_0 keeps its MODEL.md name (bias_x, mis_xy, ...);
+// 0..3 the group's order. p_0 keeps its docs/model.md name (bias_x, mis_xy, ...);
 // p_tk is named "<p_0's name>_t<k>" (bias_x_t1, scale_y_t2, mis_zx_t1) and is
 // in p_0's unit per degC^k. Turntable errors do not depend on temperature.
 // The evaluated parameters go through model.h's PredictOutput unchanged.
@@ -105,7 +105,7 @@ struct ThermalCalibration {
 // joint covariance.
 std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<int>& estimated);
 
-// A truth for thermal simulation: MODEL.md names, thermal names and t_ref_c
+// A truth for thermal simulation: docs/model.md names, thermal names and t_ref_c
 // (default 25) in one flat YAML map.
 struct ThermalTruth {
   Calibration base;       // p_0
