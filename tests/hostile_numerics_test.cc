@@ -194,7 +194,9 @@ TEST(ReversedAxis, SummaryAndCompareShowTheNegativeScale) {
   mis >> name >> rad;
   EXPECT_LT(std::abs(rad), kSmallAngle) << mis_yx;
 
-  const DriftReport drift = CompareResults(*a, *b, DriftOptions{});
+  auto compared = CompareResults(*a, *b, DriftOptions{});
+  ASSERT_TRUE(compared.ok()) << compared.status().message();
+  const DriftReport& drift = *compared;
   double change_y = 0.0;
   for (const ParamDrift& pd : drift.params) {
     EXPECT_LT(std::abs(pd.z), 2.0 * kWithinSigmas) << ParamName(pd.id);  // same truth
