@@ -19,7 +19,9 @@
 #ifndef ABICAL_APPLY_H_
 #define ABICAL_APPLY_H_
 
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -58,6 +60,12 @@ struct ApplyOptions {
 //   inclination_deg,inclination_sigma_deg,toolface_deg,toolface_sigma_deg
 Expected<std::string> ApplyCalibrationCsv(const CalibrationResult& r, const std::string& csv_path,
                                           const ApplyOptions& options);
+// The same text streamed: each row is written to `sink` (in pieces of about
+// 1 MiB) as it is read, so memory does not grow with the file. On an error
+// part of the text may already have gone to `sink`.
+Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_path,
+                             const ApplyOptions& options,
+                             const std::function<void(std::string_view)>& sink);
 
 }  // namespace abical
 

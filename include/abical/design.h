@@ -32,6 +32,10 @@ struct TiltSweepRow {
   double det12;       // |M| of the eight scheme at this theta1
   double d_efficiency;
 };
+// Finite, FROM <= TO within +-limits::kMaxSweepAbsDeg, STEP > 0, at most
+// limits::kMaxSweepPoints rows; the message names FROM, TO or STEP.
+Status CheckTiltSweep(double from_deg, double to_deg, double step_deg);
+// The rows from FROM to TO; none when CheckTiltSweep refuses the sweep.
 std::vector<TiltSweepRow> SweepEightTilt(double from_deg, double to_deg, double step_deg);
 // The theta1 in [0, 90] maximising |M| of the eight scheme, by golden-section
 // search to 1e-10 deg.

@@ -49,8 +49,15 @@ struct DesignSearchOptions {
   uint64_t seed = 1;            // the same seed gives the same design
   bool refine = true;           // continuous refinement after the exchange
 
+  // Also the sizes (limits.h): positions, candidates, starts, ranges.
   Status Validate() const;
 };
+
+// How many grid candidates the search would build (tilt x rotary values at
+// grid_step_deg over the ranges; tilt only for the eight structure); inf for
+// a step that is not a positive number. Validate refuses more than
+// limits::kMaxDesignCandidates.
+double DesignCandidateCount(const DesignSearchOptions& options);
 
 struct DesignSearchResult {
   Scheme scheme;

@@ -23,6 +23,13 @@ Status WriteFileAtomicStreamed(const std::string& path,
                                const std::function<void(const std::function<void(std::string_view)>&)>& produce,
                                const std::vector<std::string>& inputs = {});
 
+// The same for a producer that can fail part way (a bad input row): on an
+// error status the temporary file is removed, nothing appears at `path`, and
+// the status is returned.
+Status WriteFileAtomicChecked(const std::string& path,
+                              const std::function<Status(const std::function<void(std::string_view)>&)>& produce,
+                              const std::vector<std::string>& inputs = {});
+
 // True when two paths name the same existing file (or the same spelling).
 bool SamePath(const std::string& a, const std::string& b);
 

@@ -3,7 +3,9 @@
 #define ABICAL_SIMULATE_H_
 
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "abical/dataset.h"
@@ -27,7 +29,12 @@ Expected<Calibration> ParseTruthYaml(const std::string& text, const std::string&
 Expected<Calibration> LoadTruthFile(const std::string& path);
 std::string TruthToYaml(const Calibration& truth);
 
-// The CSV text (position,tilt_deg,rotary_deg,time_s,vx,vy,vz).
+// The CSV text (position,tilt_deg,rotary_deg,time_s,vx,vy,vz), given to
+// `sink` in consecutive pieces of about 1 MiB (constant memory for any run).
+void SimulateCsvTo(const Calibration& truth, const Scheme& scheme,
+                   const SimulationOptions& options,
+                   const std::function<void(std::string_view)>& sink);
+// The same text whole (tests).
 std::string SimulateCsv(const Calibration& truth, const Scheme& scheme,
                         const SimulationOptions& options);
 

@@ -47,6 +47,10 @@ struct SimulatedDwell {
 std::vector<SimulatedDwell> SimulateContinuous(const Calibration& truth, const Scheme& scheme,
                                                const ContinuousSimulationOptions& options,
                                                const std::function<void(std::string_view)>& sink);
+// An upper bound on the rows SimulateContinuous writes (its duration times
+// the sample rate; inf when that overflows): what a caller checks against
+// limits::kMaxSimulatedRows before writing.
+double ContinuousLogRows(const Scheme& scheme, const ContinuousSimulationOptions& options);
 // The whole text (tests).
 std::string SimulateContinuousCsv(const Calibration& truth, const Scheme& scheme,
                                   const ContinuousSimulationOptions& options,

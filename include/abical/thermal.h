@@ -15,6 +15,8 @@
 #ifndef ABICAL_THERMAL_H_
 #define ABICAL_THERMAL_H_
 
+#include <functional>
+#include <string_view>
 #include <vector>
 
 #include "abical/config.h"
@@ -57,6 +59,10 @@ CalibrationResult AtTemperature(const CalibrationResult& r, double temp_c);
 // with the parameters at that temperature; the CSV has a temp_c column and
 // positions labelled "<temp>C_<n>". Each sample's temperature is the
 // plateau's plus `temp_noise_c` white noise (0: exact).
+// The text goes to `sink` in pieces of about 1 MiB (constant memory).
+void SimulateThermalCsvTo(const ThermalTruth& truth, const Scheme& scheme,
+                          const std::vector<double>& temps_c, const SimulationOptions& options,
+                          double temp_noise_c, const std::function<void(std::string_view)>& sink);
 std::string SimulateThermalCsv(const ThermalTruth& truth, const Scheme& scheme,
                                const std::vector<double>& temps_c,
                                const SimulationOptions& options, double temp_noise_c = 0.0);

@@ -54,9 +54,13 @@ int RunApply(const std::vector<std::string>& args) {
   }
   auto result = LoadResultFile(result_path);
   if (!result.ok()) return Fail("apply", result.status());
-  auto text = ApplyCalibrationCsv(*result, data_path, o);
-  if (!text.ok()) return Fail("apply", text.status());
-  Status s = WriteFileAtomic(out_path, *text, {result_path, data_path});
+  // Streamed: read a row, write a row (a failed row leaves no output).
+  Status s = WriteFileAtomicChecked(
+      out_path,
+      [&](const std::function<void(std::string_view)>& sink) {
+        return ApplyCalibrationCsvTo(*result, data_path, o, sink);
+      },
+      {result_path, data_path});
   if (!s.ok()) return Fail("apply", s);
   std::cerr << "corrected readings written to " << out_path << "\n";
   return 0;

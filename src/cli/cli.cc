@@ -56,14 +56,75 @@ Expected<double> Flags::GetDouble(const std::string& name, double fallback) cons
   return v;
 }
 
-Expected<long> Flags::GetInt(const std::string& name, long fallback) const {
+namespace {
+
+// The integer written in `s`: digits (with an optional sign), or a number in
+// any from_chars form (1e6) that is a whole number. Sets *out_of_range for a
+// whole number beyond long long.
+bool ParseWhole(const std::string& s, long long* v, bool* out_of_range) {
+  *out_of_range = false;
+  const char* b = s.data();
+  const char* e = s.data() + s.size();
+  if (b != e && *b == '+') ++b;
+  auto r = std::from_chars(b, e, *v);
+  if (r.ptr == e && b != e) {
+    if (r.ec == std::errc()) return true;
+    if (r.ec == std::errc::result_out_of_range) {
+      *out_of_range = true;
+      return true;
+    }
+  }
+  double d = 0.0;
+  auto rd = std::from_chars(b, e, d);
+  if (b == e || rd.ptr != e) return false;
+  if (rd.ec == std::errc::result_out_of_range) {  // 1e999: whole, and too big
+    *out_of_range = true;
+    return true;
+  }
+  if (rd.ec != std::errc() || !std::isfinite(d) || d != std::floor(d)) return false;
+  if (std::abs(d) >= 9.2e18) {
+    *out_of_range = true;
+    return true;
+  }
+  *v = static_cast<long long>(d);
+  return true;
+}
+
+}  // namespace
+
+Expected<int> Flags::GetCount(const std::string& name, int fallback, int min, int max) const {
   auto it = values_.find(name);
   if (it == values_.end()) return fallback;
-  long v = 0;
   const std::string& s = it->second;
-  auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) {
+  long long v = 0;
+  bool out_of_range = false;
+  if (!ParseWhole(s, &v, &out_of_range)) {
     return InvalidInput("flag '" + name + "': expected an integer, found '" + s + "'");
+  }
+  if (out_of_range || v < min || v > max) {
+    return InvalidInput("flag '" + name + "': " + s + " is out of range (" + std::to_string(min) +
+                        ".." + std::to_string(max) + ")");
+  }
+  return static_cast<int>(v);
+}
+
+Expected<uint64_t> Flags::GetSeed(const std::string& name, uint64_t fallback) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  const std::string& s = it->second;
+  uint64_t v = 0;
+  const bool negative = !s.empty() && s[0] == '-';
+  auto r = std::from_chars(s.data() + negative, s.data() + s.size(), v);
+  if (negative && r.ptr == s.data() + s.size() && r.ptr != s.data() + 1) {
+    r.ec = std::errc::result_out_of_range;  // -5: a whole number, below 0
+  }
+  if (s.size() <= size_t{negative} || r.ptr != s.data() + s.size() ||
+      (r.ec != std::errc() && r.ec != std::errc::result_out_of_range)) {
+    return InvalidInput("flag '" + name + "': expected an integer, found '" + s + "'");
+  }
+  if (r.ec == std::errc::result_out_of_range) {
+    return InvalidInput("flag '" + name + "': " + s +
+                        " is out of range (0..18446744073709551615)");
   }
   return v;
 }

@@ -3,6 +3,7 @@
 #ifndef ABICAL_CLI_CLI_H_
 #define ABICAL_CLI_CLI_H_
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -26,7 +27,12 @@ class Flags {
   bool Has(const std::string& name) const { return values_.count(name) > 0; }
   std::string Get(const std::string& name, const std::string& fallback = "") const;
   Expected<double> GetDouble(const std::string& name, double fallback) const;
-  Expected<long> GetInt(const std::string& name, long fallback) const;
+  // A count in the type it is used in: an integer (also written as 1e6) in
+  // [min, max], else "flag '--samples': 4294967297 is out of range (1..N)".
+  // There is no unchecked integer accessor: every count flag has its limits.
+  Expected<int> GetCount(const std::string& name, int fallback, int min, int max) const;
+  // A random seed: an integer in [0, 2^64 - 1].
+  Expected<uint64_t> GetSeed(const std::string& name, uint64_t fallback) const;
   const std::vector<std::string>& positional() const { return positional_; }
 
  private:

@@ -9,6 +9,7 @@
 #include "abical/design.h"
 #include "abical/design_optimize.h"
 #include "abical/io_util.h"
+#include "abical/limits.h"
 #include "abical/scheme.h"
 #include "cli.h"
 
@@ -67,6 +68,12 @@ Expected<AngleRange> ParseAngleRange(const std::string& flag, const std::string&
   } catch (const std::exception&) {
     return InvalidInput(flag + ": expected FROM:TO in degrees, found '" + s + "'");
   }
+  if (!std::isfinite(r.from_deg) || !std::isfinite(r.to_deg) ||
+      std::abs(r.from_deg) > limits::kMaxSweepAbsDeg ||
+      std::abs(r.to_deg) > limits::kMaxSweepAbsDeg) {
+    return InvalidInput(flag + ": FROM and TO must be finite and within +-" +
+                        FormatDouble(limits::kMaxSweepAbsDeg) + " deg, found '" + s + "'");
+  }
   if (!(r.to_deg >= r.from_deg)) return InvalidInput(flag + ": expected FROM <= TO");
   return r;
 }
@@ -87,12 +94,13 @@ Expected<DesignModel> ModelFromFlags(const Flags& f, const Config& c) {
   }
   m.nonlinearity = c.model.nonlinearity || f.Has("--nonlinearity");
   auto sigma = f.GetDouble("--sigma", c.noise.sigma);
-  auto samples = f.GetInt("--samples", c.plan.samples_per_position);
+  auto samples = f.GetCount("--samples", c.plan.samples_per_position, 1,
+                            limits::kMaxSamplesPerPosition);
   auto angle = f.GetDouble("--angle-sigma-arcsec", c.noise.angle_sigma_arcsec);
   for (const Status* s : {&sigma.status(), &samples.status(), &angle.status()})
     if (!s->ok()) return *s;
   m.sigma = *sigma;
-  m.samples = static_cast<int>(*samples);
+  m.samples = *samples;
   m.angle_sigma_arcsec = *angle;
   m.nominal_scale = c.sensor.nominal_scale;
   Status v = m.Validate();
@@ -126,16 +134,21 @@ Expected<DesignSearchOptions> SearchFromFlags(const Flags& f) {
     o.rotary = *r;
   }
   auto step = f.GetDouble("--grid-step", o.grid_step_deg);
-  auto starts = f.GetInt("--starts", o.starts);
-  auto seed = f.GetInt("--seed", 1);
-  auto n = f.GetInt("--positions", o.num_positions);
+  auto starts = f.GetCount("--starts", o.starts, 1, limits::kMaxDesignStarts);
+  auto seed = f.GetSeed("--seed", 1);
+  auto n = f.GetCount("--positions", o.num_positions, 1, limits::kMaxDesignPositions);
   for (const Status* s : {&step.status(), &starts.status(), &seed.status(), &n.status()})
     if (!s->ok()) return *s;
-  if (*seed < 0) return InvalidInput("--seed must be >= 0");
   o.grid_step_deg = *step;
-  o.starts = static_cast<int>(*starts);
-  o.seed = static_cast<uint64_t>(*seed);
-  o.num_positions = static_cast<int>(*n);
+  o.starts = *starts;
+  o.seed = *seed;
+  o.num_positions = *n;
+  if (*step > 0.0 && *step <= 360.0 && DesignCandidateCount(o) > limits::kMaxDesignCandidates) {
+    return InvalidInput("flag '--grid-step': " + f.Get("--grid-step", FormatDouble(*step)) +
+                        " deg gives " + FormatDouble(DesignCandidateCount(o)) +
+                        " candidates over the tilt and rotary ranges; the limit is " +
+                        std::to_string(limits::kMaxDesignCandidates));
+  }
   Status v = o.Validate();
   if (!v.ok()) return v;
   return o;
@@ -170,10 +183,10 @@ int RunOptimize(const Flags& f, const Config& c, const std::vector<std::string>&
       search->structure == DesignStructure::kFree) {
     return UsageError("design", "--optimize needs --positions N (or --smallest)", kUsage);
   }
-  auto max_n = f.GetInt("--max-positions", 24);
+  auto max_n = f.GetCount("--max-positions", 24, 1, limits::kMaxDesignPositions);
   if (!max_n.ok()) return UsageError("design", max_n.status().message(), kUsage);
   auto found = f.Has("--smallest")
-                   ? SmallestObservableDesign(*model, *search, static_cast<int>(*max_n))
+                   ? SmallestObservableDesign(*model, *search, *max_n)
                    : OptimizeDesign(*model, *search);
   if (!found.ok()) return Fail("design", found.status());
   auto a = AnalyzeDesign(found->scheme.positions, *model, found->log_det);
@@ -223,9 +236,14 @@ int RunAnalysis(const Flags& f, const Config& c, const Scheme& scheme,
     // No closed form: the reference is the best design the optimiser finds.
     auto search = SearchFromFlags(f);
     if (!search.ok()) return Fail("design", search.status());
-    search->num_positions = static_cast<int>(scheme.positions.size());
     search->structure = DesignStructure::kFree;
-    auto best = OptimizeDesign(*model, *search);
+    Expected<DesignSearchResult> best = InvalidInput(
+        std::to_string(scheme.positions.size()) + " positions are more than the optimiser's " +
+        "limit of " + std::to_string(limits::kMaxDesignPositions));
+    if (scheme.positions.size() <= static_cast<size_t>(limits::kMaxDesignPositions)) {
+      search->num_positions = static_cast<int>(scheme.positions.size());
+      best = OptimizeDesign(*model, *search);
+    }
     if (best.ok()) {
       reference = best->log_det;
     } else {
@@ -257,6 +275,9 @@ Expected<std::vector<double>> ParseRange(const std::string& s) {
   }
   if (v.size() != 3 || !(v[2] > 0) || v[1] < v[0]) {
     return InvalidInput("--sweep-tilt: expected FROM:TO:STEP with FROM <= TO and STEP > 0");
+  }
+  if (Status bad = CheckTiltSweep(v[0], v[1], v[2]); !bad.ok()) {
+    return InvalidInput("--sweep-tilt '" + s + "': " + bad.message());
   }
   return v;
 }

@@ -6,6 +6,7 @@
 
 #include "abical/config.h"
 #include "abical/io_util.h"
+#include "abical/limits.h"
 #include "abical/montecarlo.h"
 #include "abical/simulate.h"
 #include "cli.h"
@@ -44,14 +45,12 @@ int RunMonteCarlo(const std::vector<std::string>& args) {
     return UsageError("montecarlo", "expected CONFIG.yaml and TRUTH.yaml", kUsage);
   }
   if (!flags->Has("--trials")) return UsageError("montecarlo", "--trials is required", kUsage);
-  auto trials = flags->GetInt("--trials", 0);
-  auto seed = flags->GetInt("--seed", 1);
-  auto threads = flags->GetInt("--threads", 0);
+  auto trials = flags->GetCount("--trials", 0, 2, limits::kMaxTrials);
+  auto seed = flags->GetSeed("--seed", 1);
+  auto threads = flags->GetCount("--threads", 0, 0, limits::kMaxThreads);
   for (const Status* s : {&trials.status(), &seed.status(), &threads.status()}) {
     if (!s->ok()) return UsageError("montecarlo", s->message(), kUsage);
   }
-  if (*trials < 2) return UsageError("montecarlo", "--trials must be >= 2", kUsage);
-  if (*threads < 0) return UsageError("montecarlo", "--threads must be >= 0", kUsage);
   const std::string config_path = flags->positional()[0];
   const std::string truth_path = flags->positional()[1];
   const std::string out_path = flags->Get("-o");
@@ -65,9 +64,9 @@ int RunMonteCarlo(const std::vector<std::string>& args) {
   if (!truth.ok()) return Fail("montecarlo", truth.status());
 
   MonteCarloOptions o;
-  o.trials = static_cast<int>(*trials);
-  o.seed = static_cast<uint64_t>(*seed);
-  o.threads = static_cast<int>(*threads);
+  o.trials = *trials;
+  o.seed = *seed;
+  o.threads = *threads;
   const bool tty = isatty(STDERR_FILENO) != 0;
   if (tty) {
     o.progress = [](int done, int total) {

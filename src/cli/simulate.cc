@@ -1,11 +1,13 @@
 // abical simulate --truth TRUTH.yaml [--scheme ...] --samples N --sigma S --seed K -o DATA.csv
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
 
 #include "abical/config.h"
 #include "abical/io_util.h"
+#include "abical/limits.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
@@ -77,6 +79,11 @@ int RunSimulate(const std::vector<std::string>& args) {
       if (item.empty() || *end != '\0' || !std::isfinite(t)) {
         return UsageError("simulate", "--temps: '" + item + "' is not a temperature in degC", kUsage);
       }
+      if (temps.size() == static_cast<size_t>(limits::kMaxTemperaturePlateaus)) {
+        return UsageError("simulate", "--temps: more than " +
+                                          std::to_string(limits::kMaxTemperaturePlateaus) +
+                                          " temperatures (the limit)", kUsage);
+      }
       temps.push_back(t);
     }
     if (temps.empty()) return UsageError("simulate", "--temps: no temperatures", kUsage);
@@ -95,16 +102,16 @@ int RunSimulate(const std::vector<std::string>& args) {
     if (!truth.ok()) return Fail("simulate", truth.status());
   }
   auto tilt = flags->GetDouble("--tilt", c.plan.tilt_deg);
-  auto samples = flags->GetInt("--samples", c.plan.samples_per_position);
+  auto samples = flags->GetCount("--samples", c.plan.samples_per_position, 1,
+                                 limits::kMaxSamplesPerPosition);
   auto sigma = flags->GetDouble("--sigma", c.noise.sigma);
   auto angle = flags->GetDouble("--angle-sigma-arcsec", c.noise.angle_sigma_arcsec);
-  auto seed = flags->GetInt("--seed", 1);
+  auto seed = flags->GetSeed("--seed", 1);
   auto rate = flags->GetDouble("--rate", 100.0);
   for (const Status* s : {&tilt.status(), &samples.status(), &sigma.status(), &angle.status(),
                           &seed.status(), &rate.status()}) {
     if (!s->ok()) return UsageError("simulate", s->message(), kUsage);
   }
-  if (*samples < 1) return UsageError("simulate", "--samples must be >= 1", kUsage);
   if (*sigma < 0 || *angle < 0) return UsageError("simulate", "sigmas must be >= 0", kUsage);
   if (!(*rate > 0)) return UsageError("simulate", "--rate must be > 0", kUsage);
   auto scheme = ResolveScheme(flags->Get("--scheme", c.plan.scheme), *tilt);
@@ -114,10 +121,10 @@ int RunSimulate(const std::vector<std::string>& args) {
     return Fail("simulate", enough);
   }
   SimulationOptions o;
-  o.samples_per_position = static_cast<int>(*samples);
+  o.samples_per_position = *samples;
   o.sigma = *sigma;
   o.angle_sigma_arcsec = *angle;
-  o.seed = static_cast<uint64_t>(*seed);
+  o.seed = *seed;
   o.sample_rate_hz = *rate;
   std::vector<std::string> inputs = {flags->Get("--truth")};
   if (!flags->positional().empty()) inputs.push_back(flags->positional()[0]);
@@ -150,16 +157,42 @@ int RunSimulate(const std::vector<std::string>& args) {
                                                                 "refusing to overwrite it"));
       }
     }
+    if (const double rows = ContinuousLogRows(*scheme, co); !(rows <= limits::kMaxSimulatedRows)) {
+      char b[96];
+      std::snprintf(b, sizeof(b), "%.3g", rows);
+      return Fail("simulate",
+                  InvalidInput("--continuous: the log would have about " + std::string(b) +
+                               " rows (--dwell x positions x --rate); the limit is " +
+                               FormatDouble(limits::kMaxSimulatedRows)));
+    }
     Status s = WriteContinuousCsv(flags->Get("-o"), *truth, *scheme, co);
     if (!s.ok()) return Fail("simulate", s);
     std::cerr << "simulated a continuous log of " << scheme->positions.size()
               << " positions into " << flags->Get("-o") << "\n";
     return 0;
   }
-  const std::string csv = temps.empty()
-                              ? SimulateCsv(*truth, *scheme, o)
-                              : SimulateThermalCsv(*thermal_truth, *scheme, temps, o, *temp_noise);
-  Status s = WriteFileAtomic(flags->Get("-o"), csv, inputs);
+  const double rows = static_cast<double>(scheme->positions.size()) *
+                      static_cast<double>(std::max<size_t>(1, temps.size())) * o.samples_per_position;
+  if (rows > limits::kMaxSimulatedRows) {
+    return Fail("simulate", InvalidInput(
+                                "--samples " + std::to_string(o.samples_per_position) + " x " +
+                                std::to_string(scheme->positions.size()) + " positions" +
+                                (temps.empty() ? "" : " x " + std::to_string(temps.size()) +
+                                                          " temperatures") +
+                                " is " + FormatDouble(rows) + " rows; the limit is " +
+                                FormatDouble(limits::kMaxSimulatedRows)));
+  }
+  // Streamed: the rows go to the temporary file as they are made.
+  Status s = WriteFileAtomicStreamed(
+      flags->Get("-o"),
+      [&](const std::function<void(std::string_view)>& sink) {
+        if (temps.empty()) {
+          SimulateCsvTo(*truth, *scheme, o, sink);
+        } else {
+          SimulateThermalCsvTo(*thermal_truth, *scheme, temps, o, *temp_noise, sink);
+        }
+      },
+      inputs);
   if (!s.ok()) return Fail("simulate", s);
   std::cerr << "simulated " << scheme->positions.size() * std::max<size_t>(1, temps.size())
             << " positions x " << o.samples_per_position

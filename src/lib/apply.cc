@@ -97,8 +97,9 @@ AppliedReading ApplyCalibration(const CalibrationResult& r, const Eigen::Vector3
   return out;
 }
 
-Expected<std::string> ApplyCalibrationCsv(const CalibrationResult& r, const std::string& csv_path,
-                                          const ApplyOptions& options) {
+Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_path,
+                             const ApplyOptions& options,
+                             const std::function<void(std::string_view)>& sink) {
   Eigen::Vector3d sigma = options.row_sigma;
   for (int i = 0; i < 3; ++i) {
     if (sigma[i] < 0.0) sigma[i] = r.fit.noise_sigma[i];
@@ -113,7 +114,10 @@ Expected<std::string> ApplyCalibrationCsv(const CalibrationResult& r, const std:
   spec.optional = {"tilt_deg", "rotary_deg", "temp_c"};  // temp_c: thermal results
   spec.text_column = "position";
   CsvHeaderInfo header;
+  // Row by row into pieces of about 1 MiB: constant memory for any file.
+  constexpr size_t kPiece = 1 << 20;
   std::string out;
+  out.reserve(kPiece + 1024);
   bool first = true;
   bool with_angles = false;
   CalibrationResult at;  // r at at_temp_c (thermal results only)
@@ -156,11 +160,25 @@ Expected<std::string> ApplyCalibrationCsv(const CalibrationResult& r, const std:
         auto num = [](double x) { return std::isfinite(x) ? FormatDouble(x) : std::string("nan"); };
         out += num(a.inclination_deg) + "," + num(a.inclination_sigma_deg) + "," +
                num(a.toolface_deg) + "," + num(a.toolface_sigma_deg) + "\n";
+        if (out.size() >= kPiece) {
+          sink(out);
+          out.clear();
+        }
         return Status::Ok();
       },
       &header);
   if (!s.ok()) return s;
-  return out;
+  if (!out.empty()) sink(out);
+  return Status::Ok();
+}
+
+Expected<std::string> ApplyCalibrationCsv(const CalibrationResult& r, const std::string& csv_path,
+                                          const ApplyOptions& options) {
+  std::string text;
+  Status s = ApplyCalibrationCsvTo(r, csv_path, options,
+                                   [&](std::string_view piece) { text.append(piece); });
+  if (!s.ok()) return s;
+  return text;
 }
 
 }  // namespace abical

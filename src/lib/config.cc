@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "abical/io_util.h"
+#include "abical/limits.h"
 #include "yaml_util.h"
 
 namespace abical {
@@ -60,6 +61,29 @@ class Loader {
     }
   }
 
+  // A count, checked in the type it is used in: a whole number in [min, max]
+  // (4294967297 is "out of range", not wrapped or a type error).
+  void GetCount(const YAML::Node& map, const std::string& key, const std::string& path, int min,
+                int max, int* out) {
+    const YAML::Node n = map[key];
+    if (!n) return;
+    long long v = 0;
+    try {
+      v = n.as<long long>();
+    } catch (const YAML::Exception&) {
+      Error(n, "'" + path + "' must be a whole number (" + std::to_string(min) + ".." +
+                   std::to_string(max) + "), not '" +
+                   (n.IsScalar() ? n.Scalar() : std::string("not a scalar")) + "'");
+      return;
+    }
+    if (v < min || v > max) {
+      Error(n, "'" + path + "': " + n.Scalar() + " is out of range (" + std::to_string(min) +
+                   ".." + std::to_string(max) + ")");
+      return;
+    }
+    *out = static_cast<int>(v);
+  }
+
   std::vector<std::string> errors_;
 
  private:
@@ -89,7 +113,9 @@ Expected<std::vector<int>> ParseTurntableList(const std::string& list) {
 Status Config::Validate() const {
   std::vector<std::string> e;
   const std::string where = source.empty() ? "config" : source;
-  if (plan.samples_per_position < 1) e.push_back(where + ": plan.samples_per_position must be >= 1");
+  if (plan.samples_per_position < 1 || plan.samples_per_position > limits::kMaxSamplesPerPosition)
+    e.push_back(where + ": plan.samples_per_position must be in 1.." +
+                std::to_string(limits::kMaxSamplesPerPosition));
   if (!(noise.sigma >= 0.0)) e.push_back(where + ": noise.sigma must be >= 0");
   if (!(noise.sigma_floor >= 0.0)) e.push_back(where + ": noise.sigma_floor must be >= 0");
   if (!(noise.angle_sigma_arcsec >= 0.0))
@@ -144,8 +170,8 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
     if (n.IsMap()) {
       L.Get(n, "scheme", "plan.scheme", &c.plan.scheme);
       L.Get(n, "tilt_deg", "plan.tilt_deg", &c.plan.tilt_deg);
-      L.Get(n, "samples_per_position", "plan.samples_per_position",
-            &c.plan.samples_per_position);
+      L.GetCount(n, "samples_per_position", "plan.samples_per_position", 1,
+                 limits::kMaxSamplesPerPosition, &c.plan.samples_per_position);
     }
   }
   if (const YAML::Node n = root["noise"]) {

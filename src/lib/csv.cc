@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <unordered_set>
+
+#include "abical/limits.h"
 
 namespace abical {
 namespace {
@@ -98,7 +101,8 @@ class LineParser {
     header_line_ = line_no_;
     header_->present.assign(ncols_, false);
     field_map_.clear();
-    std::vector<std::string> seen;
+    // Names seen so far, hashed: a wide header is checked in linear time.
+    std::unordered_set<std::string_view> seen;
     size_t start = 0;
     int col = 0;
     while (true) {
@@ -107,14 +111,16 @@ class LineParser {
           Trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
                                                                   : comma - start));
       ++col;
-      std::string name(f);
-      for (const auto& s : seen) {
-        if (s == name) {
-          return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" +
-                              std::to_string(col) + ": duplicate column '" + name + "'");
-        }
+      if (col > limits::kMaxCsvColumns) {
+        return InvalidInput(source_ + ":" + std::to_string(line_no_) +
+                            ": the header has more than " +
+                            std::to_string(limits::kMaxCsvColumns) + " columns (the limit)");
       }
-      seen.push_back(name);
+      std::string name(f);
+      if (!seen.insert(f).second) {
+        return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" +
+                            std::to_string(col) + ": duplicate column '" + name + "'");
+      }
       int target = -2;  // -2 ignored, -1 text column, >= 0 value index
       if (!spec_.text_column.empty() && name == spec_.text_column) {
         target = -1;

@@ -10,6 +10,7 @@
 
 #include "abical/io_util.h"
 #include "abical/jacobian.h"
+#include "abical/limits.h"
 #include "abical/model.h"
 #include "abical/noise.h"
 #include "abical/observability.h"
@@ -42,8 +43,28 @@ double LinearDEfficiency(const std::vector<Position>& positions) {
   return std::pow(d / LinearInfoDet4Bound(static_cast<int>(positions.size())), 0.25);
 }
 
+Status CheckTiltSweep(double from_deg, double to_deg, double step_deg) {
+  const std::string lim = FormatDouble(limits::kMaxSweepAbsDeg);
+  if (!std::isfinite(from_deg) || !std::isfinite(to_deg) || !std::isfinite(step_deg)) {
+    return InvalidInput("FROM, TO and STEP must be finite numbers of degrees");
+  }
+  if (std::abs(from_deg) > limits::kMaxSweepAbsDeg || std::abs(to_deg) > limits::kMaxSweepAbsDeg) {
+    return InvalidInput("FROM and TO must be within +-" + lim + " deg");
+  }
+  if (!(step_deg > 0.0) || !(to_deg >= from_deg)) {
+    return InvalidInput("expected FROM <= TO and STEP > 0");
+  }
+  const double n = std::floor((to_deg - from_deg) / step_deg + 1e-9) + 1.0;
+  if (n > limits::kMaxSweepPoints) {
+    return InvalidInput("STEP " + FormatDouble(step_deg) + " gives " + FormatDouble(n) +
+                        " rows; the limit is " + std::to_string(limits::kMaxSweepPoints));
+  }
+  return Status::Ok();
+}
+
 std::vector<TiltSweepRow> SweepEightTilt(double from_deg, double to_deg, double step_deg) {
   std::vector<TiltSweepRow> rows;
+  if (!CheckTiltSweep(from_deg, to_deg, step_deg).ok()) return rows;
   const int n = static_cast<int>(std::floor((to_deg - from_deg) / step_deg + 1e-9)) + 1;
   for (int i = 0; i < n; ++i) {
     const double t = from_deg + i * step_deg;

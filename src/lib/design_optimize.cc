@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 
 #include "abical/io_util.h"
+#include "abical/limits.h"
 #include "abical/model.h"
 #include "abical/stats.h"
 #include "golden_section.h"
@@ -15,6 +16,7 @@ namespace abical {
 namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+constexpr double kInfCount = std::numeric_limits<double>::infinity();
 // Ridge added to M (relative to its mean diagonal) while exchanging, so that
 // a singular start still ranks its swaps by how much rank they add; far below
 // any genuine eigenvalue of a full-rank design.
@@ -81,6 +83,14 @@ struct InfoModel {
     return scale.asDiagonal() * a * scale.asDiagonal();
   }
 };
+
+// How many values GridValues gives, in double (a tiny step must not
+// overflow an int before it is refused).
+double GridCount(const AngleRange& r, double step) {
+  if (r.FullCircle()) return std::max(1.0, std::floor(360.0 / step + 1e-9));
+  const double n = std::floor((r.to_deg - r.from_deg) / step + 1e-9);
+  return n + 2.0;  // at most: 0..n, and the end point when the step does not reach it
+}
 
 std::vector<double> GridValues(const AngleRange& r, double step) {
   std::vector<double> v;
@@ -308,18 +318,36 @@ const char* DesignCriterionName(DesignCriterion c) {
   }
 }
 
+double DesignCandidateCount(const DesignSearchOptions& o) {
+  if (!(o.grid_step_deg > 0.0) || !std::isfinite(o.grid_step_deg)) return kInfCount;
+  const double t = GridCount(o.tilt, o.grid_step_deg);
+  return o.structure == DesignStructure::kEight ? t : t * GridCount(o.rotary, o.grid_step_deg);
+}
+
 Status DesignSearchOptions::Validate() const {
   std::vector<std::string> e;
-  if (num_positions < 1) e.push_back("the number of positions must be >= 1");
+  if (num_positions < 1 || num_positions > limits::kMaxDesignPositions)
+    e.push_back("the number of positions (" + std::to_string(num_positions) +
+                ") is out of range (1.." + std::to_string(limits::kMaxDesignPositions) + ")");
   if (structure == DesignStructure::kEight && num_positions != 8)
     e.push_back("the eight structure has 8 positions, not " + std::to_string(num_positions));
   for (const auto& [name, r] : {std::pair<const char*, AngleRange>{"tilt", tilt}, {"rotary", rotary}}) {
-    if (!std::isfinite(r.from_deg) || !std::isfinite(r.to_deg) || r.to_deg < r.from_deg)
-      e.push_back(std::string(name) + " range: expected FROM <= TO, finite, in degrees");
+    if (!std::isfinite(r.from_deg) || !std::isfinite(r.to_deg) || r.to_deg < r.from_deg ||
+        std::abs(r.from_deg) > limits::kMaxSweepAbsDeg ||
+        std::abs(r.to_deg) > limits::kMaxSweepAbsDeg)
+      e.push_back(std::string(name) + " range: expected FROM <= TO, finite, in degrees within +-" +
+                  FormatDouble(limits::kMaxSweepAbsDeg));
   }
-  if (!(grid_step_deg > 0.0) || grid_step_deg > 360.0)
+  if (!(grid_step_deg > 0.0) || grid_step_deg > 360.0) {
     e.push_back("grid step must be in (0, 360] degrees");
-  if (starts < 1) e.push_back("starts must be >= 1");
+  } else if (e.empty() && DesignCandidateCount(*this) > limits::kMaxDesignCandidates) {
+    e.push_back("grid step " + FormatDouble(grid_step_deg) + " deg gives " +
+                FormatDouble(DesignCandidateCount(*this)) + " candidates; the limit is " +
+                std::to_string(limits::kMaxDesignCandidates) + " (a coarser step or narrower ranges)");
+  }
+  if (starts < 1 || starts > limits::kMaxDesignStarts)
+    e.push_back("starts (" + std::to_string(starts) + ") is out of range (1.." +
+                std::to_string(limits::kMaxDesignStarts) + ")");
   if (!e.empty()) return InvalidInput(JoinLines(e));
   return Status::Ok();
 }
@@ -402,6 +430,11 @@ Expected<DesignSearchResult> SmallestObservableDesign(const DesignModel& model,
                                                       const DesignSearchOptions& options,
                                                       int max_positions) {
   const int p = static_cast<int>(model.FreeParams().size());
+  if (max_positions > limits::kMaxDesignPositions) {
+    return InvalidInput("the largest number of positions tried (" + std::to_string(max_positions) +
+                        ") is out of range (.." + std::to_string(limits::kMaxDesignPositions) +
+                        ")");
+  }
   std::string last;
   for (int n = (p + 2) / 3; n <= max_positions; ++n) {
     DesignSearchOptions o = options;

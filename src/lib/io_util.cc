@@ -40,6 +40,19 @@ Status WriteFileAtomicStreamed(
     const std::string& path,
     const std::function<void(const std::function<void(std::string_view)>&)>& produce,
     const std::vector<std::string>& inputs) {
+  return WriteFileAtomicChecked(
+      path,
+      [&](const std::function<void(std::string_view)>& sink) {
+        produce(sink);
+        return Status::Ok();
+      },
+      inputs);
+}
+
+Status WriteFileAtomicChecked(
+    const std::string& path,
+    const std::function<Status(const std::function<void(std::string_view)>&)>& produce,
+    const std::vector<std::string>& inputs) {
   for (const std::string& in : inputs) {
     if (SamePath(path, in)) {
       return InvalidInput(path + ": output path is also an input; refusing to overwrite it");
@@ -51,11 +64,15 @@ Status WriteFileAtomicStreamed(
     return IoError(path + ": cannot write: " + std::strerror(errno));
   }
   bool written = true;
-  produce([&](std::string_view piece) {
+  const Status produced = produce([&](std::string_view piece) {
     written = written && std::fwrite(piece.data(), 1, piece.size(), f) == piece.size();
   });
   const bool flushed = std::fflush(f) == 0;
   const bool closed = std::fclose(f) == 0;
+  if (!produced.ok()) {
+    std::remove(tmp.c_str());
+    return produced;
+  }
   if (!written || !flushed || !closed) {
     std::remove(tmp.c_str());
     return IoError(path + ": write failed: " + std::strerror(errno));

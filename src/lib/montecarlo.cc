@@ -13,6 +13,7 @@
 #include "abical/calibrate.h"
 #include "abical/io_util.h"
 #include "abical/jacobian.h"
+#include "abical/limits.h"
 #include "abical/noise.h"
 #include "abical/simulate.h"
 #include "abical/stats.h"
@@ -105,9 +106,25 @@ bool MonteCarloSummary::AllOk() const {
 Expected<MonteCarloSummary> RunMonteCarlo(const Config& config, const Calibration& truth,
                                           const MonteCarloOptions& options) {
   if (options.trials < 2) return InvalidInput("montecarlo: --trials must be >= 2");
+  if (options.trials > limits::kMaxTrials || options.threads > limits::kMaxThreads) {
+    return InvalidInput("montecarlo: at most " + std::to_string(limits::kMaxTrials) +
+                        " trials and " + std::to_string(limits::kMaxThreads) + " threads");
+  }
   if (Status s = config.Validate(); !s.ok()) return s;
   auto scheme = ResolveScheme(config.plan.scheme, config.plan.tilt_deg);
   if (!scheme.ok()) return scheme.status();
+  // Every trial draws positions x samples readings: bound the whole run.
+  const double draws = static_cast<double>(options.trials) *
+                       static_cast<double>(scheme->positions.size()) *
+                       config.plan.samples_per_position;
+  if (draws > limits::kMaxMonteCarloSamples) {
+    return InvalidInput("montecarlo: " + std::to_string(options.trials) + " trials x " +
+                        std::to_string(scheme->positions.size()) + " positions x " +
+                        std::to_string(config.plan.samples_per_position) +
+                        " samples (plan.samples_per_position) is " + FormatDouble(draws) +
+                        " simulated samples; the limit is " +
+                        FormatDouble(limits::kMaxMonteCarloSamples));
+  }
 
   const NoiseOptions sim_noise = options.simulation_noise.value_or(config.noise);
   const int n = options.trials;

@@ -1,6 +1,8 @@
 #include "abical/scheme.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <fstream>
 #include <sstream>
 
@@ -95,15 +97,21 @@ Expected<Scheme> ParseSchemeYaml(const std::string& text,
 }
 
 int DistinctPositions(const Scheme& scheme) {
+  // Sorted, then counted run by run: O(n log n) (a scheme may hold 1e5 or
+  // more positions). Compared exactly, as ==: -0 and 0 are one angle, and a
+  // NaN (which no reader lets through) is never equal to anything.
+  std::vector<std::pair<double, double>> v;
+  v.reserve(scheme.positions.size());
   int n = 0;
-  for (size_t i = 0; i < scheme.positions.size(); ++i) {
-    bool seen = false;
-    for (size_t j = 0; j < i && !seen; ++j) {
-      seen = scheme.positions[j].tilt_deg == scheme.positions[i].tilt_deg &&
-             scheme.positions[j].rotary_deg == scheme.positions[i].rotary_deg;
+  for (const Position& p : scheme.positions) {
+    if (std::isnan(p.tilt_deg) || std::isnan(p.rotary_deg)) {
+      ++n;
+    } else {
+      v.emplace_back(p.tilt_deg, p.rotary_deg);
     }
-    n += !seen;
   }
+  std::sort(v.begin(), v.end());
+  for (size_t i = 0; i < v.size(); ++i) n += i == 0 || v[i] != v[i - 1];
   return n;
 }
 

@@ -71,18 +71,42 @@ void Generate(const Calibration& truth, const Scheme& scheme, const SimulationOp
 
 }  // namespace
 
+void SimulateCsvTo(const Calibration& truth, const Scheme& scheme, const SimulationOptions& o,
+                   const std::function<void(std::string_view)>& sink) {
+  // Rows go out in pieces of about 1 MiB: constant memory for any run.
+  constexpr size_t kPiece = 1 << 20;
+  std::string out = "position,tilt_deg,rotary_deg,time_s,vx,vy,vz\n";
+  out.reserve(kPiece + 512);
+  long sample = 0;
+  size_t label_k = static_cast<size_t>(-1);
+  std::string prefix;  // "k,tilt,rotary," of the current position
+  Generate(truth, scheme, o, [&](size_t k, int, const Eigen::Vector3d& v) {
+    if (k != label_k) {
+      const Position& p = scheme.positions[k];
+      prefix = std::to_string(k + 1) + "," + FormatDouble(p.tilt_deg) + "," +
+               FormatDouble(p.rotary_deg) + ",";
+      label_k = k;
+    }
+    out += prefix;
+    out += FormatDouble(static_cast<double>(sample++) / o.sample_rate_hz);
+    for (int i = 0; i < 3; ++i) {
+      out += ',';
+      out += FormatDouble(v[i]);
+    }
+    out += '\n';
+    if (out.size() >= kPiece) {
+      sink(out);
+      out.clear();
+    }
+  });
+  if (!out.empty()) sink(out);
+}
+
 std::string SimulateCsv(const Calibration& truth, const Scheme& scheme,
                         const SimulationOptions& o) {
-  std::string out = "position,tilt_deg,rotary_deg,time_s,vx,vy,vz\n";
-  long sample = 0;
-  Generate(truth, scheme, o, [&](size_t k, int, const Eigen::Vector3d& v) {
-    const Position& p = scheme.positions[k];
-    out += std::to_string(k + 1) + "," + FormatDouble(p.tilt_deg) + "," +
-           FormatDouble(p.rotary_deg) + "," +
-           FormatDouble(static_cast<double>(sample++) / o.sample_rate_hz) + "," +
-           FormatDouble(v[0]) + "," + FormatDouble(v[1]) + "," + FormatDouble(v[2]) + "\n";
-  });
-  return out;
+  std::string text;
+  SimulateCsvTo(truth, scheme, o, [&](std::string_view piece) { text.append(piece); });
+  return text;
 }
 
 Dataset SimulateDataset(const Calibration& truth, const Scheme& scheme,

@@ -155,6 +155,23 @@ std::vector<SimulatedDwell> SimulateContinuous(const Calibration& truth, const S
   return dwells;
 }
 
+double ContinuousLogRows(const Scheme& scheme, const ContinuousSimulationOptions& o) {
+  // The schedule of SimulateContinuous with the longest dwells and the
+  // setting errors taken as 1 deg (far beyond any angle_sigma_arcsec).
+  double t = 0.0;
+  for (size_t k = 0; k < scheme.positions.size(); ++k) {
+    const Position& p = scheme.positions[k];
+    if (k > 0) {
+      const Position& q = scheme.positions[k - 1];
+      const double dist =
+          std::max(std::abs(p.tilt_deg - q.tilt_deg), std::abs(p.rotary_deg - q.rotary_deg)) + 2.0;
+      t += std::max(kMinMoveS, kPi / 2.0 * dist / o.rate_deg_s);
+    }
+    t += o.dwell_s * (1.0 + std::abs(o.dwell_jitter));
+  }
+  return t * o.sample_rate_hz + 1.0;
+}
+
 std::string SimulateContinuousCsv(const Calibration& truth, const Scheme& scheme,
                                   const ContinuousSimulationOptions& options,
                                   std::vector<SimulatedDwell>* dwells) {

@@ -348,6 +348,14 @@ Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
   const std::string hint = " (static: quiet for at least " + Num(o.min_dwell_s, 1) +
                            " s, window variance <= " + Num(o.threshold_factor, 0) +
                            " x the noise level)";
+  // The alignment below is an (m + 1) x (n + 1) table: beyond this many
+  // cells (~320 MB) the counts alone are reported.
+  constexpr double kMaxAlignCells = 4e7;
+  if (m != n && static_cast<double>(m + 1) * static_cast<double>(n + 1) > kMaxAlignCells) {
+    return InvalidInput(found + hint + ": the counts differ (too many to align position by "
+                                       "position: " + std::to_string(m) + " x " +
+                        std::to_string(n) + " > " + Num(kMaxAlignCells, 0) + ")");
+  }
   if (m != n) {
     const std::vector<int> assign = AlignByDirection(dirs, ideal, o.max_direction_error_deg);
     std::vector<bool> seen(n, false);
@@ -370,9 +378,12 @@ Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
     return InvalidInput(msg);
   }
   std::string wrong;
+  size_t num_wrong = 0;
   for (size_t k = 0; k < n; ++k) {
     const double a = AngleDeg(dirs[k], ideal[k]);
     if (a <= o.max_direction_error_deg) continue;
+    // The nearest position is a scan of all n: named for the first few only.
+    if (++num_wrong > kMaxListed) continue;
     size_t best = 0;
     for (size_t q = 1; q < n; ++q)
       if (AngleDeg(dirs[k], ideal[q]) < AngleDeg(dirs[k], ideal[best])) best = q;
@@ -381,6 +392,9 @@ Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
              " s) points " + Num(a, 1) + " deg from position " + PositionName(scheme, k) +
              ", nearest is position " + PositionName(scheme, static_cast<int>(best)) + " (" +
              Num(AngleDeg(dirs[k], ideal[best]), 1) + " deg)";
+  }
+  if (num_wrong > kMaxListed) {
+    wrong += "; ... (" + std::to_string(num_wrong - kMaxListed) + " more)";
   }
   if (!wrong.empty()) {
     return InvalidInput(found + ", but not in the scheme's order: " + wrong +

@@ -42,10 +42,12 @@ void GenerateThermal(const ThermalTruth& truth, const Scheme& scheme,
 
 }  // namespace
 
-std::string SimulateThermalCsv(const ThermalTruth& truth, const Scheme& scheme,
-                               const std::vector<double>& temps_c, const SimulationOptions& o,
-                               double temp_noise_c) {
+void SimulateThermalCsvTo(const ThermalTruth& truth, const Scheme& scheme,
+                          const std::vector<double>& temps_c, const SimulationOptions& o,
+                          double temp_noise_c, const std::function<void(std::string_view)>& sink) {
+  constexpr size_t kPiece = 1 << 20;  // constant memory for any run
   std::string out = "position,tilt_deg,rotary_deg,time_s,temp_c,vx,vy,vz\n";
+  out.reserve(kPiece + 512);
   long sample = 0;
   GenerateThermal(truth, scheme, temps_c, o, temp_noise_c,
                   [&](size_t t, size_t k, double temp, const Eigen::Vector3d& v) {
@@ -55,8 +57,21 @@ std::string SimulateThermalCsv(const ThermalTruth& truth, const Scheme& scheme,
                            FormatDouble(static_cast<double>(sample++) / o.sample_rate_hz) + "," +
                            FormatDouble(temp) + "," + FormatDouble(v[0]) + "," +
                            FormatDouble(v[1]) + "," + FormatDouble(v[2]) + "\n";
+                    if (out.size() >= kPiece) {
+                      sink(out);
+                      out.clear();
+                    }
                   });
-  return out;
+  if (!out.empty()) sink(out);
+}
+
+std::string SimulateThermalCsv(const ThermalTruth& truth, const Scheme& scheme,
+                               const std::vector<double>& temps_c, const SimulationOptions& o,
+                               double temp_noise_c) {
+  std::string text;
+  SimulateThermalCsvTo(truth, scheme, temps_c, o, temp_noise_c,
+                       [&](std::string_view piece) { text.append(piece); });
+  return text;
 }
 
 Dataset SimulateThermalDataset(const ThermalTruth& truth, const Scheme& scheme,
