@@ -123,6 +123,8 @@ TEST(HostileSizes, GridsSearchesAndGeneratedSizesAreBounded) {
                 {"flag '--grid-step': 0.001 deg gives", "the limit is 20000"});
   ExpectRefused(dir, "design --optimize --positions 8 --grid-step 1e-300" + yaml_out,
                 {"flag '--grid-step'", "the limit is 20000"});
+  ExpectRefused(dir, "design --optimize --positions 200 --starts 1000" + yaml_out,
+                {"--starts", "--positions", "--grid-step", "the limit is 10000000"});
   ExpectRefused(dir, "design --optimize --positions 8 --tilt-range 0:1e300" + yaml_out,
                 {"--tilt-range", "within +-360 deg"});
   ExpectRefused(dir, "design --optimize --positions 8 --rotary-range nan:5" + yaml_out,
@@ -233,6 +235,24 @@ TEST(HostileSizes, SimulateAndApplyStreamTheRightRows) {
   ExpectRefused(dir, "apply " + Q(dir.File("r.yaml")) + " " + Q(dir.File("d.csv")) + " -o " +
                          Q(dir.File("a.csv")),
                 {dir.File("d.csv") + ":" + std::to_string(2 + 8 * 150'000) + ":"});
+}
+
+// Class 4, the fit: a dataset of more single-row positions than a fit can
+// hold is refused while it is read, at the row past the limit.
+TEST(HostileSizes, TooManyPositionsAreRefusedWhileReading) {
+  test::TempDir dir;
+  const Inputs in = WriteInputs(dir);
+  std::string csv = "position,tilt_deg,rotary_deg,vx,vy,vz\n";
+  csv.reserve(40u * (limits::kMaxDatasetPositions + 2));
+  for (int k = 0; k <= limits::kMaxDatasetPositions; ++k) {
+    csv += "p" + std::to_string(k) + "," + std::to_string(k % 360) + ",0,0,0,1\n";
+  }
+  test::WriteText(dir.File("many.csv"), csv);
+  csv.clear();
+  ExpectRefused(dir, "calibrate " + Q(in.config) + " " + Q(dir.File("many.csv")) + " -o " +
+                         Q(dir.File("r.yaml")),
+                {dir.File("many.csv") + ":1000002: position 'p1000000' is position 1000001; "
+                                        "the limit is 1000000 positions"});
 }
 
 }  // namespace

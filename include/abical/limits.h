@@ -29,11 +29,21 @@ constexpr double kMaxSweepAbsDeg = 360.0;
 constexpr int kMaxSweepPoints = 100'000;
 // design --optimize: positions of the design searched (the exchange is
 // linear in it per pass, the BFGS refinement quadratic; 200 positions take
-// about a minute with the default grid), candidates of the grid (grid step),
+// 12 s with the default grid and starts), candidates of the grid (grid step),
 // random starts, and --smallest's --max-positions.
 constexpr int kMaxDesignPositions = 200;
 constexpr int kMaxDesignCandidates = 20'000;
 constexpr int kMaxDesignStarts = 1'000;
+// ... and their product starts x positions x candidates, which the exchange's
+// time follows (13 us a unit for the 12-parameter model measured: 8 starts x
+// 200 positions x 576 candidates took 12 s): 1e7 is about 2-5 minutes.
+constexpr double kMaxDesignWork = 1e7;
+
+// Distinct positions of a dataset (each its own label): the full fit holds
+// about 3.3 KB a position at its peak (dense 3N x p Jacobians, their copies
+// and factorisations) and takes ~0.1-0.2 ms a position, so 1e6 positions are
+// ~3.3 GB and a couple of minutes; beyond that the read is refused.
+constexpr int kMaxDatasetPositions = 1'000'000;
 
 // Columns of a CSV header.
 constexpr int kMaxCsvColumns = 10'000;

@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "abical/csv.h"
+#include "abical/limits.h"
 
 namespace abical {
 namespace {
@@ -64,6 +65,12 @@ class Accumulator {
       k = it->second;
     } else {
       k = pos_.size();
+      if (k >= static_cast<size_t>(limits::kMaxDatasetPositions)) {
+        return InvalidInput(source_ + ":" + std::to_string(r.line) + ": position '" +
+                            std::string(r.text) + "' is position " + std::to_string(k + 1) +
+                            "; the limit is " + std::to_string(limits::kMaxDatasetPositions) +
+                            " positions (a fit holds about 3.5 KB a position)");
+      }
       index_.emplace(std::string(r.text), k);
       pos_.emplace_back();
       PositionData& p = pos_.back().data;

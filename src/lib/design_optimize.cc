@@ -345,6 +345,16 @@ Status DesignSearchOptions::Validate() const {
                 FormatDouble(DesignCandidateCount(*this)) + " candidates; the limit is " +
                 std::to_string(limits::kMaxDesignCandidates) + " (a coarser step or narrower ranges)");
   }
+  if (e.empty() && structure == DesignStructure::kFree &&
+      static_cast<double>(starts) * num_positions * DesignCandidateCount(*this) >
+          limits::kMaxDesignWork) {
+    e.push_back("the search is too large: " + std::to_string(starts) + " starts (--starts) x " +
+                std::to_string(num_positions) + " positions (--positions) x " +
+                FormatDouble(DesignCandidateCount(*this)) + " candidates (--grid-step) = " +
+                FormatDouble(static_cast<double>(starts) * num_positions *
+                             DesignCandidateCount(*this)) +
+                "; the limit is " + FormatDouble(limits::kMaxDesignWork));
+  }
   if (starts < 1 || starts > limits::kMaxDesignStarts)
     e.push_back("starts (" + std::to_string(starts) + ") is out of range (1.." +
                 std::to_string(limits::kMaxDesignStarts) + ")");
