@@ -163,7 +163,7 @@ int RunSimulate(const std::vector<std::string>& args) {
       return Fail("simulate",
                   InvalidInput("--continuous: the log would have about " + std::string(b) +
                                " rows (--dwell x positions x --rate); the limit is " +
-                               FormatDouble(limits::kMaxSimulatedRows)));
+                               std::to_string(static_cast<long long>(limits::kMaxSimulatedRows))));
     }
     Status s = WriteContinuousCsv(flags->Get("-o"), *truth, *scheme, co);
     if (!s.ok()) return Fail("simulate", s);
@@ -180,7 +180,7 @@ int RunSimulate(const std::vector<std::string>& args) {
                                 (temps.empty() ? "" : " x " + std::to_string(temps.size()) +
                                                           " temperatures") +
                                 " is " + FormatDouble(rows) + " rows; the limit is " +
-                                FormatDouble(limits::kMaxSimulatedRows)));
+                                std::to_string(static_cast<long long>(limits::kMaxSimulatedRows))));
   }
   // Streamed: the rows go to the temporary file as they are made.
   Status s = WriteFileAtomicStreamed(

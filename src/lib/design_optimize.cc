@@ -353,7 +353,7 @@ Status DesignSearchOptions::Validate() const {
                 FormatDouble(DesignCandidateCount(*this)) + " candidates (--grid-step) = " +
                 FormatDouble(static_cast<double>(starts) * num_positions *
                              DesignCandidateCount(*this)) +
-                "; the limit is " + FormatDouble(limits::kMaxDesignWork));
+                "; the limit is " + std::to_string(static_cast<long long>(limits::kMaxDesignWork)));
   }
   if (starts < 1 || starts > limits::kMaxDesignStarts)
     e.push_back("starts (" + std::to_string(starts) + ") is out of range (1.." +

@@ -123,7 +123,7 @@ Expected<MonteCarloSummary> RunMonteCarlo(const Config& config, const Calibratio
                         std::to_string(config.plan.samples_per_position) +
                         " samples (plan.samples_per_position) is " + FormatDouble(draws) +
                         " simulated samples; the limit is " +
-                        FormatDouble(limits::kMaxMonteCarloSamples));
+                        std::to_string(static_cast<long long>(limits::kMaxMonteCarloSamples)));
   }
 
   const NoiseOptions sim_noise = options.simulation_noise.value_or(config.noise);
