@@ -48,6 +48,13 @@ Status WriteFileAtomicStreamed(const std::string& path,
                                const std::function<void(const std::function<void(std::string_view)>&)>& produce,
                                const std::vector<std::string>& inputs = {});
 
+// The same for a producer that can fail part way (a bad input row): on an
+// error status the temporary file is removed, nothing appears at `path`, and
+// the status is returned.
+Status WriteFileAtomicChecked(const std::string& path,
+                              const std::function<Status(const std::function<void(std::string_view)>&)>& produce,
+                              const std::vector<std::string>& inputs = {});
+
 // The canonical absolute form of `path` whether or not it exists: its folder
 // resolved with realpath, and the last component resolved too when it is an
 // existing link. Empty when the folder does not exist.

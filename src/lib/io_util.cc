@@ -271,6 +271,19 @@ Status WriteFileAtomicStreamed(
     const std::string& path,
     const std::function<void(const std::function<void(std::string_view)>&)>& produce,
     const std::vector<std::string>& inputs) {
+  return WriteFileAtomicChecked(
+      path,
+      [&](const std::function<void(std::string_view)>& sink) {
+        produce(sink);
+        return Status::Ok();
+      },
+      inputs);
+}
+
+Status WriteFileAtomicChecked(
+    const std::string& path,
+    const std::function<Status(const std::function<void(std::string_view)>&)>& produce,
+    const std::vector<std::string>& inputs) {
   if (Status s = CheckOutputs({path}, {""}, inputs); !s.ok()) return s;
   InstallSignalCleanup();
   // mkstemp: a fresh, unpredictable name created with O_EXCL in the output's
@@ -296,13 +309,19 @@ Status WriteFileAtomicStreamed(
   }
   bool written = true;
   int err = 0;
-  produce([&](std::string_view piece) {
+  const Status produced = produce([&](std::string_view piece) {
     if (!written) return;
     if (std::fwrite(piece.data(), 1, piece.size(), f) != piece.size()) {
       written = false;
       err = errno;
     }
   });
+  if (!produced.ok()) {
+    std::fclose(f);
+    ::unlink(tmp.c_str());
+    UnregisterTemp(slot);
+    return produced;
+  }
   if (written && std::fflush(f) != 0) {
     written = false;
     err = errno;
@@ -328,6 +347,7 @@ Status WriteFileAtomicStreamed(
   UnregisterTemp(slot);
   return Status::Ok();
 }
+
 std::string JoinLines(const std::vector<std::string>& lines) {
   std::string s;
   for (size_t i = 0; i < lines.size(); ++i) {
