@@ -1,4 +1,4 @@
-// The HTML report: tables always, plots when gnuplot runs, QA verdicts.
+// The HTML report: tables always, SVG plots drawn by abical, QA verdicts.
 #include "abical/report.h"
 
 #include <gtest/gtest.h>
@@ -23,21 +23,19 @@ CalibrationResult Fitted() {
   return *r;
 }
 
-bool HaveGnuplot() { return std::system("gnuplot --version >/dev/null 2>&1") == 0; }
-
 size_t Count(const std::string& s, const std::string& what) {
   size_t n = 0;
   for (size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
   return n;
 }
 
-TEST(Report, WithoutGnuplotEveryTableIsThereAndThePageSaysPlotsAreMissing) {
+TEST(Report, WithoutPlotsEveryTableIsThereAndThePageSaysPlotsAreMissing) {
   const CalibrationResult r = Fitted();
   ReportOptions o;
-  o.gnuplot = "/nonexistent/gnuplot";
+  o.plots = false;
   const Report rep = RenderReport(r, o);
   ASSERT_EQ(rep.notes.size(), 1u);
-  EXPECT_NE(rep.notes[0].find("/nonexistent/gnuplot"), std::string::npos) << rep.notes[0];
+  EXPECT_NE(rep.notes[0].find("not requested"), std::string::npos) << rep.notes[0];
   EXPECT_NE(rep.html.find("Plots are missing"), std::string::npos);
   EXPECT_EQ(rep.html.find("<svg"), std::string::npos);
   for (int id : r.estimated) EXPECT_NE(rep.html.find(ParamName(id)), std::string::npos);
@@ -51,19 +49,41 @@ TEST(Report, WithoutGnuplotEveryTableIsThereAndThePageSaysPlotsAreMissing) {
   EXPECT_EQ(rep.html.find("href="), std::string::npos);
 }
 
-TEST(Report, GnuplotDrawsInlineSvgPlots) {
-  if (!HaveGnuplot()) GTEST_SKIP() << "gnuplot not installed";
+TEST(Report, DrawsInlineSvgPlots) {
   const Report rep = RenderReport(Fitted(), ReportOptions());
   EXPECT_TRUE(rep.notes.empty()) << rep.notes[0];
   EXPECT_EQ(Count(rep.html, "<svg"), 2u);
+  EXPECT_EQ(Count(rep.html, "</svg>"), 2u);
   EXPECT_EQ(rep.html.find("<?xml"), std::string::npos);
   EXPECT_EQ(rep.html.find("Plots are missing"), std::string::npos);
+  // The content of the former gnuplot plots: titles, axis titles with the
+  // unit, legend, one bar per position and axis, the norm points and the
+  // outlier threshold.
+  EXPECT_NE(rep.html.find("residuals per position (observed − model)"), std::string::npos);
+  EXPECT_NE(rep.html.find("studentised residuals per position"), std::string::npos);
+  EXPECT_NE(rep.html.find(">residual [g]</text>"), std::string::npos);
+  EXPECT_NE(rep.html.find(">residual / σ</text>"), std::string::npos);
+  EXPECT_NE(rep.html.find(">outlier if norm &gt; 4</text>"), std::string::npos);
+  EXPECT_NE(rep.html.find(">norm</text>"), std::string::npos);
+  EXPECT_EQ(Count(rep.html, "class=\"cat\""), 16u);  // 8 positions, two plots
+  EXPECT_GE(Count(rep.html, "class=\"tick\""), 6u);
+  EXPECT_EQ(Count(rep.html, "stroke-dasharray=\"6,4\""), 2u);  // the threshold and its legend
+  EXPECT_EQ(rep.html.find("nan"), std::string::npos);
+}
+
+TEST(Report, NoResidualsMeansNoPlotsAndSaysWhy) {
+  CalibrationResult r = Fitted();
+  r.residuals.clear();
+  const Report rep = RenderReport(r, ReportOptions());
+  ASSERT_EQ(rep.notes.size(), 1u);
+  EXPECT_NE(rep.notes[0].find("no residuals"), std::string::npos) << rep.notes[0];
+  EXPECT_EQ(rep.html.find("<svg"), std::string::npos);
 }
 
 TEST(Report, QaLimitsPassAndFail) {
   const CalibrationResult r = Fitted();
   ReportOptions o;
-  o.gnuplot.clear();
+  o.plots = false;
   o.limits[pid::kBiasX] = {0.0, 5e-3, 0.0};             // truth 2.1e-3: pass
   o.limits[pid::kScaleY] = {1.249, 1.26, 0.0};          // truth 1.2487: fail
   o.limits[pid::kMisXY].drift = 1e-4;                   // drift only: not a range check
@@ -77,17 +97,9 @@ TEST(Report, QaLimitsPassAndFail) {
   EXPECT_TRUE(RenderReport(r, o).QaPassed());
 }
 
-TEST(Report, GnuplotFailureIsAStatusNamingTheProblem) {
-  if (!HaveGnuplot()) GTEST_SKIP() << "gnuplot not installed";
-  auto svg = RenderSvgWithGnuplot("gnuplot", "this is not gnuplot\n", "");
-  ASSERT_FALSE(svg.ok());
-  EXPECT_NE(svg.status().message().find("gnuplot"), std::string::npos);
-}
-
 TEST(Report, RendersInHeadlessChromium) {
   // The browser check of scripts/check-report, when a browser is here.
   if (std::system("command -v chromium >/dev/null 2>&1") != 0) GTEST_SKIP() << "no chromium";
-  if (!HaveGnuplot()) GTEST_SKIP() << "gnuplot not installed";
   test::TempDir dir;
   ReportOptions o;
   o.limits[pid::kBiasX] = {0.0, 5e-3, 0.0};

@@ -5,9 +5,10 @@
 // (table and plot), the fit diagnostics, the warnings and pass/fail against
 // the config's QA limits (qa.NAME.min/max, file units).
 //
-// Plots are drawn by gnuplot run as a subprocess (SVG terminal). Without
-// gnuplot, or when it fails, the page keeps every table and says which plots
-// are missing and why; the reason is also in Report::notes.
+// The plots are SVG drawn by abical itself (no other program is run, and no
+// string from an input is interpreted: everything is XML-escaped and renders
+// literally). Without plots (plots = false, or no residuals) the page keeps
+// every table and says why; the reason is also in Report::notes.
 #ifndef ABICAL_REPORT_H_
 #define ABICAL_REPORT_H_
 
@@ -25,7 +26,7 @@ struct ReportOptions {
   std::map<int, QaLimit> limits;   // a config's qa section; empty: no pass/fail
   std::string limits_source;       // where the limits came from (for the page)
   std::string result_source;       // the result file's name (for the page)
-  std::string gnuplot = "gnuplot"; // executable, looked up on PATH; "" draws no plots
+  bool plots = true;               // false: no plots (the page says so)
   std::string title = "abical calibration report";
 };
 
@@ -39,17 +40,11 @@ struct QaCheck {
 struct Report {
   std::string html;
   std::vector<QaCheck> checks;     // one per parameter with a min or max limit
-  std::vector<std::string> notes;  // e.g. "plots missing: gnuplot not found"
+  std::vector<std::string> notes;  // e.g. "plots missing: plots were not requested"
   bool QaPassed() const;           // every check passes (true when there are none)
 };
 
 Report RenderReport(const CalibrationResult& r, const ReportOptions& options);
-
-// Runs `gnuplot` on `script` with `data` in the file named by the script's
-// DATAFILE token and the SVG written to OUTFILE (both tokens replaced by
-// paths in a private temporary folder); returns the SVG element text.
-Expected<std::string> RenderSvgWithGnuplot(const std::string& gnuplot, const std::string& script,
-                                           const std::string& data);
 
 }  // namespace abical
 

@@ -1,4 +1,4 @@
-// abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--gnuplot PATH] [--no-plots]
+// abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--no-plots]
 #include <iostream>
 
 #include "abical/config.h"
@@ -11,14 +11,12 @@ namespace abical::cli {
 namespace {
 
 const char kUsage[] =
-    "abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--gnuplot PATH] "
-    "[--no-plots]";
+    "abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--no-plots]";
 
 const std::vector<FlagSpec> kFlags = {
     {"-o", true, "the HTML page to write (atomically; never over an input)"},
     {"--config", true, "a config whose qa section gives the pass/fail limits"},
-    {"--gnuplot", true, "the gnuplot executable (default: gnuplot on PATH)"},
-    {"--no-plots", false, "do not run gnuplot; the page says the plots are missing"},
+    {"--no-plots", false, "leave the plots out; the page says so"},
 };
 
 }  // namespace
@@ -30,9 +28,18 @@ int RunReport(const std::vector<std::string>& args) {
                             "Writes one self-contained HTML page of a result: parameters in "
                             "people's units with\n1 sigma, K and K_inv, the correlation heat map, "
                             "residuals per position, fit diagnostics,\nwarnings and pass/fail "
-                            "against the config's QA limits. Exit 1 when a QA limit fails.",
+                            "against the config's QA limits. The plots are SVG drawn by abical\n"
+                            "itself. Exit 1 when a QA limit fails.",
                             kFlags);
       return 0;
+    }
+  }
+  for (const auto& a : args) {
+    if (a == "--gnuplot" || a.rfind("--gnuplot=", 0) == 0) {
+      return UsageError("report",
+                        "--gnuplot is no longer supported: abical draws the SVG plots itself "
+                        "and runs no other program",
+                        kUsage);
     }
   }
   auto flags = Flags::Parse(args, kFlags);
@@ -44,8 +51,7 @@ int RunReport(const std::vector<std::string>& args) {
   std::vector<std::string> inputs = {result_path};
   ReportOptions o;
   o.result_source = result_path;
-  if (flags->Has("--gnuplot")) o.gnuplot = flags->Get("--gnuplot");
-  if (flags->Has("--no-plots")) o.gnuplot.clear();
+  if (flags->Has("--no-plots")) o.plots = false;
   if (flags->Has("--config")) {
     inputs.push_back(flags->Get("--config"));
     auto config = LoadConfigFile(flags->Get("--config"));

@@ -1,53 +1,26 @@
 #include "abical/report.h"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <fstream>
 
 #include "abical/covariance.h"
 #include "abical/io_util.h"
 #include "abical/summary.h"
-
-extern char** environ;
+#include "svg_plot.h"
 
 namespace abical {
 namespace {
 
-std::string Esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
+// Every string from a file goes through the SVG module's escaping: entities
+// for & < > " ', invalid UTF-8 and control characters as U+FFFD.
+std::string Esc(const std::string& s) { return svg::EscapeXml(s); }
 
 std::string Num(const char* fmt, double v) {
   if (!std::isfinite(v)) return "&ndash;";
   char b[64];
   std::snprintf(b, sizeof(b), fmt, v);
   return b;
-}
-
-std::string ReplaceAll(std::string s, const std::string& from, const std::string& to) {
-  for (size_t pos = s.find(from); pos != std::string::npos; pos = s.find(from, pos + to.size()))
-    s.replace(pos, from.size(), to);
-  return s;
 }
 
 // Value of `id` in people's units if it were `v` (the conversion of summary.h).
@@ -97,49 +70,38 @@ th{background:#f2f2f2} td.l,th.l{text-align:left}
 </style>
 )";
 
-std::string ResidualData(const CalibrationResult& r) {
-  std::string d;
-  char line[400];
-  for (size_t k = 0; k < r.residuals.size(); ++k) {
-    const auto& p = r.residuals[k];
-    std::string label = ReplaceAll(p.label, "\"", "'");
-    std::snprintf(line, sizeof(line), "%zu \"%s\" %.10g %.10g %.10g %.10g %.10g %.10g %.10g\n",
-                  k + 1, label.c_str(), p.residual[0], p.residual[1], p.residual[2],
-                  p.normalized[0], p.normalized[1], p.normalized[2], p.norm);
-    d += line;
+// The residual plot (observed - model, output units) or the studentised one
+// with the per-position norm and the outlier threshold.
+svg::CategoryPlot ResidualPlot(const CalibrationResult& r, bool normalized, double threshold) {
+  svg::CategoryPlot p;
+  const size_t n = r.residuals.size();
+  if (n > 24) p.height = 380;
+  p.x_title = "position";
+  const char* const kAxis[] = {"x", "y", "z"};
+  const char* const kColor[] = {"#1f77b4", "#2ca02c", "#d62728"};
+  for (int i = 0; i < 3; ++i) {
+    svg::Series s;
+    s.name = kAxis[i];
+    s.color = kColor[i];
+    for (const auto& pr : r.residuals) s.y.push_back(normalized ? pr.normalized[i] : pr.residual[i]);
+    p.series.push_back(std::move(s));
   }
-  return d;
-}
-
-std::string ResidualScript(const CalibrationResult& r, bool normalized, double threshold) {
-  const int n = static_cast<int>(r.residuals.size());
-  std::string s =
-      "set terminal svg size 1000,330 dynamic enhanced font 'sans,11' background rgb 'white'\n"
-      "set output 'OUTFILE'\n"
-      "set grid ytics\nset key outside right top\nset xzeroaxis lt -1\n"
-      "set offsets 0, 0, graph 0.08, graph 0.08\n"
-      "set xrange [0.5:" + std::to_string(n) + ".5]\n"
-      "set xlabel 'position'\n";
-  if (n > 24) s += "set xtics rotate by -60\n";
-  const std::string w = n > 24 ? "2" : "4";
+  for (const auto& pr : r.residuals) p.categories.push_back(pr.label);
   if (normalized) {
-    s += "set title 'studentised residuals per position'\nset ylabel 'residual / sigma'\n";
-    s += "plot 'DATAFILE' using ($1-0.2):6:xtic(2) with impulses lw " + w +
-         " lc rgb '#1f77b4' title 'x', '' using 1:7 with impulses lw " + w +
-         " lc rgb '#2ca02c' title 'y', '' using ($1+0.2):8 with impulses lw " + w +
-         " lc rgb '#d62728' title 'z', '' using 1:9 with points pt 7 ps 0.8 lc rgb 'black' "
-         "title 'norm', " + FormatDouble(threshold) +
-         " with lines dt 2 lc rgb '#888888' title 'outlier if norm > " + FormatDouble(threshold) +
-         "'\n";
+    p.title = "studentised residuals per position";
+    p.y_title = "residual / σ";
+    svg::Series norm;
+    norm.name = "norm";
+    norm.color = "#000000";
+    norm.mark = svg::Mark::kPoint;
+    for (const auto& pr : r.residuals) norm.y.push_back(pr.norm);
+    p.series.push_back(std::move(norm));
+    p.lines.push_back({threshold, "outlier if norm > " + FormatDouble(threshold), "#888888"});
   } else {
-    s += "set title 'residuals per position (observed - model)'\nset ylabel 'residual [" +
-         ReplaceAll(r.output_unit, "'", "") + "]'\nset format y '%.1te%+T'\n";
-    s += "plot 'DATAFILE' using ($1-0.2):3:xtic(2) with impulses lw " + w +
-         " lc rgb '#1f77b4' title 'x', '' using 1:4 with impulses lw " + w +
-         " lc rgb '#2ca02c' title 'y', '' using ($1+0.2):5 with impulses lw " + w +
-         " lc rgb '#d62728' title 'z'\n";
+    p.title = "residuals per position (observed − model)";
+    p.y_title = "residual [" + r.output_unit + "]";
   }
-  return s;
+  return p;
 }
 
 }  // namespace
@@ -148,65 +110,6 @@ bool Report::QaPassed() const {
   for (const auto& c : checks)
     if (!c.pass) return false;
   return true;
-}
-
-Expected<std::string> RenderSvgWithGnuplot(const std::string& gnuplot, const std::string& script,
-                                           const std::string& data) {
-  const char* tmp_env = std::getenv("TMPDIR");
-  std::string tmpl = std::string(tmp_env && *tmp_env ? tmp_env : "/tmp") + "/abical-plot-XXXXXX";
-  std::vector<char> buf(tmpl.begin(), tmpl.end());
-  buf.push_back('\0');
-  if (mkdtemp(buf.data()) == nullptr) {
-    return IoError("cannot create a temporary folder for gnuplot in " + tmpl + ": " +
-                   std::strerror(errno));
-  }
-  const std::string dir = buf.data();
-  const std::string data_path = dir + "/data.txt", script_path = dir + "/plot.gp",
-                    svg_path = dir + "/plot.svg", log_path = dir + "/gnuplot.log";
-  auto cleanup = [&]() {
-    for (const auto& f : {data_path, script_path, svg_path, log_path}) std::remove(f.c_str());
-    rmdir(dir.c_str());
-  };
-  {
-    std::ofstream(data_path) << data;
-    std::ofstream(script_path) << ReplaceAll(ReplaceAll(script, "DATAFILE", data_path), "OUTFILE",
-                                             svg_path);
-  }
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<char*> argv = {const_cast<char*>(gnuplot.c_str()),
-                             const_cast<char*>(script_path.c_str()), nullptr};
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, gnuplot.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    cleanup();
-    return IoError("gnuplot ('" + gnuplot + "') could not be run: " + std::strerror(rc) +
-                   " (install gnuplot-nox)");
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  std::string log;
-  if (auto l = ReadWholeFile(log_path); l.ok()) log = *l;
-  if (log.size() > 400) log = "..." + log.substr(log.size() - 400);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    cleanup();
-    return IoError("gnuplot ('" + gnuplot + "') failed" +
-                   (WIFEXITED(status) ? " with exit code " + std::to_string(WEXITSTATUS(status))
-                                      : std::string(" (killed by a signal)")) +
-                   (log.empty() ? "" : ": " + log));
-  }
-  auto svg = ReadWholeFile(svg_path);
-  cleanup();
-  if (!svg.ok()) return IoError("gnuplot ('" + gnuplot + "') wrote no SVG" + (log.empty() ? "" : ": " + log));
-  const size_t start = svg->find("<svg");
-  if (start == std::string::npos) return IoError("gnuplot ('" + gnuplot + "') wrote no <svg> element");
-  return svg->substr(start);
 }
 
 Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
@@ -227,27 +130,19 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
     return nullptr;
   };
 
-  // Plots (may fail: the page says so and keeps the tables).
+  // Plots, drawn here as SVG (no other program runs).
   std::vector<std::string> svgs;
   std::string plot_problem;
   if (r.residuals.empty()) {
     plot_problem = "the result has no residuals to plot";
-  } else if (options.gnuplot.empty()) {
-    plot_problem = "plots were not requested (no gnuplot)";
+  } else if (!options.plots) {
+    plot_problem = "plots were not requested";
   } else {
     // The fit's default outlier threshold (robust.outlier_threshold); the
     // result file does not record the one used.
     const double threshold = RobustOptions().outlier_threshold;
-    for (bool normalized : {false, true}) {
-      auto svg = RenderSvgWithGnuplot(options.gnuplot, ResidualScript(r, normalized, threshold),
-                                      ResidualData(r));
-      if (!svg.ok()) {
-        plot_problem = svg.status().message();
-        svgs.clear();
-        break;
-      }
-      svgs.push_back(*svg);
-    }
+    for (bool normalized : {false, true})
+      svgs.push_back(svg::RenderCategoryPlot(ResidualPlot(r, normalized, threshold)));
   }
   if (!plot_problem.empty()) rep.notes.push_back("plots missing: " + plot_problem);
 
