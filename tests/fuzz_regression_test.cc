@@ -19,7 +19,7 @@ struct Target {
 
 const Target kTargets[] = {{"csv", fuzz::CheckCsv},       {"config", fuzz::CheckConfig},
                            {"result", fuzz::CheckResult}, {"scheme", fuzz::CheckScheme},
-                           {"truth", fuzz::CheckTruth}};
+                           {"truth", fuzz::CheckTruth},   {"svg", fuzz::CheckSvgPlot}};
 
 TEST(FuzzRegression, SeedsAndFoundCrashesBehave) {
   int replayed = 0;
