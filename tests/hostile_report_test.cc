@@ -195,7 +195,8 @@ TEST_F(HostileReport, GnuplotFlagIsRefusedAndRunsNothing) {
 }
 
 TEST_F(HostileReport, QuotesInTmpdirChangeNothing) {
-  const std::string tmp = dir_.File("t'mp\"; touch " + Marker("tmpdir") + ";'");
+  // No '/' in a name: a shell would run `touch marker-tmpdir` in the current folder.
+  const std::string tmp = dir_.File("t'mp\"; touch marker-tmpdir; $(touch marker-tmpdir)'");
   ASSERT_EQ(mkdir(tmp.c_str(), 0700), 0);
   EnvGuard path("PATH", bin_ + ":" + std::getenv("PATH"));
   EnvGuard tmpdir("TMPDIR", tmp);
@@ -208,6 +209,7 @@ TEST_F(HostileReport, QuotesInTmpdirChangeNothing) {
   EXPECT_EQ(run.exit_code, 0) << run.err;
   ExpectPayloadLiteral(test::ReadText(dir_.File("b.html")));
   EXPECT_TRUE(test::ListDir(tmp).empty());  // nothing written to TMPDIR
+  EXPECT_FALSE(test::FileExists("marker-tmpdir"));
   ExpectNothingRan();
   ExpectInputsUnchanged();
   ASSERT_EQ(rmdir(tmp.c_str()), 0);
