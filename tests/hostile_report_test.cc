@@ -141,8 +141,7 @@ class HostileReport : public ::testing::Test {
     const auto svgs = Svgs(html);
     ASSERT_EQ(svgs.size(), 2u);
     for (const auto& s : svgs) EXPECT_EQ(fuzz::CheckSvg(s), "");
-    EXPECT_NE(svgs[0].find(">" + svg::EscapeXml("residual [" + payload_, 60) + "</text>"),
-              std::string::npos);
+    EXPECT_NE(svgs[0].find(">residual [mA\nsystem(&quot;touch "), std::string::npos);
   }
 
   test::TempDir dir_;

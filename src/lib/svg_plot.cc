@@ -231,9 +231,14 @@ std::string RenderCategoryPlot(const CategoryPlot& p) {
        "\" font-family=\"sans-serif\" font-size=\"11\" fill=\"#222222\" role=\"img\">\n";
   o += "<rect x=\"0\" y=\"0\" width=\"" + std::to_string(W) + "\" height=\"" + std::to_string(H) +
        "\" fill=\"#ffffff\"/>\n";
-  Put({W / 2.0, 20, "middle", "title", EscapeXml(p.title, 120), " font-size=\"13\""}, &o);
-  Put({(x0 + x1) / 2, H - 10.0, "middle", "axis-title", EscapeXml(p.x_title, 100), ""}, &o);
-  Put({0, 0, "middle", "axis-title", EscapeXml(p.y_title, 60),
+  Put({W / 2.0, 20, "middle", "title", EscapeXml(p.title, static_cast<size_t>(W / 8.0)),
+       " font-size=\"13\""},
+      &o);
+  // Titles cut to what fits (about 6.5 px a character at 11 px).
+  Put({(x0 + x1) / 2, H - 10.0, "middle", "axis-title",
+       EscapeXml(p.x_title, static_cast<size_t>(pw / 6.5)), ""},
+      &o);
+  Put({0, 0, "middle", "axis-title", EscapeXml(p.y_title, static_cast<size_t>(ph / 6.5)),
        " transform=\"translate(" + C(18) + " " + C((y0 + y1) / 2) + ") rotate(-90)\""},
       &o);
 

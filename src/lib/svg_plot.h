@@ -62,7 +62,7 @@ struct CategoryPlot {
 
 // One self-contained <svg> element (no XML declaration, no script, no
 // external reference). Empty data, or no finite value, draws the frame
-// with "no data".
+// with "no data". Titles and labels longer than their room are cut ("…").
 std::string RenderCategoryPlot(const CategoryPlot& plot);
 
 }  // namespace abical::svg

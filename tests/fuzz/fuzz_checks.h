@@ -276,7 +276,9 @@ inline std::string CheckSvgPlot(const std::string& bytes) {
   }
   const std::string out = svg::RenderCategoryPlot(p);
   if (std::string problem = CheckSvg(out); !problem.empty()) return "plot: " + problem;
-  if (out.find("class=\"title\" font-size=\"13\">" + svg::EscapeXml(p.title, 120) + "</text>") ==
+  const size_t title_chars = std::max(300, std::min(4000, p.width)) / 8;  // as RenderCategoryPlot
+  if (out.find("class=\"title\" font-size=\"13\">" + svg::EscapeXml(p.title, title_chars) +
+               "</text>") ==
       std::string::npos) {
     return "the title is not shown literally";
   }
