@@ -32,12 +32,28 @@ if(ABICAL_SANITIZE)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
+# abical/version.h: the version and the git commit, regenerated at every
+# build (rewritten only when it changes).
+set(ABICAL_GENERATED_INCLUDE ${PROJECT_BINARY_DIR}/generated/include)
+add_custom_target(abical_version
+  COMMAND ${CMAKE_COMMAND} -DSRC_DIR=${PROJECT_SOURCE_DIR}
+          -DIN=${PROJECT_SOURCE_DIR}/cmake/version.h.in
+          -DOUT=${ABICAL_GENERATED_INCLUDE}/abical/version.h
+          -DPROJECT_VERSION=${PROJECT_VERSION} -DPROJECT_VERSION_MAJOR=${PROJECT_VERSION_MAJOR}
+          -DPROJECT_VERSION_MINOR=${PROJECT_VERSION_MINOR}
+          -DPROJECT_VERSION_PATCH=${PROJECT_VERSION_PATCH}
+          -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${ABICAL_GENERATED_INCLUDE}/abical/version.h
+  COMMENT "abical/version.h")
+
 # The library: every .cc under src/lib.
 file(GLOB ABICAL_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/*.cc)
 add_library(abical ${ABICAL_LIB_SOURCES})
 add_library(abical::abical ALIAS abical)
+add_dependencies(abical abical_version)
 target_include_directories(abical PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${ABICAL_GENERATED_INCLUDE}>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(abical
   PUBLIC Eigen3::Eigen Threads::Threads
@@ -62,6 +78,8 @@ install(TARGETS abical abical_cli EXPORT abicalTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/abical DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${ABICAL_GENERATED_INCLUDE}/abical/version.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/abical)
 install(EXPORT abicalTargets NAMESPACE abical:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/abical)
 configure_package_config_file(cmake/abicalConfig.cmake.in
   ${PROJECT_BINARY_DIR}/abicalConfig.cmake

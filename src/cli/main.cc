@@ -5,6 +5,7 @@
 
 #include <glog/logging.h>
 
+#include "abical/version.h"
 #include "cli.h"
 
 namespace {
@@ -67,7 +68,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (args[0] == "--version") {
-    std::cout << "abical 0.1.0\n";
+    std::cout << "abical " << abical::VersionString() << "\n";
     return 0;
   }
   for (const auto& c : kCommands) {

@@ -144,15 +144,6 @@ std::string YamlNumber(double v) {
   return FormatDouble(v);
 }
 
-std::string YamlQuote(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    out += ch;
-  }
-  return out + "\"";
-}
-
 }  // namespace
 
 std::vector<int> DesignModel::FreeParams() const {
@@ -436,10 +427,10 @@ std::string DesignAnalysisYaml(const DesignAnalysis& a, const DesignModel& model
   o << i0 << "a_criterion: " << YamlNumber(a.a_criterion) << "\n";
   o << i0 << "e_criterion: " << YamlNumber(a.e_criterion) << "\n";
   o << i0 << "d_efficiency: " << YamlNumber(a.d_efficiency) << "\n";
-  o << i0 << "d_efficiency_reference: " << YamlQuote(a.d_reference) << "\n";
+  o << i0 << "d_efficiency_reference: " << QuoteYamlString(a.d_reference) << "\n";
   o << i0 << "unobservable: [";
   for (size_t k = 0; k < a.unobservable.size(); ++k)
-    o << (k ? ", " : "") << YamlQuote(a.unobservable[k]);
+    o << (k ? ", " : "") << QuoteYamlString(a.unobservable[k]);
   o << "]\n";
   o << i0 << "predicted_sigma:   # sigma in file units; people in ug, ppm, ug/g^2, arcsec\n";
   for (const ParamSigma& s : a.sigma) {

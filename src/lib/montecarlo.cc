@@ -222,18 +222,14 @@ Expected<MonteCarloSummary> RunMonteCarlo(const Config& config, const Calibratio
 
 std::string MonteCarloToYaml(const MonteCarloSummary& s) {
   std::string o = "abical_montecarlo: 1\n";
-  o += "scheme: \"" + s.scheme + "\"\n";
+  o += "scheme: " + QuoteYamlString(s.scheme) + "\n";
   o += "model: " + s.model + "\n";
   o += "seed: " + std::to_string(s.seed) + "\n";
   o += "trials: " + std::to_string(s.trials) + "\n";
   o += "succeeded: " + std::to_string(s.succeeded) + "\n";
   o += "failures:";
   o += s.failures.empty() ? " []\n" : "\n";
-  for (const auto& f : s.failures) {
-    std::string q;
-    for (char c : f) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c == '\n' ? ' ' : c);
-    o += "  - \"" + q + "\"\n";
-  }
+  for (const auto& f : s.failures) o += "  - " + QuoteYamlString(f) + "\n";
   o += "sigma_ratio_tolerance: " + FormatDouble(s.sigma_ratio_tolerance) +
        "   # allowed |empirical/reported - 1|\n";
   o += "parameters:\n";
