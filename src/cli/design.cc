@@ -291,7 +291,7 @@ int RunDesign(const std::vector<std::string>& args) {
                             "Analyses a scheme for a model (rank, condition, predicted sigma, "
                             "D/A/E criteria,\nD-efficiency against the best design of as many "
                             "positions, alias of unmodelled errors),\nor with --optimize finds "
-                            "the best positions. README: 'Design analysis and optimal designs'.",
+                            "the best positions. See docs/design.md.",
                             kFlags);
       return 0;
     }

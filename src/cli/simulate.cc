@@ -24,7 +24,7 @@ const char kUsage[] =
     "[--continuous [--dwell S] [--dwell-jitter F] [--overshoot DEG] [--vibration V]]";
 
 const std::vector<FlagSpec> kFlags = {
-    {"--truth", true, "truth YAML: MODEL.md names to values (angles rad; missing = 0, scale = 1)"},
+    {"--truth", true, "truth YAML: parameter names (docs/model.md) to values (angles rad; missing = 0, scale = 1)"},
     {"--scheme", true, "eight, twelve or a scheme YAML (default: the config's plan.scheme)"},
     {"--tilt", true, "theta1 of the eight scheme in degrees (default 35.264)"},
     {"--samples", true, "samples per position (default: plan.samples_per_position)"},

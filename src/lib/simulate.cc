@@ -21,7 +21,7 @@ Expected<Calibration> ParseTruthYaml(const std::string& text, const std::string&
         if (auto id = ParamIdFromName(key)) {
           c.Set(*id, v);
         } else {
-          errors.push_back(where + ": unknown parameter '" + key + "' (MODEL.md names)");
+          errors.push_back(where + ": unknown parameter '" + key + "' (the names of docs/model.md)");
         }
       },
       &errors);

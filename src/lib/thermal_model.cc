@@ -259,7 +259,7 @@ Expected<ThermalTruth> ParseThermalTruthYaml(const std::string& text, const std:
           *order = std::max(*order, term->power);
         } else {
           errors.push_back(where + ": unknown parameter '" + key +
-                           "' (MODEL.md names, thermal names such as bias_x_t1, or t_ref_c)");
+                           "' (the names of docs/model.md, thermal names such as bias_x_t1, or t_ref_c)");
         }
       },
       &errors);
