@@ -32,8 +32,9 @@ if(ABICAL_SANITIZE)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
-# The library: every .cc under src/lib.
-file(GLOB ABICAL_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/*.cc)
+# The library: every .cc under src/lib and src/lib/estimation (the estimation core).
+file(GLOB ABICAL_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/*.cc
+  ${PROJECT_SOURCE_DIR}/src/lib/estimation/*.cc)
 add_library(abical ${ABICAL_LIB_SOURCES})
 add_library(abical::abical ALIAS abical)
 target_include_directories(abical PUBLIC

@@ -15,7 +15,7 @@
 #include "abical/model.h"
 #include "abical/noise.h"
 #include "abical/stats.h"
-#include "ceres_util.h"
+#include "estimation/problem.h"
 
 namespace abical {
 namespace {
@@ -107,20 +107,6 @@ std::string Refusal(int id, const NullDirection& d) {
   return std::string(ParamName(id)) + " cannot be estimated from these positions: " + what +
          "; " + Hint(id) + " or hold it (--hold-unobservable)";
 }
-
-// Inverse of a symmetric positive definite matrix; false when it is not.
-bool InverseSpd(const Eigen::MatrixXd& m, Eigen::MatrixXd* inv) {
-  Eigen::LLT<Eigen::MatrixXd> llt(m);
-  if (llt.info() != Eigen::Success) return false;
-  *inv = llt.solve(Eigen::MatrixXd::Identity(m.rows(), m.cols()));
-  *inv = 0.5 * (*inv + inv->transpose());
-  return true;
-}
-
-// Eigenvalues of a residual covariance below this fraction of its largest
-// are directions the fit has absorbed completely (leverage 1): they carry no
-// residual and are left out of the Mahalanobis norm.
-constexpr double kResidualNullFraction = 1e-12;
 
 }  // namespace
 
@@ -271,17 +257,31 @@ FullFitOptions ScaledOptions(const FullFitOptions& options, double f) {
   return out;
 }
 
-// The full fit of `data` in units of `unit` output units (data, options and
-// the linear start already divided by it; `unit` only for messages), without
-// the conditioning warning and the final diagnostics, which FitFull adds in
-// output units.
-Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFitOptions& options,
-                                              const CalibrationResult& linear_start, double unit,
-                                              RankAnalysis* analysis) {
-  const CalibrationResult* linear = &linear_start;
+// What the full fit estimates from `data` and how, before the solve: the
+// start, the noise model and the observability check (HoldOrRefuse done).
+struct FullSetup {
+  Calibration cal;
+  std::vector<Position> positions;
+  std::vector<Eigen::Matrix3d> cov;
+  bool from_residuals = false;
+  Eigen::Vector3d residual_sigma = Eigen::Vector3d::Zero();
+  ObservabilityCheck obs;
+  int dof = 0;
+};
+
+// Single-row positions: every position's covariance from the per-axis sigma
+// of the residuals.
+void ResidualCovariance(FullSetup* s) {
+  const Eigen::Vector3d var = s->residual_sigma.cwiseProduct(s->residual_sigma);
+  for (Eigen::Matrix3d& c : s->cov) c = var.asDiagonal();
+}
+
+Status SetUpFull(const Dataset& data, const FullFitOptions& options,
+                 const CalibrationResult& linear, double unit, FullSetup* s,
+                 CalibrationResult* out) {
   // The start: the linear solution, with the configured values for what it lacks.
-  Calibration cal = linear->calibration;
-  for (const auto& [id, v] : options.held) cal.Set(id, v);
+  s->cal = linear.calibration;
+  for (const auto& [id, v] : options.held) s->cal.Set(id, v);
   std::vector<int> requested;
   for (int id = 0; id < kNumTriadLinear; ++id) requested.push_back(id);
   if (options.nonlinearity)
@@ -289,154 +289,132 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   for (int id : options.turntable) requested.push_back(id);
 
   const int n = static_cast<int>(data.positions.size());
-  std::vector<Position> positions;
-  for (const auto& p : data.positions) positions.push_back({p.tilt_deg, p.rotary_deg});
-  auto noise = ComputeObservationNoise(data, cal, options.noise);
+  for (const auto& p : data.positions) s->positions.push_back({p.tilt_deg, p.rotary_deg});
+  auto noise = ComputeObservationNoise(data, s->cal, options.noise);
   if (!noise.ok()) return noise.status();
-  std::vector<Eigen::Matrix3d> cov = noise->cov;
-  const bool from_residuals = noise->from_residuals;
+  s->cov = noise->cov;
+  s->from_residuals = noise->from_residuals;
   // Single-row positions: the sigma of each axis comes from the residuals,
   // first the linear fit's (RSS / (n - 4)), then the full fit's own.
-  Eigen::Vector3d residual_sigma = linear->fit.noise_sigma;
-  auto residual_cov = [&]() {
-    const Eigen::Vector3d var = residual_sigma.cwiseProduct(residual_sigma);
-    for (int k = 0; k < n; ++k) cov[k] = var.asDiagonal();
-  };
-  if (from_residuals) residual_cov();
+  s->residual_sigma = linear.fit.noise_sigma;
+  if (s->from_residuals) ResidualCovariance(s);
 
-  ObservabilityCheck obs = CheckObservability(positions, cov, cal, requested);
-  CalibrationResult out;
-  Calibration cal_in_output_units = cal;  // for the "held at" messages
+  s->obs = CheckObservability(s->positions, s->cov, s->cal, requested);
+  Calibration cal_in_output_units = s->cal;  // for the "held at" messages
   ScaleCalibration(unit, &cal_in_output_units);
-  if (Status s = HoldOrRefuse(obs, options.hold_unobservable, options.held, cal_in_output_units,
-                              data.source, &out);
-      !s.ok()) {
-    return s;
+  if (Status st = HoldOrRefuse(s->obs, options.hold_unobservable, options.held,
+                               cal_in_output_units, data.source, out);
+      !st.ok()) {
+    return st;
   }
-  const std::vector<int>& free = obs.free;
-  const int p = static_cast<int>(free.size());
-  const int dof = 3 * n - p;
-  if (dof < 0) {
+  const int p = static_cast<int>(s->obs.free.size());
+  s->dof = 3 * n - p;
+  if (s->dof < 0) {
     return InvalidInput(data.source + ": " + std::to_string(p) + " parameters from " +
                         std::to_string(3 * n) + " measurements");
   }
-  if (from_residuals && dof == 0) {
+  if (s->from_residuals && s->dof == 0) {
     return InvalidInput(data.source + ": single-row positions with no degrees of freedom left: "
                         "the uncertainty cannot be estimated");
   }
-  // One Ceres solve from `cal` with the observation covariance `cov`.
-  int iterations = 0;
-  double initial_cost = -1.0;
-  // The last solve's problem: ceres::Covariance evaluates it at the solution.
-  std::unique_ptr<ceres::Problem> last_problem;
-  auto solve = [&](const std::string& loss, ceres::Solver::Summary* summary) -> Status {
-    std::vector<Eigen::Matrix3d> w(n);
-    for (int k = 0; k < n; ++k) {
-      if (!SqrtInformation(cov[k], &w[k])) {
-        return InvalidInput(data.source + ":" + std::to_string(data.positions[k].first_line) +
-                            ": position '" + data.positions[k].label +
-                            "' has an observation covariance that is not positive definite");
-      }
-    }
-    last_problem = std::make_unique<ceres::Problem>();
-    ceres::Problem& problem = *last_problem;
-    for (int k = 0; k < n; ++k) {
-      const PositionData& d = data.positions[k];
-      problem.AddResidualBlock(
-          PositionCost::Create(d.tilt_deg * kDegToRad, d.rotary_deg * kDegToRad, d.mean, w[k]),
-          ceres_util::MakeLoss(loss, options.robust.loss_scale).release(), cal.bias.data(),
-          cal.scale.data(), cal.mis.data(), cal.k2.data(), cal.table.data());
-    }
-    // What is not estimated is held by Ceres, never by the residual.
-    for (int b = 0; b < kNumBlocks; ++b) {
-      const Block block = static_cast<Block>(b);
-      ceres_util::HoldAllBut(&problem, block, cal.BlockData(block), free);
-    }
-    // Normal equations: 15 columns, Jacobi-scaled to a condition of ~10 on
-    // any design the observability check lets through.
-    const ceres::Solver::Options so =
-        ceres_util::TightOptions(ceres::DENSE_NORMAL_CHOLESKY, options.max_iterations);
-    ceres::Solve(so, &problem, summary);
-    iterations += static_cast<int>(summary->iterations.size()) - 1;
-    if (initial_cost < 0.0) initial_cost = summary->initial_cost;
-    if (!summary->IsSolutionUsable() || summary->termination_type != ceres::CONVERGENCE) {
-      return ceres_util::NotConverged(data.source, "nonlinear fit", *summary);
-    }
-    return Status::Ok();
-  };
+  return Status::Ok();
+}
 
-  ceres::Solver::Summary summary;
-  // Cauchy's loss is not convex: from a start that an outlier has dragged
-  // away, every residual can sit in its flat tail. Huber's loss (convex) with
-  // the same scale brings the fit to the inliers first.
-  if (options.robust.loss == "cauchy") {
-    if (Status s = solve("huber", &summary); !s.ok()) return s;
+// The square-root informations of the observation covariances.
+Status Whiten(const Dataset& data, const std::vector<Eigen::Matrix3d>& cov,
+              std::vector<Eigen::Matrix3d>* w) {
+  w->assign(cov.size(), Eigen::Matrix3d::Zero());
+  for (size_t k = 0; k < cov.size(); ++k) {
+    if (!SqrtInformation(cov[k], &(*w)[k])) {
+      return InvalidInput(data.source + ":" + std::to_string(data.positions[k].first_line) +
+                          ": position '" + data.positions[k].label +
+                          "' has an observation covariance that is not positive definite");
+    }
   }
-  if (Status s = solve(options.robust.loss, &summary); !s.ok()) return s;
+  return Status::Ok();
+}
 
+// The solve schedule of the full fit on the estimation core: from the start,
+// then once more where the noise model depends on the solution.
+Status SolveFull(const Dataset& data, const FullFitOptions& options, FullSetup* s,
+                 estimation::Problem* problem, std::vector<Eigen::Matrix3d>* w) {
+  const int n = static_cast<int>(data.positions.size());
+  if (Status st = Whiten(data, s->cov, w); !st.ok()) return st;
+  if (Status st = problem->SolveFromStart(); !st.ok()) return st;
   // The observation covariance depends on the solution: with angle noise
   // through the model's sensitivity to the angles, with single-row positions
   // through the residuals. Evaluate it there and solve once more.
-  if (from_residuals) {
+  if (s->from_residuals) {
     Eigen::Vector3d rss = Eigen::Vector3d::Zero();
     for (int k = 0; k < n; ++k) {
       const PositionData& d = data.positions[k];
-      const Eigen::Vector3d r = d.mean - PredictOutput(cal, d.tilt_deg, d.rotary_deg);
+      const Eigen::Vector3d r = d.mean - PredictOutput(s->cal, d.tilt_deg, d.rotary_deg);
       rss += r.cwiseProduct(r);
     }
     // Each axis carries a third of the parameters' degrees of freedom.
-    residual_sigma = (rss * 3.0 / static_cast<double>(dof)).cwiseSqrt();
-    residual_cov();
-    if (Status s = solve(options.robust.loss, &summary); !s.ok()) return s;
+    s->residual_sigma = (rss * 3.0 / static_cast<double>(s->dof)).cwiseSqrt();
+    ResidualCovariance(s);
   } else if (options.noise.angle_sigma_arcsec > 0.0) {
-    auto again = ComputeObservationNoise(data, cal, options.noise);
+    auto again = ComputeObservationNoise(data, s->cal, options.noise);
     if (!again.ok()) return again.status();
-    cov = again->cov;
-    if (Status s = solve(options.robust.loss, &summary); !s.ok()) return s;
+    s->cov = again->cov;
+  } else {
+    return Status::Ok();
   }
+  if (Status st = Whiten(data, s->cov, w); !st.ok()) return st;
+  return problem->Refine();
+}
+
+// The full fit of `data` in units of `unit` output units (data, options and
+// the linear start already divided by it; `unit` only for messages), without
+// the conditioning warning and the final diagnostics, which FitFull adds in
+// output units.
+Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFitOptions& options,
+                                              const CalibrationResult& linear, double unit,
+                                              RankAnalysis* analysis) {
+  CalibrationResult out;
+  FullSetup s;
+  if (Status st = SetUpFull(data, options, linear, unit, &s, &out); !st.ok()) return st;
+  const std::vector<int>& free = s.obs.free;
+  const int n = static_cast<int>(data.positions.size());
+
+  // The layout: the five model.h blocks, what is not estimated held by Ceres.
+  estimation::Layout layout;
+  estimation::AddCalibrationBlocks(&s.cal, kNumBlocks, free, &layout);
+  std::vector<Eigen::Matrix3d> w;
+  estimation::Problem problem(
+      data.source, "nonlinear fit", layout, n,
+      [&](int k) {
+        const PositionData& d = data.positions[k];
+        return PositionCost::Create(d.tilt_deg * kDegToRad, d.rotary_deg * kDegToRad, d.mean,
+                                    w[k]);
+      },
+      {options.robust.loss, options.robust.loss_scale, options.max_iterations});
+  if (Status st = SolveFull(data, options, &s, &problem, &w); !st.ok()) return st;
   // The linear start is on CalibrationFromK's branch (a reversed axis as a
   // negative scale, small angles) and the solve moves only locally; should it
   // still end beyond +-90 deg, move it back: same K, and the covariances
   // below are evaluated at the moved point, so they are on the branch too.
-  CanonicalizeAxisSigns(&cal);
+  CanonicalizeAxisSigns(&s.cal);
+  const Calibration& cal = s.cal;
 
-  // Covariance from the whitened Jacobian at the solution. A robust loss
-  // enters through its weights rho'(|e_k|^2) (the normal equations of the
-  // iteratively reweighted fit); `predicted` leaves them out.
-  const std::vector<Eigen::Matrix3d> w = SqrtInformations(cov);
-  const Eigen::MatrixXd jw = Columns(WhitenedModelJacobian(positions, w, cal), free);
-  const std::unique_ptr<ceres::LossFunction> loss =
-      ceres_util::MakeLoss(options.robust.loss, options.robust.loss_scale);
-  std::vector<Eigen::Vector3d> resid(n), whitened(n);
-  Eigen::VectorXd weight = Eigen::VectorXd::Ones(n);
+  // `predicted` from the design and the noise model alone; `estimated` is
+  // Ceres' own covariance of the free parameters at the solution.
+  w = SqrtInformations(s.cov);
+  const Eigen::MatrixXd jw = Columns(WhitenedModelJacobian(s.positions, w, cal), free);
+  std::vector<Eigen::Vector3d> resid(n);
+  Eigen::VectorXd whitened_sq(n);
   for (int k = 0; k < n; ++k) {
     const PositionData& d = data.positions[k];
     resid[k] = d.mean - PredictOutput(cal, d.tilt_deg, d.rotary_deg);
-    whitened[k] = w[k] * resid[k];
-    if (loss) {
-      double rho[3];
-      loss->Evaluate(whitened[k].squaredNorm(), rho);
-      weight[k] = rho[1];
-    }
+    whitened_sq[k] = (w[k] * resid[k]).squaredNorm();
   }
-  Eigen::MatrixXd info = jw.transpose() * jw;
-  Eigen::MatrixXd info_robust = info;
-  if (loss) {
-    const Eigen::VectorXd rows = weight.replicate(1, 3).transpose().reshaped();
-    info_robust = jw.transpose() * rows.asDiagonal() * jw;
-  }
-  Eigen::MatrixXd cov_irls;
-  if (!InverseSpd(info, &out.cov_predicted) || !InverseSpd(info_robust, &cov_irls)) {
-    return Unobservable(data.source +
-                        ": the information matrix is singular at the solution: the "
-                        "parameters cannot all be estimated there");
-  }
-  // `estimated` is Ceres' own covariance of the free parameters at the
-  // solution (robust loss included as Ceres corrects the Jacobian for it);
-  // `predicted` above comes from the design and the noise model alone.
-  if (Status s = ceres_util::CovarianceOfFree(last_problem.get(), free, &cal, &out.cov_estimated); !s.ok()) {
-    return Status(s.code(), data.source + ": " + s.message());
-  }
+  auto info = estimation::InformationAt(jw, 3, whitened_sq, problem.options(), data.source);
+  if (!info.ok()) return info.status();
+  auto estimated = problem.Covariance();
+  if (!estimated.ok()) return estimated.status();
+  out.cov_predicted = info->predicted;
+  out.cov_estimated = *estimated;
 
   out.model = "full";
   out.output_unit = options.output_unit;
@@ -445,60 +423,33 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   out.estimated = free;
   out.K = KFromCalibration(cal);
   out.K_inv = out.K.inverse();
-  out.solver = ceres_util::SolverInfoFrom(summary);
-  out.solver.iterations = iterations;       // over every solve above
-  out.solver.initial_cost = initial_cost;   // of the first solve, at the linear start
+  out.solver = problem.Info();
 
-  // Residuals, studentised by their own covariance
-  //   R_k = Sigma_k - rho'_k L_k J_k C J_k^T L_k^T   (whitened hat matrix block),
-  // per axis and as the Mahalanobis norm sqrt(r' R_k^-1 r).
   double chi2 = 0.0;
   Eigen::Vector3d ss = Eigen::Vector3d::Zero();
   for (int k = 0; k < n; ++k) {
     const PositionData& d = data.positions[k];
     const Eigen::Vector3d& r = resid[k];
-    chi2 += whitened[k].squaredNorm();
+    chi2 += whitened_sq[k];
     ss += r.cwiseProduct(r);
-    const Eigen::MatrixXd jk = jw.middleRows(3 * k, 3);
-    const Eigen::Matrix3d hkk = weight[k] * (jk * cov_irls * jk.transpose());
-    const Eigen::Matrix3d l = w[k].triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
-    Eigen::Matrix3d rc = cov[k] - l * hkk * l.transpose();
-    rc = 0.5 * (rc + rc.transpose());
+    const estimation::Studentised st = estimation::Studentise(
+        r, s.cov[k], w[k], jw.middleRows(3 * k, 3), info->weight[k], info->irls);
     PositionResidual pr;
     pr.label = d.label;
     pr.tilt_deg = d.tilt_deg;
     pr.rotary_deg = d.rotary_deg;
     pr.count = d.count;
     pr.residual = r;
-    for (int i = 0; i < 3; ++i) {
-      pr.normalized[i] =
-          rc(i, i) > kResidualNullFraction * cov[k](i, i) ? r[i] / std::sqrt(rc(i, i)) : 0.0;
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(rc);
-    const double top = es.eigenvalues().maxCoeff();
-    double m2 = 0.0;
-    for (int i = 0; i < 3; ++i) {
-      const double lambda = es.eigenvalues()[i];
-      if (lambda > kResidualNullFraction * top) {
-        const double c = es.eigenvectors().col(i).dot(r);
-        m2 += c * c / lambda;
-      }
-    }
-    pr.norm = std::sqrt(m2);
+    pr.normalized = st.normalized;
+    pr.norm = st.norm;
     pr.outlier = pr.norm > options.robust.outlier_threshold;
     out.residuals.push_back(pr);
   }
-  out.fit.positions = n;
-  out.fit.samples = data.total_samples;
-  out.fit.dof = dof;
-  out.fit.rms = (ss / n).cwiseSqrt();
-  out.fit.noise_sigma = from_residuals ? residual_sigma : linear->fit.noise_sigma;
-  out.fit.chi2 = chi2;
-  out.fit.p_value = dof > 0 ? Chi2SurvivalFunction(chi2, dof) : 1.0;
-  out.fit.sigma_source = from_residuals ? "residuals" : "scatter";
-
+  estimation::SetFitStatistics(n, data.total_samples, s.dof, ss, chi2, s.from_residuals,
+                               s.from_residuals ? s.residual_sigma : linear.fit.noise_sigma,
+                               &out.fit);
   for (const auto& warning : DatasetWarnings(data)) out.warnings.push_back(warning);
-  *analysis = obs.analysis;
+  *analysis = s.obs.analysis;
   return out;
 }
 

@@ -1,0 +1,257 @@
+#include "problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include <Eigen/Dense>
+
+#include "abical/stats.h"
+
+namespace abical::estimation {
+namespace {
+
+// Levenberg-Marquardt to tight tolerances (the fits must reproduce the
+// linear solution to ~1e-12 where the models coincide; the problems are
+// small, so the last iterations are cheap), silent, on ONE thread.
+ceres::Solver::Options Options(int max_iterations) {
+  ceres::Solver::Options so;
+  // QR of the whitened Jacobian: no squared condition number, and at most
+  // ~25 columns, so as cheap as the normal equations here.
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = max_iterations;
+  so.function_tolerance = 1e-16;
+  so.gradient_tolerance = 1e-16;
+  so.parameter_tolerance = 1e-15;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  return so;
+}
+
+// Eigenvalues of a residual covariance below this fraction of its largest
+// are directions the fit has absorbed completely (leverage 1): they carry no
+// residual and are left out of the Mahalanobis norm.
+constexpr double kResidualNullFraction = 1e-12;
+
+template <int D>
+Studentised StudentiseFixed(const Eigen::VectorXd& r_in, const Eigen::MatrixXd& sigma_in,
+                            const Eigen::MatrixXd& w_in, const Eigen::MatrixXd& jk,
+                            double weight, const Eigen::MatrixXd& irls) {
+  using Vec = Eigen::Matrix<double, D, 1>;
+  using Mat = Eigen::Matrix<double, D, D>;
+  const Vec r = r_in;
+  const Mat sigma = sigma_in, w = w_in;
+  const int d = static_cast<int>(r.size());
+  const Mat hkk = weight * (jk * irls * jk.transpose());
+  const Mat l = w.template triangularView<Eigen::Lower>().solve(Mat::Identity(d, d));
+  Mat rc = sigma - l * hkk * l.transpose();
+  rc = 0.5 * (rc + rc.transpose());
+  Studentised out;
+  out.normalized.resize(d);
+  for (int i = 0; i < d; ++i) {
+    out.normalized[i] =
+        rc(i, i) > kResidualNullFraction * sigma(i, i) ? r[i] / std::sqrt(rc(i, i)) : 0.0;
+  }
+  Eigen::SelfAdjointEigenSolver<Mat> es(rc);
+  const double top = es.eigenvalues().maxCoeff();
+  double m2 = 0.0;
+  for (int i = 0; i < d; ++i) {
+    const double lambda = es.eigenvalues()[i];
+    if (lambda > kResidualNullFraction * top) {
+      const double c = es.eigenvectors().col(i).dot(r);
+      m2 += c * c / lambda;
+    }
+  }
+  out.norm = std::sqrt(m2);
+  return out;
+}
+
+}  // namespace
+
+std::vector<double*> Layout::Pointers() const {
+  std::vector<double*> p;
+  for (const ParameterBlock& b : blocks) p.push_back(b.data);
+  return p;
+}
+
+void AddCalibrationBlocks(Calibration* cal, int num_blocks, const std::vector<int>& free,
+                          Layout* layout) {
+  const int first = static_cast<int>(layout->blocks.size());
+  for (int b = 0; b < num_blocks; ++b) {
+    const Block block = static_cast<Block>(b);
+    ParameterBlock pb;
+    pb.data = cal->BlockData(block);
+    pb.size = BlockSize(block);
+    for (int i = 0; i < pb.size; ++i) {
+      if (std::find(free.begin(), free.end(), ParamId(block, i)) == free.end()) pb.held.push_back(i);
+    }
+    layout->blocks.push_back(pb);
+  }
+  for (int id : free) layout->free.push_back({first + static_cast<int>(BlockOf(id)), IndexInBlock(id)});
+}
+
+std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& loss, double scale) {
+  if (loss == "huber") return std::make_unique<ceres::HuberLoss>(scale);
+  if (loss == "cauchy") return std::make_unique<ceres::CauchyLoss>(scale);
+  return nullptr;
+}
+
+Problem::Problem(std::string source, std::string what, Layout layout, int num_observations,
+                 CostFactory cost, SolveOptions options)
+    : source_(std::move(source)),
+      what_(std::move(what)),
+      layout_(std::move(layout)),
+      num_observations_(num_observations),
+      cost_(std::move(cost)),
+      options_(std::move(options)) {}
+
+Problem::~Problem() = default;
+
+Status Problem::SolveFromStart() {
+  if (options_.loss == "cauchy") {
+    if (Status s = SolveWith("huber"); !s.ok()) return s;
+  }
+  return SolveWith(options_.loss);
+}
+
+Status Problem::Refine() { return SolveWith(options_.loss); }
+
+Status Problem::SolveWith(const std::string& loss) {
+  last_ = std::make_unique<ceres::Problem>();
+  const std::vector<double*> ptrs = layout_.Pointers();
+  for (int k = 0; k < num_observations_; ++k) {
+    last_->AddResidualBlock(cost_(k), MakeLoss(loss, options_.loss_scale).release(), ptrs);
+  }
+  for (const ParameterBlock& b : layout_.blocks) {
+    if (b.Constant()) {
+      last_->SetParameterBlockConstant(b.data);
+    } else if (!b.held.empty()) {
+      last_->SetManifold(b.data, new ceres::SubsetManifold(b.size, b.held));
+    }
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(Options(options_.max_iterations), last_.get(), &summary);
+  const int iterations = static_cast<int>(summary.iterations.size()) - 1;
+  if (!solved_) {
+    info_.used = true;
+    info_.initial_cost = summary.initial_cost;
+    info_.iterations = 0;
+    solved_ = true;
+  }
+  info_.iterations += iterations;
+  info_.termination = ceres::TerminationTypeToString(summary.termination_type);
+  info_.message = summary.message;
+  info_.final_cost = summary.final_cost;
+  if (!summary.IsSolutionUsable() || summary.termination_type != ceres::CONVERGENCE) {
+    return NotConverged(source_, what_, summary);
+  }
+  return Status::Ok();
+}
+
+Expected<Eigen::MatrixXd> Problem::Covariance() const {
+  ceres::Covariance::Options co;
+  // Dense SVD: a few tens of columns, and it reports rank deficiency honestly.
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.num_threads = 1;
+  ceres::Covariance covariance(co);
+  std::vector<const double*> varying;
+  for (const ParameterBlock& b : layout_.blocks)
+    if (!b.Constant()) varying.push_back(b.data);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (size_t i = 0; i < varying.size(); ++i)
+    for (size_t j = i; j < varying.size(); ++j) pairs.push_back({varying[i], varying[j]});
+  if (!last_ || !covariance.Compute(pairs, last_.get())) {
+    return Unobservable(source_ + ": Ceres could not compute the covariance of the " + what_ +
+                        ": the Jacobian is rank-deficient at the solution");
+  }
+  const std::vector<Column>& cols = layout_.free;
+  const int p = static_cast<int>(cols.size());
+  Eigen::MatrixXd out(p, p);
+  std::vector<double> m;
+  for (int a = 0; a < p; ++a) {
+    for (int b = 0; b < p; ++b) {
+      const ParameterBlock& ba = layout_.blocks[cols[a].block];
+      const ParameterBlock& bb = layout_.blocks[cols[b].block];
+      m.resize(static_cast<size_t>(ba.size) * bb.size);
+      covariance.GetCovarianceBlock(ba.data, bb.data, m.data());
+      out(a, b) = m[cols[a].index * bb.size + cols[b].index];
+    }
+  }
+  out = 0.5 * (out + out.transpose());
+  return out;
+}
+
+SolverInfo Problem::Info() const { return info_; }
+
+bool InverseSpd(const Eigen::MatrixXd& m, Eigen::MatrixXd* inv) {
+  Eigen::LLT<Eigen::MatrixXd> llt(m);
+  if (llt.info() != Eigen::Success) return false;
+  *inv = llt.solve(Eigen::MatrixXd::Identity(m.rows(), m.cols()));
+  *inv = 0.5 * (*inv + inv->transpose());
+  return true;
+}
+
+Expected<Information> InformationAt(const Eigen::MatrixXd& jw, int rows_per_observation,
+                                    const Eigen::VectorXd& whitened_sq, const SolveOptions& loss,
+                                    const std::string& source) {
+  Information out;
+  const int n = static_cast<int>(whitened_sq.size());
+  out.weight = Eigen::VectorXd::Ones(n);
+  const std::unique_ptr<ceres::LossFunction> rho = MakeLoss(loss.loss, loss.loss_scale);
+  if (rho) {
+    for (int k = 0; k < n; ++k) {
+      double e[3];
+      rho->Evaluate(whitened_sq[k], e);
+      out.weight[k] = e[1];
+    }
+  }
+  const Eigen::MatrixXd info = jw.transpose() * jw;
+  Eigen::MatrixXd info_robust = info;
+  if (rho) {
+    const Eigen::VectorXd rows =
+        out.weight.replicate(1, rows_per_observation).transpose().reshaped();
+    info_robust = jw.transpose() * rows.asDiagonal() * jw;
+  }
+  if (!InverseSpd(info, &out.predicted) || !InverseSpd(info_robust, &out.irls)) {
+    return Unobservable(source +
+                        ": the information matrix is singular at the solution: the "
+                        "parameters cannot all be estimated there");
+  }
+  return out;
+}
+
+Studentised Studentise(const Eigen::VectorXd& r, const Eigen::MatrixXd& sigma,
+                       const Eigen::MatrixXd& sqrt_info, const Eigen::MatrixXd& jw_rows,
+                       double weight, const Eigen::MatrixXd& irls) {
+  switch (r.size()) {
+    case 1:
+      return StudentiseFixed<1>(r, sigma, sqrt_info, jw_rows, weight, irls);
+    case 3:
+      return StudentiseFixed<3>(r, sigma, sqrt_info, jw_rows, weight, irls);
+    default:
+      return StudentiseFixed<Eigen::Dynamic>(r, sigma, sqrt_info, jw_rows, weight, irls);
+  }
+}
+
+void SetFitStatistics(int observations, long samples, int dof, const Eigen::Vector3d& sum_sq,
+                      double chi2, bool from_residuals, const Eigen::Vector3d& noise_sigma,
+                      FitInfo* fit) {
+  fit->positions = observations;
+  fit->samples = samples;
+  fit->dof = dof;
+  fit->rms = (sum_sq / observations).cwiseSqrt();
+  fit->noise_sigma = noise_sigma;
+  fit->chi2 = chi2;
+  fit->p_value = dof > 0 ? Chi2SurvivalFunction(chi2, dof) : 1.0;
+  fit->sigma_source = from_residuals ? "residuals" : "scatter";
+}
+
+Status NotConverged(const std::string& source, const std::string& what,
+                    const ceres::Solver::Summary& s) {
+  return Status(StatusCode::kNotConverged,
+                source + ": the " + what + " did not converge (" +
+                    ceres::TerminationTypeToString(s.termination_type) + "): " + s.message);
+}
+
+}  // namespace abical::estimation

@@ -1,0 +1,163 @@
+// Private to the library: the one estimation core every Ceres estimator (the
+// full turntable fit, the thermal fit, the gravity-norm fit) runs on. An
+// estimator brings a cost functor (its residual blocks) and a parameter
+// layout (which blocks, which of their values are free); this module owns the
+// rest: the problem, the solve schedule and its convergence rule, Ceres'
+// covariance, the checked predicted covariance, studentised residuals and the
+// fit statistics. docs/architecture-estimation.md describes it. Not
+// installed; Ceres stays out of the public headers.
+#ifndef ABICAL_SRC_LIB_ESTIMATION_PROBLEM_H_
+#define ABICAL_SRC_LIB_ESTIMATION_PROBLEM_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <ceres/ceres.h>
+#include <Eigen/Core>
+
+#include "abical/model.h"
+#include "abical/result.h"
+#include "abical/status.h"
+
+namespace abical::estimation {
+
+// One Ceres parameter block: `size` values at `data`, of which the indices in
+// `held` are kept at their values (all of them: a constant block; some: a
+// SubsetManifold). Held parameters are never special cases in a residual.
+struct ParameterBlock {
+  double* data = nullptr;
+  int size = 0;
+  std::vector<int> held;
+  bool Constant() const { return static_cast<int>(held.size()) == size; }
+};
+
+// A free parameter: value `index` of layout block `block`.
+struct Column {
+  int block = 0;
+  int index = 0;
+};
+
+// The parameters of a problem: every residual block takes `blocks` in this
+// order; `free` lists the estimated values in the order of the covariance.
+struct Layout {
+  std::vector<ParameterBlock> blocks;
+  std::vector<Column> free;
+  std::vector<double*> Pointers() const;
+};
+
+// Adds the first `num_blocks` model.h blocks of `cal` (bias, scale, mis, k2,
+// table) as layout blocks 0..num_blocks-1, holding every value whose id is
+// not in `free`, and appends the ids of `free` (in that order) as columns.
+void AddCalibrationBlocks(Calibration* cal, int num_blocks, const std::vector<int>& free,
+                          Layout* layout);
+
+// The residual block of observation k (a new cost function, owned by the
+// problem). Called at every solve, so it may read state that changed since.
+using CostFactory = std::function<ceres::CostFunction*(int k)>;
+
+// What varies between estimators in the solve: the loss (none | huber |
+// cauchy, its scale in sigma of the whitened residual) and the iteration cap.
+struct SolveOptions {
+  std::string loss = "none";
+  double loss_scale = 1.0;
+  int max_iterations = 200;
+};
+
+// none | huber | cauchy with its scale; nullptr for none.
+std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& loss, double scale);
+
+// The problem and its solve schedule. Every solve: Levenberg-Marquardt,
+// DENSE_QR, tight tolerances, silent, one thread (Ceres sums the cost over
+// threads in no fixed order: results must be byte-identical), and it must end
+// in CONVERGENCE with a usable solution, else kNotConverged (exit 1).
+class Problem {
+ public:
+  // `source` and `what` name the fit in messages ("SOURCE: the WHAT did not
+  // converge ..."); `num_observations` residual blocks from `cost`.
+  Problem(std::string source, std::string what, Layout layout, int num_observations,
+          CostFactory cost, SolveOptions options);
+  ~Problem();
+
+  // From the current values: for cauchy first Huber with the same scale
+  // (Cauchy's loss is not convex: from a start an outlier dragged away every
+  // residual can sit in its flat tail; Huber's brings the fit to the inliers),
+  // then the loss itself.
+  Status SolveFromStart();
+  // One more solve with the loss alone (after the noise model or the start
+  // was re-evaluated at the solution).
+  Status Refine();
+
+  // Ceres' covariance (dense SVD, one thread) of the free parameters at the
+  // last solve's solution, robust loss included as Ceres corrects the
+  // Jacobian for it. Rank-deficient there: kUnobservable (exit 2).
+  Expected<Eigen::MatrixXd> Covariance() const;
+
+  // Termination and message of the last solve, iterations over every solve,
+  // initial cost of the first (at the start), final cost of the last.
+  SolverInfo Info() const;
+
+  const Layout& layout() const { return layout_; }
+  const SolveOptions& options() const { return options_; }
+
+ private:
+  Status SolveWith(const std::string& loss);
+
+  std::string source_, what_;
+  Layout layout_;
+  int num_observations_;
+  CostFactory cost_;
+  SolveOptions options_;
+  std::unique_ptr<ceres::Problem> last_;
+  SolverInfo info_;
+  bool solved_ = false;
+};
+
+// The information matrix of a fit at its solution, from the whitened
+// Jacobian `jw` (`rows_per_observation` rows per observation, one column per
+// free parameter), and its checked inverses.
+struct Information {
+  Eigen::MatrixXd predicted;  // (Jw' Jw)^-1: the design and the noise model alone
+  Eigen::MatrixXd irls;       // (Jw' diag(rho') Jw)^-1: the iteratively reweighted fit's
+  Eigen::VectorXd weight;     // rho'(|e_k|^2) per observation; 1 without a loss
+};
+
+// `whitened_sq[k]` is |e_k|^2 of observation k. Either matrix singular (LLT
+// fails): kUnobservable (exit 2), "SOURCE: the information matrix is singular
+// at the solution ...".
+Expected<Information> InformationAt(const Eigen::MatrixXd& jw, int rows_per_observation,
+                                    const Eigen::VectorXd& whitened_sq, const SolveOptions& loss,
+                                    const std::string& source);
+
+// Inverse of a symmetric positive definite matrix, symmetrised; false when
+// it is not positive definite.
+bool InverseSpd(const Eigen::MatrixXd& m, Eigen::MatrixXd* inv);
+
+// A residual studentised by its own covariance (any dimension d)
+//   R_k = Sigma_k - rho'_k L_k J_k C J_k' L_k'
+// (Sigma_k = L_k L_k' the observation covariance, J_k the observation's d
+// whitened Jacobian rows, C = Information::irls): per value r_i / sqrt(R_ii)
+// and the Mahalanobis norm sqrt(r' R^+ r), the directions the fit absorbed
+// completely (eigenvalues of R below 1e-12 of its largest) left out. For a
+// 1-D whitened residual (Sigma = 1) the norm is |r| / sqrt(1 - h_kk).
+struct Studentised {
+  Eigen::VectorXd normalized;
+  double norm = 0.0;
+};
+Studentised Studentise(const Eigen::VectorXd& r, const Eigen::MatrixXd& sigma,
+                       const Eigen::MatrixXd& sqrt_info, const Eigen::MatrixXd& jw_rows,
+                       double weight, const Eigen::MatrixXd& irls);
+
+// The fit statistics every estimator reports: chi2 and its p-value for `dof`.
+void SetFitStatistics(int observations, long samples, int dof, const Eigen::Vector3d& sum_sq,
+                      double chi2, bool from_residuals, const Eigen::Vector3d& noise_sigma,
+                      FitInfo* fit);
+
+// "SOURCE: the WHAT did not converge (TERMINATION): Ceres' message".
+Status NotConverged(const std::string& source, const std::string& what,
+                    const ceres::Solver::Summary& s);
+
+}  // namespace abical::estimation
+
+#endif  // ABICAL_SRC_LIB_ESTIMATION_PROBLEM_H_
