@@ -425,26 +425,11 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   out.K_inv = out.K.inverse();
   out.solver = problem.Info();
 
-  double chi2 = 0.0;
-  Eigen::Vector3d ss = Eigen::Vector3d::Zero();
-  for (int k = 0; k < n; ++k) {
-    const PositionData& d = data.positions[k];
-    const Eigen::Vector3d& r = resid[k];
-    chi2 += whitened_sq[k];
-    ss += r.cwiseProduct(r);
-    const estimation::Studentised st = estimation::Studentise(
-        r, s.cov[k], w[k], jw.middleRows(3 * k, 3), info->weight[k], info->irls);
-    PositionResidual pr;
-    pr.label = d.label;
-    pr.tilt_deg = d.tilt_deg;
-    pr.rotary_deg = d.rotary_deg;
-    pr.count = d.count;
-    pr.residual = r;
-    pr.normalized = st.normalized;
-    pr.norm = st.norm;
-    pr.outlier = pr.norm > options.robust.outlier_threshold;
-    out.residuals.push_back(pr);
-  }
+  // Residuals, studentised by their own covariance.
+  Eigen::Vector3d ss;
+  const double chi2 =
+      estimation::StudentisePositions(data.positions, resid, s.cov, w, jw, *info,
+                                      options.robust.outlier_threshold, &out.residuals, &ss);
   estimation::SetFitStatistics(n, data.total_samples, s.dof, ss, chi2, s.from_residuals,
                                s.from_residuals ? s.residual_sigma : linear.fit.noise_sigma,
                                &out.fit);

@@ -17,7 +17,7 @@
 #include "abical/noise.h"
 #include "abical/observability.h"
 #include "abical/stats.h"
-#include "ceres_util.h"
+#include "estimation/problem.h"
 
 namespace abical {
 namespace {
@@ -108,6 +108,39 @@ std::string DescribeSpread(const Dataset& data, const Calibration& c) {
     max_deg = std::max(max_deg, std::acos(std::clamp(d.dot(axis), -1.0, 1.0)) / kDegToRad);
   return "the " + count + " lie within " + Fixed(max_deg, 1) + " deg of (" + Fixed(axis.x(), 2) +
          ", " + Fixed(axis.y(), 2) + ", " + Fixed(axis.z(), 2) + ") in the body frame";
+}
+
+// The whitened Jacobian's rank over GravityNormEstimated() at `cal`:
+// refuses directions the orientations cannot separate.
+Status CheckNormRank(const Dataset& data, const std::vector<double>& sigma, double g,
+                     const Calibration& cal) {
+  const RankAnalysis ra = AnalyzeRank(NormJacobian(data, sigma, g, cal, nullptr),
+                                      GravityNormEstimated(), kGravityRankTolerance);
+  if (ra.FullRank()) return Status::Ok();
+  std::string weak;
+  for (const auto& nd : ra.null_directions)
+    weak += (weak.empty() ? "" : "; ") + DescribeDirection(nd);
+  const Eigen::VectorXd& sv = ra.singular_values;
+  const double cond = sv.minCoeff() > 0.0 ? sv.maxCoeff() / sv.minCoeff() : INFINITY;
+  return Unobservable(data.source + ": " + DescribeSpread(data, cal) +
+                      ": they cannot separate " + weak + " (normalised condition number " +
+                      Fixed(cond, 0) + ", limit " + Fixed(1.0 / kGravityRankTolerance, 0) +
+                      "); tumble the unit so that each axis points up and down");
+}
+
+// What the gauge of the gravity-norm fit means, for people.
+std::string GaugeWarning(const GravityFitOptions& options) {
+  return "gravity_norm: the body frame is the instrument's own (x along the x input axis, y in "
+      "the plane of the x and y input axes), so mis_xy, mis_xz and mis_yz are 0 by "
+      "definition, not measured; the orientation of the triad against a mounting frame is "
+      "not determined, and the scales are per " +
+      std::string(options.gravity.unit == "m/s2" ? "9.80665 m/s^2"
+                                                 : "g of the given local gravity") +
+      " (local gravity " + FormatDouble(options.gravity.local) + " " + options.gravity.unit +
+      ", an input: it cannot be estimated); |f| cannot see the sign of an axis either, so every "
+      "scale is positive by this convention: an axis mounted reversed reads with a positive "
+      "scale (and, with one or three reversed, the instrument frame is mirrored); the magnitude "
+      "of the corrected readings is right either way";
 }
 
 }  // namespace
@@ -228,56 +261,16 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   }
 
   std::vector<double> sigma = NormSigmas(data, noise->cov, cal);
-  {
-    RankAnalysis ra = AnalyzeRank(NormJacobian(data, sigma, g, cal, nullptr), free,
-                                  kGravityRankTolerance);
-    if (!ra.FullRank()) {
-      std::string weak;
-      for (const auto& nd : ra.null_directions)
-        weak += (weak.empty() ? "" : "; ") + DescribeDirection(nd);
-      const Eigen::VectorXd& sv = ra.singular_values;
-      const double cond = sv.minCoeff() > 0.0 ? sv.maxCoeff() / sv.minCoeff() : INFINITY;
-      return Unobservable(src + ": " + DescribeSpread(data, cal) +
-                          ": they cannot separate " + weak + " (normalised condition number " +
-                          Fixed(cond, 0) + ", limit " +
-                          Fixed(1.0 / kGravityRankTolerance, 0) +
-                          "); tumble the unit so that each axis points up and down");
-    }
-  }
+  if (Status s = CheckNormRank(data, sigma, g, cal); !s.ok()) return s;
 
-  auto solve = [&](const RobustOptions& robust, Calibration* c, ceres::Solver::Summary* summary,
-                   std::unique_ptr<ceres::Problem>* keep) {
-    auto problem = std::make_unique<ceres::Problem>();
-    for (int k = 0; k < n; ++k) {
-      problem->AddResidualBlock(GravityNormCost::Create(data.positions[k].mean, g, sigma[k]),
-                                ceres_util::MakeLoss(robust.loss, robust.loss_scale).release(), c->bias.data(), c->scale.data(),
-                                c->mis.data());
-    }
-    ceres_util::HoldAllBut(problem.get(), Block::kMis, c->mis.data(), free);
-    const ceres::Solver::Options so =
-        ceres_util::TightOptions(ceres::DENSE_QR, options.max_iterations);
-    ceres::Solve(so, problem.get(), summary);
-    *keep = std::move(problem);
-  };
-  auto failed = [&](const ceres::Solver::Summary& s) {
-    return ceres_util::NotConverged(src, "gravity-norm fit", s);
-  };
-  ceres::Solver::Summary summary;
-  std::unique_ptr<ceres::Problem> problem;
-  // Cauchy's loss is not convex: from the closed-form start, which an outlier
-  // drags, every residual can sit in its flat tail. Huber's (convex, same
-  // scale) brings the fit to the inliers first.
-  if (options.robust.loss == "cauchy") {
-    RobustOptions huber = options.robust;
-    huber.loss = "huber";
-    solve(huber, &cal, &summary, &problem);
-    // Only a start: Huber's kink at the loss scale can keep the 1e-16
-    // tolerances from being met; the Cauchy solve below must converge.
-    if (!summary.IsSolutionUsable()) return failed(summary);
-  }
-  solve(options.robust, &cal, &summary, &problem);
-  if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE)
-    return failed(summary);
+  // The layout: bias, scale, mis; mis_xy, mis_xz, mis_yz held (the gauge).
+  estimation::Layout layout;
+  estimation::AddCalibrationBlocks(&cal, 3, free, &layout);
+  estimation::Problem problem(
+      src, "gravity-norm fit", layout, n,
+      [&](int k) { return GravityNormCost::Create(data.positions[k].mean, g, sigma[k]); },
+      {options.robust.loss, options.robust.loss_scale, options.max_iterations});
+  if (Status s = problem.SolveFromStart(); !s.ok()) return s;
   // sigma_k depends on K: evaluate it at the solution (and, with unknown
   // scatter, rescale the unit weights by the residuals), then solve again.
   sigma = NormSigmas(data, noise->cov, cal);
@@ -287,9 +280,7 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
     const double s = std::sqrt(r.squaredNorm() / dof);
     for (double& v : sigma) v *= s > 0.0 ? s : 1.0;
   }
-  solve(options.robust, &cal, &summary, &problem);
-  if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE)
-    return failed(summary);
+  if (Status s = problem.Refine(); !s.ok()) return s;
   // |f| is sign-blind: K and K Q (Q orthogonal, reflections included) fit
   // alike, so the sign of an axis is part of the gauge, and the gauge's
   // convention (the ellipsoid's Cholesky factor) has every scale positive. A
@@ -304,20 +295,19 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
     Calibration moved = cal;
     if (CalibrationFromK(k * sign.asDiagonal(), Eigen::Vector3d(cal.bias.data()), &moved)) {
       cal = moved;
-      solve(options.robust, &cal, &summary, &problem);
-      if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE)
-        return failed(summary);
+      if (Status s = problem.Refine(); !s.ok()) return s;
     }
   }
 
   CalibrationResult out;
-  if (Status st = ceres_util::CovarianceOfFree(problem.get(), free, &cal, &out.cov_estimated);
-      !st.ok()) {
-    return Status(st.code(), src + ": " + st.message());
-  }
+  auto estimated = problem.Covariance();
+  if (!estimated.ok()) return estimated.status();
   Eigen::VectorXd r;
   const Eigen::MatrixXd jw = NormJacobian(data, sigma, g, cal, &r);
-  out.cov_predicted = (jw.transpose() * jw).inverse();
+  auto info = estimation::InformationAt(jw, 1, r.cwiseAbs2(), problem.options(), src);
+  if (!info.ok()) return info.status();
+  out.cov_estimated = *estimated;
+  out.cov_predicted = info->predicted;
 
   out.model = "gravity_norm";
   out.output_unit = options.output_unit;
@@ -327,12 +317,14 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   out.held = GravityNormHeld();
   out.K = KFromCalibration(cal);
   out.K_inv = out.K.inverse();
-  out.solver = ceres_util::SolverInfoFrom(summary);
+  out.solver = problem.Info();
 
   // Residuals: observed minus the model's output for a specific force of
-  // magnitude g along the interval's own direction (output units); the
-  // studentised scalar residual (1 - h_kk leverage) is `norm`.
+  // magnitude g along the interval's own direction (output units); `norm` is
+  // the studentised whitened scalar residual r_k (estimation::Studentise:
+  // |r_k| / sqrt(1 - h_kk) without a robust loss).
   Eigen::Vector3d ss = Eigen::Vector3d::Zero();
+  const Eigen::MatrixXd one = Eigen::MatrixXd::Identity(1, 1);
   for (int k = 0; k < n; ++k) {
     const PositionData& d = data.positions[k];
     const Eigen::Vector3d f = CorrectReading(cal, d.mean);
@@ -346,33 +338,17 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
       const double s = std::sqrt(noise->cov[k](i, i));
       pr.normalized[i] = s > 0.0 && !from_residuals ? pr.residual[i] / s : 0.0;
     }
-    const double h = jw.row(k) * out.cov_predicted * jw.row(k).transpose();
-    pr.norm = h < 1.0 ? std::abs(r[k]) / std::sqrt(1.0 - h) : 0.0;
+    pr.norm = estimation::Studentise(r.segment(k, 1), one, one, jw.row(k), info->weight[k],
+                                     info->irls)
+                  .norm;
     pr.outlier = pr.norm > options.robust.outlier_threshold;
     ss += pr.residual.cwiseProduct(pr.residual);
     out.residuals.push_back(pr);
   }
-  out.fit.positions = n;
-  out.fit.samples = data.total_samples;
-  out.fit.dof = dof;
-  out.fit.rms = (ss / n).cwiseSqrt();
-  out.fit.noise_sigma = noise->sample_sigma;
-  out.fit.chi2 = r.squaredNorm();
-  out.fit.p_value = dof > 0 ? Chi2SurvivalFunction(out.fit.chi2, dof) : 1.0;
-  out.fit.sigma_source = from_residuals ? "residuals" : "scatter";
+  estimation::SetFitStatistics(n, data.total_samples, dof, ss, r.squaredNorm(), from_residuals,
+                               noise->sample_sigma, &out.fit);
 
-  out.warnings.push_back(
-      "gravity_norm: the body frame is the instrument's own (x along the x input axis, y in "
-      "the plane of the x and y input axes), so mis_xy, mis_xz and mis_yz are 0 by "
-      "definition, not measured; the orientation of the triad against a mounting frame is "
-      "not determined, and the scales are per " +
-      std::string(options.gravity.unit == "m/s2" ? "9.80665 m/s^2"
-                                                 : "g of the given local gravity") +
-      " (local gravity " + FormatDouble(options.gravity.local) + " " + options.gravity.unit +
-      ", an input: it cannot be estimated); |f| cannot see the sign of an axis either, so every "
-      "scale is positive by this convention: an axis mounted reversed reads with a positive "
-      "scale (and, with one or three reversed, the instrument frame is mirrored); the magnitude "
-      "of the corrected readings is right either way");
+  out.warnings.push_back(GaugeWarning(options));
   FinishFitDiagnostics("still interval", "the model or the noise model does not fit the data", &out);
   return out;
 }

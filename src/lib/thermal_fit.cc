@@ -17,7 +17,7 @@
 #include "abical/noise.h"
 #include "abical/observability.h"
 #include "abical/stats.h"
-#include "ceres_util.h"
+#include "estimation/problem.h"
 
 namespace abical {
 namespace {
@@ -182,6 +182,90 @@ std::string DescribeNull(const NullDirection& d, const std::vector<Column>& cols
   return s;
 }
 
+// The joint Jacobian's rank over `cols` at the start: refuses what the
+// positions and temperatures cannot separate.
+Status CheckJointRank(const Dataset& data, const std::vector<Observation>& obs,
+                      const std::vector<Eigen::Matrix3d>& cov, ThermalBlocks& blocks,
+                      const std::vector<Column>& cols) {
+  std::vector<int> ids(cols.size());
+  std::iota(ids.begin(), ids.end(), 0);  // column numbers, named by DescribeNull
+  const RankAnalysis ra = AnalyzeRank(JointJacobian(obs, cov, blocks, cols), ids);
+  if (ra.FullRank()) return Status::Ok();
+  std::vector<std::string> m;
+  for (const NullDirection& d : ra.null_directions)
+    m.push_back(data.source + ": these positions and temperatures cannot separate " +
+                DescribeNull(d, cols));
+  return Unobservable(JoinLines(m));
+}
+
+// A k2 held as unobservable cannot carry thermal terms.
+Status RefuseHeldThermalK2(const ObservabilityCheck& check, const ThermalOrders& orders,
+                           const std::string& source) {
+  for (size_t i = 0; i < check.unobservable.size(); ++i) {
+    if (BlockOf(check.unobservable[i]) == Block::kK2 && orders.k2 > 0) {
+      return Unobservable(source + ": " + check.messages[i] +
+                          "; its thermal terms (thermal.k2) cannot be estimated either");
+    }
+  }
+  return Status::Ok();
+}
+
+// The orders a thermal fit accepts.
+Status CheckOrders(const Dataset& data, const FullFitOptions& fo, const ThermalOrders& orders) {
+  if (!orders.Any()) {
+    return InvalidInput(data.source + ": a thermal fit needs at least one group of order >= 1 "
+                                      "(thermal.bias/scale/mis/k2 or --thermal bias:1,...)");
+  }
+  if (orders.Max() > kMaxThermalOrder) {
+    return InvalidInput("thermal orders must be 0.." + std::to_string(kMaxThermalOrder));
+  }
+  if (orders.k2 > 0 && !fo.nonlinearity) {
+    return InvalidInput(data.source + ": thermal k2 terms need k2 estimated "
+                                      "(model.nonlinearity / --nonlinearity)");
+  }
+
+  return Status::Ok();
+}
+
+// Observability in temperature: order n needs n + 1 distinct plateaus.
+Status RefuseFewPlateaus(const Dataset& data, const ThermalOrders& orders,
+                         const std::vector<ThermalPlateau>& plateaus, double tolerance_c) {
+  const int num_plateaus = static_cast<int>(plateaus.size());
+
+    std::string temps;
+    for (const ThermalPlateau& p : plateaus)
+      temps += (temps.empty() ? "" : ", ") + FormatDouble(std::round(p.temp_c * 10) / 10);
+    std::vector<std::string> refusals;
+    for (auto [name, n] : {std::pair{"bias", orders.bias}, std::pair{"scale", orders.scale},
+                           std::pair{"mis", orders.mis}, std::pair{"k2", orders.k2}}) {
+      if (n + 1 > num_plateaus) {
+        refusals.push_back(
+            data.source + ": thermal " + name + " order " + std::to_string(n) + " needs " +
+            std::to_string(n + 1) + " distinct temperature plateaus, the data has " +
+            std::to_string(num_plateaus) + " (" + temps + " degC, plateaus closer than " +
+            FormatDouble(tolerance_c) +
+            " degC merged): lower the order (--thermal) or add plateaus");
+      }
+    }
+    if (!refusals.empty()) return Unobservable(JoinLines(refusals));
+  return Status::Ok();
+  }
+
+// A warning for each position whose temperature drifted beyond the limit.
+void DriftWarnings(const Dataset& data, const ThermalOptions& to, CalibrationResult* out) {
+  for (const PositionData& d : data.positions) {
+    const double drift = d.temp_max_c - d.temp_min_c;
+    if (drift > to.max_drift_c) {
+      out->warnings.push_back(data.source + ":" + std::to_string(d.first_line) + "-" +
+                              std::to_string(d.last_line) + ": position '" + d.label +
+                              "': temperature drifted " +
+                              FormatDouble(std::round(drift * 100) / 100) +
+                              " degC during its dwell (limit thermal.max_drift_c = " +
+                              FormatDouble(to.max_drift_c) + "); its mean is used");
+    }
+  }
+}
+
 }  // namespace
 
 ThermalFitOptions ThermalFitOptionsFromConfig(const Config& c) {
@@ -232,45 +316,38 @@ Expected<std::vector<ThermalPlateau>> FindPlateaus(const Dataset& data, double t
   return plateaus;
 }
 
-Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOptions& options) {
+namespace {
+
+// What the thermal fit estimates and from where, before the solve.
+struct ThermalSetup {
+  std::vector<ThermalPlateau> plateaus;
+  double t_ref = 0.0;
+  ThermalBlocks blocks{ThermalOrders{}};
+  std::vector<Observation> obs;
+  std::vector<Eigen::Matrix3d> cov;
+  Eigen::Vector3d sample_sigma = Eigen::Vector3d::Zero();
+  bool from_residuals = false;
+  ObservabilityCheck check;
+  std::vector<Column> cols;
+  int dof = 0;
+  CalibrationResult out;  // held parameters and their warnings so far
+};
+
+Status SetUpThermal(const Dataset& data, const ThermalFitOptions& options, ThermalSetup* s) {
   const FullFitOptions& fo = options.base;
   const ThermalOptions& to = options.thermal;
   const ThermalOrders& orders = to.orders;
-  if (!orders.Any()) {
-    return InvalidInput(data.source + ": a thermal fit needs at least one group of order >= 1 "
-                                      "(thermal.bias/scale/mis/k2 or --thermal bias:1,...)");
-  }
-  if (orders.Max() > kMaxThermalOrder) {
-    return InvalidInput("thermal orders must be 0.." + std::to_string(kMaxThermalOrder));
-  }
-  if (orders.k2 > 0 && !fo.nonlinearity) {
-    return InvalidInput(data.source + ": thermal k2 terms need k2 estimated "
-                                      "(model.nonlinearity / --nonlinearity)");
-  }
+  if (Status st = CheckOrders(data, fo, orders); !st.ok()) return st;
 
   // Observability in temperature: order n needs n + 1 distinct plateaus.
   auto plateaus = FindPlateaus(data, to.plateau_tolerance_c);
   if (!plateaus.ok()) return plateaus.status();
   const int num_plateaus = static_cast<int>(plateaus->size());
-  {
-    std::string temps;
-    for (const ThermalPlateau& p : *plateaus)
-      temps += (temps.empty() ? "" : ", ") + FormatDouble(std::round(p.temp_c * 10) / 10);
-    std::vector<std::string> refusals;
-    for (auto [name, n] : {std::pair{"bias", orders.bias}, std::pair{"scale", orders.scale},
-                           std::pair{"mis", orders.mis}, std::pair{"k2", orders.k2}}) {
-      if (n + 1 > num_plateaus) {
-        refusals.push_back(
-            data.source + ": thermal " + name + " order " + std::to_string(n) + " needs " +
-            std::to_string(n + 1) + " distinct temperature plateaus, the data has " +
-            std::to_string(num_plateaus) + " (" + temps + " degC, plateaus closer than " +
-            FormatDouble(to.plateau_tolerance_c) +
-            " degC merged): lower the order (--thermal) or add plateaus");
-      }
-    }
-    if (!refusals.empty()) return Unobservable(JoinLines(refusals));
-  }
-  double t_ref = to.t_ref_c;
+  if (Status st = RefuseFewPlateaus(data, orders, *plateaus, to.plateau_tolerance_c); !st.ok())
+    return st;
+  s->plateaus = *plateaus;
+  double& t_ref = s->t_ref;
+  t_ref = to.t_ref_c;
   if (!std::isfinite(t_ref)) {
     t_ref = 0.0;
     for (const ThermalPlateau& p : *plateaus) t_ref += p.temp_c / num_plateaus;
@@ -284,13 +361,14 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
   lo.nominal_scale = fo.nominal_scale;
   auto linear = FitLinear(data, lo);
   if (!linear.ok()) return linear.status();
-  ThermalBlocks blocks(orders);
+  s->blocks = ThermalBlocks(orders);
+  ThermalBlocks& blocks = s->blocks;
   blocks.base = linear->calibration;
   for (const auto& [id, v] : fo.held) blocks.base.Set(id, v);
 
   const int n = static_cast<int>(data.positions.size());
   std::vector<Position> positions;
-  std::vector<Observation> obs;
+  std::vector<Observation>& obs = s->obs;
   for (const PositionData& p : data.positions) {
     positions.push_back({p.tilt_deg, p.rotary_deg});
     obs.push_back({p.tilt_deg * kDegToRad, p.rotary_deg * kDegToRad, p.temp_mean_c - t_ref,
@@ -298,8 +376,11 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
   }
   auto noise = ComputeObservationNoise(data, blocks.base, fo.noise);
   if (!noise.ok()) return noise.status();
-  std::vector<Eigen::Matrix3d> cov = noise->cov;
-  const bool from_residuals = noise->from_residuals;
+  s->cov = noise->cov;
+  s->sample_sigma = noise->sample_sigma;
+  s->from_residuals = noise->from_residuals;
+  const std::vector<Eigen::Matrix3d>& cov = s->cov;
+  const bool from_residuals = s->from_residuals;
 
   // Which order-0 parameters the positions separate (as the isothermal fit).
   std::vector<int> requested;
@@ -307,22 +388,18 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
   if (fo.nonlinearity)
     for (int id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) requested.push_back(id);
   for (int id : fo.turntable) requested.push_back(id);
-  ObservabilityCheck check = CheckObservability(positions, cov, blocks.base, requested);
-  CalibrationResult out;
-  if (Status s = HoldOrRefuse(check, fo.hold_unobservable, fo.held, blocks.base, data.source, &out);
-      !s.ok()) {
-    return s;
+  s->check = CheckObservability(positions, cov, blocks.base, requested);
+  const ObservabilityCheck& check = s->check;
+  if (Status st =
+          HoldOrRefuse(check, fo.hold_unobservable, fo.held, blocks.base, data.source, &s->out);
+      !st.ok()) {
+    return st;
   }
-  for (size_t i = 0; i < check.unobservable.size(); ++i) {
-    if (BlockOf(check.unobservable[i]) == Block::kK2 && orders.k2 > 0) {
-      return Unobservable(data.source + ": " + check.messages[i] +
-                          "; its thermal terms (thermal.k2) cannot be estimated either");
-    }
-  }
+  if (Status st = RefuseHeldThermalK2(check, orders, data.source); !st.ok()) return st;
   const std::vector<int>& free = check.free;
 
   // The joint columns: free order-0 parameters, then every coefficient.
-  std::vector<Column> cols;
+  std::vector<Column>& cols = s->cols;
   for (int id : free)
     cols.push_back({static_cast<int>(BlockOf(id)), IndexInBlock(id), ParamName(id)});
   const std::vector<ThermalTerm> terms = ThermalTermsFor(orders);
@@ -331,59 +408,66 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
     cols.push_back({b, i, ThermalTermName(t.param_id, t.power)});
   }
   const int p = static_cast<int>(cols.size());
-  const int dof = 3 * n - p;
+  s->dof = 3 * n - p;
+  const int dof = s->dof;
   if (dof < 0 || (from_residuals && dof == 0)) {
     return InvalidInput(data.source + ": " + std::to_string(p) + " parameters from " +
                         std::to_string(3 * n) + " measurements" +
                         (dof == 0 ? ": no degrees of freedom left for the uncertainty" : ""));
   }
-  {
-    std::vector<int> ids(p);
-    std::iota(ids.begin(), ids.end(), 0);  // column numbers, named by DescribeNull
-    const RankAnalysis ra = AnalyzeRank(JointJacobian(obs, cov, blocks, cols), ids);
-    if (!ra.FullRank()) {
-      std::vector<std::string> m;
-      for (const NullDirection& d : ra.null_directions)
-        m.push_back(data.source + ": these positions and temperatures cannot separate " +
-                    DescribeNull(d, cols));
-      return Unobservable(JoinLines(m));
-    }
-  }
+  if (Status st = CheckJointRank(data, obs, cov, blocks, cols); !st.ok()) return st;
+  return Status::Ok();
+}
 
-  auto solve = [&](ceres::Solver::Summary* summary, std::unique_ptr<ceres::Problem>* keep) {
-    auto problem = std::make_unique<ceres::Problem>();
+// The thermal fit on the estimation core from `s`.
+Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOptions& options,
+                                         ThermalSetup* s) {
+  const FullFitOptions& fo = options.base;
+  const ThermalOptions& to = options.thermal;
+  ThermalBlocks& blocks = s->blocks;
+  const std::vector<Observation>& obs = s->obs;
+  std::vector<Eigen::Matrix3d>& cov = s->cov;
+  const std::vector<int>& free = s->check.free;
+  const std::vector<Column>& cols = s->cols;
+  const double t_ref = s->t_ref;
+  const bool from_residuals = s->from_residuals;
+  const int n = static_cast<int>(data.positions.size());
+  const int p = static_cast<int>(cols.size());
+  const int dof = s->dof;
+  CalibrationResult out = s->out;
+
+  // The layout: the five model.h blocks (what is not estimated held), then
+  // one free block per group of order > 0; columns as `cols`.
+  estimation::Layout layout;
+  estimation::AddCalibrationBlocks(&blocks.base, kNumBlocks, free, &layout);
+  {
     const std::vector<double*> ptrs = blocks.Pointers();
-    for (int k = 0; k < n; ++k) {
-      problem->AddResidualBlock(
-          ThermalPositionCost::Create(obs[k].tilt_rad, obs[k].rotary_rad, obs[k].dt_c, blocks,
-                                      obs[k].mean, SqrtInformationOf(cov[k])),
-          ceres_util::MakeLoss(fo.robust.loss, fo.robust.loss_scale).release(), ptrs);
-    }
-    for (int b = 0; b < kNumBlocks; ++b) {
-      ceres_util::HoldAllBut(problem.get(), static_cast<Block>(b), ptrs[b], free);
-    }
-    const ceres::Solver::Options so =
-        ceres_util::TightOptions(ceres::DENSE_QR, fo.max_iterations);
-    ceres::Solve(so, problem.get(), summary);
-    *keep = std::move(problem);
-    return summary->IsSolutionUsable() && summary->termination_type != ceres::NO_CONVERGENCE;
-  };
+    const std::vector<int> sizes = blocks.Sizes();
+    for (size_t b = kNumBlocks; b < ptrs.size(); ++b) layout.blocks.push_back({ptrs[b], sizes[b], {}});
+    for (size_t c = free.size(); c < cols.size(); ++c)
+      layout.free.push_back({cols[c].block, cols[c].index});
+  }
+  estimation::Problem problem(
+      data.source, "thermal fit", layout, n,
+      [&](int k) {
+        return ThermalPositionCost::Create(obs[k].tilt_rad, obs[k].rotary_rad, obs[k].dt_c,
+                                           blocks, obs[k].mean, SqrtInformationOf(cov[k]));
+      },
+      {fo.robust.loss, fo.robust.loss_scale, fo.max_iterations});
   auto residual_of = [&](int k) -> Eigen::Vector3d {
     const PositionData& d = data.positions[k];
     const Calibration at = blocks.Thermal(t_ref).At(blocks.base, d.temp_mean_c);
     return d.mean - PredictOutput(at, d.tilt_deg, d.rotary_deg);
   };
 
-  ceres::Solver::Summary summary;
-  std::unique_ptr<ceres::Problem> problem;
-  if (!solve(&summary, &problem)) return ceres_util::NotConverged(data.source, "thermal fit", summary);
+  if (Status st = problem.SolveFromStart(); !st.ok()) return st;
   if (from_residuals) {
     // Single-row positions: per-axis sigma from the residuals, then again.
     Eigen::Vector3d ss = Eigen::Vector3d::Zero();
     for (int k = 0; k < n; ++k) ss += residual_of(k).cwiseAbs2();
     const Eigen::Vector3d var = ss / (static_cast<double>(dof) / 3.0);
     for (int k = 0; k < n; ++k) cov[k] = var.asDiagonal();
-    if (!solve(&summary, &problem)) return ceres_util::NotConverged(data.source, "thermal fit", summary);
+    if (Status st = problem.Refine(); !st.ok()) return st;
   } else if (fo.noise.angle_sigma_arcsec > 0.0) {
     // The angle part of Sigma_k depends on the parameters at T_k.
     const ThermalCalibration th = blocks.Thermal(t_ref);
@@ -395,39 +479,25 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
       if (!again.ok()) return again.status();
       cov[k] = again->cov[0];
     }
-    if (!solve(&summary, &problem)) return ceres_util::NotConverged(data.source, "thermal fit", summary);
+    if (Status st = problem.Refine(); !st.ok()) return st;
   }
 
-  // Joint covariance from Ceres.
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::DENSE_SVD;
-  co.num_threads = 1;
-  ceres::Covariance covariance(co);
-  const std::vector<double*> ptrs = blocks.Pointers();
-  const std::vector<int> sizes = blocks.Sizes();
-  std::vector<const double*> varying;
-  for (double* b : ptrs)
-    if (!problem->IsParameterBlockConstant(b)) varying.push_back(b);
-  std::vector<std::pair<const double*, const double*>> pairs;
-  for (size_t i = 0; i < varying.size(); ++i)
-    for (size_t j = i; j < varying.size(); ++j) pairs.push_back({varying[i], varying[j]});
-  if (!covariance.Compute(pairs, problem.get())) {
-    return Status(StatusCode::kNotConverged,
-                  data.source + ": Ceres could not compute the thermal covariance "
-                                "(rank-deficient at the solution)");
-  }
-  Eigen::MatrixXd joint(p, p);
-  for (int a = 0; a < p; ++a) {
-    for (int b = 0; b < p; ++b) {
-      const int na = sizes[cols[a].block], nb = sizes[cols[b].block];
-      std::vector<double> m(na * nb);
-      covariance.GetCovarianceBlock(ptrs[cols[a].block], ptrs[cols[b].block], m.data());
-      joint(a, b) = m[cols[a].index * nb + cols[b].index];
-    }
-  }
-  joint = 0.5 * (joint + joint.transpose());
+  // Joint covariances: Ceres' at the solution, and the predicted one.
+  auto estimated = problem.Covariance();
+  if (!estimated.ok()) return estimated.status();
+  const Eigen::MatrixXd& joint = *estimated;
   const Eigen::MatrixXd jw = JointJacobian(obs, cov, blocks, cols);
-  const Eigen::MatrixXd predicted = (jw.transpose() * jw).inverse();
+  std::vector<Eigen::Vector3d> resid(n);
+  std::vector<Eigen::Matrix3d> w(n);
+  Eigen::VectorXd whitened_sq(n);
+  for (int k = 0; k < n; ++k) {
+    resid[k] = residual_of(k);
+    w[k] = SqrtInformationOf(cov[k]);
+    whitened_sq[k] = (w[k] * resid[k]).squaredNorm();
+  }
+  auto info = estimation::InformationAt(jw, 3, whitened_sq, problem.options(), data.source);
+  if (!info.ok()) return info.status();
+  const Eigen::MatrixXd& predicted = info->predicted;
   const int p0 = static_cast<int>(free.size());
 
   out.model = "thermal";
@@ -440,62 +510,36 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
   out.thermal = blocks.Thermal(t_ref);
   out.thermal.cov_estimated = joint;
   out.thermal.cov_predicted = predicted;
-  out.thermal.plateaus = *plateaus;
+  out.thermal.plateaus = s->plateaus;
   for (int a = 0; a < p; ++a) {
     const double se = std::sqrt(joint(a, a)), sp = std::sqrt(predicted(a, a));
     if (sp > 0.0) out.sigma_rel_diff = std::max(out.sigma_rel_diff, std::abs(se / sp - 1.0));
   }
   out.K = KFromCalibration(out.calibration);
   out.K_inv = out.K.inverse();
-  out.solver = ceres_util::SolverInfoFrom(summary);
+  out.solver = problem.Info();
 
-  // Residuals, studentised by their own covariance Sigma_k - J_k C J_k^T.
-  double chi2 = 0.0;
-  Eigen::Vector3d ss = Eigen::Vector3d::Zero();
-  for (int k = 0; k < n; ++k) {
-    const PositionData& d = data.positions[k];
-    const Eigen::Vector3d r = residual_of(k);
-    const Eigen::Matrix3d w = SqrtInformationOf(cov[k]);
-    chi2 += (w * r).squaredNorm();
-    ss += r.cwiseAbs2();
-    const Eigen::MatrixXd jk = jw.middleRows(3 * k, 3);
-    const Eigen::Matrix3d l = w.inverse();
-    const Eigen::Matrix3d rc = cov[k] - l * (jk * predicted * jk.transpose()) * l.transpose();
-    PositionResidual pr;
-    pr.label = d.label;
-    pr.tilt_deg = d.tilt_deg;
-    pr.rotary_deg = d.rotary_deg;
-    pr.count = d.count;
-    pr.residual = r;
-    for (int i = 0; i < 3; ++i)
-      pr.normalized[i] = rc(i, i) > 1e-30 * cov[k](i, i) ? r[i] / std::sqrt(rc(i, i)) : 0.0;
-    pr.norm = pr.normalized.norm();
-    pr.outlier = pr.norm > fo.robust.outlier_threshold;
-    out.residuals.push_back(pr);
-  }
-  out.fit.positions = n;
-  out.fit.samples = data.total_samples;
-  out.fit.dof = dof;
-  out.fit.rms = (ss / n).cwiseSqrt();
-  out.fit.noise_sigma = from_residuals ? Eigen::Vector3d(cov[0].diagonal().cwiseSqrt())
-                                       : noise->sample_sigma;
-  out.fit.chi2 = chi2;
-  out.fit.p_value = dof > 0 ? Chi2SurvivalFunction(chi2, dof) : 1.0;
-  out.fit.sigma_source = from_residuals ? "residuals" : "scatter";
+  // Residuals, studentised by their own covariance.
+  Eigen::Vector3d ss;
+  const double chi2 = estimation::StudentisePositions(data.positions, resid, cov, w, jw, *info,
+                                                      fo.robust.outlier_threshold,
+                                                      &out.residuals, &ss);
+  estimation::SetFitStatistics(n, data.total_samples, dof, ss, chi2, from_residuals,
+                               from_residuals ? Eigen::Vector3d(cov[0].diagonal().cwiseSqrt())
+                                              : s->sample_sigma,
+                               &out.fit);
 
   for (const auto& w : DatasetWarnings(data)) out.warnings.push_back(w);
-  for (const PositionData& d : data.positions) {
-    const double drift = d.temp_max_c - d.temp_min_c;
-    if (drift > to.max_drift_c) {
-      out.warnings.push_back(data.source + ":" + std::to_string(d.first_line) + "-" +
-                             std::to_string(d.last_line) + ": position '" + d.label +
-                             "': temperature drifted " + FormatDouble(std::round(drift * 100) / 100) +
-                             " degC during its dwell (limit thermal.max_drift_c = " +
-                             FormatDouble(to.max_drift_c) + "); its mean is used");
-    }
-  }
+  DriftWarnings(data, to, &out);
   FinishFitDiagnostics("position", "the thermal orders or the noise model do not fit the data", &out);
   return out;
+}
+}  // namespace
+
+Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOptions& options) {
+  ThermalSetup setup;
+  if (Status s = SetUpThermal(data, options, &setup); !s.ok()) return s;
+  return SolveThermal(data, options, &setup);
 }
 
 CalibrationResult AtTemperature(const CalibrationResult& r, double temp_c) {

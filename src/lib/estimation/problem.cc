@@ -162,8 +162,12 @@ Expected<Eigen::MatrixXd> Problem::Covariance() const {
   for (size_t i = 0; i < varying.size(); ++i)
     for (size_t j = i; j < varying.size(); ++j) pairs.push_back({varying[i], varying[j]});
   if (!last_ || !covariance.Compute(pairs, last_.get())) {
-    return Unobservable(source_ + ": Ceres could not compute the covariance of the " + what_ +
-                        ": the Jacobian is rank-deficient at the solution");
+    // "the thermal covariance" for the "thermal fit".
+    const std::string noun = what_.size() > 4 && what_.compare(what_.size() - 4, 4, " fit") == 0
+                                 ? what_.substr(0, what_.size() - 4)
+                                 : what_;
+    return Unobservable(source_ + ": Ceres could not compute the " + noun +
+                        " covariance: the Jacobian is rank-deficient at the solution");
   }
   const std::vector<Column>& cols = layout_.free;
   const int p = static_cast<int>(cols.size());
@@ -232,6 +236,35 @@ Studentised Studentise(const Eigen::VectorXd& r, const Eigen::MatrixXd& sigma,
     default:
       return StudentiseFixed<Eigen::Dynamic>(r, sigma, sqrt_info, jw_rows, weight, irls);
   }
+}
+
+double StudentisePositions(const std::vector<PositionData>& positions,
+                           const std::vector<Eigen::Vector3d>& resid,
+                           const std::vector<Eigen::Matrix3d>& cov,
+                           const std::vector<Eigen::Matrix3d>& w, const Eigen::MatrixXd& jw,
+                           const Information& info, double outlier_threshold,
+                           std::vector<PositionResidual>* out, Eigen::Vector3d* sum_sq) {
+  double chi2 = 0.0;
+  sum_sq->setZero();
+  for (size_t k = 0; k < positions.size(); ++k) {
+    const PositionData& d = positions[k];
+    const Eigen::Vector3d& r = resid[k];
+    chi2 += (w[k] * r).squaredNorm();
+    *sum_sq += r.cwiseProduct(r);
+    const Studentised st = Studentise(r, cov[k], w[k], jw.middleRows(3 * k, 3), info.weight[k],
+                                      info.irls);
+    PositionResidual pr;
+    pr.label = d.label;
+    pr.tilt_deg = d.tilt_deg;
+    pr.rotary_deg = d.rotary_deg;
+    pr.count = d.count;
+    pr.residual = r;
+    pr.normalized = st.normalized;
+    pr.norm = st.norm;
+    pr.outlier = pr.norm > outlier_threshold;
+    out->push_back(pr);
+  }
+  return chi2;
 }
 
 void SetFitStatistics(int observations, long samples, int dof, const Eigen::Vector3d& sum_sq,

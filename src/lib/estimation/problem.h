@@ -17,6 +17,7 @@
 #include <ceres/ceres.h>
 #include <Eigen/Core>
 
+#include "abical/dataset.h"
 #include "abical/model.h"
 #include "abical/result.h"
 #include "abical/status.h"
@@ -148,6 +149,17 @@ struct Studentised {
 Studentised Studentise(const Eigen::VectorXd& r, const Eigen::MatrixXd& sigma,
                        const Eigen::MatrixXd& sqrt_info, const Eigen::MatrixXd& jw_rows,
                        double weight, const Eigen::MatrixXd& irls);
+
+// Turntable positions (3 residual values each, Sigma_k = cov[k], W_k = w[k],
+// rows 3k..3k+2 of `jw`): appends their residuals `resid` (observed - model),
+// studentised, and the outlier flags (norm > outlier_threshold) to `out`;
+// returns chi2 = sum |W_k r_k|^2 and the per-axis sums of squares in `sum_sq`.
+double StudentisePositions(const std::vector<PositionData>& positions,
+                           const std::vector<Eigen::Vector3d>& resid,
+                           const std::vector<Eigen::Matrix3d>& cov,
+                           const std::vector<Eigen::Matrix3d>& w, const Eigen::MatrixXd& jw,
+                           const Information& info, double outlier_threshold,
+                           std::vector<PositionResidual>* out, Eigen::Vector3d* sum_sq);
 
 // The fit statistics every estimator reports: chi2 and its p-value for `dof`.
 void SetFitStatistics(int observations, long samples, int dof, const Eigen::Vector3d& sum_sq,
