@@ -46,8 +46,9 @@ add_custom_target(abical_version
   BYPRODUCTS ${ABICAL_GENERATED_INCLUDE}/abical/version.h
   COMMENT "abical/version.h")
 
-# The library: every .cc under src/lib.
-file(GLOB ABICAL_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/*.cc)
+# The library: every .cc under src/lib and src/lib/estimation (the estimation core).
+file(GLOB ABICAL_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/*.cc
+  ${PROJECT_SOURCE_DIR}/src/lib/estimation/*.cc)
 add_library(abical ${ABICAL_LIB_SOURCES})
 add_library(abical::abical ALIAS abical)
 add_dependencies(abical abical_version)
