@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "abical/ingest.h"
 #include "abical/model.h"
 #include "abical/scheme.h"
 #include "abical/status.h"
@@ -80,8 +81,11 @@ struct Config {
   SensorOptions sensor;
   GravityOptions gravity;
   ThermalOptions thermal;
+  IngestOptions ingest;             // ingest.*, static.*; its scheme and tilt_deg are plan's
   std::map<int, QaLimit> qa;        // per parameter id
 
+  // Every part's rules (ingest.Validate() among them) and the rules across
+  // parts; one line per problem, each prefixed with `source`.
   Status Validate() const;
 };
 

@@ -41,6 +41,9 @@ struct StaticDetectOptions {
   double settle_s = 0.5;            // cut at each end: overshoot and ramp tails
   double max_direction_error_deg = 15.0;  // interval output vs its position's gravity direction
   int max_intervals = 100000;       // more candidate intervals: not a calibration log
+
+  // Every bad field, one line each, named by its config key (`static.min_dwell_s`...).
+  Status Validate() const;
 };
 
 // One static interval: where it was found and the part that was averaged.

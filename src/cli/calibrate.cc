@@ -3,12 +3,10 @@
 
 #include "abical/calibrate.h"
 #include "abical/config.h"
-#include "abical/dataset.h"
-#include "abical/gravity_fit.h"
+#include "abical/ingest.h"
 #include "abical/io_util.h"
 #include "abical/report.h"
 #include "abical/result.h"
-#include "abical/scheme.h"
 #include "abical/static_detect.h"
 #include "abical/summary.h"
 #include "cli.h"
@@ -42,14 +40,18 @@ const std::vector<FlagSpec> kFlags = {
     {"--scheme", true,
      "a continuous log (no position column): the positions its static intervals are, in "
      "order (default: plan.scheme)"},
-    {"--min-dwell", true, "continuous log: shortest static interval in s (default 3)"},
-    {"--settle", true, "continuous log: cut at each end of a static interval in s (default 0.5)"},
+    {"--min-dwell", true,
+     "continuous log: shortest static interval in s (default 3): overrides static.min_dwell_s"},
+    {"--settle", true,
+     "continuous log: cut at each end of a static interval in s (default 0.5): overrides "
+     "static.settle_s"},
     {"--orientation", true,
      "known (default: a turntable log) or unknown: a handheld tumble, calibrated from the "
-     "magnitude of gravity alone (model gravity_norm)"},
+     "magnitude of gravity alone (model gravity_norm): overrides ingest.orientation"},
     {"--gravity", true, "--orientation unknown: local gravity, in --gravity-unit: overrides gravity.local"},
     {"--gravity-unit", true, "g or m/s2: overrides gravity.unit"},
-    {"--format", true, "--orientation unknown: the log's format, auto (default), csv or imu_tk (t x y z text)"},
+    {"--format", true, "--orientation unknown: the log's format, auto (default), csv or imu_tk (t x y z text): "
+     "overrides ingest.format"},
     {"--report", true,
      "also write the HTML report (abical report), QA limits from the config's qa section"},
 };
@@ -104,14 +106,22 @@ int RunCalibrate(const std::vector<std::string>& args) {
   } else {
     return UsageError("calibrate", v.status().message(), kUsage);
   }
-  const std::string orientation = flags->Get("--orientation", "known");
-  if (orientation != "known" && orientation != "unknown") {
+  if (flags->Has("--orientation")) c.ingest.orientation = flags->Get("--orientation");
+  if (c.ingest.orientation != "known" && c.ingest.orientation != "unknown") {
     return UsageError("calibrate", "--orientation must be known or unknown", kUsage);
   }
-  if (orientation == "unknown" &&
+  if (c.ingest.orientation == "unknown" &&
       (c.model.nonlinearity || !c.model.turntable.empty() || c.thermal.orders.Any())) {
     return UsageError("calibrate", "--orientation unknown (model gravity_norm) estimates no k2, "
                                    "no turntable errors and no thermal model", kUsage);
+  }
+  if (flags->Has("--format")) c.ingest.format = flags->Get("--format");
+  if (flags->Has("--scheme")) c.ingest.scheme = flags->Get("--scheme");
+  for (auto [flag, field] : {std::pair{"--min-dwell", &c.ingest.static_detect.min_dwell_s},
+                             std::pair{"--settle", &c.ingest.static_detect.settle_s}}) {
+    auto v = flags->GetDouble(flag, *field);
+    if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
+    *field = *v;
   }
   if (Status s = c.Validate(); !s.ok()) return Fail("calibrate", s);
   const std::string out_path = flags->Get("-o");
@@ -119,67 +129,23 @@ int RunCalibrate(const std::vector<std::string>& args) {
   // Every input, including a scheme file the flags or the config name; the
   // outputs are checked against them and each other before any work.
   std::vector<std::string> inputs = {config_path, data_path};
-  const std::string scheme_spec = flags->Get("--scheme", c.plan.scheme);
-  if (scheme_spec != "eight" && scheme_spec != "twelve") inputs.push_back(scheme_spec);
+  if (c.ingest.scheme != "eight" && c.ingest.scheme != "twelve") inputs.push_back(c.ingest.scheme);
   if (Status s = CheckOutputs({out_path, report_path}, {"-o", "--report"}, inputs); !s.ok()) {
     return Fail("calibrate", s);
   }
 
-  // A log without a position column is continuous: its positions are its
-  // static intervals, matched in order to the scheme.
-  auto has_position = CsvHasPositionColumn(data_path);
-  if (!has_position.ok()) return Fail("calibrate", has_position.status());
-  Expected<Dataset> data = InvalidInput("no data");
-  Scheme scheme;
-  std::vector<StaticInterval> intervals;
-  if (orientation == "unknown") {
-    // A handheld tumble: every still interval is a position of unknown orientation.
-    StaticDetectOptions so;
-    for (auto [flag, field] : {std::pair{"--min-dwell", &so.min_dwell_s},
-                               std::pair{"--settle", &so.settle_s}}) {
-      auto v = flags->GetDouble(flag, *field);
-      if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
-      *field = *v;
-    }
-    auto log = DetectTumbleLog(data_path, flags->Get("--format", "auto"), so);
-    if (!log.ok()) return Fail("calibrate", log.status());
-    scheme = log->scheme;
-    intervals = log->detection.intervals;
-    data = std::move(log->detection.data);
-  } else if (*has_position) {
-    data = ReadDatasetCsv(data_path);
-  } else {
-    auto resolved = ResolveScheme(scheme_spec, c.plan.tilt_deg);
-    if (!resolved.ok()) return Fail("calibrate", resolved.status());
-    scheme = *resolved;
-    StaticDetectOptions so;
-    for (auto [flag, field] : {std::pair{"--min-dwell", &so.min_dwell_s},
-                               std::pair{"--settle", &so.settle_s}}) {
-      auto v = flags->GetDouble(flag, *field);
-      if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
-      *field = *v;
-    }
-    auto detected = DetectStaticCsv(data_path, scheme, so);
-    if (!detected.ok()) return Fail("calibrate", detected.status());
-    intervals = detected->intervals;
-    data = std::move(detected->data);
+  auto obs = LoadObservations(data_path, c.ingest);
+  if (!obs.ok()) return Fail("calibrate", obs.status());
+  for (const auto& note : obs->data.notes) std::cerr << "note: " << note << "\n";
+  for (const auto& iv : obs->intervals) {
+    std::cerr << "static: " << DescribeInterval(iv, obs->scheme) << "\n";
   }
-  if (!data.ok()) return Fail("calibrate", data.status());
-  for (const auto& note : data->notes) std::cerr << "note: " << note << "\n";
-  for (const auto& iv : intervals) std::cerr << "static: " << DescribeInterval(iv, scheme) << "\n";
-
-  Expected<CalibrationResult> result = InvalidInput("no model");
-  if (orientation == "unknown") {
-    result = FitGravityNorm(*data, GravityFitOptionsFromConfig(c));
-  } else {
-    result = FitWithConfig(*data, c);
-  }
+  const Expected<CalibrationResult> result = Calibrate(*obs, c);
   if (!result.ok()) return Fail("calibrate", result.status());
   for (const auto& w : result->warnings) std::cerr << "warning: " << w << "\n";
   std::cout << FormatSummary(*result);
   if (!out_path.empty()) {
-    Status s = WriteFileAtomic(out_path, ResultToYaml(*result) + StaticIntervalsToYaml(intervals, scheme),
-                               inputs);
+    Status s = WriteFileAtomic(out_path, ResultFileText(*result, *obs), inputs);
     if (!s.ok()) return Fail("calibrate", s);
     std::cout << "result written to " << out_path << "\n";
   }

@@ -1,11 +1,26 @@
 #include "abical/calibrate.h"
 
 #include "abical/fit.h"
+#include "abical/gravity_fit.h"
 #include "abical/linear_fit.h"
+#include "abical/static_detect.h"
 #include "abical/thermal.h"
 
 namespace abical {
 
+Expected<CalibrationResult> Calibrate(const Observations& obs, const Config& c) {
+  if (Status s = c.Validate(); !s.ok()) return s;
+  if (obs.OrientationKnown()) return FitWithConfig(obs.data, c);
+  if (c.model.nonlinearity || !c.model.turntable.empty() || c.thermal.orders.Any()) {
+    return InvalidInput(obs.data.source +
+                        ": a tumble log (model gravity_norm) estimates no k2, no turntable "
+                        "errors and no thermal model");
+  }
+  return FitGravityNorm(obs.data, GravityFitOptionsFromConfig(c));
+}
+
+// No Validate() here, as before Calibrate existed: montecarlo calls it per
+// trial with a config validated once.
 Expected<CalibrationResult> FitWithConfig(const Dataset& data, const Config& c) {
   if (c.thermal.orders.Any()) return FitThermal(data, ThermalFitOptionsFromConfig(c));
   if (c.model.type == "linear") {
@@ -26,6 +41,11 @@ Expected<CalibrationResult> FitWithConfig(const Dataset& data, const Config& c) 
   o.output_unit = c.sensor.output_unit;
   o.nominal_scale = c.sensor.nominal_scale;
   return FitFull(data, o);
+}
+
+
+std::string ResultFileText(const CalibrationResult& result, const Observations& obs) {
+  return ResultToYaml(result) + StaticIntervalsToYaml(obs.intervals, obs.scheme);
 }
 
 }  // namespace abical

@@ -150,6 +150,14 @@ Status Config::Validate() const {
     e.push_back(where + ": thermal.k2 > 0 needs model.nonlinearity: true (k2 estimated)");
   if (model.type == "linear" && (!model.turntable.empty() || model.nonlinearity))
     e.push_back(where + ": the linear model has no turntable errors or k2; use model.type: full");
+  if (ingest.orientation == "unknown" &&
+      (model.nonlinearity || !model.turntable.empty() || thermal.orders.Any()))
+    e.push_back(where + ": ingest.orientation unknown (model gravity_norm) estimates no k2, "
+                        "no turntable errors and no thermal model");
+  if (Status s = ingest.Validate(); !s.ok()) {
+    std::stringstream lines(s.message());
+    for (std::string line; std::getline(lines, line);) e.push_back(where + ": " + line);
+  }
   if (!e.empty()) return InvalidInput(JoinLines(e));
   return Status::Ok();
 }
@@ -164,7 +172,7 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   Loader L(source);
   if (!root.IsMap()) return InvalidInput(source + ": a config file is a YAML map");
   L.OnlyKeys(root, "", {"abical_config", "plan", "noise", "model", "robust", "sensor", "gravity",
-                        "thermal", "qa"});
+                        "thermal", "ingest", "static", "qa"});
   if (const YAML::Node n = root["plan"]) {
     L.OnlyKeys(n, "plan", {"scheme", "tilt_deg", "samples_per_position"});
     if (n.IsMap()) {
@@ -265,6 +273,33 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
       L.Get(n, "plateau_tolerance_c", "thermal.plateau_tolerance_c",
             &c.thermal.plateau_tolerance_c);
       L.Get(n, "max_drift_c", "thermal.max_drift_c", &c.thermal.max_drift_c);
+    }
+  }
+  if (const YAML::Node n = root["ingest"]) {
+    L.OnlyKeys(n, "ingest", {"orientation", "format"});
+    if (n.IsMap()) {
+      L.Get(n, "orientation", "ingest.orientation", &c.ingest.orientation);
+      L.Get(n, "format", "ingest.format", &c.ingest.format);
+    }
+  }
+  c.ingest.scheme = c.plan.scheme;
+  c.ingest.tilt_deg = c.plan.tilt_deg;
+  if (const YAML::Node n = root["static"]) {
+    StaticDetectOptions& o = c.ingest.static_detect;
+    L.OnlyKeys(n, "static",
+               {"window_s", "min_window_samples", "noise_quantile", "threshold_factor",
+                "jump_factor", "min_dwell_s", "settle_s", "max_direction_error_deg"});
+    if (n.IsMap()) {
+      L.Get(n, "window_s", "static.window_s", &o.window_s);
+      L.GetCount(n, "min_window_samples", "static.min_window_samples", 2,
+                 limits::kMaxSamplesPerPosition, &o.min_window_samples);
+      L.Get(n, "noise_quantile", "static.noise_quantile", &o.noise_quantile);
+      L.Get(n, "threshold_factor", "static.threshold_factor", &o.threshold_factor);
+      L.Get(n, "jump_factor", "static.jump_factor", &o.jump_factor);
+      L.Get(n, "min_dwell_s", "static.min_dwell_s", &o.min_dwell_s);
+      L.Get(n, "settle_s", "static.settle_s", &o.settle_s);
+      L.Get(n, "max_direction_error_deg", "static.max_direction_error_deg",
+            &o.max_direction_error_deg);
     }
   }
   if (const YAML::Node n = root["qa"]) {

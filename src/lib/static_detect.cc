@@ -455,16 +455,7 @@ Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
 }
 
 Status ValidateOptions(const StaticDetectOptions& o, const Scheme& scheme) {
-  if (!(o.window_s > 0) || o.min_window_samples < 2 || !(o.noise_quantile > 0) ||
-      !(o.noise_quantile < 1) || !(o.threshold_factor > 0) || !(o.jump_factor > 0) ||
-      !(o.min_dwell_s > 0) || !(o.settle_s >= 0) || !(o.max_direction_error_deg > 0)) {
-    return InvalidInput("static detection: window, quantile, factors and dwell must be > 0 "
-                        "(settle >= 0)");
-  }
-  if (!(o.min_dwell_s > 2 * o.settle_s)) {
-    return InvalidInput("static detection: the minimum dwell (" + Num(o.min_dwell_s, 2) +
-                        " s) must exceed twice the settling cut (" + Num(o.settle_s, 2) + " s)");
-  }
+  if (Status s = o.Validate(); !s.ok()) return InvalidInput("static detection: " + s.message());
   if (scheme.positions.empty()) return InvalidInput("static detection: the scheme has no positions");
   return Status::Ok();
 }
@@ -482,6 +473,28 @@ Expected<StaticDetection> Detect(const std::string& source, const Scheme& scheme
 }
 
 }  // namespace
+
+Status StaticDetectOptions::Validate() const {
+  std::vector<std::string> e;
+  auto positive = [&e](const char* key, double v) {
+    if (!(v > 0.0)) e.push_back(std::string("static.") + key + " must be > 0, not " + Num(v, 3));
+  };
+  positive("window_s", window_s);
+  positive("threshold_factor", threshold_factor);
+  positive("jump_factor", jump_factor);
+  positive("min_dwell_s", min_dwell_s);
+  positive("max_direction_error_deg", max_direction_error_deg);
+  if (min_window_samples < 2)
+    e.push_back("static.min_window_samples must be >= 2, not " + std::to_string(min_window_samples));
+  if (!(noise_quantile > 0.0 && noise_quantile < 1.0))
+    e.push_back("static.noise_quantile must be in (0, 1), not " + Num(noise_quantile, 3));
+  if (!(settle_s >= 0.0)) e.push_back("static.settle_s must be >= 0, not " + Num(settle_s, 3));
+  if (min_dwell_s > 0.0 && settle_s >= 0.0 && !(min_dwell_s > 2 * settle_s))
+    e.push_back("static.min_dwell_s (" + Num(min_dwell_s, 2) +
+                " s) must exceed twice static.settle_s (" + Num(settle_s, 2) + " s)");
+  if (!e.empty()) return InvalidInput(JoinLines(e));
+  return Status::Ok();
+}
 
 Expected<StaticDetection> DetectStaticCsv(const std::string& path, const Scheme& scheme,
                                           const StaticDetectOptions& options) {
