@@ -17,3 +17,10 @@ foreach(src ${ABICAL_TEST_SOURCES})
   add_dependencies(${name} abical_cli)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The README's library example, built and run with the tests so that it keeps compiling.
+add_executable(calibrate_example ${PROJECT_SOURCE_DIR}/docs/examples/calibrate_example.cc)
+target_link_libraries(calibrate_example PRIVATE abical::abical)
+add_test(NAME calibrate_example
+  COMMAND calibrate_example ${PROJECT_SOURCE_DIR}/configs/eight_position.yaml
+          ${PROJECT_SOURCE_DIR}/datasets/abi_eight.csv)
