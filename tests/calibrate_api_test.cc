@@ -214,6 +214,18 @@ TEST(CalibrateApi, ValidationErrorsNameTheKey) {
   EXPECT_NE(s.message().find("static.settle_s"), std::string::npos) << s.message();
   EXPECT_TRUE(IngestOptions().Validate().ok());
 
+  // Every part validates itself; Config::Validate collects them all, with the source.
+  NoiseOptions noise;
+  noise.sigma = -1.0;
+  EXPECT_NE(noise.Validate().message().find("noise.sigma must be >= 0"), std::string::npos);
+  Config several;
+  several.noise.sigma = -1.0;
+  several.gravity.unit = "furlong";
+  several.ingest.format = "xml";
+  s = several.Validate();
+  for (const char* line : {"config: noise.sigma", "config: gravity.unit", "config: ingest.format"})
+    EXPECT_NE(s.message().find(line), std::string::npos) << line << " in\n" << s.message();
+
   // Config::Validate checks its ingest part, and the rule across parts.
   Config c;
   c.ingest.static_detect.window_s = 0.0;

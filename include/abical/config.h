@@ -21,12 +21,14 @@ struct PlanOptions {
   std::string scheme = "eight";        // eight | twelve | path to a scheme YAML
   double tilt_deg = kOptimalTiltDeg;   // theta1 of the eight scheme
   int samples_per_position = 100;      // samples averaged at each position
+  Status Validate() const;  // one line per bad key; Config::Validate adds the source
 };
 
 struct NoiseOptions {
   double sigma = 1e-5;              // per-sample output noise, output units (plan, prediction)
   double sigma_floor = 0.0;         // lower bound on each axis' per-sample scatter in the fit
   double angle_sigma_arcsec = 0.0;  // table angle-setting error per position, 1 sigma
+  Status Validate() const;  // one line per bad key; Config::Validate adds the source
 };
 
 struct ModelOptions {
@@ -35,17 +37,20 @@ struct ModelOptions {
   bool nonlinearity = false;        // estimate k2_x, k2_y, k2_z
   bool hold_unobservable = false;   // hold, rather than refuse, what cannot be estimated
   std::map<int, double> held;       // values of parameters not estimated (default 0)
+  Status Validate() const;  // one line per bad key; Config::Validate adds the source
 };
 
 struct RobustOptions {
   std::string loss = "none";        // none | huber | cauchy
   double loss_scale = 3.0;          // in sigma units of the whitened residual
   double outlier_threshold = 4.0;   // a position whose normalised residual exceeds this is listed
+  Status Validate() const;  // one line per bad key; Config::Validate adds the source
 };
 
 struct SensorOptions {
   std::string output_unit = "g";    // V, mA, counts or g: for people only
   double nominal_scale = 1.0;       // output units per g; ppm deviations are against it
+  Status Validate() const;  // one line per bad key; Config::Validate adds the source
 };
 
 // The field calibration without known orientations (model gravity_norm):
@@ -54,6 +59,7 @@ struct SensorOptions {
 struct GravityOptions {
   double local = 1.0;               // magnitude of local gravity, in `unit`
   std::string unit = "g";           // g (scales per that g) | m/s2 (scales per 9.80665 m/s^2)
+  Status Validate() const;  // one line per bad key; Config::Validate adds the source
 };
 
 // Temperature dependence of the triad (thermal_model.h, issue 9): each
@@ -64,6 +70,7 @@ struct ThermalOptions {
   ThermalOrders orders;             // keys bias, scale, mis, k2: order 0..3 of each group (default 0)
   double plateau_tolerance_c = 2.0; // positions whose mean temperatures differ less are one plateau
   double max_drift_c = 1.0;         // a position whose temp_c spans more during its dwell is flagged
+  Status Validate() const;  // one line per bad key; Config::Validate adds the source
 };
 
 struct QaLimit {

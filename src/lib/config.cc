@@ -110,40 +110,84 @@ Expected<std::vector<int>> ParseTurntableList(const std::string& list) {
   return ids;
 }
 
+namespace {
+
+Status Problems(const std::vector<std::string>& e) {
+  return e.empty() ? Status::Ok() : InvalidInput(JoinLines(e));
+}
+
+}  // namespace
+
+Status PlanOptions::Validate() const {
+  std::vector<std::string> e;
+  if (samples_per_position < 1 || samples_per_position > limits::kMaxSamplesPerPosition)
+    e.push_back("plan.samples_per_position must be in 1.." +
+                std::to_string(limits::kMaxSamplesPerPosition));
+  return Problems(e);
+}
+
+Status NoiseOptions::Validate() const {
+  std::vector<std::string> e;
+  if (!(sigma >= 0.0)) e.push_back("noise.sigma must be >= 0");
+  if (!(sigma_floor >= 0.0)) e.push_back("noise.sigma_floor must be >= 0");
+  if (!(angle_sigma_arcsec >= 0.0)) e.push_back("noise.angle_sigma_arcsec must be >= 0");
+  return Problems(e);
+}
+
+Status ModelOptions::Validate() const {
+  if (type != "full" && type != "linear")
+    return InvalidInput("model.type must be 'full' or 'linear', not '" + type + "'");
+  return Status::Ok();
+}
+
+Status RobustOptions::Validate() const {
+  std::vector<std::string> e;
+  if (loss != "none" && loss != "huber" && loss != "cauchy")
+    e.push_back("robust.loss must be none, huber or cauchy, not '" + loss + "'");
+  if (!(loss_scale > 0.0)) e.push_back("robust.loss_scale must be > 0");
+  if (!(outlier_threshold > 0.0)) e.push_back("robust.outlier_threshold must be > 0");
+  return Problems(e);
+}
+
+Status SensorOptions::Validate() const {
+  if (!(nominal_scale != 0.0) || !std::isfinite(nominal_scale))
+    return InvalidInput("sensor.nominal_scale must be a finite non-zero number");
+  return Status::Ok();
+}
+
+Status GravityOptions::Validate() const {
+  std::vector<std::string> e;
+  if (!(local > 0.0) || !std::isfinite(local))
+    e.push_back("gravity.local must be a finite number > 0");
+  if (unit != "g" && unit != "m/s2")
+    e.push_back("gravity.unit must be 'g' or 'm/s2', not '" + unit + "'");
+  return Problems(e);
+}
+
+Status ThermalOptions::Validate() const {
+  std::vector<std::string> e;
+  for (auto [name, order] : {std::pair{"bias", orders.bias}, std::pair{"scale", orders.scale},
+                             std::pair{"mis", orders.mis}, std::pair{"k2", orders.k2}}) {
+    if (order < 0 || order > kMaxThermalOrder)
+      e.push_back(std::string("thermal.") + name + " must be an order 0.." +
+                  std::to_string(kMaxThermalOrder) + ", not " + std::to_string(order));
+  }
+  if (!(plateau_tolerance_c > 0.0)) e.push_back("thermal.plateau_tolerance_c must be > 0");
+  if (!(max_drift_c > 0.0)) e.push_back("thermal.max_drift_c must be > 0");
+  return Problems(e);
+}
+
 Status Config::Validate() const {
   std::vector<std::string> e;
   const std::string where = source.empty() ? "config" : source;
-  if (plan.samples_per_position < 1 || plan.samples_per_position > limits::kMaxSamplesPerPosition)
-    e.push_back(where + ": plan.samples_per_position must be in 1.." +
-                std::to_string(limits::kMaxSamplesPerPosition));
-  if (!(noise.sigma >= 0.0)) e.push_back(where + ": noise.sigma must be >= 0");
-  if (!(noise.sigma_floor >= 0.0)) e.push_back(where + ": noise.sigma_floor must be >= 0");
-  if (!(noise.angle_sigma_arcsec >= 0.0))
-    e.push_back(where + ": noise.angle_sigma_arcsec must be >= 0");
-  if (model.type != "full" && model.type != "linear")
-    e.push_back(where + ": model.type must be 'full' or 'linear', not '" + model.type + "'");
-  if (robust.loss != "none" && robust.loss != "huber" && robust.loss != "cauchy")
-    e.push_back(where + ": robust.loss must be none, huber or cauchy, not '" + robust.loss + "'");
-  if (!(robust.loss_scale > 0.0)) e.push_back(where + ": robust.loss_scale must be > 0");
-  if (!(robust.outlier_threshold > 0.0))
-    e.push_back(where + ": robust.outlier_threshold must be > 0");
-  if (!(sensor.nominal_scale != 0.0) || !std::isfinite(sensor.nominal_scale))
-    e.push_back(where + ": sensor.nominal_scale must be a finite non-zero number");
-  if (!(gravity.local > 0.0) || !std::isfinite(gravity.local))
-    e.push_back(where + ": gravity.local must be a finite number > 0");
-  if (gravity.unit != "g" && gravity.unit != "m/s2")
-    e.push_back(where + ": gravity.unit must be 'g' or 'm/s2', not '" + gravity.unit + "'");
-  for (auto [name, order] : {std::pair{"bias", thermal.orders.bias},
-                             std::pair{"scale", thermal.orders.scale},
-                             std::pair{"mis", thermal.orders.mis},
-                             std::pair{"k2", thermal.orders.k2}}) {
-    if (order < 0 || order > kMaxThermalOrder)
-      e.push_back(where + ": thermal." + name + " must be an order 0.." +
-                  std::to_string(kMaxThermalOrder) + ", not " + std::to_string(order));
+  // The parts' own rules, in file order; then the rules across parts.
+  for (const Status& s : {plan.Validate(), noise.Validate(), model.Validate(), robust.Validate(),
+                          sensor.Validate(), gravity.Validate(), thermal.Validate(),
+                          ingest.Validate()}) {
+    if (s.ok()) continue;
+    std::stringstream lines(s.message());
+    for (std::string line; std::getline(lines, line);) e.push_back(where + ": " + line);
   }
-  if (!(thermal.plateau_tolerance_c > 0.0))
-    e.push_back(where + ": thermal.plateau_tolerance_c must be > 0");
-  if (!(thermal.max_drift_c > 0.0)) e.push_back(where + ": thermal.max_drift_c must be > 0");
   if (thermal.orders.Any() && model.type == "linear")
     e.push_back(where + ": thermal terms need the full model; use model.type: full");
   if (thermal.orders.k2 > 0 && !model.nonlinearity)
@@ -154,12 +198,7 @@ Status Config::Validate() const {
       (model.nonlinearity || !model.turntable.empty() || thermal.orders.Any()))
     e.push_back(where + ": ingest.orientation unknown (model gravity_norm) estimates no k2, "
                         "no turntable errors and no thermal model");
-  if (Status s = ingest.Validate(); !s.ok()) {
-    std::stringstream lines(s.message());
-    for (std::string line; std::getline(lines, line);) e.push_back(where + ": " + line);
-  }
-  if (!e.empty()) return InvalidInput(JoinLines(e));
-  return Status::Ok();
+  return Problems(e);
 }
 
 Expected<Config> ParseConfigYaml(const std::string& text, const std::string& source) {
