@@ -1,6 +1,7 @@
-// Derivatives of the one forward model (model.h), by automatic
-// differentiation; used by the noise model, the design analysis and the
-// covariance mapping, so that no derivative is written twice by hand.
+// Derivatives of the one forward model (model.h), analytic (written once,
+// here, and checked against Ceres' automatic differentiation of the model's
+// templates in tests/analytic_jacobian_test.cc); used by the full fit's cost,
+// the noise model, the design analysis and the covariance mapping.
 #ifndef ABICAL_JACOBIAN_H_
 #define ABICAL_JACOBIAN_H_
 
@@ -18,6 +19,11 @@ struct ModelJacobian {
 
 ModelJacobian EvaluateModelJacobian(const Calibration& c, double tilt_deg,
                                     double rotary_deg);
+// The same over raw parameter blocks (the layout of Calibration's blocks) and
+// angles in rad: what the full fit's cost function calls.
+void EvaluateModelJacobian(const double* bias, const double* scale, const double* mis,
+                           const double* k2, const double* table, double tilt_rad,
+                           double rotary_rad, ModelJacobian* out);
 
 // The linear model's unknowns x, per axis i: (K_i0, K_i1, K_i2, V0_i), axes
 // x, y, z in turn. Returns dx / dp for p = the 12 exact parameters (bias,

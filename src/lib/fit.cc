@@ -1,5 +1,6 @@
-// The full nonlinear fit. This translation unit and jacobian.cc are the only
-// ones that instantiate Ceres' automatic differentiation.
+// The full nonlinear fit. Its cost function has analytic derivatives
+// (jacobian.cc); the turntable model is no longer differentiated
+// automatically anywhere in the library (the tests do, to check jacobian.cc).
 #include "abical/fit.h"
 
 #include <algorithm>
@@ -21,35 +22,52 @@ namespace abical {
 namespace {
 
 // r_k = W_k (v(theta_k, psi_k; bias, scale, mis, k2, table) - vbar_k),
-// W_k = L_k^-1 with Sigma_k = L_k L_k^T (lower triangular).
-struct PositionCost {
+// W_k = L_k^-1 with Sigma_k = L_k L_k^T (lower triangular). Analytic
+// derivatives (jacobian.cc, checked against automatic differentiation of the
+// model's templates in tests/analytic_jacobian_test.cc).
+class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, 3> {
+ public:
   PositionCost(double tilt_rad, double rotary_rad, const Eigen::Vector3d& mean,
                const Eigen::Matrix3d& sqrt_info)
-      : tilt_rad(tilt_rad), rotary_rad(rotary_rad), mean(mean), sqrt_info(sqrt_info) {}
+      : tilt_rad_(tilt_rad), rotary_rad_(rotary_rad), mean_(mean), sqrt_info_(sqrt_info) {}
 
-  template <typename T>
-  bool operator()(const T* bias, const T* scale, const T* mis, const T* k2, const T* table,
-                  T* residual) const {
-    const Vec3<T> v = PredictOutput(bias, scale, mis, k2, table, T(tilt_rad), T(rotary_rad));
-    const T d[3] = {v[0] - mean[0], v[1] - mean[1], v[2] - mean[2]};
-    // W is lower triangular and holds doubles: scalar products, no Jet x Jet.
-    residual[0] = sqrt_info(0, 0) * d[0];
-    residual[1] = sqrt_info(1, 0) * d[0] + sqrt_info(1, 1) * d[1];
-    residual[2] = sqrt_info(2, 0) * d[0] + sqrt_info(2, 1) * d[1] + sqrt_info(2, 2) * d[2];
+  bool Evaluate(double const* const* x, double* residual, double** jacobians) const override {
+    ModelJacobian mj;
+    EvaluateModelJacobian(x[0], x[1], x[2], x[3], x[4], tilt_rad_, rotary_rad_, &mj);
+    const double d[3] = {mj.value[0] - mean_[0], mj.value[1] - mean_[1], mj.value[2] - mean_[2]};
+    const Eigen::Matrix3d& w = sqrt_info_;
+    residual[0] = w(0, 0) * d[0];
+    residual[1] = w(1, 0) * d[0] + w(1, 1) * d[1];
+    residual[2] = w(2, 0) * d[0] + w(2, 1) * d[1] + w(2, 2) * d[2];
+    if (jacobians == nullptr) return true;
+    // W lower triangular: row i of W J is sum_{j <= i} W_ij J_j.
+    static constexpr int kOffset[kNumBlocks] = {0, 3, 6, 12, 15};
+    for (int b = 0; b < kNumBlocks; ++b) {
+      double* out = jacobians[b];
+      if (out == nullptr) continue;
+      const int size = BlockSize(static_cast<Block>(b));
+      for (int c = 0; c < size; ++c) {
+        const int col = kOffset[b] + c;
+        const double j0 = mj.params(0, col), j1 = mj.params(1, col), j2 = mj.params(2, col);
+        out[c] = w(0, 0) * j0;
+        out[size + c] = w(1, 0) * j0 + w(1, 1) * j1;
+        out[2 * size + c] = w(2, 0) * j0 + w(2, 1) * j1 + w(2, 2) * j2;
+      }
+    }
     return true;
   }
 
   static ceres::CostFunction* Create(double tilt_rad, double rotary_rad,
                                      const Eigen::Vector3d& mean,
                                      const Eigen::Matrix3d& sqrt_info) {
-    return new ceres::AutoDiffCostFunction<PositionCost, 3, 3, 3, 6, 3, 3>(
-        new PositionCost(tilt_rad, rotary_rad, mean, sqrt_info));
+    return new PositionCost(tilt_rad, rotary_rad, mean, sqrt_info);
   }
 
-  const double tilt_rad;
-  const double rotary_rad;
-  const Eigen::Vector3d mean;
-  const Eigen::Matrix3d sqrt_info;
+ private:
+  const double tilt_rad_;
+  const double rotary_rad_;
+  const Eigen::Vector3d mean_;
+  const Eigen::Matrix3d sqrt_info_;
 };
 
 std::vector<Eigen::Matrix3d> SqrtInformations(const std::vector<Eigen::Matrix3d>& cov) {

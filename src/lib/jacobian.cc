@@ -1,42 +1,121 @@
+// Analytic derivatives of the forward model (model.h). They are checked
+// against Ceres' automatic differentiation of the same templates at random
+// points, every block included (tests/analytic_jacobian_test.cc).
 #include "abical/jacobian.h"
 
-#include <ceres/jet.h>
+#include <cmath>
 
 namespace abical {
 
+void EvaluateModelJacobian(const double* bias, const double* scale, const double* mis,
+                           const double* k2, const double* table, double tilt_rad,
+                           double rotary_rad, ModelJacobian* out) {
+  // Turntable: f0 = Rz(g)^T e_y, f1 = Rx(a)^T f0, f2 = Ry(e)^T f1, f = Rz(p)^T f2,
+  // with a = tilt + tilt_zero, g = tilt_axis_level, e = rotary_nonorth.
+  const double g = table[1];
+  const double sg = std::sin(g), cg = std::cos(g);
+  const double a = tilt_rad + table[0];
+  const double sa = std::sin(a), ca = std::cos(a);
+  const double e = table[2];
+  const double se = std::sin(e), ce = std::cos(e);
+  const double sp = std::sin(rotary_rad), cp = std::cos(rotary_rad);
+
+  const Eigen::Vector3d f0(sg, cg, 0.0);
+  const Eigen::Vector3d f1(f0[0], ca * f0[1] + sa * f0[2], -sa * f0[1] + ca * f0[2]);
+  const Eigen::Vector3d f2(ce * f1[0] - se * f1[2], f1[1], se * f1[0] + ce * f1[2]);
+  const Eigen::Vector3d f(cp * f2[0] + sp * f2[1], -sp * f2[0] + cp * f2[1], f2[2]);
+
+  auto ry = [&](const Eigen::Vector3d& x) {
+    return Eigen::Vector3d(ce * x[0] - se * x[2], x[1], se * x[0] + ce * x[2]);
+  };
+  auto rz = [&](const Eigen::Vector3d& x) {
+    return Eigen::Vector3d(cp * x[0] + sp * x[1], -sp * x[0] + cp * x[1], x[2]);
+  };
+  auto rx = [&](const Eigen::Vector3d& x) {
+    return Eigen::Vector3d(x[0], ca * x[1] + sa * x[2], -sa * x[1] + ca * x[2]);
+  };
+  // df / d(tilt_zero) = df / d(tilt), d(tilt_axis_level), d(rotary_nonorth), d(rotary).
+  Eigen::Matrix3d df_dtable;
+  df_dtable.col(0) = rz(ry(Eigen::Vector3d(0.0, f1[2], -f1[1])));
+  df_dtable.col(1) = rz(ry(rx(Eigen::Vector3d(cg, -sg, 0.0))));
+  df_dtable.col(2) = rz(Eigen::Vector3d(-f2[2], 0.0, f2[0]));
+  const Eigen::Vector3d df_drotary(f[1], -f[0], 0.0);
+
+  // Input axes and their derivatives by their two angles.
+  double s[6], c[6];
+  for (int i = 0; i < 6; ++i) {
+    s[i] = std::sin(mis[i]);
+    c[i] = std::cos(mis[i]);
+  }
+  enum { XY = 0, XZ, YX, YZ, ZX, ZY };
+  Eigen::Matrix3d u;
+  u << c[XY] * c[XZ], s[XY] * c[XZ], s[XZ],  //
+      s[YX] * c[YZ], c[YX] * c[YZ], s[YZ],   //
+      s[ZX] * c[ZY], s[ZY], c[ZX] * c[ZY];
+  // du_i / d(first angle), du_i / d(second angle), rows.
+  Eigen::Matrix3d du1, du2;
+  du1 << -s[XY] * c[XZ], c[XY] * c[XZ], 0.0,  //
+      c[YX] * c[YZ], -s[YX] * c[YZ], 0.0,     //
+      c[ZX] * c[ZY], 0.0, -s[ZX] * c[ZY];
+  du2 << -c[XY] * s[XZ], -s[XY] * s[XZ], c[XZ],  //
+      -s[YX] * s[YZ], -c[YX] * s[YZ], c[YZ],     //
+      -s[ZX] * s[ZY], c[ZY], -c[ZX] * s[ZY];
+
+  const Eigen::Vector3d p = u * f;
+  const Eigen::Vector3d dp1 = du1 * f, dp2 = du2 * f;
+  const Eigen::Matrix3d dp_dtable = u * df_dtable;
+  const Eigen::Vector3d dp_drotary = u * df_drotary;
+
+  out->params.setZero();
+  out->angles.setZero();
+  for (int i = 0; i < 3; ++i) {
+    const double gain = scale[i] + 2.0 * k2[i] * p[i];  // dv_i / dp_i
+    out->value[i] = bias[i] + scale[i] * p[i] + k2[i] * p[i] * p[i];
+    out->params(i, pid::kBiasX + i) = 1.0;
+    out->params(i, pid::kScaleX + i) = p[i];
+    out->params(i, pid::kMisXY + 2 * i) = gain * dp1[i];
+    out->params(i, pid::kMisXY + 2 * i + 1) = gain * dp2[i];
+    out->params(i, pid::kK2X + i) = p[i] * p[i];
+    for (int t = 0; t < 3; ++t) out->params(i, pid::kTiltZero + t) = gain * dp_dtable(i, t);
+    out->angles(i, 0) = gain * dp_dtable(i, 0);
+    out->angles(i, 1) = gain * dp_drotary[i];
+  }
+}
+
 ModelJacobian EvaluateModelJacobian(const Calibration& c, double tilt_deg,
                                     double rotary_deg) {
-  constexpr int kN = kNumParams + 2;
-  using J = ceres::Jet<double, kN>;
-  J block[kNumBlocks][6];
-  for (int id = 0; id < kNumParams; ++id) {
-    J& p = block[static_cast<int>(BlockOf(id))][IndexInBlock(id)];
-    p = J(c.Get(id), id);
-  }
-  const J tilt(tilt_deg * kDegToRad, kNumParams);
-  const J rotary(rotary_deg * kDegToRad, kNumParams + 1);
-  const Vec3<J> v = PredictOutput<J>(
-      block[static_cast<int>(Block::kBias)], block[static_cast<int>(Block::kScale)],
-      block[static_cast<int>(Block::kMis)], block[static_cast<int>(Block::kK2)],
-      block[static_cast<int>(Block::kTable)], tilt, rotary);
   ModelJacobian out;
-  for (int i = 0; i < 3; ++i) {
-    out.value[i] = v[i].a;
-    out.params.row(i) = v[i].v.head<kNumParams>().transpose();
-    out.angles.row(i) = v[i].v.tail<2>().transpose();
-  }
+  EvaluateModelJacobian(c.bias.data(), c.scale.data(), c.mis.data(), c.k2.data(),
+                        c.table.data(), tilt_deg * kDegToRad, rotary_deg * kDegToRad, &out);
   return out;
 }
 
 Eigen::Matrix<double, 12, 12> LinearUnknownsJacobian(const Calibration& c) {
-  using J = ceres::Jet<double, 12>;
-  J scale[3], mis[6];
-  for (int i = 0; i < 3; ++i) scale[i] = J(c.scale[i], pid::kScaleX + i);
-  for (int i = 0; i < 6; ++i) mis[i] = J(c.mis[i], pid::kMisXY + i);
-  const Mat3<J> k = KMatrix<J>(scale, mis);
+  // K_i = scale_i u_i: dK_i/dscale_i = u_i, dK_i/dmis = scale_i du_i/dmis.
+  const double* m = c.mis.data();
+  double s[6], co[6];
+  for (int i = 0; i < 6; ++i) {
+    s[i] = std::sin(m[i]);
+    co[i] = std::cos(m[i]);
+  }
+  enum { XY = 0, XZ, YX, YZ, ZX, ZY };
+  Eigen::Matrix3d u, du1, du2;
+  u << co[XY] * co[XZ], s[XY] * co[XZ], s[XZ],  //
+      s[YX] * co[YZ], co[YX] * co[YZ], s[YZ],   //
+      s[ZX] * co[ZY], s[ZY], co[ZX] * co[ZY];
+  du1 << -s[XY] * co[XZ], co[XY] * co[XZ], 0.0,  //
+      co[YX] * co[YZ], -s[YX] * co[YZ], 0.0,     //
+      co[ZX] * co[ZY], 0.0, -s[ZX] * co[ZY];
+  du2 << -co[XY] * s[XZ], -s[XY] * s[XZ], co[XZ],  //
+      -s[YX] * s[YZ], -co[YX] * s[YZ], co[YZ],     //
+      -s[ZX] * s[ZY], co[ZY], -co[ZX] * s[ZY];
   Eigen::Matrix<double, 12, 12> d = Eigen::Matrix<double, 12, 12>::Zero();
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) d.row(4 * i + j) = k(i, j).v.transpose();
+    for (int j = 0; j < 3; ++j) {
+      d(4 * i + j, pid::kScaleX + i) = u(i, j);
+      d(4 * i + j, pid::kMisXY + 2 * i) = c.scale[i] * du1(i, j);
+      d(4 * i + j, pid::kMisXY + 2 * i + 1) = c.scale[i] * du2(i, j);
+    }
     d(4 * i + 3, pid::kBiasX + i) = 1.0;
   }
   return d;

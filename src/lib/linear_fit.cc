@@ -1,7 +1,10 @@
 #include "abical/linear_fit.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include <Eigen/Dense>
 
@@ -47,6 +50,44 @@ std::string DescribeDeficiency(const Eigen::MatrixXd& h) {
            " are linearly dependent";
   }
   return msg;
+}
+
+// Axis i's unknowns x_i = (K_i0, K_i1, K_i2, V0_i) depend on its own four
+// parameters only, in this order of dx/dp's columns.
+std::array<int, 4> AxisParams(int i) {
+  return {pid::kBiasX + i, pid::kScaleX + i, pid::kMisXY + 2 * i, pid::kMisXY + 2 * i + 1};
+}
+
+// True when the whitened Jacobian of the 12 parameters is clearly below the
+// ill-conditioning threshold (so that ConditioningWarning would say nothing),
+// computed without evaluating the model: with a diagonal observation
+// covariance the column-normalised Gram matrix J^T J is block diagonal, axis
+// i's block A_i^T (H^T W_i H) A_i with A_i = dx_i/dp_i, and its eigenvalues
+// are those of the three 4 x 4 blocks. False (decide with the full analysis)
+// when a covariance is not diagonal or the condition number is within 1e-3 of
+// the threshold.
+bool ClearlyWellConditioned(const std::array<Eigen::Matrix4d, 3>& info,
+                            const std::array<Eigen::Matrix4d, 3>& dxdp_axis,
+                            const std::vector<Eigen::Matrix3d>& cov) {
+  for (const Eigen::Matrix3d& c : cov) {
+    if (c(0, 1) != 0.0 || c(0, 2) != 0.0 || c(1, 2) != 0.0 || c(1, 0) != 0.0 ||
+        c(2, 0) != 0.0 || c(2, 1) != 0.0) {
+      return false;
+    }
+  }
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Matrix4d g = dxdp_axis[i].transpose() * info[i] * dxdp_axis[i];
+    Eigen::Vector4d d;
+    for (int c = 0; c < 4; ++c) d[c] = g(c, c) > 0.0 ? 1.0 / std::sqrt(g(c, c)) : 1.0;
+    g = d.asDiagonal() * g * d.asDiagonal();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(g, Eigen::EigenvaluesOnly);
+    if (es.info() != Eigen::Success) return false;
+    lo = std::min(lo, es.eigenvalues()[0]);
+    hi = std::max(hi, es.eigenvalues()[3]);
+  }
+  const double limit = 0.999 * kIllConditionedThreshold;
+  return lo > 0.0 && std::isfinite(hi) && lo * limit * limit > hi;
 }
 
 }  // namespace
@@ -96,7 +137,7 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
                         " position(s); the 12-parameter model needs at least 4 distinct positions");
   }
   const Calibration ideal;
-  Eigen::MatrixXd h(n, kUnknownsPerAxis);
+  Eigen::Matrix<double, Eigen::Dynamic, kUnknownsPerAxis> h(n, kUnknownsPerAxis);
   Eigen::MatrixXd v(n, 3);
   for (int k = 0; k < n; ++k) {
     const PositionData& p = data.positions[k];
@@ -140,16 +181,19 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
   Eigen::MatrixXd resid(n, 3), sigma(n, 3), studentised(n, 3);
   Eigen::Vector3d rms, noise_sigma;
   double chi2 = 0.0;
+  std::array<Eigen::Matrix4d, 3> info_axis;
   for (int i = 0; i < 3; ++i) {
     Eigen::VectorXd w(n);
     for (int k = 0; k < n; ++k) w[k] = 1.0 / noise->cov[k](i, i);
     const Eigen::VectorXd sw = w.cwiseSqrt();
-    const Eigen::MatrixXd hw = sw.asDiagonal() * h;
+    const Eigen::Matrix<double, Eigen::Dynamic, kUnknownsPerAxis> hw = sw.asDiagonal() * h;
     const Eigen::VectorXd vw = sw.cwiseProduct(v.col(i));
     const Eigen::Vector4d xi = hw.colPivHouseholderQr().solve(vw);
     x.col(i) = xi;
-    Eigen::Matrix4d info = hw.transpose() * hw;
-    Eigen::Matrix4d ci = info.inverse();
+    const Eigen::Matrix4d info = hw.transpose() * hw;
+    info_axis[i] = info;
+    const Eigen::Matrix4d info_inv = info.inverse();  // once per axis, not per position
+    Eigen::Matrix4d ci = info_inv;
     const Eigen::VectorXd r = v.col(i) - h * xi;
     double wrss = 0.0;
     for (int k = 0; k < n; ++k) wrss += w[k] * r[k] * r[k];
@@ -167,7 +211,7 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
                                     : noise->sample_sigma[i];
     for (int k = 0; k < n; ++k) {
       const double var = scale2 / w[k];
-      const double lev = w[k] * h.row(k) * (info.inverse()) * h.row(k).transpose();
+      const double lev = w[k] * h.row(k) * info_inv * h.row(k).transpose();
       resid(k, i) = r[k];
       sigma(k, i) = std::sqrt(var);
       studentised(k, i) = lev < 1.0 - 1e-9 ? r[k] / std::sqrt(var * (1.0 - lev)) : 0.0;
@@ -183,8 +227,19 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
   out.nominal_scale = options.nominal_scale;
   out.calibration = cal;
   for (int id = 0; id < kNumTriadLinear; ++id) out.estimated.push_back(id);
+  // dx/dp is block diagonal up to the order of p (AxisParams): invert its
+  // three 4 x 4 blocks rather than the 12 x 12.
   const Eigen::Matrix<double, 12, 12> dxdp = LinearUnknownsJacobian(cal);
-  const Eigen::Matrix<double, 12, 12> dpdx = dxdp.inverse();
+  std::array<Eigen::Matrix4d, 3> dxdp_axis;
+  Eigen::Matrix<double, 12, 12> dpdx = Eigen::Matrix<double, 12, 12>::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const std::array<int, 4> cols = AxisParams(i);
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) dxdp_axis[i](r, c) = dxdp(4 * i + r, cols[c]);
+    const Eigen::Matrix4d inv = dxdp_axis[i].inverse();
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) dpdx(cols[c], 4 * i + r) = inv(c, r);
+  }
   out.cov_estimated = dpdx * cov_x * dpdx.transpose();
   out.cov_estimated = 0.5 * (out.cov_estimated + out.cov_estimated.transpose());
   out.cov_predicted = out.cov_estimated;
@@ -212,7 +267,7 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
     out.residuals.push_back(pr);
   }
   out.warnings = DatasetWarnings(data);
-  if (options.check_conditioning) {
+  if (options.check_conditioning && !ClearlyWellConditioned(info_axis, dxdp_axis, noise->cov)) {
     // Conditioning of the whitened Jacobian over the 12 parameters.
     std::vector<Position> positions;
     std::vector<Eigen::Matrix3d> sqrt_info(n, Eigen::Matrix3d::Zero());
