@@ -59,12 +59,18 @@ Status CovarianceOfFree(ceres::Problem* problem, const std::vector<int>& free,
   }
   const int p = static_cast<int>(free.size());
   out->resize(p, p);
-  double m[6 * 6];
+  // One GetCovarianceBlock per pair of blocks, not per pair of parameters.
+  double m[kNumBlocks][kNumBlocks][6 * 6];
+  bool have[kNumBlocks][kNumBlocks] = {};
   for (int a = 0; a < p; ++a) {
     for (int b = 0; b < p; ++b) {
       const Block ba = BlockOf(free[a]), bb = BlockOf(free[b]);
-      covariance.GetCovarianceBlock(cal->BlockData(ba), cal->BlockData(bb), m);
-      (*out)(a, b) = m[IndexInBlock(free[a]) * BlockSize(bb) + IndexInBlock(free[b])];
+      const int ia = static_cast<int>(ba), ib = static_cast<int>(bb);
+      if (!have[ia][ib]) {
+        covariance.GetCovarianceBlock(cal->BlockData(ba), cal->BlockData(bb), m[ia][ib]);
+        have[ia][ib] = true;
+      }
+      (*out)(a, b) = m[ia][ib][IndexInBlock(free[a]) * BlockSize(bb) + IndexInBlock(free[b])];
     }
   }
   *out = 0.5 * (*out + out->transpose());

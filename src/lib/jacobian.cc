@@ -4,20 +4,53 @@
 #include "abical/jacobian.h"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace abical {
+namespace {
+
+// sin and cos of the nine angle parameters (mis, then table), kept for the
+// last values seen on this thread: a solver evaluates every position at the
+// same parameters, so all but the first position reuse them. The key is
+// compared bit for bit, so a hit returns exactly what the calls would.
+struct AngleTrig {
+  uint64_t key[9];
+  double s[9], c[9];
+  bool valid = false;
+};
+
+const AngleTrig& TrigOf(const double* mis, const double* table) {
+  thread_local AngleTrig t;
+  uint64_t key[9];
+  std::memcpy(key, mis, 6 * sizeof(double));
+  std::memcpy(key + 6, table, 3 * sizeof(double));
+  if (t.valid && std::memcmp(key, t.key, sizeof(key)) == 0) return t;
+  std::memcpy(t.key, key, sizeof(key));
+  for (int i = 0; i < 6; ++i) {
+    t.s[i] = std::sin(mis[i]);
+    t.c[i] = std::cos(mis[i]);
+  }
+  for (int i = 0; i < 3; ++i) {
+    t.s[6 + i] = std::sin(table[i]);
+    t.c[6 + i] = std::cos(table[i]);
+  }
+  t.valid = true;
+  return t;
+}
+
+}  // namespace
 
 void EvaluateModelJacobian(const double* bias, const double* scale, const double* mis,
                            const double* k2, const double* table, double tilt_rad,
                            double rotary_rad, ModelJacobian* out) {
   // Turntable: f0 = Rz(g)^T e_y, f1 = Rx(a)^T f0, f2 = Ry(e)^T f1, f = Rz(p)^T f2,
   // with a = tilt + tilt_zero, g = tilt_axis_level, e = rotary_nonorth.
-  const double g = table[1];
-  const double sg = std::sin(g), cg = std::cos(g);
+  const AngleTrig& trig = TrigOf(mis, table);
+  const double sg = trig.s[7], cg = trig.c[7];
   const double a = tilt_rad + table[0];
   const double sa = std::sin(a), ca = std::cos(a);
-  const double e = table[2];
-  const double se = std::sin(e), ce = std::cos(e);
+  const double se = trig.s[8], ce = trig.c[8];
   const double sp = std::sin(rotary_rad), cp = std::cos(rotary_rad);
 
   const Eigen::Vector3d f0(sg, cg, 0.0);
@@ -42,11 +75,8 @@ void EvaluateModelJacobian(const double* bias, const double* scale, const double
   const Eigen::Vector3d df_drotary(f[1], -f[0], 0.0);
 
   // Input axes and their derivatives by their two angles.
-  double s[6], c[6];
-  for (int i = 0; i < 6; ++i) {
-    s[i] = std::sin(mis[i]);
-    c[i] = std::cos(mis[i]);
-  }
+  const double* s = trig.s;
+  const double* c = trig.c;
   enum { XY = 0, XZ, YX, YZ, ZX, ZY };
   Eigen::Matrix3d u;
   u << c[XY] * c[XZ], s[XY] * c[XZ], s[XZ],  //

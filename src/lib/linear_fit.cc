@@ -159,7 +159,9 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
   // A first unweighted pass gives the calibration at which the angle noise's
   // sensitivity is evaluated; then the weighted fit.
   Calibration cal;
-  Eigen::Matrix<double, 4, 3> x = h.colPivHouseholderQr().solve(v);
+  // h has full column rank (checked above), so plain Householder QR (no
+  // column pivoting: it would only reveal a rank already known) is stable.
+  Eigen::Matrix<double, 4, 3> x = h.householderQr().solve(v);
   auto to_cal = [&](const Eigen::Matrix<double, 4, 3>& xx, Calibration* c) {
     Eigen::Matrix3d K = xx.topRows<3>().transpose();
     Eigen::Vector3d V0 = xx.row(3).transpose();
@@ -188,7 +190,7 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
     const Eigen::VectorXd sw = w.cwiseSqrt();
     const Eigen::Matrix<double, Eigen::Dynamic, kUnknownsPerAxis> hw = sw.asDiagonal() * h;
     const Eigen::VectorXd vw = sw.cwiseProduct(v.col(i));
-    const Eigen::Vector4d xi = hw.colPivHouseholderQr().solve(vw);
+    const Eigen::Vector4d xi = hw.householderQr().solve(vw);
     x.col(i) = xi;
     const Eigen::Matrix4d info = hw.transpose() * hw;
     info_axis[i] = info;
@@ -222,6 +224,7 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
   }
 
   CalibrationResult out;
+  out.residuals.reserve(n);
   out.model = "linear";
   out.output_unit = options.output_unit;
   out.nominal_scale = options.nominal_scale;
