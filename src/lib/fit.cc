@@ -444,7 +444,9 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
     info_robust = jw.transpose() * rows.asDiagonal() * jw;
   }
   Eigen::MatrixXd cov_irls;
-  if (!InverseSpd(info, &out.cov_predicted) || !InverseSpd(info_robust, &cov_irls)) {
+  // Without a loss the two matrices are the same: invert once.
+  if (!InverseSpd(info, &out.cov_predicted) ||
+      !(loss ? InverseSpd(info_robust, &cov_irls) : (cov_irls = out.cov_predicted, true))) {
     return Unobservable(data.source +
                         ": the information matrix is singular at the solution: the "
                         "parameters cannot all be estimated there");
@@ -477,8 +479,9 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
     const Eigen::Vector3d& r = resid[k];
     chi2 += whitened[k].squaredNorm();
     ss += r.cwiseProduct(r);
-    const Eigen::MatrixXd jk = jw.middleRows(3 * k, 3);
-    const Eigen::Matrix3d hkk = weight[k] * (jk * cov_irls * jk.transpose());
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> jk = jw.middleRows(3 * k, 3);
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> jc = jk * cov_irls;
+    const Eigen::Matrix3d hkk = weight[k] * (jc * jk.transpose());
     const Eigen::Matrix3d l = w[k].triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
     Eigen::Matrix3d rc = cov[k] - l * hkk * l.transpose();
     rc = 0.5 * (rc + rc.transpose());

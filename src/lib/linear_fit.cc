@@ -192,7 +192,7 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
     const Eigen::VectorXd vw = sw.cwiseProduct(v.col(i));
     const Eigen::Vector4d xi = hw.householderQr().solve(vw);
     x.col(i) = xi;
-    const Eigen::Matrix4d info = hw.transpose() * hw;
+    const Eigen::Matrix4d info = hw.transpose().lazyProduct(hw);  // 4 x 4: no GEMM
     info_axis[i] = info;
     const Eigen::Matrix4d info_inv = info.inverse();  // once per axis, not per position
     Eigen::Matrix4d ci = info_inv;
