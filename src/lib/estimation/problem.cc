@@ -16,9 +16,13 @@ namespace {
 // small, so the last iterations are cheap), silent, on ONE thread.
 ceres::Solver::Options Options(int max_iterations) {
   ceres::Solver::Options so;
-  // QR of the whitened Jacobian: no squared condition number, and at most
-  // ~25 columns, so as cheap as the normal equations here.
-  so.linear_solver_type = ceres::DENSE_QR;
+  // The normal equations (Cholesky of J'J): at most ~25 columns, and the
+  // fits' columns are normalised (the full fit runs in units of its scale),
+  // so squaring the condition number costs nothing measurable here, while it
+  // halves the solve's instructions against DENSE_QR (callgrind,
+  // BM_FullFitWithCovariance/16). Rank problems are caught before the solve
+  // by the observability check and after it by the covariance.
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   so.max_num_iterations = max_iterations;
   so.function_tolerance = 1e-16;
   so.gradient_tolerance = 1e-16;
@@ -169,20 +173,31 @@ Expected<Eigen::MatrixXd> Problem::Covariance() const {
     return Unobservable(source_ + ": Ceres could not compute the " + noun +
                         " covariance: the Jacobian is rank-deficient at the solution");
   }
+  // Each pair of blocks is read from Ceres once (GetCovarianceBlock copies
+  // and transposes a whole block: reading it per element was ~p^2 calls).
   const std::vector<Column>& cols = layout_.free;
   const int p = static_cast<int>(cols.size());
+  const int nb = static_cast<int>(layout_.blocks.size());
+  std::vector<std::vector<double>> cache(static_cast<size_t>(nb) * nb);
+  auto block_pair = [&](int i, int j) -> const std::vector<double>& {
+    std::vector<double>& m = cache[static_cast<size_t>(i) * nb + j];
+    if (m.empty()) {
+      const ParameterBlock& bi = layout_.blocks[i];
+      const ParameterBlock& bj = layout_.blocks[j];
+      m.resize(static_cast<size_t>(bi.size) * bj.size);
+      covariance.GetCovarianceBlock(bi.data, bj.data, m.data());
+    }
+    return m;
+  };
   Eigen::MatrixXd out(p, p);
-  std::vector<double> m;
   for (int a = 0; a < p; ++a) {
-    for (int b = 0; b < p; ++b) {
-      const ParameterBlock& ba = layout_.blocks[cols[a].block];
-      const ParameterBlock& bb = layout_.blocks[cols[b].block];
-      m.resize(static_cast<size_t>(ba.size) * bb.size);
-      covariance.GetCovarianceBlock(ba.data, bb.data, m.data());
-      out(a, b) = m[cols[a].index * bb.size + cols[b].index];
+    for (int b = a; b < p; ++b) {
+      const std::vector<double>& m = block_pair(cols[a].block, cols[b].block);
+      const int bsize = layout_.blocks[cols[b].block].size;
+      out(a, b) = m[cols[a].index * bsize + cols[b].index];
+      out(b, a) = out(a, b);
     }
   }
-  out = 0.5 * (out + out.transpose());
   return out;
 }
 
