@@ -39,6 +39,24 @@ const AngleTrig& TrigOf(const double* mis, const double* table) {
   return t;
 }
 
+// The input axes u_i (rows) of the misalignment angles with sines s and
+// cosines c (mis_xy, mis_xz, mis_yx, mis_yz, mis_zx, mis_zy: model.h's
+// KMatrix / scale), and their derivatives by each axis' first and second
+// angle, as rows.
+void InputAxes(const double* s, const double* c, Eigen::Matrix3d* u, Eigen::Matrix3d* du1,
+               Eigen::Matrix3d* du2) {
+  enum { XY = 0, XZ, YX, YZ, ZX, ZY };
+  *u << c[XY] * c[XZ], s[XY] * c[XZ], s[XZ],  //
+      s[YX] * c[YZ], c[YX] * c[YZ], s[YZ],    //
+      s[ZX] * c[ZY], s[ZY], c[ZX] * c[ZY];
+  *du1 << -s[XY] * c[XZ], c[XY] * c[XZ], 0.0,  //
+      c[YX] * c[YZ], -s[YX] * c[YZ], 0.0,      //
+      c[ZX] * c[ZY], 0.0, -s[ZX] * c[ZY];
+  *du2 << -c[XY] * s[XZ], -s[XY] * s[XZ], c[XZ],  //
+      -s[YX] * s[YZ], -c[YX] * s[YZ], c[YZ],      //
+      -s[ZX] * s[ZY], c[ZY], -c[ZX] * s[ZY];
+}
+
 }  // namespace
 
 void EvaluateModelJacobian(const double* bias, const double* scale, const double* mis,
@@ -75,21 +93,8 @@ void EvaluateModelJacobian(const double* bias, const double* scale, const double
   const Eigen::Vector3d df_drotary(f[1], -f[0], 0.0);
 
   // Input axes and their derivatives by their two angles.
-  const double* s = trig.s;
-  const double* c = trig.c;
-  enum { XY = 0, XZ, YX, YZ, ZX, ZY };
-  Eigen::Matrix3d u;
-  u << c[XY] * c[XZ], s[XY] * c[XZ], s[XZ],  //
-      s[YX] * c[YZ], c[YX] * c[YZ], s[YZ],   //
-      s[ZX] * c[ZY], s[ZY], c[ZX] * c[ZY];
-  // du_i / d(first angle), du_i / d(second angle), rows.
-  Eigen::Matrix3d du1, du2;
-  du1 << -s[XY] * c[XZ], c[XY] * c[XZ], 0.0,  //
-      c[YX] * c[YZ], -s[YX] * c[YZ], 0.0,     //
-      c[ZX] * c[ZY], 0.0, -s[ZX] * c[ZY];
-  du2 << -c[XY] * s[XZ], -s[XY] * s[XZ], c[XZ],  //
-      -s[YX] * s[YZ], -c[YX] * s[YZ], c[YZ],     //
-      -s[ZX] * s[ZY], c[ZY], -c[ZX] * s[ZY];
+  Eigen::Matrix3d u, du1, du2;
+  InputAxes(trig.s, trig.c, &u, &du1, &du2);
 
   const Eigen::Vector3d p = u * f;
   const Eigen::Vector3d dp1 = du1 * f, dp2 = du2 * f;
@@ -128,17 +133,8 @@ Eigen::Matrix<double, 12, 12> LinearUnknownsJacobian(const Calibration& c) {
     s[i] = std::sin(m[i]);
     co[i] = std::cos(m[i]);
   }
-  enum { XY = 0, XZ, YX, YZ, ZX, ZY };
   Eigen::Matrix3d u, du1, du2;
-  u << co[XY] * co[XZ], s[XY] * co[XZ], s[XZ],  //
-      s[YX] * co[YZ], co[YX] * co[YZ], s[YZ],   //
-      s[ZX] * co[ZY], s[ZY], co[ZX] * co[ZY];
-  du1 << -s[XY] * co[XZ], co[XY] * co[XZ], 0.0,  //
-      co[YX] * co[YZ], -s[YX] * co[YZ], 0.0,     //
-      co[ZX] * co[ZY], 0.0, -s[ZX] * co[ZY];
-  du2 << -co[XY] * s[XZ], -s[XY] * s[XZ], co[XZ],  //
-      -s[YX] * s[YZ], -co[YX] * s[YZ], co[YZ],     //
-      -s[ZX] * s[ZY], co[ZY], -co[ZX] * s[ZY];
+  InputAxes(s, co, &u, &du1, &du2);
   Eigen::Matrix<double, 12, 12> d = Eigen::Matrix<double, 12, 12>::Zero();
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
