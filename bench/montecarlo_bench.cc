@@ -35,14 +35,14 @@ Calibration Truth() {
   return c;
 }
 
-const std::vector<int> kTable = {pid::kTiltZero, pid::kTiltAxisLevel, pid::kRotaryNonorth};
+const std::vector<ParamId> kTable = {pid::kTiltZero, pid::kTiltAxisLevel, pid::kRotaryNonorth};
 
 void BM_ObservabilityCheck(benchmark::State& state) {
   const Scheme s = Grid(static_cast<int>(state.range(0)));
   const std::vector<Eigen::Matrix3d> cov =
       PlannedObservationNoise(s.positions, Truth(), 1e-5, 100, 0.0);
-  std::vector<int> requested;
-  for (int id = 0; id < kNumTriadLinear; ++id) requested.push_back(id);
+  std::vector<ParamId> requested;
+  for (ParamId id : TriadLinearParams()) requested.push_back(id);
   requested.insert(requested.end(), kTable.begin(), kTable.end());
   for (auto _ : state) {
     ObservabilityCheck c = CheckObservability(s.positions, cov, Truth(), requested);

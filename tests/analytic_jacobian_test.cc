@@ -22,7 +22,7 @@ ModelJacobian AutoDiffJacobian(const Calibration& c, double tilt_deg, double rot
   constexpr int kN = kNumParams + 2;
   using J = ceres::Jet<double, kN>;
   J block[kNumBlocks][6];
-  for (int id = 0; id < kNumParams; ++id) {
+  for (ParamId id : AllParams()) {
     block[static_cast<int>(BlockOf(id))][IndexInBlock(id)] = J(c.Get(id), id);
   }
   const J tilt(tilt_deg * kDegToRad, kNumParams);
@@ -79,7 +79,7 @@ TEST(AnalyticJacobian, MatchesAutoDiffAtRandomPoints) {
       // Every entry of the params block relative to its own magnitude too
       // where it is not tiny (k2 and table columns included).
       for (int i = 0; i < 3; ++i)
-        for (int id = 0; id < kNumParams; ++id)
+        for (ParamId id : AllParams())
           if (std::abs(b.params(i, id)) > 1e-6)
             EXPECT_NEAR(a.params(i, id) / b.params(i, id), 1.0, 1e-9) << ParamName(id);
       if (::testing::Test::HasFailure()) return;
@@ -106,13 +106,13 @@ TEST(AnalyticJacobian, LinearUnknownsMatchesAutoDiff) {
     const Calibration c = RandomCalibration(&rng, trial < 50 ? 1e-3 : 1.0);
     using J = ceres::Jet<double, 12>;
     J scale[3], mis[6];
-    for (int i = 0; i < 3; ++i) scale[i] = J(c.scale[i], pid::kScaleX + i);
-    for (int i = 0; i < 6; ++i) mis[i] = J(c.mis[i], pid::kMisXY + i);
+    for (int i = 0; i < 3; ++i) scale[i] = J(c.scale[i], Index(pid::kScaleX) + i);
+    for (int i = 0; i < 6; ++i) mis[i] = J(c.mis[i], Index(pid::kMisXY) + i);
     const Mat3<J> k = KMatrix<J>(scale, mis);
     Eigen::Matrix<double, 12, 12> ref = Eigen::Matrix<double, 12, 12>::Zero();
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) ref.row(4 * i + j) = k(i, j).v.transpose();
-      ref(4 * i + 3, pid::kBiasX + i) = 1.0;
+      ref(4 * i + 3, Index(pid::kBiasX) + i) = 1.0;
     }
     ExpectClose(LinearUnknownsJacobian(c), ref, "dx/dp");
   }

@@ -20,7 +20,7 @@ namespace {
 // The truth a tumble can determine: the gauge's three misalignments at 0.
 Calibration GaugeTruth() {
   Calibration c = test::QuartzFlexTruth();
-  for (int id : GravityNormHeld()) c.Set(id, 0.0);
+  for (ParamId id : GravityNormHeld()) c.Set(id, 0.0);
   return c;
 }
 

@@ -132,7 +132,7 @@ TEST(Dataset, RawLogAndOneRowPerPositionAgree) {
   ASSERT_TRUE(fr.ok() && fa.ok());
   EXPECT_EQ(fr->fit.sigma_source, "scatter");
   EXPECT_EQ(fa->fit.sigma_source, "residuals");
-  for (int id = 0; id < kNumTriadLinear; ++id) {
+  for (ParamId id : TriadLinearParams()) {
     EXPECT_NEAR(fr->calibration.Get(id), fa->calibration.Get(id), 1e-6 * fa->Sigma(id))
         << ParamName(id);
   }

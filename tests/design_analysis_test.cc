@@ -21,14 +21,14 @@ constexpr double kPaperDigits = 5e-3;  // the issue quotes two decimals (-3.43 p
 
 const double kTheta = kOptimalTiltDeg * kDegToRad;
 
-double SigmaOf(const DesignAnalysis& a, int id) {
+double SigmaOf(const DesignAnalysis& a, ParamId id) {
   for (const ParamSigma& s : a.sigma)
     if (s.id == id) return s.sigma;
   ADD_FAILURE() << "no sigma for " << ParamName(id);
   return 0.0;
 }
 
-const ParamSigma* SigmaEntry(const DesignAnalysis& a, int id) {
+const ParamSigma* SigmaEntry(const DesignAnalysis& a, ParamId id) {
   for (const ParamSigma& s : a.sigma)
     if (s.id == id) return &s;
   return nullptr;
@@ -42,7 +42,7 @@ const AliasColumn& AliasOf(const DesignAnalysis& a, int error_id) {
   return none;
 }
 
-double BiasIn(const DesignAnalysis& a, const AliasColumn& c, int id) {
+double BiasIn(const DesignAnalysis& a, const AliasColumn& c, ParamId id) {
   for (size_t k = 0; k < a.free.size(); ++k)
     if (a.free[k] == id) return c.bias_people[k];
   ADD_FAILURE() << ParamName(id) << " is not free";
@@ -111,7 +111,7 @@ TEST(DesignAnalysis, TiltZeroAliasesIntoTheScalesWithoutResidual) {
   EXPECT_NEAR(BiasIn(*a, c, pid::kScaleX), -3.43, kPaperDigits);
   EXPECT_NEAR(BiasIn(*a, c, pid::kScaleY), -3.43, kPaperDigits);
   EXPECT_NEAR(BiasIn(*a, c, pid::kScaleZ), +6.86, kPaperDigits);
-  for (int id : {pid::kBiasX, pid::kBiasY, pid::kBiasZ, pid::kMisXY, pid::kMisYX, pid::kMisZX})
+  for (ParamId id : {pid::kBiasX, pid::kBiasY, pid::kBiasZ, pid::kMisXY, pid::kMisYX, pid::kMisZX})
     EXPECT_NEAR(BiasIn(*a, c, id), 0.0, kExact) << ParamName(id);
   EXPECT_LT(c.residual_rms_people, kExact);
   EXPECT_LT(c.residual_chi, kExact);
@@ -167,7 +167,7 @@ TEST(DesignAnalysis, AliasMatchesARefitOfSimulatedData) {
   // People's units: the 1e-9 g noise gives ~2e-4 ug (ppm, arcsec); O(e^2) terms ~1e-5.
   constexpr double kFirstOrder = 2e-3;
   for (size_t k = 0; k < a->free.size(); ++k) {
-    const int id = a->free[k];
+    const ParamId id = a->free[k];
     const double moved = (fit->calibration.Get(id) - Calibration{}.Get(id)) *
                          PeopleFactor(id, 1.0);
     EXPECT_NEAR(moved, tz.bias_people[k] + rn.bias_people[k], kFirstOrder) << ParamName(id);
@@ -232,7 +232,7 @@ TEST(DesignAnalysis, PredictedSigmaMatchesMonteCarloFits) {
     }
   }
   for (size_t k = 0; k < a->free.size(); ++k) {
-    const int id = a->free[k];
+    const ParamId id = a->free[k];
     const double predicted = a->sigma[k].sigma;
     const double mean = sum[k] / kTrials;
     const double sd = std::sqrt(sum2[k] / kTrials - mean * mean);

@@ -126,7 +126,7 @@ TEST(DesignOptimize, OptimisedDesignCalibratesAllFifteen) {
   auto fit = FitFull(SimulateDataset(truth, r->scheme, so), fo);
   ASSERT_TRUE(fit.ok()) << fit.status().message();
   constexpr double kRecovery = 1e-9;  // 1e-12 noise through a condition number ~30
-  for (int id : m.FreeParams()) {
+  for (ParamId id : m.FreeParams()) {
     EXPECT_NEAR(fit->calibration.Get(id), truth.Get(id), kRecovery) << ParamName(id);
   }
 }

@@ -84,7 +84,7 @@ FullFitOptions FullOptions() {
 Dataset Tumble(int n, uint64_t seed) {
   const Calibration truth = [] {
     Calibration c = test::QuartzFlexTruth();
-    for (int id : GravityNormHeld()) c.Set(id, 0.0);
+    for (ParamId id : GravityNormHeld()) c.Set(id, 0.0);
     return c;
   }();
   NormalRng rng(seed);

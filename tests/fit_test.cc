@@ -50,7 +50,7 @@ Calibration TruthWithTable() {
   return c;
 }
 
-const std::vector<int> kAllTable = {pid::kTiltZero, pid::kTiltAxisLevel, pid::kRotaryNonorth};
+const std::vector<ParamId> kAllTable = {pid::kTiltZero, pid::kTiltAxisLevel, pid::kRotaryNonorth};
 
 SimulationOptions Sim(uint64_t seed, double sigma, double angle_arcsec) {
   SimulationOptions o;
@@ -77,7 +77,7 @@ TEST(FullFit, EqualsLinearWithoutTurntableErrorsOrK2) {
       ASSERT_TRUE(lin.ok()) << lin.status().message();
       ASSERT_TRUE(full.ok()) << full.status().message();
       ASSERT_EQ(full->estimated, lin->estimated);
-      for (int id = 0; id < kNumTriadLinear; ++id) {
+      for (ParamId id : TriadLinearParams()) {
         const double a = lin->calibration.Get(id), b = full->calibration.Get(id);
         EXPECT_LE(std::abs(a - b), kSameFit * std::abs(a))
             << scheme.name << " seed " << seed << " " << ParamName(id);
@@ -102,7 +102,7 @@ TEST(FullFit, NoiselessRecoveryOfTurntableErrorsAndK2) {
   auto r = FitFull(d, o);
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_EQ(r->estimated.size(), 18u);
-  for (int id = 0; id < kNumParams; ++id) {
+  for (ParamId id : AllParams()) {
     EXPECT_NEAR(r->calibration.Get(id), truth.Get(id), kNoiseless)
         << ParamName(id);
   }
@@ -167,14 +167,14 @@ TEST(FullFitRecovery, TurntableErrorsOnTheGrid) {
     ASSERT_TRUE(f.ok()) << f.status().message();
     ASSERT_TRUE(l.ok()) << l.status().message();
     ASSERT_EQ(f->estimated.size(), 15u);
-    for (int id : f->estimated) {
+    for (ParamId id : f->estimated) {
       const double z = (f->calibration.Get(id) - truth.Get(id)) / f->Sigma(id);
       EXPECT_LE(std::abs(z), kWithinSigmas) << "seed " << seed << " " << ParamName(id);
       full.Add(id, z);
       full_sigma[id] += f->Sigma(id) / kSeeds;
     }
     const Eigen::VectorXd b = predicted_error(d);
-    for (int id = 0; id < kNumTriadLinear; ++id) {
+    for (ParamId id : TriadLinearParams()) {
       const double z = (l->calibration.Get(id) - truth.Get(id)) / l->Sigma(id);
       // The linear fit's error is the predicted leak plus its own noise.
       EXPECT_NEAR(z, b[id] / l->Sigma(id), kWithinSigmas) << "seed " << seed << " " << ParamName(id);
@@ -185,7 +185,7 @@ TEST(FullFitRecovery, TurntableErrorsOnTheGrid) {
   }
   // The spread about the truth matches the reported sigma.
   const auto [lo_b, hi_b] = SpreadBounds(kSeeds);
-  for (int id : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
+  for (ParamId id : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
     const double rms_z = std::sqrt(full.sum_z2[id] / kSeeds);
     EXPECT_GT(rms_z, lo_b) << ParamName(id);
     EXPECT_LT(rms_z, hi_b) << ParamName(id);
@@ -197,13 +197,13 @@ TEST(FullFitRecovery, TurntableErrorsOnTheGrid) {
   std::printf("| parameter | full: max abs(error)/sigma | full: RMS error/sigma | full sigma | "
               "linear: RMS error/sigma | linear: predicted RMS | linear sigma |\n"
               "|---|---|---|---|---|---|---|\n");
-  for (int id : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
+  for (ParamId id : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
     // Angles in arcsec, the rest in file units.
     const double u = IsAngle(id) ? kRadToArcsec : 1.0;
     const char* unit = IsAngle(id) ? "\"" : "";
     std::printf("| %s | %.2f | %.2f | %.3g%s |", ParamName(id), full.max_abs_z[id],
                 std::sqrt(full.sum_z2[id] / kSeeds), full_sigma[id] * u, unit);
-    if (id < kNumTriadLinear) {
+    if (Index(id) < kNumTriadLinear) {
       const double rms_lin = std::sqrt(lin.sum_z2[id] / kSeeds);
       const double rms_pred = std::sqrt(pred.sum_z2[id] / kSeeds);
       if (rms_pred > kAliasSigmas) {
@@ -240,7 +240,7 @@ TEST(FullFit, AngleNoiseDominatesAndSigmaStaysRight) {
     const Dataset d = SimulateDataset(truth, grid, Sim(1000 + seed, 1e-6, 10.0));
     auto f = FitFull(d, fo);
     ASSERT_TRUE(f.ok()) << f.status().message();
-    for (int id : f->estimated) {
+    for (ParamId id : f->estimated) {
       const double z = (f->calibration.Get(id) - truth.Get(id)) / f->Sigma(id);
       sum_z2[id] += z * z;
     }
@@ -248,7 +248,7 @@ TEST(FullFit, AngleNoiseDominatesAndSigmaStaysRight) {
     dof = f->fit.dof;
   }
   const auto [lo_b, hi_b] = SpreadBounds(kSeeds);
-  for (int id : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
+  for (ParamId id : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
     const double rms_z = std::sqrt(sum_z2[id] / kSeeds);
     EXPECT_GT(rms_z, lo_b) << ParamName(id);
     EXPECT_LT(rms_z, hi_b) << ParamName(id);
@@ -306,7 +306,7 @@ TEST(FullFit, GrossErrorIsFlaggedAndRobustLossKeepsTheRest) {
         EXPECT_EQ(p.outlier, p.label == bad_label)
             << loss << " seed " << seed << " position " << p.label << " norm " << p.norm;
       }
-      for (int id : r->estimated) {
+      for (ParamId id : r->estimated) {
         EXPECT_LE(std::abs(r->calibration.Get(id) - truth.Get(id)), kWithinSigmas * r->Sigma(id))
             << loss << " seed " << seed << " " << ParamName(id);
       }
@@ -398,7 +398,7 @@ TEST(FullFit, SingleRowPositionsTakeTheirSigmaFromTheResiduals) {
   // 96 - 15 = 81 dof, 27 per axis: the estimated sigma of a mean (1e-6) is
   // good to ~14% (1 sigma); 4 sigma of that.
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(b->fit.noise_sigma[i], 1e-6, 0.55e-6);
-  for (int id : b->estimated) {
+  for (ParamId id : b->estimated) {
     EXPECT_LE(std::abs(b->calibration.Get(id) - truth.Get(id)), kWithinSigmas * b->Sigma(id))
         << ParamName(id);
   }

@@ -31,7 +31,7 @@ constexpr int kSamples = 100;
 // mis_yz at 0.
 Calibration GaugeTruth() {
   Calibration c = test::QuartzFlexTruth();
-  for (int id : GravityNormHeld()) c.Set(id, 0.0);
+  for (ParamId id : GravityNormHeld()) c.Set(id, 0.0);
   return c;
 }
 
@@ -93,8 +93,8 @@ TEST(GravityFit, EllipsoidFitIsExactWithoutNoise) {
   for (const auto& p : d.positions) means.push_back(p.mean);
   auto c = EllipsoidFit(means, 1.0, "tumble");
   ASSERT_TRUE(c.ok()) << c.status().message();
-  for (int id : GravityNormEstimated()) EXPECT_NEAR(c->Get(id), truth.Get(id), kNoiselessTol) << ParamName(id);
-  for (int id : GravityNormHeld()) EXPECT_EQ(c->Get(id), 0.0) << ParamName(id);
+  for (ParamId id : GravityNormEstimated()) EXPECT_NEAR(c->Get(id), truth.Get(id), kNoiselessTol) << ParamName(id);
+  for (ParamId id : GravityNormHeld()) EXPECT_EQ(c->Get(id), 0.0) << ParamName(id);
 }
 
 TEST(GravityFit, NoiselessTumbleRecoversTheTruth) {
@@ -108,7 +108,7 @@ TEST(GravityFit, NoiselessTumbleRecoversTheTruth) {
   EXPECT_EQ(r->model, "gravity_norm");
   EXPECT_EQ(r->estimated, GravityNormEstimated());
   EXPECT_EQ(r->held, GravityNormHeld());
-  for (int id : GravityNormEstimated())
+  for (ParamId id : GravityNormEstimated())
     EXPECT_NEAR(r->calibration.Get(id), truth.Get(id), kNoiselessTol) << ParamName(id);
   bool says_held = false;
   for (const auto& w : r->warnings) says_held |= w.find("mis_xy, mis_xz and mis_yz") != std::string::npos;
@@ -129,7 +129,7 @@ TEST_P(NoisyTumble, RecoversTheObservableParametersWithinFourSigma) {
   ASSERT_TRUE(r.ok()) << r.status().message();
   ASSERT_EQ(r->cov_estimated.rows(), 9);
   for (size_t a = 0; a < r->estimated.size(); ++a) {
-    const int id = r->estimated[a];
+    const ParamId id = r->estimated[a];
     const double s = r->Sigma(id);
     ASSERT_GT(s, 0.0) << ParamName(id);
     EXPECT_LE(std::abs(r->calibration.Get(id) - truth.Get(id)), kSigmas * s)
@@ -176,7 +176,7 @@ TEST(GravityFit, RotatedTruthGivesTheSameTriadUpToTheGauge) {
   const Eigen::Matrix3d kt = KFromCalibration(truth), ke = r->K;
   EXPECT_LT(((ke * ke.transpose()) - (kt * kt.transpose())).cwiseAbs().maxCoeff(), kNoiselessTol);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(r->calibration.bias[i], truth.bias[i], kNoiselessTol);
-  for (int id : GravityNormHeld()) EXPECT_EQ(r->calibration.Get(id), 0.0);
+  for (ParamId id : GravityNormHeld()) EXPECT_EQ(r->calibration.Get(id), 0.0);
 }
 
 TEST(GravityFit, LocalGravityIsACommonScale) {
@@ -215,7 +215,7 @@ TEST(GravityFit, RobustLossKeepsAKnockedIntervalOut) {
   o.robust.loss = "cauchy";
   auto robust = FitGravityNorm(d, o);
   ASSERT_TRUE(robust.ok()) << robust.status().message();
-  for (int id : GravityNormEstimated())
+  for (ParamId id : GravityNormEstimated())
     EXPECT_LE(std::abs(robust->calibration.Get(id) - truth.Get(id)), kSigmas * robust->Sigma(id))
         << ParamName(id);
 }
@@ -232,7 +232,7 @@ TEST(GravityFit, SingleSampleIntervalsTakeSigmaFromTheResiduals) {
   auto r = FitGravityNorm(d, GravityFitOptions());
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_EQ(r->fit.sigma_source, "residuals");
-  for (int id : GravityNormEstimated())
+  for (ParamId id : GravityNormEstimated())
     EXPECT_LE(std::abs(r->calibration.Get(id) - truth.Get(id)), kSigmas * r->Sigma(id))
         << ParamName(id);
   // The residual-based sigma is that of the means (kSampleSigma / sqrt(kSamples)) to
@@ -343,7 +343,7 @@ TEST(GravityFitCli, CalibratesAContinuousTumbleLog) {
   EXPECT_EQ(r->model, "gravity_norm");
   EXPECT_EQ(r->fit.positions, 14);
   EXPECT_EQ(r->held, GravityNormHeld());
-  for (int id : GravityNormEstimated())
+  for (ParamId id : GravityNormEstimated())
     EXPECT_LE(std::abs(r->calibration.Get(id) - truth.Get(id)), kSigmas * r->Sigma(id)) << ParamName(id);
 }
 

@@ -80,7 +80,7 @@ Calibration OtherBranch(Calibration c, std::vector<int> axes) {
 
 void ExpectWithinSigmas(const CalibrationResult& r, const Calibration& truth,
                         const std::string& what) {
-  for (int id : r.estimated) {
+  for (ParamId id : r.estimated) {
     EXPECT_LE(std::abs(r.calibration.Get(id) - truth.Get(id)), kWithinSigmas * r.Sigma(id))
         << what << " " << ParamName(id) << " = " << r.calibration.Get(id) << " +- "
         << r.Sigma(id) << ", truth " << truth.Get(id);
@@ -95,12 +95,12 @@ TEST(ReversedAxis, KIsUnchangedAndTheBranchIsCanonical) {
   EXPECT_TRUE(OnCanonicalBranch(truth));
   Calibration moved = old;
   const auto d = CanonicalizeAxisSigns(&moved);
-  for (int id = 0; id < kNumParams; ++id) {
+  for (ParamId id : AllParams()) {
     EXPECT_NEAR(moved.Get(id), truth.Get(id), kSameK) << ParamName(id);
   }
   // The returned diagonal is d(new)/d(old): check it by finite differences.
   constexpr double kStep = 1e-7;
-  for (int id = pid::kScaleX; id <= pid::kMisZY; ++id) {
+  for (ParamId id = pid::kScaleX; id <= pid::kMisZY; id = id + 1) {
     Calibration a = old, b = old;
     a.Set(id, old.Get(id) + kStep);
     b.Set(id, old.Get(id) - kStep);
@@ -138,7 +138,7 @@ TEST(ReversedAxis, LinearAndFullFitsReportANegativeScaleWithSmallAngles) {
           // Far beyond the noise of K (~1e-6), far below a sign error (2.5).
           EXPECT_LT((r->K - KFromCalibration(truth)).norm(), 1e-4) << what;
         }
-        for (int id = 0; id < kNumTriadLinear; ++id) {
+        for (ParamId id : TriadLinearParams()) {
           EXPECT_LE(std::abs(lin->calibration.Get(id) - full->calibration.Get(id)),
                     kSameFit * std::max(std::abs(lin->calibration.Get(id)), lin->Sigma(id)))
               << what << " " << ParamName(id);
@@ -223,7 +223,7 @@ TEST(ReversedAxis, SummaryAndCompareShowTheNegativeScale) {
 // gauge's convention), |K^-1 (v - b)| is right, and the warning says so.
 TEST(ReversedAxis, GravityNormReportsPositiveScalesAndSaysWhy) {
   Calibration truth = Reversed({1});
-  for (int id : GravityNormHeld()) truth.Set(id, 0.0);
+  for (ParamId id : GravityNormHeld()) truth.Set(id, 0.0);
   NormalRng rng(7);
   Dataset d;
   d.source = "tumble";
@@ -303,7 +303,7 @@ TEST(ScaleRange, FullFitIsScaleInvariant) {
       EXPECT_EQ(r->solver.termination, "CONVERGENCE") << what;
       ASSERT_EQ(r->estimated, at_one->estimated);
       ExpectWithinSigmas(*r, scaled, what);
-      for (int id : r->estimated) {
+      for (ParamId id : r->estimated) {
         const double per = IsAngle(id) ? 1.0 : unit;
         const double v = r->calibration.Get(id) / per, s = r->Sigma(id) / per;
         const double v1 = at_one->calibration.Get(id), s1 = at_one->Sigma(id);
@@ -332,12 +332,12 @@ TEST(ScaleRange, K2ScalesLikeTheReadings) {
   ASSERT_TRUE(at_one.ok()) << at_one.status().message();
   for (double unit : {1e-12, 1e9}) {
     Calibration scaled = truth;
-    for (int id = 0; id < kNumParams; ++id)
+    for (ParamId id : AllParams())
       if (!IsAngle(id)) scaled.Set(id, truth.Get(id) * unit);
     auto r = FitFull(SimulateDataset(scaled, Grid32(), Sim(9, 1e-5 * unit)), o);
     ASSERT_TRUE(r.ok()) << r.status().message();
     ExpectWithinSigmas(*r, scaled, "k2 at " + FormatDouble(unit));
-    for (int id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) {
+    for (ParamId id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) {
       EXPECT_NEAR(r->calibration.Get(id) / unit, at_one->calibration.Get(id),
                   kScaleInvariant * at_one->Sigma(id));
       EXPECT_NEAR(r->Sigma(id) / unit, at_one->Sigma(id), kScaleInvariant * at_one->Sigma(id));

@@ -46,7 +46,7 @@ Calibration LargeAngleTruth() {
 }
 
 void ExpectExactRecovery(const CalibrationResult& r, const Calibration& truth) {
-  for (int id = 0; id < kNumTriadLinear; ++id) {
+  for (ParamId id : TriadLinearParams()) {
     const double tol =
         BlockOf(id) == Block::kScale ? kNoiseless * std::abs(truth.Get(id)) : kNoiseless;
     EXPECT_NEAR(r.calibration.Get(id), truth.Get(id), tol) << ParamName(id);
@@ -83,7 +83,7 @@ TEST(LinearFit, NoiselessRecoveryOfAll12Parameters) {
 // sum_k h h^T = diag(8/3, 8/3, 8/3, 8), so per axis var(V0) = s^2/8 and
 // var(K_ij) = 3 s^2/8 (s = sigma of a position mean); the exact parameters
 // follow to first order in the misalignments (~1e-4, so ~1e-8 relative).
-double EightSigma(int id, double mean_sigma, const Calibration& truth) {
+double EightSigma(ParamId id, double mean_sigma, const Calibration& truth) {
   switch (BlockOf(id)) {
     case Block::kBias:
       return mean_sigma / std::sqrt(8.0);
@@ -111,7 +111,7 @@ TEST(LinearFit, NoisyRecoveryWithin4SigmaAndChi2OfTheSpread) {
     ASSERT_TRUE(r.ok()) << r.status().message();
     ASSERT_EQ(r->fit.sigma_source, "scatter");
     Eigen::VectorXd delta(kNumTriadLinear);
-    for (int id = 0; id < kNumTriadLinear; ++id) {
+    for (ParamId id : TriadLinearParams()) {
       delta[id] = r->calibration.Get(id) - truth.Get(id);
       const double reported = r->Sigma(id);
       const double expected = EightSigma(id, mean_sigma, truth);
@@ -125,7 +125,7 @@ TEST(LinearFit, NoisyRecoveryWithin4SigmaAndChi2OfTheSpread) {
   }
   // Per parameter: the errors over independent seeds, in the exact sigma of
   // the design, are chi-square with kSeeds dof.
-  for (int id = 0; id < kNumTriadLinear; ++id) {
+  for (ParamId id : TriadLinearParams()) {
     ExpectChi2Acceptable(chi2_param[id], kSeeds, ParamName(id));
   }
   // Jointly, in the reported covariance: chi-square with 12 kSeeds dof.
@@ -164,7 +164,7 @@ TEST(LinearFit, OneRowPerPositionUsesTheResidualVariance) {
       EXPECT_NEAR(std::pow(r->Sigma(pid::kScaleX + i) / (o.sigma / 2.0), 2), ratio, 1e-6 * ratio);
       EXPECT_NEAR(r->fit.noise_sigma[i], o.sigma * std::sqrt(ratio), 1e-9 * o.sigma);
     }
-    for (int id = 0; id < kNumTriadLinear; ++id) {
+    for (ParamId id : TriadLinearParams()) {
       const double sigma_true =
           BlockOf(id) == Block::kBias    ? o.sigma / std::sqrt(12.0)
           : BlockOf(id) == Block::kScale ? o.sigma / 2.0
@@ -178,7 +178,7 @@ TEST(LinearFit, OneRowPerPositionUsesTheResidualVariance) {
     ExpectChi2Acceptable(chi2_variance[i], dof_axis * kSeeds,
                          std::string("residual variance of axis ") + "xyz"[i]);
   }
-  for (int id = 0; id < kNumTriadLinear; ++id) {
+  for (ParamId id : TriadLinearParams()) {
     ExpectChi2Acceptable(chi2_param[id], kSeeds, ParamName(id));
   }
 }

@@ -61,7 +61,7 @@ TEST(Model, KRoundTripIsExact) {
     for (double& m : c.mis) m = rng.Normal() * 0.05;
     Calibration back;
     ASSERT_TRUE(CalibrationFromK(KFromCalibration(c), Eigen::Vector3d(c.bias.data()), &back));
-    for (int id = 0; id < kNumTriadLinear; ++id) {
+    for (ParamId id : TriadLinearParams()) {
       EXPECT_NEAR(back.Get(id), c.Get(id), 1e-13 * std::max(1.0, std::abs(c.Get(id))))
           << ParamName(id);
     }
@@ -87,11 +87,11 @@ TEST(Model, CorrectReadingInvertsTheModelExactlyWithK2) {
 }
 
 TEST(Model, NamesRoundTrip) {
-  for (int id = 0; id < kNumParams; ++id) {
+  for (ParamId id : AllParams()) {
     auto back = ParamIdFromName(ParamName(id));
     ASSERT_TRUE(back.has_value());
     EXPECT_EQ(*back, id);
-    EXPECT_EQ(ParamId(BlockOf(id), IndexInBlock(id)), id);
+    EXPECT_EQ(ParamOf(BlockOf(id), IndexInBlock(id)), id);
   }
   EXPECT_FALSE(ParamIdFromName("bias_w").has_value());
 }
@@ -104,7 +104,7 @@ TEST(Jacobian, MatchesCentralDifferences) {
   const ModelJacobian j = EvaluateModelJacobian(c, t, r);
   EXPECT_LT((j.value - PredictOutput(c, t, r)).norm(), kExact);
   const double h = 1e-6;
-  for (int id = 0; id < kNumParams; ++id) {
+  for (ParamId id : AllParams()) {
     Calibration a = c, b = c;
     a.Set(id, c.Get(id) + h);
     b.Set(id, c.Get(id) - h);

@@ -25,30 +25,30 @@ Scheme Grid45() {
   return s;
 }
 
-std::vector<int> Twelve() {
-  std::vector<int> ids;
-  for (int id = 0; id < kNumTriadLinear; ++id) ids.push_back(id);
+std::vector<ParamId> Twelve() {
+  std::vector<ParamId> ids;
+  for (ParamId id : TriadLinearParams()) ids.push_back(id);
   return ids;
 }
 
-ObservabilityCheck Check(const Scheme& s, std::vector<int> extra) {
+ObservabilityCheck Check(const Scheme& s, std::vector<ParamId> extra) {
   const Calibration at = test::QuartzFlexTruth();
-  std::vector<int> requested = Twelve();
+  std::vector<ParamId> requested = Twelve();
   requested.insert(requested.end(), extra.begin(), extra.end());
   return CheckObservability(s.positions,
                             PlannedObservationNoise(s.positions, at, 1e-5, 100, 0.0), at,
                             requested);
 }
 
-bool Contains(const std::vector<int>& v, int id) {
+bool Contains(const std::vector<ParamId>& v, ParamId id) {
   return std::find(v.begin(), v.end(), id) != v.end();
 }
 
-const std::vector<int> kAllTable = {pid::kTiltZero, pid::kTiltAxisLevel, pid::kRotaryNonorth};
+const std::vector<ParamId> kAllTable = {pid::kTiltZero, pid::kTiltAxisLevel, pid::kRotaryNonorth};
 
 TEST(Observability, EightSchemeSeparatesOnlyTheTiltAxisLevel) {
   const ObservabilityCheck c = Check(EightPositionScheme(), kAllTable);
-  EXPECT_EQ(c.unobservable, (std::vector<int>{pid::kTiltZero, pid::kRotaryNonorth}));
+  EXPECT_EQ(c.unobservable, (std::vector<ParamId>{pid::kTiltZero, pid::kRotaryNonorth}));
   EXPECT_TRUE(Contains(c.free, pid::kTiltAxisLevel));
   EXPECT_EQ(c.free.size(), 13u);
   EXPECT_TRUE(c.analysis.FullRank());
@@ -68,15 +68,15 @@ TEST(Observability, EightSchemeSeparatesOnlyTheTiltAxisLevel) {
 
 TEST(Observability, EachTurntableErrorAloneOnTheEightScheme) {
   EXPECT_EQ(Check(EightPositionScheme(), {pid::kTiltZero}).unobservable,
-            std::vector<int>{pid::kTiltZero});
+            std::vector<ParamId>{pid::kTiltZero});
   EXPECT_EQ(Check(EightPositionScheme(), {pid::kRotaryNonorth}).unobservable,
-            std::vector<int>{pid::kRotaryNonorth});
+            std::vector<ParamId>{pid::kRotaryNonorth});
   EXPECT_TRUE(Check(EightPositionScheme(), {pid::kTiltAxisLevel}).unobservable.empty());
 }
 
 TEST(Observability, EightSchemeCannotSeparateK2z) {
   const ObservabilityCheck c = Check(EightPositionScheme(), {pid::kK2X, pid::kK2Y, pid::kK2Z});
-  EXPECT_EQ(c.unobservable, std::vector<int>{pid::kK2Z});
+  EXPECT_EQ(c.unobservable, std::vector<ParamId>{pid::kK2Z});
   EXPECT_TRUE(Contains(c.free, pid::kK2X));
   EXPECT_TRUE(Contains(c.free, pid::kK2Y));
   ASSERT_EQ(c.messages.size(), 1u);
@@ -129,7 +129,7 @@ TEST(Observability, FitRefusesOrHoldsWhatTheEightSchemeCannotSee) {
   o.held[pid::kTiltZero] = 5 * kAs;
   auto held = FitFull(d, o);
   ASSERT_TRUE(held.ok()) << held.status().message();
-  EXPECT_EQ(held->held, (std::vector<int>{pid::kTiltZero, pid::kRotaryNonorth}));
+  EXPECT_EQ(held->held, (std::vector<ParamId>{pid::kTiltZero, pid::kRotaryNonorth}));
   EXPECT_FALSE(Contains(held->estimated, pid::kTiltZero));
   EXPECT_TRUE(Contains(held->estimated, pid::kTiltAxisLevel));
   // Held by Ceres at the configured values.
@@ -175,7 +175,7 @@ TEST_F(ObservabilityCli, HoldUnobservableProceedsAndListsThem) {
   auto res = LoadResultFile(out);
   ASSERT_TRUE(res.ok()) << res.status().message();
   EXPECT_EQ(res->model, "full");
-  EXPECT_EQ(res->held, (std::vector<int>{pid::kTiltZero, pid::kRotaryNonorth}));
+  EXPECT_EQ(res->held, (std::vector<ParamId>{pid::kTiltZero, pid::kRotaryNonorth}));
   EXPECT_TRUE(Contains(res->estimated, pid::kTiltAxisLevel));
   EXPECT_TRUE(res->solver.used);
   EXPECT_NE(r.err.find("tilt_zero cannot be estimated"), std::string::npos) << r.err;

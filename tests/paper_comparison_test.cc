@@ -67,7 +67,7 @@ void PrintTable(const Calibration& truth, const Fits& eight, const Fits& twelve)
   std::printf("| parameter | truth | eight ± 1σ | twelve ± 1σ |\n|---|---|---|---|\n");
   CalibrationResult truth_result = eight.linear;
   truth_result.calibration = truth;
-  for (int id = 0; id < kNumTriadLinear; ++id) {
+  for (ParamId id : TriadLinearParams()) {
     const PeopleValue t = ToPeopleUnits(truth_result, id);
     const PeopleValue e = ToPeopleUnits(eight.linear, id);
     const PeopleValue w = ToPeopleUnits(twelve.linear, id);
@@ -80,7 +80,7 @@ void PrintTable(const Calibration& truth, const Fits& eight, const Fits& twelve)
                 eight.linear.K_inv(i, i), twelve.linear.K_inv(i, i));
   }
   for (int i = 0; i < 3; ++i) {
-    const int id = pid::kBiasX + i;
+    const ParamId id = pid::kBiasX + i;
     std::printf("%s: |eight - twelve| / |twelve| = %.2g\n", ParamName(id),
                 std::abs(eight.linear.calibration.Get(id) - twelve.linear.calibration.Get(id)) /
                     std::abs(twelve.linear.calibration.Get(id)));
@@ -89,7 +89,7 @@ void PrintTable(const Calibration& truth, const Fits& eight, const Fits& twelve)
                     std::abs(twelve.linear.K_inv(i, i)));
   }
   double max_mis = 0;
-  for (int id = pid::kMisXY; id <= pid::kMisZY; ++id)
+  for (ParamId id = pid::kMisXY; id <= pid::kMisZY; id = id + 1)
     max_mis = std::max(max_mis, std::abs(eight.linear.calibration.Get(id) -
                                          twelve.linear.calibration.Get(id)) *
                                     kRadToArcsec);
@@ -130,7 +130,7 @@ TEST_F(PaperComparison, BothMethodsAreWithin4SigmaOfTheTruth) {
   for (const Fits* run : {&eight_, &twelve_}) {
     ASSERT_EQ(run->linear.estimated.size(), 12u);
     EXPECT_GT(run->linear.fit.p_value, 1e-3) << "the residuals do not fit the scatter";
-    for (int id = 0; id < kNumTriadLinear; ++id) {
+    for (ParamId id : TriadLinearParams()) {
       EXPECT_LT(std::abs(run->linear.calibration.Get(id) - truth_.Get(id)),
                 kTruthSigmas * run->linear.Sigma(id))
           << run->linear.fit.positions << " positions, " << ParamName(id);
@@ -146,7 +146,7 @@ TEST_F(PaperComparison, EightAndTwelveAgreeAsThePaperReports) {
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT(std::abs(a.K_inv(i, i) - b.K_inv(i, i)) / std::abs(b.K_inv(i, i)), kKinvDiagRel)
         << "K_inv(" << i << "," << i << ")";
-    const int bias = pid::kBiasX + i;
+    const ParamId bias = pid::kBiasX + i;
     const double db = std::abs(a.calibration.Get(bias) - b.calibration.Get(bias));
     EXPECT_LT(db / std::abs(b.calibration.Get(bias)), kBiasRel) << ParamName(bias);
     // Fair, not lucky: with these datasets' noise the expected difference is
@@ -154,7 +154,7 @@ TEST_F(PaperComparison, EightAndTwelveAgreeAsThePaperReports) {
     const double sd = std::hypot(a.Sigma(bias), b.Sigma(bias));
     EXPECT_LT(4.0 * sd / std::abs(truth_.Get(bias)), kBiasRel) << ParamName(bias);
   }
-  for (int id = pid::kMisXY; id <= pid::kMisZY; ++id) {
+  for (ParamId id = pid::kMisXY; id <= pid::kMisZY; id = id + 1) {
     EXPECT_LT(std::abs(a.calibration.Get(id) - b.calibration.Get(id)) * kRadToArcsec, kMisArcsec)
         << ParamName(id);
   }
@@ -167,7 +167,7 @@ TEST_F(PaperComparison, FullModelOfTheConfigsEqualsTheLinearFit) {
   for (const Fits* run : {&eight_, &twelve_}) {
     EXPECT_EQ(run->full.model, "full");
     ASSERT_EQ(run->full.estimated.size(), 12u);
-    for (int id = 0; id < kNumTriadLinear; ++id) {
+    for (ParamId id : TriadLinearParams()) {
       EXPECT_NEAR(run->full.calibration.Get(id), run->linear.calibration.Get(id),
                   1e-3 * run->linear.Sigma(id))
           << ParamName(id);

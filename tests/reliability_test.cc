@@ -59,7 +59,7 @@ TEST(RawCounts, FullFitConvergesFromTheLinearStartWithinSigma) {
   auto r = FitFull(d, o);
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_EQ(r->solver.termination, "CONVERGENCE");
-  for (int id : r->estimated) {
+  for (ParamId id : r->estimated) {
     SCOPED_TRACE(ParamName(id));
     const double s = r->Sigma(id);
     ASSERT_GT(s, 0.0);
@@ -77,7 +77,7 @@ TEST(RawCounts, NoiselessRecoveryIsExact) {
   o.noise.sigma_floor = 1e-6;  // zero scatter: the floor sets the weights
   auto r = FitFull(d, o);
   ASSERT_TRUE(r.ok()) << r.status().message();
-  for (int id : r->estimated) {
+  for (ParamId id : r->estimated) {
     SCOPED_TRACE(ParamName(id));
     const double scale = IsAngle(id) ? 1.0 : std::abs(truth.Get(id));
     EXPECT_NEAR(r->calibration.Get(id), truth.Get(id), kRelative * scale);

@@ -38,7 +38,7 @@ TEST(Report, WithoutPlotsEveryTableIsThereAndThePageSaysPlotsAreMissing) {
   EXPECT_NE(rep.notes[0].find("not requested"), std::string::npos) << rep.notes[0];
   EXPECT_NE(rep.html.find("Plots are missing"), std::string::npos);
   EXPECT_EQ(rep.html.find("<svg"), std::string::npos);
-  for (int id : r.estimated) EXPECT_NE(rep.html.find(ParamName(id)), std::string::npos);
+  for (ParamId id : r.estimated) EXPECT_NE(rep.html.find(ParamName(id)), std::string::npos);
   EXPECT_NE(rep.html.find("class=\"heat\""), std::string::npos);
   // 12 x 12 heat map cells.
   EXPECT_EQ(Count(rep.html, "<td style=\"background:"), 144u);

@@ -77,7 +77,7 @@ TEST(SimulateTruth, MissingNamesDefaultAndBadOnesAreRefused) {
   // The written form reads back to the same numbers.
   auto back = ParseTruthYaml(TruthToYaml(*t), "back.yaml");
   ASSERT_TRUE(back.ok());
-  for (int id = 0; id < kNumParams; ++id) EXPECT_EQ(back->Get(id), t->Get(id)) << ParamName(id);
+  for (ParamId id : AllParams()) EXPECT_EQ(back->Get(id), t->Get(id)) << ParamName(id);
 
   auto bad = ParseTruthYaml("bias_w: 1\nscale_x: abc\nscale_y: 0\n", "bad.yaml");
   ASSERT_FALSE(bad.ok());
@@ -135,14 +135,14 @@ TEST(SimulateCli, SimulateThenCalibrateRecoversTheTruth) {
       auto r = LoadResultFile(out);
       ASSERT_TRUE(r.ok()) << r.status().message();
       EXPECT_EQ(r->model, model);
-      for (int id = 0; id < kNumTriadLinear; ++id) {
+      for (ParamId id : TriadLinearParams()) {
         ASSERT_GT(r->Sigma(id), 0.0) << ParamName(id);
         EXPECT_LT(std::abs(r->calibration.Get(id) - truth->Get(id)), 4.0 * r->Sigma(id))
             << scheme << " " << model << " " << ParamName(id);
       }
       results[m++] = *r;
     }
-    for (int id = 0; id < kNumTriadLinear; ++id) {
+    for (ParamId id : TriadLinearParams()) {
       // The two models minimise the same cost: their optima agree far
       // inside the statistical error.
       EXPECT_NEAR(results[0].calibration.Get(id), results[1].calibration.Get(id),

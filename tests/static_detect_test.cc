@@ -97,7 +97,7 @@ TEST(StaticDetect, CalibrationFromAContinuousLogMatchesTheTruth) {
   auto r = FitFull(d->data, fo);
   ASSERT_TRUE(r.ok()) << r.status().message();
   ASSERT_EQ(r->estimated.size(), 12u);
-  for (int id : r->estimated) {
+  for (ParamId id : r->estimated) {
     const double sigma = r->Sigma(id);
     ASSERT_GT(sigma, 0.0) << ParamName(id);
     EXPECT_LT(std::abs(r->calibration.Get(id) - truth.Get(id)), kSigmas * sigma) << ParamName(id);

@@ -84,7 +84,7 @@ TEST(ThermalFit, NoiselessRecoversEveryCoefficient) {
   EXPECT_DOUBLE_EQ(r->thermal.t_ref_c, 83.75);
   ASSERT_EQ(r->thermal.terms.size(), 18u);  // bias 2x3, scale 2x3, mis 1x6
   const ThermalTruth t = Truth();
-  for (int id = 0; id < kNumTriadLinear; ++id) {
+  for (ParamId id : TriadLinearParams()) {
     const double unit = BlockOf(id) == Block::kBias ? 1e-3 : 1.0;
     EXPECT_NEAR(r->calibration.Get(id), t.base.Get(id), kNoiselessTolerance * unit)
         << ParamName(id);
@@ -188,7 +188,7 @@ TEST(ThermalFit, IntermediateTemperatureWithinItsSigma) {
     auto r = FitThermal(Simulate(seed, 1e-4), Options());
     ASSERT_TRUE(r.ok()) << r.status().message();
     const CalibrationResult at = AtTemperature(*r, temp_c);
-    for (int id : at.estimated) {
+    for (ParamId id : at.estimated) {
       EXPECT_LT(std::abs(at.calibration.Get(id) - truth_at.Get(id)), kSigmaBound * at.Sigma(id))
           << ParamName(id);
     }

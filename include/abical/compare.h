@@ -20,11 +20,11 @@ namespace abical {
 
 struct DriftOptions {
   double z_threshold = 3.0;          // |z| above this is significant
-  std::map<int, QaLimit> limits;     // qa section of a config (drift > 0 used)
+  std::map<ParamId, QaLimit> limits;     // qa section of a config (drift > 0 used)
 };
 
 struct ParamDrift {
-  int id = 0;
+  ParamId id = ParamId::kBiasX;
   double old_value = 0.0, new_value = 0.0, change = 0.0;
   double old_sigma = 0.0, new_sigma = 0.0, sigma = 0.0;  // sigma of the change
   double z = 0.0;                    // 0 when sigma is 0

@@ -33,10 +33,10 @@ struct NoiseOptions {
 
 struct ModelOptions {
   std::string type = "full";        // full | linear
-  std::vector<int> turntable;       // turntable errors to estimate (model.h ids)
+  std::vector<ParamId> turntable;       // turntable errors to estimate (model.h ids)
   bool nonlinearity = false;        // estimate k2_x, k2_y, k2_z
   bool hold_unobservable = false;   // hold, rather than refuse, what cannot be estimated
-  std::map<int, double> held;       // values of parameters not estimated (default 0)
+  std::map<ParamId, double> held;       // values of parameters not estimated (default 0)
   Status Validate() const;  // one line per bad key; Config::Validate adds the source
 };
 
@@ -89,7 +89,7 @@ struct Config {
   GravityOptions gravity;
   ThermalOptions thermal;
   IngestOptions ingest;             // ingest.*, static.*; its scheme and tilt_deg are plan's
-  std::map<int, QaLimit> qa;        // per parameter id
+  std::map<ParamId, QaLimit> qa;        // per parameter id
 
   // Every part's rules (ingest.Validate() among them) and the rules across
   // parts; one line per problem, each prefixed with `source`.
@@ -100,7 +100,7 @@ Expected<Config> LoadConfigFile(const std::string& path);
 Expected<Config> ParseConfigYaml(const std::string& text, const std::string& source);
 
 // "tilt_zero,tilt_axis_level" -> ids; errors name the bad entry.
-Expected<std::vector<int>> ParseTurntableList(const std::string& list);
+Expected<std::vector<ParamId>> ParseTurntableList(const std::string& list);
 
 }  // namespace abical
 

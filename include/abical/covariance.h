@@ -28,13 +28,13 @@ struct KUncertainty {
 };
 
 // `cov` is over `estimated` (model.h ids, the order of the result file).
-KUncertainty PropagateToK(const Calibration& c, const std::vector<int>& estimated,
+KUncertainty PropagateToK(const Calibration& c, const std::vector<ParamId>& estimated,
                           const Eigen::MatrixXd& cov);
 
 // dK/dp (row-major K elements) over `estimated`; zero columns for the
 // parameters K does not depend on (bias, k2, table).
 Eigen::Matrix<double, 9, Eigen::Dynamic> KJacobian(const Calibration& c,
-                                                   const std::vector<int>& estimated);
+                                                   const std::vector<ParamId>& estimated);
 
 }  // namespace abical
 

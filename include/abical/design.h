@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include "abical/model.h"
 #include "abical/scheme.h"
 #include "abical/status.h"
 
@@ -62,28 +63,28 @@ double OptimalEightTiltDeg();
 
 // Which parameters are free and how noisy a position mean is.
 struct DesignModel {
-  std::vector<int> turntable;       // turntable errors estimated (model.h ids)
+  std::vector<ParamId> turntable;       // turntable errors estimated (model.h ids)
   bool nonlinearity = false;        // estimate k2_x, k2_y, k2_z
   double sigma = 1e-5;              // per-sample output noise, output units
   int samples = 100;                // samples averaged at each position
   double angle_sigma_arcsec = 0.0;  // table angle-setting error per position, 1 sigma
   double nominal_scale = 1.0;       // output units per g: linearisation point, people's units
 
-  std::vector<int> FreeParams() const;    // canonical order
+  std::vector<ParamId> FreeParams() const;    // canonical order
   // The errors the model does not estimate (turntable errors held at 0, k2
   // left out): the columns of the alias analysis.
-  std::vector<int> UnmodelledErrors() const;
+  std::vector<ParamId> UnmodelledErrors() const;
   bool IsLinear12() const { return turntable.empty() && !nonlinearity; }
   Status Validate() const;
 };
 
 // Parameters in people's units: bias and k2 in ug (ug/g^2), scale in ppm of
 // the nominal scale, angles in arcsec. Multiply a file-unit value by this.
-double PeopleFactor(int id, double nominal_scale);
-const char* PeopleUnit(int id);  // "ug", "ppm", "ug/g^2", "arcsec"
+double PeopleFactor(ParamId id, double nominal_scale);
+const char* PeopleUnit(ParamId id);  // "ug", "ppm", "ug/g^2", "arcsec"
 
 struct ParamSigma {
-  int id = 0;
+  ParamId id = ParamId::kBiasX;
   bool estimable = false;  // false: the positions cannot separate it (sigma is inf)
   double sigma = 0.0;      // file units
   double sigma_people = 0.0;
@@ -93,7 +94,7 @@ struct ParamSigma {
 // of that error, and what it leaves in the residuals:
 //   A = (J^T W J)^-1 J^T W J_u,   r = J_u - J A
 struct AliasColumn {
-  int error_id = 0;                  // tilt_zero, ..., k2_x, ...
+  ParamId error_id = ParamId::kTiltZero;  // tilt_zero, ..., k2_x, ...
   double unit_file = 0.0;            // the unit of error used: 1 arcsec or 1 ug/g^2, file units
   std::vector<double> bias_people;   // per free parameter (order of `free`), people's units
   double residual_rms_people = 0.0;  // RMS of r over the 3N readings, ug
@@ -102,7 +103,7 @@ struct AliasColumn {
 };
 
 struct DesignAnalysis {
-  std::vector<int> free;             // canonical order
+  std::vector<ParamId> free;             // canonical order
   int num_positions = 0;
   int num_measurements = 0;          // 3 N
   int rank = 0;

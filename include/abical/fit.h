@@ -22,10 +22,10 @@ namespace abical {
 
 struct FullFitOptions {
   NoiseOptions noise;              // floor and angle-setting noise
-  std::vector<int> turntable;      // turntable errors to estimate (ids)
+  std::vector<ParamId> turntable;      // turntable errors to estimate (ids)
   bool nonlinearity = false;       // estimate k2
   bool hold_unobservable = false;  // hold what cannot be estimated instead of refusing
-  std::map<int, double> held;      // values of the parameters not estimated (default 0)
+  std::map<ParamId, double> held;      // values of the parameters not estimated (default 0)
   RobustOptions robust;            // loss and outlier threshold
   int max_iterations = 200;        // Levenberg-Marquardt iterations
   std::string output_unit = "g";
@@ -36,8 +36,8 @@ struct FullFitOptions {
 
 // Which of the requested parameters the positions can separate.
 struct ObservabilityCheck {
-  std::vector<int> free;           // estimable requested parameters, canonical order
-  std::vector<int> unobservable;   // requested but not separable
+  std::vector<ParamId> free;           // estimable requested parameters, canonical order
+  std::vector<ParamId> unobservable;   // requested but not separable
   std::vector<std::string> messages;  // one per unobservable parameter, for people
   RankAnalysis analysis;           // of the Jacobian over `free`
 };
@@ -52,7 +52,7 @@ struct ObservabilityCheck {
 ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
                                       const std::vector<Eigen::Matrix3d>& noise_cov,
                                       const Calibration& at,
-                                      const std::vector<int>& requested);
+                                      const std::vector<ParamId>& requested);
 
 // What every estimator does with the check: refuses (kUnobservable, every
 // message) when a parameter cannot be estimated and `hold_unobservable` is off
@@ -60,7 +60,7 @@ ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
 // under out->held with a warning. Parameters given values in `configured_held`
 // that are not estimated are listed as held too (sorted).
 Status HoldOrRefuse(const ObservabilityCheck& check, bool hold_unobservable,
-                    const std::map<int, double>& configured_held, const Calibration& at,
+                    const std::map<ParamId, double>& configured_held, const Calibration& at,
                     const std::string& source, CalibrationResult* out);
 
 Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& options);

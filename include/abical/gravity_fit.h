@@ -46,8 +46,8 @@ namespace abical {
 constexpr double kStandardGravityMs2 = 9.80665;
 
 // The 9 parameters a tumble determines, and the 3 the gauge holds at 0.
-const std::vector<int>& GravityNormEstimated();
-const std::vector<int>& GravityNormHeld();
+const std::vector<ParamId>& GravityNormEstimated();
+const std::vector<ParamId>& GravityNormHeld();
 
 // Singular values of the column-normalised whitened Jacobian below this
 // fraction of the largest are taken as zero for a tumble. Measured over 20

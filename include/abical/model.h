@@ -34,22 +34,46 @@ constexpr int BlockSize(Block b) {
 constexpr int kNumParams = 18;
 constexpr int kNumTriadLinear = 12;  // bias, scale, mis: the paper's 12
 
-// Name <-> index <-> (block, index in block): the one table that knows.
-const char* ParamName(int id);
-std::optional<int> ParamIdFromName(const std::string& name);
-Block BlockOf(int id);
-int IndexInBlock(int id);
-int ParamId(Block b, int index_in_block);
+// A parameter's identity. A type of its own, so that a column index of some
+// matrix cannot be passed where a parameter is meant: the conversions are
+// explicit (Index, ParamFromIndex).
+enum class ParamId : int {
+  kBiasX = 0, kBiasY, kBiasZ,
+  kScaleX, kScaleY, kScaleZ,
+  kMisXY, kMisXZ, kMisYX, kMisYZ, kMisZX, kMisZY,
+  kK2X, kK2Y, kK2Z,
+  kTiltZero, kTiltAxisLevel, kRotaryNonorth,
+};
+// Position of the parameter in the canonical order (0 .. kNumParams-1).
+constexpr int Index(ParamId id) { return static_cast<int>(id); }
+// The parameter at canonical position i; i must be in [0, kNumParams).
+constexpr ParamId ParamFromIndex(int i) { return static_cast<ParamId>(i); }
+// The parameter k places after `id` in canonical order (bias_x + 1 = bias_y);
+// the result must be a parameter.
+constexpr ParamId operator+(ParamId id, int k) { return ParamFromIndex(Index(id) + k); }
+// Every parameter in canonical order: for (ParamId id : AllParams()) ...
+const std::array<ParamId, kNumParams>& AllParams();
+// The paper's 12 (bias, scale, mis) in canonical order.
+const std::array<ParamId, kNumTriadLinear>& TriadLinearParams();
+
+// Name <-> id <-> (block, index in block): the one table that knows.
+const char* ParamName(ParamId id);
+std::optional<ParamId> ParamIdFromName(const std::string& name);
+Block BlockOf(ParamId id);
+int IndexInBlock(ParamId id);
+ParamId ParamOf(Block b, int index_in_block);
 // Is the parameter an angle (radians in files, arcseconds for people)?
-bool IsAngle(int id);
-// Convenience ids.
+bool IsAngle(ParamId id);
+// Convenience ids (the enumerators under their historical short names).
 namespace pid {
-constexpr int kBiasX = 0, kBiasY = 1, kBiasZ = 2;
-constexpr int kScaleX = 3, kScaleY = 4, kScaleZ = 5;
-constexpr int kMisXY = 6, kMisXZ = 7, kMisYX = 8, kMisYZ = 9, kMisZX = 10,
-              kMisZY = 11;
-constexpr int kK2X = 12, kK2Y = 13, kK2Z = 14;
-constexpr int kTiltZero = 15, kTiltAxisLevel = 16, kRotaryNonorth = 17;
+constexpr ParamId kBiasX = ParamId::kBiasX, kBiasY = ParamId::kBiasY, kBiasZ = ParamId::kBiasZ;
+constexpr ParamId kScaleX = ParamId::kScaleX, kScaleY = ParamId::kScaleY,
+                  kScaleZ = ParamId::kScaleZ;
+constexpr ParamId kMisXY = ParamId::kMisXY, kMisXZ = ParamId::kMisXZ, kMisYX = ParamId::kMisYX,
+                  kMisYZ = ParamId::kMisYZ, kMisZX = ParamId::kMisZX, kMisZY = ParamId::kMisZY;
+constexpr ParamId kK2X = ParamId::kK2X, kK2Y = ParamId::kK2Y, kK2Z = ParamId::kK2Z;
+constexpr ParamId kTiltZero = ParamId::kTiltZero, kTiltAxisLevel = ParamId::kTiltAxisLevel,
+                  kRotaryNonorth = ParamId::kRotaryNonorth;
 }  // namespace pid
 
 // A full set of model parameters, stored by block. Default = ideal sensor on
@@ -64,8 +88,8 @@ struct Calibration {
                                                 // rotary_nonorth
   double* BlockData(Block b);
   const double* BlockData(Block b) const;
-  double Get(int id) const { return BlockData(BlockOf(id))[IndexInBlock(id)]; }
-  void Set(int id, double v) { BlockData(BlockOf(id))[IndexInBlock(id)] = v; }
+  double Get(ParamId id) const { return BlockData(BlockOf(id))[IndexInBlock(id)]; }
+  void Set(ParamId id, double v) { BlockData(BlockOf(id))[IndexInBlock(id)] = v; }
   std::array<double, kNumParams> ToArray() const;
 };
 

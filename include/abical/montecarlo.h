@@ -38,7 +38,7 @@ struct MonteCarloOptions {
 };
 
 struct MonteCarloParam {
-  int id = 0;
+  ParamId id = ParamId::kBiasX;
   double truth = 0.0;
   double mean_error = 0.0;        // mean(estimate - truth)
   double mean_error_z = 0.0;      // mean_error / (empirical_sigma / sqrt(N))

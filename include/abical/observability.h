@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "abical/model.h"
+
 namespace abical {
 
 // Singular values below this fraction of the largest are taken as zero. The
@@ -26,7 +28,7 @@ constexpr double kRankRelativeTolerance = 1e-9;
 constexpr double kIllConditionedThreshold = 1e4;
 
 struct NullDirection {
-  // (parameter id, component) of a unit vector in the normalised parameter
+  // (column label, component) of a unit vector in the normalised parameter
   // space, largest first; only components above 1e-6 kept.
   std::vector<std::pair<int, double>> components;
 };
@@ -43,12 +45,15 @@ struct RankAnalysis {
   bool FullRank() const { return rank == num_params; }
 };
 
-// `jacobian` columns correspond to `param_ids` (model.h ids).
-RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian,
-                         const std::vector<int>& param_ids,
+// `jacobian` columns carry the labels `column_labels` (what a NullDirection's
+// components name: canonical indices, Index(ParamId), in the overload below).
+RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian, const std::vector<int>& column_labels,
+                         double relative_tolerance = kRankRelativeTolerance);
+// Columns are the parameters `param_ids`; components are labelled Index(id).
+RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian, const std::vector<ParamId>& param_ids,
                          double relative_tolerance = kRankRelativeTolerance);
 
-// "tilt_zero +0.58, scale_x -0.33, ..." for people.
+// "tilt_zero +0.58, scale_x -0.33, ..." for people (labels are Index(ParamId)).
 std::string DescribeDirection(const NullDirection& d);
 
 }  // namespace abical

@@ -23,7 +23,7 @@
 namespace abical {
 
 struct ReportOptions {
-  std::map<int, QaLimit> limits;   // a config's qa section; empty: no pass/fail
+  std::map<ParamId, QaLimit> limits;   // a config's qa section; empty: no pass/fail
   std::string limits_source;       // where the limits came from (for the page)
   std::string result_source;       // the result file's name (for the page)
   bool plots = true;               // false: no plots (the page says so)
@@ -31,7 +31,7 @@ struct ReportOptions {
 };
 
 struct QaCheck {
-  int id = 0;
+  ParamId id = ParamId::kBiasX;
   double value = 0.0;
   QaLimit limit;
   bool pass = false;

@@ -49,8 +49,8 @@ struct PositionResidual {
 struct CalibrationResult {
   std::string model = "linear";      // linear | full | thermal | gravity_norm
   Calibration calibration;           // all parameters (estimated and held)
-  std::vector<int> estimated;        // ids of the estimated parameters, canonical order
-  std::vector<int> held;             // ids of parameters held fixed that the user asked about
+  std::vector<ParamId> estimated;        // ids of the estimated parameters, canonical order
+  std::vector<ParamId> held;             // ids of parameters held fixed that the user asked about
   Eigen::MatrixXd cov_estimated;     // over `estimated`
   Eigen::MatrixXd cov_predicted;     // over `estimated`, from the information matrix
   double sigma_rel_diff = 0.0;       // max over parameters of |sigma_est / sigma_pred - 1|
@@ -67,9 +67,9 @@ struct CalibrationResult {
   ThermalCalibration thermal;
 
   // 1 sigma of a parameter (0 when held or absent).
-  double Sigma(int id) const;
+  double Sigma(ParamId id) const;
   // Index of `id` in `estimated`, or -1.
-  int IndexOf(int id) const;
+  int IndexOf(ParamId id) const;
 };
 
 // The diagnostics every estimator ends with, written once: raises

@@ -17,7 +17,7 @@ struct PeopleValue {
   double sigma;
   const char* unit;
 };
-PeopleValue ToPeopleUnits(const CalibrationResult& r, int id);
+PeopleValue ToPeopleUnits(const CalibrationResult& r, ParamId id);
 
 }  // namespace abical
 

@@ -43,12 +43,12 @@ std::string FormatThermalOrders(const ThermalOrders& o);  // "bias:2,scale:2,mis
 
 // One coefficient p_tk.
 struct ThermalTerm {
-  int param_id = 0;    // model.h id of p_0 (a triad parameter, id < 15)
+  ParamId param_id = ParamId::kBiasX;    // model.h id of p_0 (a triad parameter, id < 15)
   int power = 1;       // k, 1..3
   double value = 0.0;  // p_0's unit per degC^k
 };
 
-std::string ThermalTermName(int param_id, int power);  // "bias_x_t1"
+std::string ThermalTermName(ParamId param_id, int power);  // "bias_x_t1"
 // Parses a thermal name; nullopt for anything else (including order-0 names).
 std::optional<ThermalTerm> ThermalTermFromName(const std::string& name);
 
@@ -96,14 +96,14 @@ struct ThermalCalibration {
   // The parameters at `temp_c`, p_0 taken from `base`.
   Calibration At(const Calibration& base, double temp_c) const;
   // Index of (param_id, power) in `terms`, or -1.
-  int IndexOf(int param_id, int power) const;
+  int IndexOf(ParamId param_id, int power) const;
 };
 
 // The result file's `thermal:` section (empty text for an isothermal result)
 // (its reader, over the already-parsed result document, is private to the
 // library: src/lib/thermal_yaml.h). `estimated` names the first rows of the
 // joint covariance.
-std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<int>& estimated);
+std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<ParamId>& estimated);
 
 // A truth for thermal simulation: docs/model.md names, thermal names and t_ref_c
 // (default 25) in one flat YAML map.

@@ -61,17 +61,17 @@ AppliedReading ApplyCalibration(const CalibrationResult& r, const Eigen::Vector3
   // A = dv/df and B = dv/dp of the one model at (p, f).
   using J = ceres::Jet<double, kTriadParams + 3>;
   J p[kTriadParams];
-  for (int id = 0; id < kTriadParams; ++id) p[id] = J(c.Get(id), id);
+  for (int i = 0; i < kTriadParams; ++i) p[i] = J(c.Get(ParamFromIndex(i)), i);
   const Vec3<J> fj(J(out.f_g[0], kTriadParams), J(out.f_g[1], kTriadParams + 1),
                    J(out.f_g[2], kTriadParams + 2));
-  const Vec3<J> vj = TriadOutput<J>(p + pid::kBiasX, p + pid::kScaleX, p + pid::kMisXY,
-                                    p + pid::kK2X, fj);
+  const Vec3<J> vj = TriadOutput<J>(p + Index(pid::kBiasX), p + Index(pid::kScaleX),
+                                    p + Index(pid::kMisXY), p + Index(pid::kK2X), fj);
   Eigen::Matrix3d a;
   Eigen::MatrixXd b = Eigen::MatrixXd::Zero(3, r.estimated.size());
   for (int i = 0; i < 3; ++i) {
     a.row(i) = vj[i].v.tail<3>().transpose();
     for (size_t k = 0; k < r.estimated.size(); ++k) {
-      const int id = r.estimated[k];
+      const int id = Index(r.estimated[k]);
       if (id < kTriadParams) b(i, k) = vj[i].v[id];  // table errors do not enter
     }
   }

@@ -28,8 +28,8 @@ Expected<DriftReport> CompareResults(const CalibrationResult& a, const Calibrati
                       "): parameters estimated in only one are compared with the other's "
                       "held value");
   }
-  std::vector<int> common;
-  for (int id = 0; id < kNumParams; ++id) {
+  std::vector<ParamId> common;
+  for (ParamId id : AllParams()) {
     const bool in_a = a.IndexOf(id) >= 0, in_b = b.IndexOf(id) >= 0;
     if (!in_a && !in_b) continue;
     ParamDrift p;

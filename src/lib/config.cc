@@ -92,8 +92,8 @@ class Loader {
 
 }  // namespace
 
-Expected<std::vector<int>> ParseTurntableList(const std::string& list) {
-  std::vector<int> ids;
+Expected<std::vector<ParamId>> ParseTurntableList(const std::string& list) {
+  std::vector<ParamId> ids;
   std::stringstream ss(list);
   std::string item;
   while (std::getline(ss, item, ',')) {
@@ -104,7 +104,7 @@ Expected<std::vector<int>> ParseTurntableList(const std::string& list) {
                           "' (expected tilt_zero, tilt_axis_level, rotary_nonorth)");
     }
     bool dup = false;
-    for (int x : ids) dup |= x == *id;
+    for (ParamId x : ids) dup |= x == *id;
     if (!dup) ids.push_back(*id);
   }
   return ids;

@@ -21,7 +21,7 @@ Eigen::MatrixXd CorrelationFromCovariance(const Eigen::MatrixXd& cov) {
 }
 
 Eigen::Matrix<double, 9, Eigen::Dynamic> KJacobian(const Calibration& c,
-                                                   const std::vector<int>& estimated) {
+                                                   const std::vector<ParamId>& estimated) {
   // K depends on the 3 scales and 6 misalignments only: differentiate wrt those.
   using J = ceres::Jet<double, 9>;
   J scale[3], mis[6];
@@ -34,14 +34,14 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> KJacobian(const Calibration& c,
   Eigen::Matrix<double, 9, Eigen::Dynamic> out(9, estimated.size());
   out.setZero();
   for (size_t a = 0; a < estimated.size(); ++a) {
-    const int id = estimated[a];
+    const ParamId id = estimated[a];
     if (BlockOf(id) == Block::kScale) out.col(a) = d.col(IndexInBlock(id));
     if (BlockOf(id) == Block::kMis) out.col(a) = d.col(3 + IndexInBlock(id));
   }
   return out;
 }
 
-KUncertainty PropagateToK(const Calibration& c, const std::vector<int>& estimated,
+KUncertainty PropagateToK(const Calibration& c, const std::vector<ParamId>& estimated,
                           const Eigen::MatrixXd& cov) {
   KUncertainty u;
   if (cov.rows() != static_cast<Eigen::Index>(estimated.size()) || estimated.empty()) return u;

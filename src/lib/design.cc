@@ -110,7 +110,7 @@ struct StackedJacobian {
 };
 
 StackedJacobian Stack(const std::vector<Position>& positions, const DesignModel& m,
-                      const std::vector<int>& ids) {
+                      const std::vector<ParamId>& ids) {
   const Calibration at = NominalSensor(m);
   const std::vector<Eigen::Matrix3d> cov =
       PlannedObservationNoise(positions, at, m.sigma, m.samples, m.angle_sigma_arcsec);
@@ -123,7 +123,7 @@ StackedJacobian Stack(const std::vector<Position>& positions, const DesignModel&
         EvaluateModelJacobian(at, positions[k].tilt_deg, positions[k].rotary_deg);
     const Eigen::Matrix3d l = cov[k].llt().matrixL();
     for (size_t c = 0; c < ids.size(); ++c) {
-      out.raw.block<3, 1>(3 * k, c) = mj.params.col(ids[c]);
+      out.raw.block<3, 1>(3 * k, c) = mj.params.col(Index(ids[c]));
     }
     if (!ids.empty()) {  // Eigen's solve on a 0-column block binds a null reference (UBSan)
       out.white.middleRows(3 * k, 3) =
@@ -134,7 +134,7 @@ StackedJacobian Stack(const std::vector<Position>& positions, const DesignModel&
 }
 
 // Relative units: x_file = RelativeFactor * x_rel.
-double RelativeFactor(int id, double nominal_scale) {
+double RelativeFactor(ParamId id, double nominal_scale) {
   return IsAngle(id) ? 1.0 : nominal_scale;
 }
 
@@ -146,23 +146,23 @@ std::string YamlNumber(double v) {
 
 }  // namespace
 
-std::vector<int> DesignModel::FreeParams() const {
-  std::vector<int> ids;
-  for (int id = 0; id < kNumTriadLinear; ++id) ids.push_back(id);
+std::vector<ParamId> DesignModel::FreeParams() const {
+  std::vector<ParamId> ids;
+  for (ParamId id : TriadLinearParams()) ids.push_back(id);
   if (nonlinearity)
-    for (int id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) ids.push_back(id);
-  std::vector<int> table = turntable;
+    for (ParamId id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) ids.push_back(id);
+  std::vector<ParamId> table = turntable;
   std::sort(table.begin(), table.end());
   table.erase(std::unique(table.begin(), table.end()), table.end());
   ids.insert(ids.end(), table.begin(), table.end());
   return ids;
 }
 
-std::vector<int> DesignModel::UnmodelledErrors() const {
-  std::vector<int> ids;
+std::vector<ParamId> DesignModel::UnmodelledErrors() const {
+  std::vector<ParamId> ids;
   if (!nonlinearity)
-    for (int id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) ids.push_back(id);
-  for (int id : {pid::kTiltZero, pid::kTiltAxisLevel, pid::kRotaryNonorth}) {
+    for (ParamId id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) ids.push_back(id);
+  for (ParamId id : {pid::kTiltZero, pid::kTiltAxisLevel, pid::kRotaryNonorth}) {
     if (std::find(turntable.begin(), turntable.end(), id) == turntable.end()) ids.push_back(id);
   }
   return ids;
@@ -177,19 +177,19 @@ Status DesignModel::Validate() const {
     e.push_back("angle-setting sigma must be >= 0");
   if (!(nominal_scale > 0.0) || !std::isfinite(nominal_scale))
     e.push_back("nominal scale must be > 0");
-  for (int id : turntable) {
-    if (id < 0 || id >= kNumParams || BlockOf(id) != Block::kTable)
+  for (ParamId id : turntable) {
+    if (Index(id) < 0 || Index(id) >= kNumParams || BlockOf(id) != Block::kTable)
       e.push_back("turntable list holds a parameter that is not a turntable error");
   }
   if (!e.empty()) return InvalidInput(JoinLines(e));
   return Status::Ok();
 }
 
-double PeopleFactor(int id, double nominal_scale) {
+double PeopleFactor(ParamId id, double nominal_scale) {
   return IsAngle(id) ? kRadToArcsec : 1e6 / nominal_scale;
 }
 
-const char* PeopleUnit(int id) {
+const char* PeopleUnit(ParamId id) {
   switch (BlockOf(id)) {
     case Block::kBias:
       return "ug";
@@ -302,7 +302,7 @@ Expected<DesignAnalysis> AnalyzeDesign(const std::vector<Position>& positions,
 
   // A = (J^T W J)^-1 J^T W J_u by least squares on the whitened rows.
   if (a.FullRank()) {
-    const std::vector<int> unmodelled = model.UnmodelledErrors();
+    const std::vector<ParamId> unmodelled = model.UnmodelledErrors();
     const StackedJacobian ju = Stack(positions, model, unmodelled);
     const auto qr = j.white.colPivHouseholderQr();
     for (size_t u = 0; u < unmodelled.size(); ++u) {
@@ -328,8 +328,8 @@ std::string FormatDesignAnalysis(const DesignAnalysis& a, const DesignModel& mod
   std::ostringstream o;
   char buf[256];
   std::string extra;
-  for (int id : a.free)
-    if (id >= kNumTriadLinear) extra += (extra.empty() ? " + " : ", ") + std::string(ParamName(id));
+  for (ParamId id : a.free)
+    if (Index(id) >= kNumTriadLinear) extra += (extra.empty() ? " + " : ", ") + std::string(ParamName(id));
   std::snprintf(buf, sizeof(buf),
                 "model: %zu free parameters (12%s); noise %g per sample, %d samples, angle "
                 "noise %g arcsec; nominal scale %g\n",

@@ -34,7 +34,7 @@ constexpr double kStepToleranceDeg = 1e-9;
 
 // Relative units of design.h: x_file = factor * x_rel.
 Eigen::VectorXd RelativeScale(const DesignModel& model) {
-  const std::vector<int> free = model.FreeParams();
+  const std::vector<ParamId> free = model.FreeParams();
   Eigen::VectorXd s(free.size());
   for (size_t c = 0; c < free.size(); ++c) s[c] = IsAngle(free[c]) ? 1.0 : model.nominal_scale;
   return s;
@@ -252,7 +252,7 @@ double LogDetFile(const std::vector<Position>& positions, const DesignModel& mod
 
 std::string FreeList(const DesignModel& model) {
   std::string s;
-  for (int id : model.FreeParams()) s += (s.empty() ? "" : ", ") + std::string(ParamName(id));
+  for (ParamId id : model.FreeParams()) s += (s.empty() ? "" : ", ") + std::string(ParamName(id));
   return s;
 }
 
@@ -368,7 +368,7 @@ Expected<DesignSearchResult> OptimizeDesign(const DesignModel& model,
   if (!valid.ok()) return valid;
   valid = o.Validate();
   if (!valid.ok()) return valid;
-  const std::vector<int> free = model.FreeParams();
+  const std::vector<ParamId> free = model.FreeParams();
   const int p = static_cast<int>(free.size());
   const int n = o.num_positions;
   if (p > 3 * n) {

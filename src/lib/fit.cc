@@ -78,17 +78,17 @@ std::vector<Eigen::Matrix3d> SqrtInformations(const std::vector<Eigen::Matrix3d>
   return w;
 }
 
-Eigen::MatrixXd Columns(const Eigen::MatrixXd& j, const std::vector<int>& ids) {
+Eigen::MatrixXd Columns(const Eigen::MatrixXd& j, const std::vector<ParamId>& ids) {
   Eigen::MatrixXd out(j.rows(), ids.size());
-  for (size_t c = 0; c < ids.size(); ++c) out.col(c) = j.col(ids[c]);
+  for (size_t c = 0; c < ids.size(); ++c) out.col(c) = j.col(Index(ids[c]));
   return out;
 }
 
-RankAnalysis RankOf(const Eigen::MatrixXd& j, const std::vector<int>& ids) {
+RankAnalysis RankOf(const Eigen::MatrixXd& j, const std::vector<ParamId>& ids) {
   return AnalyzeRank(Columns(j, ids), ids);
 }
 
-std::string Hint(int id) {
+std::string Hint(ParamId id) {
   switch (id) {
     case pid::kTiltZero:
       return "add positions at tilt 90/270";
@@ -106,19 +106,19 @@ std::string Hint(int id) {
 // angles by ~1e-4, which would only clutter the message.
 constexpr double kNamedComponentFraction = 0.05;
 
-std::string Refusal(int id, const NullDirection& d) {
-  std::vector<int> others;
+std::string Refusal(ParamId id, const NullDirection& d) {
+  std::vector<ParamId> others;
   bool all_scales = true;
   double top = 0.0;
   for (const auto& [p, w] : d.components) top = std::max(top, std::abs(w));
   for (const auto& [p, w] : d.components) {
-    if (p == id || std::abs(w) < kNamedComponentFraction * top) continue;
-    others.push_back(p);
-    all_scales &= BlockOf(p) == Block::kScale;
+    if (p == Index(id) || std::abs(w) < kNamedComponentFraction * top) continue;
+    others.push_back(ParamFromIndex(p));
+    all_scales &= BlockOf(ParamFromIndex(p)) == Block::kScale;
   }
   std::sort(others.begin(), others.end());
   std::string list;
-  for (int p : others) list += (list.empty() ? "" : ", ") + std::string(ParamName(p));
+  for (ParamId p : others) list += (list.empty() ? "" : ", ") + std::string(ParamName(p));
   std::string what = others.empty() ? "it has no effect on the readings"
                      : all_scales   ? "it only rescales " + list
                                     : "it is confounded with " + list;
@@ -130,7 +130,7 @@ std::string Refusal(int id, const NullDirection& d) {
 
 ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
                                       const std::vector<Eigen::Matrix3d>& noise_cov,
-                                      const Calibration& at, const std::vector<int>& requested) {
+                                      const Calibration& at, const std::vector<ParamId>& requested) {
   ObservabilityCheck out;
   // At the nominal geometry: misalignments of tens of arcseconds would make
   // an exactly confounded pair (k2_z and bias_z on the eight scheme) look
@@ -139,15 +139,15 @@ ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
   nominal.mis.fill(0.0);
   nominal.table.fill(0.0);
   const Eigen::MatrixXd j = WhitenedModelJacobian(positions, SqrtInformations(noise_cov), nominal);
-  std::vector<int> core, optional;
-  for (int id : requested) {
-    std::vector<int>& list = id < kNumTriadLinear ? core : optional;
+  std::vector<ParamId> core, optional;
+  for (ParamId id : requested) {
+    std::vector<ParamId>& list = Index(id) < kNumTriadLinear ? core : optional;
     if (std::find(list.begin(), list.end(), id) == list.end()) list.push_back(id);
   }
   std::sort(core.begin(), core.end());
 
   // The common case first: everything requested is separable.
-  std::vector<int> all = core;
+  std::vector<ParamId> all = core;
   all.insert(all.end(), optional.begin(), optional.end());
   std::sort(all.begin(), all.end());
   RankAnalysis ra_all = RankOf(j, all);
@@ -169,8 +169,8 @@ ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
     return out;
   }
   out.free = core;
-  for (int id : optional) {
-    std::vector<int> trial = out.free;
+  for (ParamId id : optional) {
+    std::vector<ParamId> trial = out.free;
     trial.push_back(id);
     RankAnalysis ra = RankOf(j, trial);
     if (ra.FullRank()) {
@@ -186,19 +186,19 @@ ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
 }
 
 Status HoldOrRefuse(const ObservabilityCheck& check, bool hold_unobservable,
-                    const std::map<int, double>& configured_held, const Calibration& at,
+                    const std::map<ParamId, double>& configured_held, const Calibration& at,
                     const std::string& source, CalibrationResult* out) {
   if (!check.unobservable.empty()) {
-    if (!hold_unobservable || check.unobservable[0] < kNumTriadLinear) {
+    if (!hold_unobservable || Index(check.unobservable[0]) < kNumTriadLinear) {
       return Unobservable(source + ": " + JoinLines(check.messages));
     }
     for (size_t i = 0; i < check.unobservable.size(); ++i) {
-      const int id = check.unobservable[i];
+      const ParamId id = check.unobservable[i];
       out->held.push_back(id);
       out->warnings.push_back(check.messages[i] + " -> held at " + FormatDouble(at.Get(id)));
     }
   }
-  const std::vector<int>& free = check.free;
+  const std::vector<ParamId>& free = check.free;
   for (const auto& [id, v] : configured_held) {
     if (std::find(free.begin(), free.end(), id) == free.end() &&
         std::find(out->held.begin(), out->held.end(), id) == out->held.end()) {
@@ -229,18 +229,18 @@ double NormalisingUnit(const Calibration& linear_start) {
   return std::ldexp(1.0, static_cast<int>(std::lround(std::log2(mean_abs_scale))));
 }
 
-bool InOutputUnits(int id) {
+bool InOutputUnits(ParamId id) {
   const Block b = BlockOf(id);
   return b == Block::kBias || b == Block::kScale || b == Block::kK2;
 }
 
 // Multiplies everything in output units by `f` (a power of two: exact).
 void ScaleCalibration(double f, Calibration* c) {
-  for (int id = 0; id < kNumParams; ++id)
+  for (ParamId id : AllParams())
     if (InOutputUnits(id)) c->Set(id, c->Get(id) * f);
 }
 
-void ScaleCovariance(double f, const std::vector<int>& ids, Eigen::MatrixXd* cov) {
+void ScaleCovariance(double f, const std::vector<ParamId>& ids, Eigen::MatrixXd* cov) {
   if (cov->rows() != static_cast<int>(ids.size())) return;
   Eigen::VectorXd d(ids.size());
   for (size_t i = 0; i < ids.size(); ++i) d[i] = InOutputUnits(ids[i]) ? f : 1.0;
@@ -300,11 +300,11 @@ Status SetUpFull(const Dataset& data, const FullFitOptions& options,
   // The start: the linear solution, with the configured values for what it lacks.
   s->cal = linear.calibration;
   for (const auto& [id, v] : options.held) s->cal.Set(id, v);
-  std::vector<int> requested;
-  for (int id = 0; id < kNumTriadLinear; ++id) requested.push_back(id);
+  std::vector<ParamId> requested;
+  for (ParamId id : TriadLinearParams()) requested.push_back(id);
   if (options.nonlinearity)
-    for (int id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) requested.push_back(id);
-  for (int id : options.turntable) requested.push_back(id);
+    for (ParamId id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) requested.push_back(id);
+  for (ParamId id : options.turntable) requested.push_back(id);
 
   const int n = static_cast<int>(data.positions.size());
   for (const auto& p : data.positions) s->positions.push_back({p.tilt_deg, p.rotary_deg});
@@ -393,7 +393,7 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   CalibrationResult out;
   FullSetup s;
   if (Status st = SetUpFull(data, options, linear, unit, &s, &out); !st.ok()) return st;
-  const std::vector<int>& free = s.obs.free;
+  const std::vector<ParamId>& free = s.obs.free;
   const int n = static_cast<int>(data.positions.size());
 
   // The layout: the five model.h blocks, what is not estimated held by Ceres.

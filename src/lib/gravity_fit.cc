@@ -145,15 +145,15 @@ std::string GaugeWarning(const GravityFitOptions& options) {
 
 }  // namespace
 
-const std::vector<int>& GravityNormEstimated() {
-  static const std::vector<int> ids = {pid::kBiasX,  pid::kBiasY,  pid::kBiasZ,
+const std::vector<ParamId>& GravityNormEstimated() {
+  static const std::vector<ParamId> ids = {pid::kBiasX,  pid::kBiasY,  pid::kBiasZ,
                                        pid::kScaleX, pid::kScaleY, pid::kScaleZ,
                                        pid::kMisYX,  pid::kMisZX,  pid::kMisZY};
   return ids;
 }
 
-const std::vector<int>& GravityNormHeld() {
-  static const std::vector<int> ids = {pid::kMisXY, pid::kMisXZ, pid::kMisYZ};
+const std::vector<ParamId>& GravityNormHeld() {
+  static const std::vector<ParamId> ids = {pid::kMisXY, pid::kMisXZ, pid::kMisYZ};
   return ids;
 }
 
@@ -253,7 +253,7 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   auto noise = ComputeObservationNoise(data, cal, no);
   if (!noise.ok()) return noise.status();
   const bool from_residuals = noise->from_residuals;
-  const std::vector<int>& free = GravityNormEstimated();
+  const std::vector<ParamId>& free = GravityNormEstimated();
   const int dof = n - static_cast<int>(free.size());
   if (from_residuals && dof == 0) {
     return InvalidInput(src + ": single-sample intervals with no degrees of freedom left: the "

@@ -106,12 +106,12 @@ void EvaluateModelJacobian(const double* bias, const double* scale, const double
   for (int i = 0; i < 3; ++i) {
     const double gain = scale[i] + 2.0 * k2[i] * p[i];  // dv_i / dp_i
     out->value[i] = bias[i] + scale[i] * p[i] + k2[i] * p[i] * p[i];
-    out->params(i, pid::kBiasX + i) = 1.0;
-    out->params(i, pid::kScaleX + i) = p[i];
-    out->params(i, pid::kMisXY + 2 * i) = gain * dp1[i];
-    out->params(i, pid::kMisXY + 2 * i + 1) = gain * dp2[i];
-    out->params(i, pid::kK2X + i) = p[i] * p[i];
-    for (int t = 0; t < 3; ++t) out->params(i, pid::kTiltZero + t) = gain * dp_dtable(i, t);
+    out->params(i, Index(pid::kBiasX) + i) = 1.0;
+    out->params(i, Index(pid::kScaleX) + i) = p[i];
+    out->params(i, Index(pid::kMisXY) + 2 * i) = gain * dp1[i];
+    out->params(i, Index(pid::kMisXY) + 2 * i + 1) = gain * dp2[i];
+    out->params(i, Index(pid::kK2X) + i) = p[i] * p[i];
+    for (int t = 0; t < 3; ++t) out->params(i, Index(pid::kTiltZero) + t) = gain * dp_dtable(i, t);
     out->angles(i, 0) = gain * dp_dtable(i, 0);
     out->angles(i, 1) = gain * dp_drotary[i];
   }
@@ -138,11 +138,11 @@ Eigen::Matrix<double, 12, 12> LinearUnknownsJacobian(const Calibration& c) {
   Eigen::Matrix<double, 12, 12> d = Eigen::Matrix<double, 12, 12>::Zero();
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
-      d(4 * i + j, pid::kScaleX + i) = u(i, j);
-      d(4 * i + j, pid::kMisXY + 2 * i) = c.scale[i] * du1(i, j);
-      d(4 * i + j, pid::kMisXY + 2 * i + 1) = c.scale[i] * du2(i, j);
+      d(4 * i + j, Index(pid::kScaleX) + i) = u(i, j);
+      d(4 * i + j, Index(pid::kMisXY) + 2 * i) = c.scale[i] * du1(i, j);
+      d(4 * i + j, Index(pid::kMisXY) + 2 * i + 1) = c.scale[i] * du2(i, j);
     }
-    d(4 * i + 3, pid::kBiasX + i) = 1.0;
+    d(4 * i + 3, Index(pid::kBiasX) + i) = 1.0;
   }
   return d;
 }

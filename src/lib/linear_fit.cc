@@ -21,12 +21,12 @@ constexpr int kUnknownsPerAxis = 4;  // K_i0, K_i1, K_i2, V0_i
 
 // The parameter that K_ij (j < 3) or V0_i (j == 3) maps to near identity:
 // diagonal -> scale_i, off-diagonal -> mis_ij, column 3 -> bias_i.
-int NominalParamOf(int i, int j) {
-  if (j == 3) return pid::kBiasX + i;
-  if (i == j) return pid::kScaleX + i;
-  static const int kMis[3][3] = {{-1, pid::kMisXY, pid::kMisXZ},
-                                 {pid::kMisYX, -1, pid::kMisYZ},
-                                 {pid::kMisZX, pid::kMisZY, -1}};
+ParamId NominalParamOf(int i, int j) {
+  if (j == 3) return ParamFromIndex(Index(pid::kBiasX) + i);
+  if (i == j) return ParamFromIndex(Index(pid::kScaleX) + i);
+  static const ParamId kMis[3][3] = {{pid::kBiasX, pid::kMisXY, pid::kMisXZ},  // diagonal unused
+                                     {pid::kMisYX, pid::kBiasX, pid::kMisYZ},
+                                     {pid::kMisZX, pid::kMisZY, pid::kBiasX}};
   return kMis[i][j];
 }
 
@@ -55,7 +55,8 @@ std::string DescribeDeficiency(const Eigen::MatrixXd& h) {
 // Axis i's unknowns x_i = (K_i0, K_i1, K_i2, V0_i) depend on its own four
 // parameters only, in this order of dx/dp's columns.
 std::array<int, 4> AxisParams(int i) {
-  return {pid::kBiasX + i, pid::kScaleX + i, pid::kMisXY + 2 * i, pid::kMisXY + 2 * i + 1};
+  return {Index(pid::kBiasX) + i, Index(pid::kScaleX) + i, Index(pid::kMisXY) + 2 * i,
+          Index(pid::kMisXY) + 2 * i + 1};
 }
 
 // True when the whitened Jacobian of the 12 parameters is clearly below the
@@ -118,8 +119,9 @@ std::string ConditioningWarning(const RankAnalysis& whitened, const CalibrationR
     if (std::abs(w) < 0.1) continue;
     main.components.push_back({id, w});
     char b[96];
-    std::snprintf(b, sizeof(b), "%s%s %.3g%s", sigmas.empty() ? "" : ", ", ParamName(id),
-                  r.Sigma(id), IsAngle(id) ? " rad" : "");
+    const ParamId p = ParamFromIndex(id);
+    std::snprintf(b, sizeof(b), "%s%s %.3g%s", sigmas.empty() ? "" : ", ", ParamName(p),
+                  r.Sigma(p), IsAngle(p) ? " rad" : "");
     sigmas += b;
   }
   char c[160];
@@ -229,7 +231,7 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
   out.output_unit = options.output_unit;
   out.nominal_scale = options.nominal_scale;
   out.calibration = cal;
-  for (int id = 0; id < kNumTriadLinear; ++id) out.estimated.push_back(id);
+  for (ParamId id : TriadLinearParams()) out.estimated.push_back(id);
   // dx/dp is block diagonal up to the order of p (AxisParams): invert its
   // three 4 x 4 blocks rather than the 12 x 12.
   const Eigen::Matrix<double, 12, 12> dxdp = LinearUnknownsJacobian(cal);

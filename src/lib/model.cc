@@ -37,26 +37,44 @@ constexpr ParamInfo kParams[kNumParams] = {
 
 }  // namespace
 
-const char* ParamName(int id) { return kParams[id].name; }
+const std::array<ParamId, kNumParams>& AllParams() {
+  static const std::array<ParamId, kNumParams> all = [] {
+    std::array<ParamId, kNumParams> a{};
+    for (int i = 0; i < kNumParams; ++i) a[i] = ParamFromIndex(i);
+    return a;
+  }();
+  return all;
+}
 
-std::optional<int> ParamIdFromName(const std::string& name) {
+const std::array<ParamId, kNumTriadLinear>& TriadLinearParams() {
+  static const std::array<ParamId, kNumTriadLinear> twelve = [] {
+    std::array<ParamId, kNumTriadLinear> a{};
+    for (int i = 0; i < kNumTriadLinear; ++i) a[i] = ParamFromIndex(i);
+    return a;
+  }();
+  return twelve;
+}
+
+const char* ParamName(ParamId id) { return kParams[Index(id)].name; }
+
+std::optional<ParamId> ParamIdFromName(const std::string& name) {
   for (int i = 0; i < kNumParams; ++i) {
-    if (name == kParams[i].name) return i;
+    if (name == kParams[i].name) return ParamFromIndex(i);
   }
   return std::nullopt;
 }
 
-Block BlockOf(int id) { return kParams[id].block; }
-int IndexInBlock(int id) { return kParams[id].index; }
+Block BlockOf(ParamId id) { return kParams[Index(id)].block; }
+int IndexInBlock(ParamId id) { return kParams[Index(id)].index; }
 
-int ParamId(Block b, int index_in_block) {
+ParamId ParamOf(Block b, int index_in_block) {
   for (int i = 0; i < kNumParams; ++i) {
-    if (kParams[i].block == b && kParams[i].index == index_in_block) return i;
+    if (kParams[i].block == b && kParams[i].index == index_in_block) return ParamFromIndex(i);
   }
-  return -1;
+  return ParamId::kBiasX;  // unreachable for a valid (block, index)
 }
 
-bool IsAngle(int id) {
+bool IsAngle(ParamId id) {
   const Block b = BlockOf(id);
   return b == Block::kMis || b == Block::kTable;
 }
@@ -83,7 +101,7 @@ const double* Calibration::BlockData(Block b) const {
 
 std::array<double, kNumParams> Calibration::ToArray() const {
   std::array<double, kNumParams> a{};
-  for (int i = 0; i < kNumParams; ++i) a[i] = Get(i);
+  for (int i = 0; i < kNumParams; ++i) a[i] = Get(ParamFromIndex(i));
   return a;
 }
 
@@ -168,8 +186,8 @@ Eigen::Matrix<double, kNumParams, 1> CanonicalizeAxisSigns(Calibration* c) {
     // with cos b' >= 0, so db'/db = sigma sign(cos b).
     const double sigma = (out.scale[i] > 0.0) == (c->scale[i] > 0.0) ? 1.0 : -1.0;
     const double cos_b = std::cos(c->mis[kAsinAngle[i]]);
-    d[pid::kScaleX + i] = sigma;
-    d[ParamId(Block::kMis, kAsinAngle[i])] = cos_b < 0.0 ? -sigma : sigma;
+    d[Index(pid::kScaleX) + i] = sigma;
+    d[Index(ParamOf(Block::kMis, kAsinAngle[i]))] = cos_b < 0.0 ? -sigma : sigma;
   }
   *c = out;
   return d;

@@ -26,7 +26,7 @@ constexpr int kMaxFailuresKept = 5;
 struct Trial {
   bool ok = false;
   std::string error;
-  std::vector<int> estimated;
+  std::vector<ParamId> estimated;
   Eigen::VectorXd error_vec;   // estimate - truth over `estimated`
   Eigen::VectorXd sigma;       // reported
   double nees = 0.0;
@@ -58,7 +58,7 @@ Trial RunTrial(const Config& config, const NoiseOptions& sim_noise, const Scheme
   t.error_vec.resize(p);
   t.sigma.resize(p);
   for (int a = 0; a < p; ++a) {
-    const int id = r->estimated[a];
+    const ParamId id = r->estimated[a];
     t.error_vec[a] = r->calibration.Get(id) - truth.Get(id);
     t.sigma[a] = r->Sigma(id);
   }
@@ -74,7 +74,7 @@ Trial RunTrial(const Config& config, const NoiseOptions& sim_noise, const Scheme
 
 // sqrt(diag M^-1), M = sum_k J_k^T Sigma_k^-1 J_k at the truth, for the plan.
 Eigen::VectorXd PredictedSigma(const Config& config, const Scheme& scheme,
-                               const Calibration& truth, const std::vector<int>& ids) {
+                               const Calibration& truth, const std::vector<ParamId>& ids) {
   const std::vector<Eigen::Matrix3d> cov =
       PlannedObservationNoise(scheme.positions, truth, config.noise.sigma,
                               config.plan.samples_per_position, config.noise.angle_sigma_arcsec);
@@ -84,7 +84,7 @@ Eigen::VectorXd PredictedSigma(const Config& config, const Scheme& scheme,
     const ModelJacobian mj =
         EvaluateModelJacobian(truth, scheme.positions[k].tilt_deg, scheme.positions[k].rotary_deg);
     Eigen::MatrixXd jk(3, p);
-    for (int a = 0; a < p; ++a) jk.col(a) = mj.params.col(ids[a]);
+    for (int a = 0; a < p; ++a) jk.col(a) = mj.params.col(Index(ids[a]));
     m += jk.transpose() * cov[k].inverse() * jk;
   }
   return m.inverse().diagonal().cwiseMax(0.0).cwiseSqrt();
@@ -175,7 +175,7 @@ Expected<MonteCarloSummary> RunMonteCarlo(const Config& config, const Calibratio
                   "montecarlo: fewer than 2 trials succeeded" +
                       (s.failures.empty() ? std::string() : ": " + s.failures.front()));
   }
-  const std::vector<int>& ids = first->estimated;
+  const std::vector<ParamId>& ids = first->estimated;
   const int p = static_cast<int>(ids.size());
   const double m = s.succeeded;
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(p), sum_sigma = Eigen::VectorXd::Zero(p);

@@ -82,12 +82,20 @@ RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian,
   return out;
 }
 
+RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian, const std::vector<ParamId>& param_ids,
+                         double relative_tolerance) {
+  std::vector<int> labels;
+  labels.reserve(param_ids.size());
+  for (ParamId id : param_ids) labels.push_back(Index(id));
+  return AnalyzeRank(jacobian, labels, relative_tolerance);
+}
+
 std::string DescribeDirection(const NullDirection& d) {
   std::string s;
   for (const auto& [id, w] : d.components) {
     char buf[64];
     std::snprintf(buf, sizeof(buf), "%s%s %+.2f", s.empty() ? "" : ", ",
-                  ParamName(id), w);
+                  ParamName(ParamFromIndex(id)), w);
     s += buf;
   }
   return s;

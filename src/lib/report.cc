@@ -24,7 +24,7 @@ std::string Num(const char* fmt, double v) {
 }
 
 // Value of `id` in people's units if it were `v` (the conversion of summary.h).
-PeopleValue PeopleAt(const CalibrationResult& r, int id, double v) {
+PeopleValue PeopleAt(const CalibrationResult& r, ParamId id, double v) {
   CalibrationResult tmp;
   tmp.calibration = r.calibration;
   tmp.nominal_scale = r.nominal_scale;
@@ -32,7 +32,7 @@ PeopleValue PeopleAt(const CalibrationResult& r, int id, double v) {
   return ToPeopleUnits(tmp, id);
 }
 
-std::string FileUnit(const CalibrationResult& r, int id) {
+std::string FileUnit(const CalibrationResult& r, ParamId id) {
   switch (BlockOf(id)) {
     case Block::kBias: return r.output_unit;
     case Block::kScale: return r.output_unit + "/g";
@@ -124,7 +124,7 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
     c.pass = c.value >= lim.min && c.value <= lim.max;
     rep.checks.push_back(c);
   }
-  auto check_of = [&](int id) -> const QaCheck* {
+  auto check_of = [&](ParamId id) -> const QaCheck* {
     for (const auto& c : rep.checks)
       if (c.id == id) return &c;
     return nullptr;
@@ -175,7 +175,7 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
   h += "<h2>Parameters</h2>\n<table><tr><th class=\"l\">parameter</th><th>value</th><th>1&sigma;</th>"
        "<th class=\"l\">unit</th><th>for people</th><th>1&sigma;</th><th class=\"l\">unit</th>"
        "<th>|for people|/&sigma;</th><th>QA limit</th><th>QA</th></tr>\n";
-  auto param_row = [&](int id, bool held) {
+  auto param_row = [&](ParamId id, bool held) {
     const PeopleValue pv = ToPeopleUnits(r, id);
     const double sigma = held ? 0.0 : r.Sigma(id);
     std::string limit = "&ndash;", verdict = "&ndash;", cls;
@@ -194,8 +194,8 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
          (held || pv.sigma <= 0 ? "&ndash;" : Num("%.1f", std::abs(pv.value) / pv.sigma)) +
          "</td><td>" + limit + "</td><td" + cls + ">" + verdict + "</td></tr>\n";
   };
-  for (int id : r.estimated) param_row(id, false);
-  for (int id : r.held) param_row(id, true);
+  for (ParamId id : r.estimated) param_row(id, false);
+  for (ParamId id : r.held) param_row(id, true);
   h += "</table>\n<div class=\"small\">bias for people: bias/scale in &micro;g; scale: "
        "(scale/nominal &minus; 1) in ppm against nominal " + Esc(FormatDouble(r.nominal_scale)) +
        " " + Esc(r.output_unit) + "/g; angles in arcsec.</div>\n";
@@ -232,7 +232,7 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
   const Eigen::MatrixXd rho = CorrelationFromCovariance(r.cov_estimated);
   if (rho.rows() == static_cast<Eigen::Index>(r.estimated.size()) && rho.rows() > 0) {
     h += "<table class=\"heat\"><tr><th></th>";
-    for (int id : r.estimated) h += "<th style=\"writing-mode:vertical-rl\">" + std::string(ParamName(id)) + "</th>";
+    for (ParamId id : r.estimated) h += "<th style=\"writing-mode:vertical-rl\">" + std::string(ParamName(id)) + "</th>";
     h += "</tr>\n";
     for (size_t i = 0; i < r.estimated.size(); ++i) {
       h += "<tr><th class=\"l\">" + std::string(ParamName(r.estimated[i])) + "</th>";

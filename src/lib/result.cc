@@ -66,13 +66,13 @@ void FinishFitDiagnostics(const std::string& item, const std::string& chi2_hint,
   }
 }
 
-int CalibrationResult::IndexOf(int id) const {
+int CalibrationResult::IndexOf(ParamId id) const {
   for (size_t i = 0; i < estimated.size(); ++i)
     if (estimated[i] == id) return static_cast<int>(i);
   return -1;
 }
 
-double CalibrationResult::Sigma(int id) const {
+double CalibrationResult::Sigma(ParamId id) const {
   const int i = IndexOf(id);
   if (i < 0 || i >= cov_estimated.rows()) return 0.0;
   return std::sqrt(std::max(0.0, cov_estimated(i, i)));
@@ -86,14 +86,14 @@ std::string ResultToYaml(const CalibrationResult& r) {
   o << "nominal_scale: " << F(r.nominal_scale) << "\n";
   o << "parameters:   # estimated; angles in rad, bias in output units, scale in output units/g\n";
   for (size_t i = 0; i < r.estimated.size(); ++i) {
-    const int id = r.estimated[i];
+    const ParamId id = r.estimated[i];
     o << "  " << ParamName(id) << ": {value: " << F(r.calibration.Get(id))
       << ", sigma: " << F(r.Sigma(id)) << "}\n";
   }
   o << "held:";
   if (r.held.empty()) o << " {}";
   o << "\n";
-  for (int id : r.held) o << "  " << ParamName(id) << ": " << F(r.calibration.Get(id)) << "\n";
+  for (ParamId id : r.held) o << "  " << ParamName(id) << ": " << F(r.calibration.Get(id)) << "\n";
   o << "K:";
   WriteMatrix(o, r.K, "  ");
   o << "K_inv:";
@@ -260,7 +260,7 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
         }
       }
     }
-    for (int id = 0; id < kNumParams; ++id) {
+    for (ParamId id : AllParams()) {
       if (!std::isfinite(r.calibration.Get(id))) {
         return InvalidInput(source + ": parameter '" + ParamName(id) + "' is not finite");
       }
@@ -339,7 +339,7 @@ namespace {
 
 // "" when `m` (n x n) is a finite, symmetric, positive semi-definite matrix
 // whose diagonal is > 0; else what is wrong with it.
-std::string CovarianceProblem(const Eigen::MatrixXd& m, const std::vector<int>& ids) {
+std::string CovarianceProblem(const Eigen::MatrixXd& m, const std::vector<ParamId>& ids) {
   const int n = static_cast<int>(ids.size());
   if (m.rows() != n || m.cols() != n) {
     return "is " + std::to_string(m.rows()) + " x " + std::to_string(m.cols()) + ", expected " +

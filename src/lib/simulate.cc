@@ -40,7 +40,7 @@ Expected<Calibration> LoadTruthFile(const std::string& path) {
 
 std::string TruthToYaml(const Calibration& truth) {
   std::string s;
-  for (int id = 0; id < kNumParams; ++id) {
+  for (ParamId id : AllParams()) {
     s += std::string(ParamName(id)) + ": " + FormatDouble(truth.Get(id)) + "\n";
   }
   return s;

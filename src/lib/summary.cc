@@ -5,7 +5,7 @@
 
 namespace abical {
 
-PeopleValue ToPeopleUnits(const CalibrationResult& r, int id) {
+PeopleValue ToPeopleUnits(const CalibrationResult& r, ParamId id) {
   const double v = r.calibration.Get(id), s = r.Sigma(id);
   switch (BlockOf(id)) {
     case Block::kBias: {
@@ -40,7 +40,7 @@ std::string FormatSummary(const CalibrationResult& r) {
   std::snprintf(line, sizeof(line), "%-16s %16s %12s   %14s %12s\n", "parameter", "value",
                 "1 sigma", "for people", "1 sigma");
   o += line;
-  for (int id : r.estimated) {
+  for (ParamId id : r.estimated) {
     const PeopleValue p = ToPeopleUnits(r, id);
     std::string unit;
     switch (BlockOf(id)) {
@@ -54,7 +54,7 @@ std::string FormatSummary(const CalibrationResult& r) {
                   p.sigma, p.unit);
     o += line;
   }
-  for (int id : r.held) {
+  for (ParamId id : r.held) {
     std::snprintf(line, sizeof(line), "%-16s %16.9g %12s (held)\n", ParamName(id),
                   r.calibration.Get(id), "-");
     o += line;

@@ -383,11 +383,11 @@ Status SetUpThermal(const Dataset& data, const ThermalFitOptions& options, Therm
   const bool from_residuals = s->from_residuals;
 
   // Which order-0 parameters the positions separate (as the isothermal fit).
-  std::vector<int> requested;
-  for (int id = 0; id < kNumTriadLinear; ++id) requested.push_back(id);
+  std::vector<ParamId> requested;
+  for (ParamId id : TriadLinearParams()) requested.push_back(id);
   if (fo.nonlinearity)
-    for (int id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) requested.push_back(id);
-  for (int id : fo.turntable) requested.push_back(id);
+    for (ParamId id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) requested.push_back(id);
+  for (ParamId id : fo.turntable) requested.push_back(id);
   s->check = CheckObservability(positions, cov, blocks.base, requested);
   const ObservabilityCheck& check = s->check;
   if (Status st =
@@ -396,11 +396,11 @@ Status SetUpThermal(const Dataset& data, const ThermalFitOptions& options, Therm
     return st;
   }
   if (Status st = RefuseHeldThermalK2(check, orders, data.source); !st.ok()) return st;
-  const std::vector<int>& free = check.free;
+  const std::vector<ParamId>& free = check.free;
 
   // The joint columns: free order-0 parameters, then every coefficient.
   std::vector<Column>& cols = s->cols;
-  for (int id : free)
+  for (ParamId id : free)
     cols.push_back({static_cast<int>(BlockOf(id)), IndexInBlock(id), ParamName(id)});
   const std::vector<ThermalTerm> terms = ThermalTermsFor(orders);
   for (const ThermalTerm& t : terms) {
@@ -427,7 +427,7 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
   ThermalBlocks& blocks = s->blocks;
   const std::vector<Observation>& obs = s->obs;
   std::vector<Eigen::Matrix3d>& cov = s->cov;
-  const std::vector<int>& free = s->check.free;
+  const std::vector<ParamId>& free = s->check.free;
   const std::vector<Column>& cols = s->cols;
   const double t_ref = s->t_ref;
   const bool from_residuals = s->from_residuals;

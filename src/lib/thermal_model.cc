@@ -67,7 +67,7 @@ std::string FormatThermalOrders(const ThermalOrders& o) {
          ",mis:" + std::to_string(o.mis) + ",k2:" + std::to_string(o.k2);
 }
 
-std::string ThermalTermName(int param_id, int power) {
+std::string ThermalTermName(ParamId param_id, int power) {
   return std::string(ParamName(param_id)) + "_t" + std::to_string(power);
 }
 
@@ -89,7 +89,7 @@ std::vector<ThermalTerm> ThermalTermsFor(const ThermalOrders& orders) {
   for (int g = 0; g < kNumThermalGroups; ++g) {
     const Block b = static_cast<Block>(g);
     for (int k = 1; k <= orders.Of(b); ++k)
-      for (int i = 0; i < BlockSize(b); ++i) out.push_back({ParamId(b, i), k, 0.0});
+      for (int i = 0; i < BlockSize(b); ++i) out.push_back({ParamOf(b, i), k, 0.0});
   }
   return out;
 }
@@ -111,7 +111,7 @@ Calibration ThermalCalibration::At(const Calibration& base, double temp_c) const
   return c;
 }
 
-int ThermalCalibration::IndexOf(int param_id, int power) const {
+int ThermalCalibration::IndexOf(ParamId param_id, int power) const {
   for (size_t i = 0; i < terms.size(); ++i)
     if (terms[i].param_id == param_id && terms[i].power == power) return static_cast<int>(i);
   return -1;
@@ -130,7 +130,7 @@ void WriteMatrix(std::ostringstream& o, const Eigen::MatrixXd& m, const std::str
 
 }  // namespace
 
-std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<int>& estimated) {
+std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<ParamId>& estimated) {
   if (t.Empty()) return "";
   std::ostringstream o;
   const int n0 = static_cast<int>(estimated.size());
@@ -153,7 +153,7 @@ std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<int>& e
   }
   o << "  covariance:   # joint, over the parameters then the coefficients\n    names: [";
   std::vector<std::string> names;
-  for (int id : estimated) names.push_back(ParamName(id));
+  for (ParamId id : estimated) names.push_back(ParamName(id));
   for (const ThermalTerm& term : t.terms) names.push_back(ThermalTermName(term.param_id, term.power));
   for (size_t i = 0; i < names.size(); ++i) o << (i ? ", " : "") << names[i];
   o << "]\n    estimated:";
@@ -164,7 +164,7 @@ std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<int>& e
 }
 
 Status ParseThermalNode(const YAML::Node& root, const std::string& source,
-                        const std::vector<int>& estimated, ThermalCalibration* out) {
+                        const std::vector<ParamId>& estimated, ThermalCalibration* out) {
   *out = ThermalCalibration();
   const YAML::Node th = root.IsMap() ? root["thermal"] : YAML::Node();
   if (!th) return Status::Ok();

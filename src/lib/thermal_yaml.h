@@ -15,7 +15,7 @@ namespace abical {
 
 // Leaves `out` empty when `root` has no thermal section.
 Status ParseThermalNode(const YAML::Node& root, const std::string& source,
-                        const std::vector<int>& estimated, ThermalCalibration* out);
+                        const std::vector<ParamId>& estimated, ThermalCalibration* out);
 
 }  // namespace abical
 

@@ -82,7 +82,7 @@ inline std::string CheckTruth(const std::string& bytes) {
   if (!t.ok()) return NamesSource(t.status(), "fuzz.yaml") ? "" : "error without the source";
   auto t2 = ParseTruthYaml(TruthToYaml(*t), "again.yaml");
   if (!t2.ok()) return "its own output does not read back: " + t2.status().message();
-  for (int id = 0; id < kNumParams; ++id) {
+  for (ParamId id : AllParams()) {
     if (!std::isfinite(t->Get(id))) return "a non-finite parameter";
     if (t2->Get(id) != t->Get(id)) return "the round trip changed a value";
   }

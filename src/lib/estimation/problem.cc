@@ -79,7 +79,7 @@ std::vector<double*> Layout::Pointers() const {
   return p;
 }
 
-void AddCalibrationBlocks(Calibration* cal, int num_blocks, const std::vector<int>& free,
+void AddCalibrationBlocks(Calibration* cal, int num_blocks, const std::vector<ParamId>& free,
                           Layout* layout) {
   const int first = static_cast<int>(layout->blocks.size());
   for (int b = 0; b < num_blocks; ++b) {
@@ -88,11 +88,11 @@ void AddCalibrationBlocks(Calibration* cal, int num_blocks, const std::vector<in
     pb.data = cal->BlockData(block);
     pb.size = BlockSize(block);
     for (int i = 0; i < pb.size; ++i) {
-      if (std::find(free.begin(), free.end(), ParamId(block, i)) == free.end()) pb.held.push_back(i);
+      if (std::find(free.begin(), free.end(), ParamOf(block, i)) == free.end()) pb.held.push_back(i);
     }
     layout->blocks.push_back(pb);
   }
-  for (int id : free) layout->free.push_back({first + static_cast<int>(BlockOf(id)), IndexInBlock(id)});
+  for (ParamId id : free) layout->free.push_back({first + static_cast<int>(BlockOf(id)), IndexInBlock(id)});
 }
 
 std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& loss, double scale) {

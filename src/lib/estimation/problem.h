@@ -51,7 +51,7 @@ struct Layout {
 // Adds the first `num_blocks` model.h blocks of `cal` (bias, scale, mis, k2,
 // table) as layout blocks 0..num_blocks-1, holding every value whose id is
 // not in `free`, and appends the ids of `free` (in that order) as columns.
-void AddCalibrationBlocks(Calibration* cal, int num_blocks, const std::vector<int>& free,
+void AddCalibrationBlocks(Calibration* cal, int num_blocks, const std::vector<ParamId>& free,
                           Layout* layout);
 
 // The residual block of observation k (a new cost function, owned by the
