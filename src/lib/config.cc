@@ -201,6 +201,162 @@ Status Config::Validate() const {
   return Problems(e);
 }
 
+namespace {
+
+void ParsePlan(const YAML::Node& n, Loader& L, PlanOptions* o) {
+  L.OnlyKeys(n, "plan", {"scheme", "tilt_deg", "samples_per_position"});
+  if (!n.IsMap()) return;
+  L.Get(n, "scheme", "plan.scheme", &o->scheme);
+  L.Get(n, "tilt_deg", "plan.tilt_deg", &o->tilt_deg);
+  L.GetCount(n, "samples_per_position", "plan.samples_per_position", 1,
+             limits::kMaxSamplesPerPosition, &o->samples_per_position);
+}
+
+void ParseNoise(const YAML::Node& n, Loader& L, NoiseOptions* o) {
+  L.OnlyKeys(n, "noise", {"sigma", "sigma_floor", "angle_sigma_arcsec"});
+  if (!n.IsMap()) return;
+  L.Get(n, "sigma", "noise.sigma", &o->sigma);
+  L.Get(n, "sigma_floor", "noise.sigma_floor", &o->sigma_floor);
+  L.Get(n, "angle_sigma_arcsec", "noise.angle_sigma_arcsec", &o->angle_sigma_arcsec);
+}
+
+void ParseTurntable(const YAML::Node& t, Loader& L, std::vector<int>* ids) {
+  if (!t.IsSequence()) {
+    L.Error(t, "'model.turntable' must be a list such as [tilt_axis_level]");
+    return;
+  }
+  for (const auto& item : t) {
+    auto id = ParamIdFromName(item.IsScalar() ? item.Scalar() : "");
+    if (!id || BlockOf(*id) != Block::kTable) {
+      L.Error(item, "'model.turntable': unknown turntable error '" +
+                        (item.IsScalar() ? item.Scalar() : "?") +
+                        "' (expected tilt_zero, tilt_axis_level, rotary_nonorth)");
+    } else {
+      ids->push_back(*id);
+    }
+  }
+}
+
+void ParseHeld(const YAML::Node& h, Loader& L, std::map<int, double>* held) {
+  if (!h.IsMap()) {
+    L.Error(h, "'model.held' must be a map of parameter names to values");
+    return;
+  }
+  for (const auto& kv : h) {
+    auto id = ParamIdFromName(kv.first.Scalar());
+    double v = 0.0;
+    if (!id) {
+      L.Error(kv.first, "'model.held': unknown parameter '" + kv.first.Scalar() + "'");
+      continue;
+    }
+    try {
+      v = kv.second.as<double>();
+    } catch (const YAML::Exception&) {
+      L.Error(kv.second, "'model.held." + kv.first.Scalar() + "' must be a number");
+      continue;
+    }
+    if (!std::isfinite(v)) {
+      L.Error(kv.second, "'model.held." + kv.first.Scalar() + "' must be finite");
+      continue;
+    }
+    (*held)[*id] = v;
+  }
+}
+
+void ParseModel(const YAML::Node& n, Loader& L, ModelOptions* o) {
+  L.OnlyKeys(n, "model", {"type", "turntable", "nonlinearity", "hold_unobservable", "held"});
+  if (!n.IsMap()) return;
+  L.Get(n, "type", "model.type", &o->type);
+  L.Get(n, "nonlinearity", "model.nonlinearity", &o->nonlinearity);
+  L.Get(n, "hold_unobservable", "model.hold_unobservable", &o->hold_unobservable);
+  if (const YAML::Node t = n["turntable"]) ParseTurntable(t, L, &o->turntable);
+  if (const YAML::Node h = n["held"]) ParseHeld(h, L, &o->held);
+}
+
+void ParseRobust(const YAML::Node& n, Loader& L, RobustOptions* o) {
+  L.OnlyKeys(n, "robust", {"loss", "loss_scale", "outlier_threshold"});
+  if (!n.IsMap()) return;
+  L.Get(n, "loss", "robust.loss", &o->loss);
+  L.Get(n, "loss_scale", "robust.loss_scale", &o->loss_scale);
+  L.Get(n, "outlier_threshold", "robust.outlier_threshold", &o->outlier_threshold);
+}
+
+void ParseSensor(const YAML::Node& n, Loader& L, SensorOptions* o) {
+  L.OnlyKeys(n, "sensor", {"output_unit", "nominal_scale"});
+  if (!n.IsMap()) return;
+  L.Get(n, "output_unit", "sensor.output_unit", &o->output_unit);
+  L.Get(n, "nominal_scale", "sensor.nominal_scale", &o->nominal_scale);
+}
+
+void ParseGravity(const YAML::Node& n, Loader& L, GravityOptions* o) {
+  L.OnlyKeys(n, "gravity", {"local", "unit"});
+  if (!n.IsMap()) return;
+  L.Get(n, "local", "gravity.local", &o->local);
+  L.Get(n, "unit", "gravity.unit", &o->unit);
+}
+
+void ParseThermal(const YAML::Node& n, Loader& L, ThermalOptions* o) {
+  L.OnlyKeys(n, "thermal",
+             {"t_ref_c", "bias", "scale", "mis", "k2", "plateau_tolerance_c", "max_drift_c"});
+  if (!n.IsMap()) return;
+  L.Get(n, "t_ref_c", "thermal.t_ref_c", &o->t_ref_c);
+  L.Get(n, "bias", "thermal.bias", &o->orders.bias);
+  L.Get(n, "scale", "thermal.scale", &o->orders.scale);
+  L.Get(n, "mis", "thermal.mis", &o->orders.mis);
+  L.Get(n, "k2", "thermal.k2", &o->orders.k2);
+  L.Get(n, "plateau_tolerance_c", "thermal.plateau_tolerance_c", &o->plateau_tolerance_c);
+  L.Get(n, "max_drift_c", "thermal.max_drift_c", &o->max_drift_c);
+}
+
+void ParseIngest(const YAML::Node& n, Loader& L, IngestOptions* o) {
+  L.OnlyKeys(n, "ingest", {"orientation", "format"});
+  if (!n.IsMap()) return;
+  L.Get(n, "orientation", "ingest.orientation", &o->orientation);
+  L.Get(n, "format", "ingest.format", &o->format);
+}
+
+void ParseStatic(const YAML::Node& n, Loader& L, StaticDetectOptions* o) {
+  L.OnlyKeys(n, "static",
+             {"window_s", "min_window_samples", "noise_quantile", "threshold_factor",
+              "jump_factor", "min_dwell_s", "settle_s", "max_direction_error_deg"});
+  if (!n.IsMap()) return;
+  L.Get(n, "window_s", "static.window_s", &o->window_s);
+  L.GetCount(n, "min_window_samples", "static.min_window_samples", 2,
+             limits::kMaxSamplesPerPosition, &o->min_window_samples);
+  L.Get(n, "noise_quantile", "static.noise_quantile", &o->noise_quantile);
+  L.Get(n, "threshold_factor", "static.threshold_factor", &o->threshold_factor);
+  L.Get(n, "jump_factor", "static.jump_factor", &o->jump_factor);
+  L.Get(n, "min_dwell_s", "static.min_dwell_s", &o->min_dwell_s);
+  L.Get(n, "settle_s", "static.settle_s", &o->settle_s);
+  L.Get(n, "max_direction_error_deg", "static.max_direction_error_deg",
+        &o->max_direction_error_deg);
+}
+
+void ParseQa(const YAML::Node& n, Loader& L, std::map<int, QaLimit>* qa) {
+  if (!n.IsMap()) {
+    L.Error(n, "'qa' must be a map of parameter names to {min, max, drift}");
+    return;
+  }
+  for (const auto& kv : n) {
+    const std::string name = kv.first.Scalar();
+    auto id = ParamIdFromName(name);
+    if (!id) {
+      L.Error(kv.first, "'qa': unknown parameter '" + name + "'");
+      continue;
+    }
+    QaLimit lim;
+    L.OnlyKeys(kv.second, "qa." + name, {"min", "max", "drift"});
+    if (kv.second.IsMap()) {
+      L.Get(kv.second, "min", "qa." + name + ".min", &lim.min);
+      L.Get(kv.second, "max", "qa." + name + ".max", &lim.max);
+      L.Get(kv.second, "drift", "qa." + name + ".drift", &lim.drift);
+    }
+    (*qa)[*id] = lim;
+  }
+}
+
+}  // namespace
+
 Expected<Config> ParseConfigYaml(const std::string& text, const std::string& source) {
   auto doc = yaml::Load(text, source);
   if (!doc.ok()) return doc.status();
@@ -212,157 +368,18 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   if (!root.IsMap()) return InvalidInput(source + ": a config file is a YAML map");
   L.OnlyKeys(root, "", {"abical_config", "plan", "noise", "model", "robust", "sensor", "gravity",
                         "thermal", "ingest", "static", "qa"});
-  if (const YAML::Node n = root["plan"]) {
-    L.OnlyKeys(n, "plan", {"scheme", "tilt_deg", "samples_per_position"});
-    if (n.IsMap()) {
-      L.Get(n, "scheme", "plan.scheme", &c.plan.scheme);
-      L.Get(n, "tilt_deg", "plan.tilt_deg", &c.plan.tilt_deg);
-      L.GetCount(n, "samples_per_position", "plan.samples_per_position", 1,
-                 limits::kMaxSamplesPerPosition, &c.plan.samples_per_position);
-    }
-  }
-  if (const YAML::Node n = root["noise"]) {
-    L.OnlyKeys(n, "noise", {"sigma", "sigma_floor", "angle_sigma_arcsec"});
-    if (n.IsMap()) {
-      L.Get(n, "sigma", "noise.sigma", &c.noise.sigma);
-      L.Get(n, "sigma_floor", "noise.sigma_floor", &c.noise.sigma_floor);
-      L.Get(n, "angle_sigma_arcsec", "noise.angle_sigma_arcsec", &c.noise.angle_sigma_arcsec);
-    }
-  }
-  if (const YAML::Node n = root["model"]) {
-    L.OnlyKeys(n, "model", {"type", "turntable", "nonlinearity", "hold_unobservable", "held"});
-    if (n.IsMap()) {
-      L.Get(n, "type", "model.type", &c.model.type);
-      L.Get(n, "nonlinearity", "model.nonlinearity", &c.model.nonlinearity);
-      L.Get(n, "hold_unobservable", "model.hold_unobservable", &c.model.hold_unobservable);
-      if (const YAML::Node t = n["turntable"]) {
-        if (!t.IsSequence()) {
-          L.Error(t, "'model.turntable' must be a list such as [tilt_axis_level]");
-        } else {
-          for (const auto& item : t) {
-            auto id = ParamIdFromName(item.IsScalar() ? item.Scalar() : "");
-            if (!id || BlockOf(*id) != Block::kTable) {
-              L.Error(item, "'model.turntable': unknown turntable error '" +
-                                (item.IsScalar() ? item.Scalar() : "?") +
-                                "' (expected tilt_zero, tilt_axis_level, rotary_nonorth)");
-            } else {
-              c.model.turntable.push_back(*id);
-            }
-          }
-        }
-      }
-      if (const YAML::Node h = n["held"]) {
-        if (!h.IsMap()) {
-          L.Error(h, "'model.held' must be a map of parameter names to values");
-        } else {
-          for (const auto& kv : h) {
-            auto id = ParamIdFromName(kv.first.Scalar());
-            double v = 0.0;
-            if (!id) {
-              L.Error(kv.first, "'model.held': unknown parameter '" + kv.first.Scalar() + "'");
-              continue;
-            }
-            try {
-              v = kv.second.as<double>();
-            } catch (const YAML::Exception&) {
-              L.Error(kv.second, "'model.held." + kv.first.Scalar() + "' must be a number");
-              continue;
-            }
-            if (!std::isfinite(v)) {
-              L.Error(kv.second, "'model.held." + kv.first.Scalar() + "' must be finite");
-              continue;
-            }
-            c.model.held[*id] = v;
-          }
-        }
-      }
-    }
-  }
-  if (const YAML::Node n = root["robust"]) {
-    L.OnlyKeys(n, "robust", {"loss", "loss_scale", "outlier_threshold"});
-    if (n.IsMap()) {
-      L.Get(n, "loss", "robust.loss", &c.robust.loss);
-      L.Get(n, "loss_scale", "robust.loss_scale", &c.robust.loss_scale);
-      L.Get(n, "outlier_threshold", "robust.outlier_threshold", &c.robust.outlier_threshold);
-    }
-  }
-  if (const YAML::Node n = root["sensor"]) {
-    L.OnlyKeys(n, "sensor", {"output_unit", "nominal_scale"});
-    if (n.IsMap()) {
-      L.Get(n, "output_unit", "sensor.output_unit", &c.sensor.output_unit);
-      L.Get(n, "nominal_scale", "sensor.nominal_scale", &c.sensor.nominal_scale);
-    }
-  }
-  if (const YAML::Node n = root["gravity"]) {
-    L.OnlyKeys(n, "gravity", {"local", "unit"});
-    if (n.IsMap()) {
-      L.Get(n, "local", "gravity.local", &c.gravity.local);
-      L.Get(n, "unit", "gravity.unit", &c.gravity.unit);
-    }
-  }
-  if (const YAML::Node n = root["thermal"]) {
-    L.OnlyKeys(n, "thermal",
-               {"t_ref_c", "bias", "scale", "mis", "k2", "plateau_tolerance_c", "max_drift_c"});
-    if (n.IsMap()) {
-      L.Get(n, "t_ref_c", "thermal.t_ref_c", &c.thermal.t_ref_c);
-      L.Get(n, "bias", "thermal.bias", &c.thermal.orders.bias);
-      L.Get(n, "scale", "thermal.scale", &c.thermal.orders.scale);
-      L.Get(n, "mis", "thermal.mis", &c.thermal.orders.mis);
-      L.Get(n, "k2", "thermal.k2", &c.thermal.orders.k2);
-      L.Get(n, "plateau_tolerance_c", "thermal.plateau_tolerance_c",
-            &c.thermal.plateau_tolerance_c);
-      L.Get(n, "max_drift_c", "thermal.max_drift_c", &c.thermal.max_drift_c);
-    }
-  }
-  if (const YAML::Node n = root["ingest"]) {
-    L.OnlyKeys(n, "ingest", {"orientation", "format"});
-    if (n.IsMap()) {
-      L.Get(n, "orientation", "ingest.orientation", &c.ingest.orientation);
-      L.Get(n, "format", "ingest.format", &c.ingest.format);
-    }
-  }
+  if (const YAML::Node n = root["plan"]) ParsePlan(n, L, &c.plan);
+  if (const YAML::Node n = root["noise"]) ParseNoise(n, L, &c.noise);
+  if (const YAML::Node n = root["model"]) ParseModel(n, L, &c.model);
+  if (const YAML::Node n = root["robust"]) ParseRobust(n, L, &c.robust);
+  if (const YAML::Node n = root["sensor"]) ParseSensor(n, L, &c.sensor);
+  if (const YAML::Node n = root["gravity"]) ParseGravity(n, L, &c.gravity);
+  if (const YAML::Node n = root["thermal"]) ParseThermal(n, L, &c.thermal);
+  if (const YAML::Node n = root["ingest"]) ParseIngest(n, L, &c.ingest);
   c.ingest.scheme = c.plan.scheme;
   c.ingest.tilt_deg = c.plan.tilt_deg;
-  if (const YAML::Node n = root["static"]) {
-    StaticDetectOptions& o = c.ingest.static_detect;
-    L.OnlyKeys(n, "static",
-               {"window_s", "min_window_samples", "noise_quantile", "threshold_factor",
-                "jump_factor", "min_dwell_s", "settle_s", "max_direction_error_deg"});
-    if (n.IsMap()) {
-      L.Get(n, "window_s", "static.window_s", &o.window_s);
-      L.GetCount(n, "min_window_samples", "static.min_window_samples", 2,
-                 limits::kMaxSamplesPerPosition, &o.min_window_samples);
-      L.Get(n, "noise_quantile", "static.noise_quantile", &o.noise_quantile);
-      L.Get(n, "threshold_factor", "static.threshold_factor", &o.threshold_factor);
-      L.Get(n, "jump_factor", "static.jump_factor", &o.jump_factor);
-      L.Get(n, "min_dwell_s", "static.min_dwell_s", &o.min_dwell_s);
-      L.Get(n, "settle_s", "static.settle_s", &o.settle_s);
-      L.Get(n, "max_direction_error_deg", "static.max_direction_error_deg",
-            &o.max_direction_error_deg);
-    }
-  }
-  if (const YAML::Node n = root["qa"]) {
-    if (!n.IsMap()) {
-      L.Error(n, "'qa' must be a map of parameter names to {min, max, drift}");
-    } else {
-      for (const auto& kv : n) {
-        const std::string name = kv.first.Scalar();
-        auto id = ParamIdFromName(name);
-        if (!id) {
-          L.Error(kv.first, "'qa': unknown parameter '" + name + "'");
-          continue;
-        }
-        QaLimit lim;
-        L.OnlyKeys(kv.second, "qa." + name, {"min", "max", "drift"});
-        if (kv.second.IsMap()) {
-          L.Get(kv.second, "min", "qa." + name + ".min", &lim.min);
-          L.Get(kv.second, "max", "qa." + name + ".max", &lim.max);
-          L.Get(kv.second, "drift", "qa." + name + ".drift", &lim.drift);
-        }
-        c.qa[*id] = lim;
-      }
-    }
-  }
+  if (const YAML::Node n = root["static"]) ParseStatic(n, L, &c.ingest.static_detect);
+  if (const YAML::Node n = root["qa"]) ParseQa(n, L, &c.qa);
   if (!L.errors_.empty()) return InvalidInput(JoinLines(L.errors_));
   Status v = c.Validate();
   if (!v.ok()) return v;

@@ -175,6 +175,188 @@ Status ReadWord(const YAML::Node& n, const std::string& key, const std::string& 
   return Status::Ok();
 }
 
+// The sections of a result file; each may throw YAML::Exception (a value of
+// the wrong type or shape), which ParseResultYaml reports.
+Status ReadParameters(const YAML::Node& root, const std::string& source, CalibrationResult* r) {
+  const YAML::Node params = root["parameters"];
+  if (!params || !params.IsMap()) {
+    return InvalidInput(source + ": missing 'parameters' map");
+  }
+  for (const auto& kv : params) {
+    auto id = ParamIdFromName(kv.first.Scalar());
+    if (!id) {
+      return InvalidInput(source + ":" + std::to_string(kv.first.Mark().line + 1) +
+                          ": unknown parameter '" + kv.first.Scalar() + "'");
+    }
+    if (!kv.second.IsMap() || !kv.second["value"]) {
+      return InvalidInput(source + ":" + std::to_string(kv.second.Mark().line + 1) +
+                          ": parameter '" + kv.first.Scalar() + "' needs {value, sigma}");
+    }
+    r->calibration.Set(*id, kv.second["value"].as<double>());
+    r->estimated.push_back(*id);
+  }
+  if (r->estimated.empty()) {
+    return InvalidInput(source + ": 'parameters' lists no estimated parameter");
+  }
+  if (const YAML::Node held = root["held"]; held && held.IsMap()) {
+    for (const auto& kv : held) {
+      auto id = ParamIdFromName(kv.first.Scalar());
+      if (!id) {
+        return InvalidInput(source + ":" + std::to_string(kv.first.Mark().line + 1) +
+                            ": unknown held parameter '" + kv.first.Scalar() + "'");
+      }
+      r->calibration.Set(*id, kv.second.as<double>());
+      r->held.push_back(*id);
+    }
+  }
+  return Status::Ok();
+}
+
+Status ReadCovariance(const YAML::Node& root, const std::string& source, CalibrationResult* r) {
+  const int n = static_cast<int>(r->estimated.size());
+  const YAML::Node cov = root["covariance"];
+  if (cov && cov.IsMap()) {
+    if (const YAML::Node names = cov["names"]) {
+      if (!names.IsSequence() || static_cast<int>(names.size()) != n) {
+        return InvalidInput(source + ": covariance.names must list the " +
+                            std::to_string(n) + " estimated parameters");
+      }
+      for (int i = 0; i < n; ++i) {
+        if (names[i].as<std::string>() != ParamName(r->estimated[i])) {
+          return InvalidInput(source + ": covariance.names[" + std::to_string(i) + "] is '" +
+                              names[i].as<std::string>() + "', expected '" +
+                              ParamName(r->estimated[i]) + "' (the order of 'parameters')");
+        }
+      }
+    }
+    Status s = yaml::ReadMatrix(cov["estimated"], n, n, source + ": covariance.estimated",
+                                &r->cov_estimated);
+    if (!s.ok()) return s;
+    if (cov["max_sigma_rel_diff"]) r->sigma_rel_diff = cov["max_sigma_rel_diff"].as<double>();
+    if (cov["predicted"] && !cov["predicted"].IsNull()) {  // empty: not given
+      s = yaml::ReadMatrix(cov["predicted"], n, n, source + ": covariance.predicted",
+                           &r->cov_predicted);
+      if (!s.ok()) return s;
+    }
+  } else {
+    // No covariance: use the sigmas alone.
+    const YAML::Node params = root["parameters"];
+    r->cov_estimated = Eigen::MatrixXd::Zero(n, n);
+    for (int i = 0; i < n; ++i) {
+      const YAML::Node sg = params[ParamName(r->estimated[i])]["sigma"];
+      const double s = sg ? sg.as<double>() : 0.0;
+      r->cov_estimated(i, i) = s * s;
+    }
+  }
+  for (int i = 0; i < r->cov_estimated.rows(); ++i) {
+    for (int j = 0; j < r->cov_estimated.cols(); ++j) {
+      if (!std::isfinite(r->cov_estimated(i, j))) {
+        return InvalidInput(source + ": covariance.estimated has a non-finite entry");
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+// Finite parameters and an invertible K; fills K and K_inv.
+Status CheckCalibration(const std::string& source, CalibrationResult* r) {
+  for (int id = 0; id < kNumParams; ++id) {
+    if (!std::isfinite(r->calibration.Get(id))) {
+      return InvalidInput(source + ": parameter '" + ParamName(id) + "' is not finite");
+    }
+  }
+  r->K = KFromCalibration(r->calibration);
+  if (std::abs(r->K.determinant()) < 1e-300) {
+    return InvalidInput(source + ": the calibration's K matrix is singular");
+  }
+  r->K_inv = r->K.inverse();
+  return Status::Ok();
+}
+
+Status ReadSolver(const YAML::Node& s, const std::string& source, SolverInfo* solver) {
+  solver->used = true;
+  if (Status w = ReadWord(s["termination"], "fit.solver.termination", source,
+                          &solver->termination);
+      !w.ok()) {
+    return w;
+  }
+  if (s["message"]) solver->message = s["message"].as<std::string>();
+  if (s["iterations"]) solver->iterations = s["iterations"].as<int>();
+  if (s["initial_cost"]) solver->initial_cost = s["initial_cost"].as<double>();
+  if (s["final_cost"]) solver->final_cost = s["final_cost"].as<double>();
+  return Status::Ok();
+}
+
+Status ReadFit(const YAML::Node& fit, const std::string& source, CalibrationResult* r) {
+  if (fit["positions"]) r->fit.positions = fit["positions"].as<int>();
+  if (fit["samples"]) r->fit.samples = fit["samples"].as<long>();
+  if (fit["dof"]) r->fit.dof = fit["dof"].as<int>();
+  if (fit["chi2"]) r->fit.chi2 = fit["chi2"].as<double>();
+  if (fit["p_value"]) r->fit.p_value = fit["p_value"].as<double>();
+  if (Status w = ReadWord(fit["sigma_source"], "fit.sigma_source", source, &r->fit.sigma_source);
+      !w.ok()) {
+    return w;
+  }
+  if (r->fit.positions < 0 || r->fit.samples < 0) {
+    return InvalidInput(source + ":" + std::to_string(fit.Mark().line + 1) +
+                        ": fit.positions and fit.samples are counts: they must be >= 0");
+  }
+  for (const char* key : {"rms", "noise_sigma"}) {
+    const YAML::Node v = fit[key];
+    if (v && v.IsSequence() && v.size() == 3) {
+      Eigen::Vector3d x(v[0].as<double>(), v[1].as<double>(), v[2].as<double>());
+      if (std::string(key) == "rms") r->fit.rms = x; else r->fit.noise_sigma = x;
+    }
+  }
+  if (const YAML::Node s = fit["solver"]; s && s.IsMap()) return ReadSolver(s, source, &r->solver);
+  return Status::Ok();
+}
+
+Status ReadResiduals(const YAML::Node& res, const std::string& source,
+                     std::vector<PositionResidual>* out) {
+  for (const auto& item : res) {
+    PositionResidual p;
+    p.label = item["position"].as<std::string>();
+    p.tilt_deg = item["tilt_deg"].as<double>();
+    p.rotary_deg = item["rotary_deg"].as<double>();
+    if (item["samples"]) p.count = item["samples"].as<long>();
+    if (p.count < 0) {
+      return InvalidInput(source + ":" + std::to_string(item.Mark().line + 1) +
+                          ": residuals: 'samples' is a count: it must be >= 0");
+    }
+    for (int i = 0; i < 3; ++i) {
+      p.residual[i] = item["residual"][i].as<double>();
+      p.normalized[i] = item["normalized"][i].as<double>();
+    }
+    if (item["norm"]) p.norm = item["norm"].as<double>();
+    if (item["outlier"]) p.outlier = item["outlier"].as<bool>();
+    out->push_back(p);
+  }
+  return Status::Ok();
+}
+
+// Every section in file order; the first problem wins.
+Status ReadResultSections(const YAML::Node& root, const std::string& source,
+                          CalibrationResult* r) {
+  if (Status s = ReadWord(root["model"], "model", source, &r->model); !s.ok()) return s;
+  if (root["output_unit"]) r->output_unit = root["output_unit"].as<std::string>();
+  if (root["nominal_scale"]) r->nominal_scale = root["nominal_scale"].as<double>();
+  if (Status s = ReadParameters(root, source, r); !s.ok()) return s;
+  if (Status t = ParseThermalNode(root, source, r->estimated, &r->thermal); !t.ok()) return t;
+  if (Status s = ReadCovariance(root, source, r); !s.ok()) return s;
+  if (Status s = CheckCalibration(source, r); !s.ok()) return s;
+  if (const YAML::Node fit = root["fit"]; fit && fit.IsMap()) {
+    if (Status s = ReadFit(fit, source, r); !s.ok()) return s;
+  }
+  if (const YAML::Node res = root["residuals"]; res && res.IsSequence()) {
+    if (Status s = ReadResiduals(res, source, &r->residuals); !s.ok()) return s;
+  }
+  if (const YAML::Node w = root["warnings"]; w && w.IsSequence()) {
+    for (const auto& item : w) r->warnings.push_back(item.as<std::string>());
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::string& source) {
@@ -186,147 +368,7 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
   }
   CalibrationResult r;
   try {
-    if (Status s = ReadWord(root["model"], "model", source, &r.model); !s.ok()) return s;
-    if (root["output_unit"]) r.output_unit = root["output_unit"].as<std::string>();
-    if (root["nominal_scale"]) r.nominal_scale = root["nominal_scale"].as<double>();
-    const YAML::Node params = root["parameters"];
-    if (!params || !params.IsMap()) {
-      return InvalidInput(source + ": missing 'parameters' map");
-    }
-    for (const auto& kv : params) {
-      auto id = ParamIdFromName(kv.first.Scalar());
-      if (!id) {
-        return InvalidInput(source + ":" + std::to_string(kv.first.Mark().line + 1) +
-                            ": unknown parameter '" + kv.first.Scalar() + "'");
-      }
-      if (!kv.second.IsMap() || !kv.second["value"]) {
-        return InvalidInput(source + ":" + std::to_string(kv.second.Mark().line + 1) +
-                            ": parameter '" + kv.first.Scalar() + "' needs {value, sigma}");
-      }
-      r.calibration.Set(*id, kv.second["value"].as<double>());
-      r.estimated.push_back(*id);
-    }
-    if (r.estimated.empty()) {
-      return InvalidInput(source + ": 'parameters' lists no estimated parameter");
-    }
-    if (const YAML::Node held = root["held"]; held && held.IsMap()) {
-      for (const auto& kv : held) {
-        auto id = ParamIdFromName(kv.first.Scalar());
-        if (!id) {
-          return InvalidInput(source + ":" + std::to_string(kv.first.Mark().line + 1) +
-                              ": unknown held parameter '" + kv.first.Scalar() + "'");
-        }
-        r.calibration.Set(*id, kv.second.as<double>());
-        r.held.push_back(*id);
-      }
-    }
-    if (Status t = ParseThermalNode(root, source, r.estimated, &r.thermal); !t.ok()) return t;
-    const int n = static_cast<int>(r.estimated.size());
-    const YAML::Node cov = root["covariance"];
-    if (cov && cov.IsMap()) {
-      if (const YAML::Node names = cov["names"]) {
-        if (!names.IsSequence() || static_cast<int>(names.size()) != n) {
-          return InvalidInput(source + ": covariance.names must list the " +
-                              std::to_string(n) + " estimated parameters");
-        }
-        for (int i = 0; i < n; ++i) {
-          if (names[i].as<std::string>() != ParamName(r.estimated[i])) {
-            return InvalidInput(source + ": covariance.names[" + std::to_string(i) + "] is '" +
-                                names[i].as<std::string>() + "', expected '" +
-                                ParamName(r.estimated[i]) + "' (the order of 'parameters')");
-          }
-        }
-      }
-      Status s = yaml::ReadMatrix(cov["estimated"], n, n, source + ": covariance.estimated", &r.cov_estimated);
-      if (!s.ok()) return s;
-      if (cov["max_sigma_rel_diff"]) r.sigma_rel_diff = cov["max_sigma_rel_diff"].as<double>();
-      if (cov["predicted"] && !cov["predicted"].IsNull()) {  // empty: not given
-        s = yaml::ReadMatrix(cov["predicted"], n, n, source + ": covariance.predicted", &r.cov_predicted);
-        if (!s.ok()) return s;
-      }
-    } else {
-      // No covariance: use the sigmas alone.
-      r.cov_estimated = Eigen::MatrixXd::Zero(n, n);
-      for (int i = 0; i < n; ++i) {
-        const YAML::Node sg = params[ParamName(r.estimated[i])]["sigma"];
-        const double s = sg ? sg.as<double>() : 0.0;
-        r.cov_estimated(i, i) = s * s;
-      }
-    }
-    for (int i = 0; i < r.cov_estimated.rows(); ++i) {
-      for (int j = 0; j < r.cov_estimated.cols(); ++j) {
-        if (!std::isfinite(r.cov_estimated(i, j))) {
-          return InvalidInput(source + ": covariance.estimated has a non-finite entry");
-        }
-      }
-    }
-    for (int id = 0; id < kNumParams; ++id) {
-      if (!std::isfinite(r.calibration.Get(id))) {
-        return InvalidInput(source + ": parameter '" + ParamName(id) + "' is not finite");
-      }
-    }
-    r.K = KFromCalibration(r.calibration);
-    if (std::abs(r.K.determinant()) < 1e-300) {
-      return InvalidInput(source + ": the calibration's K matrix is singular");
-    }
-    r.K_inv = r.K.inverse();
-    if (const YAML::Node fit = root["fit"]; fit && fit.IsMap()) {
-      if (fit["positions"]) r.fit.positions = fit["positions"].as<int>();
-      if (fit["samples"]) r.fit.samples = fit["samples"].as<long>();
-      if (fit["dof"]) r.fit.dof = fit["dof"].as<int>();
-      if (fit["chi2"]) r.fit.chi2 = fit["chi2"].as<double>();
-      if (fit["p_value"]) r.fit.p_value = fit["p_value"].as<double>();
-      if (Status w = ReadWord(fit["sigma_source"], "fit.sigma_source", source, &r.fit.sigma_source);
-          !w.ok()) {
-        return w;
-      }
-      if (r.fit.positions < 0 || r.fit.samples < 0) {
-        return InvalidInput(source + ":" + std::to_string(fit.Mark().line + 1) +
-                            ": fit.positions and fit.samples are counts: they must be >= 0");
-      }
-      for (const char* key : {"rms", "noise_sigma"}) {
-        const YAML::Node v = fit[key];
-        if (v && v.IsSequence() && v.size() == 3) {
-          Eigen::Vector3d x(v[0].as<double>(), v[1].as<double>(), v[2].as<double>());
-          if (std::string(key) == "rms") r.fit.rms = x; else r.fit.noise_sigma = x;
-        }
-      }
-      if (const YAML::Node s = fit["solver"]; s && s.IsMap()) {
-        r.solver.used = true;
-        if (Status w = ReadWord(s["termination"], "fit.solver.termination", source,
-                                &r.solver.termination);
-            !w.ok()) {
-          return w;
-        }
-        if (s["message"]) r.solver.message = s["message"].as<std::string>();
-        if (s["iterations"]) r.solver.iterations = s["iterations"].as<int>();
-        if (s["initial_cost"]) r.solver.initial_cost = s["initial_cost"].as<double>();
-        if (s["final_cost"]) r.solver.final_cost = s["final_cost"].as<double>();
-      }
-    }
-    if (const YAML::Node res = root["residuals"]; res && res.IsSequence()) {
-      for (const auto& item : res) {
-        PositionResidual p;
-        p.label = item["position"].as<std::string>();
-        p.tilt_deg = item["tilt_deg"].as<double>();
-        p.rotary_deg = item["rotary_deg"].as<double>();
-        if (item["samples"]) p.count = item["samples"].as<long>();
-        if (p.count < 0) {
-          return InvalidInput(source + ":" + std::to_string(item.Mark().line + 1) +
-                              ": residuals: 'samples' is a count: it must be >= 0");
-        }
-        for (int i = 0; i < 3; ++i) {
-          p.residual[i] = item["residual"][i].as<double>();
-          p.normalized[i] = item["normalized"][i].as<double>();
-        }
-        if (item["norm"]) p.norm = item["norm"].as<double>();
-        if (item["outlier"]) p.outlier = item["outlier"].as<bool>();
-        r.residuals.push_back(p);
-      }
-    }
-    if (const YAML::Node w = root["warnings"]; w && w.IsSequence()) {
-      for (const auto& item : w) r.warnings.push_back(item.as<std::string>());
-    }
+    if (Status s = ReadResultSections(root, source, &r); !s.ok()) return s;
   } catch (const YAML::Exception& e) {
     return InvalidInput(source + ":" + std::to_string(e.mark.line + 1) +
                         ": a value of the wrong type or shape: " + e.msg);
