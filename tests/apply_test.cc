@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 
 #include "abical/calibrate.h"
+#include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "abical/stats.h"
 #include "test_support.h"

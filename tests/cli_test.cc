@@ -5,6 +5,7 @@
 #include <string>
 
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "test_support.h"
 
 namespace abical {

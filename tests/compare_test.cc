@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "abical/calibrate.h"
+#include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "test_support.h"
 

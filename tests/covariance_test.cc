@@ -7,6 +7,7 @@
 
 #include "abical/calibrate.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "abical/stats.h"
 #include "test_support.h"

@@ -12,6 +12,7 @@
 #include "abical/model.h"
 #include "abical/noise.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "abical/stats.h"

@@ -14,6 +14,7 @@
 #include "abical/linear_fit.h"
 #include "abical/noise.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "abical/stats.h"
 #include "test_support.h"

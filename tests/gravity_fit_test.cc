@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "abical/simulate_continuous.h"
 #include "abical/static_detect.h"
 #include "abical/stats.h"

@@ -22,6 +22,7 @@
 #include "abical/io_util.h"
 #include "abical/linear_fit.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "test_support.h"

@@ -20,6 +20,7 @@
 #include "abical/calibrate.h"
 #include "abical/report.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "fuzz/fuzz_checks.h"
 #include "test_support.h"

@@ -10,6 +10,7 @@
 
 #include "abical/fit.h"
 #include "abical/noise.h"
+#include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "test_support.h"
 

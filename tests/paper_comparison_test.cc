@@ -15,6 +15,7 @@
 #include "abical/dataset.h"
 #include "abical/linear_fit.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "abical/summary.h"
 #include "test_support.h"

@@ -9,6 +9,7 @@
 #include "abical/fit.h"
 #include "abical/linear_fit.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "test_support.h"

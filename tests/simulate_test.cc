@@ -9,6 +9,7 @@
 
 #include "abical/dataset.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "test_support.h"
 
 namespace abical {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "abical/fit.h"
+#include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
 #include "test_support.h"

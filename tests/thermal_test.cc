@@ -7,6 +7,7 @@
 #include "abical/config.h"
 #include "abical/fit.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/thermal.h"
 #include "test_support.h"

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "abical/config.h"
+#include "abical/options.h"
 #include "abical/result.h"
 
 namespace abical {

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "abical/config.h"
 #include "abical/dataset.h"
 #include "abical/observability.h"
+#include "abical/options.h"
 #include "abical/result.h"
 #include "abical/status.h"
 

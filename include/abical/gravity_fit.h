@@ -31,10 +31,10 @@
 
 #include <Eigen/Core>
 
-#include "abical/config.h"
 #include "abical/csv.h"
 #include "abical/dataset.h"
 #include "abical/model.h"
+#include "abical/options.h"
 #include "abical/result.h"
 #include "abical/scheme.h"
 #include "abical/static_detect.h"
@@ -119,10 +119,6 @@ struct TumbleLog {
 };
 Expected<TumbleLog> DetectTumbleLog(const std::string& path, const std::string& format,
                                     const StaticDetectOptions& options);
-
-// The gravity-norm fit's options from a run's config (gravity, noise floor,
-// robust loss, sensor units).
-GravityFitOptions GravityFitOptionsFromConfig(const Config& config);
 
 }  // namespace abical
 

@@ -6,9 +6,12 @@
 #ifndef ABICAL_LINEAR_FIT_H_
 #define ABICAL_LINEAR_FIT_H_
 
-#include "abical/config.h"
+#include <string>
+#include <vector>
+
 #include "abical/dataset.h"
 #include "abical/observability.h"
+#include "abical/options.h"
 #include "abical/result.h"
 #include "abical/status.h"
 

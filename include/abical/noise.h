@@ -9,9 +9,9 @@
 
 #include <Eigen/Core>
 
-#include "abical/config.h"
 #include "abical/dataset.h"
 #include "abical/model.h"
+#include "abical/options.h"
 #include "abical/status.h"
 
 namespace abical {

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "abical/config.h"
+#include "abical/options.h"
 #include "abical/result.h"
 #include "abical/status.h"
 

@@ -1,5 +1,6 @@
-// A calibration result, and its YAML file (the contract every later part
-// reads: calibrate writes it; report, compare, apply and montecarlo read it).
+// A calibration result: what every estimator returns. Its YAML file (the
+// contract every later part reads: calibrate writes it; report, compare,
+// apply and montecarlo read it) is result_io.h.
 #ifndef ABICAL_RESULT_H_
 #define ABICAL_RESULT_H_
 
@@ -71,28 +72,6 @@ struct CalibrationResult {
   // Index of `id` in `estimated`, or -1.
   int IndexOf(int id) const;
 };
-
-// The diagnostics every estimator ends with, written once: raises
-// sigma_rel_diff to at least its value from cov_estimated / cov_predicted, and warns when chi2's
-// p-value is below 0.001 (only where sigma came from the scatter), when the
-// reported and predicted sigmas differ by more than 5%, and for each outlier.
-// `item` names what a residual belongs to ("position", "still interval");
-// `chi2_hint` says what may be wrong when chi2 is too large.
-void FinishFitDiagnostics(const std::string& item, const std::string& chi2_hint,
-                          CalibrationResult* r);
-
-// Fail closed: every number a consumer (report, compare, apply) relies on is
-// checked, so that none of them can judge from a result it cannot trust.
-// Refuses (kInvalidInput, "SOURCE: KEY: problem") a nominal_scale that is not
-// finite and non-zero, chi2 < 0 or not finite, a p-value outside [0, 1], a
-// covariance (estimated, and predicted when present) that is not of the
-// estimated parameters' size, not finite, not symmetric or not positive
-// semi-definite, and an estimated parameter whose variance is not > 0.
-Status ValidateResult(const CalibrationResult& r, const std::string& source);
-
-std::string ResultToYaml(const CalibrationResult& r);
-Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::string& source);
-Expected<CalibrationResult> LoadResultFile(const std::string& path);
 
 }  // namespace abical
 

@@ -19,9 +19,9 @@
 #include <string_view>
 #include <vector>
 
-#include "abical/config.h"
 #include "abical/dataset.h"
 #include "abical/fit.h"
+#include "abical/options.h"
 #include "abical/result.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
@@ -32,11 +32,8 @@ namespace abical {
 
 struct ThermalFitOptions {
   FullFitOptions base;      // what the isothermal fit takes (noise, turntable, k2, ...)
-  ThermalOptions thermal;   // orders, T_ref, plateau tolerance, drift limit (config.h)
+  ThermalOptions thermal;   // orders, T_ref, plateau tolerance, drift limit (options.h)
 };
-
-// The options `abical calibrate` uses for this config.
-ThermalFitOptions ThermalFitOptionsFromConfig(const Config& c);
 
 // Groups positions into plateaus: sorted by mean temperature, a gap larger
 // than `tolerance_c` starts a new plateau. `plateau_of` (optional) gets each

@@ -4,6 +4,7 @@
 #include "abical/apply.h"
 #include "abical/io_util.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "cli.h"
 
 namespace abical::cli {

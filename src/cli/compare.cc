@@ -5,6 +5,7 @@
 #include "abical/config.h"
 #include "abical/io_util.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "cli.h"
 
 namespace abical::cli {

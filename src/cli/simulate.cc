@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
+#include <utility>
 
 #include "abical/config.h"
 #include "abical/io_util.h"
@@ -46,6 +47,64 @@ const std::vector<FlagSpec> kFlags = {
     {"--vibration", true, "continuous: vibration while moving, output units (default 1e-3)"},
 };
 
+// --temps T1,T2,...: the plateaus in degC; errors are usage errors.
+Expected<std::vector<double>> ParseTemps(const std::string& list) {
+  std::vector<double> temps;
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const double t = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(t)) {
+      return InvalidInput("--temps: '" + item + "' is not a temperature in degC");
+    }
+    if (temps.size() == static_cast<size_t>(limits::kMaxTemperaturePlateaus)) {
+      return InvalidInput("--temps: more than " +
+                          std::to_string(limits::kMaxTemperaturePlateaus) +
+                          " temperatures (the limit)");
+    }
+    temps.push_back(t);
+  }
+  if (temps.empty()) return InvalidInput("--temps: no temperatures");
+  return temps;
+}
+
+// simulate --continuous: the log with table motion between the positions.
+int RunContinuous(const Flags& flags, const Calibration& truth, const Scheme& scheme,
+                  const SimulationOptions& o) {
+  ContinuousSimulationOptions co;
+  co.sample_rate_hz = o.sample_rate_hz;
+  co.sigma = o.sigma;
+  co.angle_sigma_arcsec = o.angle_sigma_arcsec;
+  co.seed = o.seed;
+  co.overshoot_deg = 0.2;
+  co.vibration = 1e-3;
+  for (auto [flag, field] : {std::pair{"--dwell", &co.dwell_s},
+                             std::pair{"--dwell-jitter", &co.dwell_jitter},
+                             std::pair{"--overshoot", &co.overshoot_deg},
+                             std::pair{"--vibration", &co.vibration}}) {
+    auto v = flags.GetDouble(flag, *field);
+    if (!v.ok()) return UsageError("simulate", v.status().message(), kUsage);
+    *field = *v;
+  }
+  if (!(co.dwell_s > 0) || co.dwell_jitter < 0 || co.dwell_jitter >= 1) {
+    return UsageError("simulate", "--dwell must be > 0 and --dwell-jitter in [0, 1)", kUsage);
+  }
+  if (const double rows = ContinuousLogRows(scheme, co); !(rows <= limits::kMaxSimulatedRows)) {
+    char b[96];
+    std::snprintf(b, sizeof(b), "%.3g", rows);
+    return Fail("simulate",
+                InvalidInput("--continuous: the log would have about " + std::string(b) +
+                             " rows (--dwell x positions x --rate); the limit is " +
+                             std::to_string(static_cast<long long>(limits::kMaxSimulatedRows))));
+  }
+  Status s = WriteContinuousCsv(flags.Get("-o"), truth, scheme, co);
+  if (!s.ok()) return Fail("simulate", s);
+  std::cerr << "simulated a continuous log of " << scheme.positions.size()
+            << " positions into " << flags.Get("-o") << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int RunSimulate(const std::vector<std::string>& args) {
@@ -71,22 +130,9 @@ int RunSimulate(const std::vector<std::string>& args) {
   if (!flags->Has("--seed")) return UsageError("simulate", "--seed is required", kUsage);
   std::vector<double> temps;
   if (flags->Has("--temps")) {
-    std::stringstream ss(flags->Get("--temps"));
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      char* end = nullptr;
-      const double t = std::strtod(item.c_str(), &end);
-      if (item.empty() || *end != '\0' || !std::isfinite(t)) {
-        return UsageError("simulate", "--temps: '" + item + "' is not a temperature in degC", kUsage);
-      }
-      if (temps.size() == static_cast<size_t>(limits::kMaxTemperaturePlateaus)) {
-        return UsageError("simulate", "--temps: more than " +
-                                          std::to_string(limits::kMaxTemperaturePlateaus) +
-                                          " temperatures (the limit)", kUsage);
-      }
-      temps.push_back(t);
-    }
-    if (temps.empty()) return UsageError("simulate", "--temps: no temperatures", kUsage);
+    auto parsed = ParseTemps(flags->Get("--temps"));
+    if (!parsed.ok()) return UsageError("simulate", parsed.status().message(), kUsage);
+    temps = std::move(*parsed);
   }
   auto temp_noise = flags->GetDouble("--temp-noise", 0.0);
   if (!temp_noise.ok() || *temp_noise < 0) {
@@ -139,37 +185,7 @@ int RunSimulate(const std::vector<std::string>& args) {
     if (!truth.ok()) {
       return UsageError("simulate", "--continuous does not combine with --temps", kUsage);
     }
-    ContinuousSimulationOptions co;
-    co.sample_rate_hz = o.sample_rate_hz;
-    co.sigma = o.sigma;
-    co.angle_sigma_arcsec = o.angle_sigma_arcsec;
-    co.seed = o.seed;
-    co.overshoot_deg = 0.2;
-    co.vibration = 1e-3;
-    for (auto [flag, field] : {std::pair{"--dwell", &co.dwell_s},
-                               std::pair{"--dwell-jitter", &co.dwell_jitter},
-                               std::pair{"--overshoot", &co.overshoot_deg},
-                               std::pair{"--vibration", &co.vibration}}) {
-      auto v = flags->GetDouble(flag, *field);
-      if (!v.ok()) return UsageError("simulate", v.status().message(), kUsage);
-      *field = *v;
-    }
-    if (!(co.dwell_s > 0) || co.dwell_jitter < 0 || co.dwell_jitter >= 1) {
-      return UsageError("simulate", "--dwell must be > 0 and --dwell-jitter in [0, 1)", kUsage);
-    }
-    if (const double rows = ContinuousLogRows(*scheme, co); !(rows <= limits::kMaxSimulatedRows)) {
-      char b[96];
-      std::snprintf(b, sizeof(b), "%.3g", rows);
-      return Fail("simulate",
-                  InvalidInput("--continuous: the log would have about " + std::string(b) +
-                               " rows (--dwell x positions x --rate); the limit is " +
-                               std::to_string(static_cast<long long>(limits::kMaxSimulatedRows))));
-    }
-    Status s = WriteContinuousCsv(flags->Get("-o"), *truth, *scheme, co);
-    if (!s.ok()) return Fail("simulate", s);
-    std::cerr << "simulated a continuous log of " << scheme->positions.size()
-              << " positions into " << flags->Get("-o") << "\n";
-    return 0;
+    return RunContinuous(*flags, *truth, *scheme, o);
   }
   const double rows = static_cast<double>(scheme->positions.size()) *
                       static_cast<double>(std::max<size_t>(1, temps.size())) * o.samples_per_position;

@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 
 #include "abical/io_util.h"
+#include "abical/result_io.h"
 #include "abical/stats.h"
 #include "abical/summary.h"
 

@@ -16,6 +16,7 @@
 #include "abical/model.h"
 #include "abical/noise.h"
 #include "abical/stats.h"
+#include "estimation/diagnostics.h"
 #include "estimation/problem.h"
 
 namespace abical {

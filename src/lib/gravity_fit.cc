@@ -17,6 +17,7 @@
 #include "abical/noise.h"
 #include "abical/observability.h"
 #include "abical/stats.h"
+#include "estimation/diagnostics.h"
 #include "estimation/problem.h"
 
 namespace abical {
@@ -463,16 +464,6 @@ Expected<TumbleLog> DetectTumbleLog(const std::string& path, const std::string& 
   if (!det.ok()) return det.status();
   out.detection = std::move(*det);
   return out;
-}
-
-GravityFitOptions GravityFitOptionsFromConfig(const Config& c) {
-  GravityFitOptions o;
-  o.gravity = c.gravity;
-  o.noise = c.noise;
-  o.robust = c.robust;
-  o.output_unit = c.sensor.output_unit;
-  o.nominal_scale = c.sensor.nominal_scale;
-  return o;
 }
 
 }  // namespace abical

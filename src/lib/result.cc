@@ -1,4 +1,4 @@
-#include "abical/result.h"
+#include "abical/result_io.h"
 
 #include <cctype>
 #include <cmath>
@@ -9,6 +9,7 @@
 
 #include "abical/covariance.h"
 #include "abical/io_util.h"
+#include "estimation/diagnostics.h"
 #include "thermal_yaml.h"
 #include "yaml_util.h"
 

@@ -17,6 +17,7 @@
 #include "abical/noise.h"
 #include "abical/observability.h"
 #include "abical/stats.h"
+#include "estimation/diagnostics.h"
 #include "estimation/problem.h"
 
 namespace abical {
@@ -267,20 +268,6 @@ void DriftWarnings(const Dataset& data, const ThermalOptions& to, CalibrationRes
 }
 
 }  // namespace
-
-ThermalFitOptions ThermalFitOptionsFromConfig(const Config& c) {
-  ThermalFitOptions o;
-  o.base.noise = c.noise;
-  o.base.turntable = c.model.turntable;
-  o.base.nonlinearity = c.model.nonlinearity;
-  o.base.hold_unobservable = c.model.hold_unobservable;
-  o.base.held = c.model.held;
-  o.base.robust = c.robust;
-  o.base.output_unit = c.sensor.output_unit;
-  o.base.nominal_scale = c.sensor.nominal_scale;
-  o.thermal = c.thermal;
-  return o;
-}
 
 Expected<std::vector<ThermalPlateau>> FindPlateaus(const Dataset& data, double tolerance_c,
                                                    std::vector<int>* plateau_of) {

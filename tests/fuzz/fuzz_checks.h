@@ -19,6 +19,7 @@
 #include "abical/dataset.h"
 #include "abical/report.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 
