@@ -23,7 +23,7 @@ ModelJacobian AutoDiffJacobian(const Calibration& c, double tilt_deg, double rot
   using J = ceres::Jet<double, kN>;
   J block[kNumBlocks][6];
   for (ParamId id : AllParams()) {
-    block[static_cast<int>(BlockOf(id))][IndexInBlock(id)] = J(c.Get(id), id);
+    block[static_cast<int>(BlockOf(id))][IndexInBlock(id)] = J(c.Get(id), Index(id));
   }
   const J tilt(tilt_deg * kDegToRad, kNumParams);
   const J rotary(rotary_deg * kDegToRad, kNumParams + 1);
@@ -80,8 +80,8 @@ TEST(AnalyticJacobian, MatchesAutoDiffAtRandomPoints) {
       // where it is not tiny (k2 and table columns included).
       for (int i = 0; i < 3; ++i)
         for (ParamId id : AllParams())
-          if (std::abs(b.params(i, id)) > 1e-6)
-            EXPECT_NEAR(a.params(i, id) / b.params(i, id), 1.0, 1e-9) << ParamName(id);
+          if (std::abs(b.params(i, Index(id))) > 1e-6)
+            EXPECT_NEAR(a.params(i, Index(id)) / b.params(i, Index(id)), 1.0, 1e-9) << ParamName(id);
       if (::testing::Test::HasFailure()) return;
     }
   }

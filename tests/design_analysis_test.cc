@@ -34,7 +34,7 @@ const ParamSigma* SigmaEntry(const DesignAnalysis& a, ParamId id) {
   return nullptr;
 }
 
-const AliasColumn& AliasOf(const DesignAnalysis& a, int error_id) {
+const AliasColumn& AliasOf(const DesignAnalysis& a, ParamId error_id) {
   for (const AliasColumn& c : a.alias)
     if (c.error_id == error_id) return c;
   ADD_FAILURE() << "no alias column for " << ParamName(error_id);

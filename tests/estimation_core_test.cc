@@ -34,7 +34,7 @@ ThermalTruth ThermalTruthForTest() {
   t.thermal.t_ref_c = 83.75;  // the mean of the plateaus, which the fit takes as T_ref
   t.thermal.orders = {1, 1, 0, 0};
   t.thermal.terms = ThermalTermsFor(t.thermal.orders);
-  for (ThermalTerm& term : t.thermal.terms) term.value = 1e-5 * (1 + term.param_id % 3);
+  for (ThermalTerm& term : t.thermal.terms) term.value = 1e-5 * (1 + Index(term.param_id) % 3);
   return t;
 }
 

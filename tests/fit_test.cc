@@ -113,7 +113,8 @@ TEST(FullFit, NoiselessRecoveryOfTurntableErrorsAndK2) {
 struct SeedStats {
   std::vector<double> sum_z, sum_z2, max_abs_z;
   explicit SeedStats(int p) : sum_z(p, 0.0), sum_z2(p, 0.0), max_abs_z(p, 0.0) {}
-  void Add(int i, double z) {
+  void Add(ParamId id, double z) {
+    const int i = Index(id);
     sum_z[i] += z;
     sum_z2[i] += z * z;
     max_abs_z[i] = std::max(max_abs_z[i], std::abs(z));
@@ -172,22 +173,23 @@ TEST(FullFitRecovery, TurntableErrorsOnTheGrid) {
       const double z = (f->calibration.Get(id) - truth.Get(id)) / f->Sigma(id);
       EXPECT_LE(std::abs(z), kWithinSigmas) << "seed " << seed << " " << ParamName(id);
       full.Add(id, z);
-      full_sigma[id] += f->Sigma(id) / kSeeds;
+      full_sigma[Index(id)] += f->Sigma(id) / kSeeds;
     }
     const Eigen::VectorXd b = predicted_error(d);
     for (ParamId id : TriadLinearParams()) {
       const double z = (l->calibration.Get(id) - truth.Get(id)) / l->Sigma(id);
       // The linear fit's error is the predicted leak plus its own noise.
-      EXPECT_NEAR(z, b[id] / l->Sigma(id), kWithinSigmas) << "seed " << seed << " " << ParamName(id);
+      EXPECT_NEAR(z, b[Index(id)] / l->Sigma(id), kWithinSigmas) << "seed " << seed << " " << ParamName(id);
       lin.Add(id, z);
-      pred.Add(id, b[id] / l->Sigma(id));
-      lin_sigma[id] += l->Sigma(id) / kSeeds;
+      pred.Add(id, b[Index(id)] / l->Sigma(id));
+      lin_sigma[Index(id)] += l->Sigma(id) / kSeeds;
     }
   }
   // The spread about the truth matches the reported sigma.
   const auto [lo_b, hi_b] = SpreadBounds(kSeeds);
-  for (ParamId id : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
-    const double rms_z = std::sqrt(full.sum_z2[id] / kSeeds);
+  for (int i : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
+    const ParamId id = ParamFromIndex(i);
+    const double rms_z = std::sqrt(full.sum_z2[Index(id)] / kSeeds);
     EXPECT_GT(rms_z, lo_b) << ParamName(id);
     EXPECT_LT(rms_z, hi_b) << ParamName(id);
   }
@@ -198,20 +200,21 @@ TEST(FullFitRecovery, TurntableErrorsOnTheGrid) {
   std::printf("| parameter | full: max abs(error)/sigma | full: RMS error/sigma | full sigma | "
               "linear: RMS error/sigma | linear: predicted RMS | linear sigma |\n"
               "|---|---|---|---|---|---|---|\n");
-  for (ParamId id : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
+  for (int i : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
+    const ParamId id = ParamFromIndex(i);
     // Angles in arcsec, the rest in file units.
     const double u = IsAngle(id) ? kRadToArcsec : 1.0;
     const char* unit = IsAngle(id) ? "\"" : "";
-    std::printf("| %s | %.2f | %.2f | %.3g%s |", ParamName(id), full.max_abs_z[id],
-                std::sqrt(full.sum_z2[id] / kSeeds), full_sigma[id] * u, unit);
+    std::printf("| %s | %.2f | %.2f | %.3g%s |", ParamName(id), full.max_abs_z[Index(id)],
+                std::sqrt(full.sum_z2[Index(id)] / kSeeds), full_sigma[Index(id)] * u, unit);
     if (Index(id) < kNumTriadLinear) {
-      const double rms_lin = std::sqrt(lin.sum_z2[id] / kSeeds);
-      const double rms_pred = std::sqrt(pred.sum_z2[id] / kSeeds);
+      const double rms_lin = std::sqrt(lin.sum_z2[Index(id)] / kSeeds);
+      const double rms_pred = std::sqrt(pred.sum_z2[Index(id)] / kSeeds);
       if (rms_pred > kAliasSigmas) {
         ++aliased;
         EXPECT_GT(rms_lin, kAliasSigmas) << ParamName(id);
       }
-      std::printf(" %.1f | %.1f | %.3g%s |\n", rms_lin, rms_pred, lin_sigma[id] * u, unit);
+      std::printf(" %.1f | %.1f | %.3g%s |\n", rms_lin, rms_pred, lin_sigma[Index(id)] * u, unit);
     } else {
       std::printf(" not in the model | | |\n");
     }
@@ -243,14 +246,15 @@ TEST(FullFit, AngleNoiseDominatesAndSigmaStaysRight) {
     ASSERT_TRUE(f.ok()) << f.status().message();
     for (ParamId id : f->estimated) {
       const double z = (f->calibration.Get(id) - truth.Get(id)) / f->Sigma(id);
-      sum_z2[id] += z * z;
+      sum_z2[Index(id)] += z * z;
     }
     sum_chi2 += f->fit.chi2;
     dof = f->fit.dof;
   }
   const auto [lo_b, hi_b] = SpreadBounds(kSeeds);
-  for (ParamId id : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
-    const double rms_z = std::sqrt(sum_z2[id] / kSeeds);
+  for (int i : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
+    const ParamId id = ParamFromIndex(i);
+    const double rms_z = std::sqrt(sum_z2[Index(id)] / kSeeds);
     EXPECT_GT(rms_z, lo_b) << ParamName(id);
     EXPECT_LT(rms_z, hi_b) << ParamName(id);
   }

@@ -106,7 +106,7 @@ TEST(ReversedAxis, KIsUnchangedAndTheBranchIsCanonical) {
     b.Set(id, old.Get(id) - kStep);
     CanonicalizeAxisSigns(&a);
     CanonicalizeAxisSigns(&b);
-    EXPECT_NEAR((a.Get(id) - b.Get(id)) / (2 * kStep), d[id], 1e-6) << ParamName(id);
+    EXPECT_NEAR((a.Get(id) - b.Get(id)) / (2 * kStep), d[Index(id)], 1e-6) << ParamName(id);
   }
   // Already canonical: untouched, all ones.
   Calibration same = truth;

@@ -112,12 +112,12 @@ TEST(LinearFit, NoisyRecoveryWithin4SigmaAndChi2OfTheSpread) {
     ASSERT_EQ(r->fit.sigma_source, "scatter");
     Eigen::VectorXd delta(kNumTriadLinear);
     for (ParamId id : TriadLinearParams()) {
-      delta[id] = r->calibration.Get(id) - truth.Get(id);
+      delta[Index(id)] = r->calibration.Get(id) - truth.Get(id);
       const double reported = r->Sigma(id);
       const double expected = EightSigma(id, mean_sigma, truth);
       EXPECT_NEAR(reported / expected, 1.0, kSigmaRel) << ParamName(id) << " seed " << seed;
-      EXPECT_LT(std::abs(delta[id]), 4.0 * reported) << ParamName(id) << " seed " << seed;
-      chi2_param[id] += std::pow(delta[id] / expected, 2);
+      EXPECT_LT(std::abs(delta[Index(id)]), 4.0 * reported) << ParamName(id) << " seed " << seed;
+      chi2_param[Index(id)] += std::pow(delta[Index(id)] / expected, 2);
     }
     chi2_mahalanobis += delta.dot(r->cov_estimated.ldlt().solve(delta));
     chi2_fit += r->fit.chi2;
@@ -126,7 +126,7 @@ TEST(LinearFit, NoisyRecoveryWithin4SigmaAndChi2OfTheSpread) {
   // Per parameter: the errors over independent seeds, in the exact sigma of
   // the design, are chi-square with kSeeds dof.
   for (ParamId id : TriadLinearParams()) {
-    ExpectChi2Acceptable(chi2_param[id], kSeeds, ParamName(id));
+    ExpectChi2Acceptable(chi2_param[Index(id)], kSeeds, ParamName(id));
   }
   // Jointly, in the reported covariance: chi-square with 12 kSeeds dof.
   ExpectChi2Acceptable(chi2_mahalanobis, 12.0 * kSeeds, "Mahalanobis, all parameters");
@@ -171,7 +171,7 @@ TEST(LinearFit, OneRowPerPositionUsesTheResidualVariance) {
                                          : o.sigma / 2.0 / truth.scale[IndexInBlock(id) / 2];
       const double delta = r->calibration.Get(id) - truth.Get(id);
       EXPECT_LT(std::abs(delta), 4.0 * sigma_true) << ParamName(id) << " seed " << seed;
-      chi2_param[id] += std::pow(delta / sigma_true, 2);
+      chi2_param[Index(id)] += std::pow(delta / sigma_true, 2);
     }
   }
   for (int i = 0; i < 3; ++i) {
@@ -179,7 +179,7 @@ TEST(LinearFit, OneRowPerPositionUsesTheResidualVariance) {
                          std::string("residual variance of axis ") + "xyz"[i]);
   }
   for (ParamId id : TriadLinearParams()) {
-    ExpectChi2Acceptable(chi2_param[id], kSeeds, ParamName(id));
+    ExpectChi2Acceptable(chi2_param[Index(id)], kSeeds, ParamName(id));
   }
 }
 

@@ -109,7 +109,7 @@ TEST(Jacobian, MatchesCentralDifferences) {
     a.Set(id, c.Get(id) + h);
     b.Set(id, c.Get(id) - h);
     const Eigen::Vector3d num = (PredictOutput(a, t, r) - PredictOutput(b, t, r)) / (2 * h);
-    EXPECT_LT((num - j.params.col(id)).norm(), 1e-8) << ParamName(id);
+    EXPECT_LT((num - j.params.col(Index(id))).norm(), 1e-8) << ParamName(id);
   }
   const double hd = h / kDegToRad;
   const Eigen::Vector3d dt = (PredictOutput(c, t + hd, r) - PredictOutput(c, t - hd, r)) / (2 * h);

@@ -46,7 +46,7 @@ ThermalTruth Truth() {
   const double per_c[15] = {4e-6, -3e-6, 5e-6, 1.5e-5, -1.0e-5, 2.0e-5, 0.1 * as, -0.15 * as,
                             0.08 * as, 0.12 * as, -0.1 * as, 0.05 * as};
   for (ThermalTerm& term : t.thermal.terms) {
-    const double linear = per_c[term.param_id];
+    const double linear = per_c[Index(term.param_id)];
     term.value = term.power == 1 ? linear : -linear * 5e-3;  // curvature ~ 0.5%/degC of slope
   }
   return t;
