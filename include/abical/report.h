@@ -18,6 +18,7 @@
 
 #include "abical/config.h"
 #include "abical/result.h"
+#include "abical/split_check.h"
 #include "abical/status.h"
 
 namespace abical {
@@ -28,6 +29,7 @@ struct ReportOptions {
   std::string result_source;       // the result file's name (for the page)
   bool plots = true;               // false: no plots (the page says so)
   std::string title = "abical calibration report";
+  const SplitCheck* split_check = nullptr;  // a split check of the same log: its own section
 };
 
 struct QaCheck {

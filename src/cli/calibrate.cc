@@ -1,5 +1,6 @@
 // abical calibrate CONFIG DATA [-o RESULT] [flags]
 #include <iostream>
+#include <optional>
 
 #include "abical/calibrate.h"
 #include "abical/config.h"
@@ -7,6 +8,7 @@
 #include "abical/io_util.h"
 #include "abical/report.h"
 #include "abical/result.h"
+#include "abical/split_check.h"
 #include "abical/static_detect.h"
 #include "abical/summary.h"
 #include "cli.h"
@@ -18,7 +20,7 @@ const char kUsage[] =
     "abical calibrate CONFIG.yaml DATA.csv [-o RESULT.yaml] [--model full|linear] "
     "[--turntable LIST] [--nonlinearity] [--thermal bias:2,scale:2,mis:1] [--loss none|huber|cauchy] [--loss-scale S] "
     "[--angle-sigma-arcsec A] [--sigma-floor S] [--hold-unobservable] [--scheme eight|twelve|FILE] [--min-dwell S] [--settle S] [--report FILE.html] "
-    "[--orientation known|unknown] [--gravity G] [--gravity-unit g|m/s2] [--format auto|csv|imu_tk]";
+    "[--orientation known|unknown] [--gravity G] [--gravity-unit g|m/s2] [--format auto|csv|imu_tk] [--split-check]";
 
 const std::vector<FlagSpec> kFlags = {
     {"-o", true, "write the result YAML here (atomically; never over an input)"},
@@ -52,6 +54,10 @@ const std::vector<FlagSpec> kFlags = {
     {"--gravity-unit", true, "g or m/s2: overrides gravity.unit"},
     {"--format", true, "--orientation unknown: the log's format, auto (default), csv or imu_tk (t x y z text): "
      "overrides ingest.format"},
+    {"--split-check", false,
+     "also calibrate two halves of the log (by time, and alternating positions) and check that "
+     "they agree (abical check-split): a split_check section in the result and the report; "
+     "exit 1 when they do not"},
     {"--report", true,
      "also write the HTML report (abical report), QA limits from the config's qa section"},
 };
@@ -144,8 +150,17 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (!result.ok()) return Fail("calibrate", result.status());
   for (const auto& w : result->warnings) std::cerr << "warning: " << w << "\n";
   std::cout << FormatSummary(*result);
+  std::optional<SplitCheck> split;
+  if (flags->Has("--split-check")) {
+    auto check = CheckSplit(*obs, c);
+    if (!check.ok()) return Fail("calibrate", check.status());
+    split = std::move(*check);
+    std::cout << FormatSplitCheck(*split);
+  }
   if (!out_path.empty()) {
-    Status s = WriteFileAtomic(out_path, ResultFileText(*result, *obs), inputs);
+    const std::string text =
+        ResultFileText(*result, *obs) + (split ? SplitCheckToYaml(*split) : std::string());
+    Status s = WriteFileAtomic(out_path, text, inputs);
     if (!s.ok()) return Fail("calibrate", s);
     std::cout << "result written to " << out_path << "\n";
   }
@@ -154,6 +169,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
     ro.limits = c.qa;
     ro.limits_source = config_path;
     ro.result_source = out_path.empty() ? data_path : out_path;
+    ro.split_check = split ? &*split : nullptr;
     const Report rep = RenderReport(*result, ro);
     for (const auto& n : rep.notes) std::cerr << "note: " << n << "\n";
     std::vector<std::string> report_inputs = inputs;
@@ -165,6 +181,8 @@ int RunCalibrate(const std::vector<std::string>& args) {
     // One rule with `abical report`: exit 1 when a QA limit fails.
     if (!rep.QaPassed()) return 1;
   }
+  // A split check that does not pass is a failed check, like a QA limit.
+  if (split && !split->Passed()) return 1;
   return 0;
 }
 

@@ -5,6 +5,7 @@
 #include "abical/io_util.h"
 #include "abical/report.h"
 #include "abical/result.h"
+#include "abical/split_check.h"
 #include "cli.h"
 
 namespace abical::cli {
@@ -62,6 +63,12 @@ int RunReport(const std::vector<std::string>& args) {
   if (Status s = CheckOutputs({out_path}, {"-o"}, inputs); !s.ok()) return Fail("report", s);
   auto result = LoadResultFile(result_path);
   if (!result.ok()) return Fail("report", result.status());
+  // A result of `abical calibrate --split-check` carries its split check.
+  auto text = ReadWholeFile(result_path);
+  if (!text.ok()) return Fail("report", text.status());
+  auto split = ParseSplitCheckYaml(*text, result_path);
+  if (!split.ok()) return Fail("report", split.status());
+  if (*split) o.split_check = &**split;
   const Report rep = RenderReport(*result, o);
   for (const auto& n : rep.notes) std::cerr << "note: " << n << "\n";
   Status s = WriteFileAtomic(out_path, rep.html, inputs);

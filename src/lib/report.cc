@@ -104,6 +104,39 @@ svg::CategoryPlot ResidualPlot(const CalibrationResult& r, bool normalized, doub
   return p;
 }
 
+// The split check's section (split_check.h): one row per split, the verdict.
+std::string SplitCheckHtml(const SplitCheck& c) {
+  const std::string v = c.Verdict();
+  std::string h = "<h2>Split check</h2>\n<div><span class=\"banner " +
+                  std::string(v == "consistent" ? "pass" : "fail") + "\">split check: " +
+                  (v == "consistent" ? "the two halves agree" : v == "inconsistent"
+                       ? "INCONSISTENT: the halves disagree beyond their sigma"
+                       : "UNDETERMINED: a split could not be made") +
+                  "</span></div>\n<table><tr><th class=\"l\">split</th><th class=\"l\">halves</th>"
+                  "<th>positions</th><th>joint &chi;&sup2;</th><th>parameters</th><th>p</th>"
+                  "<th>max |z|</th><th class=\"l\">worst</th><th class=\"l\">verdict</th></tr>\n";
+  for (const SplitHalves& s : c.splits) {
+    h += "<tr><td class=\"l\">" + Esc(s.kind) + "</td><td class=\"l\">" + Esc(s.description) +
+         "</td><td>" + std::to_string(s.positions_a) + " / " + std::to_string(s.positions_b) +
+         "</td>";
+    if (!s.made) {
+      h += "<td colspan=\"5\" class=\"l\">not made: " + Esc(s.problem) +
+           "</td><td class=\"l fail\">not made</td></tr>\n";
+      continue;
+    }
+    h += "<td>" + Num("%.4g", s.drift.chi2) + "</td><td>" + std::to_string(s.drift.chi2_dof) +
+         "</td><td>" + Num("%.3g", s.drift.chi2_p_value) + "</td><td>" +
+         Num("%.2f", s.max_abs_z) + "</td><td class=\"l\">" +
+         (s.worst_id >= 0 ? ParamName(s.worst_id) : "&ndash;") + "</td><td class=\"l " +
+         (s.consistent ? "pass\">consistent" : "fail\">INCONSISTENT") + "</td></tr>\n";
+  }
+  h += "</table>\n<div class=\"small\">Each half calibrated alone and compared as by "
+       "<code>abical compare</code>; a split agrees when joint p &ge; " +
+       Esc(FormatDouble(c.options.min_p_value)) + " and every |z| &le; " +
+       Esc(FormatDouble(c.options.max_abs_z)) + ".</div>\n";
+  return h;
+}
+
 }  // namespace
 
 bool Report::QaPassed() const {
@@ -300,6 +333,8 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
     row("solver message", Esc(r.solver.message));
   }
   h += "</table>\n";
+
+  if (options.split_check != nullptr) h += SplitCheckHtml(*options.split_check);
 
   h += "<h2>Warnings</h2>\n";
   if (r.warnings.empty()) {
