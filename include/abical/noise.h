@@ -16,6 +16,13 @@
 
 namespace abical {
 
+// A position with fewer samples is weighted by the per-sample scatter pooled
+// over every position (its dof inflating it as (n-1)/(n-3) inflates an own
+// scatter), not by its own: 1/s^2 of n <= 3 samples has no finite mean, and
+// at n = 10 the own-scatter weights gave NEES 18.7 for 15 (issue 14). The
+// pooled scatter assumes the same noise at every such position.
+constexpr long kMinSamplesForOwnScatter = 30;
+
 struct ObservationNoise {
   std::vector<Eigen::Matrix3d> cov;  // per position, output units^2
   Eigen::Vector3d sample_sigma = Eigen::Vector3d::Zero();  // pooled per-sample sigma per axis

@@ -2,11 +2,29 @@
 
 #include "abical/fit.h"
 #include "abical/gravity_fit.h"
+#include "abical/io_util.h"
 #include "abical/linear_fit.h"
 #include "abical/static_detect.h"
 #include "abical/thermal.h"
 
 namespace abical {
+namespace {
+
+// No residual degree of freedom: the fit passes through the data, and
+// neither chi2 nor the outlier test nor a residual sigma exists. Refused
+// with the count (issue 14).
+Expected<CalibrationResult> RefuseNoDof(Expected<CalibrationResult> r, const std::string& source,
+                                        const std::string& item) {
+  if (!r.ok() || r->fit.dof > 0) return r;
+  const int params = static_cast<int>(r->estimated.size());
+  return InvalidInput(source + ": " + std::to_string(r->fit.positions) + " " + item + "s give " +
+                      std::to_string(r->fit.dof + params) + " readings for " +
+                      std::to_string(params) + " parameters: " + std::to_string(r->fit.dof) +
+                      " residual degrees of freedom; at least 1 is needed to check the fit: "
+                      "add " + item + "s or estimate fewer parameters");
+}
+
+}  // namespace
 
 Expected<CalibrationResult> Calibrate(const Observations& obs, const Config& c) {
   if (Status s = c.Validate(); !s.ok()) return s;
@@ -16,20 +34,35 @@ Expected<CalibrationResult> Calibrate(const Observations& obs, const Config& c) 
                         ": a tumble log (model gravity_norm) estimates no k2, no turntable "
                         "errors and no thermal model");
   }
-  return FitGravityNorm(obs.data, GravityFitOptionsFromConfig(c));
+  return RefuseNoDof(FitGravityNorm(obs.data, GravityFitOptionsFromConfig(c)), obs.data.source,
+                     "still interval");
 }
 
 // No Validate() here, as before Calibrate existed: montecarlo calls it per
 // trial with a config validated once.
 Expected<CalibrationResult> FitWithConfig(const Dataset& data, const Config& c) {
-  if (c.thermal.orders.Any()) return FitThermal(data, ThermalFitOptionsFromConfig(c));
+  if (c.thermal.orders.Any()) {
+    return RefuseNoDof(FitThermal(data, ThermalFitOptionsFromConfig(c)), data.source, "position");
+  }
   if (c.model.type == "linear") {
     LinearFitOptions o;
     o.noise = c.noise;
     o.outlier_threshold = c.robust.outlier_threshold;
     o.output_unit = c.sensor.output_unit;
     o.nominal_scale = c.sensor.nominal_scale;
-    return FitLinear(data, o);
+    auto r = RefuseNoDof(FitLinear(data, o), data.source, "position");
+    // The linear fit weights each axis alone: the angle noise's correlation
+    // across axes is left out (issue 14, measured by Monte Carlo).
+    if (r.ok() && c.noise.angle_sigma_arcsec > 0.0) {
+      r->warnings.push_back(
+          "model linear with noise.angle_sigma_arcsec " + FormatDouble(c.noise.angle_sigma_arcsec) +
+          ": the linear fit weights each axis alone and leaves out the correlation the angle "
+          "noise puts across the axes; its sigma are consistent with its own scatter but above "
+          "the Cramer-Rao bound (measured on the eight scheme at 5 arcsec: 11-14x on the "
+          "biases, 1.2-2.2x on the others), which the full model reaches: use model.type full "
+          "(--model full)");
+    }
+    return r;
   }
   FullFitOptions o;
   o.noise = c.noise;
@@ -40,7 +73,7 @@ Expected<CalibrationResult> FitWithConfig(const Dataset& data, const Config& c) 
   o.robust = c.robust;
   o.output_unit = c.sensor.output_unit;
   o.nominal_scale = c.sensor.nominal_scale;
-  return FitFull(data, o);
+  return RefuseNoDof(FitFull(data, o), data.source, "position");
 }
 
 

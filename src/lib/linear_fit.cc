@@ -283,19 +283,12 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
     std::string w = ConditioningWarning(AnalyzeRank(j, out.estimated), out);
     if (!w.empty()) out.warnings.push_back(w);
   }
-  if (!from_residuals && out.fit.dof > 0 && out.fit.p_value < 1e-3) {
-    out.warnings.push_back("chi2 = " + FormatDouble(chi2) + " for " +
-                           std::to_string(out.fit.dof) + " dof (p = " +
-                           FormatDouble(out.fit.p_value) +
-                           "): the residuals exceed the sample scatter; the model or the "
-                           "noise model does not fit the data (turntable errors? angle noise?)");
-  }
-  for (const auto& r : out.residuals) {
-    if (r.outlier) {
-      out.warnings.push_back("position '" + r.label + "' is an outlier: studentised residual " +
-                             FormatDouble(r.norm) + " sigma");
-    }
-  }
+  // The diagnostics of every fit (chi2 on both tails, few dof, sigma from
+  // the residuals, small samples, outliers).
+  FinishFitDiagnostics("position",
+                       "the model or the noise model does not fit the data (turntable errors? "
+                       "angle noise?)",
+                       &out);
   return out;
 }
 

@@ -18,6 +18,40 @@ Eigen::Matrix3d AngleCovariance(const Calibration& at, double tilt_deg, double r
   return sa * sa * g * g.transpose();
 }
 
+// The per-sample variance per axis pooled over the positions with two
+// samples or more, and its degrees of freedom.
+struct Pooled {
+  Eigen::Vector3d var = Eigen::Vector3d::Zero();
+  double dof = 0.0;
+};
+
+Pooled PoolScatter(const Dataset& data) {
+  Pooled out;
+  for (const PositionData& p : data.positions) {
+    if (p.count < 2) continue;
+    out.var += p.stddev.cwiseProduct(p.stddev) * static_cast<double>(p.count - 1);
+    out.dof += static_cast<double>(p.count - 1);
+  }
+  if (out.dof > 0.0) out.var /= out.dof;
+  return out;
+}
+
+// The per-sample variance of axis i that weights position p: its own
+// scatter s (already floored) inflated by (n-1)/(n-3) when n is large enough;
+// else the pooled variance, inflated by dof/(dof-2) (the same rule with the
+// pooled dof). A floor that decides is used as it is.
+double SmallSampleRule(const PositionData& p, int i, double s, const Pooled& pooled,
+                       double floor) {
+  const double n = static_cast<double>(p.count);
+  if (p.count >= kMinSamplesForOwnScatter || pooled.dof <= 2.0) {
+    const double unbias = p.count > 3 ? (n - 1.0) / (n - 3.0) : 1.0;
+    return s * s * (s > p.stddev[i] ? 1.0 : unbias);
+  }
+  const double sp = std::sqrt(pooled.var[i]);
+  if (floor > sp) return floor * floor;
+  return pooled.var[i] * pooled.dof / (pooled.dof - 2.0);
+}
+
 }  // namespace
 
 Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Calibration& at,
@@ -26,6 +60,7 @@ Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Ca
   out.from_residuals = data.SingleSamplePositions();
   Eigen::Vector3d pooled_ss = Eigen::Vector3d::Zero();
   long pooled_dof = 0;
+  const Pooled pooled = PoolScatter(data);
   for (const PositionData& p : data.positions) {
     Eigen::Vector3d var;
     if (out.from_residuals) {
@@ -50,9 +85,10 @@ Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Ca
         // s^2 is itself estimated from n samples: E[1/s^2] = (n-1)/((n-3) sigma^2),
         // so weights 1/s^2 would overstate the information by that factor
         // (measured by Monte Carlo: NEES +4.6% at n = 100). Inflate to undo it.
+        // Below kMinSamplesForOwnScatter the own scatter is too uncertain (no
+        // finite E[1/s^2] at n <= 3): the pooled scatter, with its own dof.
         const double n = static_cast<double>(p.count);
-        const double unbias = p.count > 3 ? (n - 1.0) / (n - 3.0) : 1.0;
-        var[i] = s * s / n * (s > p.stddev[i] ? 1.0 : unbias);
+        var[i] = SmallSampleRule(p, i, s, pooled, noise.sigma_floor) / n;
       }
       if (p.count > 1) {
         pooled_ss += p.stddev.cwiseProduct(p.stddev) * static_cast<double>(p.count - 1);
