@@ -233,9 +233,9 @@ TEST(SmallSamples, ThreeSamplesPerPositionGiveTheNeesOfTwelve) { ExpectNeesOfTwe
 TEST(SmallSamples, TenSamplesPerPositionGiveTheNeesOfTwelve) { ExpectNeesOfTwelve(10); }
 
 TEST(SmallSamples, ThirtySamplesUseTheirOwnScatterWithoutAWarning) {
-  auto r = FitWithConfig(
-      SimulateDataset(test::QuartzFlexTruth(), RandomScheme(32, 5), Sim(kMinSamplesForOwnScatter, 1)),
-      Config());
+  const SimulationOptions so = Sim(kMinSamplesForOwnScatter, 1);
+  auto r = FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), RandomScheme(32, 5), so),
+                         Config());
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(WarningWith(*r, "fewer than"), "");
 }

@@ -350,5 +350,48 @@ TEST(SplitCheckPeerLogs, CkExplorerLogGivesAVerdict) {
   PrintVerdict("ck-explorer acc_log.csv at 10 Hz", *check);
 }
 
+// imucal's six holds (each axis up and down), as a continuous log of the
+// README's commanded pairs at 102.4 Hz, rows before its gyroscope rotations:
+// halves of 3 positions cannot be calibrated, whatever the sigma.
+TEST(SplitCheckPeerLogs, ImucalSixHoldsCannotBeSplit) {
+  const std::string path = test::SharedDir() + "/peers/imucal/example_ferraris_session.csv";
+  if (!test::FileExists(path)) GTEST_SKIP() << path << " is absent";
+  test::TempDir dir;
+  {
+    std::ifstream in(path);
+    std::ofstream out(dir.File("imucal.csv"));
+    std::string line;
+    std::getline(in, line);  // n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z
+    out << "time_s,vx,vy,vz\n";
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+      ASSERT_EQ(f.size(), 7u) << line;
+      const long n = std::stol(f[0]);
+      if (n >= 6300) break;  // z_a ends at 5983 (the session list); rotations follow
+      out << n / 102.4 << "," << f[4] << "," << f[5] << "," << f[6] << "\n";
+    }
+  }
+  test::WriteText(dir.File("six.yaml"), "positions:\n  - [0, 90]\n  - [0, 270]\n  - [0, 0]\n"
+                                        "  - [0, 180]\n  - [270, 0]\n  - [90, 0]\n");
+  auto c = ParseConfigYaml("plan:\n  scheme: " + dir.File("six.yaml") +
+                               "\nsensor:\n  nominal_scale: 9.81\n  output_unit: m/s2\n",
+                           "imucal.yaml");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  auto obs = LoadObservations(dir.File("imucal.csv"), c->ingest);
+  ASSERT_TRUE(obs.ok()) << obs.status().message();
+  ASSERT_EQ(obs->data.positions.size(), 6u);
+  auto check = CheckSplit(*obs, *c);
+  ASSERT_TRUE(check.ok()) << check.status().message();
+  for (const SplitHalves& s : check->splits) {
+    EXPECT_FALSE(s.made) << s.kind;
+    EXPECT_NE(s.problem.find("needs at least 4 distinct positions"), std::string::npos)
+        << s.problem;
+  }
+  EXPECT_EQ(check->Verdict(), "undetermined");
+  PrintVerdict("imucal example_ferraris_session.csv", *check);
+}
+
 }  // namespace
 }  // namespace abical
