@@ -2,6 +2,7 @@
 
 #include "abical/fit.h"
 #include "abical/gravity_fit.h"
+#include "abical/io_util.h"
 #include "abical/linear_fit.h"
 #include "abical/result_io.h"
 #include "abical/static_detect.h"
@@ -51,6 +52,20 @@ GravityFitOptions GravityFitOptionsFromConfig(const Config& c) {
   return o;
 }
 
+// No residual degree of freedom: the fit passes through the data, and
+// neither chi2 nor the outlier test nor a residual sigma exists. Refused
+// with the count (issue 14).
+Expected<CalibrationResult> RefuseNoDof(Expected<CalibrationResult> r, const std::string& source,
+                                        const std::string& item) {
+  if (!r.ok() || r->fit.dof > 0) return r;
+  const int params = static_cast<int>(r->estimated.size());
+  return InvalidInput(source + ": " + std::to_string(r->fit.positions) + " " + item + "s give " +
+                      std::to_string(r->fit.dof + params) + " readings for " +
+                      std::to_string(params) + " parameters: " + std::to_string(r->fit.dof) +
+                      " residual degrees of freedom; at least 1 is needed to check the fit: "
+                      "add " + item + "s or estimate fewer parameters");
+}
+
 }  // namespace
 
 Expected<CalibrationResult> Calibrate(const Observations& obs, const Config& c) {
@@ -61,15 +76,32 @@ Expected<CalibrationResult> Calibrate(const Observations& obs, const Config& c) 
                         ": a tumble log (model gravity_norm) estimates no k2, no turntable "
                         "errors and no thermal model");
   }
-  return FitGravityNorm(obs.data, GravityFitOptionsFromConfig(c));
+  return RefuseNoDof(FitGravityNorm(obs.data, GravityFitOptionsFromConfig(c)), obs.data.source,
+                     "still interval");
 }
 
 // No Validate() here, as before Calibrate existed: montecarlo calls it per
 // trial with a config validated once.
 Expected<CalibrationResult> FitWithConfig(const Dataset& data, const Config& c) {
-  if (c.thermal.orders.Any()) return FitThermal(data, ThermalFitOptionsFromConfig(c));
-  if (c.model.type == "linear") return FitLinear(data, LinearFitOptionsFromConfig(c));
-  return FitFull(data, FullFitOptionsFromConfig(c));
+  if (c.thermal.orders.Any()) {
+    return RefuseNoDof(FitThermal(data, ThermalFitOptionsFromConfig(c)), data.source, "position");
+  }
+  if (c.model.type == "linear") {
+    auto r = RefuseNoDof(FitLinear(data, LinearFitOptionsFromConfig(c)), data.source, "position");
+    // The linear fit weights each axis alone: the angle noise's correlation
+    // across axes is left out (issue 14, measured by Monte Carlo).
+    if (r.ok() && c.noise.angle_sigma_arcsec > 0.0) {
+      r->warnings.push_back(
+          "model linear with noise.angle_sigma_arcsec " + FormatDouble(c.noise.angle_sigma_arcsec) +
+          ": the linear fit weights each axis alone and leaves out the correlation the angle "
+          "noise puts across the axes; its sigma are consistent with its own scatter but above "
+          "the Cramer-Rao bound (measured on the eight scheme at 5 arcsec: 11-14x on the "
+          "biases, 1.2-2.2x on the others), which the full model reaches: use model.type full "
+          "(--model full)");
+    }
+    return r;
+  }
+  return RefuseNoDof(FitFull(data, FullFitOptionsFromConfig(c)), data.source, "position");
 }
 
 std::string ResultFileText(const CalibrationResult& result, const Observations& obs) {
