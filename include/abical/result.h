@@ -3,6 +3,7 @@
 #ifndef ABICAL_RESULT_H_
 #define ABICAL_RESULT_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,7 +37,12 @@ struct FitInfo {
 
 struct PositionResidual {
   std::string label;
-  double tilt_deg = 0.0, rotary_deg = 0.0;
+  double tilt_deg = 0.0, rotary_deg = 0.0;  // commanded; 0 (not written) for gravity_norm
+  // gravity_norm only (no commanded angles): the fitted direction of the
+  // specific force in the body frame, the fitted calibration applied to the
+  // interval mean, normalised (CorrectReading(mean) / |.|). Written as
+  // `gravity_direction: [x, y, z]` instead of tilt_deg / rotary_deg.
+  std::optional<Eigen::Vector3d> gravity_direction;
   long count = 0;
   Eigen::Vector3d residual = Eigen::Vector3d::Zero();    // observed - model, output units
   Eigen::Vector3d normalized = Eigen::Vector3d::Zero();  // per axis, studentised, in sigma

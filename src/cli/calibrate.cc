@@ -1,4 +1,5 @@
 // abical calibrate CONFIG DATA [-o RESULT] [flags]
+#include <cstdio>
 #include <iostream>
 
 #include "abical/calibrate.h"
@@ -13,6 +14,22 @@
 
 namespace abical::cli {
 namespace {
+
+std::string Fixed2(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.2f", v);
+  return b;
+}
+
+// A tumble log's still interval: no commanded position, so no "deg from the
+// ideal gravity direction" (that would compare it with itself); its fitted
+// gravity direction is in the summary once the fit is done.
+std::string DescribeStillInterval(const StaticInterval& iv, size_t k) {
+  return "still interval " + std::to_string(k + 1) + ": static " + Fixed2(iv.detected_start_s) +
+         "-" + Fixed2(iv.detected_end_s) + " s, used " + Fixed2(iv.used_start_s) + "-" +
+         Fixed2(iv.used_end_s) + " s (lines " + std::to_string(iv.first_line) + "-" +
+         std::to_string(iv.last_line) + ", " + std::to_string(iv.count) + " samples)";
+}
 
 const char kUsage[] =
     "abical calibrate CONFIG.yaml DATA.csv [-o RESULT.yaml] [--model full|linear] "
@@ -137,8 +154,11 @@ int RunCalibrate(const std::vector<std::string>& args) {
   auto obs = LoadObservations(data_path, c.ingest);
   if (!obs.ok()) return Fail("calibrate", obs.status());
   for (const auto& note : obs->data.notes) std::cerr << "note: " << note << "\n";
-  for (const auto& iv : obs->intervals) {
-    std::cerr << "static: " << DescribeInterval(iv, obs->scheme) << "\n";
+  for (size_t k = 0; k < obs->intervals.size(); ++k) {
+    std::cerr << "static: "
+              << (obs->OrientationKnown() ? DescribeInterval(obs->intervals[k], obs->scheme)
+                                          : DescribeStillInterval(obs->intervals[k], k))
+              << "\n";
   }
   const Expected<CalibrationResult> result = Calibrate(*obs, c);
   if (!result.ok()) return Fail("calibrate", result.status());

@@ -7,7 +7,7 @@
 
 #include "abical/io_util.h"
 #include "abical/stats.h"
-#include "abical/summary.h"
+#include "abical/units.h"
 
 namespace abical {
 
@@ -82,27 +82,19 @@ std::string FormatDrift(const DriftReport& d, const CalibrationResult& r) {
                 "old", "new", "change", "sigma", "z", "change for people", "flags");
   o += line;
   for (const auto& p : d.params) {
-    // The change in people's units, at the new calibration's scale.
-    CalibrationResult tmp;
-    tmp.calibration = r.calibration;
-    tmp.nominal_scale = r.nominal_scale;
-    // A scale's change against the nominal with the axis' own sign (a
-    // reversed axis has a negative scale): its relative change in ppm.
-    const double nominal =
-        BlockOf(p.id) == Block::kScale
-            ? std::copysign(std::abs(r.nominal_scale), r.calibration.Get(p.id))
-            : 0.0;
-    tmp.calibration.Set(p.id, p.change + nominal);
-    const PeopleValue pv = ToPeopleUnits(tmp, p.id);
+    // The change in people's units at the new calibration's scale of the
+    // axis (a scale's change against the nominal with the axis' own sign: a
+    // reversed axis has a negative scale).
+    const PeopleValue pv = PeopleChangeOf(p.id, p.change, p.sigma,
+                                          AxisScaleOf(p.id, r.calibration), r.nominal_scale);
     std::string flags;
     if (p.significant) flags += " >" + FormatDouble(d.z_threshold) + "sigma";
     if (p.beyond_limit) flags += " >limit(" + FormatDouble(p.limit) + ")";
     if (!p.in_old) flags += " (held in old)";
     if (!p.in_new) flags += " (held in new)";
-    char people[64];
-    std::snprintf(people, sizeof(people), "%+.3f %s", pv.value, pv.unit);
+    const std::string people = FormatPeopleNumber(pv.value) + " " + pv.unit;
     std::snprintf(line, sizeof(line), "%-16s %14.8g %14.8g %11.3g %11.3g %8.2f  %-20s%s\n",
-                  ParamName(p.id), p.old_value, p.new_value, p.change, p.sigma, p.z, people,
+                  ParamName(p.id), p.old_value, p.new_value, p.change, p.sigma, p.z, people.c_str(),
                   flags.c_str());
     o += line;
   }

@@ -14,6 +14,7 @@
 #include "abical/model.h"
 #include "abical/noise.h"
 #include "abical/observability.h"
+#include "abical/units.h"
 #include "golden_section.h"
 
 namespace abical {
@@ -185,22 +186,12 @@ Status DesignModel::Validate() const {
   return Status::Ok();
 }
 
+// units.h at the design's linearisation point: every axis at the nominal scale.
 double PeopleFactor(int id, double nominal_scale) {
-  return IsAngle(id) ? kRadToArcsec : 1e6 / nominal_scale;
+  return PeopleFactorOf(id, nominal_scale, nominal_scale);
 }
 
-const char* PeopleUnit(int id) {
-  switch (BlockOf(id)) {
-    case Block::kBias:
-      return "ug";
-    case Block::kScale:
-      return "ppm";
-    case Block::kK2:
-      return "ug/g^2";
-    default:
-      return "arcsec";
-  }
-}
+const char* PeopleUnit(int id) { return PeopleUnitOf(id); }
 
 Eigen::MatrixXd DesignInformation(const std::vector<Position>& positions,
                                   const DesignModel& model) {
@@ -308,13 +299,14 @@ Expected<DesignAnalysis> AnalyzeDesign(const std::vector<Position>& positions,
     for (size_t u = 0; u < unmodelled.size(); ++u) {
       AliasColumn col;
       col.error_id = unmodelled[u];
-      col.unit_file = IsAngle(col.error_id) ? kArcsecToRad : 1e-6 * model.nominal_scale;
+      // 1 arcsec or 1 ug/g^2 in file units.
+      col.unit_file = 1.0 / PeopleFactor(col.error_id, model.nominal_scale);
       const Eigen::VectorXd alias = qr.solve(ju.white.col(u)) * col.unit_file;
       for (int c = 0; c < p; ++c) {
         col.bias_people.push_back(Chop(alias[c] * PeopleFactor(a.free[c], model.nominal_scale)));
       }
       const Eigen::VectorXd r = ju.raw.col(u) * col.unit_file - j.raw * alias;
-      const double to_ug = 1e6 / model.nominal_scale;
+      const double to_ug = PeopleFactor(pid::kBiasX, model.nominal_scale);  // a reading as ug
       col.residual_rms_people = Chop(std::sqrt(r.squaredNorm() / r.size()) * to_ug);
       col.residual_max_people = Chop(r.cwiseAbs().maxCoeff() * to_ug);
       col.residual_chi = Chop((ju.white.col(u) * col.unit_file - j.white * alias).norm());

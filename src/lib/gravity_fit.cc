@@ -17,6 +17,7 @@
 #include "abical/noise.h"
 #include "abical/observability.h"
 #include "abical/stats.h"
+#include "abical/units.h"
 #include "estimation/problem.h"
 
 namespace abical {
@@ -310,8 +311,12 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   out.cov_predicted = info->predicted;
 
   out.model = "gravity_norm";
-  out.output_unit = options.output_unit;
-  out.nominal_scale = options.nominal_scale;
+  // The readings' units as units.h resolves them: with gravity.unit m/s2 and
+  // the sensor's units left at their defaults, the readings are in m/s2.
+  const ReadingUnits units =
+      ResolveReadingUnits(options.output_unit, options.nominal_scale, options.gravity.unit);
+  out.output_unit = units.output_unit;
+  out.nominal_scale = units.nominal_scale;
   out.calibration = cal;
   out.estimated = free;
   out.held = GravityNormHeld();
@@ -334,6 +339,7 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
     pr.label = d.label;
     pr.count = d.count;
     pr.residual = d.mean - model;
+    pr.gravity_direction = f.normalized();
     for (int i = 0; i < 3; ++i) {
       const double s = std::sqrt(noise->cov[k](i, i));
       pr.normalized[i] = s > 0.0 && !from_residuals ? pr.residual[i] / s : 0.0;

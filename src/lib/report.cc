@@ -7,6 +7,7 @@
 #include "abical/covariance.h"
 #include "abical/io_util.h"
 #include "abical/summary.h"
+#include "abical/units.h"
 #include "svg_plot.h"
 
 namespace abical {
@@ -21,24 +22,6 @@ std::string Num(const char* fmt, double v) {
   char b[64];
   std::snprintf(b, sizeof(b), fmt, v);
   return b;
-}
-
-// Value of `id` in people's units if it were `v` (the conversion of summary.h).
-PeopleValue PeopleAt(const CalibrationResult& r, int id, double v) {
-  CalibrationResult tmp;
-  tmp.calibration = r.calibration;
-  tmp.nominal_scale = r.nominal_scale;
-  tmp.calibration.Set(id, v);
-  return ToPeopleUnits(tmp, id);
-}
-
-std::string FileUnit(const CalibrationResult& r, int id) {
-  switch (BlockOf(id)) {
-    case Block::kBias: return r.output_unit;
-    case Block::kScale: return r.output_unit + "/g";
-    case Block::kK2: return r.output_unit + "/g^2";
-    default: return "rad";
-  }
 }
 
 bool HasMin(const QaLimit& l) { return l.min > -1e299; }
@@ -104,17 +87,9 @@ svg::CategoryPlot ResidualPlot(const CalibrationResult& r, bool normalized, doub
   return p;
 }
 
-}  // namespace
-
-bool Report::QaPassed() const {
-  for (const auto& c : checks)
-    if (!c.pass) return false;
-  return true;
-}
-
-Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
-  Report rep;
-  // QA checks first: the verdict goes at the top.
+// The QA checks of the limits given, in the order of options.limits.
+std::vector<QaCheck> QaChecks(const CalibrationResult& r, const ReportOptions& options) {
+  std::vector<QaCheck> checks;
   for (const auto& [id, lim] : options.limits) {
     if (!HasMin(lim) && !HasMax(lim)) continue;
     QaCheck c;
@@ -122,30 +97,20 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
     c.value = r.calibration.Get(id);
     c.limit = lim;
     c.pass = c.value >= lim.min && c.value <= lim.max;
-    rep.checks.push_back(c);
+    checks.push_back(c);
   }
-  auto check_of = [&](int id) -> const QaCheck* {
-    for (const auto& c : rep.checks)
-      if (c.id == id) return &c;
-    return nullptr;
-  };
+  return checks;
+}
 
-  // Plots, drawn here as SVG (no other program runs).
-  std::vector<std::string> svgs;
-  std::string plot_problem;
-  if (r.residuals.empty()) {
-    plot_problem = "the result has no residuals to plot";
-  } else if (!options.plots) {
-    plot_problem = "plots were not requested";
-  } else {
-    // The fit's default outlier threshold (robust.outlier_threshold); the
-    // result file does not record the one used.
-    const double threshold = RobustOptions().outlier_threshold;
-    for (bool normalized : {false, true})
-      svgs.push_back(svg::RenderCategoryPlot(ResidualPlot(r, normalized, threshold)));
-  }
-  if (!plot_problem.empty()) rep.notes.push_back("plots missing: " + plot_problem);
+const QaCheck* CheckOf(const Report& rep, int id) {
+  for (const auto& c : rep.checks)
+    if (c.id == id) return &c;
+  return nullptr;
+}
 
+// Title, the line under it and the banners (QA verdict, warnings).
+std::string HeaderHtml(const CalibrationResult& r, const ReportOptions& options,
+                       const Report& rep) {
   std::string h;
   h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" +
        Esc(options.title) + "</title>\n" + kStyle + "</head><body>\n";
@@ -170,47 +135,59 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
          " warning(s): see below</span>";
   }
   h += "</div>\n";
+  return h;
+}
 
-  // Parameters.
-  h += "<h2>Parameters</h2>\n<table><tr><th class=\"l\">parameter</th><th>value</th><th>1&sigma;</th>"
-       "<th class=\"l\">unit</th><th>for people</th><th>1&sigma;</th><th class=\"l\">unit</th>"
-       "<th>|for people|/&sigma;</th><th>QA limit</th><th>QA</th></tr>\n";
-  auto param_row = [&](int id, bool held) {
-    const PeopleValue pv = ToPeopleUnits(r, id);
-    const double sigma = held ? 0.0 : r.Sigma(id);
-    std::string limit = "&ndash;", verdict = "&ndash;", cls;
-    if (const QaCheck* c = check_of(id)) {
-      const PeopleValue lo = PeopleAt(r, id, c->limit.min), hi = PeopleAt(r, id, c->limit.max);
-      limit = (HasMin(c->limit) ? Num("%.4g", lo.value) : "&minus;&infin;") + " &hellip; " +
-              (HasMax(c->limit) ? Num("%.4g", hi.value) : "&infin;") + " " + pv.unit;
-      verdict = c->pass ? "pass" : "FAIL";
-      cls = c->pass ? " class=\"pass\"" : " class=\"fail\"";
-    }
-    h += "<tr><td class=\"l\">" + std::string(ParamName(id)) + (held ? " (held)" : "") + "</td><td>" +
-         Num("%.10g", r.calibration.Get(id)) + "</td><td>" + (held ? "held" : Num("%.3g", sigma)) +
-         "</td><td class=\"l\">" + Esc(FileUnit(r, id)) + "</td><td>" + Num("%+.3f", pv.value) +
-         "</td><td>" + (held ? "&ndash;" : Num("%.3f", pv.sigma)) + "</td><td class=\"l\">" +
-         Esc(pv.unit) + "</td><td>" +
+// One row of the parameter table: file units, people's units, QA.
+std::string ParamRowHtml(const CalibrationResult& r, const Report& rep, int id, bool held) {
+  const PeopleValue pv = ToPeopleUnits(r, id);
+  const double sigma = held ? 0.0 : r.Sigma(id);
+  std::string limit = "&ndash;", verdict = "&ndash;", cls;
+  if (const QaCheck* c = CheckOf(rep, id)) {
+    const PeopleValue lo = ToPeopleUnitsAt(r, id, c->limit.min);
+    const PeopleValue hi = ToPeopleUnitsAt(r, id, c->limit.max);
+    limit = (HasMin(c->limit) ? Num("%.4g", lo.value) : "&minus;&infin;") + " &hellip; " +
+            (HasMax(c->limit) ? Num("%.4g", hi.value) : "&infin;") + " " + pv.unit;
+    verdict = c->pass ? "pass" : "FAIL";
+    cls = c->pass ? " class=\"pass\"" : " class=\"fail\"";
+  }
+  auto people = [](double v, std::string (*format)(double)) {
+    return std::isfinite(v) ? format(v) : std::string("&ndash;");
+  };
+  return "<tr><td class=\"l\">" + std::string(ParamName(id)) + (held ? " (held)" : "") +
+         "</td><td>" + Num("%.10g", r.calibration.Get(id)) + "</td><td>" +
+         (held ? "held" : Num("%.3g", sigma)) + "</td><td class=\"l\">" +
+         Esc(FileUnit(id, r.output_unit)) + "</td><td>" + people(pv.value, FormatPeopleNumber) +
+         "</td><td>" + (held ? "&ndash;" : people(pv.sigma, FormatPeopleSigma)) +
+         "</td><td class=\"l\">" + Esc(pv.unit) + "</td><td>" +
          (held || pv.sigma <= 0 ? "&ndash;" : Num("%.1f", std::abs(pv.value) / pv.sigma)) +
          "</td><td>" + limit + "</td><td" + cls + ">" + verdict + "</td></tr>\n";
-  };
-  for (int id : r.estimated) param_row(id, false);
-  for (int id : r.held) param_row(id, true);
-  h += "</table>\n<div class=\"small\">bias for people: bias/scale in &micro;g; scale: "
-       "(scale/nominal &minus; 1) in ppm against nominal " + Esc(FormatDouble(r.nominal_scale)) +
-       " " + Esc(r.output_unit) + "/g; angles in arcsec.</div>\n";
+}
+
+std::string ParametersHtml(const CalibrationResult& r, const Report& rep) {
+  std::string h =
+      "<h2>Parameters</h2>\n<table><tr><th class=\"l\">parameter</th><th>value</th>"
+      "<th>1&sigma;</th><th class=\"l\">unit</th><th>for people</th><th>1&sigma;</th>"
+      "<th class=\"l\">unit</th><th>|for people|/&sigma;</th><th>QA limit</th><th>QA</th></tr>\n";
+  for (int id : r.estimated) h += ParamRowHtml(r, rep, id, false);
+  for (int id : r.held) h += ParamRowHtml(r, rep, id, true);
+  h += "</table>\n<div class=\"small\">" + Esc(PeopleUnitsLegend(r.output_unit, r.nominal_scale)) +
+       "</div>\n";
   // QA limits on parameters not in the table.
   for (const auto& c : rep.checks) {
-    if (r.IndexOf(c.id) < 0 &&
-        std::find(r.held.begin(), r.held.end(), c.id) == r.held.end()) {
+    if (r.IndexOf(c.id) < 0 && std::find(r.held.begin(), r.held.end(), c.id) == r.held.end()) {
       h += "<div class=\"" + std::string(c.pass ? "" : "fail") + "\">QA limit on " +
            ParamName(c.id) + " (not estimated, value " + Esc(FormatDouble(c.value)) + "): " +
            (c.pass ? "pass" : "FAIL") + "</div>\n";
     }
   }
+  return h;
+}
 
-  // K and K^-1.
+// K and K^-1 with their 1 sigma.
+std::string LinearModelHtml(const CalibrationResult& r) {
   const KUncertainty ku = PropagateToK(r.calibration, r.estimated, r.cov_estimated);
+  std::string h = "<h2>Linear model: v = K f + V0</h2>\n";
   auto matrix_table = [&](const std::string& name, const Eigen::Matrix3d& m,
                           const Eigen::Matrix3d& s, const std::string& unit) {
     h += "<table style=\"display:inline-table;margin-right:24px\"><tr><th colspan=\"3\">" + name +
@@ -223,70 +200,90 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
     }
     h += "</table>\n";
   };
-  h += "<h2>Linear model: v = K f + V0</h2>\n";
   matrix_table("K", r.K, ku.K_sigma, r.output_unit + "/g");
   matrix_table("K<sup>&minus;1</sup>", r.K_inv, ku.K_inv_sigma, "g/" + r.output_unit);
+  return h;
+}
 
-  // Correlations.
-  h += "<h2>Correlation of the estimated parameters</h2>\n";
+std::string CorrelationHtml(const CalibrationResult& r) {
+  std::string h = "<h2>Correlation of the estimated parameters</h2>\n";
   const Eigen::MatrixXd rho = CorrelationFromCovariance(r.cov_estimated);
-  if (rho.rows() == static_cast<Eigen::Index>(r.estimated.size()) && rho.rows() > 0) {
-    h += "<table class=\"heat\"><tr><th></th>";
-    for (int id : r.estimated) h += "<th style=\"writing-mode:vertical-rl\">" + std::string(ParamName(id)) + "</th>";
-    h += "</tr>\n";
-    for (size_t i = 0; i < r.estimated.size(); ++i) {
-      h += "<tr><th class=\"l\">" + std::string(ParamName(r.estimated[i])) + "</th>";
-      for (size_t j = 0; j < r.estimated.size(); ++j) {
-        const double v = rho(i, j);
-        h += "<td style=\"background:" + HeatColor(v) +
-             (std::abs(v) > 0.6 ? ";color:white" : "") + "\" title=\"" +
-             ParamName(r.estimated[i]) + " / " + ParamName(r.estimated[j]) + "\">" +
-             Num("%.2f", v) + "</td>";
-      }
-      h += "</tr>\n";
-    }
-    h += "</table>\n<div class=\"small\">colour: <span style=\"background:" + HeatColor(-1) +
-         ";color:white;padding:0 6px\">&minus;1</span><span style=\"background:" + HeatColor(-0.5) +
-         ";padding:0 6px\">&minus;0.5</span><span style=\"padding:0 6px\">0</span>"
-         "<span style=\"background:" + HeatColor(0.5) + ";padding:0 6px\">+0.5</span><span "
-         "style=\"background:" + HeatColor(1) + ";color:white;padding:0 6px\">+1</span></div>\n";
-  } else {
-    h += "<p>no covariance in the result</p>\n";
+  if (rho.rows() != static_cast<Eigen::Index>(r.estimated.size()) || rho.rows() == 0) {
+    return h + "<p>no covariance in the result</p>\n";
   }
+  h += "<table class=\"heat\"><tr><th></th>";
+  for (int id : r.estimated)
+    h += "<th style=\"writing-mode:vertical-rl\">" + std::string(ParamName(id)) + "</th>";
+  h += "</tr>\n";
+  for (size_t i = 0; i < r.estimated.size(); ++i) {
+    h += "<tr><th class=\"l\">" + std::string(ParamName(r.estimated[i])) + "</th>";
+    for (size_t j = 0; j < r.estimated.size(); ++j) {
+      const double v = rho(i, j);
+      h += "<td style=\"background:" + HeatColor(v) + (std::abs(v) > 0.6 ? ";color:white" : "") +
+           "\" title=\"" + ParamName(r.estimated[i]) + " / " + ParamName(r.estimated[j]) + "\">" +
+           Num("%.2f", v) + "</td>";
+    }
+    h += "</tr>\n";
+  }
+  h += "</table>\n<div class=\"small\">colour: <span style=\"background:" + HeatColor(-1) +
+       ";color:white;padding:0 6px\">&minus;1</span><span style=\"background:" + HeatColor(-0.5) +
+       ";padding:0 6px\">&minus;0.5</span><span style=\"padding:0 6px\">0</span>"
+       "<span style=\"background:" + HeatColor(0.5) + ";padding:0 6px\">+0.5</span><span "
+       "style=\"background:" + HeatColor(1) + ";color:white;padding:0 6px\">+1</span></div>\n";
+  return h;
+}
 
-  // Residuals.
-  h += "<h2>Residuals per position</h2>\n";
+// The plots (or why they are missing) and the table of residuals. A position
+// with commanded angles shows them; a still interval of a gravity_norm fit
+// shows its fitted gravity direction instead (it has no commanded angles).
+std::string ResidualsHtml(const CalibrationResult& r, const std::vector<std::string>& svgs,
+                          const std::string& plot_problem) {
+  std::string h = "<h2>Residuals per position</h2>\n";
   if (!svgs.empty()) {
     for (const auto& s : svgs) h += "<div class=\"plot\">" + s + "</div>\n";
   } else {
     h += "<div class=\"missing\">Plots are missing: " + Esc(plot_problem) +
          ". Every number is in the tables.</div>\n";
   }
-  h += "<table><tr><th class=\"l\">position</th><th>tilt [deg]</th><th>rotary [deg]</th>"
-       "<th>samples</th><th>r<sub>x</sub></th><th>r<sub>y</sub></th><th>r<sub>z</sub></th>"
+  bool directions = false;
+  for (const auto& p : r.residuals) directions |= p.gravity_direction.has_value();
+  h += directions ? "<table><tr><th class=\"l\">position</th><th colspan=\"3\">fitted gravity "
+                    "direction (body frame, f/|f|)</th>"
+                  : "<table><tr><th class=\"l\">position</th><th>tilt [deg]</th>"
+                    "<th>rotary [deg]</th>";
+  h += "<th>samples</th><th>r<sub>x</sub></th><th>r<sub>y</sub></th><th>r<sub>z</sub></th>"
        "<th>r<sub>x</sub>/&sigma;</th><th>r<sub>y</sub>/&sigma;</th><th>r<sub>z</sub>/&sigma;</th>"
        "<th>norm</th><th>outlier</th></tr>\n";
   for (const auto& p : r.residuals) {
-    h += "<tr><td class=\"l\">" + Esc(p.label) + "</td><td>" + Num("%.4f", p.tilt_deg) +
-         "</td><td>" + Num("%.4f", p.rotary_deg) + "</td><td>" + std::to_string(p.count) + "</td>";
+    h += "<tr><td class=\"l\">" + Esc(p.label) + "</td>";
+    if (p.gravity_direction) {
+      for (int i = 0; i < 3; ++i) h += "<td>" + Num("%+.5f", (*p.gravity_direction)[i]) + "</td>";
+    } else {
+      h += "<td>" + Num("%.4f", p.tilt_deg) + "</td><td>" + Num("%.4f", p.rotary_deg) + "</td>" +
+           (directions ? "<td>&ndash;</td>" : "");
+    }
+    h += "<td>" + std::to_string(p.count) + "</td>";
     for (int i = 0; i < 3; ++i) h += "<td>" + Num("%.3g", p.residual[i]) + "</td>";
     for (int i = 0; i < 3; ++i) h += "<td>" + Num("%+.2f", p.normalized[i]) + "</td>";
     h += "<td>" + Num("%.2f", p.norm) + "</td><td" + (p.outlier ? " class=\"fail\">yes" : ">no") +
          "</td></tr>\n";
   }
-  h += "</table>\n";
+  return h + "</table>\n";
+}
 
-  // Diagnostics.
-  h += "<h2>Fit diagnostics</h2>\n<table>\n";
+std::string DiagnosticsHtml(const CalibrationResult& r) {
+  std::string h = "<h2>Fit diagnostics</h2>\n<table>\n";
   auto row = [&](const std::string& k, const std::string& v) {
     h += "<tr><th class=\"l\">" + k + "</th><td class=\"l\">" + v + "</td></tr>\n";
   };
   row("model", Esc(r.model));
-  row("positions / samples", std::to_string(r.fit.positions) + " / " + std::to_string(r.fit.samples));
+  row("positions / samples",
+      std::to_string(r.fit.positions) + " / " + std::to_string(r.fit.samples));
   row("degrees of freedom", std::to_string(r.fit.dof));
   row("&chi;&sup2;", Num("%.5g", r.fit.chi2) + " (p = " + Num("%.3g", r.fit.p_value) + ")");
-  row("residual RMS x, y, z [" + Esc(r.output_unit) + "]",
-      Num("%.3g", r.fit.rms[0]) + ", " + Num("%.3g", r.fit.rms[1]) + ", " + Num("%.3g", r.fit.rms[2]));
+  row("residual RMS x, y, z [" + Esc(r.output_unit) + "]", Num("%.3g", r.fit.rms[0]) + ", " +
+                                                             Num("%.3g", r.fit.rms[1]) + ", " +
+                                                             Num("%.3g", r.fit.rms[2]));
   row("per-sample &sigma; x, y, z [" + Esc(r.output_unit) + "]",
       Num("%.3g", r.fit.noise_sigma[0]) + ", " + Num("%.3g", r.fit.noise_sigma[1]) + ", " +
           Num("%.3g", r.fit.noise_sigma[2]));
@@ -299,9 +296,11 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
                       Num("%.6g", r.solver.final_cost));
     row("solver message", Esc(r.solver.message));
   }
-  h += "</table>\n";
+  return h + "</table>\n";
+}
 
-  h += "<h2>Warnings</h2>\n";
+std::string WarningsHtml(const CalibrationResult& r, const ReportOptions& options) {
+  std::string h = "<h2>Warnings</h2>\n";
   if (r.warnings.empty()) {
     h += "<p>none</p>\n";
   } else {
@@ -311,8 +310,40 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
   }
   if (!options.limits_source.empty())
     h += "<p class=\"small\">QA limits from " + Esc(options.limits_source) + ".</p>\n";
-  h += "<p class=\"small\">written by abical</p>\n</body></html>\n";
-  rep.html = std::move(h);
+  return h;
+}
+
+}  // namespace
+
+bool Report::QaPassed() const {
+  for (const auto& c : checks)
+    if (!c.pass) return false;
+  return true;
+}
+
+Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
+  Report rep;
+  // QA checks first: the verdict goes at the top.
+  rep.checks = QaChecks(r, options);
+  // Plots, drawn here as SVG (no other program runs).
+  std::vector<std::string> svgs;
+  std::string plot_problem;
+  if (r.residuals.empty()) {
+    plot_problem = "the result has no residuals to plot";
+  } else if (!options.plots) {
+    plot_problem = "plots were not requested";
+  } else {
+    // The fit's default outlier threshold (robust.outlier_threshold); the
+    // result file does not record the one used.
+    const double threshold = RobustOptions().outlier_threshold;
+    for (bool normalized : {false, true})
+      svgs.push_back(svg::RenderCategoryPlot(ResidualPlot(r, normalized, threshold)));
+  }
+  if (!plot_problem.empty()) rep.notes.push_back("plots missing: " + plot_problem);
+
+  rep.html = HeaderHtml(r, options, rep) + ParametersHtml(r, rep) + LinearModelHtml(r) +
+             CorrelationHtml(r) + ResidualsHtml(r, svgs, plot_problem) + DiagnosticsHtml(r) +
+             WarningsHtml(r, options) + "<p class=\"small\">written by abical</p>\n</body></html>\n";
   return rep;
 }
 

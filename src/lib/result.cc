@@ -136,8 +136,15 @@ std::string ResultToYaml(const CalibrationResult& r) {
   }
   o << "residuals:   # observed - model per position; normalized in sigma\n";
   for (const auto& p : r.residuals) {
-    o << "  - {position: " << Quote(p.label) << ", tilt_deg: " << F(p.tilt_deg)
-      << ", rotary_deg: " << F(p.rotary_deg) << ", samples: " << p.count
+    // A still interval of a gravity_norm fit has no commanded angles: its
+    // fitted gravity direction instead.
+    o << "  - {position: " << Quote(p.label);
+    if (p.gravity_direction) {
+      o << ", gravity_direction: " << Row3(*p.gravity_direction);
+    } else {
+      o << ", tilt_deg: " << F(p.tilt_deg) << ", rotary_deg: " << F(p.rotary_deg);
+    }
+    o << ", samples: " << p.count
       << ", residual: " << Row3(p.residual) << ", normalized: " << Row3(p.normalized)
       << ", norm: " << F(p.norm) << ", outlier: " << (p.outlier ? "true" : "false") << "}\n";
   }
@@ -308,8 +315,17 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
       for (const auto& item : res) {
         PositionResidual p;
         p.label = item["position"].as<std::string>();
-        p.tilt_deg = item["tilt_deg"].as<double>();
-        p.rotary_deg = item["rotary_deg"].as<double>();
+        if (const YAML::Node g = item["gravity_direction"]) {
+          if (!g.IsSequence() || g.size() != 3) {
+            return InvalidInput(source + ":" + std::to_string(g.Mark().line + 1) +
+                                ": residuals: 'gravity_direction' must be a list of 3 numbers");
+          }
+          p.gravity_direction = Eigen::Vector3d(g[0].as<double>(), g[1].as<double>(),
+                                                g[2].as<double>());
+        } else {
+          p.tilt_deg = item["tilt_deg"].as<double>();
+          p.rotary_deg = item["rotary_deg"].as<double>();
+        }
         if (item["samples"]) p.count = item["samples"].as<long>();
         if (p.count < 0) {
           return InvalidInput(source + ":" + std::to_string(item.Mark().line + 1) +
@@ -413,6 +429,16 @@ Status ValidateResult(const CalibrationResult& r, const std::string& source) {
         res.norm < 0.0) {
       e.push_back(source + ": residuals: position '" + res.label +
                   "' has a non-finite residual or a negative norm");
+      break;
+    }
+  }
+  // A unit vector (as written, to round-trip digits; 1e-6 leaves room for a hand edit).
+  constexpr double kUnitTol = 1e-6;
+  for (const auto& res : r.residuals) {
+    if (res.gravity_direction && (!res.gravity_direction->allFinite() ||
+                                  std::abs(res.gravity_direction->norm() - 1.0) > kUnitTol)) {
+      e.push_back(source + ": residuals: position '" + res.label +
+                  "' has a gravity_direction that is not a unit vector");
       break;
     }
   }

@@ -6,29 +6,68 @@
 namespace abical {
 
 PeopleValue ToPeopleUnits(const CalibrationResult& r, int id) {
-  const double v = r.calibration.Get(id), s = r.Sigma(id);
-  switch (BlockOf(id)) {
-    case Block::kBias: {
-      // Bias as the acceleration it reads as: bias / scale, in micro-g.
-      const double sc = r.calibration.scale[IndexInBlock(id)];
-      return {v / sc * 1e6, s / std::abs(sc) * 1e6, "ug"};
-    }
-    case Block::kScale: {
-      // Against the nominal with the axis' sign: a reversed axis (negative
-      // scale) reads as its deviation from -nominal, not as -2e6 ppm.
-      const double nominal = std::copysign(std::abs(r.nominal_scale), v);
-      return {(v / nominal - 1.0) * 1e6, s / std::abs(r.nominal_scale) * 1e6, "ppm"};
-    }
-    case Block::kK2: {
-      const double sc = r.calibration.scale[IndexInBlock(id)];
-      return {v / sc * 1e6, s / std::abs(sc) * 1e6, "ug/g^2"};
-    }
-    case Block::kMis:
-    case Block::kTable:
-      return {v * kRadToArcsec, s * kRadToArcsec, "arcsec"};
-  }
-  return {v, s, ""};
+  return PeopleValueOf(id, r.calibration.Get(id), r.Sigma(id), AxisScaleOf(id, r.calibration),
+                       r.nominal_scale);
 }
+
+PeopleValue ToPeopleUnitsAt(const CalibrationResult& r, int id, double value) {
+  Calibration c = r.calibration;
+  c.Set(id, value);
+  return PeopleValueOf(id, value, 0.0, AxisScaleOf(id, c), r.nominal_scale);
+}
+
+std::string FormatDirection(const Eigen::Vector3d& d) {
+  char b[96];
+  std::snprintf(b, sizeof(b), "(%+.5f, %+.5f, %+.5f)", d[0], d[1], d[2]);
+  return b;
+}
+
+namespace {
+
+// One row per parameter: file value, sigma and unit, then people's value,
+// sigma and unit; held parameters without sigma.
+std::string ParameterTable(const CalibrationResult& r) {
+  std::string o;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-16s %16s %12s   %14s %12s\n", "parameter", "value",
+                "1 sigma", "for people", "1 sigma");
+  o += line;
+  for (int id : r.estimated) {
+    const PeopleValue p = ToPeopleUnits(r, id);
+    const std::string unit = FileUnit(id, r.output_unit);
+    std::snprintf(line, sizeof(line), "%-16s %16.9g %12.3g %-6s %12s %10s %s\n", ParamName(id),
+                  r.calibration.Get(id), r.Sigma(id), unit.c_str(),
+                  FormatPeopleNumber(p.value).c_str(), FormatPeopleSigma(p.sigma).c_str(),
+                  p.unit);
+    o += line;
+  }
+  for (int id : r.held) {
+    std::snprintf(line, sizeof(line), "%-16s %16.9g %12s (held)\n", ParamName(id),
+                  r.calibration.Get(id), "-");
+    o += line;
+  }
+  return o;
+}
+
+// The still intervals of a gravity_norm fit: no commanded angles, so the
+// direction the fitted calibration gives each interval's mean.
+std::string DirectionTable(const CalibrationResult& r) {
+  bool any = false;
+  for (const auto& p : r.residuals) any |= p.gravity_direction.has_value();
+  if (!any) return "";
+  std::string o = "fitted gravity direction per still interval (body frame, f/|f|):\n";
+  char line[256];
+  for (const auto& p : r.residuals) {
+    if (!p.gravity_direction) continue;
+    std::snprintf(line, sizeof(line), "  %-8s %s  %ld samples, norm %.2f%s\n", p.label.c_str(),
+                  FormatDirection(*p.gravity_direction).c_str(), p.count, p.norm,
+                  p.outlier ? " (outlier)" : "");
+    o += line;
+  }
+  return o;
+}
+
+}  // namespace
 
 std::string FormatSummary(const CalibrationResult& r) {
   std::string o;
@@ -37,28 +76,7 @@ std::string FormatSummary(const CalibrationResult& r) {
                 "abical calibration: model %s, %d positions, %ld samples, sigma from %s\n",
                 r.model.c_str(), r.fit.positions, r.fit.samples, r.fit.sigma_source.c_str());
   o += line;
-  std::snprintf(line, sizeof(line), "%-16s %16s %12s   %14s %12s\n", "parameter", "value",
-                "1 sigma", "for people", "1 sigma");
-  o += line;
-  for (int id : r.estimated) {
-    const PeopleValue p = ToPeopleUnits(r, id);
-    std::string unit;
-    switch (BlockOf(id)) {
-      case Block::kBias: unit = r.output_unit; break;
-      case Block::kScale: unit = r.output_unit + "/g"; break;
-      case Block::kK2: unit = r.output_unit + "/g^2"; break;
-      default: unit = "rad";
-    }
-    std::snprintf(line, sizeof(line), "%-16s %16.9g %12.3g %-6s %+12.3f %10.3f %s\n",
-                  ParamName(id), r.calibration.Get(id), r.Sigma(id), unit.c_str(), p.value,
-                  p.sigma, p.unit);
-    o += line;
-  }
-  for (int id : r.held) {
-    std::snprintf(line, sizeof(line), "%-16s %16.9g %12s (held)\n", ParamName(id),
-                  r.calibration.Get(id), "-");
-    o += line;
-  }
+  o += ParameterTable(r);
   std::snprintf(line, sizeof(line), "residual rms [%s]: %.3g %.3g %.3g   per-sample sigma: %.3g %.3g %.3g\n",
                 r.output_unit.c_str(), r.fit.rms[0], r.fit.rms[1], r.fit.rms[2],
                 r.fit.noise_sigma[0], r.fit.noise_sigma[1], r.fit.noise_sigma[2]);
@@ -72,6 +90,7 @@ std::string FormatSummary(const CalibrationResult& r) {
                   r.solver.final_cost);
     o += line;
   }
+  o += DirectionTable(r);
   int outliers = 0;
   for (const auto& p : r.residuals) outliers += p.outlier;
   if (outliers > 0) {

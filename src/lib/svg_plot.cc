@@ -216,40 +216,67 @@ std::string TickLabel(double v, double step) {
   return Minus(b) + "×10" + Superscript(e);
 }
 
-std::string RenderCategoryPlot(const CategoryPlot& p) {
-  const int W = std::max(300, std::min(4000, p.width));
-  const int H = std::max(200, std::min(4000, p.height));
-  size_t n = p.categories.size();
-  for (const auto& s : p.series) n = std::max(n, s.y.size());
-  const bool rotated = n > 24;
-  const double x0 = 80, x1 = W - 180, y0 = 34, y1 = H - (rotated ? 95 : 48);
-  const double pw = x1 - x0, ph = y1 - y0;
+namespace {
 
-  std::string o;
-  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(W) + "\" height=\"" +
-       std::to_string(H) + "\" viewBox=\"0 0 " + std::to_string(W) + " " + std::to_string(H) +
-       "\" font-family=\"sans-serif\" font-size=\"11\" fill=\"#222222\" role=\"img\">\n";
-  o += "<rect x=\"0\" y=\"0\" width=\"" + std::to_string(W) + "\" height=\"" + std::to_string(H) +
-       "\" fill=\"#ffffff\"/>\n";
-  Put({W / 2.0, 20, "middle", "title", EscapeXml(p.title, static_cast<size_t>(W / 8.0)),
+// The plot's geometry: the drawing area [x0, x1] x [y0, y1] and, once the y
+// range is known, the axis range [ylo, yhi].
+struct Frame {
+  int W = 0, H = 0;
+  size_t n = 0;  // categories
+  bool rotated = false;
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0, pw = 0, ph = 0, slot = 0;
+  double ylo = 0, yhi = 1;
+  double py(double v) const {
+    const double f = (Tame(v) - ylo) / (yhi - ylo);
+    return y1 - std::max(-0.01, std::min(1.01, std::isfinite(f) ? f : 0.0)) * ph;
+  }
+  double px(double x) const { return x0 + (x - 0.5) * slot; }  // x = 1..n
+};
+
+Frame MakeFrame(const CategoryPlot& p) {
+  Frame f;
+  f.W = std::max(300, std::min(4000, p.width));
+  f.H = std::max(200, std::min(4000, p.height));
+  f.n = p.categories.size();
+  for (const auto& s : p.series) f.n = std::max(f.n, s.y.size());
+  f.rotated = f.n > 24;
+  f.x0 = 80;
+  f.x1 = f.W - 180;
+  f.y0 = 34;
+  f.y1 = f.H - (f.rotated ? 95 : 48);
+  f.pw = f.x1 - f.x0;
+  f.ph = f.y1 - f.y0;
+  return f;
+}
+
+// The <svg> element's opening, the background and the three titles.
+void OpenSvg(const CategoryPlot& p, const Frame& f, std::string* o) {
+  const std::string w = std::to_string(f.W), h = std::to_string(f.H);
+  *o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + w + "\" height=\"" + h +
+        "\" viewBox=\"0 0 " + w + " " + h +
+        "\" font-family=\"sans-serif\" font-size=\"11\" fill=\"#222222\" role=\"img\">\n";
+  *o += "<rect x=\"0\" y=\"0\" width=\"" + w + "\" height=\"" + h + "\" fill=\"#ffffff\"/>\n";
+  Put({f.W / 2.0, 20, "middle", "title", EscapeXml(p.title, static_cast<size_t>(f.W / 8.0)),
        " font-size=\"13\""},
-      &o);
+      o);
   // Titles cut to what fits (about 6.5 px a character at 11 px).
-  Put({(x0 + x1) / 2, H - 10.0, "middle", "axis-title",
-       EscapeXml(p.x_title, static_cast<size_t>(pw / 6.5)), ""},
-      &o);
-  Put({0, 0, "middle", "axis-title", EscapeXml(p.y_title, static_cast<size_t>(ph / 6.5)),
-       " transform=\"translate(" + C(18) + " " + C((y0 + y1) / 2) + ") rotate(-90)\""},
-      &o);
+  Put({(f.x0 + f.x1) / 2, f.H - 10.0, "middle", "axis-title",
+       EscapeXml(p.x_title, static_cast<size_t>(f.pw / 6.5)), ""},
+      o);
+  Put({0, 0, "middle", "axis-title", EscapeXml(p.y_title, static_cast<size_t>(f.ph / 6.5)),
+       " transform=\"translate(" + C(18) + " " + C((f.y0 + f.y1) / 2) + ") rotate(-90)\""},
+      o);
+}
 
-  // The y range: every finite value, zero under bars, the reference lines.
+// The y range: every finite value, zero under bars, the reference lines.
+// False when no series has a finite value.
+bool YRange(const CategoryPlot& p, size_t n, double* lo, double* hi) {
   bool any = false;
-  double lo = 0, hi = 0;
   auto take = [&](double v) {
     if (!std::isfinite(v)) return;
     v = Tame(v);
-    lo = any ? std::min(lo, v) : v;
-    hi = any ? std::max(hi, v) : v;
+    *lo = any ? std::min(*lo, v) : v;
+    *hi = any ? std::max(*hi, v) : v;
     any = true;
   };
   bool any_data = false;
@@ -259,78 +286,66 @@ std::string RenderCategoryPlot(const CategoryPlot& p) {
       take(s.y[k]);
     }
   }
-  const std::string frame = "<path d=\"M" + C(x0) + "," + C(y0) + "H" + C(x1) + "V" + C(y1) + "H" +
-                            C(x0) + "Z\" fill=\"none\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
-  if (!any_data) {
-    o += frame;
-    Put({(x0 + x1) / 2, (y0 + y1) / 2, "middle", "nodata", "no data", " font-size=\"14\" fill=\"#888888\""}, &o);
-    o += "</svg>";
-    return o;
-  }
+  if (!any_data) return false;
   for (const auto& s : p.series)
     if (s.mark == Mark::kBar) take(0.0);
   for (const auto& l : p.lines) take(l.y);
-  const double pad = 0.05 * (hi - lo);
-  const Ticks ticks = NiceTicks(lo - pad, hi + pad, static_cast<int>(ph / 40));
-  const double ylo = ticks.lo_axis, yhi = ticks.hi_axis;
-  auto py = [&](double v) {
-    const double f = (Tame(v) - ylo) / (yhi - ylo);
-    return y1 - std::max(-0.01, std::min(1.01, std::isfinite(f) ? f : 0.0)) * ph;
-  };
-  const double slot = pw / static_cast<double>(n);
-  auto px = [&](double x) { return x0 + (x - 0.5) * slot; };  // x = 1..n
+  return true;
+}
 
-  // Grid, zero line and y ticks.
+// Grid, zero line, y ticks, and the category ticks and labels (every k-th
+// when they would not fit).
+void AxesSvg(const CategoryPlot& p, const Frame& f, const Ticks& ticks, std::string* o) {
   std::string grid, tickmarks;
   for (double t : ticks.at) {
-    const double y = py(t);
-    grid += "M" + C(x0) + "," + C(y) + "H" + C(x1);
-    tickmarks += "M" + C(x0 - 5) + "," + C(y) + "H" + C(x0);
-    Put({x0 - 8, y + 4, "end", "tick", TickLabel(t, ticks.step), ""}, &o);
+    const double y = f.py(t);
+    grid += "M" + C(f.x0) + "," + C(y) + "H" + C(f.x1);
+    tickmarks += "M" + C(f.x0 - 5) + "," + C(y) + "H" + C(f.x0);
+    Put({f.x0 - 8, y + 4, "end", "tick", TickLabel(t, ticks.step), ""}, o);
   }
-  o += "<path d=\"" + grid + "\" stroke=\"#dddddd\" stroke-width=\"1\" stroke-dasharray=\"2,3\"/>\n";
-  if (ylo < 0 && yhi > 0) {
-    o += "<path d=\"M" + C(x0) + "," + C(py(0)) + "H" + C(x1) +
-         "\" stroke=\"#000000\" stroke-width=\"1\"/>\n";
+  *o += "<path d=\"" + grid + "\" stroke=\"#dddddd\" stroke-width=\"1\" stroke-dasharray=\"2,3\"/>\n";
+  if (f.ylo < 0 && f.yhi > 0) {
+    *o += "<path d=\"M" + C(f.x0) + "," + C(f.py(0)) + "H" + C(f.x1) +
+          "\" stroke=\"#000000\" stroke-width=\"1\"/>\n";
   }
-
-  // Category ticks and labels (every k-th when they would not fit).
-  const size_t max_labels =
-      static_cast<size_t>(std::max(1.0, rotated ? pw / 13 : pw / 24));
-  const size_t every = (n + max_labels - 1) / max_labels;
-  const size_t label_chars = rotated ? 14 : static_cast<size_t>(std::max(2.0, slot / 6.5));
-  for (size_t k = 0; k < n; ++k) {
-    const double x = px(static_cast<double>(k + 1));
-    tickmarks += "M" + C(x) + "," + C(y1) + "V" + C(y1 + 4);
+  const size_t max_labels = static_cast<size_t>(std::max(1.0, f.rotated ? f.pw / 13 : f.pw / 24));
+  const size_t every = (f.n + max_labels - 1) / max_labels;
+  const size_t label_chars = f.rotated ? 14 : static_cast<size_t>(std::max(2.0, f.slot / 6.5));
+  for (size_t k = 0; k < f.n; ++k) {
+    const double x = f.px(static_cast<double>(k + 1));
+    tickmarks += "M" + C(x) + "," + C(f.y1) + "V" + C(f.y1 + 4);
     if (k % every != 0) continue;
     const std::string label = k < p.categories.size() ? EscapeXml(p.categories[k], label_chars)
                                                       : std::to_string(k + 1);
-    if (rotated) {
+    if (f.rotated) {
       Put({0, 0, "end", "cat", label,
-           " transform=\"translate(" + C(x + 3) + " " + C(y1 + 10) + ") rotate(-50)\""},
-          &o);
+           " transform=\"translate(" + C(x + 3) + " " + C(f.y1 + 10) + ") rotate(-50)\""},
+          o);
     } else {
-      Put({x, y1 + 16, "middle", "cat", label, ""}, &o);
+      Put({x, f.y1 + 16, "middle", "cat", label, ""}, o);
     }
   }
-  o += "<path d=\"" + tickmarks + "\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
+  *o += "<path d=\"" + tickmarks + "\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
+}
 
-  // Bars side by side (x - 0.2, x, x + 0.2 for three), then points on top.
+// Bars side by side (x - 0.2, x, x + 0.2 for three), then points on top, then
+// the reference lines.
+void MarksSvg(const CategoryPlot& p, const Frame& f, std::string* o) {
   int bar_series = 0;
   for (const auto& s : p.series) bar_series += s.mark == Mark::kBar;
   const double spacing = bar_series > 0 ? std::min(0.2, 0.8 / bar_series) : 0.0;
-  const double bar_w = std::max(1.0, std::min(6.0, slot * spacing * 0.7));
-  const double dot_r = std::max(1.5, std::min(3.5, slot * 0.15));
+  const double bar_w = std::max(1.0, std::min(6.0, f.slot * spacing * 0.7));
+  const double dot_r = std::max(1.5, std::min(3.5, f.slot * 0.15));
   int bar_index = 0;
   for (const auto& s : p.series) {
     std::string d;
     const double offset =
         s.mark == Mark::kBar ? (bar_index++ - 0.5 * (bar_series - 1)) * spacing : 0.0;
-    for (size_t k = 0; k < s.y.size() && k < n; ++k) {
+    for (size_t k = 0; k < s.y.size() && k < f.n; ++k) {
       if (!std::isfinite(s.y[k])) continue;
-      const double x = px(static_cast<double>(k + 1) + offset), y = py(s.y[k]);
+      const double x = f.px(static_cast<double>(k + 1) + offset), y = f.py(s.y[k]);
       if (s.mark == Mark::kBar) {
-        const double base = py(0.0);
+        const double base = f.py(0.0);
         d += "M" + C(x - bar_w / 2) + "," + C(std::min(y, base)) + "H" + C(x + bar_w / 2) + "V" +
              C(std::max(y, base)) + "H" + C(x - bar_w / 2) + "Z";
       } else {
@@ -338,40 +353,69 @@ std::string RenderCategoryPlot(const CategoryPlot& p) {
              C(2 * dot_r) + ",0a" + C(dot_r) + "," + C(dot_r) + " 0 1,0 " + C(-2 * dot_r) + ",0Z";
       }
     }
-    if (!d.empty()) o += "<path d=\"" + d + "\" fill=\"" + Color(s.color) + "\" stroke=\"none\"/>\n";
+    if (!d.empty()) *o += "<path d=\"" + d + "\" fill=\"" + Color(s.color) + "\" stroke=\"none\"/>\n";
   }
   for (const auto& l : p.lines) {
     if (!std::isfinite(l.y)) continue;
-    o += "<path d=\"M" + C(x0) + "," + C(py(l.y)) + "H" + C(x1) + "\" stroke=\"" + Color(l.color) +
-         "\" stroke-width=\"1.5\" stroke-dasharray=\"6,4\" fill=\"none\"/>\n";
+    *o += "<path d=\"M" + C(f.x0) + "," + C(f.py(l.y)) + "H" + C(f.x1) + "\" stroke=\"" +
+          Color(l.color) + "\" stroke-width=\"1.5\" stroke-dasharray=\"6,4\" fill=\"none\"/>\n";
   }
-  o += frame;
+}
 
-  // Legend, outside on the right, as many entries as fit.
-  double ly = y0 + 10;
-  auto room = [&]() { return ly <= y1; };
+// Legend, outside on the right, as many entries as fit.
+void LegendSvg(const CategoryPlot& p, const Frame& f, std::string* o) {
+  const double x1 = f.x1;
+  double ly = f.y0 + 10;
+  auto room = [&]() { return ly <= f.y1; };
   for (const auto& s : p.series) {
     if (!room()) break;
     const std::string c = Color(s.color);
     if (s.mark == Mark::kBar) {
-      o += "<path d=\"M" + C(x1 + 14) + "," + C(ly - 4) + "H" + C(x1 + 32) + "V" + C(ly + 2) + "H" +
-           C(x1 + 14) + "Z\" fill=\"" + c + "\"/>\n";
+      *o += "<path d=\"M" + C(x1 + 14) + "," + C(ly - 4) + "H" + C(x1 + 32) + "V" + C(ly + 2) +
+            "H" + C(x1 + 14) + "Z\" fill=\"" + c + "\"/>\n";
     } else {
-      o += "<path d=\"M" + C(x1 + 19.5) + "," + C(ly - 1) + "a3,3 0 1,0 6,0a3,3 0 1,0 -6,0Z\" fill=\"" +
-           c + "\"/>\n";
+      *o += "<path d=\"M" + C(x1 + 19.5) + "," + C(ly - 1) +
+            "a3,3 0 1,0 6,0a3,3 0 1,0 -6,0Z\" fill=\"" + c + "\"/>\n";
     }
-    Put({x1 + 38, ly + 3, "start", "legend", EscapeXml(s.name, 22), ""}, &o);
+    Put({x1 + 38, ly + 3, "start", "legend", EscapeXml(s.name, 22), ""}, o);
     ly += 18;
   }
   for (const auto& l : p.lines) {
     if (!room()) break;
-    o += "<path d=\"M" + C(x1 + 14) + "," + C(ly - 1) + "H" + C(x1 + 32) + "\" stroke=\"" +
-         Color(l.color) + "\" stroke-width=\"1.5\" stroke-dasharray=\"6,4\"/>\n";
-    Put({x1 + 38, ly + 3, "start", "legend", EscapeXml(l.label, 22), ""}, &o);
+    *o += "<path d=\"M" + C(x1 + 14) + "," + C(ly - 1) + "H" + C(x1 + 32) + "\" stroke=\"" +
+          Color(l.color) + "\" stroke-width=\"1.5\" stroke-dasharray=\"6,4\"/>\n";
+    Put({x1 + 38, ly + 3, "start", "legend", EscapeXml(l.label, 22), ""}, o);
     ly += 18;
   }
-  o += "</svg>";
-  return o;
+}
+
+}  // namespace
+
+std::string RenderCategoryPlot(const CategoryPlot& p) {
+  Frame f = MakeFrame(p);
+  std::string o;
+  OpenSvg(p, f, &o);
+  const std::string frame = "<path d=\"M" + C(f.x0) + "," + C(f.y0) + "H" + C(f.x1) + "V" +
+                            C(f.y1) + "H" + C(f.x0) +
+                            "Z\" fill=\"none\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
+  double lo = 0, hi = 0;
+  if (!YRange(p, f.n, &lo, &hi)) {
+    o += frame;
+    Put({(f.x0 + f.x1) / 2, (f.y0 + f.y1) / 2, "middle", "nodata", "no data",
+         " font-size=\"14\" fill=\"#888888\""},
+        &o);
+    return o + "</svg>";
+  }
+  const double pad = 0.05 * (hi - lo);
+  const Ticks ticks = NiceTicks(lo - pad, hi + pad, static_cast<int>(f.ph / 40));
+  f.ylo = ticks.lo_axis;
+  f.yhi = ticks.hi_axis;
+  f.slot = f.pw / static_cast<double>(f.n);
+  AxesSvg(p, f, ticks, &o);
+  MarksSvg(p, f, &o);
+  o += frame;
+  LegendSvg(p, f, &o);
+  return o + "</svg>";
 }
 
 }  // namespace abical::svg
