@@ -5,6 +5,7 @@
 #include "abical/units.h"
 
 #include <cmath>
+#include <ostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -38,6 +39,9 @@ struct UnitCase {
   double bias_ug;
   double ppm;
 };
+
+// gtest prints the parameter in test names (ctest lists them): the unit.
+void PrintTo(const UnitCase& u, std::ostream* os) { *os << u.unit; }
 
 class PeopleUnitsPerOutputUnit : public ::testing::TestWithParam<UnitCase> {};
 

@@ -144,6 +144,15 @@ std::string GaugeWarning(const GravityFitOptions& options) {
       "of the corrected readings is right either way";
 }
 
+// The readings' units as units.h resolves them: with gravity.unit m/s2 and
+// the sensor's units left at their defaults, the readings are in m/s2.
+void SetReadingUnits(const GravityFitOptions& options, CalibrationResult* out) {
+  const ReadingUnits units =
+      ResolveReadingUnits(options.output_unit, options.nominal_scale, options.gravity.unit);
+  out->output_unit = units.output_unit;
+  out->nominal_scale = units.nominal_scale;
+}
+
 }  // namespace
 
 const std::vector<int>& GravityNormEstimated() {
@@ -311,12 +320,7 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   out.cov_predicted = info->predicted;
 
   out.model = "gravity_norm";
-  // The readings' units as units.h resolves them: with gravity.unit m/s2 and
-  // the sensor's units left at their defaults, the readings are in m/s2.
-  const ReadingUnits units =
-      ResolveReadingUnits(options.output_unit, options.nominal_scale, options.gravity.unit);
-  out.output_unit = units.output_unit;
-  out.nominal_scale = units.nominal_scale;
+  SetReadingUnits(options, &out);
   out.calibration = cal;
   out.estimated = free;
   out.held = GravityNormHeld();

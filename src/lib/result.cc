@@ -165,6 +165,36 @@ std::string ResultToYaml(const CalibrationResult& r) {
 
 namespace {
 
+// One entry of `residuals:`: commanded angles, or (gravity_norm) the fitted
+// gravity direction instead.
+Status ReadResidual(const YAML::Node& item, const std::string& source, PositionResidual* out) {
+  PositionResidual& p = *out;
+  p.label = item["position"].as<std::string>();
+  if (const YAML::Node g = item["gravity_direction"]) {
+    if (!g.IsSequence() || g.size() != 3) {
+      return InvalidInput(source + ":" + std::to_string(g.Mark().line + 1) +
+                          ": residuals: 'gravity_direction' must be a list of 3 numbers");
+    }
+    p.gravity_direction = Eigen::Vector3d(g[0].as<double>(), g[1].as<double>(),
+                                          g[2].as<double>());
+  } else {
+    p.tilt_deg = item["tilt_deg"].as<double>();
+    p.rotary_deg = item["rotary_deg"].as<double>();
+  }
+  if (item["samples"]) p.count = item["samples"].as<long>();
+  if (p.count < 0) {
+    return InvalidInput(source + ":" + std::to_string(item.Mark().line + 1) +
+                        ": residuals: 'samples' is a count: it must be >= 0");
+  }
+  for (int i = 0; i < 3; ++i) {
+    p.residual[i] = item["residual"][i].as<double>();
+    p.normalized[i] = item["normalized"][i].as<double>();
+  }
+  if (item["norm"]) p.norm = item["norm"].as<double>();
+  if (item["outlier"]) p.outlier = item["outlier"].as<bool>();
+  return Status::Ok();
+}
+
 // A bare word of the result file (model, fit.sigma_source, the solver's
 // termination): written unquoted, so only [A-Za-z0-9_.-] reads back the same;
 // empty (null) keeps `*out`.
@@ -314,29 +344,7 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
     if (const YAML::Node res = root["residuals"]; res && res.IsSequence()) {
       for (const auto& item : res) {
         PositionResidual p;
-        p.label = item["position"].as<std::string>();
-        if (const YAML::Node g = item["gravity_direction"]) {
-          if (!g.IsSequence() || g.size() != 3) {
-            return InvalidInput(source + ":" + std::to_string(g.Mark().line + 1) +
-                                ": residuals: 'gravity_direction' must be a list of 3 numbers");
-          }
-          p.gravity_direction = Eigen::Vector3d(g[0].as<double>(), g[1].as<double>(),
-                                                g[2].as<double>());
-        } else {
-          p.tilt_deg = item["tilt_deg"].as<double>();
-          p.rotary_deg = item["rotary_deg"].as<double>();
-        }
-        if (item["samples"]) p.count = item["samples"].as<long>();
-        if (p.count < 0) {
-          return InvalidInput(source + ":" + std::to_string(item.Mark().line + 1) +
-                              ": residuals: 'samples' is a count: it must be >= 0");
-        }
-        for (int i = 0; i < 3; ++i) {
-          p.residual[i] = item["residual"][i].as<double>();
-          p.normalized[i] = item["normalized"][i].as<double>();
-        }
-        if (item["norm"]) p.norm = item["norm"].as<double>();
-        if (item["outlier"]) p.outlier = item["outlier"].as<bool>();
+        if (Status st = ReadResidual(item, source, &p); !st.ok()) return st;
         r.residuals.push_back(p);
       }
     }
