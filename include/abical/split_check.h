@@ -40,7 +40,7 @@ struct SplitHalves {
   std::string problem;         // when not made: why
   DriftReport drift;           // when made: the comparison (z_threshold = max_abs_z)
   double max_abs_z = 0.0;      // over the parameters estimated in both
-  int worst_id = -1;           // the parameter with that |z|
+  std::optional<ParamId> worst_id;  // the parameter with that |z| (none: no parameter compared)
   bool consistent = false;     // made, joint p >= min_p_value and max_abs_z <= the limit
 };
 

@@ -143,7 +143,7 @@ std::string FormatSplitCheck(const SplitCheck& c) {
     std::snprintf(line, sizeof(line),
                   "joint chi2 = %.4g for %d parameters (p = %.3g), max |z| = %.2f (%s): %s\n",
                   s.drift.chi2, s.drift.chi2_dof, s.drift.chi2_p_value, s.max_abs_z,
-                  s.worst_id >= 0 ? ParamName(s.worst_id) : "-",
+                  s.worst_id ? ParamName(*s.worst_id) : "-",
                   s.consistent ? "consistent" : "INCONSISTENT");
     o += line;
   }
@@ -183,7 +183,7 @@ std::string SplitCheckToYaml(const SplitCheck& c) {
          std::to_string(s.drift.chi2_dof) + ", p_value: " + FormatDouble(s.drift.chi2_p_value) +
          "}\n";
     o += "      max_abs_z: " + FormatDouble(s.max_abs_z) + "\n";
-    o += std::string("      worst: ") + (s.worst_id >= 0 ? ParamName(s.worst_id) : "none") + "\n";
+    o += std::string("      worst: ") + (s.worst_id ? ParamName(*s.worst_id) : "none") + "\n";
     o += "      parameters:   # change = second half - first half, sigma of the change, z\n";
     for (const ParamDrift& p : s.drift.params) {
       if (!p.in_old || !p.in_new) continue;
