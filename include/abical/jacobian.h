@@ -5,6 +5,8 @@
 #ifndef ABICAL_JACOBIAN_H_
 #define ABICAL_JACOBIAN_H_
 
+#include <cstdint>
+
 #include <Eigen/Core>
 
 #include "abical/model.h"
@@ -24,6 +26,37 @@ ModelJacobian EvaluateModelJacobian(const Calibration& c, double tilt_deg,
 void EvaluateModelJacobian(const double* bias, const double* scale, const double* mis,
                            const double* k2, const double* table, double tilt_rad,
                            double rotary_rad, ModelJacobian* out);
+
+// sin and cos of the nine angle parameters: the six misalignments (s[0..5],
+// c[0..5]), then the three table constants (s[6..8], c[6..8]).
+struct AngleTrig {
+  double s[9];
+  double c[9];
+};
+AngleTrig TrigOfAngles(const double* mis, const double* table);
+
+// TrigOfAngles of the last values asked for, kept while they do not change
+// (compared bit for bit, so it returns exactly what TrigOfAngles would). A
+// solver evaluates every position at the same parameters: one memo per
+// problem, shared by its cost functions, so that only the first position
+// computes them. Not thread-safe: one per problem, and the estimation core
+// evaluates on one thread.
+class AngleTrigMemo {
+ public:
+  const AngleTrig& Of(const double* mis, const double* table);
+
+ private:
+  uint64_t key_[9] = {};
+  AngleTrig trig_ = {};
+  bool valid_ = false;
+};
+
+// The same with the trig of the angle parameters (TrigOfAngles of the mis and
+// table blocks) and of the commanded rotary angle given: a cost function
+// computes the rotary angle's once, when it is built.
+void EvaluateModelJacobian(const double* bias, const double* scale, const double* k2,
+                           const double* table, const AngleTrig& trig, double tilt_rad,
+                           double sin_rotary, double cos_rotary, ModelJacobian* out);
 
 // The linear model's unknowns x, per axis i: (K_i0, K_i1, K_i2, V0_i), axes
 // x, y, z in turn. Returns dx / dp for p = the 12 exact parameters (bias,

@@ -22,6 +22,10 @@ struct LinearFitOptions {
   // Check the whitened Jacobian's conditioning and warn (a rank analysis per
   // call). Off where the fit is only a start and the caller checks itself.
   bool check_conditioning = true;
+  // Only what a start needs: the calibration, K, the fit statistics and the
+  // noise sigma; no covariance, residuals or warnings (the full fit's start,
+  // which computes its own). Implies no conditioning check.
+  bool start_only = false;
 };
 
 // Refuses a dataset with fewer than 4 positions, a design whose positions

@@ -25,15 +25,24 @@ namespace {
 // W_k = L_k^-1 with Sigma_k = L_k L_k^T (lower triangular). Analytic
 // derivatives (jacobian.cc, checked against automatic differentiation of the
 // model's templates in tests/analytic_jacobian_test.cc).
+// The sines and cosines of the angle parameters come from the problem's
+// `memo` (computed once per parameter vector, not once per position), those of
+// the commanded rotary angle once, here.
 class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, 3> {
  public:
   PositionCost(double tilt_rad, double rotary_rad, const Eigen::Vector3d& mean,
-               const Eigen::Matrix3d& sqrt_info)
-      : tilt_rad_(tilt_rad), rotary_rad_(rotary_rad), mean_(mean), sqrt_info_(sqrt_info) {}
+               const Eigen::Matrix3d& sqrt_info, AngleTrigMemo* memo)
+      : tilt_rad_(tilt_rad),
+        sin_rotary_(std::sin(rotary_rad)),
+        cos_rotary_(std::cos(rotary_rad)),
+        mean_(mean),
+        sqrt_info_(sqrt_info),
+        memo_(memo) {}
 
   bool Evaluate(double const* const* x, double* residual, double** jacobians) const override {
     ModelJacobian mj;
-    EvaluateModelJacobian(x[0], x[1], x[2], x[3], x[4], tilt_rad_, rotary_rad_, &mj);
+    EvaluateModelJacobian(x[0], x[1], x[3], x[4], memo_->Of(x[2], x[4]), tilt_rad_, sin_rotary_,
+                          cos_rotary_, &mj);
     const double d[3] = {mj.value[0] - mean_[0], mj.value[1] - mean_[1], mj.value[2] - mean_[2]};
     const Eigen::Matrix3d& w = sqrt_info_;
     residual[0] = w(0, 0) * d[0];
@@ -59,15 +68,16 @@ class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, 3> {
 
   static ceres::CostFunction* Create(double tilt_rad, double rotary_rad,
                                      const Eigen::Vector3d& mean,
-                                     const Eigen::Matrix3d& sqrt_info) {
-    return new PositionCost(tilt_rad, rotary_rad, mean, sqrt_info);
+                                     const Eigen::Matrix3d& sqrt_info, AngleTrigMemo* memo) {
+    return new PositionCost(tilt_rad, rotary_rad, mean, sqrt_info, memo);
   }
 
  private:
   const double tilt_rad_;
-  const double rotary_rad_;
+  const double sin_rotary_, cos_rotary_;
   const Eigen::Vector3d mean_;
   const Eigen::Matrix3d sqrt_info_;
+  AngleTrigMemo* const memo_;
 };
 
 std::vector<Eigen::Matrix3d> SqrtInformations(const std::vector<Eigen::Matrix3d>& cov) {
@@ -400,12 +410,13 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   estimation::Layout layout;
   estimation::AddCalibrationBlocks(&s.cal, kNumBlocks, free, &layout);
   std::vector<Eigen::Matrix3d> w;
+  AngleTrigMemo memo;  // outlives the problem and its cost functions
   estimation::Problem problem(
       data.source, "nonlinear fit", layout, n,
       [&](int k) {
         const PositionData& d = data.positions[k];
         return PositionCost::Create(d.tilt_deg * kDegToRad, d.rotary_deg * kDegToRad, d.mean,
-                                    w[k]);
+                                    w[k], &memo);
       },
       {options.robust.loss, options.robust.loss_scale, options.max_iterations});
   if (Status st = SolveFull(data, options, &s, &problem, &w); !st.ok()) return st;
@@ -464,7 +475,7 @@ Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& o
   lo.outlier_threshold = options.robust.outlier_threshold;
   lo.output_unit = options.output_unit;
   lo.nominal_scale = options.nominal_scale;
-  lo.check_conditioning = false;  // the start only: conditioning is checked below
+  lo.start_only = true;  // conditioning, covariance and residuals are the full fit's own
   auto linear = FitLinear(data, lo);
   if (!linear.ok()) return linear.status();
 

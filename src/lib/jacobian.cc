@@ -4,40 +4,10 @@
 #include "abical/jacobian.h"
 
 #include <cmath>
-#include <cstdint>
 #include <cstring>
 
 namespace abical {
 namespace {
-
-// sin and cos of the nine angle parameters (mis, then table), kept for the
-// last values seen on this thread: a solver evaluates every position at the
-// same parameters, so all but the first position reuse them. The key is
-// compared bit for bit, so a hit returns exactly what the calls would.
-struct AngleTrig {
-  uint64_t key[9];
-  double s[9], c[9];
-  bool valid = false;
-};
-
-const AngleTrig& TrigOf(const double* mis, const double* table) {
-  thread_local AngleTrig t;
-  uint64_t key[9];
-  std::memcpy(key, mis, 6 * sizeof(double));
-  std::memcpy(key + 6, table, 3 * sizeof(double));
-  if (t.valid && std::memcmp(key, t.key, sizeof(key)) == 0) return t;
-  std::memcpy(t.key, key, sizeof(key));
-  for (int i = 0; i < 6; ++i) {
-    t.s[i] = std::sin(mis[i]);
-    t.c[i] = std::cos(mis[i]);
-  }
-  for (int i = 0; i < 3; ++i) {
-    t.s[6 + i] = std::sin(table[i]);
-    t.c[6 + i] = std::cos(table[i]);
-  }
-  t.valid = true;
-  return t;
-}
 
 // The input axes u_i (rows) of the misalignment angles with sines s and
 // cosines c (mis_xy, mis_xz, mis_yx, mis_yz, mis_zx, mis_zy: model.h's
@@ -59,17 +29,47 @@ void InputAxes(const double* s, const double* c, Eigen::Matrix3d* u, Eigen::Matr
 
 }  // namespace
 
+AngleTrig TrigOfAngles(const double* mis, const double* table) {
+  AngleTrig t;
+  for (int i = 0; i < 6; ++i) {
+    t.s[i] = std::sin(mis[i]);
+    t.c[i] = std::cos(mis[i]);
+  }
+  for (int i = 0; i < 3; ++i) {
+    t.s[6 + i] = std::sin(table[i]);
+    t.c[6 + i] = std::cos(table[i]);
+  }
+  return t;
+}
+
+const AngleTrig& AngleTrigMemo::Of(const double* mis, const double* table) {
+  uint64_t key[9];
+  std::memcpy(key, mis, 6 * sizeof(double));
+  std::memcpy(key + 6, table, 3 * sizeof(double));
+  if (valid_ && std::memcmp(key, key_, sizeof(key)) == 0) return trig_;
+  std::memcpy(key_, key, sizeof(key));
+  trig_ = TrigOfAngles(mis, table);
+  valid_ = true;
+  return trig_;
+}
+
 void EvaluateModelJacobian(const double* bias, const double* scale, const double* mis,
                            const double* k2, const double* table, double tilt_rad,
                            double rotary_rad, ModelJacobian* out) {
+  EvaluateModelJacobian(bias, scale, k2, table, TrigOfAngles(mis, table), tilt_rad,
+                        std::sin(rotary_rad), std::cos(rotary_rad), out);
+}
+
+void EvaluateModelJacobian(const double* bias, const double* scale, const double* k2,
+                           const double* table, const AngleTrig& trig, double tilt_rad,
+                           double sin_rotary, double cos_rotary, ModelJacobian* out) {
   // Turntable: f0 = Rz(g)^T e_y, f1 = Rx(a)^T f0, f2 = Ry(e)^T f1, f = Rz(p)^T f2,
   // with a = tilt + tilt_zero, g = tilt_axis_level, e = rotary_nonorth.
-  const AngleTrig& trig = TrigOf(mis, table);
   const double sg = trig.s[7], cg = trig.c[7];
   const double a = tilt_rad + table[0];
   const double sa = std::sin(a), ca = std::cos(a);
   const double se = trig.s[8], ce = trig.c[8];
-  const double sp = std::sin(rotary_rad), cp = std::cos(rotary_rad);
+  const double sp = sin_rotary, cp = cos_rotary;
 
   const Eigen::Vector3d f0(sg, cg, 0.0);
   const Eigen::Vector3d f1(f0[0], ca * f0[1] + sa * f0[2], -sa * f0[1] + ca * f0[2]);

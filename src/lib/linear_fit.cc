@@ -13,6 +13,7 @@
 #include "abical/noise.h"
 #include "abical/observability.h"
 #include "abical/stats.h"
+#include "estimation/problem.h"
 
 namespace abical {
 namespace {
@@ -75,18 +76,33 @@ bool ClearlyWellConditioned(const std::array<Eigen::Matrix4d, 3>& info,
       return false;
     }
   }
-  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  const double limit = 0.999 * kIllConditionedThreshold;
+  std::array<Eigen::Matrix4d, 3> gram;
+  double hi_bound = 0.0, inv_lo_bound = 0.0;
   for (int i = 0; i < 3; ++i) {
-    Eigen::Matrix4d g = dxdp_axis[i].transpose() * info[i] * dxdp_axis[i];
+    Eigen::Matrix4d& g = gram[i];
+    g = dxdp_axis[i].transpose() * info[i] * dxdp_axis[i];
     Eigen::Vector4d d;
     for (int c = 0; c < 4; ++c) d[c] = g(c, c) > 0.0 ? 1.0 / std::sqrt(g(c, c)) : 1.0;
     g = d.asDiagonal() * g * d.asDiagonal();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(g, Eigen::EigenvaluesOnly);
+    // Without the eigenvalues first: for a symmetric matrix every induced
+    // norm bounds the spectral radius, so lambda_max <= |g|_inf and
+    // 1 / lambda_min <= |g^-1|_inf; the condition number of the whole (the
+    // largest eigenvalue of any block over the smallest of any) is at most the
+    // product of the largest of each. Clearly below the limit: no eigenvalues.
+    const Eigen::Matrix4d inv = g.inverse();
+    hi_bound = std::max(hi_bound, g.cwiseAbs().rowwise().sum().maxCoeff());
+    inv_lo_bound = std::max(inv_lo_bound, inv.cwiseAbs().rowwise().sum().maxCoeff());
+  }
+  const double bound = hi_bound * inv_lo_bound;
+  if (std::isfinite(bound) && bound > 0.0 && bound < limit * limit) return true;
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(gram[i], Eigen::EigenvaluesOnly);
     if (es.info() != Eigen::Success) return false;
     lo = std::min(lo, es.eigenvalues()[0]);
     hi = std::max(hi, es.eigenvalues()[3]);
   }
-  const double limit = 0.999 * kIllConditionedThreshold;
   return lo > 0.0 && std::isfinite(hi) && lo * limit * limit > hi;
 }
 
@@ -130,132 +146,107 @@ std::string ConditioningWarning(const RankAnalysis& whitened, const CalibrationR
          " (file units): add positions that separate them";
 }
 
-Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOptions& options) {
+namespace {
+
+// The design of the linear model: h_k = (f_k, 1) at the ideal table, and the
+// mean readings v_k (rows).
+struct LinearDesign {
+  Eigen::Matrix<double, Eigen::Dynamic, kUnknownsPerAxis> h;
+  Eigen::MatrixXd v;
+};
+
+Status BuildDesign(const Dataset& data, LinearDesign* d) {
   const int n = static_cast<int>(data.positions.size());
   if (n < 4) {
     return InvalidInput(data.source + ": " + std::to_string(n) +
                         " position(s); the 12-parameter model needs at least 4 distinct positions");
   }
   const Calibration ideal;
-  Eigen::Matrix<double, Eigen::Dynamic, kUnknownsPerAxis> h(n, kUnknownsPerAxis);
-  Eigen::MatrixXd v(n, 3);
+  d->h.resize(n, kUnknownsPerAxis);
+  d->v.resize(n, 3);
   for (int k = 0; k < n; ++k) {
     const PositionData& p = data.positions[k];
-    h.row(k).head<3>() = SpecificForceBody(ideal, p.tilt_deg, p.rotary_deg).transpose();
-    h(k, 3) = 1.0;
-    v.row(k) = p.mean.transpose();
+    d->h.row(k).head<3>() = SpecificForceBody(ideal, p.tilt_deg, p.rotary_deg).transpose();
+    d->h(k, 3) = 1.0;
+    d->v.row(k) = p.mean.transpose();
   }
-  {
-    Eigen::FullPivLU<Eigen::MatrixXd> lu(h);
-    lu.setThreshold(1e-10);
-    if (lu.rank() < kUnknownsPerAxis) {
-      return Unobservable(data.source + ": these " + std::to_string(n) +
-                          " positions cannot separate the 12 parameters of the linear model:" +
-                          DescribeDeficiency(h) +
-                          "\n  add positions whose gravity directions span all three axes");
-    }
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(d->h);
+  lu.setThreshold(1e-10);
+  if (lu.rank() < kUnknownsPerAxis) {
+    return Unobservable(data.source + ": these " + std::to_string(n) +
+                        " positions cannot separate the 12 parameters of the linear model:" +
+                        DescribeDeficiency(d->h) +
+                        "\n  add positions whose gravity directions span all three axes");
   }
+  return Status::Ok();
+}
 
-  // A first unweighted pass gives the calibration at which the angle noise's
-  // sensitivity is evaluated; then the weighted fit.
-  Calibration cal;
-  // h has full column rank (checked above), so plain Householder QR (no
-  // column pivoting: it would only reveal a rank already known) is stable.
-  Eigen::Matrix<double, 4, 3> x = h.householderQr().solve(v);
-  auto to_cal = [&](const Eigen::Matrix<double, 4, 3>& xx, Calibration* c) {
-    Eigen::Matrix3d K = xx.topRows<3>().transpose();
-    Eigen::Vector3d V0 = xx.row(3).transpose();
-    return CalibrationFromK(K, V0, c);
-  };
-  if (!to_cal(x, &cal)) {
-    return InvalidInput(data.source + ": the fitted K has a zero row: is an output constant?");
-  }
-  auto noise = ComputeObservationNoise(data, cal, options.noise);
-  if (!noise.ok()) return noise.status();
-  const bool from_residuals = noise->from_residuals;
-  if (from_residuals && n <= kUnknownsPerAxis) {
-    return InvalidInput(data.source + ": " + std::to_string(n) +
-                        " single-row positions leave no degrees of freedom to estimate the "
-                        "uncertainty; give at least 5 positions or the raw samples");
-  }
+bool ToCalibration(const Eigen::Matrix<double, 4, 3>& x, Calibration* c) {
+  const Eigen::Matrix3d K = x.topRows<3>().transpose();
+  const Eigen::Vector3d V0 = x.row(3).transpose();
+  return CalibrationFromK(K, V0, c);
+}
 
-  Eigen::Matrix<double, 12, 12> cov_x = Eigen::Matrix<double, 12, 12>::Zero();
-  Eigen::MatrixXd resid(n, 3), sigma(n, 3), studentised(n, 3);
+Status ZeroRow(const Dataset& data) {
+  return InvalidInput(data.source + ": the fitted K has a zero row: is an output constant?");
+}
+
+// The weighted fit of each axis: its unknowns, their information
+// (unscaled: Hw' Hw) and covariance, and its residuals.
+struct AxisFits {
+  Eigen::Matrix<double, 4, 3> x;
+  std::array<Eigen::Matrix4d, 3> info;      // Hw' Hw per axis
+  std::array<Eigen::Matrix4d, 3> cov;       // of x per axis (residual-scaled when asked)
+  Eigen::Vector3d scale2 = Eigen::Vector3d::Ones();  // residual variance factor per axis
+  Eigen::MatrixXd w, resid;                 // n x 3: 1 / variance, observed - model
   Eigen::Vector3d rms, noise_sigma;
   double chi2 = 0.0;
-  std::array<Eigen::Matrix4d, 3> info_axis;
-  for (int i = 0; i < 3; ++i) {
-    Eigen::VectorXd w(n);
-    for (int k = 0; k < n; ++k) w[k] = 1.0 / noise->cov[k](i, i);
-    const Eigen::VectorXd sw = w.cwiseSqrt();
-    const Eigen::Matrix<double, Eigen::Dynamic, kUnknownsPerAxis> hw = sw.asDiagonal() * h;
-    const Eigen::VectorXd vw = sw.cwiseProduct(v.col(i));
-    const Eigen::Vector4d xi = hw.householderQr().solve(vw);
-    x.col(i) = xi;
-    const Eigen::Matrix4d info = hw.transpose().lazyProduct(hw);  // 4 x 4: no GEMM
-    info_axis[i] = info;
-    const Eigen::Matrix4d info_inv = info.inverse();  // once per axis, not per position
-    Eigen::Matrix4d ci = info_inv;
-    const Eigen::VectorXd r = v.col(i) - h * xi;
-    double wrss = 0.0;
-    for (int k = 0; k < n; ++k) wrss += w[k] * r[k] * r[k];
-    double scale2 = 1.0;
-    if (from_residuals) {
-      scale2 = wrss / (n - kUnknownsPerAxis);
-      ci *= scale2;
-    }
-    chi2 += wrss / scale2;
-    cov_x.block<4, 4>(4 * i, 4 * i) = ci;
-    rms[i] = std::sqrt(r.squaredNorm() / n);
-    noise_sigma[i] = from_residuals ? std::sqrt(scale2) * (options.noise.sigma_floor > 0
-                                                               ? options.noise.sigma_floor
-                                                               : 1.0)
-                                    : noise->sample_sigma[i];
-    for (int k = 0; k < n; ++k) {
-      const double var = scale2 / w[k];
-      const double lev = w[k] * h.row(k) * info_inv * h.row(k).transpose();
-      resid(k, i) = r[k];
-      sigma(k, i) = std::sqrt(var);
-      studentised(k, i) = lev < 1.0 - 1e-9 ? r[k] / std::sqrt(var * (1.0 - lev)) : 0.0;
-    }
-  }
-  if (!to_cal(x, &cal)) {
-    return InvalidInput(data.source + ": the fitted K has a zero row: is an output constant?");
-  }
+};
 
-  CalibrationResult out;
-  out.residuals.reserve(n);
-  out.model = "linear";
-  out.output_unit = options.output_unit;
-  out.nominal_scale = options.nominal_scale;
-  out.calibration = cal;
-  for (int id = 0; id < kNumTriadLinear; ++id) out.estimated.push_back(id);
-  // dx/dp is block diagonal up to the order of p (AxisParams): invert its
-  // three 4 x 4 blocks rather than the 12 x 12.
-  const Eigen::Matrix<double, 12, 12> dxdp = LinearUnknownsJacobian(cal);
-  std::array<Eigen::Matrix4d, 3> dxdp_axis;
-  Eigen::Matrix<double, 12, 12> dpdx = Eigen::Matrix<double, 12, 12>::Zero();
+void FitAxes(const LinearDesign& d, const ObservationNoise& noise, const NoiseOptions& options,
+             AxisFits* f) {
+  const int n = static_cast<int>(d.h.rows());
+  f->w.resize(n, 3);
+  f->resid.resize(n, 3);
   for (int i = 0; i < 3; ++i) {
-    const std::array<int, 4> cols = AxisParams(i);
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) dxdp_axis[i](r, c) = dxdp(4 * i + r, cols[c]);
-    const Eigen::Matrix4d inv = dxdp_axis[i].inverse();
-    for (int c = 0; c < 4; ++c)
-      for (int r = 0; r < 4; ++r) dpdx(cols[c], 4 * i + r) = inv(c, r);
+    for (int k = 0; k < n; ++k) f->w(k, i) = 1.0 / noise.cov[k](i, i);
+    const Eigen::VectorXd sw = f->w.col(i).cwiseSqrt();
+    const Eigen::Matrix<double, Eigen::Dynamic, kUnknownsPerAxis> hw = sw.asDiagonal() * d.h;
+    const Eigen::VectorXd vw = sw.cwiseProduct(d.v.col(i));
+    const Eigen::Vector4d xi = hw.householderQr().solve(vw);
+    f->x.col(i) = xi;
+    f->info[i] = hw.transpose().lazyProduct(hw);  // 4 x 4: no GEMM
+    f->cov[i] = f->info[i].inverse();
+    f->resid.col(i) = d.v.col(i) - d.h * xi;
+    double wrss = 0.0;
+    for (int k = 0; k < n; ++k) wrss += f->w(k, i) * f->resid(k, i) * f->resid(k, i);
+    if (noise.from_residuals) {
+      f->scale2[i] = wrss / (n - kUnknownsPerAxis);
+      f->cov[i] *= f->scale2[i];
+    }
+    f->chi2 += wrss / f->scale2[i];
+    f->rms[i] = std::sqrt(f->resid.col(i).squaredNorm() / n);
+    f->noise_sigma[i] =
+        noise.from_residuals
+            ? std::sqrt(f->scale2[i]) * (options.sigma_floor > 0 ? options.sigma_floor : 1.0)
+            : noise.sample_sigma[i];
   }
-  out.cov_estimated = dpdx * cov_x * dpdx.transpose();
-  out.cov_estimated = 0.5 * (out.cov_estimated + out.cov_estimated.transpose());
-  out.cov_predicted = out.cov_estimated;
-  out.K = KFromCalibration(cal);
-  out.K_inv = out.K.inverse();
-  out.fit.positions = n;
-  out.fit.samples = data.total_samples;
-  out.fit.dof = 3 * n - kNumTriadLinear;
-  out.fit.rms = rms;
-  out.fit.noise_sigma = noise_sigma;
-  out.fit.chi2 = chi2;
-  out.fit.p_value = out.fit.dof > 0 ? Chi2SurvivalFunction(chi2, out.fit.dof) : 1.0;
-  out.fit.sigma_source = from_residuals ? "residuals" : "scatter";
+}
+
+// The residuals studentised by the estimation core: the linear model is
+// axis-separable and its noise model diagonal, so each (position, axis) is a
+// 1-D observation of its axis' four unknowns (variance scale2 / w, whitened
+// Jacobian row sqrt(w / scale2) h_k, irls = the axis' covariance). R_k is
+// then diagonal, and the Mahalanobis norm of the position is the Euclidean
+// norm of its three studentised values.
+void StudentiseResiduals(const Dataset& data, const LinearDesign& d, const AxisFits& f,
+                         double outlier_threshold, std::vector<PositionResidual>* out) {
+  const int n = static_cast<int>(d.h.rows());
+  out->reserve(n);
+  Eigen::VectorXd r(1);
+  Eigen::MatrixXd sigma(1, 1), sqrt_info(1, 1), jrow(1, kUnknownsPerAxis);
+  std::array<Eigen::MatrixXd, 3> irls;
+  for (int i = 0; i < 3; ++i) irls[i] = f.cov[i];
   for (int k = 0; k < n; ++k) {
     const PositionData& p = data.positions[k];
     PositionResidual pr;
@@ -263,39 +254,127 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
     pr.tilt_deg = p.tilt_deg;
     pr.rotary_deg = p.rotary_deg;
     pr.count = p.count;
-    pr.residual = resid.row(k).transpose();
-    pr.normalized = studentised.row(k).transpose();
-    pr.norm = pr.normalized.norm();
-    pr.outlier = pr.norm > options.outlier_threshold;
-    out.residuals.push_back(pr);
+    double norm2 = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const double wi = f.w(k, i) / f.scale2[i];
+      r[0] = f.resid(k, i);
+      sigma(0, 0) = 1.0 / wi;
+      sqrt_info(0, 0) = std::sqrt(wi);
+      jrow = sqrt_info(0, 0) * d.h.row(k);
+      const estimation::Studentised st =
+          estimation::Studentise(r, sigma, sqrt_info, jrow, 1.0, irls[i]);
+      pr.residual[i] = r[0];
+      pr.normalized[i] = st.normalized[0];
+      norm2 += st.norm * st.norm;
+    }
+    pr.norm = std::sqrt(norm2);
+    pr.outlier = pr.norm > outlier_threshold;
+    out->push_back(pr);
   }
-  out.warnings = DatasetWarnings(data);
-  if (options.check_conditioning && !ClearlyWellConditioned(info_axis, dxdp_axis, noise->cov)) {
+}
+
+// The covariance of the 12 exact parameters from those of the unknowns
+// (block diagonal per axis): dx/dp is block diagonal up to the order of p
+// (AxisParams), so each axis' 4 x 4 block is inverted and mapped on its own
+// (dp/dx_i C_i dp/dx_i'), rather than 12 x 12 products that are two-thirds
+// zeros; the covariance between axes is exactly 0. `dxdp_axis` gets the
+// blocks.
+Eigen::Matrix<double, 12, 12> ParameterCovariance(const Calibration& cal, const AxisFits& f,
+                                                  std::array<Eigen::Matrix4d, 3>* dxdp_axis) {
+  const Eigen::Matrix<double, 12, 12> dxdp = LinearUnknownsJacobian(cal);
+  Eigen::Matrix<double, 12, 12> cov = Eigen::Matrix<double, 12, 12>::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const std::array<int, 4> cols = AxisParams(i);
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) (*dxdp_axis)[i](r, c) = dxdp(4 * i + r, cols[c]);
+    const Eigen::Matrix4d inv = (*dxdp_axis)[i].inverse();
+    const Eigen::Matrix4d ci = inv.lazyProduct(f.cov[i]).lazyProduct(inv.transpose());
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) cov(cols[a], cols[b]) = 0.5 * (ci(a, b) + ci(b, a));
+  }
+  return cov;
+}
+
+// The warnings of the linear fit: the data's, the conditioning (by the
+// per-axis Gram blocks when they decide it), chi2 and the outliers.
+void AddWarnings(const Dataset& data, const LinearFitOptions& options, const AxisFits& f,
+                 const std::array<Eigen::Matrix4d, 3>& dxdp_axis, const ObservationNoise& noise,
+                 CalibrationResult* out) {
+  const int n = static_cast<int>(data.positions.size());
+  out->warnings = DatasetWarnings(data);
+  if (options.check_conditioning && !ClearlyWellConditioned(f.info, dxdp_axis, noise.cov)) {
     // Conditioning of the whitened Jacobian over the 12 parameters.
     std::vector<Position> positions;
     std::vector<Eigen::Matrix3d> sqrt_info(n, Eigen::Matrix3d::Zero());
     for (int k = 0; k < n; ++k) {
       positions.push_back({data.positions[k].tilt_deg, data.positions[k].rotary_deg});
-      SqrtInformation(noise->cov[k], &sqrt_info[k]);
+      SqrtInformation(noise.cov[k], &sqrt_info[k]);
     }
     const Eigen::MatrixXd j =
-        WhitenedModelJacobian(positions, sqrt_info, cal).leftCols(kNumTriadLinear);
-    std::string w = ConditioningWarning(AnalyzeRank(j, out.estimated), out);
-    if (!w.empty()) out.warnings.push_back(w);
+        WhitenedModelJacobian(positions, sqrt_info, out->calibration).leftCols(kNumTriadLinear);
+    std::string w = ConditioningWarning(AnalyzeRank(j, out->estimated), *out);
+    if (!w.empty()) out->warnings.push_back(w);
   }
-  if (!from_residuals && out.fit.dof > 0 && out.fit.p_value < 1e-3) {
-    out.warnings.push_back("chi2 = " + FormatDouble(chi2) + " for " +
-                           std::to_string(out.fit.dof) + " dof (p = " +
-                           FormatDouble(out.fit.p_value) +
-                           "): the residuals exceed the sample scatter; the model or the "
-                           "noise model does not fit the data (turntable errors? angle noise?)");
+  const FitInfo& fit = out->fit;
+  if (!noise.from_residuals && fit.dof > 0 && fit.p_value < 1e-3) {
+    out->warnings.push_back("chi2 = " + FormatDouble(fit.chi2) + " for " +
+                            std::to_string(fit.dof) + " dof (p = " + FormatDouble(fit.p_value) +
+                            "): the residuals exceed the sample scatter; the model or the "
+                            "noise model does not fit the data (turntable errors? angle noise?)");
   }
-  for (const auto& r : out.residuals) {
+  for (const auto& r : out->residuals) {
     if (r.outlier) {
-      out.warnings.push_back("position '" + r.label + "' is an outlier: studentised residual " +
-                             FormatDouble(r.norm) + " sigma");
+      out->warnings.push_back("position '" + r.label + "' is an outlier: studentised residual " +
+                              FormatDouble(r.norm) + " sigma");
     }
   }
+}
+
+}  // namespace
+
+Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOptions& options) {
+  LinearDesign d;
+  if (Status s = BuildDesign(data, &d); !s.ok()) return s;
+  const int n = static_cast<int>(data.positions.size());
+  // A first unweighted pass gives the calibration at which the angle noise's
+  // sensitivity is evaluated; then the weighted fit. h has full column rank
+  // (checked above), so plain Householder QR (no column pivoting: it would
+  // only reveal a rank already known) is stable.
+  Calibration cal;
+  if (!ToCalibration(d.h.householderQr().solve(d.v), &cal)) return ZeroRow(data);
+  auto noise = ComputeObservationNoise(data, cal, options.noise);
+  if (!noise.ok()) return noise.status();
+  if (noise->from_residuals && n <= kUnknownsPerAxis) {
+    return InvalidInput(data.source + ": " + std::to_string(n) +
+                        " single-row positions leave no degrees of freedom to estimate the "
+                        "uncertainty; give at least 5 positions or the raw samples");
+  }
+  AxisFits f;
+  FitAxes(d, *noise, options.noise, &f);
+  if (!ToCalibration(f.x, &cal)) return ZeroRow(data);
+
+  CalibrationResult out;
+  out.model = "linear";
+  out.output_unit = options.output_unit;
+  out.nominal_scale = options.nominal_scale;
+  out.calibration = cal;
+  for (int id = 0; id < kNumTriadLinear; ++id) out.estimated.push_back(id);
+  out.K = KFromCalibration(cal);
+  out.K_inv = out.K.inverse();
+  out.fit.positions = n;
+  out.fit.samples = data.total_samples;
+  out.fit.dof = 3 * n - kNumTriadLinear;
+  out.fit.rms = f.rms;
+  out.fit.noise_sigma = f.noise_sigma;
+  out.fit.chi2 = f.chi2;
+  out.fit.p_value = out.fit.dof > 0 ? Chi2SurvivalFunction(f.chi2, out.fit.dof) : 1.0;
+  out.fit.sigma_source = noise->from_residuals ? "residuals" : "scatter";
+  if (options.start_only) return out;
+  std::array<Eigen::Matrix4d, 3> dxdp_axis;
+  out.cov_estimated = ParameterCovariance(cal, f, &dxdp_axis);
+  out.cov_predicted = out.cov_estimated;
+  StudentiseResiduals(data, d, f, options.outlier_threshold, &out.residuals);
+  AddWarnings(data, options, f, dxdp_axis, *noise, &out);
   return out;
 }
 

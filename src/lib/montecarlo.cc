@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "abical/calibrate.h"
+#include "abical/ingest.h"
 #include "abical/io_util.h"
 #include "abical/jacobian.h"
 #include "abical/limits.h"
@@ -47,8 +48,11 @@ Trial RunTrial(const Config& config, const NoiseOptions& sim_noise, const Scheme
   so.sigma = sim_noise.sigma;
   so.angle_sigma_arcsec = sim_noise.angle_sigma_arcsec;
   so.seed = seed;
-  const Dataset data = SimulateDataset(truth, scheme, so);
-  auto r = FitWithConfig(data, config);
+  // Fitted exactly as `abical calibrate` fits a positions file.
+  Observations obs;
+  obs.kind = InputKind::kPositions;
+  obs.data = SimulateDataset(truth, scheme, so);
+  auto r = Calibrate(obs, config);
   if (!r.ok()) {
     t.error = r.status().message();
     return t;

@@ -155,7 +155,11 @@ Status Problem::SolveWith(const std::string& loss) {
 
 Expected<Eigen::MatrixXd> Problem::Covariance() const {
   ceres::Covariance::Options co;
-  // Dense SVD: a few tens of columns, and it reports rank deficiency honestly.
+  // Dense SVD: a few tens of columns, and it reports rank deficiency honestly
+  // (sigma_min / sigma_max of J below sqrt(1e-14)). SPARSE_QR (Eigen's) costs
+  // 2.4x fewer instructions here, but Ceres 2.1 starts a thread for it at
+  // every call, which costs more CPU time than it saves (measured
+  // 2026-12-16, docs/performance.md).
   co.algorithm_type = ceres::DENSE_SVD;
   co.num_threads = 1;
   ceres::Covariance covariance(co);
@@ -226,13 +230,15 @@ Expected<Information> InformationAt(const Eigen::MatrixXd& jw, int rows_per_obse
     }
   }
   const Eigen::MatrixXd info = jw.transpose() * jw;
-  Eigen::MatrixXd info_robust = info;
+  bool ok = InverseSpd(info, &out.predicted);
   if (rho) {
     const Eigen::VectorXd rows =
         out.weight.replicate(1, rows_per_observation).transpose().reshaped();
-    info_robust = jw.transpose() * rows.asDiagonal() * jw;
+    ok = ok && InverseSpd(jw.transpose() * rows.asDiagonal() * jw, &out.irls);
+  } else {
+    out.irls = out.predicted;  // the same matrix without a loss: one inverse
   }
-  if (!InverseSpd(info, &out.predicted) || !InverseSpd(info_robust, &out.irls)) {
+  if (!ok) {
     return Unobservable(source +
                         ": the information matrix is singular at the solution: the "
                         "parameters cannot all be estimated there");
