@@ -41,7 +41,7 @@ TEST(SpeedPaths, StartOnlyGivesTheSameCalibrationAndStatistics) {
     o.start_only = true;
     auto start = FitLinear(d, o);
     ASSERT_TRUE(full.ok() && start.ok());
-    for (int id = 0; id < kNumParams; ++id) {
+    for (ParamId id : AllParams()) {
       EXPECT_EQ(start->calibration.Get(id), full->calibration.Get(id)) << ParamName(id);
     }
     EXPECT_EQ(start->fit.noise_sigma, full->fit.noise_sigma);
