@@ -163,7 +163,7 @@ TEST(ResidualSigma, StatesTheStudentTCoverageTheMonteCarloShows) {
     ASSERT_TRUE(r.ok()) << r.status().message();
     ASSERT_EQ(r->fit.sigma_source, "residuals");
     if (warning.empty()) warning = WarningWith(*r, "chi2 = dof by construction");
-    for (int id : r->estimated) {
+    for (ParamId id : r->estimated) {
       const double z = (r->calibration.Get(id) - truth.Get(id)) / r->Sigma(id);
       inside += std::abs(z) <= 1.96;
       sum_z2 += z * z;

@@ -68,8 +68,8 @@ void FewDofWarnings(const std::string& item, CalibrationResult* r) {
   const int dof = r->fit.dof;
   int added = 0;
   std::string names;
-  for (int id : r->estimated) {
-    if (id < kNumTriadLinear) continue;
+  for (ParamId id : r->estimated) {
+    if (Index(id) < kNumTriadLinear) continue;
     ++added;
     names += (names.empty() ? "" : ", ") + std::string(ParamName(id));
   }
