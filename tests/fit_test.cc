@@ -266,6 +266,7 @@ TEST(FullFit, IgnoringAngleNoiseUnderstatesSigma) {
   FullFitOptions with, without;
   with.turntable = without.turntable = kAllTable;
   with.noise.angle_sigma_arcsec = 10.0;
+  without.noise.misfit = "none";  // not estimated (honest_sigma_test: noise.misfit estimate)
   auto a = FitFull(d, with);
   auto b = FitFull(d, without);
   ASSERT_TRUE(a.ok() && b.ok());

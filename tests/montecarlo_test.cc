@@ -121,7 +121,9 @@ TEST(MonteCarlo, CatchesAFitThatIgnoresAngleNoise) {
   NoiseOptions real = BaseConfig().noise;
   real.angle_sigma_arcsec = 10.0;
   o.simulation_noise = real;
-  auto s = RunMonteCarlo(BaseConfig(), test::QuartzFlexTruth(), o);
+  Config c = BaseConfig();
+  c.noise.misfit = "none";  // not estimated (honest_sigma_test: noise.misfit estimate)
+  auto s = RunMonteCarlo(c, test::QuartzFlexTruth(), o);
   ASSERT_TRUE(s.ok()) << s.status().message();
   EXPECT_FALSE(s->nees_ok);
   EXPECT_FALSE(s->AllOk());

@@ -28,6 +28,12 @@ struct NoiseOptions {
   double sigma = 1e-5;              // per-sample output noise, output units (plan, prediction)
   double sigma_floor = 0.0;         // lower bound on each axis' per-sample scatter in the fit
   double angle_sigma_arcsec = 0.0;  // table angle-setting error per position, 1 sigma
+  bool angle_sigma_auto = false;    // angle_sigma_arcsec: auto (estimated by REML)
+  // Correlated samples: a position mean's variance from batch means is used
+  // when its per-axis ratio to s^2/n exceeds this (docs/estimators.md).
+  double correlation_ratio = 1.5;
+  std::string misfit = "estimate";  // estimate | scale | none, when chi2 rejects at misfit_p
+  double misfit_p = 0.01;
   Status Validate() const;  // one line per bad key; Config::Validate adds the source
 };
 

@@ -1,10 +1,14 @@
 // The observation noise of a position mean:
-//   Sigma_k = diag(max(s_ki, floor)^2 / n_k) + G_k diag(sa^2, sa^2) G_k^T
+//   Sigma_k = diag(c_i max(s_ki, floor)^2 / n_k) + G_k diag(sa^2, sa^2) G_k^T
 // with s_ki the per-sample scatter of axis i, G_k = dv/d(tilt, rotary) of the
-// model at position k, and sa the table's angle-setting sigma (rad).
+// model at position k, and sa the table's angle-setting sigma (rad). c_i is 1
+// for independent samples; for correlated ones it is the per-axis mean over
+// positions of mean_var_ki / (s_ki^2 / n_k) (batch means, dataset.h), used
+// when it exceeds noise.correlation_ratio (docs/estimators.md).
 #ifndef ABICAL_NOISE_H_
 #define ABICAL_NOISE_H_
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -22,6 +26,12 @@ struct ObservationNoise {
   // True when every position is a single row: the scatter is unknown, and
   // `cov` holds unit weights (or the floor) to be rescaled by the residuals.
   bool from_residuals = false;
+  // Per axis: variance of a position mean over s^2/n from the samples'
+  // correlation (mean over the positions where it is known; 0: unknown), and
+  // whether it was applied (c_i above).
+  Eigen::Vector3d correlation_ratio = Eigen::Vector3d::Zero();
+  bool correlation_applied = false;
+  std::vector<std::string> warnings;
 };
 
 // Fails with a message naming the position when a position's scatter is

@@ -32,6 +32,19 @@ struct FitInfo {
   double chi2 = 0.0;             // sum of squared whitened residuals
   double p_value = 1.0;          // P(chi2_dof > chi2)
   std::string sigma_source;      // "scatter" (from the samples) or "residuals"
+  // noise.misfit (docs/formats.md, fit.misfit): what was done about chi2.
+  std::string misfit = "none";   // estimate | scale | none | auto (angle_sigma_arcsec: auto)
+  bool misfit_applied = false;   // estimate/auto: the component is in the noise model
+  // The estimated component (REML), a sigma added in variance to the given
+  // noise: "angle_sigma_arcsec" (an angle-setting error per position, the
+  // turntable fits) or "norm_sigma_g" (an error of each interval's |f|, g,
+  // the gravity-norm fit); its value and its 1 sigma.
+  std::string misfit_component;
+  double misfit_value = 0.0;
+  double misfit_value_sigma = 0.0;
+  double misfit_scale = 1.0;     // scale: the covariance was multiplied by chi2 / dof
+  double chi2_given = 0.0;       // chi2 with the noise model as given, before the misfit step
+  Eigen::Vector3d correlation_ratio = Eigen::Vector3d::Zero();  // noise.h; 0: unknown
 };
 
 struct PositionResidual {

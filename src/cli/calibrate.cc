@@ -17,7 +17,7 @@ namespace {
 const char kUsage[] =
     "abical calibrate CONFIG.yaml DATA.csv [-o RESULT.yaml] [--model full|linear] "
     "[--turntable LIST] [--nonlinearity] [--thermal bias:2,scale:2,mis:1] [--loss none|huber|cauchy] [--loss-scale S] "
-    "[--angle-sigma-arcsec A] [--sigma-floor S] [--hold-unobservable] [--scheme eight|twelve|FILE] [--min-dwell S] [--settle S] [--report FILE.html] "
+    "[--angle-sigma-arcsec A|auto] [--sigma-floor S] [--hold-unobservable] [--scheme eight|twelve|FILE] [--min-dwell S] [--settle S] [--report FILE.html] "
     "[--orientation known|unknown] [--gravity G] [--gravity-unit g|m/s2] [--format auto|csv|imu_tk]";
 
 const std::vector<FlagSpec> kFlags = {
@@ -33,7 +33,8 @@ const std::vector<FlagSpec> kFlags = {
     {"--loss", true, "none, huber or cauchy: overrides robust.loss"},
     {"--loss-scale", true, "robust loss scale in sigma: overrides robust.loss_scale"},
     {"--angle-sigma-arcsec", true,
-     "table angle-setting noise, 1 sigma: overrides noise.angle_sigma_arcsec"},
+     "table angle-setting noise, 1 sigma, or auto (estimated): overrides "
+     "noise.angle_sigma_arcsec"},
     {"--sigma-floor", true, "lower bound on per-sample sigma: overrides noise.sigma_floor"},
     {"--hold-unobservable", false,
      "hold parameters the positions cannot separate instead of refusing"},
@@ -93,9 +94,14 @@ int RunCalibrate(const std::vector<std::string>& args) {
   }
   if (flags->Has("--hold-unobservable")) c.model.hold_unobservable = true;
   if (flags->Has("--loss")) c.robust.loss = flags->Get("--loss");
+  // --angle-sigma-arcsec auto: estimated (REML) instead of given.
+  const bool angle_auto =
+      flags->Has("--angle-sigma-arcsec") && flags->Get("--angle-sigma-arcsec") == "auto";
+  if (angle_auto) c.noise.angle_sigma_auto = true;
   for (auto [flag, field] : {std::pair{"--loss-scale", &c.robust.loss_scale},
                              std::pair{"--angle-sigma-arcsec", &c.noise.angle_sigma_arcsec},
                              std::pair{"--sigma-floor", &c.noise.sigma_floor}}) {
+    if (angle_auto && field == &c.noise.angle_sigma_arcsec) continue;
     auto v = flags->GetDouble(flag, *field);
     if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
     *field = *v;

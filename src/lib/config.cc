@@ -131,6 +131,10 @@ Status NoiseOptions::Validate() const {
   if (!(sigma >= 0.0)) e.push_back("noise.sigma must be >= 0");
   if (!(sigma_floor >= 0.0)) e.push_back("noise.sigma_floor must be >= 0");
   if (!(angle_sigma_arcsec >= 0.0)) e.push_back("noise.angle_sigma_arcsec must be >= 0");
+  if (!(correlation_ratio >= 1.0)) e.push_back("noise.correlation_ratio must be >= 1");
+  if (misfit != "estimate" && misfit != "scale" && misfit != "none")
+    e.push_back("noise.misfit must be estimate, scale or none, not '" + misfit + "'");
+  if (!(misfit_p > 0.0 && misfit_p < 1.0)) e.push_back("noise.misfit_p must be in (0, 1)");
   return Problems(e);
 }
 
@@ -222,11 +226,20 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
     }
   }
   if (const YAML::Node n = root["noise"]) {
-    L.OnlyKeys(n, "noise", {"sigma", "sigma_floor", "angle_sigma_arcsec"});
+    L.OnlyKeys(n, "noise", {"sigma", "sigma_floor", "angle_sigma_arcsec", "correlation_ratio",
+                            "misfit", "misfit_p"});
     if (n.IsMap()) {
       L.Get(n, "sigma", "noise.sigma", &c.noise.sigma);
       L.Get(n, "sigma_floor", "noise.sigma_floor", &c.noise.sigma_floor);
-      L.Get(n, "angle_sigma_arcsec", "noise.angle_sigma_arcsec", &c.noise.angle_sigma_arcsec);
+      if (n["angle_sigma_arcsec"] && n["angle_sigma_arcsec"].IsScalar() &&
+          n["angle_sigma_arcsec"].Scalar() == "auto") {
+        c.noise.angle_sigma_auto = true;
+      } else {
+        L.Get(n, "angle_sigma_arcsec", "noise.angle_sigma_arcsec", &c.noise.angle_sigma_arcsec);
+      }
+      L.Get(n, "correlation_ratio", "noise.correlation_ratio", &c.noise.correlation_ratio);
+      L.Get(n, "misfit", "noise.misfit", &c.noise.misfit);
+      L.Get(n, "misfit_p", "noise.misfit_p", &c.noise.misfit_p);
     }
   }
   if (const YAML::Node n = root["model"]) {

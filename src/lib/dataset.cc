@@ -50,6 +50,53 @@ CsvSpec DatasetSpec() {
   return s;
 }
 
+// Batch means over the consecutive rows of one position, streaming in
+// constant memory: batches start one row long; when kMaxBatches are full,
+// neighbours are merged (the batch length doubles), so that a position of n
+// rows ends with kMaxBatches / 2 .. kMaxBatches - 1 full batches of length
+// ~n / kMaxBatches .. 2n / kMaxBatches (the partial last batch is left out). The variance of the
+// position mean is then var(batch means) / batches: it holds for correlated
+// samples as long as a batch is much longer than their correlation time.
+class BatchMeans {
+ public:
+  void Add(const Eigen::Vector3d& v) {
+    if (count_ == 0) offset_ = v;  // sums of v - v0: no cancellation at 1e6 counts
+    ++count_;
+    current_ += v - offset_;
+    if (++in_current_ < length_) return;
+    sums_.push_back(current_);
+    current_.setZero();
+    in_current_ = 0;
+    if (static_cast<int>(sums_.size()) < kMaxBatches) return;
+    for (int j = 0; j < kMaxBatches / 2; ++j) sums_[j] = sums_[2 * j] + sums_[2 * j + 1];
+    sums_.resize(kMaxBatches / 2);
+    length_ *= 2;
+  }
+  // 0 (unknown) with fewer than kMinBatches batches or batches shorter than
+  // kMinLength rows: too few to say anything beyond s^2 / n.
+  Eigen::Vector3d MeanVariance() const {
+    const int m = static_cast<int>(sums_.size());
+    if (m < kMinBatches || length_ < kMinLength) return Eigen::Vector3d::Zero();
+    RunningStats s;
+    for (const Eigen::Vector3d& b : sums_) s.Add(b / static_cast<double>(length_));
+    const Eigen::Vector3d var_batch = s.m2 / static_cast<double>(m - 1);
+    return var_batch / static_cast<double>(m);
+  }
+
+ private:
+  // Few long batches rather than many short ones: batch means underestimate
+  // by ~2 tau / b (tau the correlation time, b the batch length), and the
+  // fit pools the ratio over positions (noise.cc), which averages the noise
+  // of 16..31 batches away.
+  static constexpr int kMaxBatches = 32;
+  static constexpr int kMinBatches = 8;
+  static constexpr long kMinLength = 4;
+  long count_ = 0, length_ = 1, in_current_ = 0;
+  Eigen::Vector3d offset_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d current_ = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> sums_;
+};
+
 class Accumulator {
  public:
   explicit Accumulator(const std::string& source) : source_(source) {}
@@ -94,7 +141,9 @@ class Accumulator {
                           ", " + FormatNum(p.rotary_deg) +
                           ": the rows of one position must agree on its angles");
     }
-    s.stats.Add(Eigen::Vector3d(r.values[kVx], r.values[kVy], r.values[kVz]));
+    const Eigen::Vector3d v(r.values[kVx], r.values[kVy], r.values[kVz]);
+    s.stats.Add(v);
+    s.batches.Add(v);
     const double temp = r.values[kTemp];
     if (!std::isnan(temp)) {
       s.temp_sum += temp;
@@ -118,6 +167,7 @@ class Accumulator {
       p.count = s.stats.count;
       p.mean = s.stats.mean;
       p.stddev = s.stats.Stddev();
+      p.mean_var = s.batches.MeanVariance();
       if (s.temp_n > 0) {
         p.temp_mean_c = s.temp_sum / static_cast<double>(s.temp_n);
       } else {
@@ -137,6 +187,7 @@ class Accumulator {
   struct Slot {
     PositionData data;
     RunningStats stats;
+    BatchMeans batches;
     double temp_sum = 0.0;
     long temp_n = 0;
   };

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include <ceres/ceres.h>
@@ -263,6 +264,7 @@ Dataset ScaledDataset(const Dataset& data, double f) {
   for (PositionData& p : out.positions) {
     p.mean *= f;
     p.stddev *= f;
+    p.mean_var *= f * f;
   }
   return out;
 }
@@ -285,6 +287,8 @@ struct FullSetup {
   Eigen::Vector3d residual_sigma = Eigen::Vector3d::Zero();
   ObservabilityCheck obs;
   int dof = 0;
+  std::vector<std::string> noise_warnings;
+  Eigen::Vector3d correlation_ratio = Eigen::Vector3d::Zero();
 };
 
 // Single-row positions: every position's covariance from the per-axis sigma
@@ -312,6 +316,8 @@ Status SetUpFull(const Dataset& data, const FullFitOptions& options,
   if (!noise.ok()) return noise.status();
   s->cov = noise->cov;
   s->from_residuals = noise->from_residuals;
+  s->noise_warnings = noise->warnings;
+  s->correlation_ratio = noise->correlation_ratio;
   // Single-row positions: the sigma of each axis comes from the residuals,
   // first the linear fit's (RSS / (n - 4)), then the full fit's own.
   s->residual_sigma = linear.fit.noise_sigma;
@@ -383,6 +389,96 @@ Status SolveFull(const Dataset& data, const FullFitOptions& options, FullSetup* 
   return problem->Refine();
 }
 
+// Chi2 of the fit's residuals under the noise model `s->cov`.
+double Chi2At(const Dataset& data, const FullSetup& s) {
+  double chi2 = 0.0;
+  for (size_t k = 0; k < data.positions.size(); ++k) {
+    const PositionData& d = data.positions[k];
+    const Eigen::Vector3d r = d.mean - PredictOutput(s.cal, d.tilt_deg, d.rotary_deg);
+    Eigen::Matrix3d w;
+    if (SqrtInformation(s.cov[k], &w)) chi2 += (w * r).squaredNorm();
+  }
+  return chi2;
+}
+
+// noise.misfit (docs/estimators.md): when chi2 rejects the given noise model
+// at noise.misfit_p (or always with angle_sigma_arcsec: auto), `estimate`
+// adds an angle-setting error per position, Sigma_k + v G_k G_k' (v in
+// arcsec^2, G_k = dv/d(tilt, rotary)), its v by REML in the estimation core
+// around this fit's solve; `scale` multiplies the covariance by chi2 / dof
+// (applied by the caller); `none` only warns.
+Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup* s,
+                   estimation::Problem* problem, std::vector<Eigen::Matrix3d>* w, FitInfo* fit) {
+  const NoiseOptions& no = options.noise;
+  fit->misfit = no.angle_sigma_auto ? "auto" : no.misfit;
+  if (s->from_residuals || s->dof <= 0) return Status::Ok();
+  fit->chi2_given = Chi2At(data, *s);
+  const bool rejected = Chi2SurvivalFunction(fit->chi2_given, s->dof) < no.misfit_p;
+  if (no.misfit == "scale" && rejected && !no.angle_sigma_auto) {
+    fit->misfit_scale = fit->chi2_given / s->dof;
+  }
+  if (!no.angle_sigma_auto && !(no.misfit == "estimate" && rejected)) return Status::Ok();
+  const double given = no.angle_sigma_auto ? 0.0 : no.angle_sigma_arcsec;
+  const int n = static_cast<int>(data.positions.size());
+  const std::vector<int>& free = s->obs.free;
+  auto solve_at = [&](double v) -> Expected<estimation::VarianceModel> {
+    NoiseOptions at = no;
+    at.angle_sigma_arcsec = std::sqrt(given * given + v);
+    auto noise = ComputeObservationNoise(data, s->cal, at);
+    if (!noise.ok()) return noise.status();
+    s->cov = noise->cov;
+    if (Status st = Whiten(data, s->cov, w); !st.ok()) return st;
+    if (Status st = problem->Refine(); !st.ok()) return st;
+    estimation::VarianceModel m;
+    const std::vector<Eigen::Matrix3d> unit(n, Eigen::Matrix3d::Identity());
+    m.jacobian = Columns(WhitenedModelJacobian(s->positions, unit, s->cal), free);
+    for (int k = 0; k < n; ++k) {
+      const PositionData& d = data.positions[k];
+      const Eigen::Matrix<double, 3, 2> g =
+          EvaluateModelJacobian(s->cal, d.tilt_deg, d.rotary_deg).angles;
+      const Eigen::Matrix3d shape = kArcsecToRad * kArcsecToRad * g * g.transpose();
+      m.shape.push_back(shape);
+      m.base.push_back(s->cov[k] - v * shape);
+      m.residual.push_back(d.mean - PredictOutput(s->cal, d.tilt_deg, d.rotary_deg));
+    }
+    return m;
+  };
+  auto e = estimation::EstimateVarianceComponent(solve_at, 0.0, data.source);
+  if (!e.ok()) return e.status();
+  // The table's angle-setting sigma in use: the given one and the estimate.
+  fit->misfit_applied = true;
+  fit->misfit_component = "angle_sigma_arcsec";
+  fit->misfit_value = std::sqrt(e->value);
+  // sigma of sqrt(v) by the delta method, sigma_v / (2 sqrt(v)); at v = 0
+  // (the bound) sqrt(sigma_v), the scale of what the data could resolve.
+  fit->misfit_value_sigma =
+      e->value > e->sigma ? e->sigma / (2.0 * std::sqrt(e->value)) : std::sqrt(e->sigma);
+  return Status::Ok();
+}
+
+// The warning that says what noise.misfit did.
+std::string MisfitWarning(const FitInfo& f) {
+  char b[400];
+  const double p = Chi2SurvivalFunction(f.chi2_given, f.dof);
+  if (f.misfit_applied) {
+    std::snprintf(b, sizeof(b),
+                  "chi2 = %.1f for %d dof (p = %.3g) with the given noise model%s: estimated "
+                  "an angle-setting error of %.3g +- %.2g arcsec per position (REML) and "
+                  "included it in the noise model and every sigma (noise.%s); chi2 = %.1f after",
+                  f.chi2_given, f.dof, p,
+                  p < 1e-3 ? ": the residuals exceed the noise model" : "",
+                  f.misfit_value, f.misfit_value_sigma,
+                  f.misfit == "auto" ? "angle_sigma_arcsec: auto" : "misfit: estimate", f.chi2);
+  } else if (f.misfit_scale != 1.0) {
+    std::snprintf(b, sizeof(b),
+                  "sigma multiplied by sqrt(chi2 / dof) = %.3g (noise.misfit: scale)",
+                  std::sqrt(f.misfit_scale));
+  } else {
+    return "";
+  }
+  return b;
+}
+
 // The full fit of `data` in units of `unit` output units (data, options and
 // the linear start already divided by it; `unit` only for messages), without
 // the conditioning warning and the final diagnostics, which FitFull adds in
@@ -409,6 +505,7 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
       },
       {options.robust.loss, options.robust.loss_scale, options.max_iterations});
   if (Status st = SolveFull(data, options, &s, &problem, &w); !st.ok()) return st;
+  if (Status st = ModelMisfit(data, options, &s, &problem, &w, &out.fit); !st.ok()) return st;
   // The linear start is on CalibrationFromK's branch (a reversed axis as a
   // negative scale, small angles) and the solve moves only locally; should it
   // still end beyond +-90 deg, move it back: same K, and the covariances
@@ -433,6 +530,18 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   if (!estimated.ok()) return estimated.status();
   out.cov_predicted = info->predicted;
   out.cov_estimated = *estimated;
+  if (options.robust.loss != "none") {
+    // The M-estimator's sandwich (estimation/problem.h) instead of Ceres'
+    // loss-corrected Hessian alone.
+    auto sandwich = estimation::SandwichCovariance(jw, 3, whitened_sq, problem.options(),
+                                                   data.source);
+    if (!sandwich.ok()) return sandwich.status();
+    out.cov_estimated = *sandwich;
+  }
+  if (out.fit.misfit_scale != 1.0) {
+    out.cov_estimated *= out.fit.misfit_scale;
+    out.cov_predicted *= out.fit.misfit_scale;
+  }
 
   out.model = "full";
   out.output_unit = options.output_unit;
@@ -452,6 +561,9 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
                                s.from_residuals ? s.residual_sigma : linear.fit.noise_sigma,
                                &out.fit);
   for (const auto& warning : DatasetWarnings(data)) out.warnings.push_back(warning);
+  for (const auto& warning : s.noise_warnings) out.warnings.push_back(warning);
+  out.fit.correlation_ratio = s.correlation_ratio;
+  if (std::string mw = MisfitWarning(out.fit); !mw.empty()) out.warnings.push_back(mw);
   *analysis = s.obs.analysis;
   return out;
 }

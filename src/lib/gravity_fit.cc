@@ -230,6 +230,73 @@ Expected<Calibration> EllipsoidFit(const std::vector<Eigen::Vector3d>& readings,
   return cal;
 }
 
+namespace {
+
+// noise.misfit for the gravity-norm fit (fit.cc's ModelMisfit on a
+// turntable): when chi2 rejects the noise model at noise.misfit_p, `estimate`
+// adds an error of each interval's |f| (in g, the same for every interval)
+// to sigma_k in variance, by REML in the estimation core around this fit's
+// solve; `scale` multiplies the covariance by chi2 / dof (by the caller).
+Status NormMisfit(const Dataset& data, const GravityFitOptions& options, double g, int dof,
+                  Calibration* cal, std::vector<double>* sigma, estimation::Problem* problem,
+                  FitInfo* fit) {
+  const NoiseOptions& no = options.noise;
+  fit->misfit = no.misfit;
+  if (dof <= 0) return Status::Ok();
+  Eigen::VectorXd r0;
+  NormJacobian(data, *sigma, g, *cal, &r0);
+  fit->chi2_given = r0.squaredNorm();
+  const bool rejected = Chi2SurvivalFunction(fit->chi2_given, dof) < no.misfit_p;
+  if (no.misfit == "scale" && rejected) fit->misfit_scale = fit->chi2_given / dof;
+  if (!(no.misfit == "estimate" && rejected)) return Status::Ok();
+  const std::vector<double> given = *sigma;
+  const int n = static_cast<int>(data.positions.size());
+  auto solve_at = [&](double v) -> Expected<estimation::VarianceModel> {
+    for (int k = 0; k < n; ++k) (*sigma)[k] = std::sqrt(given[k] * given[k] + v);
+    if (Status st = problem->Refine(); !st.ok()) return st;
+    Eigen::VectorXd r;
+    const Eigen::MatrixXd jw = NormJacobian(data, *sigma, g, *cal, &r);
+    estimation::VarianceModel m;
+    m.jacobian.resize(n, jw.cols());
+    for (int k = 0; k < n; ++k) {
+      m.base.push_back(Eigen::MatrixXd::Constant(1, 1, given[k] * given[k]));
+      m.shape.push_back(Eigen::MatrixXd::Identity(1, 1));
+      m.jacobian.row(k) = jw.row(k) * (*sigma)[k];
+      m.residual.push_back(Eigen::VectorXd::Constant(1, r[k] * (*sigma)[k]));
+    }
+    return m;
+  };
+  auto e = estimation::EstimateVarianceComponent(solve_at, 0.0, data.source);
+  if (!e.ok()) return e.status();
+  fit->misfit_applied = true;
+  fit->misfit_component = "norm_sigma_g";
+  fit->misfit_value = std::sqrt(e->value);
+  fit->misfit_value_sigma =
+      e->value > e->sigma ? e->sigma / (2.0 * std::sqrt(e->value)) : std::sqrt(e->sigma);
+  return Status::Ok();
+}
+
+// The warning that says what NormMisfit did ("" when nothing).
+std::string NormMisfitWarning(const FitInfo& f, int dof) {
+  char b[400];
+  const double p = Chi2SurvivalFunction(f.chi2_given, dof);
+  if (f.misfit_applied) {
+    std::snprintf(b, sizeof(b),
+                  "chi2 = %.1f for %d dof (p = %.3g) with the given noise model: estimated an "
+                  "error of each interval's |f| of %.3g +- %.2g g (REML) and included it in "
+                  "the noise model and every sigma (noise.misfit: estimate); chi2 = %.1f after",
+                  f.chi2_given, dof, p, f.misfit_value, f.misfit_value_sigma, f.chi2);
+  } else if (f.misfit_scale != 1.0) {
+    std::snprintf(b, sizeof(b), "sigma multiplied by sqrt(chi2 / dof) = %.3g (noise.misfit: "
+                  "scale)", std::sqrt(f.misfit_scale));
+  } else {
+    return "";
+  }
+  return b;
+}
+
+}  // namespace
+
 Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
                                            const GravityFitOptions& options) {
   const int n = static_cast<int>(data.positions.size());
@@ -300,6 +367,10 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   }
 
   CalibrationResult out;
+  if (!from_residuals) {
+    if (Status s = NormMisfit(data, options, g, dof, &cal, &sigma, &problem, &out.fit); !s.ok())
+      return s;
+  }
   auto estimated = problem.Covariance();
   if (!estimated.ok()) return estimated.status();
   Eigen::VectorXd r;
@@ -308,6 +379,14 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   if (!info.ok()) return info.status();
   out.cov_estimated = *estimated;
   out.cov_predicted = info->predicted;
+  if (options.robust.loss != "none") {  // the M-estimator's sandwich (estimation/problem.h)
+    auto sandwich =
+        estimation::SandwichCovariance(jw, 1, r.cwiseAbs2(), problem.options(), src);
+    if (!sandwich.ok()) return sandwich.status();
+    out.cov_estimated = *sandwich;
+  }
+  out.cov_estimated *= out.fit.misfit_scale;
+  out.cov_predicted *= out.fit.misfit_scale;
 
   out.model = "gravity_norm";
   out.output_unit = options.output_unit;
@@ -349,6 +428,9 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
                                noise->sample_sigma, &out.fit);
 
   out.warnings.push_back(GaugeWarning(options));
+  for (const std::string& w : noise->warnings) out.warnings.push_back(w);
+  out.fit.correlation_ratio = noise->correlation_ratio;
+  if (std::string w = NormMisfitWarning(out.fit, dof); !w.empty()) out.warnings.push_back(w);
   FinishFitDiagnostics("still interval", "the model or the noise model does not fit the data", &out);
   return out;
 }

@@ -1,6 +1,10 @@
 #include "abical/noise.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <utility>
 
 #include <Eigen/Cholesky>
 
@@ -18,12 +22,61 @@ Eigen::Matrix3d AngleCovariance(const Calibration& at, double tilt_deg, double r
   return sa * sa * g * g.transpose();
 }
 
+std::string Ratio(double r) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.2f", r);
+  return b;
+}
+
+// Per axis, the mean over positions of mean_var / (s^2 / n), where batch
+// means gave mean_var (0: unknown); a warning when it differs from 1 by more
+// than noise.correlation_ratio either way, naming the positions that differ
+// most. Applied (as c_i in noise.h) only when larger.
+void CorrelationRatios(const Dataset& data, const NoiseOptions& noise, ObservationNoise* out) {
+  const double limit = noise.correlation_ratio;
+  for (int i = 0; i < 3; ++i) {
+    std::vector<std::pair<double, size_t>> ratios;
+    double sum = 0.0;
+    for (size_t k = 0; k < data.positions.size(); ++k) {
+      const PositionData& p = data.positions[k];
+      const double iid = p.stddev[i] * p.stddev[i] / static_cast<double>(std::max(1L, p.count));
+      if (!(p.mean_var[i] > 0.0) || !(iid > 0.0) || p.count < 2) continue;
+      ratios.push_back({p.mean_var[i] / iid, k});
+      sum += ratios.back().first;
+    }
+    if (ratios.empty()) continue;
+    const double c = sum / static_cast<double>(ratios.size());
+    out->correlation_ratio[i] = c;
+    if (c <= limit && c >= 1.0 / limit) continue;
+    const bool larger = c > limit;
+    std::sort(ratios.begin(), ratios.end());
+    if (larger) std::reverse(ratios.begin(), ratios.end());
+    std::string names;
+    for (size_t j = 0; j < std::min<size_t>(5, ratios.size()); ++j) {
+      const PositionData& p = data.positions[ratios[j].second];
+      names += (j ? ", '" : "'") + p.label + "' (" + Ratio(ratios[j].first) + ")";
+    }
+    out->warnings.push_back(
+        data.source + ": axis " + "xyz"[i] + ": the variance of a position mean from batch "
+        "means is " + Ratio(c) + " x s^2/n on average over " + std::to_string(ratios.size()) +
+        " positions (most: " + names + "): " +
+        (larger ? "the samples are correlated; the fit uses " + Ratio(c) + " x s^2/n"
+                : "below s^2/n (drift or quantisation?); the fit keeps s^2/n") +
+        " (noise.correlation_ratio " + Ratio(limit) + ")");
+    if (larger) out->correlation_applied = true;
+  }
+}
+
 }  // namespace
 
 Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Calibration& at,
                                                    const NoiseOptions& noise) {
   ObservationNoise out;
   out.from_residuals = data.SingleSamplePositions();
+  if (!out.from_residuals) CorrelationRatios(data, noise, &out);
+  Eigen::Vector3d inflate = Eigen::Vector3d::Ones();
+  for (int i = 0; i < 3; ++i)
+    if (out.correlation_ratio[i] > noise.correlation_ratio) inflate[i] = out.correlation_ratio[i];
   Eigen::Vector3d pooled_ss = Eigen::Vector3d::Zero();
   long pooled_dof = 0;
   for (const PositionData& p : data.positions) {
@@ -52,7 +105,7 @@ Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Ca
         // (measured by Monte Carlo: NEES +4.6% at n = 100). Inflate to undo it.
         const double n = static_cast<double>(p.count);
         const double unbias = p.count > 3 ? (n - 1.0) / (n - 3.0) : 1.0;
-        var[i] = s * s / n * (s > p.stddev[i] ? 1.0 : unbias);
+        var[i] = s * s / n * (s > p.stddev[i] ? 1.0 : unbias) * inflate[i];
       }
       if (p.count > 1) {
         pooled_ss += p.stddev.cwiseProduct(p.stddev) * static_cast<double>(p.count - 1);

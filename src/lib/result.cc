@@ -126,6 +126,11 @@ std::string ResultToYaml(const CalibrationResult& r) {
   o << "  chi2: " << F(r.fit.chi2) << "\n";
   o << "  p_value: " << F(r.fit.p_value) << "\n";
   o << "  sigma_source: " << r.fit.sigma_source << "\n";
+  o << "  misfit: {mode: " << r.fit.misfit << ", applied: " << (r.fit.misfit_applied ? "true" : "false")
+    << ", component: " << (r.fit.misfit_component.empty() ? "none" : r.fit.misfit_component)
+    << ", value: " << F(r.fit.misfit_value) << ", value_sigma: " << F(r.fit.misfit_value_sigma)
+    << ", scale: " << F(r.fit.misfit_scale) << ", chi2_given: " << F(r.fit.chi2_given)
+    << ", correlation_ratio: " << Row3(r.fit.correlation_ratio) << "}\n";
   if (r.solver.used) {
     o << "  solver:\n";
     o << "    termination: " << r.solver.termination << "\n";
@@ -283,6 +288,20 @@ Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::
       if (r.fit.positions < 0 || r.fit.samples < 0) {
         return InvalidInput(source + ":" + std::to_string(fit.Mark().line + 1) +
                             ": fit.positions and fit.samples are counts: they must be >= 0");
+      }
+      if (const YAML::Node m = fit["misfit"]; m && m.IsMap()) {
+        if (Status w = ReadWord(m["mode"], "fit.misfit.mode", source, &r.fit.misfit); !w.ok())
+          return w;
+        if (m["applied"]) r.fit.misfit_applied = m["applied"].as<bool>();
+        if (Status w = ReadWord(m["component"], "fit.misfit.component", source,
+                                &r.fit.misfit_component);
+            !w.ok())
+          return w;
+        if (r.fit.misfit_component == "none") r.fit.misfit_component.clear();
+        if (m["value"]) r.fit.misfit_value = m["value"].as<double>();
+        if (m["value_sigma"]) r.fit.misfit_value_sigma = m["value_sigma"].as<double>();
+        if (m["scale"]) r.fit.misfit_scale = m["scale"].as<double>();
+        if (m["chi2_given"]) r.fit.chi2_given = m["chi2_given"].as<double>();
       }
       for (const char* key : {"rms", "noise_sigma"}) {
         const YAML::Node v = fit[key];

@@ -295,6 +295,134 @@ void SetFitStatistics(int observations, long samples, int dof, const Eigen::Vect
   fit->sigma_source = from_residuals ? "residuals" : "scatter";
 }
 
+Expected<Eigen::MatrixXd> SandwichCovariance(const Eigen::MatrixXd& jw, int rows_per_observation,
+                                             const Eigen::VectorXd& whitened_sq,
+                                             const SolveOptions& loss, const std::string& source) {
+  const std::unique_ptr<ceres::LossFunction> rho = MakeLoss(loss.loss, loss.loss_scale);
+  const int d = rows_per_observation;
+  const int n = static_cast<int>(whitened_sq.size());
+  const int p = static_cast<int>(jw.cols());
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(p, p);
+  double sum_a = 0.0, sum_b = 0.0, sum_w = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double s = whitened_sq[k];
+    double e[3] = {s, 1.0, 0.0};
+    if (rho) rho->Evaluate(s, e);
+    info += e[1] * jw.middleRows(d * k, d).transpose() * jw.middleRows(d * k, d);
+    sum_w += e[1];
+    sum_a += e[1] + 2.0 * e[2] * s / d;
+    sum_b += e[1] * e[1] * s / d;
+  }
+  const int rows = d * n;
+  double c = sum_b * sum_w / (sum_a * sum_a);
+  if (rows > p) c *= static_cast<double>(rows) / static_cast<double>(rows - p);
+  Eigen::MatrixXd info_inv;
+  if (!(sum_a > 0.0) || !(c > 0.0) || !InverseSpd(info, &info_inv)) {
+    return Unobservable(source + ": the robust fit's expected Hessian is not positive definite "
+                                 "at the solution: its sandwich covariance is undefined");
+  }
+  return Eigen::MatrixXd(c * info_inv);
+}
+
+namespace {
+
+// The REML pieces at v (see RemlVariance): score numerator r'PDPr - tr(PD),
+// tr(PDPD) and chi2 = r' Sigma^-1 r.
+struct RemlTerms {
+  double score = 0.0, info = 0.0, chi2 = 0.0;
+  bool ok = false;
+};
+
+RemlTerms RemlAt(const VarianceModel& m, double v) {
+  RemlTerms t;
+  const int n = static_cast<int>(m.base.size());
+  const int p = static_cast<int>(m.jacobian.cols());
+  std::vector<Eigen::MatrixXd> sinv(n);
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(p, p);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(p);
+  int row = 0;
+  for (int k = 0; k < n; ++k) {
+    const int d = static_cast<int>(m.base[k].rows());
+    const Eigen::MatrixXd sigma = m.base[k] + v * m.shape[k];
+    if (!InverseSpd(sigma, &sinv[k])) return t;
+    const Eigen::MatrixXd jk = m.jacobian.middleRows(row, d);
+    info += jk.transpose() * sinv[k] * jk;
+    u += jk.transpose() * (sinv[k] * m.residual[k]);
+    t.chi2 += m.residual[k].dot(sinv[k] * m.residual[k]);
+    row += d;
+  }
+  Eigen::MatrixXd info_inv;
+  if (!InverseSpd(info, &info_inv)) return t;
+  const Eigen::VectorXd beta = info_inv * u;
+  double tr_sd = 0.0, tr_sdsd = 0.0, q = 0.0;
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(p, p), b = Eigen::MatrixXd::Zero(p, p);
+  row = 0;
+  for (int k = 0; k < n; ++k) {
+    const int d = static_cast<int>(m.base[k].rows());
+    const Eigen::MatrixXd jk = m.jacobian.middleRows(row, d);
+    const Eigen::MatrixXd& sk = sinv[k];
+    const Eigen::MatrixXd sd = sk * m.shape[k];
+    const Eigen::VectorXd pr = sk * (m.residual[k] - jk * beta);
+    q += pr.dot(m.shape[k] * pr);
+    tr_sd += sd.trace();
+    tr_sdsd += (sd * sd).trace();
+    const Eigen::MatrixXd sj = sk * jk;
+    a += sj.transpose() * m.shape[k] * sj;
+    b += sj.transpose() * m.shape[k] * sd * sj;  // J'S D S D S J
+    row += d;
+  }
+  const Eigen::MatrixXd ma = info_inv * a;
+  const double tr_pd = tr_sd - ma.trace();
+  t.info = tr_sdsd - 2.0 * (info_inv * b).trace() + (ma * ma).trace();
+  t.score = q - tr_pd;
+  t.ok = t.info > 0.0 && std::isfinite(t.info) && std::isfinite(t.score);
+  return t;
+}
+
+}  // namespace
+
+VarianceEstimate RemlVariance(const VarianceModel& m, double start) {
+  VarianceEstimate out;
+  double v = std::max(0.0, start);
+  RemlTerms t = RemlAt(m, v);
+  for (int it = 0; it < 200 && t.ok; ++it) {
+    out.iterations = it + 1;
+    double next = std::max(0.0, v + t.score / t.info);
+    const double tol = 1e-10 * std::max(v, std::sqrt(2.0 / t.info));
+    const bool done = std::abs(next - v) <= tol;
+    v = next;
+    t = RemlAt(m, v);
+    if (done) break;
+  }
+  out.value = v;
+  out.sigma = t.ok ? std::sqrt(2.0 / t.info) : 0.0;
+  out.chi2 = t.chi2;
+  return out;
+}
+
+Expected<VarianceEstimate> EstimateVarianceComponent(const SolveAtVariance& solve, double start,
+                                                     const std::string& source) {
+  double v = std::max(0.0, start);
+  for (int it = 1; it <= 30; ++it) {
+    auto model = solve(v);
+    if (!model.ok()) return model.status();
+    VarianceEstimate e = RemlVariance(*model, v);
+    if (!(e.sigma > 0.0)) {
+      return Unobservable(source + ": the variance component cannot be estimated: the "
+                                   "restricted likelihood has no curvature at the solution");
+    }
+    if (std::abs(e.value - v) <= 1e-6 * std::max(v, e.sigma)) {
+      e.value = v;  // the fit was solved at v
+      e.iterations = it;
+      return e;
+    }
+    v = e.value;
+  }
+  return Status(StatusCode::kNotConverged,
+                source + ": the estimate of the misfit variance component did not settle in 30 "
+                         "solves");
+}
+
 Status NotConverged(const std::string& source, const std::string& what,
                     const ceres::Solver::Summary& s) {
   return Status(StatusCode::kNotConverged,

@@ -166,6 +166,58 @@ void SetFitStatistics(int observations, long samples, int dof, const Eigen::Vect
                       double chi2, bool from_residuals, const Eigen::Vector3d& noise_sigma,
                       FitInfo* fit);
 
+// The M-estimator's sandwich covariance of a robust fit (loss huber or
+// cauchy on s_k = |e_k|^2 of each d-row whitened observation), A^-1 B A^-1
+// with A and B in their weighted isotropic form:
+//   A = a W, B = b W, W = sum_k w_k J_k' J_k, w_k = rho'_k (the IRLS weight),
+//   a = sum_k (rho'_k + 2 rho''_k s_k / d) / sum_k w_k,
+//   b = N / (N - p) sum_k rho'_k^2 s_k / d / sum_k w_k
+// so C = b / a^2 W^-1 (N = d n rows, p columns; N / (N - p) undoes the
+// shrinking of residuals by the fit). Per observation, A_k and B_k are
+// sums of a_k and b_k times J_k'J_k: estimating them per observation (HC0)
+// left NEES 13.6 for 12 on 32 positions (tests/honest_sigma_test.cc); the
+// pooled scalars keep only the scale's noise. A gross outlier has w_k ~ 0 and
+// drops out. Ceres' covariance of a robust fit is A^-1 alone (its
+// loss-corrected Jacobian), which overstated sigma by 10% for cauchy
+// (docs/estimators.md). Not positive definite: kUnobservable.
+Expected<Eigen::MatrixXd> SandwichCovariance(const Eigen::MatrixXd& jw, int rows_per_observation,
+                                             const Eigen::VectorXd& whitened_sq,
+                                             const SolveOptions& loss, const std::string& source);
+
+// A variance component of the observation noise (a per-observation
+// placement or angle-setting error): Sigma_k(v) = base_k + v shape_k, v >= 0.
+// `jacobian` is d(model)/d(free parameters), NOT whitened, d rows per
+// observation; `residual` is observed - model at the solution for Sigma(v).
+struct VarianceModel {
+  std::vector<Eigen::MatrixXd> base, shape;
+  Eigen::MatrixXd jacobian;
+  std::vector<Eigen::VectorXd> residual;
+};
+
+struct VarianceEstimate {
+  double value = 0.0;  // v, in the units of shape's inverse
+  double sigma = 0.0;  // sqrt(2 / tr(P D P D)) at v: the restricted-likelihood Fisher bound
+  double chi2 = 0.0;   // sum_k r_k' Sigma_k(v)^-1 r_k
+  int iterations = 0;  // outer solves (EstimateVarianceComponent) or scoring steps
+};
+
+// REML of v for the model linearised at the solution, by Fisher scoring from
+// `start` with v kept >= 0:
+//   v <- v + (r'P D P r - tr(P D)) / tr(P D P D),
+//   P = S - S J (J'S J)^-1 J'S,  S = Sigma(v)^-1,  D = blockdiag(shape_k).
+// Exact for a linear model (the restricted likelihood depends on the data
+// only through P r, the same for the residuals at any parameters); computed
+// block by block, O(n p^2).
+VarianceEstimate RemlVariance(const VarianceModel& m, double start);
+
+// The outer loop around an estimator's solve: `solve(v)` re-solves the fit
+// with Sigma(v) and returns the model at its solution; REML updates v; until
+// v moves by less than 1e-6 of max(v, its sigma) (at most 30 solves, else
+// kNotConverged). On return the fit is solved at the returned value.
+using SolveAtVariance = std::function<Expected<VarianceModel>(double v)>;
+Expected<VarianceEstimate> EstimateVarianceComponent(const SolveAtVariance& solve, double start,
+                                                     const std::string& source);
+
 // "SOURCE: the WHAT did not converge (TERMINATION): Ceres' message".
 Status NotConverged(const std::string& source, const std::string& what,
                     const ceres::Solver::Summary& s);
