@@ -131,6 +131,7 @@ TEST(ThermalFit, IsothermalFitOfTheSameDataIsBiased) {
   auto thermal = FitThermal(d, Options());
   ASSERT_TRUE(thermal.ok()) << thermal.status().message();
   FullFitOptions fo;
+  fo.noise.misfit = "none";  // not estimated (honest_sigma_test: noise.misfit estimate)
   auto iso = FitFull(d, fo);
   ASSERT_TRUE(iso.ok()) << iso.status().message();
   // The isothermal fit sees a bias averaged over the plateaus and a misfit

@@ -389,6 +389,11 @@ Status SolveFull(const Dataset& data, const FullFitOptions& options, FullSetup* 
   return problem->Refine();
 }
 
+// The largest angle-setting error the misfit component may take: its model
+// (first order in the angle) holds to well below a degree, and a table that
+// misses by more has a gross error, not a noise (fit_test's 180 deg one).
+constexpr double kMaxMisfitAngleArcsec = 360.0;
+
 // Chi2 of the fit's residuals under the noise model `s->cov`.
 double Chi2At(const Dataset& data, const FullSetup& s) {
   double chi2 = 0.0;
@@ -417,6 +422,9 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
   if (no.misfit == "scale" && rejected && !no.angle_sigma_auto) {
     fit->misfit_scale = fit->chi2_given / s->dof;
   }
+  // A robust loss has down-weighted what does not fit; REML would count it
+  // into the component (and knows no loss): not estimated there.
+  if (options.robust.loss != "none") return Status::Ok();
   if (!no.angle_sigma_auto && !(no.misfit == "estimate" && rejected)) return Status::Ok();
   const double given = no.angle_sigma_auto ? 0.0 : no.angle_sigma_arcsec;
   const int n = static_cast<int>(data.positions.size());
@@ -443,8 +451,20 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
     }
     return m;
   };
-  auto e = estimation::EstimateVarianceComponent(solve_at, 0.0, data.source);
+  const Calibration before = s->cal;
+  const double max_v = kMaxMisfitAngleArcsec * kMaxMisfitAngleArcsec;
+  auto e = estimation::EstimateVarianceComponent(solve_at, 0.0, max_v, data.source);
   if (!e.ok()) return e.status();
+  if (e->beyond_max) {  // back to the fit with the given noise model
+    s->cal = before;
+    fit->misfit_component = "beyond_" + std::to_string(static_cast<int>(kMaxMisfitAngleArcsec)) +
+                            "_arcsec";
+    auto noise = ComputeObservationNoise(data, s->cal, no);
+    if (!noise.ok()) return noise.status();
+    s->cov = noise->cov;
+    if (Status st = Whiten(data, s->cov, w); !st.ok()) return st;
+    return problem->Refine();
+  }
   // The table's angle-setting sigma in use: the given one and the estimate.
   fit->misfit_applied = true;
   fit->misfit_component = "angle_sigma_arcsec";
@@ -460,7 +480,12 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
 std::string MisfitWarning(const FitInfo& f) {
   char b[400];
   const double p = Chi2SurvivalFunction(f.chi2_given, f.dof);
-  if (f.misfit_applied) {
+  if (f.misfit_component.rfind("beyond_", 0) == 0) {
+    std::snprintf(b, sizeof(b),
+                  "chi2 = %.1f for %d dof (p = %.3g): the misfit is not an angle-setting error "
+                  "(it would need more than %.0f arcsec per position): sigma NOT corrected; "
+                  "look at the outlier positions", f.chi2_given, f.dof, p, kMaxMisfitAngleArcsec);
+  } else if (f.misfit_applied) {
     std::snprintf(b, sizeof(b),
                   "chi2 = %.1f for %d dof (p = %.3g) with the given noise model%s: estimated "
                   "an angle-setting error of %.3g +- %.2g arcsec per position (REML) and "

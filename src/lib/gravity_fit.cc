@@ -248,6 +248,7 @@ Status NormMisfit(const Dataset& data, const GravityFitOptions& options, double 
   fit->chi2_given = r0.squaredNorm();
   const bool rejected = Chi2SurvivalFunction(fit->chi2_given, dof) < no.misfit_p;
   if (no.misfit == "scale" && rejected) fit->misfit_scale = fit->chi2_given / dof;
+  if (options.robust.loss != "none") return Status::Ok();  // as in fit.cc's ModelMisfit
   if (!(no.misfit == "estimate" && rejected)) return Status::Ok();
   const std::vector<double> given = *sigma;
   const int n = static_cast<int>(data.positions.size());
@@ -266,8 +267,16 @@ Status NormMisfit(const Dataset& data, const GravityFitOptions& options, double 
     }
     return m;
   };
-  auto e = estimation::EstimateVarianceComponent(solve_at, 0.0, data.source);
+  const Calibration before = *cal;
+  // 0.05 g per interval is not a noise of |f| but a wrong model or interval.
+  auto e = estimation::EstimateVarianceComponent(solve_at, 0.0, 0.05 * 0.05, data.source);
   if (!e.ok()) return e.status();
+  if (e->beyond_max) {  // back to the fit with the given noise model
+    *cal = before;
+    *sigma = given;
+    fit->misfit_component = "beyond_0.05_g";
+    return problem->Refine();
+  }
   fit->misfit_applied = true;
   fit->misfit_component = "norm_sigma_g";
   fit->misfit_value = std::sqrt(e->value);
@@ -280,7 +289,11 @@ Status NormMisfit(const Dataset& data, const GravityFitOptions& options, double 
 std::string NormMisfitWarning(const FitInfo& f, int dof) {
   char b[400];
   const double p = Chi2SurvivalFunction(f.chi2_given, dof);
-  if (f.misfit_applied) {
+  if (f.misfit_component.rfind("beyond_", 0) == 0) {
+    std::snprintf(b, sizeof(b),
+                  "chi2 = %.1f for %d dof (p = %.3g): the misfit is not an error of |f| of "
+                  "under 0.05 g per interval: sigma NOT corrected", f.chi2_given, dof, p);
+  } else if (f.misfit_applied) {
     std::snprintf(b, sizeof(b),
                   "chi2 = %.1f for %d dof (p = %.3g) with the given noise model: estimated an "
                   "error of each interval's |f| of %.3g +- %.2g g (REML) and included it in "

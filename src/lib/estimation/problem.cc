@@ -387,11 +387,15 @@ VarianceEstimate RemlVariance(const VarianceModel& m, double start) {
   RemlTerms t = RemlAt(m, v);
   for (int it = 0; it < 200 && t.ok; ++it) {
     out.iterations = it + 1;
-    double next = std::max(0.0, v + t.score / t.info);
-    const double tol = 1e-10 * std::max(v, std::sqrt(2.0 / t.info));
-    const bool done = std::abs(next - v) <= tol;
+    const double scale = std::sqrt(2.0 / t.info);  // sigma of v at v
+    // Far from the estimate (a misfit many sigma beyond the noise model)
+    // the likelihood is not quadratic in v: grow at most tenfold a step.
+    const double next = std::min(std::max(0.0, v + t.score / t.info), 10.0 * (v + scale));
+    const bool done = std::abs(next - v) <= 1e-10 * std::max(v, scale);
+    RemlTerms tn = RemlAt(m, next);
+    if (!tn.ok) break;  // keeps the last good v
     v = next;
-    t = RemlAt(m, v);
+    t = tn;
     if (done) break;
   }
   out.value = v;
@@ -401,7 +405,7 @@ VarianceEstimate RemlVariance(const VarianceModel& m, double start) {
 }
 
 Expected<VarianceEstimate> EstimateVarianceComponent(const SolveAtVariance& solve, double start,
-                                                     const std::string& source) {
+                                                     double max_value, const std::string& source) {
   double v = std::max(0.0, start);
   for (int it = 1; it <= 30; ++it) {
     auto model = solve(v);
@@ -414,6 +418,10 @@ Expected<VarianceEstimate> EstimateVarianceComponent(const SolveAtVariance& solv
     if (std::abs(e.value - v) <= 1e-6 * std::max(v, e.sigma)) {
       e.value = v;  // the fit was solved at v
       e.iterations = it;
+      return e;
+    }
+    if (e.value > max_value) {
+      e.beyond_max = true;
       return e;
     }
     v = e.value;

@@ -199,6 +199,7 @@ struct VarianceEstimate {
   double sigma = 0.0;  // sqrt(2 / tr(P D P D)) at v: the restricted-likelihood Fisher bound
   double chi2 = 0.0;   // sum_k r_k' Sigma_k(v)^-1 r_k
   int iterations = 0;  // outer solves (EstimateVarianceComponent) or scoring steps
+  bool beyond_max = false;  // EstimateVarianceComponent stopped: v > max_value
 };
 
 // REML of v for the model linearised at the solution, by Fisher scoring from
@@ -213,10 +214,13 @@ VarianceEstimate RemlVariance(const VarianceModel& m, double start);
 // The outer loop around an estimator's solve: `solve(v)` re-solves the fit
 // with Sigma(v) and returns the model at its solution; REML updates v; until
 // v moves by less than 1e-6 of max(v, its sigma) (at most 30 solves, else
-// kNotConverged). On return the fit is solved at the returned value.
+// kNotConverged). On return the fit is solved at the returned value, except
+// when REML asks for v > max_value (a misfit the component's linear model
+// cannot describe, e.g. a gross error): then `beyond_max`, and the fit is
+// at the last v it was solved at (the caller restores its own state).
 using SolveAtVariance = std::function<Expected<VarianceModel>(double v)>;
 Expected<VarianceEstimate> EstimateVarianceComponent(const SolveAtVariance& solve, double start,
-                                                     const std::string& source);
+                                                     double max_value, const std::string& source);
 
 // "SOURCE: the WHAT did not converge (TERMINATION): Ceres' message".
 Status NotConverged(const std::string& source, const std::string& what,
