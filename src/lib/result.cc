@@ -236,6 +236,11 @@ std::string ResultToYaml(const CalibrationResult& r) {
   o << "  chi2: " << F(r.fit.chi2) << "\n";
   o << "  p_value: " << F(r.fit.p_value) << "\n";
   o << "  sigma_source: " << r.fit.sigma_source << "\n";
+  o << "  misfit: {mode: " << r.fit.misfit << ", applied: " << (r.fit.misfit_applied ? "true" : "false")
+    << ", component: " << (r.fit.misfit_component.empty() ? "none" : r.fit.misfit_component)
+    << ", value: " << F(r.fit.misfit_value) << ", value_sigma: " << F(r.fit.misfit_value_sigma)
+    << ", scale: " << F(r.fit.misfit_scale) << ", chi2_given: " << F(r.fit.chi2_given)
+    << ", correlation_ratio: " << Row3(r.fit.correlation_ratio) << "}\n";
   if (r.solver.used) {
     o << "  solver:\n";
     o << "    termination: " << r.solver.termination << "\n";
@@ -434,6 +439,22 @@ Status ReadSolver(const YAML::Node& s, const std::string& source, SolverInfo* so
   return Status::Ok();
 }
 
+// fit.misfit: what the fit did about chi2 (noise.misfit).
+Status ReadMisfit(const YAML::Node& m, const std::string& source, FitInfo* fit) {
+  if (Status w = ReadWord(m["mode"], "fit.misfit.mode", source, &fit->misfit); !w.ok()) return w;
+  if (m["applied"]) fit->misfit_applied = m["applied"].as<bool>();
+  if (Status w = ReadWord(m["component"], "fit.misfit.component", source, &fit->misfit_component);
+      !w.ok()) {
+    return w;
+  }
+  if (fit->misfit_component == "none") fit->misfit_component.clear();
+  if (m["value"]) fit->misfit_value = m["value"].as<double>();
+  if (m["value_sigma"]) fit->misfit_value_sigma = m["value_sigma"].as<double>();
+  if (m["scale"]) fit->misfit_scale = m["scale"].as<double>();
+  if (m["chi2_given"]) fit->chi2_given = m["chi2_given"].as<double>();
+  return Status::Ok();
+}
+
 Status ReadFit(const YAML::Node& fit, const std::string& source, CalibrationResult* r) {
   if (fit["positions"]) r->fit.positions = fit["positions"].as<int>();
   if (fit["samples"]) r->fit.samples = fit["samples"].as<long>();
@@ -454,6 +475,9 @@ Status ReadFit(const YAML::Node& fit, const std::string& source, CalibrationResu
       Eigen::Vector3d x(v[0].as<double>(), v[1].as<double>(), v[2].as<double>());
       if (std::string(key) == "rms") r->fit.rms = x; else r->fit.noise_sigma = x;
     }
+  }
+  if (const YAML::Node m = fit["misfit"]; m && m.IsMap()) {
+    if (Status w = ReadMisfit(m, source, &r->fit); !w.ok()) return w;
   }
   if (const YAML::Node s = fit["solver"]; s && s.IsMap()) return ReadSolver(s, source, &r->solver);
   return Status::Ok();
