@@ -321,6 +321,63 @@ std::string NormMisfitWarning(const FitInfo& f, int dof) {
 
 }  // namespace
 
+// |f| is sign-blind: K and K Q (Q orthogonal, reflections included) fit
+// alike, so the sign of an axis is part of the gauge, and the gauge's
+// convention (the ellipsoid's Cholesky factor) has every scale positive. A
+// reversed axis, a negative scale on a turntable, is reported positive here:
+// said in the gauge warning. The solve moves only locally from the start;
+// should it still end with a negative diagonal, move it back (K D, D =
+// diag(+-1), the same |f|) and solve there so that the covariance is of
+// the convention's parameters.
+Status KeepConventionSigns(Calibration* cal, estimation::Problem* problem) {
+  const Eigen::Matrix3d k = KFromCalibration(*cal);
+  if (!(k.diagonal().array() < 0.0).any()) return Status::Ok();
+  Eigen::Vector3d sign;
+  for (int i = 0; i < 3; ++i) sign[i] = k(i, i) < 0.0 ? -1.0 : 1.0;
+  Calibration moved = *cal;
+  if (!CalibrationFromK(k * sign.asDiagonal(), Eigen::Vector3d(cal->bias.data()), &moved)) {
+    return Status::Ok();
+  }
+  *cal = moved;
+  return problem->Refine();
+}
+
+// Residuals: observed minus the model's output for a specific force of
+// magnitude g along the interval's own direction (output units); `norm` is
+// the studentised whitened scalar residual r_k (estimation::Studentise:
+// |r_k| / sqrt(1 - h_kk) without a robust loss). Returns the per-axis sum of
+// squared residuals.
+Eigen::Vector3d NormResiduals(const Dataset& data, const Calibration& cal, double g,
+                              const ObservationNoise& noise, const Eigen::VectorXd& r,
+                              const Eigen::MatrixXd& jw, const estimation::Information& info,
+                              double outlier_threshold, std::vector<PositionResidual>* out) {
+  const bool from_residuals = noise.from_residuals;
+  Eigen::Vector3d ss = Eigen::Vector3d::Zero();
+  const Eigen::MatrixXd one = Eigen::MatrixXd::Identity(1, 1);
+  for (size_t k = 0; k < data.positions.size(); ++k) {
+    const PositionData& d = data.positions[k];
+    const Eigen::Vector3d f = CorrectReading(cal, d.mean);
+    const Eigen::Vector3d model = TriadOutput(cal.bias.data(), cal.scale.data(), cal.mis.data(),
+                                              cal.k2.data(), Eigen::Vector3d(g * f.normalized()));
+    PositionResidual pr;
+    pr.label = d.label;
+    pr.count = d.count;
+    pr.residual = d.mean - model;
+    pr.gravity_direction = f.normalized();
+    for (int i = 0; i < 3; ++i) {
+      const double s = std::sqrt(noise.cov[k](i, i));
+      pr.normalized[i] = s > 0.0 && !from_residuals ? pr.residual[i] / s : 0.0;
+    }
+    pr.norm = estimation::Studentise(r.segment(k, 1), one, one, jw.row(k), info.weight[k],
+                                     info.irls)
+                  .norm;
+    pr.outlier = pr.norm > outlier_threshold;
+    ss += pr.residual.cwiseProduct(pr.residual);
+    out->push_back(pr);
+  }
+  return ss;
+}
+
 Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
                                            const GravityFitOptions& options) {
   const int n = static_cast<int>(data.positions.size());
@@ -372,23 +429,7 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
     for (double& v : sigma) v *= s > 0.0 ? s : 1.0;
   }
   if (Status s = problem.Refine(); !s.ok()) return s;
-  // |f| is sign-blind: K and K Q (Q orthogonal, reflections included) fit
-  // alike, so the sign of an axis is part of the gauge, and the gauge's
-  // convention (the ellipsoid's Cholesky factor) has every scale positive. A
-  // reversed axis, a negative scale on a turntable, is reported positive here:
-  // said in the warning below. The solve moves only locally from the start;
-  // should it still end with a negative diagonal, move it back (K D, D =
-  // diag(+-1), the same |f|) and solve there so that the covariance is of
-  // the convention's parameters.
-  if (const Eigen::Matrix3d k = KFromCalibration(cal); (k.diagonal().array() < 0.0).any()) {
-    Eigen::Vector3d sign;
-    for (int i = 0; i < 3; ++i) sign[i] = k(i, i) < 0.0 ? -1.0 : 1.0;
-    Calibration moved = cal;
-    if (CalibrationFromK(k * sign.asDiagonal(), Eigen::Vector3d(cal.bias.data()), &moved)) {
-      cal = moved;
-      if (Status s = problem.Refine(); !s.ok()) return s;
-    }
-  }
+  if (Status s = KeepConventionSigns(&cal, &problem); !s.ok()) return s;
 
   CalibrationResult out;
   if (!from_residuals) {
@@ -421,33 +462,8 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   out.K_inv = out.K.inverse();
   out.solver = problem.Info();
 
-  // Residuals: observed minus the model's output for a specific force of
-  // magnitude g along the interval's own direction (output units); `norm` is
-  // the studentised whitened scalar residual r_k (estimation::Studentise:
-  // |r_k| / sqrt(1 - h_kk) without a robust loss).
-  Eigen::Vector3d ss = Eigen::Vector3d::Zero();
-  const Eigen::MatrixXd one = Eigen::MatrixXd::Identity(1, 1);
-  for (int k = 0; k < n; ++k) {
-    const PositionData& d = data.positions[k];
-    const Eigen::Vector3d f = CorrectReading(cal, d.mean);
-    const Eigen::Vector3d model = TriadOutput(cal.bias.data(), cal.scale.data(), cal.mis.data(),
-                                              cal.k2.data(), Eigen::Vector3d(g * f.normalized()));
-    PositionResidual pr;
-    pr.label = d.label;
-    pr.count = d.count;
-    pr.residual = d.mean - model;
-    pr.gravity_direction = f.normalized();
-    for (int i = 0; i < 3; ++i) {
-      const double s = std::sqrt(noise->cov[k](i, i));
-      pr.normalized[i] = s > 0.0 && !from_residuals ? pr.residual[i] / s : 0.0;
-    }
-    pr.norm = estimation::Studentise(r.segment(k, 1), one, one, jw.row(k), info->weight[k],
-                                     info->irls)
-                  .norm;
-    pr.outlier = pr.norm > options.robust.outlier_threshold;
-    ss += pr.residual.cwiseProduct(pr.residual);
-    out.residuals.push_back(pr);
-  }
+  const Eigen::Vector3d ss = NormResiduals(data, cal, g, *noise, r, jw, *info,
+                                           options.robust.outlier_threshold, &out.residuals);
   estimation::SetFitStatistics(n, data.total_samples, dof, ss, r.squaredNorm(), from_residuals,
                                noise->sample_sigma, &out.fit);
 
