@@ -2,9 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+
 #include "abical/fit.h"
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
+#include "abical/stats.h"
 #include "test_support.h"
 
 namespace abical {
@@ -34,7 +38,9 @@ ContinuousSimulationOptions Lab(uint64_t seed) {
 // Every used interval lies inside its true dwell, after the overshoot.
 void ExpectInsideDwells(const StaticDetection& d, const std::vector<SimulatedDwell>& dwells,
                         const StaticDetectOptions& o) {
-  ASSERT_EQ(d.intervals.size(), dwells.size());
+  ASSERT_GE(d.intervals.size(), dwells.size());
+  for (size_t k = dwells.size(); k < d.intervals.size(); ++k)
+    EXPECT_FALSE(d.intervals[k].rejected.empty()) << "after the positions: rejected ones only";
   for (size_t k = 0; k < dwells.size(); ++k) {
     const StaticInterval& iv = d.intervals[k];
     EXPECT_EQ(iv.position, static_cast<int>(k));
@@ -122,7 +128,7 @@ TEST(StaticDetect, LogStartingInMotionStillFindsEveryPosition) {
   csv = csv.substr(0, header_end) + csv.substr(cut);
   auto d = DetectStaticText(csv, "log.csv", scheme, StaticDetectOptions());
   ASSERT_TRUE(d.ok()) << d.status().message();
-  ASSERT_EQ(d->intervals.size(), 8u);
+  ASSERT_EQ(d->data.positions.size(), 8u);
   for (size_t k = 0; k < 8; ++k)
     EXPECT_GE(d->intervals[k].used_start_s, dwells[k + 1].start_s) << "position " << k + 1;
 }
@@ -142,14 +148,18 @@ TEST(StaticDetect, MissingPositionIsRefusedAndNamed) {
   EXPECT_NE(m.find("#1 0.00-"), std::string::npos) << "the times are listed: " << m;
 }
 
-TEST(StaticDetect, ShortDwellIsNotAnInterval) {
+TEST(StaticDetect, ShortDwellIsNotAnIntervalAndIsListedAsRejected) {
   const Calibration truth = test::QuartzFlexTruth();
   ContinuousSimulationOptions o = Lab(4);
-  o.dwell_s = 2.0;  // below the 3 s minimum dwell
+  o.dwell_s = 2.5;  // below a 3 s minimum dwell, above half of it (listed)
+  StaticDetectOptions opt;
+  opt.min_dwell_s = 3.0;
   auto d = DetectStaticText(SimulateContinuousCsv(truth, EightPositionScheme(), o), "log.csv",
-                            EightPositionScheme(), StaticDetectOptions());
+                            EightPositionScheme(), opt);
   ASSERT_FALSE(d.ok());
   EXPECT_NE(d.status().message().find("found 0 static intervals"), std::string::npos)
+      << d.status().message();
+  EXPECT_NE(d.status().message().find("8 candidates rejected"), std::string::npos)
       << d.status().message();
 }
 
@@ -169,18 +179,21 @@ TEST(StaticDetect, WrongOrderIsRefusedAndNamed) {
 }
 
 TEST(StaticDetect, TimeGoingBackIsRefusedWithItsLine) {
-  auto d = DetectStaticText("time_s,vx,vy,vz\n0,0,1,0\n0.01,0,1,0\n0.005,0,1,0\n", "log.csv",
+  // Repeated stamps are accepted; a stamp before the previous one is not.
+  auto d = DetectStaticText("time_s,vx,vy,vz\n0,0,1,0\n0.01,0,1,0\n0.01,0,1,0\n0.005,0,1,0\n",
+                            "log.csv",
                             EightPositionScheme(), StaticDetectOptions());
   ASSERT_FALSE(d.ok());
-  EXPECT_NE(d.status().message().find("log.csv:4: time_s"), std::string::npos)
+  EXPECT_NE(d.status().message().find("log.csv:5: time_s 0.005000 goes back"), std::string::npos)
       << d.status().message();
 }
 
 TEST(StaticDetect, MissingColumnIsRefused) {
-  auto d = DetectStaticText("time_s,vx,vy\n0,0,1\n", "log.csv", EightPositionScheme(),
+  auto d = DetectStaticText("time_s,vx\n0,0\n", "log.csv", EightPositionScheme(),
                             StaticDetectOptions());
   ASSERT_FALSE(d.ok());
-  EXPECT_NE(d.status().message().find("'vz'"), std::string::npos) << d.status().message();
+  EXPECT_NE(d.status().message().find("'vy', 'vz'"), std::string::npos) << d.status().message();
+  EXPECT_NE(d.status().message().find("(or ax,ay,az)"), std::string::npos) << d.status().message();
 }
 
 TEST(StaticDetect, HeaderProbeFindsThePositionColumn) {
@@ -193,6 +206,256 @@ TEST(StaticDetect, HeaderProbeFindsThePositionColumn) {
   EXPECT_TRUE(*a);
   EXPECT_FALSE(*b);
   EXPECT_FALSE(CsvHasPositionColumn(dir.File("none.csv")).ok());
+}
+
+// Twenty tumble directions (any (tilt, rotary)), for logs with no scheme.
+Scheme TumbleScheme(int n, uint64_t seed) {
+  NormalRng rng(seed);
+  Scheme s;
+  s.name = "tumble";
+  for (int k = 0; k < n; ++k) {
+    Eigen::Vector3d d(rng.Normal(), rng.Normal(), rng.Normal());
+    d.normalize();
+    s.positions.push_back({-std::asin(d.z()) / kDegToRad, std::atan2(d.x(), d.y()) / kDegToRad});
+  }
+  return s;
+}
+
+// The still intervals of a simulated text log, with no scheme to match.
+Expected<StaticDetection> DetectTumbleText(const std::string& csv, const StaticDetectOptions& o) {
+  return DetectStaticIntervals("log.csv", o, [&](const CsvRowFn& fn, CsvHeaderInfo* h) {
+    // The continuous columns, as ContinuousCsvReader reads them.
+    return ParseCsvText(csv, "log.csv", ContinuousCsvSpec(), [&](const CsvRow& r) {
+      double v[5] = {r.values[3], r.values[0], r.values[1], r.values[2], r.values[4]};
+      CsvRow out = r;
+      out.values = v;
+      return fn(out);
+    }, h);
+  }, nullptr);
+}
+
+std::vector<const StaticInterval*> Rejected(const StaticDetection& d) {
+  std::vector<const StaticInterval*> r;
+  for (const auto& iv : d.intervals)
+    if (!iv.rejected.empty()) r.push_back(&iv);
+  return r;
+}
+
+TEST(StaticDetect, BackToBackHoldsAreSplitAtTheJumpInTheMean) {
+  const Calibration truth = test::QuartzFlexTruth();
+  const Scheme scheme = TwelvePositionScheme();
+  ContinuousSimulationOptions o = Lab(21);
+  o.back_to_back = true;   // no motion at all between the holds
+  o.dwell_s = 1.03;        // not a whole number of 0.2 s windows: windows straddle the jumps
+  o.overshoot_deg = 0.0;
+  std::vector<SimulatedDwell> dwells;
+  const std::string csv = SimulateContinuousCsv(truth, scheme, o, &dwells);
+  // Consecutive positions of the scheme differ: every boundary is a jump.
+  const StaticDetectOptions opt;
+  auto d = DetectStaticText(csv, "log.csv", scheme, opt);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  ExpectInsideDwells(*d, dwells, opt);
+  for (size_t k = 0; k < scheme.positions.size(); ++k) {
+    // At most the straddling window (0.2 s) plus a sample is lost at each end.
+    EXPECT_GT(d->intervals[k].count, (dwells[k].end_s - dwells[k].start_s - 0.41) * 200.0)
+        << "position " << k + 1;
+  }
+}
+
+TEST(StaticDetect, HoldsWithDifferentNoiseAreAllKept) {
+  const Calibration truth = test::QuartzFlexTruth();
+  const Scheme scheme = EightPositionScheme();
+  ContinuousSimulationOptions o = Lab(22);
+  // Upside-down holds twice as noisy, one hold four times: one threshold
+  // for the log would drop them.
+  o.sigma_factors = {1.0, 1.0, 1.0, 1.0, 2.0, 2.0, 4.0, 2.0};
+  std::vector<SimulatedDwell> dwells;
+  const std::string csv = SimulateContinuousCsv(truth, scheme, o, &dwells);
+  const StaticDetectOptions opt;
+  auto d = DetectStaticText(csv, "log.csv", scheme, opt);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  ExpectInsideDwells(*d, dwells, opt);
+  // Each interval's scatter is its own hold's (about 1400 samples: 2% at 1 sigma).
+  for (size_t k = 0; k < 8; ++k)
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(d->intervals[k].stddev[i] / (o.sigma * o.sigma_factors[k]), 1.0, 0.1)
+          << "position " << k + 1 << " axis " << i;
+}
+
+TEST(StaticDetect, RepeatedStampsOfACoarseClockAreAccepted) {
+  const Calibration truth = test::QuartzFlexTruth();
+  const Scheme scheme = EightPositionScheme();
+  ContinuousSimulationOptions o = Lab(23);
+  o.time_resolution_s = 0.01;  // a 10 ms clock at 200 Hz: every stamp twice
+  std::vector<SimulatedDwell> dwells;
+  const std::string csv = SimulateContinuousCsv(truth, scheme, o, &dwells);
+  ASSERT_NE(csv.find("\n0.0000,"), std::string::npos);
+  ASSERT_NE(csv.find("\n0.0000,", csv.find("\n0.0000,") + 1), std::string::npos);
+  const StaticDetectOptions opt;
+  auto d = DetectStaticText(csv, "log.csv", scheme, opt);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  ExpectInsideDwells(*d, dwells, opt);
+  EXPECT_GT(d->repeated_stamps, 0.45 * dwells.back().end_s * o.sample_rate_hz);
+  EXPECT_EQ(d->gaps, 0);
+  bool noted = false;
+  for (const auto& n : d->data.notes) noted |= n.find("repeat the previous row's time_s") != n.npos;
+  EXPECT_TRUE(noted);
+}
+
+TEST(StaticDetect, GapIsReportedWithItsLinesAndEndsAnInterval) {
+  const Calibration truth = test::QuartzFlexTruth();
+  const Scheme scheme = TumbleScheme(12, 7);
+  ContinuousSimulationOptions o = Lab(24);
+  o.dwell_s = 6.0;
+  std::vector<SimulatedDwell> dwells;
+  SimulateContinuousCsv(truth, scheme, o, &dwells);
+  o.gap_at_s = dwells[3].start_s + 3.0;  // 1.5 s missing in the middle of the fourth hold
+  o.gap_s = 1.5;
+  const std::string csv = SimulateContinuousCsv(truth, scheme, o, &dwells);
+  auto d = DetectTumbleText(csv, StaticDetectOptions());
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  EXPECT_EQ(d->gaps, 1);
+  // The fourth hold is two intervals, one each side of the gap.
+  ASSERT_EQ(d->data.positions.size(), 13u);
+  EXPECT_LE(d->data.positions[3].time_last_s, o.gap_at_s);
+  EXPECT_GE(d->data.positions[4].time_first_s, o.gap_at_s + o.gap_s - 1e-9);
+  const long line_before = static_cast<long>(std::ceil(o.gap_at_s * 200.0 - 1e-9)) + 1;
+  std::string note;
+  for (const auto& n : d->data.notes)
+    if (n.find("a gap of 1.50") != n.npos) note = n;
+  EXPECT_NE(note.find("between lines " + std::to_string(line_before) + " and " +
+                      std::to_string(line_before + 1)), std::string::npos)
+      << note;
+}
+
+TEST(StaticDetect, NoTimeColumnNeedsTheSampleRate) {
+  const Calibration truth = test::QuartzFlexTruth();
+  const Scheme scheme = EightPositionScheme();
+  ContinuousSimulationOptions o = Lab(25);
+  o.time_column = false;
+  o.temperature = false;
+  std::vector<SimulatedDwell> dwells;
+  const std::string csv = SimulateContinuousCsv(truth, scheme, o, &dwells);
+  ASSERT_EQ(csv.rfind("vx,vy,vz\n", 0), 0u);
+  StaticDetectOptions opt;
+  auto none = DetectStaticText(csv, "log.csv", scheme, opt);
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.status().message().find("log.csv:2: no time_s"), std::string::npos)
+      << none.status().message();
+  EXPECT_NE(none.status().message().find("--rate HZ or sensor.rate_hz"), std::string::npos);
+  opt.rate_hz = o.sample_rate_hz;
+  auto d = DetectStaticText(csv, "log.csv", scheme, opt);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  ExpectInsideDwells(*d, dwells, opt);
+  // ax, ay, az name the same columns.
+  auto alias = DetectStaticText("ax,ay,az" + csv.substr(csv.find('\n')), "log.csv", scheme, opt);
+  ASSERT_TRUE(alias.ok()) << alias.status().message();
+  EXPECT_EQ(alias->data.positions[7].mean, d->data.positions[7].mean);
+}
+
+TEST(StaticDetect, RejectedCandidatesAreListedWithReasonAndLines) {
+  const Calibration truth = test::QuartzFlexTruth();
+  const Scheme scheme = TumbleScheme(12, 8);
+  ContinuousSimulationOptions o = Lab(26);
+  o.dwell_s = 4.5;
+  o.overshoot_deg = 0.0;  // the pieces around the gap below last 2 s each
+  o.sigma_factors.assign(12, 1.0);
+  o.sigma_factors[5] = 40.0;  // a vibrating rest: far above the log's still noise
+  std::vector<SimulatedDwell> dwells;
+  SimulateContinuousCsv(truth, scheme, o, &dwells);
+  StaticDetectOptions opt;
+  opt.min_dwell_s = 3.0;
+  // Hold 9 is cut to 2 s by a gap: shorter than the minimum dwell on both sides.
+  o.gap_at_s = dwells[8].start_s + 2.0;
+  o.gap_s = 0.5;
+  const std::string csv = SimulateContinuousCsv(truth, scheme, o, &dwells);
+  auto d = DetectTumbleText(csv, opt);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  EXPECT_EQ(d->data.positions.size(), 10u);
+  const auto rejected = Rejected(*d);
+  ASSERT_EQ(rejected.size(), 3u);
+  EXPECT_NE(rejected[0]->rejected.find("noise"), std::string::npos) << rejected[0]->rejected;
+  EXPECT_NE(rejected[0]->rejected.find("static.max_noise_ratio"), std::string::npos);
+  for (int j : {1, 2})
+    EXPECT_NE(rejected[j]->rejected.find("shorter than static.min_dwell_s"), std::string::npos)
+        << rejected[j]->rejected;
+  // Line ranges inside their holds (line = 2 + sample index, 200 Hz).
+  const int hold[3] = {5, 8, 8};
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_GE(rejected[j]->first_line, 2 + dwells[hold[j]].start_s * 200.0 - 1) << j;
+    EXPECT_LE(rejected[j]->last_line, 2 + dwells[hold[j]].end_s * 200.0 + 1) << j;
+  }
+  const std::string summary = SummariseRejected(d->intervals);
+  EXPECT_NE(summary.find("3 still runs rejected (1 noise"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("2 shorter than static.min_dwell_s"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("lines " + std::to_string(rejected[1]->first_line) + "-"),
+            std::string::npos) << summary;
+  const std::string yaml = StaticIntervalsToYaml(d->intervals, TumbleScheme(10, 8));
+  EXPECT_NE(yaml.find("rejected_intervals:"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("lines: [" + std::to_string(rejected[2]->first_line) + ", "),
+            std::string::npos) << yaml;
+}
+
+TEST(StaticDetect, TooFewDistinctOrientationsSaysHowManyAndWhatToChange) {
+  const Calibration truth = test::QuartzFlexTruth();
+  Scheme scheme = TumbleScheme(5, 9);
+  for (int k = 0; k < 5; ++k) scheme.positions.push_back(scheme.positions[k]);  // each twice
+  ContinuousSimulationOptions o = Lab(27);
+  o.dwell_s = 3.0;
+  auto d = DetectTumbleText(SimulateContinuousCsv(truth, scheme, o), StaticDetectOptions());
+  ASSERT_FALSE(d.ok());
+  const std::string& m = d.status().message();
+  EXPECT_NE(m.find("10 still intervals at 5 distinct orientations"), std::string::npos) << m;
+  EXPECT_NE(m.find("static.min_dwell_s"), std::string::npos) << m;
+}
+
+// The variance of an interval mean of AR(1) noise with lag-1 correlation rho
+// (stationary variance s2, n samples):
+//   s2 / n * [(1 + rho) / (1 - rho) - 2 rho (1 - rho^n) / (n (1 - rho)^2)].
+double Ar1MeanVariance(double s2, double rho, double n) {
+  return s2 / n *
+         ((1 + rho) / (1 - rho) - 2 * rho * (1 - std::pow(rho, n)) / (n * (1 - rho) * (1 - rho)));
+}
+
+TEST(StaticDetect, BatchMeansGiveTheVarianceOfACorrelatedMean) {
+  const Calibration truth = test::QuartzFlexTruth();
+  Scheme one;
+  one.name = "one";
+  one.positions.push_back({0.0, 0.0});
+  ContinuousSimulationOptions o;
+  o.sample_rate_hz = 100.0;
+  o.sigma = 1e-3;
+  o.ar1 = 0.72;  // an upsampled stream's lag-1 correlation (issue 14)
+  o.dwell_s = 120.0;
+  o.temperature = false;
+  constexpr int kRuns = 60;
+  std::vector<double> ratio;  // estimate / theory, per axis and run
+  for (int run = 0; run < kRuns; ++run) {
+    o.seed = 1000 + run;
+    auto d = DetectStaticText(SimulateContinuousCsv(truth, one, o), "ar1.csv", one,
+                              StaticDetectOptions());
+    ASSERT_TRUE(d.ok()) << d.status().message();
+    const StaticInterval& iv = d->intervals[0];
+    const double theory = Ar1MeanVariance(o.sigma * o.sigma, o.ar1, iv.count);
+    for (int i = 0; i < 3; ++i) ratio.push_back(iv.mean_var[i] / theory);
+    // The white-noise formula is 1 / 6.1 of it.
+    for (int i = 0; i < 3; ++i)
+      EXPECT_GT(iv.mean_var[i], 3.0 * iv.stddev[i] * iv.stddev[i] / iv.count);
+  }
+  double mean = 0.0, ss = 0.0;
+  for (double r : ratio) mean += r / ratio.size();
+  for (double r : ratio) ss += (r - mean) * (r - mean) / (ratio.size() - 1);
+  // ~110 batches of ~110 samples: each estimate has a relative sigma of
+  // sqrt(2 / 109) = 0.135; the batch length's bias is -2 rho / ((1 - rho)^2
+  // tau b) ~ -2% (tau = 6.1, b = 110). Mean over 180: 1% sigma.
+  const double se = std::sqrt(ss / ratio.size());
+  std::printf("batch means / theory: mean %.4f, sd %.4f over %zu\n", mean, std::sqrt(ss),
+              ratio.size());
+  EXPECT_NEAR(mean, 1.0, 4.0 * se + 0.02);
+  EXPECT_NEAR(std::sqrt(ss), std::sqrt(2.0 / 109.0), 0.4 * std::sqrt(2.0 / 109.0));
+  // Fewer than 8 batches: unknown.
+  EXPECT_EQ(BatchMeansVariance(std::vector<SampleBlock>(7, SampleBlock{20, {}})),
+            Eigen::Vector3d::Zero());
 }
 
 TEST(StaticDetect, CalibrateCliUsesTheSchemeAndReportsIntervals) {

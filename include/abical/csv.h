@@ -21,6 +21,10 @@ struct CsvSpec {
   // text_required.
   std::string text_column;
   bool text_required = false;
+  // Other accepted names of a numeric column: aliases[i] for column i
+  // (required then optional), e.g. {"ax", "acc_x"} for "vx". A header may
+  // name a column once, by any of its names.
+  std::vector<std::vector<std::string>> aliases;
 };
 
 struct CsvRow {

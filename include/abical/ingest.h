@@ -2,9 +2,14 @@
 //   - a positions CSV (a `position` column; dataset.h): positions from its angles;
 //   - a continuous turntable log (no position column): its static intervals
 //     (static_detect.h) matched in order to the scheme `scheme` names;
-//   - a handheld tumble log (orientation unknown), CSV or imu_tk `t x y z`
-//     text: every still interval is a position of unknown orientation, for
-//     the gravity-norm fit (gravity_fit.h).
+//   - a handheld tumble log (orientation unknown), CSV (with or without
+//     time_s: without it, static.rate_hz from sensor.rate_hz or --rate) or
+//     imu_tk `t x y z` text: every still interval is a position of unknown
+//     orientation, for the gravity-norm fit (gravity_fit.h);
+//   - a pre-segmented tumble log (orientation unknown, a `position` column,
+//     vx, vy, vz or ax, ay, az; tilt_deg, rotary_deg ignored): each position
+//     is one interval of unknown orientation, in order of first appearance,
+//     its mean_var by batch means over blocks of 10 consecutive rows.
 // calibrate.h turns observations into a calibration.
 #ifndef ABICAL_INGEST_H_
 #define ABICAL_INGEST_H_
@@ -45,7 +50,9 @@ struct Observations {
   InputKind kind = InputKind::kPositions;
   Dataset data;                           // per-position statistics; data.notes: for people
   Scheme scheme;                          // logs: the scheme matched (a tumble: the intervals' directions)
-  std::vector<StaticInterval> intervals;  // logs: per position, in data order; empty for a positions CSV
+  // Logs: per position, in data order, then the rejected still runs
+  // (position -1, `rejected` set); empty for a positions CSV.
+  std::vector<StaticInterval> intervals;
   std::string format;                     // tumble logs: csv | imu_tk, as read
 
   bool OrientationKnown() const { return kind != InputKind::kTumbleLog; }

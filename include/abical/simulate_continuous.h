@@ -36,6 +36,13 @@ struct ContinuousSimulationOptions {
   bool labelled = false;
   int decimals = 9;                 // of vx, vy, vz (fixed point, like acquisition systems)
   uint64_t seed = 1;
+  // Real-log shapes (static detection tests):
+  bool back_to_back = false;        // no motion: each dwell follows the last at once
+  std::vector<double> sigma_factors;  // per position, times sigma (empty: all 1)
+  double ar1 = 0.0;                 // lag-1 correlation of the noise (AR(1), variance sigma^2)
+  bool time_column = true;          // write time_s (false: a log read with a sample rate)
+  double time_resolution_s = 0.0;   // stamps floored to this (repeated stamps); 0: exact
+  double gap_at_s = -1.0, gap_s = 0.0;  // rows in [gap_at_s, gap_at_s + gap_s) not written
 };
 
 // Where the table stood at a position: arrival (start of the overshoot) to departure.

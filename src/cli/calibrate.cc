@@ -17,7 +17,7 @@ namespace {
 const char kUsage[] =
     "abical calibrate CONFIG.yaml DATA.csv [-o RESULT.yaml] [--model full|linear] "
     "[--turntable LIST] [--nonlinearity] [--thermal bias:2,scale:2,mis:1] [--loss none|huber|cauchy] [--loss-scale S] "
-    "[--angle-sigma-arcsec A] [--sigma-floor S] [--hold-unobservable] [--scheme eight|twelve|FILE] [--min-dwell S] [--settle S] [--report FILE.html] "
+    "[--angle-sigma-arcsec A] [--sigma-floor S] [--hold-unobservable] [--scheme eight|twelve|FILE] [--min-dwell S] [--settle S] [--rate HZ] [--report FILE.html] "
     "[--orientation known|unknown] [--gravity G] [--gravity-unit g|m/s2] [--format auto|csv|imu_tk]";
 
 const std::vector<FlagSpec> kFlags = {
@@ -41,10 +41,13 @@ const std::vector<FlagSpec> kFlags = {
      "a continuous log (no position column): the positions its static intervals are, in "
      "order (default: plan.scheme)"},
     {"--min-dwell", true,
-     "continuous log: shortest static interval in s (default 3): overrides static.min_dwell_s"},
+     "continuous log: shortest static interval in s (default 0.3): overrides static.min_dwell_s"},
     {"--settle", true,
-     "continuous log: cut at each end of a static interval in s (default 0.5): overrides "
-     "static.settle_s"},
+     "continuous log: extra cut at each end of a static interval in s (default 0: the "
+     "detection's own): overrides static.settle_s"},
+    {"--rate", true,
+     "continuous or tumble log without a time_s column: its sample rate in Hz: overrides "
+     "sensor.rate_hz"},
     {"--orientation", true,
      "known (default: a turntable log) or unknown: a handheld tumble, calibrated from the "
      "magnitude of gravity alone (model gravity_norm): overrides ingest.orientation"},
@@ -118,7 +121,8 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (flags->Has("--format")) c.ingest.format = flags->Get("--format");
   if (flags->Has("--scheme")) c.ingest.scheme = flags->Get("--scheme");
   for (auto [flag, field] : {std::pair{"--min-dwell", &c.ingest.static_detect.min_dwell_s},
-                             std::pair{"--settle", &c.ingest.static_detect.settle_s}}) {
+                             std::pair{"--settle", &c.ingest.static_detect.settle_s},
+                             std::pair{"--rate", &c.ingest.static_detect.rate_hz}}) {
     auto v = flags->GetDouble(flag, *field);
     if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
     *field = *v;
@@ -138,7 +142,10 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (!obs.ok()) return Fail("calibrate", obs.status());
   for (const auto& note : obs->data.notes) std::cerr << "note: " << note << "\n";
   for (const auto& iv : obs->intervals) {
-    std::cerr << "static: " << DescribeInterval(iv, obs->scheme) << "\n";
+    if (iv.rejected.empty()) std::cerr << "static: " << DescribeInterval(iv, obs->scheme) << "\n";
+  }
+  if (const std::string r = SummariseRejected(obs->intervals); !r.empty()) {
+    std::cerr << "static: " << r << "\n";
   }
   const Expected<CalibrationResult> result = Calibrate(*obs, c);
   if (!result.ok()) return Fail("calibrate", result.status());

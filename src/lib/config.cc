@@ -287,10 +287,12 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
     }
   }
   if (const YAML::Node n = root["sensor"]) {
-    L.OnlyKeys(n, "sensor", {"output_unit", "nominal_scale"});
+    L.OnlyKeys(n, "sensor", {"output_unit", "nominal_scale", "rate_hz"});
     if (n.IsMap()) {
       L.Get(n, "output_unit", "sensor.output_unit", &c.sensor.output_unit);
       L.Get(n, "nominal_scale", "sensor.nominal_scale", &c.sensor.nominal_scale);
+      // The sample rate of a log without time_s (static_detect.h).
+      L.Get(n, "rate_hz", "sensor.rate_hz", &c.ingest.static_detect.rate_hz);
     }
   }
   if (const YAML::Node n = root["gravity"]) {
@@ -327,7 +329,8 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
     StaticDetectOptions& o = c.ingest.static_detect;
     L.OnlyKeys(n, "static",
                {"window_s", "min_window_samples", "noise_quantile", "threshold_factor",
-                "jump_factor", "min_dwell_s", "settle_s", "max_direction_error_deg"});
+                "jump_factor", "min_dwell_s", "settle_s", "max_direction_error_deg",
+                "max_noise_ratio", "max_gap_factor", "min_dwell_fraction"});
     if (n.IsMap()) {
       L.Get(n, "window_s", "static.window_s", &o.window_s);
       L.GetCount(n, "min_window_samples", "static.min_window_samples", 2,
@@ -339,6 +342,9 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
       L.Get(n, "settle_s", "static.settle_s", &o.settle_s);
       L.Get(n, "max_direction_error_deg", "static.max_direction_error_deg",
             &o.max_direction_error_deg);
+      L.Get(n, "max_noise_ratio", "static.max_noise_ratio", &o.max_noise_ratio);
+      L.Get(n, "max_gap_factor", "static.max_gap_factor", &o.max_gap_factor);
+      L.Get(n, "min_dwell_fraction", "static.min_dwell_fraction", &o.min_dwell_fraction);
     }
   }
   if (const YAML::Node n = root["qa"]) {

@@ -134,7 +134,22 @@ class LineParser {
     std::string s;
     if (!spec_.text_column.empty() && spec_.text_required) s += spec_.text_column;
     for (const auto& c : spec_.required) s += (s.empty() ? "" : ",") + c;
+    // The aliases of the required columns, as whole alternative sets.
+    for (size_t a = 0; !spec_.required.empty(); ++a) {
+      std::string alt;
+      for (size_t i = 0; i < spec_.required.size(); ++i) {
+        if (i >= spec_.aliases.size() || a >= spec_.aliases[i].size()) return s;
+        alt += (alt.empty() ? "" : ",") + spec_.aliases[i][a];
+      }
+      s += " (or " + alt + ")";
+    }
     return s;
+  }
+
+  const std::string& ColumnName(int target) const {
+    return target < static_cast<int>(spec_.required.size())
+               ? spec_.required[target]
+               : spec_.optional[target - spec_.required.size()];
   }
 
   Status Header(std::string_view line) {
@@ -182,6 +197,14 @@ class LineParser {
       for (size_t i = 0; i < spec_.optional.size(); ++i)
         if (name == spec_.optional[i])
           target = static_cast<int>(spec_.required.size() + i);
+      for (size_t i = 0; i < spec_.aliases.size() && i < ncols_ && target == -2; ++i)
+        for (const auto& alias : spec_.aliases[i])
+          if (name == alias) target = static_cast<int>(i);
+      if (target >= 0 && header_->present[target]) {
+        return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" +
+                            std::to_string(col) + ": column '" + name + "' names column '" +
+                            ColumnName(target) + "' a second time");
+      }
       if (target >= 0) header_->present[target] = true;
       if (target == -2) {
         header_->notes.push_back(source_ + ": column '" + Printable(name) +

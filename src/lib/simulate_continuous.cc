@@ -75,7 +75,7 @@ std::vector<SimulatedDwell> SimulateContinuous(const Calibration& truth, const S
     const Position& p = scheme.positions[k];
     const double to_tilt = p.tilt_deg + sa_deg * rng.Normal();
     const double to_rotary = p.rotary_deg + sa_deg * rng.Normal();
-    if (k > 0) {
+    if (k > 0 && !o.back_to_back) {
       const double dist = std::max(std::abs(to_tilt - tilt), std::abs(to_rotary - rotary));
       // Cosine ramp: peak rate is pi/2 * distance / duration.
       const double dur = std::max(kMinMoveS, kPi / 2.0 * dist / o.rate_deg_s);
@@ -92,12 +92,16 @@ std::vector<SimulatedDwell> SimulateContinuous(const Calibration& truth, const S
   const double end_s = t;
 
   TextOut out(sink);
-  out.Str(o.labelled ? "position,tilt_deg,rotary_deg,time_s,vx,vy,vz"
-                     : "time_s,vx,vy,vz");
+  out.Str(o.labelled ? "position,tilt_deg,rotary_deg," : "");
+  out.Str(o.time_column ? "time_s,vx,vy,vz" : "vx,vy,vz");
   out.Str(o.temperature ? ",temp_c\n" : "\n");
   size_t seg = 0;
   int cached_position = -1;  // the noiseless output while at rest is computed once
   Eigen::Vector3d rest = Eigen::Vector3d::Zero();
+  // The AR(1) noise state, started in its stationary distribution (no draw
+  // for white noise: the streams of earlier versions stay the same).
+  Eigen::Vector3d ar = Eigen::Vector3d::Zero();
+  if (o.ar1 != 0.0) ar = Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal());
   const double overshoot_end = kOvershootCutTau * o.overshoot_tau_s;
   for (long i = 0;; ++i) {
     const double ts = static_cast<double>(i) / o.sample_rate_hz;
@@ -129,7 +133,15 @@ std::vector<SimulatedDwell> SimulateContinuous(const Calibration& truth, const S
       v = rest;
       settled = true;
     }
-    for (int a = 0; a < 3; ++a) v[a] += o.sigma * rng.Normal();
+    const double f = static_cast<size_t>(s.position) < o.sigma_factors.size()
+                         ? o.sigma_factors[s.position]
+                         : 1.0;
+    for (int a = 0; a < 3; ++a) {
+      // AR(1) with stationary variance 1 (white when ar1 = 0).
+      ar[a] = o.ar1 * ar[a] + std::sqrt(1.0 - o.ar1 * o.ar1) * rng.Normal();
+      v[a] += f * o.sigma * ar[a];
+    }
+    if (o.gap_at_s >= 0.0 && ts >= o.gap_at_s && ts < o.gap_at_s + o.gap_s) continue;
     if (o.labelled) {
       if (!settled) continue;
       const Position& p = scheme.positions[s.position];
@@ -140,9 +152,14 @@ std::vector<SimulatedDwell> SimulateContinuous(const Calibration& truth, const S
       out.Fixed(p.rotary_deg, 6);
       out.Str(",");
     }
-    out.Fixed(ts, 4);
+    if (o.time_column) {
+      out.Fixed(o.time_resolution_s > 0.0
+                    ? std::floor(ts / o.time_resolution_s + 1e-9) * o.time_resolution_s
+                    : ts,
+                4);
+    }
     for (int a = 0; a < 3; ++a) {
-      out.Str(",");
+      if (o.time_column || a > 0) out.Str(",");
       out.Fixed(v[a], o.decimals);
     }
     if (o.temperature) {

@@ -21,19 +21,40 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Intervals listed in full in a refusal; more are summarised by count.
 constexpr size_t kMaxListed = 40;
 
+// The row layout of a ContinuousReadFn.
 enum Col { kTime = 0, kVx, kVy, kVz, kTemp };
-
-CsvSpec ContinuousSpec() {
-  CsvSpec s;
-  s.required = {"time_s", "vx", "vy", "vz"};
-  s.optional = {"temp_c"};
-  return s;
-}
+// Log variance ratios beyond this many of their standard deviations break a
+// run (6: rare even for strongly correlated noise, whose ratios scatter more).
+constexpr double kVarRatioZ = 6.0;
+// Window-mean steps of a run before their RMS joins the jump's scale.
+constexpr double kMinSteps = 4.0;
+// Runs this much less than static.min_dwell_s are motion: not listed.
+constexpr double kListedDwellFraction = 0.5;
+// A shorter candidate touching a longer one whose mean is this close, in
+// sample sigmas, is its settling (or a split of it): rejected.
+constexpr double kSettlingSigmas = 5.0;
+// ... and lasting at most this fraction of it (holds back to back are alike).
+constexpr double kSettlingFraction = 0.25;
+// Positive time steps seen before a long one can be called a gap.
+constexpr long kMinStepsForGap = 20;
+// Rejected candidates named in full on stderr; more are counted.
+constexpr size_t kMaxRejectedListed = 8;
 
 std::string Num(double v, int decimals = 2) {
   char b[32];
   std::snprintf(b, sizeof(b), "%.*f", decimals, v);
   return b;
+}
+
+// ContinuousCsvSpec's rows (vx, vy, vz, time_s, temp_c) in the
+// ContinuousReadFn layout (time_s, vx, vy, vz, temp_c).
+CsvRowFn InContinuousOrder(const CsvRowFn& fn) {
+  return [fn](const CsvRow& r) {
+    double v[5] = {r.values[3], r.values[0], r.values[1], r.values[2], r.values[4]};
+    CsvRow out = r;
+    out.values = v;
+    return fn(out);
+  };
 }
 
 // Welford summary of consecutive samples; Merge is Chan's pairwise update.
@@ -46,12 +67,16 @@ struct Summary {
   double temp_sum = 0.0;
   long temp_n = 0;
   double temp_min = kInf, temp_max = -kInf;
+  // Sum of (index in this summary) x value, for a window's linear trend;
+  // not kept by Merge.
+  Eigen::Vector3d kx = Eigen::Vector3d::Zero();
 
   void Add(long line, double t, const Eigen::Vector3d& v, double temp) {
     if (n == 0) {
       t0 = t;
       line0 = line;
     }
+    kx += static_cast<double>(n) * v;
     ++n;
     const Eigen::Vector3d d = v - mean;
     mean += d / static_cast<double>(n);
@@ -87,6 +112,22 @@ struct Summary {
   Eigen::Vector3d Variance() const {
     if (n < 2) return Eigen::Vector3d::Zero();
     return m2 / static_cast<double>(n - 1);
+  }
+  // A window's linear trend against its detrended scatter, per axis: the F
+  // ratio trend_ss / (residual_ss / (n - 2)); 0 with fewer than 3 samples.
+  Eigen::Vector3d TrendF() const {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    if (n < 3) return f;
+    const double nn = static_cast<double>(n), kbar = 0.5 * (nn - 1.0);
+    const double sxx = nn * (nn * nn - 1.0) / 12.0;
+    for (int i = 0; i < 3; ++i) {
+      const double sxy = kx[i] - nn * kbar * mean[i];
+      const double trend = sxy * sxy / sxx;
+      const double resid = std::max(m2[i] - trend, 0.0) / (nn - 2.0);
+      const double q = 1e-12 * std::max(1.0, std::abs(mean[i]));
+      f[i] = trend / std::max(resid, q * q);
+    }
+    return f;
   }
 };
 
@@ -127,155 +168,400 @@ class QuantileHistogram {
   long cum_ = 0;  // values in bins 0..b_
 };
 
+// A still run: the used part (after any settling cut), the whole run, the
+// within-window noise and the batch-means variance of the used mean.
 struct Candidate {
-  double detected_start_s = 0.0, detected_end_s = 0.0;
-  Summary used;
-  Eigen::Vector3d max_var = Eigen::Vector3d::Zero();  // largest window variance inside
+  Summary run;                 // every window of the still run
+  Summary used;                // the averaged part
+  Eigen::Vector3d noise_var = Eigen::Vector3d::Zero();  // pooled within-window variance
+  Eigen::Vector3d mean_var = Eigen::Vector3d::Zero();
+  std::string rejected;        // why it is not used ("" when it is)
+  Eigen::Vector3d m2 = Eigen::Vector3d::Zero();  // within-window sums of squares
+  long dof = 0;
+  std::vector<Summary> windows;  // until Finalise
 };
 
-// The streaming detector: fed one sample at a time.
+// The streaming detector: fed one sample at a time (static_detect.h).
 class Detector {
  public:
   Detector(const std::string& source, const StaticDetectOptions& o)
-      : source_(source), o_(o), hist_{QuantileHistogram(o.noise_quantile),
-                                      QuantileHistogram(o.noise_quantile),
-                                      QuantileHistogram(o.noise_quantile)} {}
+      : source_(source), o_(o), dt_hist_(0.5) {}
 
   Status Sample(const CsvRow& r) {
-    const double t = r.values[kTime];
-    if (samples_ > 0 && !(t > last_t_)) {
-      return InvalidInput(source_ + ":" + std::to_string(r.line) + ": time_s " + Num(t, 6) +
-                          " does not increase (previous row: " + Num(last_t_, 6) +
-                          "): a continuous log must be in time order");
+    double t = r.values[kTime];
+    if (std::isnan(t)) {
+      if (!(o_.rate_hz > 0.0)) {
+        return InvalidInput(source_ + ":" + std::to_string(r.line) +
+                            ": no time_s: a log without a time column needs its sample rate "
+                            "(--rate HZ or sensor.rate_hz in the config)");
+      }
+      t = static_cast<double>(samples_) / o_.rate_hz;
+    }
+    if (samples_ > 0) {
+      if (t < last_t_) {
+        return InvalidInput(source_ + ":" + std::to_string(r.line) + ": time_s " + Num(t, 6) +
+                            " goes back (previous row: " + Num(last_t_, 6) +
+                            "): a continuous log's time must not decrease");
+      }
+      const double dt = t - last_t_;
+      if (dt == 0.0) {
+        ++repeated_;
+      } else {
+        if (steps_ >= kMinStepsForGap && dt > o_.max_gap_factor * dt_hist_.Value()) {
+          ++gaps_;
+          if (gaps_ <= static_cast<long>(kMaxListed)) {
+            notes_.push_back("a gap of " + Num(dt, 3) + " s in time_s between lines " +
+                             std::to_string(last_line_) + " and " + std::to_string(r.line) +
+                             " (" + Num(last_t_, 3) + " to " + Num(t, 3) + " s; median step " +
+                             Num(dt_hist_.Value(), 4) + " s): no still interval spans it");
+          }
+          if (Status s = EndWindow(); !s.ok()) return s;
+          if (Status s = CloseSegment(); !s.ok()) return s;
+          gap_since_last_ = true;
+        }
+        dt_hist_.Add(dt);
+        ++steps_;
+      }
     }
     if (window_.n >= o_.min_window_samples && t - window_.t0 >= o_.window_s) {
-      Status s = EndWindow();
-      if (!s.ok()) return s;
-      window_ = Summary();
+      if (Status s = EndWindow(); !s.ok()) return s;
     }
     window_.Add(r.line, t, Eigen::Vector3d(r.values[kVx], r.values[kVy], r.values[kVz]),
                 r.values[kTemp]);
     last_t_ = t;
+    last_line_ = r.line;
     if (samples_ == 0) first_t_ = t;
     ++samples_;
     return Status::Ok();
   }
 
   Status Finish() {
-    if (window_.n > 0) {
-      Status s = EndWindow();
-      if (!s.ok()) return s;
+    if (Status s = EndWindow(); !s.ok()) return s;
+    if (Status s = CloseSegment(); !s.ok()) return s;
+    if (open_last_) Finalise(&all_.back());
+    open_last_ = false;
+    if (gaps_ > static_cast<long>(kMaxListed)) {
+      notes_.push_back(std::to_string(gaps_ - static_cast<long>(kMaxListed)) +
+                       " more gaps in time_s");
     }
-    if (in_segment_) {
-      Status s = CloseSegment();
-      if (!s.ok()) return s;
+    if (repeated_ > 0) {
+      notes_.push_back(std::to_string(repeated_) + " rows repeat the previous row's time_s "
+                       "(a coarse clock): they were kept with their stamps");
     }
-    // Early decisions used the noise level known then; keep only the
-    // intervals that are quiet against the final one (a log that starts in
-    // motion must not yield its first move as an interval).
-    std::vector<Candidate> kept;
-    for (const Candidate& c : candidates_) {
-      if ((c.max_var.array() <= Threshold().array()).all()) {
-        kept.push_back(c);
-      } else {
-        notes_.push_back("a quiet run at " + Num(c.detected_start_s) + "-" +
-                         Num(c.detected_end_s) +
-                         " s was dropped: it is not quiet against the final noise level");
-      }
-    }
-    candidates_ = std::move(kept);
+    RejectShortAgainstTypical();
+    RejectLoud();
+    RejectSettling();
     return Status::Ok();
   }
 
-  Eigen::Vector3d Threshold() const {
-    Eigen::Vector3d thr;
-    for (int i = 0; i < 3; ++i) thr[i] = o_.threshold_factor * hist_[i].Value();
-    return thr;
+  // The log's reference still noise: the noise_quantile quantile, per axis,
+  // of the candidates' within-window sigma.
+  Eigen::Vector3d Reference() const {
+    Eigen::Vector3d ref = Eigen::Vector3d::Zero();
+    std::vector<double> v;
+    for (int i = 0; i < 3; ++i) {
+      v.clear();
+      for (const Candidate& c : all_)
+        if (c.rejected.empty()) v.push_back(std::sqrt(c.noise_var[i]));
+      if (v.empty()) continue;
+      const size_t k = static_cast<size_t>(o_.noise_quantile * static_cast<double>(v.size() - 1));
+      std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+      ref[i] = v[k];
+    }
+    return ref;
   }
-  const std::vector<Candidate>& candidates() const { return candidates_; }
+  Eigen::Vector3d Threshold() const {
+    return (o_.max_noise_ratio * Reference()).cwiseAbs2();
+  }
+  // Every still run kept (used and rejected), in time order.
+  const std::vector<Candidate>& all() const { return all_; }
+  std::vector<Candidate> candidates() const {
+    std::vector<Candidate> out;
+    for (const Candidate& c : all_)
+      if (c.rejected.empty()) out.push_back(c);
+    return out;
+  }
   std::vector<std::string>& notes() { return notes_; }
   long samples() const { return samples_; }
+  long gaps() const { return gaps_; }
+  long repeated() const { return repeated_; }
   double duration_s() const { return last_t_ - first_t_; }
 
  private:
-  Status EndWindow() {
-    const Eigen::Vector3d var = window_.Variance();
-    if (window_.n >= o_.min_window_samples)
-      for (int i = 0; i < 3; ++i) hist_[i].Add(var[i]);
-    const Eigen::Vector3d thr = Threshold();
-    bool quiet = (var.array() <= thr.array()).all();
-    if (in_segment_) {
-      // A run judged quiet while the noise level was still unknown (a log
-      // that starts in motion) is dropped once the level shows it loud.
-      const bool stale = !(seg_max_var_.array() <= thr.array()).all();
-      bool jump = false;
-      for (int i = 0; i < 3 && quiet; ++i) {
-        const double se = std::sqrt(hist_[i].Value() * (1.0 / static_cast<double>(window_.n) +
-                                                        1.0 / static_cast<double>(prev_n_)));
-        if (std::abs(window_.mean[i] - prev_mean_[i]) > o_.jump_factor * se) jump = true;
+  // The variance below which two windows cannot be told apart: the last
+  // digits of doubles (a noiseless log has variance 0 or rounding only).
+  static double VarFloor(double mean) {
+    const double q = 1e-12 * std::max(1.0, std::abs(mean));
+    return q * q;
+  }
+
+  Eigen::Vector3d LocalVar() const {
+    return seg_m2_ / static_cast<double>(std::max<long>(seg_dof_, 1));
+  }
+
+  // Whether window `w` continues the open still run (static_detect.h).
+  // Variances: |ln(a / b)| within kVarRatioZ standard deviations of a log
+  // variance ratio (2 / dof each), and never beyond threshold_factor. Mean:
+  // the jump's standard error is the larger of the white-noise one and the
+  // scatter of the run's own steps between window means about their mean
+  // (correlated noise and a hand's wander are part of a hold; a steady ramp,
+  // steps all alike, is not).
+  bool Agrees(const Summary& w) const {
+    const Eigen::Vector3d s2 = LocalVar(), v = w.Variance();
+    const Summary& prev = seg_windows_.back();
+    const double j = o_.jump_factor;
+    const double log_limit = std::min(
+        std::log(o_.threshold_factor),
+        kVarRatioZ * std::sqrt(2.0 / static_cast<double>(w.n - 1) +
+                               2.0 / static_cast<double>(std::max<long>(seg_dof_, 1))));
+    for (int i = 0; i < 3; ++i) {
+      const double fl = VarFloor(w.mean[i]);
+      const double a = std::max(v[i], fl), b = std::max(s2[i], fl);
+      if (std::abs(std::log(a / b)) > log_limit) return false;
+      double se2 = b * (1.0 / static_cast<double>(w.n) + 1.0 / static_cast<double>(prev.n));
+      if (seg_steps_ >= kMinSteps) {
+        const double mean_step = seg_step_[i] / seg_steps_;
+        se2 = std::max(se2, (seg_step2_[i] - seg_steps_ * mean_step * mean_step) /
+                                (seg_steps_ - 1.0));
       }
-      if (stale) {
-        in_segment_ = false;
-        pending_.clear();
-      } else if (!quiet || jump) {
-        Status s = CloseSegment();
-        if (!s.ok()) return s;
-      }
+      if (std::abs(w.mean[i] - prev.mean[i]) > j * std::sqrt(se2)) return false;
     }
-    if (!quiet) return Status::Ok();
-    if (!in_segment_) {
-      in_segment_ = true;
-      seg_start_ = window_.t0;
-      seg_max_var_ = var;
-      used_ = Summary();
-      pending_.clear();
-    }
-    seg_max_var_ = seg_max_var_.cwiseMax(var);
-    seg_end_ = window_.t1;
-    pending_.push_back(window_);
-    // A window is averaged once it lies `settle_s` before the run's current
-    // end (so before any end the run can still have) and after its start.
-    while (!pending_.empty() && seg_end_ - pending_.front().t1 >= o_.settle_s) {
-      if (pending_.front().t0 >= seg_start_ + o_.settle_s) used_.Merge(pending_.front());
-      pending_.pop_front();
-    }
-    prev_mean_ = window_.mean;
-    prev_n_ = window_.n;
+    return true;
+  }
+
+  // A window whose linear trend stands out of its own scatter (F above
+  // jump_factor^2 x threshold_factor: far beyond what correlated noise gives
+  // in a window) is motion, whatever the noise.
+  bool Moving(const Summary& w) const {
+    const double limit = o_.jump_factor * o_.jump_factor * o_.threshold_factor;
+    return (w.TrendF().array() > limit).any();
+  }
+
+  void Extend(const Summary& w) {
+    seg_step_ += w.mean - seg_windows_.back().mean;
+    seg_step2_ += (w.mean - seg_windows_.back().mean).cwiseAbs2();
+    ++seg_steps_;
+    seg_windows_.push_back(w);
+    seg_all_.Merge(w);
+    seg_m2_ += w.m2;
+    seg_dof_ += w.n - 1;
+  }
+
+  Status Start(const Summary& w) {
+    if (Status s = CloseSegment(); !s.ok()) return s;
+    in_segment_ = true;
+    seg_windows_.assign(1, w);
+    seg_all_ = w;
+    seg_m2_ = w.m2;
+    seg_dof_ = w.n - 1;
+    seg_step_.setZero();
+    seg_step2_.setZero();
+    seg_steps_ = 0;
     return Status::Ok();
   }
 
+  // One window may fail inside a run (a spike, a false alarm of the tests):
+  // it is held back, and dropped when the next window agrees with the run.
+  // Two failing in a row end the run; the held one may start the next.
+  Status EndWindow() {
+    Summary w = window_;
+    window_ = Summary();
+    if (w.n == 0) return Status::Ok();
+    // A short window (before a gap, at the end) is too noisy to judge.
+    if (w.n < o_.min_window_samples) return CloseSegment();
+    const bool still = !Moving(w);
+    if (in_segment_ && still && Agrees(w)) {
+      has_held_ = false;
+      Extend(w);
+      return Status::Ok();
+    }
+    if (in_segment_ && !has_held_) {
+      held_ = w;
+      has_held_ = true;
+      return Status::Ok();
+    }
+    const bool had_held = has_held_;
+    const Summary held = held_;
+    if (Status s = CloseSegment(); !s.ok()) return s;
+    if (had_held) {
+      if (!Moving(held)) {
+        if (Status s = Start(held); !s.ok()) return s;
+        if (still && Agrees(w)) {
+          Extend(w);
+          return Status::Ok();
+        }
+      }
+    }
+    if (still) return Start(w);
+    return CloseSegment();
+  }
+
   Status CloseSegment() {
+    has_held_ = false;
+    if (!in_segment_) return Status::Ok();
     in_segment_ = false;
-    pending_.clear();
-    if (seg_end_ - seg_start_ < o_.min_dwell_s || used_.n == 0) return Status::Ok();
-    if (static_cast<int>(candidates_.size()) >= o_.max_intervals) {
+    const double duration = seg_all_.t1 - seg_all_.t0;
+    // One window alone, or a run well short of the minimum dwell, is motion
+    // (or the window across a jump): not a candidate.
+    if (seg_windows_.size() < 2 || duration < kListedDwellFraction * o_.min_dwell_s)
+      return Status::Ok();
+    if (static_cast<int>(all_.size()) >= o_.max_intervals) {
       return InvalidInput(source_ + ": more than " + std::to_string(o_.max_intervals) +
-                          " static intervals: not a calibration log (or raise the minimum "
-                          "dwell time)");
+                          " still runs: not a calibration log (or raise static.min_dwell_s)");
     }
     Candidate c;
-    c.detected_start_s = seg_start_;
-    c.detected_end_s = seg_end_;
-    c.used = used_;
-    c.max_var = seg_max_var_;
-    candidates_.push_back(c);
+    c.run = seg_all_;
+    c.m2 = seg_m2_;
+    c.dof = seg_dof_;
+    c.noise_var = LocalVar();
+    c.windows = std::move(seg_windows_);
+    seg_windows_.clear();
+    if (open_last_ && MergeIntoLast(c)) return Status::Ok();
+    if (open_last_) Finalise(&all_.back());
+    all_.push_back(std::move(c));
+    open_last_ = true;
+    gap_since_last_ = false;
     return Status::Ok();
+  }
+
+  // A run split by a window or two that failed (a hand's twitch, its noise
+  // changing) is one hold: the new run continues the last when at most one
+  // window lies between them, no gap, and they agree on the mean within
+  // jump_factor standard errors (of the quieter one's noise): a new hold is
+  // a jump in the mean, not a change of noise.
+  bool MergeIntoLast(const Candidate& c) {
+    Candidate& last = all_.back();
+    const long between = c.run.line0 - last.run.line1 - 1;
+    if (gap_since_last_ || between > std::max(c.windows.front().n, last.windows.back().n) + 1)
+      return false;
+    for (int i = 0; i < 3; ++i) {
+      const double fl = VarFloor(c.run.mean[i]);
+      const double a = std::max(c.noise_var[i], fl), b = std::max(last.noise_var[i], fl);
+      const double se = std::sqrt(std::min(a, b) * (1.0 / static_cast<double>(c.run.n) +
+                                                    1.0 / static_cast<double>(last.run.n)));
+      if (std::abs(c.run.mean[i] - last.run.mean[i]) > o_.jump_factor * se) return false;
+    }
+    last.run.Merge(c.run);
+    last.m2 += c.m2;
+    last.dof += c.dof;
+    last.noise_var = last.m2 / static_cast<double>(std::max<long>(last.dof, 1));
+    last.windows.insert(last.windows.end(), c.windows.begin(), c.windows.end());
+    return true;
+  }
+
+  // The minimum dwell, the settling cut, the batch means; the windows are
+  // then dropped.
+  void Finalise(Candidate* c) {
+    const double duration = c->run.t1 - c->run.t0;
+    if (duration < o_.min_dwell_s) {
+      c->rejected = "shorter than static.min_dwell_s (" + Num(duration, 2) + " s < " +
+                    Num(o_.min_dwell_s, 2) + " s)";
+    } else {
+      std::vector<SampleBlock> blocks;
+      for (const Summary& w : c->windows) {
+        if (w.t0 < c->run.t0 + o_.settle_s || w.t1 > c->run.t1 - o_.settle_s) continue;
+        c->used.Merge(w);
+        blocks.push_back({w.n, w.mean});
+      }
+      if (c->used.n == 0) {
+        c->rejected = "nothing left after the settling cut (static.settle_s " +
+                      Num(o_.settle_s, 2) + " s at each end)";
+      } else {
+        c->mean_var = BatchMeansVariance(blocks);
+      }
+    }
+    c->windows.clear();
+    c->windows.shrink_to_fit();
+  }
+
+  // Pauses of a moving hand are far shorter than the log's holds: candidates
+  // shorter than min_dwell_fraction of the typical hold (the duration-
+  // weighted median: half the still time is in runs at least this long).
+  void RejectShortAgainstTypical() {
+    std::vector<std::pair<double, double>> d;  // duration, weight
+    double total = 0.0;
+    for (const Candidate& c : all_) {
+      if (!c.rejected.empty()) continue;
+      d.push_back({c.run.t1 - c.run.t0, c.run.t1 - c.run.t0});
+      total += d.back().first;
+    }
+    if (d.empty() || !(total > 0.0)) return;
+    std::sort(d.begin(), d.end());
+    double acc = 0.0, typical = d.back().first;
+    for (const auto& [dur, w] : d) {
+      acc += w;
+      if (acc >= 0.5 * total) {
+        typical = dur;
+        break;
+      }
+    }
+    const double limit = o_.min_dwell_fraction * typical;
+    for (Candidate& c : all_) {
+      if (c.rejected.empty() && c.run.t1 - c.run.t0 < limit) {
+        c.rejected = "shorter than static.min_dwell_fraction of the log's typical hold (" +
+                     Num(c.run.t1 - c.run.t0, 2) + " s < " + Num(o_.min_dwell_fraction, 2) +
+                     " x " + Num(typical, 2) + " s)";
+      }
+    }
+  }
+
+  // Candidates far noisier than the log's reference still noise are not holds.
+  void RejectLoud() {
+    const Eigen::Vector3d ref = Reference();
+    for (Candidate& c : all_) {
+      if (!c.rejected.empty()) continue;
+      double worst = 0.0;
+      for (int i = 0; i < 3; ++i)
+        if (ref[i] > 0.0) worst = std::max(worst, std::sqrt(c.noise_var[i]) / ref[i]);
+      if (worst > o_.max_noise_ratio) {
+        c.rejected = "noise " + Num(worst, 1) + " times the log's reference still noise "
+                     "(limit static.max_noise_ratio " + Num(o_.max_noise_ratio, 1) + ")";
+      }
+    }
+  }
+
+  // A candidate touching a longer one (no sample between) at the same
+  // orientation, within kSettlingSigmas of its sample noise, is the longer
+  // one's settling or a split of it.
+  void RejectSettling() {
+    for (size_t k = 0; k + 1 < all_.size(); ++k) {
+      Candidate& a = all_[k];
+      Candidate& b = all_[k + 1];
+      if (!a.rejected.empty() || !b.rejected.empty() || a.run.line1 + 1 != b.run.line0) continue;
+      const Eigen::Vector3d sd = a.noise_var.cwiseMax(b.noise_var).cwiseSqrt();
+      if (((a.used.mean - b.used.mean).cwiseAbs().array() > kSettlingSigmas * sd.array()).any())
+        continue;
+      const double da = a.run.t1 - a.run.t0, db = b.run.t1 - b.run.t0;
+      if (std::min(da, db) > kSettlingFraction * std::max(da, db)) continue;
+      const bool a_shorter = da < db;
+      Candidate& shorter = a_shorter ? a : b;
+      const Candidate& longer = a_shorter ? b : a;
+      shorter.rejected = "settling of the interval at " + Num(longer.run.t0) + "-" +
+                         Num(longer.run.t1) + " s (touching it, mean within " +
+                         Num(kSettlingSigmas, 0) + " sample sigma)";
+    }
   }
 
   const std::string& source_;
   const StaticDetectOptions o_;
-  std::array<QuantileHistogram, 3> hist_;
+  QuantileHistogram dt_hist_;  // median positive time step
   Summary window_;
-  long samples_ = 0;
+  long samples_ = 0, steps_ = 0, gaps_ = 0, repeated_ = 0;
   double first_t_ = 0.0, last_t_ = 0.0;
+  long last_line_ = 0;
   bool in_segment_ = false;
-  double seg_start_ = 0.0, seg_end_ = 0.0;
-  Eigen::Vector3d seg_max_var_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d prev_mean_ = Eigen::Vector3d::Zero();
-  long prev_n_ = 1;
-  std::deque<Summary> pending_;  // quiet windows within settle_s of the run's end
-  Summary used_;
-  std::vector<Candidate> candidates_;
+  bool has_held_ = false;
+  bool open_last_ = false;       // all_.back() may still take the next run
+  bool gap_since_last_ = false;  // a time gap since all_.back() ended
+  Summary held_;  // a window that failed inside the open run
+  std::vector<Summary> seg_windows_;
+  Summary seg_all_;
+  Eigen::Vector3d seg_m2_ = Eigen::Vector3d::Zero();
+  long seg_dof_ = 0;
+  Eigen::Vector3d seg_step_ = Eigen::Vector3d::Zero();   // sum of window-mean steps
+  Eigen::Vector3d seg_step2_ = Eigen::Vector3d::Zero();  // sum of their squares
+  double seg_steps_ = 0.0;
+  std::vector<Candidate> all_;
   std::vector<std::string> notes_;
 };
 
@@ -295,10 +581,45 @@ std::string ListCandidates(const std::vector<Candidate>& cs) {
   std::string s;
   for (size_t j = 0; j < cs.size() && j < kMaxListed; ++j) {
     s += (j ? ", " : "") + std::string("#") + std::to_string(j + 1) + " " +
-         Num(cs[j].detected_start_s) + "-" + Num(cs[j].detected_end_s) + " s";
+         Num(cs[j].run.t0) + "-" + Num(cs[j].run.t1) + " s";
   }
   if (cs.size() > kMaxListed) s += ", ... (" + std::to_string(cs.size() - kMaxListed) + " more)";
   return s.empty() ? "none" : s;
+}
+
+// Orientations closer than this are one orientation held twice.
+constexpr double kDistinctDeg = 10.0;
+// The gravity-norm fit's 9 parameters need as many orientations
+// (kGravityMinIntervals in gravity_fit.h).
+constexpr int kMinDistinctOrientations = 9;
+
+// Distinct directions among interval means, seen from the centre of their
+// bounding box (raw outputs have large offsets): greedy, kDistinctDeg apart.
+int CountDistinctOrientations(const std::vector<Eigen::Vector3d>& means) {
+  if (means.empty()) return 0;
+  Eigen::Vector3d lo = means[0], hi = means[0];
+  for (const auto& m : means) {
+    lo = lo.cwiseMin(m);
+    hi = hi.cwiseMax(m);
+  }
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  std::vector<Eigen::Vector3d> seen;
+  for (const auto& m : means) {
+    const Eigen::Vector3d d = (m - centre).normalized();
+    bool near = false;
+    for (const auto& q : seen)
+      if (std::acos(std::clamp(d.dot(q), -1.0, 1.0)) < kDistinctDeg * kDegToRad) near = true;
+    if (!near) seen.push_back(d);
+  }
+  return static_cast<int>(seen.size());
+}
+
+// "3 candidates rejected" / "no candidate rejected".
+std::string RejectedCount(const Detector& det) {
+  size_t k = 0;
+  for (const Candidate& c : det.all()) k += !c.rejected.empty();
+  return k == 0 ? "no candidate rejected"
+                : std::to_string(k) + " candidate" + (k == 1 ? "" : "s") + " rejected";
 }
 
 // In-order alignment of intervals to positions by output direction (an
@@ -335,7 +656,7 @@ std::vector<int> AlignByDirection(const std::vector<Eigen::Vector3d>& dirs,
 Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
                                 const StaticDetectOptions& o, Detector& det,
                                 std::vector<std::string> notes) {
-  const std::vector<Candidate>& cs = det.candidates();
+  const std::vector<Candidate> cs = det.candidates();
   const size_t m = cs.size(), n = scheme.positions.size();
   std::vector<Eigen::Vector3d> dirs, ideal;
   for (const Candidate& c : cs) dirs.push_back(c.used.mean);
@@ -345,9 +666,8 @@ Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
   const std::string found = source + ": found " + std::to_string(m) + " static interval" +
                             (m == 1 ? "" : "s") + " (" + ListCandidates(cs) + ") for the " +
                             std::to_string(n) + " positions of scheme '" + scheme.name + "'";
-  const std::string hint = " (static: quiet for at least " + Num(o.min_dwell_s, 1) +
-                           " s, window variance <= " + Num(o.threshold_factor, 0) +
-                           " x the noise level)";
+  const std::string hint = " (static: still for at least " + Num(o.min_dwell_s, 2) +
+                           " s, static.min_dwell_s; " + RejectedCount(det) + ")";
   // The alignment below is an (m + 1) x (n + 1) table: beyond this many
   // cells (~320 MB) the counts alone are reported.
   constexpr double kMaxAlignCells = 4e7;
@@ -388,7 +708,7 @@ Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
     for (size_t q = 1; q < n; ++q)
       if (AngleDeg(dirs[k], ideal[q]) < AngleDeg(dirs[k], ideal[best])) best = q;
     wrong += (wrong.empty() ? "" : "; ") + std::string("interval #") + std::to_string(k + 1) +
-             " (" + Num(cs[k].detected_start_s) + "-" + Num(cs[k].detected_end_s) +
+             " (" + Num(cs[k].run.t0) + "-" + Num(cs[k].run.t1) +
              " s) points " + Num(a, 1) + " deg from position " + PositionName(scheme, k) +
              ", nearest is position " + PositionName(scheme, static_cast<int>(best)) + " (" +
              Num(AngleDeg(dirs[k], ideal[best]), 1) + " deg)";
@@ -411,8 +731,8 @@ Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
     const Summary& u = cs[k].used;
     StaticInterval iv;
     iv.position = static_cast<int>(k);
-    iv.detected_start_s = cs[k].detected_start_s;
-    iv.detected_end_s = cs[k].detected_end_s;
+    iv.detected_start_s = cs[k].run.t0;
+    iv.detected_end_s = cs[k].run.t1;
     iv.used_start_s = u.t0;
     iv.used_end_s = u.t1;
     iv.first_line = u.line0;
@@ -420,6 +740,7 @@ Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
     iv.count = u.n;
     iv.mean = u.mean;
     iv.stddev = u.Variance().cwiseSqrt();
+    iv.mean_var = cs[k].mean_var;
     iv.direction_error_deg = AngleDeg(dirs[k], ideal[k]);
     out.intervals.push_back(iv);
     PositionData p;
@@ -429,6 +750,7 @@ Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
     p.count = u.n;
     p.mean = u.mean;
     p.stddev = iv.stddev;
+    p.mean_var = iv.mean_var;
     if (u.temp_n > 0) {
       p.temp_mean_c = u.temp_sum / static_cast<double>(u.temp_n);
       p.temp_min_c = u.temp_min;
@@ -446,11 +768,27 @@ Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
     dof += u.n - 1;
   }
   if (dof > 0) out.noise_sigma = (m2 / static_cast<double>(dof)).cwiseSqrt();
+  out.gaps = det.gaps();
+  out.repeated_stamps = det.repeated();
+  for (const Candidate& c : det.all()) {
+    if (c.rejected.empty()) continue;
+    StaticInterval iv;
+    iv.detected_start_s = iv.used_start_s = c.run.t0;
+    iv.detected_end_s = iv.used_end_s = c.run.t1;
+    iv.first_line = c.run.line0;
+    iv.last_line = c.run.line1;
+    iv.count = c.run.n;
+    iv.mean = c.run.mean;
+    iv.stddev = c.run.Variance().cwiseSqrt();
+    iv.rejected = c.rejected;
+    out.intervals.push_back(iv);
+  }
   for (auto& note : det.notes()) out.data.notes.push_back(source + ": " + note);
   out.data.notes.push_back(source + ": continuous log: " + std::to_string(n) +
-                           " static intervals in " + Num(det.duration_s(), 1) + " s (" +
+                           " still intervals in " + Num(det.duration_s(), 1) + " s (" +
                            std::to_string(det.samples()) + " samples), " +
-                           std::to_string(out.data.total_samples) + " averaged");
+                           std::to_string(out.data.total_samples) + " averaged; " +
+                           RejectedCount(det));
   return out;
 }
 
@@ -483,12 +821,20 @@ Status StaticDetectOptions::Validate() const {
   positive("threshold_factor", threshold_factor);
   positive("jump_factor", jump_factor);
   positive("min_dwell_s", min_dwell_s);
+  if (!(min_dwell_fraction >= 0.0 && min_dwell_fraction < 1.0))
+    e.push_back("static.min_dwell_fraction must be in [0, 1), not " + Num(min_dwell_fraction, 3));
   positive("max_direction_error_deg", max_direction_error_deg);
   if (min_window_samples < 2)
     e.push_back("static.min_window_samples must be >= 2, not " + std::to_string(min_window_samples));
   if (!(noise_quantile > 0.0 && noise_quantile < 1.0))
     e.push_back("static.noise_quantile must be in (0, 1), not " + Num(noise_quantile, 3));
   if (!(settle_s >= 0.0)) e.push_back("static.settle_s must be >= 0, not " + Num(settle_s, 3));
+  if (!(max_noise_ratio > 1.0))
+    e.push_back("static.max_noise_ratio must be > 1, not " + Num(max_noise_ratio, 3));
+  if (!(max_gap_factor > 1.0))
+    e.push_back("static.max_gap_factor must be > 1, not " + Num(max_gap_factor, 3));
+  if (!(rate_hz >= 0.0) || !std::isfinite(rate_hz))
+    e.push_back("sensor.rate_hz must be a finite rate > 0 in Hz (0: none), not " + Num(rate_hz, 3));
   if (min_dwell_s > 0.0 && settle_s >= 0.0 && !(min_dwell_s > 2 * settle_s))
     e.push_back("static.min_dwell_s (" + Num(min_dwell_s, 2) +
                 " s) must exceed twice static.settle_s (" + Num(settle_s, 2) + " s)");
@@ -498,18 +844,14 @@ Status StaticDetectOptions::Validate() const {
 
 Expected<StaticDetection> DetectStaticCsv(const std::string& path, const Scheme& scheme,
                                           const StaticDetectOptions& options) {
-  const CsvSpec spec = ContinuousSpec();
-  return Detect(path, scheme, options, [&](const CsvRowFn& fn, CsvHeaderInfo* h) {
-    return ReadCsvFile(path, spec, fn, h);
-  });
+  return Detect(path, scheme, options, ContinuousCsvReader(path));
 }
 
 Expected<StaticDetection> DetectStaticText(const std::string& text, const std::string& source,
                                            const Scheme& scheme,
                                            const StaticDetectOptions& options) {
-  const CsvSpec spec = ContinuousSpec();
   return Detect(source, scheme, options, [&](const CsvRowFn& fn, CsvHeaderInfo* h) {
-    return ParseCsvText(text, source, spec, fn, h);
+    return ParseCsvText(text, source, ContinuousCsvSpec(), InContinuousOrder(fn), h);
   });
 }
 
@@ -529,23 +871,51 @@ Expected<StaticDetection> DetectStaticIntervals(const std::string& source,
   // (sin r cos t, cos r cos t, -sin t), so Match pairs them one to one.
   Scheme own;
   own.name = "tumble";
-  for (const Candidate& c : det.candidates()) {
+  const std::vector<Candidate> cs = det.candidates();
+  for (const Candidate& c : cs) {
     const Eigen::Vector3d d = c.used.mean.normalized();
     own.positions.push_back({-std::asin(std::clamp(d.z(), -1.0, 1.0)) / kDegToRad,
                              std::atan2(d.x(), d.y()) / kDegToRad});
   }
+  const std::string settings = "static.min_dwell_s " + Num(options.min_dwell_s, 2) +
+                               " s (--min-dwell), static.threshold_factor " +
+                               Num(options.threshold_factor, 1) + ", static.jump_factor " +
+                               Num(options.jump_factor, 1);
   if (own.positions.empty()) {
-    return InvalidInput(source + ": no static interval found (static: quiet for at least " +
-                        Num(options.min_dwell_s, 1) + " s)");
+    return InvalidInput(source + ": no still interval found (" + RejectedCount(det) + "; " +
+                        settings + ")");
+  }
+  std::vector<Eigen::Vector3d> means;
+  for (const Candidate& c : cs) means.push_back(c.used.mean);
+  const int distinct = CountDistinctOrientations(means);
+  if (distinct < kMinDistinctOrientations) {
+    return InvalidInput(
+        source + ": " + std::to_string(cs.size()) + " still interval" +
+        (cs.size() == 1 ? "" : "s") + " at " + std::to_string(distinct) +
+        " distinct orientation" + (distinct == 1 ? "" : "s") + " (" + Num(kDistinctDeg, 0) +
+        " deg apart), but the gravity-norm fit needs at least " +
+        std::to_string(kMinDistinctOrientations) + " (12 or more, every axis up and down): " +
+        "hold the unit still in more orientations; if the log has shorter holds, lower "
+        "static.min_dwell_s (--min-dwell); if holds were split or dropped, raise "
+        "static.jump_factor or static.threshold_factor (now " + settings + "; " +
+        RejectedCount(det) + ")");
   }
   auto out = Match(source, own, options, det, header.notes);
   if (out.ok() && scheme) *scheme = own;
   return out;
 }
 
+CsvSpec ContinuousCsvSpec() {
+  CsvSpec s;
+  s.required = {"vx", "vy", "vz"};
+  s.optional = {"time_s", "temp_c"};
+  s.aliases = {{"ax", "acc_x"}, {"ay", "acc_y"}, {"az", "acc_z"}};
+  return s;
+}
+
 ContinuousReadFn ContinuousCsvReader(const std::string& path) {
   return [path](const CsvRowFn& fn, CsvHeaderInfo* h) {
-    return ReadCsvFile(path, ContinuousSpec(), fn, h);
+    return ReadCsvFile(path, ContinuousCsvSpec(), InContinuousOrder(fn), h);
   };
 }
 
@@ -584,22 +954,65 @@ Expected<bool> CsvHasPositionColumn(const std::string& path) {
 }
 
 std::string DescribeInterval(const StaticInterval& iv, const Scheme& scheme) {
+  const std::string lines = "lines " + std::to_string(iv.first_line) + "-" +
+                            std::to_string(iv.last_line);
+  if (!iv.rejected.empty()) {
+    return "rejected " + Num(iv.detected_start_s) + "-" + Num(iv.detected_end_s) + " s (" +
+           lines + ", " + std::to_string(iv.count) + " samples): " + iv.rejected;
+  }
   return "position " +
          (iv.position >= 0 && iv.position < static_cast<int>(scheme.positions.size())
               ? PositionName(scheme, iv.position)
               : std::string("?")) +
          ": static " + Num(iv.detected_start_s) + "-" + Num(iv.detected_end_s) + " s, used " +
-         Num(iv.used_start_s) + "-" + Num(iv.used_end_s) + " s (lines " +
-         std::to_string(iv.first_line) + "-" + std::to_string(iv.last_line) + ", " +
+         Num(iv.used_start_s) + "-" + Num(iv.used_end_s) + " s (" + lines + ", " +
          std::to_string(iv.count) + " samples), " + Num(iv.direction_error_deg, 2) +
          " deg from the ideal gravity direction";
 }
 
+std::string SummariseRejected(const std::vector<StaticInterval>& intervals) {
+  std::vector<std::pair<std::string, int>> reasons;  // reason's first words, count
+  std::string listed;
+  size_t n = 0;
+  for (const StaticInterval& iv : intervals) {
+    if (iv.rejected.empty()) continue;
+    const size_t cut = std::min(iv.rejected.find(" ("), iv.rejected.find_first_of("0123456789"));
+    std::string kind = iv.rejected.substr(0, cut);
+    while (!kind.empty() && kind.back() == ' ') kind.pop_back();
+    auto it = std::find_if(reasons.begin(), reasons.end(),
+                           [&](const auto& r) { return r.first == kind; });
+    if (it == reasons.end()) {
+      reasons.push_back({kind, 1});
+    } else {
+      ++it->second;
+    }
+    if (++n <= kMaxRejectedListed) {
+      listed += "\n  lines " + std::to_string(iv.first_line) + "-" +
+                std::to_string(iv.last_line) + " (" + Num(iv.detected_start_s) + "-" +
+                Num(iv.detected_end_s) + " s): " + iv.rejected;
+    }
+  }
+  if (n == 0) return "";
+  std::string s = std::to_string(n) + " still run" + (n == 1 ? "" : "s") + " rejected (";
+  for (size_t k = 0; k < reasons.size(); ++k)
+    s += (k ? "; " : "") + std::to_string(reasons[k].second) + " " + reasons[k].first;
+  s += ")" + listed;
+  if (n > kMaxRejectedListed)
+    s += "\n  ... " + std::to_string(n - kMaxRejectedListed) + " more in the result file";
+  return s;
+}
+
 std::string StaticIntervalsToYaml(const std::vector<StaticInterval>& intervals,
                                   const Scheme& scheme) {
-  if (intervals.empty()) return "";
-  std::string s = "static_intervals:   # continuous log: the interval averaged for each position\n";
+  std::string s, r;
   for (const StaticInterval& iv : intervals) {
+    if (!iv.rejected.empty()) {
+      r += "  - {detected_s: [" + FormatDouble(iv.detected_start_s) + ", " +
+           FormatDouble(iv.detected_end_s) + "], lines: [" + std::to_string(iv.first_line) +
+           ", " + std::to_string(iv.last_line) + "], samples: " + std::to_string(iv.count) +
+           ", reason: \"" + iv.rejected + "\"}\n";
+      continue;
+    }
     const Position& p = scheme.positions.at(iv.position);
     s += "  - {position: \"" + std::to_string(iv.position + 1) +
          "\", tilt_deg: " + FormatDouble(p.tilt_deg) + ", rotary_deg: " +
@@ -607,9 +1020,41 @@ std::string StaticIntervalsToYaml(const std::vector<StaticInterval>& intervals,
          ", " + FormatDouble(iv.detected_end_s) + "], used_s: [" +
          FormatDouble(iv.used_start_s) + ", " + FormatDouble(iv.used_end_s) + "], lines: [" +
          std::to_string(iv.first_line) + ", " + std::to_string(iv.last_line) +
-         "], samples: " + std::to_string(iv.count) + "}\n";
+         "], samples: " + std::to_string(iv.count) + ", mean_var: [" +
+         FormatDouble(iv.mean_var[0]) + ", " + FormatDouble(iv.mean_var[1]) + ", " +
+         FormatDouble(iv.mean_var[2]) + "]}\n";
   }
-  return s;
+  std::string out;
+  if (!s.empty())
+    out += "static_intervals:   # continuous log: the interval averaged for each position\n" + s;
+  if (!r.empty())
+    out += "rejected_intervals:   # still runs not used, with the reason\n" + r;
+  return out;
+}
+
+Eigen::Vector3d BatchMeansVariance(const std::vector<SampleBlock>& blocks) {
+  long total = 0;
+  for (const SampleBlock& b : blocks) total += b.n;
+  const long nblocks = static_cast<long>(blocks.size());
+  if (nblocks < kMinBatches || total < 2) return Eigen::Vector3d::Zero();
+  // About sqrt(total) samples per batch, at least kMinBatches batches.
+  const long nb = std::min(
+      nblocks, std::max<long>(kMinBatches, static_cast<long>(std::sqrt(static_cast<double>(total)))));
+  std::vector<SampleBlock> batch(static_cast<size_t>(nb));
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (long j = 0; j < nblocks; ++j) {
+    SampleBlock& b = batch[static_cast<size_t>(j * nb / nblocks)];
+    const SampleBlock& x = blocks[static_cast<size_t>(j)];
+    b.mean = (b.mean * static_cast<double>(b.n) + x.mean * static_cast<double>(x.n)) /
+             static_cast<double>(b.n + x.n);
+    b.n += x.n;
+    sum += x.mean * static_cast<double>(x.n);
+  }
+  const Eigen::Vector3d m = sum / static_cast<double>(total);
+  Eigen::Vector3d ss = Eigen::Vector3d::Zero();
+  for (const SampleBlock& b : batch)
+    ss += static_cast<double>(b.n) * (b.mean - m).cwiseAbs2();
+  return ss / (static_cast<double>(nb - 1) * static_cast<double>(total));
 }
 
 }  // namespace abical
