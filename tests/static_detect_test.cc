@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "abical/fit.h"
+#include "abical/ingest.h"
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
 #include "abical/stats.h"
@@ -456,6 +457,41 @@ TEST(StaticDetect, BatchMeansGiveTheVarianceOfACorrelatedMean) {
   // Fewer than 8 batches: unknown.
   EXPECT_EQ(BatchMeansVariance(std::vector<SampleBlock>(7, SampleBlock{20, {}})),
             Eigen::Vector3d::Zero());
+}
+
+TEST(StaticDetect, PreSegmentedTumbleLogIsOneIntervalPerPosition) {
+  test::TempDir dir;
+  const Calibration truth = test::QuartzFlexTruth();
+  const Scheme scheme = TumbleScheme(12, 10);
+  ContinuousSimulationOptions o = Lab(28);
+  o.labelled = true;  // position,tilt_deg,rotary_deg,time_s,vx,vy,vz: the settled rows only
+  o.dwell_s = 3.0;
+  o.ar1 = 0.5;
+  ASSERT_TRUE(WriteContinuousCsv(dir.File("seg.csv"), truth, scheme, o).ok());
+  IngestOptions io;
+  io.orientation = "unknown";
+  auto obs = LoadObservations(dir.File("seg.csv"), io);
+  ASSERT_TRUE(obs.ok()) << obs.status().message();
+  EXPECT_EQ(obs->kind, InputKind::kTumbleLog);
+  ASSERT_EQ(obs->data.positions.size(), 12u);
+  double ratio = 0.0;  // batch-means variance over sigma^2 / n, averaged
+  for (size_t k = 0; k < 12; ++k) {
+    const PositionData& p = obs->data.positions[k];
+    EXPECT_EQ(p.label, std::to_string(k + 1));
+    const Eigen::Vector3d v =
+        PredictOutput(truth, scheme.positions[k].tilt_deg, scheme.positions[k].rotary_deg);
+    // 4 sigma of a mean of AR(1) noise: sigma^2 / n x 3 at rho = 0.5.
+    const double se = o.sigma * std::sqrt(3.0 / static_cast<double>(p.count));
+    EXPECT_LT((p.mean - v).cwiseAbs().maxCoeff(), 4.0 * se) << "position " << k + 1;
+    for (int i = 0; i < 3; ++i)
+      ratio += p.mean_var[i] / (p.stddev[i] * p.stddev[i] / p.count) / 36.0;
+  }
+  // Batch means see the correlation: (1 + rho) / (1 - rho) = 3 times the
+  // white-noise sigma^2 / n, less the bias of ~20-sample batches (~15%);
+  // the mean of 36 estimates (each +-32%) has a sigma of ~0.15.
+  EXPECT_GT(ratio, 2.0);
+  EXPECT_LT(ratio, 3.6);
+  EXPECT_EQ(obs->intervals.size(), 12u);
 }
 
 TEST(StaticDetect, CalibrateCliUsesTheSchemeAndReportsIntervals) {

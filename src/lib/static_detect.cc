@@ -1038,8 +1038,8 @@ Eigen::Vector3d BatchMeansVariance(const std::vector<SampleBlock>& blocks) {
   const long nblocks = static_cast<long>(blocks.size());
   if (nblocks < kMinBatches || total < 2) return Eigen::Vector3d::Zero();
   // About sqrt(total) samples per batch, at least kMinBatches batches.
-  const long nb = std::min(
-      nblocks, std::max<long>(kMinBatches, static_cast<long>(std::sqrt(static_cast<double>(total)))));
+  const long root = static_cast<long>(std::sqrt(static_cast<double>(total)));
+  const long nb = std::min(nblocks, std::max<long>(kMinBatches, root));
   std::vector<SampleBlock> batch(static_cast<size_t>(nb));
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (long j = 0; j < nblocks; ++j) {
