@@ -207,6 +207,7 @@ TEST(CalibrateApi, ValidationErrorsNameTheKey) {
   EXPECT_NE(type.status().message().find("'static.min_dwell_s'"), std::string::npos);
 
   IngestOptions o;
+  o.static_detect.settle_s = 0.5;
   o.static_detect.min_dwell_s = 0.8;  // not more than twice the 0.5 s settling cut
   Status s = o.Validate();
   ASSERT_FALSE(s.ok());

@@ -374,6 +374,8 @@ TEST(ImuTkLog, CalibratesThePublishedXsensLog) {
     return ReadImuTkText(path, fn);
   }, &scheme);
   ASSERT_TRUE(det.ok()) << det.status().message();
+  // The used intervals only (the rejected still runs follow them).
+  det->intervals.resize(det->data.positions.size());
   const int n = static_cast<int>(det->intervals.size());
   // imu_tk finds 38 (its init period included); ours must find a tumble's worth.
   EXPECT_GE(n, 30);
