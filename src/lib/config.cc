@@ -294,11 +294,13 @@ void ParseRobust(const YAML::Node& n, Loader& L, RobustOptions* o) {
   L.Get(n, "outlier_threshold", "robust.outlier_threshold", &o->outlier_threshold);
 }
 
-void ParseSensor(const YAML::Node& n, Loader& L, SensorOptions* o) {
-  L.OnlyKeys(n, "sensor", {"output_unit", "nominal_scale"});
+// `rate_hz`: the sample rate of a log without time_s (static_detect.h).
+void ParseSensor(const YAML::Node& n, Loader& L, SensorOptions* o, double* rate_hz) {
+  L.OnlyKeys(n, "sensor", {"output_unit", "nominal_scale", "rate_hz"});
   if (!n.IsMap()) return;
   L.Get(n, "output_unit", "sensor.output_unit", &o->output_unit);
   L.Get(n, "nominal_scale", "sensor.nominal_scale", &o->nominal_scale);
+  L.Get(n, "rate_hz", "sensor.rate_hz", rate_hz);
 }
 
 void ParseGravity(const YAML::Node& n, Loader& L, GravityOptions* o) {
@@ -331,7 +333,8 @@ void ParseIngest(const YAML::Node& n, Loader& L, IngestOptions* o) {
 void ParseStatic(const YAML::Node& n, Loader& L, StaticDetectOptions* o) {
   L.OnlyKeys(n, "static",
              {"window_s", "min_window_samples", "noise_quantile", "threshold_factor",
-              "jump_factor", "min_dwell_s", "settle_s", "max_direction_error_deg"});
+              "jump_factor", "min_dwell_s", "settle_s", "max_direction_error_deg",
+              "max_noise_ratio", "max_gap_factor", "min_dwell_fraction"});
   if (!n.IsMap()) return;
   L.Get(n, "window_s", "static.window_s", &o->window_s);
   L.GetCount(n, "min_window_samples", "static.min_window_samples", 2,
@@ -343,6 +346,9 @@ void ParseStatic(const YAML::Node& n, Loader& L, StaticDetectOptions* o) {
   L.Get(n, "settle_s", "static.settle_s", &o->settle_s);
   L.Get(n, "max_direction_error_deg", "static.max_direction_error_deg",
         &o->max_direction_error_deg);
+  L.Get(n, "max_noise_ratio", "static.max_noise_ratio", &o->max_noise_ratio);
+  L.Get(n, "max_gap_factor", "static.max_gap_factor", &o->max_gap_factor);
+  L.Get(n, "min_dwell_fraction", "static.min_dwell_fraction", &o->min_dwell_fraction);
 }
 
 void ParseQa(const YAML::Node& n, Loader& L, std::map<ParamId, QaLimit>* qa) {
@@ -385,7 +391,7 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   if (const YAML::Node n = root["noise"]) ParseNoise(n, L, &c.noise);
   if (const YAML::Node n = root["model"]) ParseModel(n, L, &c.model);
   if (const YAML::Node n = root["robust"]) ParseRobust(n, L, &c.robust);
-  if (const YAML::Node n = root["sensor"]) ParseSensor(n, L, &c.sensor);
+  if (const YAML::Node n = root["sensor"]) ParseSensor(n, L, &c.sensor, &c.ingest.static_detect.rate_hz);
   if (const YAML::Node n = root["gravity"]) ParseGravity(n, L, &c.gravity);
   if (const YAML::Node n = root["thermal"]) ParseThermal(n, L, &c.thermal);
   if (const YAML::Node n = root["ingest"]) ParseIngest(n, L, &c.ingest);
