@@ -52,9 +52,13 @@ file(GLOB ABICAL_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/*.c
 add_library(abical ${ABICAL_LIB_SOURCES})
 add_library(abical::abical ALIAS abical)
 add_dependencies(abical abical_version)
+# include/abical is the public API (installed); src/lib holds the internal
+# headers (internal/*.h, estimation/*.h), which the library, the CLI, the
+# tests and the benchmarks reach in the build tree and which are never installed.
 target_include_directories(abical PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${ABICAL_GENERATED_INCLUDE}>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/lib>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(abical
   PUBLIC Eigen3::Eigen Threads::Threads

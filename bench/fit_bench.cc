@@ -2,8 +2,8 @@
 // covariance, for 8, 16 and 32 positions.
 #include <benchmark/benchmark.h>
 
-#include "abical/fit.h"
-#include "abical/linear_fit.h"
+#include "internal/fit.h"
+#include "internal/linear_fit.h"
 #include "abical/simulate.h"
 
 namespace abical {

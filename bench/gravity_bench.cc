@@ -7,7 +7,7 @@
 
 #include <cstdio>
 
-#include "abical/gravity_fit.h"
+#include "internal/gravity_fit.h"
 
 namespace abical {
 namespace {

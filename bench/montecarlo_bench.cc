@@ -10,8 +10,8 @@
 #include <thread>
 #include <vector>
 
-#include "abical/fit.h"
-#include "abical/noise.h"
+#include "internal/fit.h"
+#include "internal/noise.h"
 #include "abical/simulate.h"
 
 namespace abical {

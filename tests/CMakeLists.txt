@@ -24,3 +24,8 @@ target_link_libraries(calibrate_example PRIVATE abical::abical)
 add_test(NAME calibrate_example
   COMMAND calibrate_example ${PROJECT_SOURCE_DIR}/configs/eight_position.yaml
           ${PROJECT_SOURCE_DIR}/datasets/abi_eight.csv)
+
+# Every installed header includes only installed headers (never src/lib's).
+add_test(NAME public_headers
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_public_headers.cmake)

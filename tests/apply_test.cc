@@ -12,7 +12,7 @@
 #include "abical/calibrate.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
-#include "abical/stats.h"
+#include "internal/stats.h"
 #include "test_support.h"
 
 namespace abical {

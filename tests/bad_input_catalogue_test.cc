@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "abical/linear_fit.h"
+#include "internal/linear_fit.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/scheme.h"

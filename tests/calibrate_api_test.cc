@@ -8,7 +8,7 @@
 
 #include "abical/calibrate.h"
 #include "abical/config.h"
-#include "abical/gravity_fit.h"
+#include "internal/gravity_fit.h"
 #include "abical/ingest.h"
 #include "abical/scheme.h"
 #include "abical/simulate_continuous.h"

@@ -1,5 +1,5 @@
 // Correlations and the 1 sigma of K and K^-1 in the result.
-#include "abical/covariance.h"
+#include "internal/covariance.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
-#include "abical/stats.h"
+#include "internal/stats.h"
 #include "test_support.h"
 
 namespace abical {

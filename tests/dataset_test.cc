@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "abical/linear_fit.h"
+#include "internal/linear_fit.h"
 #include "abical/simulate.h"
-#include "abical/stats.h"
+#include "internal/stats.h"
 #include "test_support.h"
 
 namespace abical {

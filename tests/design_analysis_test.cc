@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "abical/fit.h"
+#include "internal/fit.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "test_support.h"

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "abical/design.h"
-#include "abical/fit.h"
+#include "internal/fit.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "test_support.h"

@@ -7,16 +7,16 @@
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
-#include "abical/fit.h"
-#include "abical/gravity_fit.h"
+#include "internal/fit.h"
+#include "internal/gravity_fit.h"
 #include "abical/model.h"
-#include "abical/noise.h"
+#include "internal/noise.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
-#include "abical/stats.h"
-#include "abical/thermal.h"
+#include "internal/stats.h"
+#include "internal/thermal.h"
 #include "test_support.h"
 
 namespace abical {

@@ -11,7 +11,7 @@
 
 #include "abical/calibrate.h"
 #include "abical/config.h"
-#include "abical/noise.h"
+#include "internal/noise.h"
 #include "abical/simulate.h"
 #include "test_support.h"
 

@@ -1,5 +1,5 @@
 // The full nonlinear fit (fit.h) against synthetic truths with fixed seeds.
-#include "abical/fit.h"
+#include "internal/fit.h"
 
 #include <gtest/gtest.h>
 
@@ -10,13 +10,13 @@
 
 #include <Eigen/Dense>
 
-#include "abical/jacobian.h"
-#include "abical/linear_fit.h"
-#include "abical/noise.h"
+#include "internal/jacobian.h"
+#include "internal/linear_fit.h"
+#include "internal/noise.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
-#include "abical/stats.h"
+#include "internal/stats.h"
 #include "test_support.h"
 
 namespace abical {

@@ -1,4 +1,4 @@
-#include "abical/gravity_fit.h"
+#include "internal/gravity_fit.h"
 
 #include <algorithm>
 #include <array>
@@ -12,7 +12,7 @@
 #include "abical/result_io.h"
 #include "abical/simulate_continuous.h"
 #include "abical/static_detect.h"
-#include "abical/stats.h"
+#include "internal/stats.h"
 #include "test_support.h"
 
 namespace abical {

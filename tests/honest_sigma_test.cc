@@ -13,9 +13,9 @@
 #include <gtest/gtest.h>
 
 #include "abical/dataset.h"
-#include "abical/fit.h"
+#include "internal/fit.h"
 #include "abical/model.h"
-#include "abical/noise.h"
+#include "internal/noise.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "test_support.h"

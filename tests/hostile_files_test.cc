@@ -19,8 +19,8 @@
 #include <vector>
 
 #include "abical/compare.h"
-#include "abical/io_util.h"
-#include "abical/linear_fit.h"
+#include "internal/io_util.h"
+#include "internal/linear_fit.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/scheme.h"

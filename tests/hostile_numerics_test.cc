@@ -12,16 +12,16 @@
 #include <Eigen/Dense>
 
 #include "abical/compare.h"
-#include "abical/fit.h"
-#include "abical/gravity_fit.h"
-#include "abical/io_util.h"
-#include "abical/linear_fit.h"
+#include "internal/fit.h"
+#include "internal/gravity_fit.h"
+#include "internal/io_util.h"
+#include "internal/linear_fit.h"
 #include "abical/model.h"
 #include "abical/result.h"
 #include "abical/simulate.h"
-#include "abical/stats.h"
+#include "internal/stats.h"
 #include "abical/summary.h"
-#include "abical/thermal.h"
+#include "internal/thermal.h"
 #include "test_support.h"
 
 namespace abical {

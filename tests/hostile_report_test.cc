@@ -1,6 +1,6 @@
 // Hostile input to the report: no value from a file, a flag or the
 // environment may ever be interpreted by another program. abical draws the
-// plots itself (src/lib/svg_plot.h), so a gnuplot first on PATH is never run,
+// plots itself (src/lib/internal/svg_plot.h), so a gnuplot first on PATH is never run,
 // a payload in sensor.output_unit or a position label renders literally
 // (XML-escaped), and a TMPDIR full of quotes changes nothing. Catalogue
 // style: exit code, the report written (or not), inputs unchanged, nothing
@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "../src/lib/svg_plot.h"
+#include "internal/svg_plot.h"
 #include "abical/calibrate.h"
 #include "abical/report.h"
 #include "abical/result.h"

@@ -2,7 +2,7 @@
 // recovery, noisy recovery within 4 sigma over many seeds with a chi-square
 // check of the spread, the residual-variance sigma of one-row positions, and
 // the refusals.
-#include "abical/linear_fit.h"
+#include "internal/linear_fit.h"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include <Eigen/Dense>
 
 #include "abical/simulate.h"
-#include "abical/stats.h"
+#include "internal/stats.h"
 #include "test_support.h"
 
 namespace abical {

@@ -4,8 +4,8 @@
 
 #include <Eigen/Dense>
 
-#include "abical/jacobian.h"
-#include "abical/stats.h"
+#include "internal/jacobian.h"
+#include "internal/stats.h"
 #include "test_support.h"
 
 namespace abical {

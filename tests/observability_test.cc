@@ -1,6 +1,6 @@
 // What the positions can separate, found by computation (fit.h's
 // CheckObservability), and how a refusal reaches the user.
-#include "abical/observability.h"
+#include "internal/observability.h"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "abical/fit.h"
-#include "abical/noise.h"
+#include "internal/fit.h"
+#include "internal/noise.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "test_support.h"

@@ -13,7 +13,7 @@
 
 #include "abical/config.h"
 #include "abical/dataset.h"
-#include "abical/linear_fit.h"
+#include "internal/linear_fit.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <string>
 
-#include "abical/fit.h"
-#include "abical/linear_fit.h"
+#include "internal/fit.h"
+#include "internal/linear_fit.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/scheme.h"

@@ -11,11 +11,11 @@
 
 #include <Eigen/Dense>
 
-#include "abical/jacobian.h"
-#include "abical/linear_fit.h"
-#include "abical/noise.h"
+#include "internal/jacobian.h"
+#include "internal/linear_fit.h"
+#include "internal/noise.h"
 #include "abical/simulate.h"
-#include "abical/stats.h"
+#include "internal/stats.h"
 #include "../src/lib/estimation/problem.h"
 #include "test_support.h"
 

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <cstdio>
 
-#include "abical/fit.h"
+#include "internal/fit.h"
 #include "abical/result_io.h"
 #include "abical/ingest.h"
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
-#include "abical/stats.h"
+#include "internal/stats.h"
 #include "test_support.h"
 
 namespace abical {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "abical/gravity_fit.h"
+#include "internal/gravity_fit.h"
 #include "abical/ingest.h"
 #include "abical/result.h"
 #include "abical/static_detect.h"

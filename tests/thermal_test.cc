@@ -5,11 +5,11 @@
 #include <gtest/gtest.h>
 
 #include "abical/config.h"
-#include "abical/fit.h"
+#include "internal/fit.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/scheme.h"
-#include "abical/thermal.h"
+#include "internal/thermal.h"
 #include "test_support.h"
 
 // apply.h (issue: QA commands) may land after this test; the reading check

@@ -15,11 +15,11 @@
 
 #include "abical/compare.h"
 #include "abical/design.h"
-#include "abical/gravity_fit.h"
+#include "internal/gravity_fit.h"
 #include "abical/report.h"
 #include "abical/result.h"
 #include "abical/simulate_continuous.h"
-#include "abical/stats.h"
+#include "internal/stats.h"
 #include "abical/summary.h"
 #include "test_support.h"
 

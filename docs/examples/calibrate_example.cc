@@ -2,10 +2,7 @@
 // `abical calibrate` does, print the summary and the result file's text.
 #include <iostream>
 
-#include "abical/calibrate.h"
-#include "abical/config.h"
-#include "abical/ingest.h"
-#include "abical/summary.h"
+#include "abical/abical.h"  // the whole public API
 
 int main(int argc, char** argv) {
   if (argc != 3) { std::cerr << "usage: calibrate_example CONFIG.yaml DATA.csv\n"; return 2; }

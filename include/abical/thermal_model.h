@@ -101,7 +101,7 @@ struct ThermalCalibration {
 
 // The result file's `thermal:` section (empty text for an isothermal result)
 // (its reader, over the already-parsed result document, is private to the
-// library: src/lib/thermal_yaml.h). `estimated` names the first rows of the
+// library: src/lib/internal/thermal_yaml.h). `estimated` names the first rows of the
 // joint covariance.
 std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<ParamId>& estimated);
 

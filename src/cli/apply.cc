@@ -2,7 +2,7 @@
 #include <iostream>
 
 #include "abical/apply.h"
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "cli.h"

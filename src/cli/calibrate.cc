@@ -6,7 +6,7 @@
 #include "abical/calibrate.h"
 #include "abical/config.h"
 #include "abical/ingest.h"
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 #include "abical/report.h"
 #include "abical/result.h"
 #include "abical/split_check.h"

@@ -3,7 +3,7 @@
 
 #include "abical/config.h"
 #include "abical/ingest.h"
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 #include "abical/split_check.h"
 #include "cli.h"
 

@@ -3,7 +3,7 @@
 
 #include "abical/compare.h"
 #include "abical/config.h"
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "cli.h"

@@ -8,7 +8,7 @@
 #include "abical/config.h"
 #include "abical/design.h"
 #include "abical/design_optimize.h"
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 #include "abical/limits.h"
 #include "abical/scheme.h"
 #include "cli.h"

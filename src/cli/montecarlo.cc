@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "abical/config.h"
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 #include "abical/limits.h"
 #include "abical/montecarlo.h"
 #include "abical/simulate.h"

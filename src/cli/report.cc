@@ -2,7 +2,7 @@
 #include <iostream>
 
 #include "abical/config.h"
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 #include "abical/report.h"
 #include "abical/result.h"
 #include "abical/result_io.h"

@@ -7,12 +7,12 @@
 #include <utility>
 
 #include "abical/config.h"
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 #include "abical/limits.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
-#include "abical/thermal.h"
+#include "internal/thermal.h"
 #include "cli.h"
 
 namespace abical::cli {

@@ -7,8 +7,8 @@
 #include <Eigen/Dense>
 
 #include "abical/csv.h"
-#include "abical/io_util.h"
-#include "abical/thermal.h"
+#include "internal/io_util.h"
+#include "internal/thermal.h"
 
 namespace abical {
 namespace {

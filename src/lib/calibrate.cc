@@ -1,12 +1,12 @@
 #include "abical/calibrate.h"
 
-#include "abical/fit.h"
-#include "abical/gravity_fit.h"
-#include "abical/io_util.h"
-#include "abical/linear_fit.h"
+#include "internal/fit.h"
+#include "internal/gravity_fit.h"
+#include "internal/io_util.h"
+#include "internal/linear_fit.h"
 #include "abical/result_io.h"
 #include "abical/static_detect.h"
-#include "abical/thermal.h"
+#include "internal/thermal.h"
 
 namespace abical {
 namespace {

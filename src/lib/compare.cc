@@ -5,9 +5,9 @@
 
 #include <Eigen/Dense>
 
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 #include "abical/result_io.h"
-#include "abical/stats.h"
+#include "internal/stats.h"
 #include "abical/units.h"
 
 namespace abical {

@@ -6,9 +6,9 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 #include "abical/limits.h"
-#include "yaml_util.h"
+#include "internal/yaml_util.h"
 
 namespace abical {
 namespace {

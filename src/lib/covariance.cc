@@ -1,4 +1,4 @@
-#include "abical/covariance.h"
+#include "internal/covariance.h"
 
 #include <cmath>
 

@@ -10,7 +10,7 @@
 
 #include "abical/limits.h"
 
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 
 namespace abical {
 namespace {

@@ -8,14 +8,14 @@
 
 #include <Eigen/Dense>
 
-#include "abical/io_util.h"
-#include "abical/jacobian.h"
+#include "internal/io_util.h"
+#include "internal/jacobian.h"
 #include "abical/limits.h"
 #include "abical/model.h"
-#include "abical/noise.h"
-#include "abical/observability.h"
+#include "internal/noise.h"
+#include "internal/observability.h"
 #include "abical/units.h"
-#include "golden_section.h"
+#include "internal/golden_section.h"
 
 namespace abical {
 

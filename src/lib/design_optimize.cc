@@ -6,11 +6,11 @@
 
 #include <Eigen/Dense>
 
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 #include "abical/limits.h"
 #include "abical/model.h"
-#include "abical/stats.h"
-#include "golden_section.h"
+#include "internal/stats.h"
+#include "internal/golden_section.h"
 
 namespace abical {
 namespace {

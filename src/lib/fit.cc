@@ -1,7 +1,7 @@
 // The full nonlinear fit. Its cost function has analytic derivatives
 // (jacobian.cc); the turntable model is no longer differentiated
 // automatically anywhere in the library (the tests do, to check jacobian.cc).
-#include "abical/fit.h"
+#include "internal/fit.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,12 +11,12 @@
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
 
-#include "abical/io_util.h"
-#include "abical/jacobian.h"
-#include "abical/linear_fit.h"
+#include "internal/io_util.h"
+#include "internal/jacobian.h"
+#include "internal/linear_fit.h"
 #include "abical/model.h"
-#include "abical/noise.h"
-#include "abical/stats.h"
+#include "internal/noise.h"
+#include "internal/stats.h"
 #include "estimation/diagnostics.h"
 #include "estimation/problem.h"
 

@@ -1,6 +1,6 @@
 // The gravity-norm field calibration. The one translation unit that
 // instantiates Ceres' automatic differentiation for it.
-#include "abical/gravity_fit.h"
+#include "internal/gravity_fit.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -13,10 +13,10 @@
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
 
-#include "abical/io_util.h"
-#include "abical/noise.h"
-#include "abical/observability.h"
-#include "abical/stats.h"
+#include "internal/io_util.h"
+#include "internal/noise.h"
+#include "internal/observability.h"
+#include "internal/stats.h"
 #include "estimation/diagnostics.h"
 #include "abical/units.h"
 #include "estimation/problem.h"

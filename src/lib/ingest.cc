@@ -6,8 +6,8 @@
 #include <utility>
 
 #include "abical/csv.h"
-#include "abical/gravity_fit.h"
-#include "abical/io_util.h"
+#include "internal/gravity_fit.h"
+#include "internal/io_util.h"
 #include "abical/model.h"
 
 namespace abical {

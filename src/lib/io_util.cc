@@ -1,4 +1,4 @@
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 
 #include <fcntl.h>
 #include <limits.h>

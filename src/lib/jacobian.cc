@@ -1,7 +1,7 @@
 // Analytic derivatives of the forward model (model.h). They are checked
 // against Ceres' automatic differentiation of the same templates at random
 // points, every block included (tests/analytic_jacobian_test.cc).
-#include "abical/jacobian.h"
+#include "internal/jacobian.h"
 
 #include <cmath>
 #include <cstring>

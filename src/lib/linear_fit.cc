@@ -1,4 +1,4 @@
-#include "abical/linear_fit.h"
+#include "internal/linear_fit.h"
 
 #include <algorithm>
 #include <array>
@@ -8,11 +8,11 @@
 
 #include <Eigen/Dense>
 
-#include "abical/io_util.h"
-#include "abical/jacobian.h"
-#include "abical/noise.h"
-#include "abical/observability.h"
-#include "abical/stats.h"
+#include "internal/io_util.h"
+#include "internal/jacobian.h"
+#include "internal/noise.h"
+#include "internal/observability.h"
+#include "internal/stats.h"
 #include "estimation/diagnostics.h"
 #include "estimation/problem.h"
 

@@ -12,12 +12,12 @@
 
 #include "abical/calibrate.h"
 #include "abical/ingest.h"
-#include "abical/io_util.h"
-#include "abical/jacobian.h"
+#include "internal/io_util.h"
+#include "internal/jacobian.h"
 #include "abical/limits.h"
-#include "abical/noise.h"
+#include "internal/noise.h"
 #include "abical/simulate.h"
-#include "abical/stats.h"
+#include "internal/stats.h"
 
 namespace abical {
 namespace {

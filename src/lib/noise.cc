@@ -1,4 +1,4 @@
-#include "abical/noise.h"
+#include "internal/noise.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include <Eigen/Cholesky>
 
-#include "abical/jacobian.h"
+#include "internal/jacobian.h"
 
 namespace abical {
 namespace {

@@ -1,4 +1,4 @@
-#include "abical/observability.h"
+#include "internal/observability.h"
 
 #include <algorithm>
 #include <cmath>

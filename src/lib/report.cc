@@ -4,11 +4,11 @@
 #include <cmath>
 #include <cstdio>
 
-#include "abical/covariance.h"
-#include "abical/io_util.h"
+#include "internal/covariance.h"
+#include "internal/io_util.h"
 #include "abical/summary.h"
 #include "abical/units.h"
-#include "svg_plot.h"
+#include "internal/svg_plot.h"
 
 namespace abical {
 namespace {

@@ -7,12 +7,12 @@
 #include <Eigen/Dense>
 #include <yaml-cpp/yaml.h>
 
-#include "abical/covariance.h"
-#include "abical/io_util.h"
+#include "internal/covariance.h"
+#include "internal/io_util.h"
 #include "estimation/diagnostics.h"
-#include "abical/noise.h"
-#include "thermal_yaml.h"
-#include "yaml_util.h"
+#include "internal/noise.h"
+#include "internal/thermal_yaml.h"
+#include "internal/yaml_util.h"
 
 namespace abical {
 namespace {

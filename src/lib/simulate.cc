@@ -3,9 +3,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "abical/io_util.h"
-#include "abical/stats.h"
-#include "yaml_util.h"
+#include "internal/io_util.h"
+#include "internal/stats.h"
+#include "internal/yaml_util.h"
 
 namespace abical {
 

@@ -8,8 +8,8 @@
 #include <cstring>
 #include <unistd.h>
 
-#include "abical/io_util.h"
-#include "abical/stats.h"
+#include "internal/io_util.h"
+#include "internal/stats.h"
 
 namespace abical {
 namespace {

@@ -11,7 +11,7 @@
 #include <memory>
 
 #include "abical/csv.h"
-#include "abical/io_util.h"
+#include "internal/io_util.h"
 #include "abical/model.h"
 
 namespace abical {

@@ -1,4 +1,4 @@
-#include "abical/stats.h"
+#include "internal/stats.h"
 
 #include <cmath>
 #include <limits>

@@ -1,6 +1,6 @@
 // The joint thermal fit. Together with fit.cc and jacobian.cc, the only
 // translation unit that instantiates Ceres' automatic differentiation.
-#include "abical/thermal.h"
+#include "internal/thermal.h"
 
 #include <algorithm>
 #include <array>
@@ -11,12 +11,12 @@
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
 
-#include "abical/io_util.h"
-#include "abical/linear_fit.h"
+#include "internal/io_util.h"
+#include "internal/linear_fit.h"
 #include "abical/model.h"
-#include "abical/noise.h"
-#include "abical/observability.h"
-#include "abical/stats.h"
+#include "internal/noise.h"
+#include "internal/observability.h"
+#include "internal/stats.h"
 #include "estimation/diagnostics.h"
 #include "estimation/problem.h"
 

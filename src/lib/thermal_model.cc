@@ -4,9 +4,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "abical/io_util.h"
-#include "thermal_yaml.h"
-#include "yaml_util.h"
+#include "internal/io_util.h"
+#include "internal/thermal_yaml.h"
+#include "internal/yaml_util.h"
 
 namespace abical {
 namespace {

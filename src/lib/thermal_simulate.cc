@@ -3,9 +3,9 @@
 #include <cmath>
 #include <limits>
 
-#include "abical/io_util.h"
-#include "abical/stats.h"
-#include "abical/thermal.h"
+#include "internal/io_util.h"
+#include "internal/stats.h"
+#include "internal/thermal.h"
 
 namespace abical {
 namespace {

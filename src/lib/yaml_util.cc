@@ -1,4 +1,4 @@
-#include "yaml_util.h"
+#include "internal/yaml_util.h"
 
 #include <cmath>
 #include <sstream>

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "../../src/lib/svg_plot.h"
+#include "internal/svg_plot.h"
 #include "abical/config.h"
 #include "abical/dataset.h"
 #include "abical/report.h"

@@ -6,7 +6,7 @@
 
 #include <Eigen/Dense>
 
-#include "abical/stats.h"
+#include "internal/stats.h"
 
 namespace abical::estimation {
 namespace {

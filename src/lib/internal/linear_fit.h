@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "abical/dataset.h"
-#include "abical/observability.h"
+#include "internal/observability.h"
 #include "abical/options.h"
 #include "abical/result.h"
 #include "abical/status.h"

@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "abical/dataset.h"
-#include "abical/fit.h"
+#include "internal/fit.h"
 #include "abical/options.h"
 #include "abical/result.h"
 #include "abical/scheme.h"
