@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "abical/dataset.h"
+#include "abical/result_io.h"
 #include "internal/fit.h"
 #include "abical/model.h"
 #include "internal/noise.h"

@@ -1,5 +1,6 @@
 // The split check (split_check.h): two halves of one log must agree.
 #include "abical/split_check.h"
+#include "abical/result_io.h"
 
 #include <cmath>
 #include <cstdio>

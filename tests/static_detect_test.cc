@@ -150,6 +150,33 @@ TEST(StaticDetect, MissingPositionIsRefusedAndNamed) {
   EXPECT_NE(m.find("#1 0.00-"), std::string::npos) << "the times are listed: " << m;
 }
 
+// A rest before the first position (and one between two positions) in an
+// orientation of no position: rejected with its reason, the other intervals
+// matched, and the calibration the same as without the extra holds.
+TEST(StaticDetect, HoldsMatchingNoPositionAreRejectedNotFatal) {
+  const Calibration truth = test::QuartzFlexTruth();
+  const Scheme scheme = EightPositionScheme();
+  Scheme extra = scheme;
+  extra.positions.insert(extra.positions.begin(), Position{60.0, 30.0});   // pre-roll
+  extra.positions.insert(extra.positions.begin() + 5, Position{100.0, 45.0});  // a pause
+  const std::string csv = SimulateContinuousCsv(truth, extra, Lab(5));
+  auto d = DetectStaticText(csv, "log.csv", scheme, StaticDetectOptions());
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  ASSERT_EQ(d->data.positions.size(), 8u);
+  int rejected = 0;
+  for (const StaticInterval& iv : d->intervals) {
+    if (iv.rejected.find("matches no position") == std::string::npos) continue;
+    ++rejected;
+    EXPECT_EQ(iv.position, -1);
+  }
+  EXPECT_EQ(rejected, 2);
+  for (size_t k = 0; k < 8; ++k) {
+    const Eigen::Vector3d ideal =
+        PredictOutput(truth, scheme.positions[k].tilt_deg, scheme.positions[k].rotary_deg);
+    EXPECT_LT((d->data.positions[k].mean - ideal).norm(), 1e-4) << "position " << k + 1;
+  }
+}
+
 TEST(StaticDetect, ShortDwellIsNotAnIntervalAndIsListedAsRejected) {
   const Calibration truth = test::QuartzFlexTruth();
   ContinuousSimulationOptions o = Lab(4);

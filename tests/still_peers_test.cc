@@ -9,6 +9,7 @@
 
 #include "internal/gravity_fit.h"
 #include "abical/ingest.h"
+#include "abical/result_io.h"
 #include "abical/result.h"
 #include "abical/static_detect.h"
 #include "test_support.h"

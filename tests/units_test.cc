@@ -3,6 +3,7 @@
 // sensible), and the fitted gravity direction a tumble interval stores and
 // prints instead of commanded angles it does not have.
 #include "abical/units.h"
+#include "abical/result_io.h"
 
 #include <cmath>
 #include <ostream>

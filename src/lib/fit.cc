@@ -439,7 +439,7 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
   if (!no.angle_sigma_auto && !(no.misfit == "estimate" && rejected)) return Status::Ok();
   const double given = no.angle_sigma_auto ? 0.0 : no.angle_sigma_arcsec;
   const int n = static_cast<int>(data.positions.size());
-  const std::vector<int>& free = s->obs.free;
+  const std::vector<ParamId>& free = s->obs.free;
   auto solve_at = [&](double v) -> Expected<estimation::VarianceModel> {
     NoiseOptions at = no;
     at.angle_sigma_arcsec = std::sqrt(given * given + v);

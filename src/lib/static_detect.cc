@@ -275,6 +275,16 @@ class Detector {
   }
   // Every still run kept (used and rejected), in time order.
   const std::vector<Candidate>& all() const { return all_; }
+  // Rejects the k-th used candidate (in candidates() order) for `why`.
+  void RejectCandidate(size_t k, const std::string& why) {
+    for (Candidate& c : all_) {
+      if (!c.rejected.empty()) continue;
+      if (k-- == 0) {
+        c.rejected = why;
+        return;
+      }
+    }
+  }
   std::vector<Candidate> candidates() const {
     std::vector<Candidate> out;
     for (const Candidate& c : all_)
@@ -653,16 +663,50 @@ std::vector<int> AlignByDirection(const std::vector<Eigen::Vector3d>& dirs,
   return assign;
 }
 
+// More still intervals than positions, and every position found in order
+// among them: the others (a rest before the first position, a pause between
+// two) match no position and are rejected with that reason, so that a log
+// with a pre-roll still calibrates. With a position missing nothing is
+// dropped: the caller's message names what is missing. Returns the number
+// rejected.
+size_t RejectUnmatched(const std::vector<Eigen::Vector3d>& ideal, double max_deg, Detector& det) {
+  const std::vector<Candidate> cs = det.candidates();
+  if (cs.size() <= ideal.size()) return 0;
+  // The alignment is an (m + 1) x (n + 1) table: Match's bound.
+  if (static_cast<double>(cs.size() + 1) * static_cast<double>(ideal.size() + 1) > 4e7) return 0;
+  std::vector<Eigen::Vector3d> dirs;
+  for (const Candidate& c : cs) dirs.push_back(c.used.mean);
+  const std::vector<int> assign = AlignByDirection(dirs, ideal, max_deg);
+  std::vector<bool> seen(ideal.size(), false);
+  for (int a : assign)
+    if (a >= 0) seen[a] = true;
+  if (std::find(seen.begin(), seen.end(), false) != seen.end()) return 0;
+  size_t rejected = 0;
+  for (size_t j = cs.size(); j-- > 0;) {
+    if (assign[j] >= 0) continue;
+    double nearest = kInf;
+    for (const Eigen::Vector3d& d : ideal) nearest = std::min(nearest, AngleDeg(dirs[j], d));
+    det.RejectCandidate(j, "matches no position of the scheme in order (nearest " +
+                               Num(nearest, 1) + " deg)");
+    ++rejected;
+  }
+  return rejected;
+}
+
 Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
                                 const StaticDetectOptions& o, Detector& det,
                                 std::vector<std::string> notes) {
-  const std::vector<Candidate> cs = det.candidates();
-  const size_t m = cs.size(), n = scheme.positions.size();
   std::vector<Eigen::Vector3d> dirs, ideal;
-  for (const Candidate& c : cs) dirs.push_back(c.used.mean);
   const Calibration nominal;
   for (const Position& p : scheme.positions)
     ideal.push_back(SpecificForceBody(nominal, p.tilt_deg, p.rotary_deg));
+  if (const size_t r = RejectUnmatched(ideal, o.max_direction_error_deg, det); r > 0) {
+    notes.push_back(std::to_string(r) + " still interval" + (r == 1 ? "" : "s") +
+                    " matching no position of the scheme rejected (listed with the rejected)");
+  }
+  const std::vector<Candidate> cs = det.candidates();
+  const size_t m = cs.size(), n = scheme.positions.size();
+  for (const Candidate& c : cs) dirs.push_back(c.used.mean);
   const std::string found = source + ": found " + std::to_string(m) + " static interval" +
                             (m == 1 ? "" : "s") + " (" + ListCandidates(cs) + ") for the " +
                             std::to_string(n) + " positions of scheme '" + scheme.name + "'";
