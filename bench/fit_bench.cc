@@ -2,9 +2,9 @@
 // covariance, for 8, 16 and 32 positions.
 #include <benchmark/benchmark.h>
 
+#include "abical/simulate.h"
 #include "internal/fit.h"
 #include "internal/linear_fit.h"
-#include "abical/simulate.h"
 
 namespace abical {
 namespace {

@@ -29,8 +29,8 @@ extern char** environ;
 namespace abical {
 namespace {
 
-constexpr long kIngestRows = 1000000;      // ~55 MB: past the caches, quick to make
-constexpr long kEndToEndRows = 10000000;   // the 10-million-row log
+constexpr long kIngestRows = 1000000;     // ~55 MB: past the caches, quick to make
+constexpr long kEndToEndRows = 10000000;  // the 10-million-row log
 constexpr double kRateHz = 1000.0;
 
 std::string BenchDir() {
@@ -88,10 +88,13 @@ void BM_CsvParse(benchmark::State& state) {
   double sink = 0.0;
   for (auto _ : state) {
     CsvHeaderInfo header;
-    Status s = ReadCsvFile(path, spec, [&](const CsvRow& r) {
-      sink += r.values[2];
-      return Status::Ok();
-    }, &header);
+    Status s = ReadCsvFile(
+        path, spec,
+        [&](const CsvRow& r) {
+          sink += r.values[2];
+          return Status::Ok();
+        },
+        &header);
     if (!s.ok()) state.SkipWithError(s.message().c_str());
   }
   benchmark::DoNotOptimize(sink);

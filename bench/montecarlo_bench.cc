@@ -10,9 +10,9 @@
 #include <thread>
 #include <vector>
 
+#include "abical/simulate.h"
 #include "internal/fit.h"
 #include "internal/noise.h"
-#include "abical/simulate.h"
 
 namespace abical {
 namespace {
@@ -83,8 +83,7 @@ void BM_MonteCarloFitsPerSecond(benchmark::State& state) {
       });
     }
     for (auto& th : pool) th.join();
-    const double dt =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     state.SetIterationTime(dt);
     wall += dt;
     fits += static_cast<long>(threads) * per_thread;

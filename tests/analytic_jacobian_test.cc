@@ -81,7 +81,8 @@ TEST(AnalyticJacobian, MatchesAutoDiffAtRandomPoints) {
       for (int i = 0; i < 3; ++i)
         for (ParamId id : AllParams())
           if (std::abs(b.params(i, Index(id))) > 1e-6)
-            EXPECT_NEAR(a.params(i, Index(id)) / b.params(i, Index(id)), 1.0, 1e-9) << ParamName(id);
+            EXPECT_NEAR(a.params(i, Index(id)) / b.params(i, Index(id)), 1.0, 1e-9)
+                << ParamName(id);
       if (::testing::Test::HasFailure()) return;
     }
   }

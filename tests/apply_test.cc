@@ -72,8 +72,8 @@ TEST(Apply, NoiselessReadingsGiveTheTrueSpecificForce) {
 // Draws calibrations from N(p, C) and readings from N(v, row_sigma^2 I),
 // applies the same formulas to each draw, and compares the scatter with the
 // propagated sigma.
-void CheckAgainstMonteCarlo(const CalibrationResult& r, const Eigen::Vector3d& v,
-                            double row_sigma, uint64_t seed) {
+void CheckAgainstMonteCarlo(const CalibrationResult& r, const Eigen::Vector3d& v, double row_sigma,
+                            uint64_t seed) {
   const int p = static_cast<int>(r.estimated.size());
   const Eigen::MatrixXd l = r.cov_estimated.llt().matrixL();
   const Eigen::Matrix3d v_cov = Eigen::Matrix3d::Identity() * row_sigma * row_sigma;

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "internal/linear_fit.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "internal/linear_fit.h"
 #include "test_support.h"
 
 namespace abical {
@@ -137,8 +137,11 @@ std::vector<Case> Catalogue() {
   {  // The file ends inside a row (a copy cut short).
     std::string cut = good.substr(0, good.size() - 1);
     cut = cut.substr(0, cut.rfind('\n') + 1) + lines.back().substr(0, lines.back().find(',', 30));
-    c.push_back({"truncated_file", Calibrate(cut), 2,
-                 {"data.csv:" + std::to_string(last) + ":", "truncated"}, false});
+    c.push_back({"truncated_file",
+                 Calibrate(cut),
+                 2,
+                 {"data.csv:" + std::to_string(last) + ":", "truncated"},
+                 false});
   }
   {
     std::string junk;
@@ -147,62 +150,102 @@ std::vector<Case> Catalogue() {
       x = x * 1103515245u + 12345u;
       junk += static_cast<char>((x >> 16) & 0xff);
     }
-    c.push_back({"binary_garbage", Calibrate(junk), 2, {"data.csv:", "missing required column"},
-                 false});
+    c.push_back(
+        {"binary_garbage", Calibrate(junk), 2, {"data.csv:", "missing required column"}, false});
   }
-  c.push_back({"header_only", Calibrate(lines[0] + "\n"), 2,
-               {"data.csv:1:", "header but no data rows"}, false});
+  c.push_back({"header_only",
+               Calibrate(lines[0] + "\n"),
+               2,
+               {"data.csv:1:", "header but no data rows"},
+               false});
   c.push_back({"crlf_line_ends_work", Calibrate(Join(lines, "\r\n")), 0, {}, true});
   c.push_back({"utf8_bom_works", Calibrate("\xEF\xBB\xBF" + good), 0, {}, true});
-  c.push_back({"decimal_comma", Calibrate(SetField(good, 3, 4, "0\",\"0044")), 2,
-               {"data.csv:3:", "column 'vx'"}, false});
-  c.push_back({"decimal_comma_unquoted", Calibrate(SetField(good, 3, 4, "0,0044")), 2,
-               {"data.csv:3:", "decimal comma"}, false});
-  c.push_back({"value_1e308", Calibrate(SetField(good, 5, 5, "1e308")), 2,
-               {"data.csv:5:", "'vy'", "out of range"}, false});
-  c.push_back({"angle_1e308", Calibrate(SetField(good, 2, 1, "1e308")), 2,
-               {"data.csv:2:", "'tilt_deg'"}, false});
-  c.push_back({"nan_value", Calibrate(SetField(good, 4, 6, "NaN")), 2,
-               {"data.csv:4:7:", "column 'vz'", "finite"}, false});
-  c.push_back({"inf_value", Calibrate(SetField(good, 4, 6, "-inf")), 2,
-               {"data.csv:4:7:", "column 'vz'", "finite"}, false});
+  c.push_back({"decimal_comma",
+               Calibrate(SetField(good, 3, 4, "0\",\"0044")),
+               2,
+               {"data.csv:3:", "column 'vx'"},
+               false});
+  c.push_back({"decimal_comma_unquoted",
+               Calibrate(SetField(good, 3, 4, "0,0044")),
+               2,
+               {"data.csv:3:", "decimal comma"},
+               false});
+  c.push_back({"value_1e308",
+               Calibrate(SetField(good, 5, 5, "1e308")),
+               2,
+               {"data.csv:5:", "'vy'", "out of range"},
+               false});
+  c.push_back({"angle_1e308",
+               Calibrate(SetField(good, 2, 1, "1e308")),
+               2,
+               {"data.csv:2:", "'tilt_deg'"},
+               false});
+  c.push_back({"nan_value",
+               Calibrate(SetField(good, 4, 6, "NaN")),
+               2,
+               {"data.csv:4:7:", "column 'vz'", "finite"},
+               false});
+  c.push_back({"inf_value",
+               Calibrate(SetField(good, 4, 6, "-inf")),
+               2,
+               {"data.csv:4:7:", "column 'vz'", "finite"},
+               false});
   c.push_back({"negative_samples_flag",
                [](const test::TempDir& d, const std::string& out) {
                  test::WriteText(d.File("truth.yaml"), "scale_x: 1\n");
                  return "simulate --truth '" + d.File("truth.yaml") +
                         "' --samples -5 --seed 1 -o '" + out + "'";
                },
-               2, {"--samples"}, false});
-  c.push_back({"negative_samples_config", Calibrate(good, "plan:\n  samples_per_position: -5\n"),
-               2, {"config.yaml", "plan.samples_per_position"}, false});
-  {  // Two rows of position 3 disagree on the tilt angle.
+               2,
+               {"--samples"},
+               false});
+  c.push_back({"negative_samples_config",
+               Calibrate(good, "plan:\n  samples_per_position: -5\n"),
+               2,
+               {"config.yaml", "plan.samples_per_position"},
+               false});
+  {                                  // Two rows of position 3 disagree on the tilt angle.
     const int row = 2 + 2 * 20 + 5;  // header, two positions, then 5 into position 3
-    c.push_back({"duplicate_position_other_angles", Calibrate(SetField(good, row, 1, "40")), 2,
-                 {"data.csv:" + std::to_string(row) + ":", "position '3'", "agree"}, false});
+    c.push_back({"duplicate_position_other_angles",
+                 Calibrate(SetField(good, row, 1, "40")),
+                 2,
+                 {"data.csv:" + std::to_string(row) + ":", "position '3'", "agree"},
+                 false});
   }
   {  // Position 8 keeps only its first sample.
     std::vector<std::string> l(lines.begin(), lines.end() - 19);
-    c.push_back({"position_with_one_sample", Calibrate(Join(l)), 2,
+    c.push_back({"position_with_one_sample",
+                 Calibrate(Join(l)),
+                 2,
                  {"data.csv:" + std::to_string(2 + 7 * 20) + ":", "position '8'", "single sample",
                   "sigma_floor"},
                  false});
   }
-  c.push_back({"zero_variance_refused_without_floor", Calibrate(QuantisedCsv()), 2,
-               {"data.csv:2:", "zero scatter", "sigma_floor"}, false});
+  c.push_back({"zero_variance_refused_without_floor",
+               Calibrate(QuantisedCsv()),
+               2,
+               {"data.csv:2:", "zero scatter", "sigma_floor"},
+               false});
   c.push_back({"zero_variance_works_with_floor",
                Calibrate(QuantisedCsv(),
                          "noise:\n  sigma: 1e-5\n  sigma_floor: 2.9e-4   # 1e-3 / sqrt(12)\n"),
-               0, {}, true});
-  c.push_back({"config_unknown_keys_all_reported",
-               Calibrate(good,
-                         "plan:\n  schem: eight\nnoise:\n  sigma: 1e-5\n  sigma_flor: 1\n"
-                         "bogus: 1\n"),
-               2,
-               {"config.yaml:2: unknown key 'plan.schem'",
-                "config.yaml:5: unknown key 'noise.sigma_flor'", "config.yaml:6: unknown key 'bogus'"},
-               false});
-  c.push_back({"angles_in_radians_warn", Calibrate(RadianCsv(), kGoodConfig, "--model linear"), 0,
-               {"warning: ", "data.csv", "radians"}, true});
+               0,
+               {},
+               true});
+  c.push_back(
+      {"config_unknown_keys_all_reported",
+       Calibrate(good,
+                 "plan:\n  schem: eight\nnoise:\n  sigma: 1e-5\n  sigma_flor: 1\n"
+                 "bogus: 1\n"),
+       2,
+       {"config.yaml:2: unknown key 'plan.schem'", "config.yaml:5: unknown key 'noise.sigma_flor'",
+        "config.yaml:6: unknown key 'bogus'"},
+       false});
+  c.push_back({"angles_in_radians_warn",
+               Calibrate(RadianCsv(), kGoodConfig, "--model linear"),
+               0,
+               {"warning: ", "data.csv", "radians"},
+               true});
   c.push_back({"scheme_with_too_few_positions",
                [](const test::TempDir& d, const std::string& out) {
                  test::WriteText(d.File("truth.yaml"), "scale_x: 1\n");
@@ -211,7 +254,9 @@ std::vector<Case> Catalogue() {
                  return "simulate --truth '" + d.File("truth.yaml") + "' --scheme '" +
                         d.File("few.yaml") + "' --samples 5 --seed 1 -o '" + out + "'";
                },
-               2, {"few.yaml", "3 distinct positions", "at least 4"}, false});
+               2,
+               {"few.yaml", "3 distinct positions", "at least 4"},
+               false});
   c.push_back({"output_path_is_the_input",
                [good](const test::TempDir& d, const std::string&) {
                  test::WriteText(d.File("config.yaml"), kGoodConfig);
@@ -220,7 +265,9 @@ std::vector<Case> Catalogue() {
                  return "calibrate '" + d.File("config.yaml") + "' '" + d.File("data.csv") +
                         "' -o '" + d.path() + "/./data.csv'";
                },
-               2, {"data.csv", "also an input"}, false});
+               2,
+               {"data.csv", "also an input"},
+               false});
   c.push_back({"unwritable_output_directory",
                [good](const test::TempDir& d, const std::string&) {
                  test::WriteText(d.File("config.yaml"), kGoodConfig);
@@ -230,7 +277,9 @@ std::vector<Case> Catalogue() {
                  return "calibrate '" + d.File("config.yaml") + "' '" + d.File("data.csv") +
                         "' -o '" + d.File("notadir") + "/out.yaml'";
                },
-               2, {"notadir/out.yaml", "cannot write"}, false});
+               2,
+               {"notadir/out.yaml", "cannot write"},
+               false});
   return c;
 }
 
@@ -267,9 +316,9 @@ TEST(BadInputCatalogue, RadianWarningIsInTheResultFile) {
   test::TempDir dir;
   test::WriteText(dir.File("config.yaml"), kGoodConfig);
   test::WriteText(dir.File("data.csv"), RadianCsv());
-  const test::CliRun run = test::RunCli("calibrate '" + dir.File("config.yaml") + "' '" +
-                                        dir.File("data.csv") + "' --model linear -o '" +
-                                        dir.File("r.yaml") + "'");
+  const test::CliRun run =
+      test::RunCli("calibrate '" + dir.File("config.yaml") + "' '" + dir.File("data.csv") +
+                   "' --model linear -o '" + dir.File("r.yaml") + "'");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const std::string result = test::ReadText(dir.File("r.yaml"));
   const size_t w = result.find("\nwarnings:");

@@ -8,10 +8,10 @@
 
 #include "abical/calibrate.h"
 #include "abical/config.h"
-#include "internal/gravity_fit.h"
 #include "abical/ingest.h"
 #include "abical/scheme.h"
 #include "abical/simulate_continuous.h"
+#include "internal/gravity_fit.h"
 #include "test_support.h"
 
 namespace abical {
@@ -65,8 +65,8 @@ std::string LibraryResultText(const std::string& config_path, const std::string&
 }
 
 std::string CliResultText(const Files& f, const std::string& flags = "") {
-  auto run = test::RunCli("calibrate '" + f.config + "' '" + f.data + "' -o '" + f.result + "' " +
-                          flags);
+  auto run =
+      test::RunCli("calibrate '" + f.config + "' '" + f.data + "' -o '" + f.result + "' " + flags);
   EXPECT_EQ(run.exit_code, 0) << run.err;
   return test::FileExists(f.result) ? test::ReadText(f.result) : "";
 }
@@ -99,10 +99,12 @@ TEST(CalibrateApi, APositionsCsvGivesTheCliResultFileByteForByte) {
 
 TEST(CalibrateApi, AContinuousLogMatchedToTheSchemeGivesTheCliResultFileByteForByte) {
   Files f;
-  ASSERT_TRUE(WriteContinuousCsv(f.data, test::QuartzFlexTruth(), EightPositionScheme(),
-                                 TurntableLog()).ok());
-  test::WriteText(f.config, "plan: {scheme: eight}\nsensor: {nominal_scale: 1.25}\n"
-                            "model: {turntable: [tilt_axis_level]}\n");
+  ASSERT_TRUE(
+      WriteContinuousCsv(f.data, test::QuartzFlexTruth(), EightPositionScheme(), TurntableLog())
+          .ok());
+  test::WriteText(f.config,
+                  "plan: {scheme: eight}\nsensor: {nominal_scale: 1.25}\n"
+                  "model: {turntable: [tilt_axis_level]}\n");
   auto config = LoadConfigFile(f.config);
   ASSERT_TRUE(config.ok()) << config.status().message();
   auto obs = LoadObservations(f.data, config->ingest);
@@ -124,8 +126,9 @@ TEST(CalibrateApi, ATumbleLogGivesTheCliResultFileByteForByte) {
   so.seed = 4;
   ASSERT_TRUE(WriteContinuousCsv(f.data, GaugeTruth(), TumbleScheme(), so).ok());
   // The orientation from the config here; the CLI test below gives it as a flag.
-  test::WriteText(f.config, "sensor: {output_unit: mA, nominal_scale: 1.25}\n"
-                            "ingest: {orientation: unknown, format: csv}\n");
+  test::WriteText(f.config,
+                  "sensor: {output_unit: mA, nominal_scale: 1.25}\n"
+                  "ingest: {orientation: unknown, format: csv}\n");
   auto config = LoadConfigFile(f.config);
   ASSERT_TRUE(config.ok()) << config.status().message();
   auto obs = LoadObservations(f.data, config->ingest);
@@ -148,11 +151,13 @@ TEST(CalibrateApi, ATumbleLogGivesTheCliResultFileByteForByte) {
 
 TEST(CalibrateApi, StaticKeysOfTheConfigTakeEffectAndFlagsOverrideThem) {
   Files f;
-  ASSERT_TRUE(WriteContinuousCsv(f.data, test::QuartzFlexTruth(), EightPositionScheme(),
-                                 TurntableLog()).ok());
+  ASSERT_TRUE(
+      WriteContinuousCsv(f.data, test::QuartzFlexTruth(), EightPositionScheme(), TurntableLog())
+          .ok());
   // A settling cut of 1.5 s: every used part starts 1.5 s into its quiet run.
-  test::WriteText(f.config, "sensor: {nominal_scale: 1.25}\nstatic:\n  settle_s: 1.5\n"
-                            "  min_dwell_s: 4\n");
+  test::WriteText(f.config,
+                  "sensor: {nominal_scale: 1.25}\nstatic:\n  settle_s: 1.5\n"
+                  "  min_dwell_s: 4\n");
   auto config = LoadConfigFile(f.config);
   ASSERT_TRUE(config.ok()) << config.status().message();
   EXPECT_EQ(config->ingest.static_detect.settle_s, 1.5);
@@ -188,14 +193,15 @@ TEST(CalibrateApi, StaticKeysOfTheConfigTakeEffectAndFlagsOverrideThem) {
 }
 
 TEST(CalibrateApi, ValidationErrorsNameTheKey) {
-  auto bad = ParseConfigYaml("static:\n  settle_s: -1\n  noise_quantile: 2\n"
-                             "ingest:\n  orientation: sideways\n  format: xml\n",
-                             "c.yaml");
+  auto bad = ParseConfigYaml(
+      "static:\n  settle_s: -1\n  noise_quantile: 2\n"
+      "ingest:\n  orientation: sideways\n  format: xml\n",
+      "c.yaml");
   ASSERT_FALSE(bad.ok());
   for (const char* key : {"c.yaml: static.settle_s", "c.yaml: static.noise_quantile",
                           "c.yaml: ingest.orientation", "c.yaml: ingest.format"})
     EXPECT_NE(bad.status().message().find(key), std::string::npos) << key << " in\n"
-                                                                    << bad.status().message();
+                                                                   << bad.status().message();
   auto unknown = ParseConfigYaml("static:\n  min_dwell: 3\ningest:\n  scheme: eight\n", "c.yaml");
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.status().message().find("unknown key 'static.min_dwell'"), std::string::npos)
@@ -233,8 +239,8 @@ TEST(CalibrateApi, ValidationErrorsNameTheKey) {
   s = c.Validate();
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.message().find("config: static.window_s"), std::string::npos) << s.message();
-  auto tumble_k2 = ParseConfigYaml("ingest: {orientation: unknown}\nmodel: {nonlinearity: true}\n",
-                                   "c.yaml");
+  auto tumble_k2 =
+      ParseConfigYaml("ingest: {orientation: unknown}\nmodel: {nonlinearity: true}\n", "c.yaml");
   ASSERT_FALSE(tumble_k2.ok());
   EXPECT_NE(tumble_k2.status().message().find("ingest.orientation unknown"), std::string::npos)
       << tumble_k2.status().message();

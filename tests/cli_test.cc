@@ -43,13 +43,13 @@ TEST(Cli, UsageErrorsExitWith2) {
   const test::CliRun r = test::RunCli("design --no-such-flag");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--no-such-flag"), std::string::npos) << r.err;
-  EXPECT_EQ(test::RunCli("calibrate '" + Src("configs/eight_position.yaml") +
-                         "' '" + Src("datasets/abi_eight.csv") + "' --model quadratic")
+  EXPECT_EQ(test::RunCli("calibrate '" + Src("configs/eight_position.yaml") + "' '" +
+                         Src("datasets/abi_eight.csv") + "' --model quadratic")
                 .exit_code,
             2);
-  EXPECT_EQ(test::RunCli("calibrate '" + Src("configs/eight_position.yaml") + "' /no/such.csv")
-                .exit_code,
-            2);
+  EXPECT_EQ(
+      test::RunCli("calibrate '" + Src("configs/eight_position.yaml") + "' /no/such.csv").exit_code,
+      2);
 }
 
 TEST(Cli, CalibrateNeverWritesOverAnInput) {
@@ -73,9 +73,9 @@ TEST(Cli, ResultFileHasTheContractKeysAndReadsBack) {
   test::TempDir dir;
   const std::string out = dir.File("r.yaml");
   for (const char* model : {"linear", "full"}) {
-    const test::CliRun r = test::RunCli("calibrate '" + Src("configs/eight_position.yaml") + "' '" +
-                                        Src("datasets/abi_eight.csv") + "' --model " + model +
-                                        " -o '" + out + "'");
+    const test::CliRun r =
+        test::RunCli("calibrate '" + Src("configs/eight_position.yaml") + "' '" +
+                     Src("datasets/abi_eight.csv") + "' --model " + model + " -o '" + out + "'");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     // The summary, in people's units with 1 sigma.
     for (const char* s : {"bias_x", "ug", "ppm", "arcsec", "1 sigma"}) {
@@ -83,11 +83,11 @@ TEST(Cli, ResultFileHasTheContractKeysAndReadsBack) {
     }
     const std::string y = test::ReadText(out);
     for (const char* key :
-         {"abical_result: 1\n", "\nparameters:",
-          "  bias_x: {value: ", "  mis_zy: {value: ", "\nheld:", "\nK:\n", "\nK_inv:\n",
-          "\nbias: [", "\ncovariance:\n  names: [bias_x, ", "\n  estimated:\n", "\n  predicted:\n",
-          "\nfit:\n  positions: 8\n  samples: 8000\n  dof: 12\n", "\n  rms: [", "\n  noise_sigma: [",
-          "\n  chi2: "}) {
+         {"abical_result: 1\n",
+          "\nparameters:", "  bias_x: {value: ", "  mis_zy: {value: ", "\nheld:", "\nK:\n",
+          "\nK_inv:\n", "\nbias: [", "\ncovariance:\n  names: [bias_x, ", "\n  estimated:\n",
+          "\n  predicted:\n", "\nfit:\n  positions: 8\n  samples: 8000\n  dof: 12\n", "\n  rms: [",
+          "\n  noise_sigma: [", "\n  chi2: "}) {
       EXPECT_NE(y.find(key), std::string::npos) << model << ": '" << key << "' missing";
     }
     EXPECT_NE(y.find(std::string("\nmodel: ") + model + "\n"), std::string::npos);

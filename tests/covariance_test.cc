@@ -20,8 +20,8 @@ CalibrationResult Fitted(uint64_t seed) {
   so.samples_per_position = 100;
   so.sigma = 2e-5;
   so.seed = seed;
-  auto r = FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), so),
-                         Config());
+  auto r =
+      FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), so), Config());
   EXPECT_TRUE(r.ok()) << r.status().message();
   return *r;
 }

@@ -28,11 +28,14 @@ struct Parsed {
 Parsed Parse(const std::string& text) {
   Parsed p;
   CsvHeaderInfo h;
-  p.status = ParseCsvText(text, "t.csv", Spec(), [&](const CsvRow& r) {
-    p.rows.push_back({r.values[0], r.values[1], r.values[2]});
-    p.labels.emplace_back(r.text);
-    return Status::Ok();
-  }, &h);
+  p.status = ParseCsvText(
+      text, "t.csv", Spec(),
+      [&](const CsvRow& r) {
+        p.rows.push_back({r.values[0], r.values[1], r.values[2]});
+        p.labels.emplace_back(r.text);
+        return Status::Ok();
+      },
+      &h);
   return p;
 }
 

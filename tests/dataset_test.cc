@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "internal/linear_fit.h"
 #include "abical/simulate.h"
+#include "internal/linear_fit.h"
 #include "internal/stats.h"
 #include "test_support.h"
 
@@ -167,8 +167,8 @@ std::string GoodRows() {
   const Scheme e = EightPositionScheme();
   NormalRng rng(1);
   for (size_t k = 0; k < e.positions.size(); ++k) {
-    Eigen::Vector3d v = PredictOutput(test::QuartzFlexTruth(), e.positions[k].tilt_deg,
-                                      e.positions[k].rotary_deg);
+    Eigen::Vector3d v =
+        PredictOutput(test::QuartzFlexTruth(), e.positions[k].tilt_deg, e.positions[k].rotary_deg);
     for (int i = 0; i < 3; ++i) v[i] += 2e-6 * rng.Normal();
     char line[256];
     std::snprintf(line, sizeof(line), "p%zu,%.17g,%.17g,%.17g,%.17g,%.17g\n", k + 1,
@@ -251,8 +251,7 @@ TEST(DatasetRefusal, RankDeficientDesignNamesTheParameters) {
   for (double psi : {0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0}) {
     const Eigen::Vector3d v = PredictOutput(test::QuartzFlexTruth(), 35.0, psi);
     char line[256];
-    std::snprintf(line, sizeof(line), "q%d,35,%g,%.17g,%.17g,%.17g\n", ++k, psi, v[0], v[1],
-                  v[2]);
+    std::snprintf(line, sizeof(line), "q%d,35,%g,%.17g,%.17g,%.17g\n", ++k, psi, v[0], v[1], v[2]);
     rows += line;
   }
   for (const char* model : {"full", "linear"}) {

@@ -8,15 +8,15 @@
 #include <string>
 #include <vector>
 
-#include "internal/fit.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "internal/fit.h"
 #include "test_support.h"
 
 namespace abical {
 namespace {
 
-constexpr double kExact = 1e-9;       // closed forms through an SVD of O(1) entries, people's units
+constexpr double kExact = 1e-9;  // closed forms through an SVD of O(1) entries, people's units
 constexpr double kPaperDigits = 5e-3;  // the issue quotes two decimals (-3.43 ppm, 0.71")
 
 const double kTheta = kOptimalTiltDeg * kDegToRad;
@@ -168,8 +168,7 @@ TEST(DesignAnalysis, AliasMatchesARefitOfSimulatedData) {
   constexpr double kFirstOrder = 2e-3;
   for (size_t k = 0; k < a->free.size(); ++k) {
     const ParamId id = a->free[k];
-    const double moved = (fit->calibration.Get(id) - Calibration{}.Get(id)) *
-                         PeopleFactor(id, 1.0);
+    const double moved = (fit->calibration.Get(id) - Calibration{}.Get(id)) * PeopleFactor(id, 1.0);
     EXPECT_NEAR(moved, tz.bias_people[k] + rn.bias_people[k], kFirstOrder) << ParamName(id);
   }
 }

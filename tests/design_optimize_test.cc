@@ -9,9 +9,9 @@
 #include <string>
 
 #include "abical/design.h"
-#include "internal/fit.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "internal/fit.h"
 #include "test_support.h"
 
 namespace abical {
@@ -209,9 +209,9 @@ TEST(DesignOptimizeCli, WritesASchemeThatSimulateReads) {
   ASSERT_TRUE(loaded.ok()) << loaded.status().message();
   EXPECT_EQ(loaded->positions.size(), 5u);
   test::WriteText(dir.File("truth.yaml"), "tilt_zero: 1e-5\nrotary_nonorth: 2e-5\n");
-  const auto sim = test::RunCli("simulate --truth '" + dir.File("truth.yaml") + "' --scheme '" +
-                                scheme + "' --samples 3 --sigma 1e-5 --seed 1 -o '" +
-                                dir.File("d.csv") + "'");
+  const auto sim =
+      test::RunCli("simulate --truth '" + dir.File("truth.yaml") + "' --scheme '" + scheme +
+                   "' --samples 3 --sigma 1e-5 --seed 1 -o '" + dir.File("d.csv") + "'");
   EXPECT_EQ(sim.exit_code, 0) << sim.err;
 }
 
@@ -223,15 +223,15 @@ TEST(DesignOptimizeCli, StructureEightAndSmallest) {
   r = test::RunCli(
       "design --optimize --smallest --turntable all --nonlinearity --grid-step 30 --starts 2");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("smallest N making all 18 free parameters observable: 6"),
-            std::string::npos)
+  EXPECT_NE(r.out.find("smallest N making all 18 free parameters observable: 6"), std::string::npos)
       << r.out;
 }
 
 TEST(DesignOptimizeCli, ImpossibleRequestExitsWith2AndWritesNothing) {
   test::TempDir dir;
-  const auto r = test::RunCli("design --optimize --positions 5 --turntable all --nonlinearity -o '" +
-                              dir.File("x.yaml") + "'");
+  const auto r =
+      test::RunCli("design --optimize --positions 5 --turntable all --nonlinearity -o '" +
+                   dir.File("x.yaml") + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("5 positions give 15 readings, fewer than the 18 free parameters"),
             std::string::npos)

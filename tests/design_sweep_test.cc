@@ -27,8 +27,7 @@ double EightDet4ClosedForm(double tilt_deg) {
 TEST(Design, EightSchemeDeterminantMatchesTheClosedForm) {
   for (double t : {5.0, 20.0, 35.0, kOptimalTiltDeg, 50.0, 75.0}) {
     const auto pos = EightPositionScheme(t).positions;
-    EXPECT_NEAR(LinearInfoDet4(pos), EightDet4ClosedForm(t), kDetRel * EightDet4ClosedForm(t))
-        << t;
+    EXPECT_NEAR(LinearInfoDet4(pos), EightDet4ClosedForm(t), kDetRel * EightDet4ClosedForm(t)) << t;
     EXPECT_NEAR(LinearInfoDet12(pos), std::pow(LinearInfoDet4(pos), 3),
                 kDetRel * LinearInfoDet12(pos));
   }
@@ -44,8 +43,7 @@ TEST(Design, SweepArgmaxIs35DegOnA5DegGrid) {
     if (rows[i].det12 > rows[best].det12) best = i;
   }
   for (const TiltSweepRow& row : rows) {
-    EXPECT_NEAR(row.det12, std::pow(EightDet4ClosedForm(row.tilt_deg), 3),
-                1e-10 * rows[best].det12)
+    EXPECT_NEAR(row.det12, std::pow(EightDet4ClosedForm(row.tilt_deg), 3), 1e-10 * rows[best].det12)
         << row.tilt_deg;
   }
   EXPECT_DOUBLE_EQ(rows[best].tilt_deg, 35.0);

@@ -7,14 +7,14 @@
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
-#include "internal/fit.h"
-#include "internal/gravity_fit.h"
 #include "abical/model.h"
-#include "internal/noise.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "internal/fit.h"
+#include "internal/gravity_fit.h"
+#include "internal/noise.h"
 #include "internal/stats.h"
 #include "internal/thermal.h"
 #include "test_support.h"
@@ -98,8 +98,8 @@ Dataset Tumble(int n, uint64_t seed) {
     PositionData p;
     p.label = std::to_string(k + 1);
     p.count = kSamples;
-    p.mean = TriadOutput(truth.bias.data(), truth.scale.data(), truth.mis.data(),
-                         truth.k2.data(), f);
+    p.mean =
+        TriadOutput(truth.bias.data(), truth.scale.data(), truth.mis.data(), truth.k2.data(), f);
     for (int i = 0; i < 3; ++i) p.mean[i] += sigma / std::sqrt(double(kSamples)) * rng.Normal();
     p.stddev.setConstant(sigma);
     d.positions.push_back(p);
@@ -142,10 +142,8 @@ void ExpectSameThermalFit(const CalibrationResult& a, const CalibrationResult& b
     EXPECT_TRUE(a.residuals[k].residual == b.residuals[k].residual);
   }
   const Eigen::MatrixXd& ea = a.thermal.cov_estimated;
-  EXPECT_LE((ea - b.thermal.cov_estimated).cwiseAbs().maxCoeff(),
-            1e-12 * ea.cwiseAbs().maxCoeff());
+  EXPECT_LE((ea - b.thermal.cov_estimated).cwiseAbs().maxCoeff(), 1e-12 * ea.cwiseAbs().maxCoeff());
 }
-
 
 // Two processes, same input: byte-identical result files.
 TEST(EstimationCoreDeterminism, ThermalFitIsByteIdenticalAcrossRuns) {
@@ -161,9 +159,9 @@ TEST(EstimationCoreDeterminism, ThermalFitIsByteIdenticalAcrossRuns) {
   std::string yaml[2];
   for (int run = 0; run < 2; ++run) {
     const std::string out = dir.File("r" + std::to_string(run) + ".yaml");
-    const test::CliRun r = test::RunCli("calibrate '" + dir.File("c.yaml") + "' '" +
-                                        dir.File("thermal.csv") + "' --thermal bias:1,scale:1 -o '" +
-                                        out + "'");
+    const test::CliRun r =
+        test::RunCli("calibrate '" + dir.File("c.yaml") + "' '" + dir.File("thermal.csv") +
+                     "' --thermal bias:1,scale:1 -o '" + out + "'");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     yaml[run] = test::ReadText(out);
   }

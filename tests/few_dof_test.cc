@@ -6,13 +6,13 @@
 #include <random>
 #include <string>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "abical/calibrate.h"
 #include "abical/config.h"
-#include "internal/noise.h"
 #include "abical/simulate.h"
+#include "internal/noise.h"
 #include "test_support.h"
 
 namespace abical {
@@ -158,8 +158,8 @@ TEST(ResidualSigma, StatesTheStudentTCoverageTheMonteCarloShows) {
   double sum_z2 = 0.0;
   std::string warning;
   for (int seed = 1; seed <= kSeeds; ++seed) {
-    auto r = FitWithConfig(SimulateDataset(truth, EightPositionScheme(), Sim(1, 100 + seed)),
-                           Config());
+    auto r =
+        FitWithConfig(SimulateDataset(truth, EightPositionScheme(), Sim(1, 100 + seed)), Config());
     ASSERT_TRUE(r.ok()) << r.status().message();
     ASSERT_EQ(r->fit.sigma_source, "residuals");
     if (warning.empty()) warning = WarningWith(*r, "chi2 = dof by construction");
@@ -194,8 +194,7 @@ TEST(ResidualSigma, StatesTheStudentTCoverageTheMonteCarloShows) {
 
 TEST(ResidualSigma, SaysTheSigmaAreNoStandardDeviationsBelowTwoDof) {
   // Six faces, one row each: 2 dof per axis.
-  auto r = FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), SixFaces(), Sim(1, 9)),
-                         Config());
+  auto r = FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), SixFaces(), Sim(1, 9)), Config());
   ASSERT_TRUE(r.ok()) << r.status().message();
   const std::string w = WarningWith(*r, "chi2 = dof by construction");
   EXPECT_NE(w.find("with 2 dof per axis"), std::string::npos) << w;
@@ -234,8 +233,8 @@ TEST(SmallSamples, TenSamplesPerPositionGiveTheNeesOfTwelve) { ExpectNeesOfTwelv
 
 TEST(SmallSamples, ThirtySamplesUseTheirOwnScatterWithoutAWarning) {
   const SimulationOptions so = Sim(kMinSamplesForOwnScatter, 1);
-  auto r = FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), RandomScheme(32, 5), so),
-                         Config());
+  auto r =
+      FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), RandomScheme(32, 5), so), Config());
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(WarningWith(*r, "fewer than"), "");
 }

@@ -10,12 +10,12 @@
 
 #include <Eigen/Dense>
 
-#include "internal/jacobian.h"
-#include "internal/linear_fit.h"
-#include "internal/noise.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
+#include "internal/jacobian.h"
+#include "internal/linear_fit.h"
+#include "internal/noise.h"
 #include "internal/stats.h"
 #include "test_support.h"
 
@@ -104,8 +104,7 @@ TEST(FullFit, NoiselessRecoveryOfTurntableErrorsAndK2) {
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_EQ(r->estimated.size(), 18u);
   for (ParamId id : AllParams()) {
-    EXPECT_NEAR(r->calibration.Get(id), truth.Get(id), kNoiseless)
-        << ParamName(id);
+    EXPECT_NEAR(r->calibration.Get(id), truth.Get(id), kNoiseless) << ParamName(id);
   }
   EXPECT_LT(r->fit.chi2, 1e-12);
 }
@@ -179,7 +178,8 @@ TEST(FullFitRecovery, TurntableErrorsOnTheGrid) {
     for (ParamId id : TriadLinearParams()) {
       const double z = (l->calibration.Get(id) - truth.Get(id)) / l->Sigma(id);
       // The linear fit's error is the predicted leak plus its own noise.
-      EXPECT_NEAR(z, b[Index(id)] / l->Sigma(id), kWithinSigmas) << "seed " << seed << " " << ParamName(id);
+      EXPECT_NEAR(z, b[Index(id)] / l->Sigma(id), kWithinSigmas)
+          << "seed " << seed << " " << ParamName(id);
       lin.Add(id, z);
       pred.Add(id, b[Index(id)] / l->Sigma(id));
       lin_sigma[Index(id)] += l->Sigma(id) / kSeeds;
@@ -197,9 +197,10 @@ TEST(FullFitRecovery, TurntableErrorsOnTheGrid) {
   // 10 sigma), and there is at least one such parameter.
   constexpr double kAliasSigmas = 10.0;
   int aliased = 0;
-  std::printf("| parameter | full: max abs(error)/sigma | full: RMS error/sigma | full sigma | "
-              "linear: RMS error/sigma | linear: predicted RMS | linear sigma |\n"
-              "|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| parameter | full: max abs(error)/sigma | full: RMS error/sigma | full sigma | "
+      "linear: RMS error/sigma | linear: predicted RMS | linear sigma |\n"
+      "|---|---|---|---|---|---|---|\n");
   for (int i : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17}) {
     const ParamId id = ParamFromIndex(i);
     // Angles in arcsec, the rest in file units.

@@ -51,8 +51,8 @@ Eigen::Vector3d DirectionInCone(NormalRng& rng, double half_deg) {
 
 // Still intervals of a tumble through the given gravity directions, through
 // the model (model.h), with the interval means' noise drawn from `rng`.
-Dataset Tumble(const Calibration& truth, const std::vector<Eigen::Vector3d>& dirs,
-               double sigma, double gravity_g, NormalRng& rng) {
+Dataset Tumble(const Calibration& truth, const std::vector<Eigen::Vector3d>& dirs, double sigma,
+               double gravity_g, NormalRng& rng) {
   Dataset d;
   d.source = "tumble";
   for (size_t k = 0; k < dirs.size(); ++k) {
@@ -60,8 +60,8 @@ Dataset Tumble(const Calibration& truth, const std::vector<Eigen::Vector3d>& dir
     p.label = std::to_string(k + 1);
     p.count = kSamples;
     const Eigen::Vector3d f = gravity_g * dirs[k];
-    p.mean = TriadOutput(truth.bias.data(), truth.scale.data(), truth.mis.data(),
-                         truth.k2.data(), f);
+    p.mean =
+        TriadOutput(truth.bias.data(), truth.scale.data(), truth.mis.data(), truth.k2.data(), f);
     for (int i = 0; i < 3; ++i) p.mean[i] += sigma / std::sqrt(double(kSamples)) * rng.Normal();
     p.stddev.setConstant(sigma > 0.0 ? sigma : 1e-12);
     d.positions.push_back(p);
@@ -94,7 +94,8 @@ TEST(GravityFit, EllipsoidFitIsExactWithoutNoise) {
   for (const auto& p : d.positions) means.push_back(p.mean);
   auto c = EllipsoidFit(means, 1.0, "tumble");
   ASSERT_TRUE(c.ok()) << c.status().message();
-  for (ParamId id : GravityNormEstimated()) EXPECT_NEAR(c->Get(id), truth.Get(id), kNoiselessTol) << ParamName(id);
+  for (ParamId id : GravityNormEstimated())
+    EXPECT_NEAR(c->Get(id), truth.Get(id), kNoiselessTol) << ParamName(id);
   for (ParamId id : GravityNormHeld()) EXPECT_EQ(c->Get(id), 0.0) << ParamName(id);
 }
 
@@ -112,7 +113,8 @@ TEST(GravityFit, NoiselessTumbleRecoversTheTruth) {
   for (ParamId id : GravityNormEstimated())
     EXPECT_NEAR(r->calibration.Get(id), truth.Get(id), kNoiselessTol) << ParamName(id);
   bool says_held = false;
-  for (const auto& w : r->warnings) says_held |= w.find("mis_xy, mis_xz and mis_yz") != std::string::npos;
+  for (const auto& w : r->warnings)
+    says_held |= w.find("mis_xy, mis_xz and mis_yz") != std::string::npos;
   EXPECT_TRUE(says_held);
 }
 
@@ -154,8 +156,10 @@ TEST(GravityFit, ReportedSigmaMatchesTheScatterOverRepeats) {
   for (int t = 0; t < kRepeats; ++t) {
     auto r = FitGravityNorm(Tumble(truth, dirs, kSampleSigma, 1.0, rng), GravityFitOptions());
     ASSERT_TRUE(r.ok()) << r.status().message();
-    const double eb = (r->calibration.Get(pid::kBiasY) - truth.Get(pid::kBiasY)) / r->Sigma(pid::kBiasY);
-    const double es = (r->calibration.Get(pid::kScaleZ) - truth.Get(pid::kScaleZ)) / r->Sigma(pid::kScaleZ);
+    const double eb =
+        (r->calibration.Get(pid::kBiasY) - truth.Get(pid::kBiasY)) / r->Sigma(pid::kBiasY);
+    const double es =
+        (r->calibration.Get(pid::kScaleZ) - truth.Get(pid::kScaleZ)) / r->Sigma(pid::kScaleZ);
     ms_b += eb * eb / kRepeats;
     ms_s += es * es / kRepeats;
   }
@@ -251,7 +255,8 @@ TEST(GravityFit, FewerThanNineIntervalsIsAnObservabilityError) {
   auto r = FitGravityNorm(d, GravityFitOptions());
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kUnobservable);
-  EXPECT_NE(r.status().message().find("8 still intervals"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("8 still intervals"), std::string::npos)
+      << r.status().message();
   EXPECT_NE(r.status().message().find("at least 9"), std::string::npos) << r.status().message();
 }
 
@@ -263,7 +268,8 @@ TEST(GravityFit, OrientationsWithinAConeAreAnObservabilityError) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kUnobservable);
   EXPECT_NE(r.status().message().find("lie within"), std::string::npos) << r.status().message();
-  EXPECT_NE(r.status().message().find("cannot separate"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("cannot separate"), std::string::npos)
+      << r.status().message();
 }
 
 TEST(GravityFit, TurnsAboutOneAxisAreAnObservabilityError) {
@@ -333,7 +339,8 @@ TEST(GravityFitCli, CalibratesAContinuousTumbleLog) {
   so.sigma = 2e-4;
   so.dwell_s = 5.0;
   so.seed = 4;
-  Status s = WriteContinuousCsv(dir.File("tumble.csv"), truth, TumbleScheme(RandomDirections(14, 3)), so);
+  Status s =
+      WriteContinuousCsv(dir.File("tumble.csv"), truth, TumbleScheme(RandomDirections(14, 3)), so);
   ASSERT_TRUE(s.ok()) << s.message();
   test::WriteText(dir.File("c.yaml"), "sensor: {output_unit: mA, nominal_scale: 1.25}\n");
   auto run = test::RunCli("calibrate " + dir.File("c.yaml") + " " + dir.File("tumble.csv") +
@@ -345,15 +352,17 @@ TEST(GravityFitCli, CalibratesAContinuousTumbleLog) {
   EXPECT_EQ(r->fit.positions, 14);
   EXPECT_EQ(r->held, GravityNormHeld());
   for (ParamId id : GravityNormEstimated())
-    EXPECT_LE(std::abs(r->calibration.Get(id) - truth.Get(id)), kSigmas * r->Sigma(id)) << ParamName(id);
+    EXPECT_LE(std::abs(r->calibration.Get(id) - truth.Get(id)), kSigmas * r->Sigma(id))
+        << ParamName(id);
 }
 
 TEST(GravityFitCli, RefusesTooFewIntervalsWithExitCodeTwoAndNoOutput) {
   test::TempDir dir;
   ContinuousSimulationOptions so;
   so.dwell_s = 5.0;
-  ASSERT_TRUE(WriteContinuousCsv(dir.File("t.csv"), GaugeTruth(),
-                                 TumbleScheme(RandomDirections(6, 3)), so).ok());
+  ASSERT_TRUE(
+      WriteContinuousCsv(dir.File("t.csv"), GaugeTruth(), TumbleScheme(RandomDirections(6, 3)), so)
+          .ok());
   test::WriteText(dir.File("c.yaml"), "");
   auto run = test::RunCli("calibrate " + dir.File("c.yaml") + " " + dir.File("t.csv") +
                           " --orientation unknown -o " + dir.File("r.yaml"));
@@ -371,9 +380,9 @@ TEST(ImuTkLog, CalibratesThePublishedXsensLog) {
   if (!test::FileExists(path)) GTEST_SKIP() << path << " is absent";
   StaticDetectOptions so;
   Scheme scheme;
-  auto det = DetectStaticIntervals(path, so, [&](const CsvRowFn& fn, CsvHeaderInfo*) {
-    return ReadImuTkText(path, fn);
-  }, &scheme);
+  auto det = DetectStaticIntervals(
+      path, so, [&](const CsvRowFn& fn, CsvHeaderInfo*) { return ReadImuTkText(path, fn); },
+      &scheme);
   ASSERT_TRUE(det.ok()) << det.status().message();
   // The used intervals only (the rejected still runs follow them).
   det->intervals.resize(det->data.positions.size());
@@ -425,15 +434,17 @@ TEST(ImuTkLog, CalibratesThePublishedXsensLog) {
   for (const auto& p : det->data.positions) means.push_back(p.mean);
   const NormCheck per_interval = CheckGravityNorm(r->calibration, means, o.gravity);
   const NormCheck like_imu_tk = CheckGravityNorm(r->calibration, first100, o.gravity);
-  std::printf("imu_tk log, first %ld samples of each interval: %ld samples, |a| - g RMS %.5f "
-              "m/s^2, max %.4f m/s^2\n", kImuTkSamplesPerInterval, like_imu_tk.samples,
-              like_imu_tk.rms_ms2, like_imu_tk.max_abs_ms2);
-  std::printf("imu_tk log: %d still intervals, %ld samples, |a| - g RMS %.5f m/s^2, max %.4f "
-              "m/s^2; interval means: RMS %.5f m/s^2, max %.4f m/s^2; scales %.2f %.2f %.2f "
-              "counts per 9.80665 m/s^2\n",
-              n, check.samples, check.rms_ms2, check.max_abs_ms2, per_interval.rms_ms2,
-              per_interval.max_abs_ms2, r->calibration.scale[0], r->calibration.scale[1],
-              r->calibration.scale[2]);
+  std::printf(
+      "imu_tk log, first %ld samples of each interval: %ld samples, |a| - g RMS %.5f "
+      "m/s^2, max %.4f m/s^2\n",
+      kImuTkSamplesPerInterval, like_imu_tk.samples, like_imu_tk.rms_ms2, like_imu_tk.max_abs_ms2);
+  std::printf(
+      "imu_tk log: %d still intervals, %ld samples, |a| - g RMS %.5f m/s^2, max %.4f "
+      "m/s^2; interval means: RMS %.5f m/s^2, max %.4f m/s^2; scales %.2f %.2f %.2f "
+      "counts per 9.80665 m/s^2\n",
+      n, check.samples, check.rms_ms2, check.max_abs_ms2, per_interval.rms_ms2,
+      per_interval.max_abs_ms2, r->calibration.scale[0], r->calibration.scale[1],
+      r->calibration.scale[2]);
 }
 
 }  // namespace

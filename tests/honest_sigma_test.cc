@@ -9,16 +9,16 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "abical/dataset.h"
-#include "abical/result_io.h"
-#include "internal/fit.h"
 #include "abical/model.h"
-#include "internal/noise.h"
+#include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "internal/fit.h"
+#include "internal/noise.h"
 #include "test_support.h"
 
 namespace abical {
@@ -81,8 +81,8 @@ void ExpectHonest(const MonteCarlo& mc, const std::string& what, double tol = 0.
 
 // A raw positions CSV of `scheme` with AR(1) noise of lag-1 correlation
 // `rho` and marginal sigma `sigma` on every axis, `n` rows per position.
-std::string Ar1Csv(const Calibration& truth, const Scheme& scheme, int n, double sigma,
-                   double rho, uint64_t seed) {
+std::string Ar1Csv(const Calibration& truth, const Scheme& scheme, int n, double sigma, double rho,
+                   uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
   std::ostringstream o;
@@ -97,8 +97,8 @@ std::string Ar1Csv(const Calibration& truth, const Scheme& scheme, int n, double
     for (int j = 0; j < n; ++j) {
       if (j > 0) e = rho * e + innovation * Eigen::Vector3d(g(rng), g(rng), g(rng));
       const Eigen::Vector3d x = v + e;
-      o << "p" << k << "," << p.tilt_deg << "," << p.rotary_deg << "," << x[0] << "," << x[1]
-        << "," << x[2] << "\n";
+      o << "p" << k << "," << p.tilt_deg << "," << p.rotary_deg << "," << x[0] << "," << x[1] << ","
+        << x[2] << "\n";
     }
   }
   return o.str();
@@ -210,9 +210,10 @@ TEST(HonestSigma, PlacementErrorIsEstimatedWithItsSigma) {
   EXPECT_GE(within, 0.90 * trials);
   EXPECT_NEAR(mc.Chi2PerDof(), 1.0, 0.05);
   ExpectHonest(mc, "20 arcsec placement, misfit estimate");
-  std::printf("20 arcsec: estimated %.2f +- %.2f (rms error %.2f), chi2/dof after %.3f, NEES "
-              "%.2f for 12\n",
-              mean, mean_sigma, rms, mc.Chi2PerDof(), mc.Nees());
+  std::printf(
+      "20 arcsec: estimated %.2f +- %.2f (rms error %.2f), chi2/dof after %.3f, NEES "
+      "%.2f for 12\n",
+      mean, mean_sigma, rms, mc.Chi2PerDof(), mc.Nees());
 }
 
 TEST(HonestSigma, PlacementErrorAutoMatchesAGivenTrueAngleSigma) {
@@ -278,9 +279,10 @@ TEST(HonestSigma, NoMisfitStaysAtTheCramerRaoBound) {
   std::printf("sigma/CRLB bias_x: default %.4f, auto %.4f\n",
               def.sigma_sum[0] / trials / std::sqrt(crlb(0, 0)),
               autod.sigma_sum[0] / trials / std::sqrt(crlb(0, 0)));
-  std::printf("no misfit: auto angle estimate %.3f arcsec on average; default applied in %d of "
-              "%d; NEES %.2f (auto %.2f) for 12\n",
-              auto_sum / trials, applied, trials, def.Nees(), autod.Nees());
+  std::printf(
+      "no misfit: auto angle estimate %.3f arcsec on average; default applied in %d of "
+      "%d; NEES %.2f (auto %.2f) for 12\n",
+      auto_sum / trials, applied, trials, def.Nees(), autod.Nees());
 }
 
 TEST(HonestSigma, MisfitScaleAndNoneSayWhatTheyDid) {
@@ -325,8 +327,8 @@ TEST(HonestSigma, RobustLossesSandwichMatchesTheSpread) {
       // Clean data: the M-estimator is nearly efficient (within 5% of the CRLB).
       EXPECT_NEAR(mc.SigmaOverPredicted(i), 1.0, 0.05) << loss << " " << i;
     }
-    std::printf("%s: NEES %.2f for 12; sigma/CRLB %.3f, spread/sigma %.3f (bias_x)\n",
-                loss.c_str(), mc.Nees(), mc.SigmaOverPredicted(0), mc.SpreadOverSigma(0));
+    std::printf("%s: NEES %.2f for 12; sigma/CRLB %.3f, spread/sigma %.3f (bias_x)\n", loss.c_str(),
+                mc.Nees(), mc.SigmaOverPredicted(0), mc.SpreadOverSigma(0));
   }
 }
 

@@ -19,12 +19,12 @@
 #include <vector>
 
 #include "abical/compare.h"
-#include "internal/io_util.h"
-#include "internal/linear_fit.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "internal/io_util.h"
+#include "internal/linear_fit.h"
 #include "test_support.h"
 
 namespace abical {
@@ -114,8 +114,8 @@ TEST(HostileFiles, OutputOnSomethingNotARegularFileIsRefused) {
   // A copy of /dev/null (root can make device nodes; elsewhere skip that one).
   const bool have_dev = mknod(dir.File("null.yaml").c_str(), S_IFCHR | 0666, makedev(1, 3)) == 0;
   const std::string cal = "calibrate " + Q(dir.File("config.yaml")) + " " + Q(dir.File("data.csv"));
-  for (const char* name : {"link.yaml", "stdout-link.yaml", "fifo.yaml", "folder.yaml",
-                           "null.yaml"}) {
+  for (const char* name :
+       {"link.yaml", "stdout-link.yaml", "fifo.yaml", "folder.yaml", "null.yaml"}) {
     if (std::string(name) == "null.yaml" && !have_dev) continue;
     SCOPED_TRACE(name);
     const std::string target = dir.File(name);
@@ -149,8 +149,7 @@ TEST(HostileFiles, PlantedTemporaryLinksAreNotFollowed) {
   }
   const auto before = Snapshot(dir.path());
   const test::CliRun run = test::RunCli("calibrate " + Q(dir.File("config.yaml")) + " " +
-                                        Q(dir.File("data.csv")) + " -o " +
-                                        Q(dir.File("out.yaml")));
+                                        Q(dir.File("data.csv")) + " -o " + Q(dir.File("out.yaml")));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   auto after = Snapshot(dir.path());
   ASSERT_EQ(after.count("out.yaml"), 1u);
@@ -170,8 +169,8 @@ TEST(HostileFiles, FileSizeLimitLeavesNoTemporary) {
                            Q(dir.File("data.csv")) + " -o " + Q(dir.File("out.yaml"));
   const auto before = Snapshot(dir.path());
   const std::string cmd = "ulimit -f 2; '" + std::string(ABICAL_CLI) + "' " + args +
-                          " >/dev/null 2>" + Q(dir.path() + "/../xfsz.err." +
-                                                std::to_string(getpid()));
+                          " >/dev/null 2>" +
+                          Q(dir.path() + "/../xfsz.err." + std::to_string(getpid()));
   const int status = std::system(cmd.c_str());
   const std::string err_path = dir.path() + "/../xfsz.err." + std::to_string(getpid());
   const std::string err = test::ReadText(err_path);
@@ -203,7 +202,8 @@ TEST(HostileFiles, TerminationDuringAWriteLeavesNoTemporary) {
     // Wait until the temporary exists, then terminate.
     bool saw_temp = false;
     for (int i = 0; i < 4000 && !saw_temp; ++i) {
-      for (const auto& n : test::ListDir(dir.path())) saw_temp |= n.find(".tmp.") != std::string::npos;
+      for (const auto& n : test::ListDir(dir.path()))
+        saw_temp |= n.find(".tmp.") != std::string::npos;
       if (!saw_temp) usleep(1000);
     }
     kill(child, SIGTERM);
@@ -251,8 +251,8 @@ TEST(HostileFiles, OutputsNeverOverInputsOrEachOther) {
                     Q(dir.path() + "/./sub/../x.yaml"),
                 2, {"--report", "same file as -o"});
   // -o over the data through another spelling.
-  ExpectRefused(dir, "calibrate " + cfg + " " + data + " -o " + Q(dir.File("sub/../data.csv")),
-                2, {"-o", "also an input"});
+  ExpectRefused(dir, "calibrate " + cfg + " " + data + " -o " + Q(dir.File("sub/../data.csv")), 2,
+                {"-o", "also an input"});
 }
 
 // ---------------------------------------------------------------------------
@@ -301,8 +301,8 @@ TEST(HostileFiles, ResultsThatCannotBeJudgedAreRefused) {
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
         if (i != j)
-          r.cov_estimated(ids[i], ids[j]) =
-              c[i][j] * std::sqrt(r.cov_estimated(ids[i], ids[i]) * r.cov_estimated(ids[j], ids[j]));
+          r.cov_estimated(ids[i], ids[j]) = c[i][j] * std::sqrt(r.cov_estimated(ids[i], ids[i]) *
+                                                                r.cov_estimated(ids[j], ids[j]));
     bad.push_back({"not_psd", ResultToYaml(r), {"covariance.estimated", "positive semi-definite"}});
   }
   {  // A negative variance.
@@ -352,14 +352,14 @@ TEST(HostileFiles, QaFailureIsExitOneInCalibrateAndReport) {
   // bias_x is 2.1e-3: a limit of +-1e-3 fails.
   test::WriteText(dir.File("config.yaml"),
                   std::string(kConfig) + "qa:\n  bias_x: {min: -1.0e-3, max: 1.0e-3}\n");
-  const test::CliRun cal = test::RunCli("calibrate " + Q(dir.File("config.yaml")) + " " +
-                                        Q(dir.File("data.csv")) + " -o " + Q(dir.File("r.yaml")) +
-                                        " --report " + Q(dir.File("r.html")));
+  const test::CliRun cal =
+      test::RunCli("calibrate " + Q(dir.File("config.yaml")) + " " + Q(dir.File("data.csv")) +
+                   " -o " + Q(dir.File("r.yaml")) + " --report " + Q(dir.File("r.html")));
   EXPECT_EQ(cal.exit_code, 1) << cal.err;
   EXPECT_TRUE(test::FileExists(dir.File("r.html")));
-  const test::CliRun rep = test::RunCli("report " + Q(dir.File("r.yaml")) + " --config " +
-                                        Q(dir.File("config.yaml")) + " -o " +
-                                        Q(dir.File("r2.html")));
+  const test::CliRun rep =
+      test::RunCli("report " + Q(dir.File("r.yaml")) + " --config " + Q(dir.File("config.yaml")) +
+                   " -o " + Q(dir.File("r2.html")));
   EXPECT_EQ(rep.exit_code, 1) << rep.err;
   EXPECT_EQ(rep.exit_code, cal.exit_code);
 }
@@ -372,7 +372,8 @@ TEST(HostileFiles, NonFiniteHeldValueIsBadInput) {
     SCOPED_TRACE(v);
     test::WriteText(dir.File("config.yaml"), std::string(kConfig) +
                                                  "model:\n  turntable: [tilt_zero]\n  held:\n"
-                                                 "    tilt_zero: " + v + "\n");
+                                                 "    tilt_zero: " +
+                                                 v + "\n");
     ExpectRefused(dir,
                   "calibrate " + Q(dir.File("config.yaml")) + " " + Q(dir.File("data.csv")) +
                       " -o " + Q(dir.File("r.yaml")),
@@ -390,14 +391,16 @@ TEST(HostileFiles, DirectoriesAndSpecialFilesAreRefusedAsInputs) {
   ASSERT_EQ(mkdir(dir.File("conf.d").c_str(), 0755), 0);
   ASSERT_EQ(mkfifo(dir.File("pipe.csv").c_str(), 0644), 0);
   const std::string out = " -o " + Q(dir.File("r.yaml"));
-  ExpectRefused(dir, "calibrate " + Q(dir.File("conf.d")) + " " + Q(dir.File("data.csv")) + out,
-                2, {"conf.d", "directory", "not a regular file"});
+  ExpectRefused(dir, "calibrate " + Q(dir.File("conf.d")) + " " + Q(dir.File("data.csv")) + out, 2,
+                {"conf.d", "directory", "not a regular file"});
   ExpectRefused(dir, "calibrate /dev/zero " + Q(dir.File("data.csv")) + out, 2,
                 {"/dev/zero", "character device"});
-  ExpectRefused(dir, "calibrate " + Q(dir.File("config.yaml")) + " " + Q(dir.File("pipe.csv")) + out,
-                2, {"pipe.csv", "FIFO"});
-  ExpectRefused(dir, "calibrate " + Q(dir.File("config.yaml")) + " /dev/stdin" + out + " </dev/null",
-                2, {"/dev/stdin", "not a regular file"});
+  ExpectRefused(dir,
+                "calibrate " + Q(dir.File("config.yaml")) + " " + Q(dir.File("pipe.csv")) + out, 2,
+                {"pipe.csv", "FIFO"});
+  ExpectRefused(dir,
+                "calibrate " + Q(dir.File("config.yaml")) + " /dev/stdin" + out + " </dev/null", 2,
+                {"/dev/stdin", "not a regular file"});
   ExpectRefused(dir, "report " + Q(dir.File("conf.d")) + " -o " + Q(dir.File("r.html")), 2,
                 {"conf.d", "directory"});
 }
@@ -411,8 +414,8 @@ TEST(HostileFiles, OversizedYamlIsRefusedWithTheCap) {
     test::WriteText(dir.File("config.yaml"), big);
   }
   ExpectRefused(dir,
-                "calibrate " + Q(dir.File("config.yaml")) + " " + Q(dir.File("data.csv")) +
-                    " -o " + Q(dir.File("r.yaml")),
+                "calibrate " + Q(dir.File("config.yaml")) + " " + Q(dir.File("data.csv")) + " -o " +
+                    Q(dir.File("r.yaml")),
                 2, {"config.yaml", "64 MiB"});
 }
 
@@ -437,7 +440,8 @@ TEST(HostileFiles, DuplicateKeysSecondDocumentsAndAliasesAreRefused) {
        "calibrate F " + data, "F:3: a second YAML document"},
       {"config_alias", "a: &x [1, 2]\nnoise:\n  sigma: 1e-5\nb: *x\n", "calibrate F " + data,
        "F:4: YAML aliases"},
-      {"truth_dup", "bias_x: 1e-3\nbias_x: 2e-3\n", "simulate --seed 1 --sigma 1e-5 --samples 2 --truth F --scheme eight",
+      {"truth_dup", "bias_x: 1e-3\nbias_x: 2e-3\n",
+       "simulate --seed 1 --sigma 1e-5 --samples 2 --truth F --scheme eight",
        "F:2: duplicate key 'bias_x'"},
       {"scheme_dup", "abical_scheme: 1\npositions: [[0, 0]]\npositions: [[1, 1]]\n",
        Sim() + " --scheme F", "F:3: duplicate key 'positions'"},

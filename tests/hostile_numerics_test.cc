@@ -12,15 +12,15 @@
 #include <Eigen/Dense>
 
 #include "abical/compare.h"
+#include "abical/model.h"
+#include "abical/result.h"
+#include "abical/simulate.h"
+#include "abical/summary.h"
 #include "internal/fit.h"
 #include "internal/gravity_fit.h"
 #include "internal/io_util.h"
 #include "internal/linear_fit.h"
-#include "abical/model.h"
-#include "abical/result.h"
-#include "abical/simulate.h"
 #include "internal/stats.h"
-#include "abical/summary.h"
 #include "internal/thermal.h"
 #include "test_support.h"
 
@@ -82,8 +82,8 @@ void ExpectWithinSigmas(const CalibrationResult& r, const Calibration& truth,
                         const std::string& what) {
   for (ParamId id : r.estimated) {
     EXPECT_LE(std::abs(r.calibration.Get(id) - truth.Get(id)), kWithinSigmas * r.Sigma(id))
-        << what << " " << ParamName(id) << " = " << r.calibration.Get(id) << " +- "
-        << r.Sigma(id) << ", truth " << truth.Get(id);
+        << what << " " << ParamName(id) << " = " << r.calibration.Get(id) << " +- " << r.Sigma(id)
+        << ", truth " << truth.Get(id);
   }
 }
 
@@ -130,7 +130,8 @@ TEST(ReversedAxis, LinearAndFullFitsReportANegativeScaleWithSmallAngles) {
         ASSERT_TRUE(full.ok()) << full.status().message();
         for (const CalibrationResult* r : {&*lin, &*full}) {
           ExpectWithinSigmas(*r, truth, what + " " + r->model);
-          for (int i = 0; i < 3; ++i) EXPECT_EQ(r->calibration.scale[i] < 0.0, truth.scale[i] < 0.0);
+          for (int i = 0; i < 3; ++i)
+            EXPECT_EQ(r->calibration.scale[i] < 0.0, truth.scale[i] < 0.0);
           for (double a : r->calibration.mis) EXPECT_LT(std::abs(a), kSmallAngle) << what;
           // K as the other branch gives it: the parameterisation moved, K did not.
           const Eigen::Matrix3d k_before = KFromCalibration(OtherBranch(r->calibration, axes));
@@ -235,8 +236,8 @@ TEST(ReversedAxis, GravityNormReportsPositiveScalesAndSaysWhy) {
     PositionData p;
     p.label = std::to_string(k + 1);
     p.count = kSamples;
-    p.mean = TriadOutput(truth.bias.data(), truth.scale.data(), truth.mis.data(),
-                         truth.k2.data(), f);
+    p.mean =
+        TriadOutput(truth.bias.data(), truth.scale.data(), truth.mis.data(), truth.k2.data(), f);
     for (int i = 0; i < 3; ++i) p.mean[i] += kSigma / std::sqrt(double(kSamples)) * rng.Normal();
     p.stddev.setConstant(kSigma);
     d.positions.push_back(p);
@@ -253,7 +254,8 @@ TEST(ReversedAxis, GravityNormReportsPositiveScalesAndSaysWhy) {
   mirrored.mis[5] = -truth.mis[5];  // and u_z's y component
   ExpectWithinSigmas(*r, mirrored, "gravity_norm");
   bool said = false;
-  for (const auto& w : r->warnings) said |= w.find("cannot see the sign of an axis") != std::string::npos;
+  for (const auto& w : r->warnings)
+    said |= w.find("cannot see the sign of an axis") != std::string::npos;
   EXPECT_TRUE(said);
 }
 
@@ -264,7 +266,8 @@ TEST(ReversedAxis, ThermalFitReportsANegativeScale) {
   t.thermal.t_ref_c = 50.0;
   t.thermal.orders = {1, 1, 0, 0};
   t.thermal.terms = ThermalTermsFor(t.thermal.orders);
-  for (ThermalTerm& term : t.thermal.terms) term.value = BlockOf(term.param_id) == Block::kBias ? 4e-6 : 1e-5;
+  for (ThermalTerm& term : t.thermal.terms)
+    term.value = BlockOf(term.param_id) == Block::kBias ? 4e-6 : 1e-5;
   ThermalFitOptions o;
   o.thermal.orders = t.thermal.orders;
   auto scheme = ResolveScheme("eight", kOptimalTiltDeg);
@@ -384,16 +387,14 @@ TEST(GlogLines, NoCommandPrintsARawGlogLine) {
   t.thermal.terms = ThermalTermsFor(t.thermal.orders);
   for (ThermalTerm& term : t.thermal.terms) term.value = 4e3;
   auto scheme = ResolveScheme("eight", kOptimalTiltDeg);
-  test::WriteText(dir.File("thermal.csv"),
-                  SimulateThermalCsv(t, *scheme, {25, 75}, Sim(3, 1e4)));
+  test::WriteText(dir.File("thermal.csv"), SimulateThermalCsv(t, *scheme, {25, 75}, Sim(3, 1e4)));
   test::WriteText(dir.File("c.yaml"), "abical_config: 1\n");
-  const test::CliRun run = test::RunCli("calibrate '" + dir.File("c.yaml") + "' '" +
-                                        dir.File("thermal.csv") + "' --thermal bias:1 -o '" +
-                                        dir.File("r.yaml") + "'");
+  const test::CliRun run =
+      test::RunCli("calibrate '" + dir.File("c.yaml") + "' '" + dir.File("thermal.csv") +
+                   "' --thermal bias:1 -o '" + dir.File("r.yaml") + "'");
   // The path that logs through glog is taken (should the thermal fit be
   // normalised one day, this case needs another trigger).
-  EXPECT_NE(run.err.find("could not compute the thermal covariance"), std::string::npos)
-      << run.err;
+  EXPECT_NE(run.err.find("could not compute the thermal covariance"), std::string::npos) << run.err;
   EXPECT_FALSE(HasGlogLine(run.err)) << run.err;
   EXPECT_FALSE(HasGlogLine(run.out)) << run.out;
   // And a rank-deficient design through every fitting path.
@@ -401,9 +402,9 @@ TEST(GlogLines, NoCommandPrintsARawGlogLine) {
                   SimulateCsv(test::QuartzFlexTruth(), EightPositionScheme(), Sim(1, 1e-5)));
   for (const std::string flags : {"--model full --turntable all --hold-unobservable",
                                   "--model full --nonlinearity", "--model linear"}) {
-    const test::CliRun r = test::RunCli("calibrate '" + dir.File("c.yaml") + "' '" +
-                                        dir.File("eight.csv") + "' " + flags + " -o '" +
-                                        dir.File("r2.yaml") + "'");
+    const test::CliRun r =
+        test::RunCli("calibrate '" + dir.File("c.yaml") + "' '" + dir.File("eight.csv") + "' " +
+                     flags + " -o '" + dir.File("r2.yaml") + "'");
     EXPECT_FALSE(HasGlogLine(r.err)) << flags << ": " << r.err;
   }
 }

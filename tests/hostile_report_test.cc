@@ -16,13 +16,13 @@
 #include <string>
 #include <vector>
 
-#include "internal/svg_plot.h"
 #include "abical/calibrate.h"
 #include "abical/report.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "fuzz/fuzz_checks.h"
+#include "internal/svg_plot.h"
 #include "test_support.h"
 
 namespace abical {
@@ -178,8 +178,8 @@ TEST_F(HostileReport, GnuplotFlagIsRefusedAndRunsNothing) {
   for (const std::string& flag :
        std::vector<std::string>{"--gnuplot '" + bin_ + "/gnuplot'", "--gnuplot=gnuplot"}) {
     SCOPED_TRACE(flag);
-    auto run = test::RunCli("report '" + dir_.File("result.yaml") + "' -o '" +
-                            dir_.File("a.html") + "' " + flag);
+    auto run = test::RunCli("report '" + dir_.File("result.yaml") + "' -o '" + dir_.File("a.html") +
+                            "' " + flag);
     EXPECT_EQ(run.exit_code, 2);
     EXPECT_NE(run.err.find("--gnuplot is no longer supported"), std::string::npos) << run.err;
   }
@@ -200,8 +200,8 @@ TEST_F(HostileReport, QuotesInTmpdirChangeNothing) {
   ASSERT_EQ(mkdir(tmp.c_str(), 0700), 0);
   EnvGuard path("PATH", bin_ + ":" + std::getenv("PATH"));
   EnvGuard tmpdir("TMPDIR", tmp);
-  auto run = test::RunCli("report '" + dir_.File("result.yaml") + "' -o '" + dir_.File("a.html") +
-                          "'");
+  auto run =
+      test::RunCli("report '" + dir_.File("result.yaml") + "' -o '" + dir_.File("a.html") + "'");
   EXPECT_EQ(run.exit_code, 0) << run.err;
   ExpectPayloadLiteral(test::ReadText(dir_.File("a.html")));
   run = test::RunCli("calibrate '" + dir_.File("config.yaml") + "' '" + dir_.File("data.csv") +
@@ -223,11 +223,11 @@ TEST(HostileReportLabels, RenderLiterallyInTheSvg) {
   so.samples_per_position = 20;
   so.sigma = 1e-5;
   so.seed = 3;
-  auto r = FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), so),
-                         Config());
+  auto r =
+      FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), so), Config());
   ASSERT_TRUE(r.ok()) << r.status().message();
-  const std::vector<std::string> labels = {"<b>",  "a&b",   "]]>", "x_p",
-                                           "{}",   "^2",    "x_p^{2}", "'\"\n"};
+  const std::vector<std::string> labels = {"<b>", "a&b", "]]>",     "x_p",
+                                           "{}",  "^2",  "x_p^{2}", "'\"\n"};
   ASSERT_EQ(r->residuals.size(), labels.size());
   for (size_t k = 0; k < labels.size(); ++k) r->residuals[k].label = labels[k];
   r->output_unit = "m/s^2 <&> x_{p}";
@@ -273,7 +273,7 @@ TEST(SvgPlot, NonFiniteAndEmptyInputsGiveValidSvg) {
   ExpectGood(PlotOf({kNaN, kInf, -kInf}), false);
   ExpectGood(PlotOf({kNaN, kInf, -kInf}, svg::Mark::kPoint), false);
   ExpectGood(PlotOf({1.0, kNaN, -2.0, kInf, 3.0, -kInf}), true);
-  ExpectGood(PlotOf({1e-5}), true);                       // a single point
+  ExpectGood(PlotOf({1e-5}), true);                              // a single point
   ExpectGood(PlotOf({4.2, 4.2, 4.2}, svg::Mark::kPoint), true);  // all equal
   ExpectGood(PlotOf({0.0, 0.0}), true);
   ExpectGood(PlotOf({1.7976931348623157e308, -1.7976931348623157e308, 5e-324}), true);

@@ -32,8 +32,8 @@ struct Inputs {
 Inputs WriteInputs(const test::TempDir& dir, const std::string& config_text = "") {
   Inputs in{dir.File("truth.yaml"), dir.File("config.yaml")};
   test::WriteText(in.truth, TruthToYaml(test::QuartzFlexTruth()));
-  test::WriteText(in.config, config_text.empty() ? "plan:\n  samples_per_position: 20\n"
-                                                 : config_text);
+  test::WriteText(in.config,
+                  config_text.empty() ? "plan:\n  samples_per_position: 20\n" : config_text);
   return in;
 }
 
@@ -72,13 +72,14 @@ TEST(HostileSizes, CountsAreCheckedInTheirTypeWithTheirLimits) {
                 {"flag '--samples'", "out of range (1..10000000)"});
   ExpectRefused(dir, sim + " --samples 1.5" + out,
                 {"flag '--samples': expected an integer, found '1.5'"});
-  ExpectRefused(dir, "simulate --truth " + Q(in.truth) + " --samples 10 --seed 18446744073709551616" + out,
-                {"flag '--seed': 18446744073709551616 is out of range (0..18446744073709551615)"});
+  ExpectRefused(
+      dir, "simulate --truth " + Q(in.truth) + " --samples 10 --seed 18446744073709551616" + out,
+      {"flag '--seed': 18446744073709551616 is out of range (0..18446744073709551615)"});
   ExpectRefused(dir, "simulate --truth " + Q(in.truth) + " --samples 10 --seed -1" + out,
                 {"flag '--seed': -1 is out of range"});
 
-  const std::string mc = "montecarlo " + Q(in.config) + " " + Q(in.truth) + " --seed 1 -o " +
-                         Q(dir.File("mc.yaml"));
+  const std::string mc =
+      "montecarlo " + Q(in.config) + " " + Q(in.truth) + " --seed 1 -o " + Q(dir.File("mc.yaml"));
   ExpectRefused(dir, mc + " --trials 4294967298",
                 {"flag '--trials': 4294967298 is out of range (2..1000000)"});
   ExpectRefused(dir, mc + " --trials 5 --threads 4294967297",
@@ -99,8 +100,9 @@ TEST(HostileSizes, CountsAreCheckedInTheirTypeWithTheirLimits) {
   // The same counts in a config file: file:line, the key and the limit.
   test::TempDir cfg_dir;
   const Inputs bad = WriteInputs(cfg_dir, "plan:\n  samples_per_position: 4294967297\n");
-  ExpectRefused(cfg_dir, "simulate " + Q(bad.config) + " --truth " + Q(bad.truth) +
-                             " --seed 1 -o " + Q(cfg_dir.File("out.csv")),
+  ExpectRefused(cfg_dir,
+                "simulate " + Q(bad.config) + " --truth " + Q(bad.truth) + " --seed 1 -o " +
+                    Q(cfg_dir.File("out.csv")),
                 {bad.config + ":2: 'plan.samples_per_position': 4294967297 is out of range "
                               "(1..10000000)"});
   test::WriteText(bad.config, "plan:\n  samples_per_position: 2147483648\n");
@@ -115,8 +117,10 @@ TEST(HostileSizes, GridsSearchesAndGeneratedSizesAreBounded) {
   const std::string yaml_out = " -o " + Q(dir.File("d.yaml"));
   ExpectRefused(dir, "design --sweep-tilt 0:90:1e-9" + yaml_out,
                 {"--sweep-tilt '0:90:1e-9'", "the limit is 100000"});
-  ExpectRefused(dir, "design --sweep-tilt 0:nan:5" + yaml_out, {"--sweep-tilt '0:nan:5'", "finite"});
-  ExpectRefused(dir, "design --sweep-tilt 0:inf:5" + yaml_out, {"--sweep-tilt '0:inf:5'", "finite"});
+  ExpectRefused(dir, "design --sweep-tilt 0:nan:5" + yaml_out,
+                {"--sweep-tilt '0:nan:5'", "finite"});
+  ExpectRefused(dir, "design --sweep-tilt 0:inf:5" + yaml_out,
+                {"--sweep-tilt '0:inf:5'", "finite"});
   ExpectRefused(dir, "design --sweep-tilt -1e9:1e9:1" + yaml_out,
                 {"--sweep-tilt '-1e9:1e9:1'", "within +-360 deg"});
   ExpectRefused(dir, "design --optimize --positions 8 --grid-step 0.001" + yaml_out,
@@ -133,7 +137,8 @@ TEST(HostileSizes, GridsSearchesAndGeneratedSizesAreBounded) {
   const std::string out = " -o " + Q(dir.File("out.csv"));
   const std::string sim = "simulate --truth " + Q(in.truth) + " --sigma 1e-5 --seed 1";
   std::string temps;
-  for (int i = 0; i <= limits::kMaxTemperaturePlateaus; ++i) temps += (i ? "," : "") + std::to_string(i);
+  for (int i = 0; i <= limits::kMaxTemperaturePlateaus; ++i)
+    temps += (i ? "," : "") + std::to_string(i);
   ExpectRefused(dir, sim + " --samples 1 --temps " + temps + out,
                 {"--temps: more than 1000 temperatures (the limit)"});
   ExpectRefused(dir, sim + " --continuous --dwell 1e300" + out,
@@ -146,8 +151,9 @@ TEST(HostileSizes, GridsSearchesAndGeneratedSizesAreBounded) {
                 {"--samples 10000000 x 200 positions", "the limit is 1000000000"});
   // Monte Carlo: trials x positions x samples bounded as a whole.
   test::WriteText(in.config, "plan:\n  samples_per_position: 10000000\n");
-  ExpectRefused(dir, "montecarlo " + Q(in.config) + " " + Q(in.truth) + " --trials 1000 -o " +
-                         Q(dir.File("mc.yaml")),
+  ExpectRefused(dir,
+                "montecarlo " + Q(in.config) + " " + Q(in.truth) + " --trials 1000 -o " +
+                    Q(dir.File("mc.yaml")),
                 {"1000 trials x 8 positions x 10000000 samples", "the limit is 10000000000"});
 }
 
@@ -172,9 +178,9 @@ TEST(HostileSizes, DistinctPositionsAndCsvHeaderChecksAreNotQuadratic) {
     for (const Position& p : EightPositionScheme().positions)
       yaml += "  - [" + std::to_string(p.tilt_deg) + ", " + std::to_string(p.rotary_deg) + "]\n";
   test::WriteText(dir.File("big.yaml"), yaml);
-  const test::CliRun ok = test::RunCli("simulate --truth " + Q(in.truth) + " --scheme " +
-                                       Q(dir.File("big.yaml")) + " --samples 1 --seed 1 -o " +
-                                       Q(dir.File("big.csv")));
+  const test::CliRun ok =
+      test::RunCli("simulate --truth " + Q(in.truth) + " --scheme " + Q(dir.File("big.yaml")) +
+                   " --samples 1 --seed 1 -o " + Q(dir.File("big.csv")));
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
   EXPECT_EQ(CountLines(test::ReadText(dir.File("big.csv"))), 100'001);
   std::remove(dir.File("big.csv").c_str());
@@ -182,17 +188,20 @@ TEST(HostileSizes, DistinctPositionsAndCsvHeaderChecksAreNotQuadratic) {
   // A 200,000-column header: refused at file:line with the cap.
   std::string header = "position,tilt_deg,rotary_deg,vx,vy,vz";
   for (int c = 0; c < 200'000; ++c) header += ",extra" + std::to_string(c);
-  test::WriteText(dir.File("wide.csv"), header + "\n1,0,0,0,0,1" + std::string(200'000, ',') + "\n");
-  ExpectRefused(dir, "calibrate " + Q(in.config) + " " + Q(dir.File("wide.csv")) + " -o " +
-                         Q(dir.File("r.yaml")),
-                {dir.File("wide.csv") + ":1: the header has more than 10000 columns (the limit)"});
+  test::WriteText(dir.File("wide.csv"),
+                  header + "\n1,0,0,0,0,1" + std::string(200'000, ',') + "\n");
+  ExpectRefused(
+      dir,
+      "calibrate " + Q(in.config) + " " + Q(dir.File("wide.csv")) + " -o " + Q(dir.File("r.yaml")),
+      {dir.File("wide.csv") + ":1: the header has more than 10000 columns (the limit)"});
   // Under the cap, a duplicate is still found, at its column.
   header = "position,tilt_deg,rotary_deg,vx,vy,vz";
   for (int c = 0; c < 9'000; ++c) header += ",extra" + std::to_string(c);
   test::WriteText(dir.File("dup.csv"), header + ",extra17\n");
-  ExpectRefused(dir, "calibrate " + Q(in.config) + " " + Q(dir.File("dup.csv")) + " -o " +
-                         Q(dir.File("r.yaml")),
-                {dir.File("dup.csv") + ":1:9007: duplicate column 'extra17'"});
+  ExpectRefused(
+      dir,
+      "calibrate " + Q(in.config) + " " + Q(dir.File("dup.csv")) + " -o " + Q(dir.File("r.yaml")),
+      {dir.File("dup.csv") + ":1:9007: duplicate column 'extra17'"});
 }
 
 // Class 4: simulate and apply stream their output (constant memory; the
@@ -200,9 +209,9 @@ TEST(HostileSizes, DistinctPositionsAndCsvHeaderChecksAreNotQuadratic) {
 TEST(HostileSizes, SimulateAndApplyStreamTheRightRows) {
   test::TempDir dir;
   const Inputs in = WriteInputs(dir);
-  test::CliRun run = test::RunCli("simulate --truth " + Q(in.truth) +
-                                  " --samples 150000 --sigma 1e-5 --seed 3 -o " +
-                                  Q(dir.File("d.csv")));
+  test::CliRun run =
+      test::RunCli("simulate --truth " + Q(in.truth) +
+                   " --samples 150000 --sigma 1e-5 --seed 3 -o " + Q(dir.File("d.csv")));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const std::string data = test::ReadText(dir.File("d.csv"));
   // Header, then 8 positions x 150,000 rows: more than one 1 MiB piece.
@@ -232,9 +241,10 @@ TEST(HostileSizes, SimulateAndApplyStreamTheRightRows) {
   // A bad row after megabytes of good ones: no output, no temporary file.
   std::remove(dir.File("a.csv").c_str());
   test::WriteText(dir.File("d.csv"), data + "9,0,0,1,nan,0,1\n");
-  ExpectRefused(dir, "apply " + Q(dir.File("r.yaml")) + " " + Q(dir.File("d.csv")) + " -o " +
-                         Q(dir.File("a.csv")),
-                {dir.File("d.csv") + ":" + std::to_string(2 + 8 * 150'000) + ":"});
+  ExpectRefused(
+      dir,
+      "apply " + Q(dir.File("r.yaml")) + " " + Q(dir.File("d.csv")) + " -o " + Q(dir.File("a.csv")),
+      {dir.File("d.csv") + ":" + std::to_string(2 + 8 * 150'000) + ":"});
 }
 
 // Class 4, the fit: a dataset of more single-row positions than a fit can
@@ -249,10 +259,11 @@ TEST(HostileSizes, TooManyPositionsAreRefusedWhileReading) {
   }
   test::WriteText(dir.File("many.csv"), csv);
   csv.clear();
-  ExpectRefused(dir, "calibrate " + Q(in.config) + " " + Q(dir.File("many.csv")) + " -o " +
-                         Q(dir.File("r.yaml")),
-                {dir.File("many.csv") + ":1000002: position 'p1000000' is position 1000001; "
-                                        "the limit is 1000000 positions"});
+  ExpectRefused(
+      dir,
+      "calibrate " + Q(in.config) + " " + Q(dir.File("many.csv")) + " -o " + Q(dir.File("r.yaml")),
+      {dir.File("many.csv") + ":1000002: position 'p1000000' is position 1000001; "
+                              "the limit is 1000000 positions"});
 }
 
 }  // namespace

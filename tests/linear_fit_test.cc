@@ -31,8 +31,7 @@ constexpr double kSigmaRel = 0.15;
 
 void ExpectChi2Acceptable(double chi2, double dof, const std::string& what) {
   const double p = Chi2SurvivalFunction(chi2, dof);
-  EXPECT_GT(p, kChi2Alpha) << what << ": chi2 = " << chi2 << " for " << dof
-                           << " dof is too large";
+  EXPECT_GT(p, kChi2Alpha) << what << ": chi2 = " << chi2 << " for " << dof << " dof is too large";
   EXPECT_LT(p, 1.0 - kChi2Alpha) << what << ": chi2 = " << chi2 << " for " << dof
                                  << " dof is too small (sigmas overstated?)";
 }
@@ -165,10 +164,10 @@ TEST(LinearFit, OneRowPerPositionUsesTheResidualVariance) {
       EXPECT_NEAR(r->fit.noise_sigma[i], o.sigma * std::sqrt(ratio), 1e-9 * o.sigma);
     }
     for (ParamId id : TriadLinearParams()) {
-      const double sigma_true =
-          BlockOf(id) == Block::kBias    ? o.sigma / std::sqrt(12.0)
-          : BlockOf(id) == Block::kScale ? o.sigma / 2.0
-                                         : o.sigma / 2.0 / truth.scale[IndexInBlock(id) / 2];
+      const double sigma_true = BlockOf(id) == Block::kBias ? o.sigma / std::sqrt(12.0)
+                                : BlockOf(id) == Block::kScale
+                                    ? o.sigma / 2.0
+                                    : o.sigma / 2.0 / truth.scale[IndexInBlock(id) / 2];
       const double delta = r->calibration.Get(id) - truth.Get(id);
       EXPECT_LT(std::abs(delta), 4.0 * sigma_true) << ParamName(id) << " seed " << seed;
       chi2_param[Index(id)] += std::pow(delta / sigma_true, 2);

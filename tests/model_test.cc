@@ -36,8 +36,7 @@ TEST(Model, SpecificForceIsAUnitVectorWithTableErrors) {
   Calibration c;
   c.table = {1e-4, -2e-4, 3e-4};
   for (double t : {0.0, 35.0, 123.0, 270.0})
-    for (double r : {0.0, 45.0, 200.0})
-      EXPECT_NEAR(SpecificForceBody(c, t, r).norm(), 1.0, kExact);
+    for (double r : {0.0, 45.0, 200.0}) EXPECT_NEAR(SpecificForceBody(c, t, r).norm(), 1.0, kExact);
 }
 
 TEST(Model, InputAxesMatchTheFormulas) {

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "internal/fit.h"
-#include "internal/noise.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
+#include "internal/fit.h"
+#include "internal/noise.h"
 #include "test_support.h"
 
 namespace abical {
@@ -36,9 +36,8 @@ ObservabilityCheck Check(const Scheme& s, std::vector<ParamId> extra) {
   const Calibration at = test::QuartzFlexTruth();
   std::vector<ParamId> requested = Twelve();
   requested.insert(requested.end(), extra.begin(), extra.end());
-  return CheckObservability(s.positions,
-                            PlannedObservationNoise(s.positions, at, 1e-5, 100, 0.0), at,
-                            requested);
+  return CheckObservability(s.positions, PlannedObservationNoise(s.positions, at, 1e-5, 100, 0.0),
+                            at, requested);
 }
 
 bool Contains(const std::vector<ParamId>& v, ParamId id) {
@@ -169,9 +168,8 @@ TEST_F(ObservabilityCli, RefusesTiltZeroWithExitCode2) {
 
 TEST_F(ObservabilityCli, HoldUnobservableProceedsAndListsThem) {
   const std::string out = dir_.File("result.yaml");
-  const test::CliRun r = test::RunCli(
-      Args("--turntable tilt_zero,tilt_axis_level,rotary_nonorth --hold-unobservable -o '" + out +
-           "'"));
+  const test::CliRun r = test::RunCli(Args(
+      "--turntable tilt_zero,tilt_axis_level,rotary_nonorth --hold-unobservable -o '" + out + "'"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto res = LoadResultFile(out);
   ASSERT_TRUE(res.ok()) << res.status().message();

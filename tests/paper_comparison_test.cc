@@ -13,11 +13,11 @@
 
 #include "abical/config.h"
 #include "abical/dataset.h"
-#include "internal/linear_fit.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "abical/summary.h"
+#include "internal/linear_fit.h"
 #include "test_support.h"
 
 namespace abical {
@@ -54,8 +54,8 @@ Fits Calibrate(const std::string& config, const std::string& data) {
   if (r.ok()) run.linear = *r;
   // The full model through the CLI with the config as shipped.
   test::TempDir dir;
-  const test::CliRun cli = test::RunCli("calibrate '" + Src(config) + "' '" + Src(data) +
-                                        "' -o '" + dir.File("r.yaml") + "'");
+  const test::CliRun cli = test::RunCli("calibrate '" + Src(config) + "' '" + Src(data) + "' -o '" +
+                                        dir.File("r.yaml") + "'");
   EXPECT_EQ(cli.exit_code, 0) << cli.err;
   auto f = LoadResultFile(dir.File("r.yaml"));
   EXPECT_TRUE(f.ok()) << f.status().message();
@@ -72,8 +72,8 @@ void PrintTable(const Calibration& truth, const Fits& eight, const Fits& twelve)
     const PeopleValue t = ToPeopleUnits(truth_result, id);
     const PeopleValue e = ToPeopleUnits(eight.linear, id);
     const PeopleValue w = ToPeopleUnits(twelve.linear, id);
-    std::printf("| %s, %s | %+.3f | %+.3f ± %.3f | %+.3f ± %.3f |\n", ParamName(id),
-                t.unit, t.value, e.value, e.sigma, w.value, w.sigma);
+    std::printf("| %s, %s | %+.3f | %+.3f ± %.3f | %+.3f ± %.3f |\n", ParamName(id), t.unit,
+                t.value, e.value, e.sigma, w.value, w.sigma);
   }
   for (int i = 0; i < 3; ++i) {
     const Eigen::Matrix3d kinv_truth = KFromCalibration(truth).inverse();
@@ -91,9 +91,9 @@ void PrintTable(const Calibration& truth, const Fits& eight, const Fits& twelve)
   }
   double max_mis = 0;
   for (ParamId id = pid::kMisXY; id <= pid::kMisZY; id = id + 1)
-    max_mis = std::max(max_mis, std::abs(eight.linear.calibration.Get(id) -
-                                         twelve.linear.calibration.Get(id)) *
-                                    kRadToArcsec);
+    max_mis = std::max(
+        max_mis, std::abs(eight.linear.calibration.Get(id) - twelve.linear.calibration.Get(id)) *
+                     kRadToArcsec);
   std::printf("largest misalignment difference: %.4f arcsec\n", max_mis);
 }
 
@@ -116,12 +116,13 @@ TEST_F(PaperComparison, DatasetsAreWhatTheReadmeCommandsWrite) {
   test::TempDir dir;
   for (const auto& [scheme, seed] : {std::pair{"eight", 8}, std::pair{"twelve", 12}}) {
     const std::string out = dir.File(std::string(scheme) + ".csv");
-    const test::CliRun r = test::RunCli(
-        "simulate --truth '" + Src("datasets/abi_truth.yaml") + "' --scheme " + scheme +
-        " --samples 1000 --sigma 4e-7 --seed " + std::to_string(seed) + " --rate 1 -o '" +
-        out + "'");
+    const test::CliRun r =
+        test::RunCli("simulate --truth '" + Src("datasets/abi_truth.yaml") + "' --scheme " +
+                     scheme + " --samples 1000 --sigma 4e-7 --seed " + std::to_string(seed) +
+                     " --rate 1 -o '" + out + "'");
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    const std::string committed = test::ReadText(Src(std::string("datasets/abi_") + scheme + ".csv"));
+    const std::string committed =
+        test::ReadText(Src(std::string("datasets/abi_") + scheme + ".csv"));
     EXPECT_LT(committed.size(), 2u << 20);
     EXPECT_TRUE(test::ReadText(out) == committed) << scheme << ": regenerated file differs";
   }

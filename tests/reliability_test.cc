@@ -6,12 +6,12 @@
 #include <cmath>
 #include <string>
 
-#include "internal/fit.h"
-#include "internal/linear_fit.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "internal/fit.h"
+#include "internal/linear_fit.h"
 #include "test_support.h"
 
 namespace abical {

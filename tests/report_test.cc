@@ -18,8 +18,8 @@ CalibrationResult Fitted() {
   so.samples_per_position = 100;
   so.sigma = 2e-5;
   so.seed = 4;
-  auto r = FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), so),
-                         Config());
+  auto r =
+      FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), so), Config());
   EXPECT_TRUE(r.ok()) << r.status().message();
   return *r;
 }
@@ -85,9 +85,9 @@ TEST(Report, QaLimitsPassAndFail) {
   const CalibrationResult r = Fitted();
   ReportOptions o;
   o.plots = false;
-  o.limits[pid::kBiasX] = {0.0, 5e-3, 0.0};             // truth 2.1e-3: pass
-  o.limits[pid::kScaleY] = {1.249, 1.26, 0.0};          // truth 1.2487: fail
-  o.limits[pid::kMisXY].drift = 1e-4;                   // drift only: not a range check
+  o.limits[pid::kBiasX] = {0.0, 5e-3, 0.0};     // truth 2.1e-3: pass
+  o.limits[pid::kScaleY] = {1.249, 1.26, 0.0};  // truth 1.2487: fail
+  o.limits[pid::kMisXY].drift = 1e-4;           // drift only: not a range check
   const Report rep = RenderReport(r, o);
   ASSERT_EQ(rep.checks.size(), 2u);
   EXPECT_TRUE(rep.checks[0].pass);

@@ -59,7 +59,8 @@ TEST(Simulate, NoiselessOutputIsTheForwardModel) {
   const Scheme s = EightPositionScheme();
   const Dataset d = SimulateDataset(truth, s, o);
   for (size_t k = 0; k < s.positions.size(); ++k) {
-    const Eigen::Vector3d v = PredictOutput(truth, s.positions[k].tilt_deg, s.positions[k].rotary_deg);
+    const Eigen::Vector3d v =
+        PredictOutput(truth, s.positions[k].tilt_deg, s.positions[k].rotary_deg);
     EXPECT_LT((d.positions[k].mean - v).norm(), 1e-15);
   }
 }
@@ -90,7 +91,8 @@ TEST(SimulateTruth, MissingNamesDefaultAndBadOnesAreRefused) {
 const char kTruth[] =
     "bias_x: 2.1e-3\nbias_y: -1.4e-3\nbias_z: 0.8e-3\n"
     "scale_x: 1.2504\nscale_y: 1.2487\nscale_z: 1.2519\n"
-    "mis_xy: 1.2e-4\nmis_xz: -1.9e-4\nmis_yx: 8.7e-5\nmis_yz: 1.6e-4\nmis_zx: -1.3e-4\nmis_zy: 5.8e-5\n";
+    "mis_xy: 1.2e-4\nmis_xz: -1.9e-4\nmis_yx: 8.7e-5\nmis_yz: 1.6e-4\nmis_zx: -1.3e-4\nmis_zy: "
+    "5.8e-5\n";
 
 TEST(SimulateCli, SameSeedSameFileAndNeverOverAnInput) {
   test::TempDir dir;
@@ -109,7 +111,8 @@ TEST(SimulateCli, SameSeedSameFileAndNeverOverAnInput) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(test::ReadText(dir.File("truth.yaml")), kTruth);
   // Missing required flags are usage errors.
-  EXPECT_EQ(test::RunCli("simulate --truth '" + dir.File("truth.yaml") + "' -o x.csv").exit_code, 2);
+  EXPECT_EQ(test::RunCli("simulate --truth '" + dir.File("truth.yaml") + "' -o x.csv").exit_code,
+            2);
 }
 
 // simulate -> calibrate, with both models: the result file's parameters lie
@@ -121,9 +124,9 @@ TEST(SimulateCli, SimulateThenCalibrateRecoversTheTruth) {
   auto truth = ParseTruthYaml(kTruth, "truth");
   ASSERT_TRUE(truth.ok());
   for (const char* scheme : {"eight", "twelve"}) {
-    const test::CliRun sim = test::RunCli(
-        "simulate --truth '" + dir.File("truth.yaml") + "' --scheme " + scheme +
-        " --samples 200 --sigma 2e-6 --seed 3 -o '" + dir.File("d.csv") + "'");
+    const test::CliRun sim =
+        test::RunCli("simulate --truth '" + dir.File("truth.yaml") + "' --scheme " + scheme +
+                     " --samples 200 --sigma 2e-6 --seed 3 -o '" + dir.File("d.csv") + "'");
     ASSERT_EQ(sim.exit_code, 0) << sim.err;
     CalibrationResult results[2];
     int m = 0;

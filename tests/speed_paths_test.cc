@@ -11,12 +11,12 @@
 
 #include <Eigen/Dense>
 
+#include "../src/lib/estimation/problem.h"
+#include "abical/simulate.h"
 #include "internal/jacobian.h"
 #include "internal/linear_fit.h"
 #include "internal/noise.h"
-#include "abical/simulate.h"
 #include "internal/stats.h"
-#include "../src/lib/estimation/problem.h"
 #include "test_support.h"
 
 namespace abical {
@@ -109,8 +109,7 @@ TEST(SpeedPaths, LinearNormIsTheCoresMahalanobisNorm) {
     ASSERT_TRUE(info.ok());
     std::vector<PositionResidual> core;
     Eigen::Vector3d ss;
-    estimation::StudentisePositions(d.positions, resid, noise->cov, w, jw, *info, 4.0, &core,
-                                    &ss);
+    estimation::StudentisePositions(d.positions, resid, noise->cov, w, jw, *info, 4.0, &core, &ss);
     ASSERT_EQ(core.size(), r->residuals.size());
     for (int k = 0; k < n; ++k) {
       EXPECT_GT(core[k].norm, 0.1) << k;

@@ -189,9 +189,10 @@ TEST(SplitCheck, YamlReadsBackAndAResultFileWithItStillLoads) {
   auto none = ParseSplitCheckYaml(ResultFileText(*result, obs), "r.yaml");
   ASSERT_TRUE(none.ok());
   EXPECT_FALSE(none->has_value());
-  auto bad = ParseSplitCheckYaml("abical_result: 1\nsplit_check:\n  splits:\n    - kind: "
-                                 "sideways\n      made: false\n",
-                                 "r.yaml");
+  auto bad = ParseSplitCheckYaml(
+      "abical_result: 1\nsplit_check:\n  splits:\n    - kind: "
+      "sideways\n      made: false\n",
+      "r.yaml");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("r.yaml:4"), std::string::npos) << bad.status().message();
 }
@@ -238,8 +239,7 @@ TEST(SplitCheckCli, ExitCodesOutputFileAndCalibrateSection) {
   const Scheme scheme = RandomScheme(kPositions, 7);
   const std::string csv = SimulateCsv(test::QuartzFlexTruth(), scheme, Sim(11));
   test::WriteText(dir.File("clean.csv"), csv);
-  const double sigma =
-      HalfBiasSigma(SimulateDataset(test::QuartzFlexTruth(), scheme, Sim(11)));
+  const double sigma = HalfBiasSigma(SimulateDataset(test::QuartzFlexTruth(), scheme, Sim(11)));
   test::WriteText(dir.File("jump.csv"), CsvWithJump(csv, 10.0 * sigma));
   test::WriteText(dir.File("c.yaml"), "");
 
@@ -259,9 +259,9 @@ TEST(SplitCheckCli, ExitCodesOutputFileAndCalibrateSection) {
 
   // calibrate --split-check: the result has the section, loads, and the
   // report made from it shows it; exit 1 as the halves disagree.
-  auto cal = test::RunCli("calibrate " + dir.File("c.yaml") + " " + dir.File("jump.csv") +
-                          " --split-check -o " + dir.File("r.yaml") + " --report " +
-                          dir.File("r.html"));
+  auto cal =
+      test::RunCli("calibrate " + dir.File("c.yaml") + " " + dir.File("jump.csv") +
+                   " --split-check -o " + dir.File("r.yaml") + " --report " + dir.File("r.html"));
   EXPECT_EQ(cal.exit_code, 1) << cal.out << cal.err;
   const std::string result_text = test::ReadText(dir.File("r.yaml"));
   EXPECT_NE(result_text.find("\nsplit_check:"), std::string::npos);
@@ -271,8 +271,8 @@ TEST(SplitCheckCli, ExitCodesOutputFileAndCalibrateSection) {
   EXPECT_EQ(rep.exit_code, 0) << rep.err;
   EXPECT_NE(test::ReadText(dir.File("r2.html")).find("INCONSISTENT"), std::string::npos);
 
-  auto clean_cal = test::RunCli("calibrate " + dir.File("c.yaml") + " " +
-                                dir.File("clean.csv") + " --split-check");
+  auto clean_cal = test::RunCli("calibrate " + dir.File("c.yaml") + " " + dir.File("clean.csv") +
+                                " --split-check");
   EXPECT_EQ(clean_cal.exit_code, 0) << clean_cal.out << clean_cal.err;
 }
 
@@ -280,8 +280,8 @@ TEST(SplitCheckCli, BadInputIsExitTwoWithNoOutput) {
   test::TempDir dir;
   test::WriteText(dir.File("c.yaml"), "model:\n  type: quadratic\n");
   test::WriteText(dir.File("d.csv"), "position,tilt_deg,rotary_deg,vx,vy,vz\n1,0,0,1,2\n");
-  auto run = test::RunCli("check-split " + dir.File("c.yaml") + " " + dir.File("d.csv") +
-                          " -o " + dir.File("s.yaml"));
+  auto run = test::RunCli("check-split " + dir.File("c.yaml") + " " + dir.File("d.csv") + " -o " +
+                          dir.File("s.yaml"));
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_FALSE(test::FileExists(dir.File("s.yaml")));
   test::WriteText(dir.File("c.yaml"), "");
@@ -307,9 +307,10 @@ void PrintVerdict(const std::string& name, const SplitCheck& c) {
 TEST(SplitCheckPeerLogs, ImuTkXsensLogGivesAVerdict) {
   const std::string path = test::SharedDir() + "/peers/imu_tk/xsens_acc.mat";
   if (!test::FileExists(path)) GTEST_SKIP() << path << " is absent";
-  auto c = ParseConfigYaml("ingest:\n  orientation: unknown\n  format: imu_tk\ngravity:\n"
-                           "  local: 9.81744\n  unit: m/s2\nsensor:\n  output_unit: counts\n",
-                           "imu_tk.yaml");
+  auto c = ParseConfigYaml(
+      "ingest:\n  orientation: unknown\n  format: imu_tk\ngravity:\n"
+      "  local: 9.81744\n  unit: m/s2\nsensor:\n  output_unit: counts\n",
+      "imu_tk.yaml");
   ASSERT_TRUE(c.ok()) << c.status().message();
   auto obs = LoadObservations(path, c->ingest);
   ASSERT_TRUE(obs.ok()) << obs.status().message();
@@ -374,8 +375,9 @@ TEST(SplitCheckPeerLogs, ImucalSixHoldsCannotBeSplit) {
       out << n / 102.4 << "," << f[4] << "," << f[5] << "," << f[6] << "\n";
     }
   }
-  test::WriteText(dir.File("six.yaml"), "positions:\n  - [0, 90]\n  - [0, 270]\n  - [0, 0]\n"
-                                        "  - [0, 180]\n  - [270, 0]\n  - [90, 0]\n");
+  test::WriteText(dir.File("six.yaml"),
+                  "positions:\n  - [0, 90]\n  - [0, 270]\n  - [0, 0]\n"
+                  "  - [0, 180]\n  - [270, 0]\n  - [90, 0]\n");
   auto c = ParseConfigYaml("plan:\n  scheme: " + dir.File("six.yaml") +
                                "\nsensor:\n  nominal_scale: 9.81\n  output_unit: m/s2\n",
                            "imucal.yaml");

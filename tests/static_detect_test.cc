@@ -5,11 +5,11 @@
 #include <cmath>
 #include <cstdio>
 
-#include "internal/fit.h"
-#include "abical/result_io.h"
 #include "abical/ingest.h"
+#include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
+#include "internal/fit.h"
 #include "internal/stats.h"
 #include "test_support.h"
 
@@ -157,7 +157,7 @@ TEST(StaticDetect, HoldsMatchingNoPositionAreRejectedNotFatal) {
   const Calibration truth = test::QuartzFlexTruth();
   const Scheme scheme = EightPositionScheme();
   Scheme extra = scheme;
-  extra.positions.insert(extra.positions.begin(), Position{60.0, 30.0});   // pre-roll
+  extra.positions.insert(extra.positions.begin(), Position{60.0, 30.0});       // pre-roll
   extra.positions.insert(extra.positions.begin() + 5, Position{100.0, 45.0});  // a pause
   const std::string csv = SimulateContinuousCsv(truth, extra, Lab(5));
   auto d = DetectStaticText(csv, "log.csv", scheme, StaticDetectOptions());
@@ -210,16 +210,15 @@ TEST(StaticDetect, WrongOrderIsRefusedAndNamed) {
 TEST(StaticDetect, TimeGoingBackIsRefusedWithItsLine) {
   // Repeated stamps are accepted; a stamp before the previous one is not.
   auto d = DetectStaticText("time_s,vx,vy,vz\n0,0,1,0\n0.01,0,1,0\n0.01,0,1,0\n0.005,0,1,0\n",
-                            "log.csv",
-                            EightPositionScheme(), StaticDetectOptions());
+                            "log.csv", EightPositionScheme(), StaticDetectOptions());
   ASSERT_FALSE(d.ok());
   EXPECT_NE(d.status().message().find("log.csv:5: time_s 0.005000 goes back"), std::string::npos)
       << d.status().message();
 }
 
 TEST(StaticDetect, MissingColumnIsRefused) {
-  auto d = DetectStaticText("time_s,vx\n0,0\n", "log.csv", EightPositionScheme(),
-                            StaticDetectOptions());
+  auto d =
+      DetectStaticText("time_s,vx\n0,0\n", "log.csv", EightPositionScheme(), StaticDetectOptions());
   ASSERT_FALSE(d.ok());
   EXPECT_NE(d.status().message().find("'vy', 'vz'"), std::string::npos) << d.status().message();
   EXPECT_NE(d.status().message().find("(or ax,ay,az)"), std::string::npos) << d.status().message();
@@ -252,15 +251,21 @@ Scheme TumbleScheme(int n, uint64_t seed) {
 
 // The still intervals of a simulated text log, with no scheme to match.
 Expected<StaticDetection> DetectTumbleText(const std::string& csv, const StaticDetectOptions& o) {
-  return DetectStaticIntervals("log.csv", o, [&](const CsvRowFn& fn, CsvHeaderInfo* h) {
-    // The continuous columns, as ContinuousCsvReader reads them.
-    return ParseCsvText(csv, "log.csv", ContinuousCsvSpec(), [&](const CsvRow& r) {
-      double v[5] = {r.values[3], r.values[0], r.values[1], r.values[2], r.values[4]};
-      CsvRow out = r;
-      out.values = v;
-      return fn(out);
-    }, h);
-  }, nullptr);
+  return DetectStaticIntervals(
+      "log.csv", o,
+      [&](const CsvRowFn& fn, CsvHeaderInfo* h) {
+        // The continuous columns, as ContinuousCsvReader reads them.
+        return ParseCsvText(
+            csv, "log.csv", ContinuousCsvSpec(),
+            [&](const CsvRow& r) {
+              double v[5] = {r.values[3], r.values[0], r.values[1], r.values[2], r.values[4]};
+              CsvRow out = r;
+              out.values = v;
+              return fn(out);
+            },
+            h);
+      },
+      nullptr);
 }
 
 std::vector<const StaticInterval*> Rejected(const StaticDetection& d) {
@@ -274,8 +279,8 @@ TEST(StaticDetect, BackToBackHoldsAreSplitAtTheJumpInTheMean) {
   const Calibration truth = test::QuartzFlexTruth();
   const Scheme scheme = TwelvePositionScheme();
   ContinuousSimulationOptions o = Lab(21);
-  o.back_to_back = true;   // no motion at all between the holds
-  o.dwell_s = 1.03;        // not a whole number of 0.2 s windows: windows straddle the jumps
+  o.back_to_back = true;  // no motion at all between the holds
+  o.dwell_s = 1.03;       // not a whole number of 0.2 s windows: windows straddle the jumps
   o.overshoot_deg = 0.0;
   std::vector<SimulatedDwell> dwells;
   const std::string csv = SimulateContinuousCsv(truth, scheme, o, &dwells);
@@ -353,7 +358,8 @@ TEST(StaticDetect, GapIsReportedWithItsLinesAndEndsAnInterval) {
   for (const auto& n : d->data.notes)
     if (n.find("a gap of 1.50") != n.npos) note = n;
   EXPECT_NE(note.find("between lines " + std::to_string(line_before) + " and " +
-                      std::to_string(line_before + 1)), std::string::npos)
+                      std::to_string(line_before + 1)),
+            std::string::npos)
       << note;
 }
 
@@ -418,11 +424,13 @@ TEST(StaticDetect, RejectedCandidatesAreListedWithReasonAndLines) {
   EXPECT_NE(summary.find("3 still runs rejected (1 noise"), std::string::npos) << summary;
   EXPECT_NE(summary.find("2 shorter than static.min_dwell_s"), std::string::npos) << summary;
   EXPECT_NE(summary.find("lines " + std::to_string(rejected[1]->first_line) + "-"),
-            std::string::npos) << summary;
+            std::string::npos)
+      << summary;
   const std::string yaml = StaticIntervalsToYaml(d->intervals, TumbleScheme(10, 8));
   EXPECT_NE(yaml.find("rejected_intervals:"), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("lines: [" + std::to_string(rejected[2]->first_line) + ", "),
-            std::string::npos) << yaml;
+            std::string::npos)
+      << yaml;
 }
 
 TEST(StaticDetect, TooFewDistinctOrientationsSaysHowManyAndWhatToChange) {
@@ -526,14 +534,16 @@ TEST(StaticDetect, CalibrateCliUsesTheSchemeAndReportsIntervals) {
   test::TempDir dir;
   const std::string log = dir.File("log.csv");
   test::WriteText(dir.File("truth.yaml"), TruthToYaml(test::QuartzFlexTruth()));
-  auto sim = test::RunCli("simulate --truth '" + dir.File("truth.yaml") +
-                          "' --scheme eight --continuous --dwell 8 --dwell-jitter 0.3 --seed 9 -o '" +
-                          log + "'");
+  auto sim = test::RunCli(
+      "simulate --truth '" + dir.File("truth.yaml") +
+      "' --scheme eight --continuous --dwell 8 --dwell-jitter 0.3 --seed 9 -o '" + log + "'");
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
   EXPECT_EQ(test::ReadText(log).rfind("time_s,vx,vy,vz,temp_c\n", 0), 0u);
-  test::WriteText(dir.File("config.yaml"), "plan:\n  scheme: eight\nsensor:\n  nominal_scale: 1.25\n");
+  test::WriteText(dir.File("config.yaml"),
+                  "plan:\n  scheme: eight\nsensor:\n  nominal_scale: 1.25\n");
   const std::string out = dir.File("result.yaml");
-  auto run = test::RunCli("calibrate '" + dir.File("config.yaml") + "' '" + log + "' -o '" + out + "'");
+  auto run =
+      test::RunCli("calibrate '" + dir.File("config.yaml") + "' '" + log + "' -o '" + out + "'");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.err.find("position 8 (tilt 215.26, rotary 270.00): static"), std::string::npos)
       << run.err;

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "internal/gravity_fit.h"
 #include "abical/ingest.h"
-#include "abical/result_io.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "abical/static_detect.h"
+#include "internal/gravity_fit.h"
 #include "test_support.h"
 
 namespace abical {

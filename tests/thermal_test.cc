@@ -5,10 +5,10 @@
 #include <gtest/gtest.h>
 
 #include "abical/config.h"
-#include "internal/fit.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/scheme.h"
+#include "internal/fit.h"
 #include "internal/thermal.h"
 #include "test_support.h"
 
@@ -43,8 +43,8 @@ ThermalTruth Truth() {
   t.thermal.orders = {2, 2, 1, 0};
   t.thermal.terms = ThermalTermsFor(t.thermal.orders);
   const double as = kArcsecToRad;
-  const double per_c[15] = {4e-6, -3e-6, 5e-6, 1.5e-5, -1.0e-5, 2.0e-5, 0.1 * as, -0.15 * as,
-                            0.08 * as, 0.12 * as, -0.1 * as, 0.05 * as};
+  const double per_c[15] = {4e-6,     -3e-6,      5e-6,      1.5e-5,    -1.0e-5,   2.0e-5,
+                            0.1 * as, -0.15 * as, 0.08 * as, 0.12 * as, -0.1 * as, 0.05 * as};
   for (ThermalTerm& term : t.thermal.terms) {
     const double linear = per_c[Index(term.param_id)];
     term.value = term.power == 1 ? linear : -linear * 5e-3;  // curvature ~ 0.5%/degC of slope
@@ -93,8 +93,8 @@ TEST(ThermalFit, NoiselessRecoversEveryCoefficient) {
   for (const ThermalTerm& term : r->thermal.terms) {
     const double truth = t.thermal.terms[t.thermal.IndexOf(term.param_id, term.power)].value;
     // Per degC^k: a coefficient's effect over the 62.5 degC half-range is what is fitted.
-    const double unit = (BlockOf(term.param_id) == Block::kBias ? 1e-3 : 1.0) /
-                        std::pow(62.5, term.power);
+    const double unit =
+        (BlockOf(term.param_id) == Block::kBias ? 1e-3 : 1.0) / std::pow(62.5, term.power);
     EXPECT_NEAR(term.value, truth, kNoiselessTolerance * unit)
         << ThermalTermName(term.param_id, term.power);
   }
@@ -112,8 +112,8 @@ TEST(ThermalFit, NoisyRunsWithinReportedSigmaAndSpreadMatches) {
     ASSERT_EQ(r->thermal.cov_estimated.rows(), n);
     EXPECT_LT(r->sigma_rel_diff, 0.05) << "Ceres and information-matrix sigmas agree";
     for (int c = 0; c < n; ++c) {
-      const double value = c < n0 ? r->calibration.Get(r->estimated[c])
-                                  : r->thermal.terms[c - n0].value;
+      const double value =
+          c < n0 ? r->calibration.Get(r->estimated[c]) : r->thermal.terms[c - n0].value;
       const double sigma = std::sqrt(r->thermal.cov_estimated(c, c));
       ASSERT_GT(sigma, 0.0);
       const double z = (value - TruthOf(t, *r, c)) / sigma;
@@ -196,8 +196,7 @@ TEST(ThermalFit, IntermediateTemperatureWithinItsSigma) {
     }
 #ifdef ABICAL_HAVE_APPLY
     // A reading at a cube corner, corrected at its temperature.
-    const Eigen::Vector3d f_true =
-        SpecificForceBody(truth_at, kOptimalTiltDeg, 90.0);
+    const Eigen::Vector3d f_true = SpecificForceBody(truth_at, kOptimalTiltDeg, 90.0);
     const Eigen::Vector3d v = PredictOutput(truth_at, kOptimalTiltDeg, 90.0);
     const AppliedReading a = ApplyCalibration(at, v, Eigen::Matrix3d::Zero());
     for (int i = 0; i < 3; ++i) {
@@ -261,8 +260,8 @@ TEST(ThermalNames, ParseAndFormat) {
 }
 
 TEST(ThermalConfig, SectionReadAndEveryErrorReported) {
-  auto c = ParseConfigYaml("thermal: {t_ref_c: 25, bias: 2, scale: 1, max_drift_c: 0.5}\n",
-                           "c.yaml");
+  auto c =
+      ParseConfigYaml("thermal: {t_ref_c: 25, bias: 2, scale: 1, max_drift_c: 0.5}\n", "c.yaml");
   ASSERT_TRUE(c.ok()) << c.status().message();
   EXPECT_EQ(c->thermal.orders.bias, 2);
   EXPECT_EQ(c->thermal.orders.scale, 1);
@@ -352,8 +351,8 @@ TEST(ThermalCli, SimulateThenCalibrate) {
   EXPECT_EQ(rows, 8);
   // Without temp_c a thermal result is refused.
   test::WriteText(dir.File("notemp.csv"), "vx,vy,vz\n0.1,1.2,0.1\n");
-  auto notemp = test::RunCli("apply " + dir.File("r.yaml") + " " + dir.File("notemp.csv") +
-                             " -o " + dir.File("o2.csv"));
+  auto notemp = test::RunCli("apply " + dir.File("r.yaml") + " " + dir.File("notemp.csv") + " -o " +
+                             dir.File("o2.csv"));
   EXPECT_EQ(notemp.exit_code, 2);
   EXPECT_NE(notemp.err.find("needs each row's temp_c"), std::string::npos) << notemp.err;
 #endif

@@ -16,12 +16,12 @@
 
 #include "abical/compare.h"
 #include "abical/design.h"
-#include "internal/gravity_fit.h"
 #include "abical/report.h"
 #include "abical/result.h"
 #include "abical/simulate_continuous.h"
-#include "internal/stats.h"
 #include "abical/summary.h"
+#include "internal/gravity_fit.h"
+#include "internal/stats.h"
 #include "test_support.h"
 
 namespace abical {
@@ -63,14 +63,14 @@ TEST_P(PeopleUnitsPerOutputUnit, MatchTheHandComputedValues) {
   EXPECT_EQ(FileUnit(pid::kTiltAxisLevel, u.unit), "rad");
 
   const double sigma_file = 1e-6 * scale;  // 1 ug of bias
-  const PeopleValue b = PeopleValueOf(pid::kBiasX, c.bias[0], sigma_file,
-                                      AxisScaleOf(pid::kBiasX, c), u.nominal);
+  const PeopleValue b =
+      PeopleValueOf(pid::kBiasX, c.bias[0], sigma_file, AxisScaleOf(pid::kBiasX, c), u.nominal);
   EXPECT_NEAR(b.value, u.bias_ug, kExact * std::abs(u.bias_ug));
   EXPECT_NEAR(b.sigma, 1.0, kExact);
   EXPECT_STREQ(b.unit, "ug");
 
-  const PeopleValue s = PeopleValueOf(pid::kScaleX, scale, 1e-6 * u.nominal,
-                                      AxisScaleOf(pid::kScaleX, c), u.nominal);
+  const PeopleValue s =
+      PeopleValueOf(pid::kScaleX, scale, 1e-6 * u.nominal, AxisScaleOf(pid::kScaleX, c), u.nominal);
   EXPECT_NEAR(s.value, u.ppm, 1e-6);
   EXPECT_NEAR(s.sigma, 1.0, kExact);
   EXPECT_STREQ(s.unit, "ppm");
@@ -91,8 +91,7 @@ TEST_P(PeopleUnitsPerOutputUnit, MatchTheHandComputedValues) {
   // A change of 1 ppm of the nominal reads 1 ppm; 1 ug of bias reads 1 ug.
   EXPECT_NEAR(PeopleChangeOf(pid::kScaleZ, 1e-6 * u.nominal, 0.0, scale, u.nominal).value, 1.0,
               kExact);
-  EXPECT_NEAR(PeopleChangeOf(pid::kBiasZ, 1e-6 * scale, 0.0, scale, u.nominal).value, 1.0,
-              kExact);
+  EXPECT_NEAR(PeopleChangeOf(pid::kBiasZ, 1e-6 * scale, 0.0, scale, u.nominal).value, 1.0, kExact);
 
   // The summary's and the report's conversion is this one.
   CalibrationResult r;
@@ -107,17 +106,16 @@ TEST_P(PeopleUnitsPerOutputUnit, MatchTheHandComputedValues) {
   EXPECT_NEAR(PeopleFactor(pid::kScaleX, u.nominal), 1e6 / u.nominal, kExact * 1e6 / u.nominal);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Units, PeopleUnitsPerOutputUnit,
-    ::testing::Values(UnitCase{"g", 1.0, 2100.0, 49.0},
-                      UnitCase{"mA", 1.25, -350.0, -120.0},
-                      UnitCase{"V", 2.5, 12000.0, 800.0},
-                      UnitCase{"counts", 16384.0, 7500.0, -3000.0},
-                      UnitCase{"m/s2", kStandardGravityMs2, 1500.0, 250.0}),
-    [](const ::testing::TestParamInfo<UnitCase>& i) {
-      std::string n = i.param.unit;
-      return n == "m/s2" ? std::string("ms2") : n;
-    });
+INSTANTIATE_TEST_SUITE_P(Units, PeopleUnitsPerOutputUnit,
+                         ::testing::Values(UnitCase{"g", 1.0, 2100.0, 49.0},
+                                           UnitCase{"mA", 1.25, -350.0, -120.0},
+                                           UnitCase{"V", 2.5, 12000.0, 800.0},
+                                           UnitCase{"counts", 16384.0, 7500.0, -3000.0},
+                                           UnitCase{"m/s2", kStandardGravityMs2, 1500.0, 250.0}),
+                         [](const ::testing::TestParamInfo<UnitCase>& i) {
+                           std::string n = i.param.unit;
+                           return n == "m/s2" ? std::string("ms2") : n;
+                         });
 
 // A reversed axis (negative scale) reads against -nominal: a larger magnitude
 // is a positive ppm, and so is a more negative change.
@@ -127,8 +125,8 @@ TEST(PeopleUnits, ReversedAxisReadsAgainstMinusNominal) {
   EXPECT_NEAR(PeopleChangeOf(pid::kScaleY, -1.25e-4, 0.0, scale, nominal).value, 100.0, 1e-6);
   EXPECT_NEAR(PeopleZeroOf(pid::kScaleY, scale, nominal), -1.25, 0.0);
   // A bias on a reversed axis reads as the acceleration it is: bias / scale.
-  EXPECT_NEAR(PeopleValueOf(pid::kBiasY, 2.5e-3, 0.0, scale, nominal).value,
-              2.5e-3 / scale * 1e6, kExact);
+  EXPECT_NEAR(PeopleValueOf(pid::kBiasY, 2.5e-3, 0.0, scale, nominal).value, 2.5e-3 / scale * 1e6,
+              kExact);
 }
 
 TEST(PeopleUnits, FormatsAndLegend) {
@@ -161,16 +159,16 @@ constexpr int kSamples = 100;
 // Still interval means through the model (model.h) for the given gravity
 // directions, with the means' noise from `rng` (the truth holds the gauge's
 // mis_xy, mis_xz, mis_yz at 0, so its body frame is the fit's).
-Dataset Tumble(const Calibration& truth, const std::vector<Eigen::Vector3d>& dirs,
-               double sigma, NormalRng& rng) {
+Dataset Tumble(const Calibration& truth, const std::vector<Eigen::Vector3d>& dirs, double sigma,
+               NormalRng& rng) {
   Dataset d;
   d.source = "tumble";
   for (size_t k = 0; k < dirs.size(); ++k) {
     PositionData p;
     p.label = std::to_string(k + 1);
     p.count = kSamples;
-    p.mean = TriadOutput(truth.bias.data(), truth.scale.data(), truth.mis.data(),
-                         truth.k2.data(), Eigen::Vector3d(dirs[k]));
+    p.mean = TriadOutput(truth.bias.data(), truth.scale.data(), truth.mis.data(), truth.k2.data(),
+                         Eigen::Vector3d(dirs[k]));
     for (int i = 0; i < 3; ++i) p.mean[i] += sigma / std::sqrt(double(kSamples)) * rng.Normal();
     p.stddev.setConstant(sigma);
     d.positions.push_back(p);

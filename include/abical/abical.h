@@ -10,32 +10,32 @@
 #ifndef ABICAL_ABICAL_H_
 #define ABICAL_ABICAL_H_
 
-#include "abical/version.h"     // ABICAL_VERSION, the git hash it was built from
+#include "abical/version.h"  // ABICAL_VERSION, the git hash it was built from
 
-#include "abical/status.h"      // Status, Expected<T>, exit codes
-#include "abical/limits.h"      // the bounds every input is held to
-#include "abical/model.h"       // parameters (ParamId), the measurement model
-#include "abical/units.h"       // people's units: ug, ppm, arcsec
-#include "abical/scheme.h"      // position schemes (eight, twelve, files)
-#include "abical/options.h"     // the options of each part, with their defaults
-#include "abical/config.h"      // a run's config file
-#include "abical/csv.h"         // the CSV reader the inputs share
-#include "abical/dataset.h"     // per-position statistics of a positions CSV
-#include "abical/static_detect.h"  // still intervals of a continuous log
-#include "abical/ingest.h"      // any input to Observations
-#include "abical/thermal_model.h"  // temperature polynomials of the parameters
-#include "abical/result.h"      // CalibrationResult
-#include "abical/result_io.h"   // its YAML file
-#include "abical/calibrate.h"   // Calibrate(observations, config)
-#include "abical/summary.h"     // the text summary of a result
-#include "abical/split_check.h" // two halves of a log, calibrated and compared
-#include "abical/apply.h"       // readings to specific force, inclination, toolface
-#include "abical/compare.h"     // two calibrations: drift
-#include "abical/report.h"      // the HTML report and its QA verdict
-#include "abical/design.h"      // what a set of positions can estimate, and how well
-#include "abical/design_optimize.h"  // optimal positions
-#include "abical/simulate.h"    // simulated positions CSVs
+#include "abical/apply.h"                // readings to specific force, inclination, toolface
+#include "abical/calibrate.h"            // Calibrate(observations, config)
+#include "abical/compare.h"              // two calibrations: drift
+#include "abical/config.h"               // a run's config file
+#include "abical/csv.h"                  // the CSV reader the inputs share
+#include "abical/dataset.h"              // per-position statistics of a positions CSV
+#include "abical/design.h"               // what a set of positions can estimate, and how well
+#include "abical/design_optimize.h"      // optimal positions
+#include "abical/ingest.h"               // any input to Observations
+#include "abical/limits.h"               // the bounds every input is held to
+#include "abical/model.h"                // parameters (ParamId), the measurement model
+#include "abical/montecarlo.h"           // Monte Carlo check of the reported sigma
+#include "abical/options.h"              // the options of each part, with their defaults
+#include "abical/report.h"               // the HTML report and its QA verdict
+#include "abical/result.h"               // CalibrationResult
+#include "abical/result_io.h"            // its YAML file
+#include "abical/scheme.h"               // position schemes (eight, twelve, files)
+#include "abical/simulate.h"             // simulated positions CSVs
 #include "abical/simulate_continuous.h"  // simulated continuous logs
-#include "abical/montecarlo.h"  // Monte Carlo check of the reported sigma
+#include "abical/split_check.h"          // two halves of a log, calibrated and compared
+#include "abical/static_detect.h"        // still intervals of a continuous log
+#include "abical/status.h"               // Status, Expected<T>, exit codes
+#include "abical/summary.h"              // the text summary of a result
+#include "abical/thermal_model.h"        // temperature polynomials of the parameters
+#include "abical/units.h"                // people's units: ug, ppm, arcsec
 
 #endif  // ABICAL_ABICAL_H_

@@ -32,9 +32,9 @@
 namespace abical {
 
 struct AppliedReading {
-  Eigen::Vector3d f_g = Eigen::Vector3d::Zero();        // corrected specific force, g
-  Eigen::Matrix3d f_cov = Eigen::Matrix3d::Zero();      // its covariance, g^2
-  Eigen::Vector3d f_sigma = Eigen::Vector3d::Zero();    // sqrt(diag f_cov)
+  Eigen::Vector3d f_g = Eigen::Vector3d::Zero();                // corrected specific force, g
+  Eigen::Matrix3d f_cov = Eigen::Matrix3d::Zero();              // its covariance, g^2
+  Eigen::Vector3d f_sigma = Eigen::Vector3d::Zero();            // sqrt(diag f_cov)
   Eigen::Matrix3d f_cov_calibration = Eigen::Matrix3d::Zero();  // the calibration's share
   double inclination_deg = 0.0, inclination_sigma_deg = 0.0;
   double toolface_deg = 0.0, toolface_sigma_deg = 0.0;  // NaN when vertical

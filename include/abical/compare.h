@@ -19,29 +19,29 @@
 namespace abical {
 
 struct DriftOptions {
-  double z_threshold = 3.0;          // |z| above this is significant
-  std::map<ParamId, QaLimit> limits;     // qa section of a config (drift > 0 used)
+  double z_threshold = 3.0;           // |z| above this is significant
+  std::map<ParamId, QaLimit> limits;  // qa section of a config (drift > 0 used)
 };
 
 struct ParamDrift {
   ParamId id = ParamId::kBiasX;
   double old_value = 0.0, new_value = 0.0, change = 0.0;
   double old_sigma = 0.0, new_sigma = 0.0, sigma = 0.0;  // sigma of the change
-  double z = 0.0;                    // 0 when sigma is 0
-  double limit = 0.0;                // configured drift limit (0: none)
-  bool in_old = false, in_new = false;  // estimated there (else held)
-  bool significant = false;          // |z| > threshold
-  bool beyond_limit = false;         // limit > 0 and |change| > limit
+  double z = 0.0;                                        // 0 when sigma is 0
+  double limit = 0.0;                                    // configured drift limit (0: none)
+  bool in_old = false, in_new = false;                   // estimated there (else held)
+  bool significant = false;                              // |z| > threshold
+  bool beyond_limit = false;                             // limit > 0 and |change| > limit
 };
 
 struct DriftReport {
-  std::vector<ParamDrift> params;    // every parameter estimated in either, canonical order
+  std::vector<ParamDrift> params;  // every parameter estimated in either, canonical order
   double z_threshold = 3.0;
-  double chi2 = 0.0;                 // joint, over the parameters estimated in both
+  double chi2 = 0.0;  // joint, over the parameters estimated in both
   int chi2_dof = 0;
   double chi2_p_value = 1.0;
-  std::vector<std::string> notes;    // e.g. a model change between the two
-  bool Drift() const;                // any parameter significant or beyond its limit
+  std::vector<std::string> notes;  // e.g. a model change between the two
+  bool Drift() const;              // any parameter significant or beyond its limit
 };
 
 // Fails closed: refuses (kInvalidInput) when either result cannot be judged

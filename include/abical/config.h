@@ -15,7 +15,7 @@
 namespace abical {
 
 struct Config {
-  std::string source;               // file it came from ("" for defaults)
+  std::string source;  // file it came from ("" for defaults)
   PlanOptions plan;
   NoiseOptions noise;
   ModelOptions model;
@@ -23,8 +23,8 @@ struct Config {
   SensorOptions sensor;
   GravityOptions gravity;
   ThermalOptions thermal;
-  IngestOptions ingest;             // ingest.*, static.*; its scheme and tilt_deg are plan's
-  std::map<ParamId, QaLimit> qa;        // per parameter id
+  IngestOptions ingest;           // ingest.*, static.*; its scheme and tilt_deg are plan's
+  std::map<ParamId, QaLimit> qa;  // per parameter id
 
   // Every part's rules (ingest.Validate() among them) and the rules across
   // parts; one line per problem, each prefixed with `source`.

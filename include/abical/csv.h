@@ -28,13 +28,13 @@ struct CsvSpec {
 };
 
 struct CsvRow {
-  long line = 0;               // 1-based line number in the file
-  std::string_view text;       // the text column's field ("" when absent)
+  long line = 0;                   // 1-based line number in the file
+  std::string_view text;           // the text column's field ("" when absent)
   const double* values = nullptr;  // required then optional, in spec order
 };
 
 struct CsvHeaderInfo {
-  std::vector<bool> present;   // per spec column (required then optional)
+  std::vector<bool> present;  // per spec column (required then optional)
   bool has_text_column = false;
   std::vector<std::string> notes;  // e.g. ignored extra columns
 };
@@ -43,11 +43,10 @@ struct CsvHeaderInfo {
 // for each data row. Any bad field stops the read with a message naming
 // file:line:column, the column and the text. NaN and Inf are refused.
 using CsvRowFn = std::function<Status(const CsvRow&)>;
-Status ReadCsvFile(const std::string& path, const CsvSpec& spec,
-                   const CsvRowFn& on_row, CsvHeaderInfo* header);
-Status ParseCsvText(std::string_view text, const std::string& source,
-                    const CsvSpec& spec, const CsvRowFn& on_row,
-                    CsvHeaderInfo* header);
+Status ReadCsvFile(const std::string& path, const CsvSpec& spec, const CsvRowFn& on_row,
+                   CsvHeaderInfo* header);
+Status ParseCsvText(std::string_view text, const std::string& source, const CsvSpec& spec,
+                    const CsvRowFn& on_row, CsvHeaderInfo* header);
 
 }  // namespace abical
 

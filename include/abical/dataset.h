@@ -35,14 +35,15 @@ struct RunningStats {
 };
 
 struct PositionData {
-  std::string label;        // the CSV's position field
-  double tilt_deg = 0.0;    // commanded
-  double rotary_deg = 0.0;  // commanded
-  long count = 0;           // samples
+  std::string label;                                 // the CSV's position field
+  double tilt_deg = 0.0;                             // commanded
+  double rotary_deg = 0.0;                           // commanded
+  long count = 0;                                    // samples
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();    // output units
   Eigen::Vector3d stddev = Eigen::Vector3d::Zero();  // per-sample scatter
-  Eigen::Vector3d mean_var = Eigen::Vector3d::Zero();  // variance of `mean` from the samples' correlation (0: unknown)
-  double temp_mean_c = 0.0;      // NaN when the CSV has no temp_c
+  Eigen::Vector3d mean_var =
+      Eigen::Vector3d::Zero();  // variance of `mean` from the samples' correlation (0: unknown)
+  double temp_mean_c = 0.0;     // NaN when the CSV has no temp_c
   double temp_min_c = 0.0, temp_max_c = 0.0;
   double time_first_s = 0.0, time_last_s = 0.0;  // NaN without time_s
   long first_line = 0, last_line = 0;

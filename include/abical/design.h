@@ -30,7 +30,7 @@ double LinearDEfficiency(const std::vector<Position>& positions);
 
 struct TiltSweepRow {
   double tilt_deg;
-  double det12;       // |M| of the eight scheme at this theta1
+  double det12;  // |M| of the eight scheme at this theta1
   double d_efficiency;
 };
 // Finite, FROM <= TO within +-limits::kMaxSweepAbsDeg, STEP > 0, at most
@@ -63,14 +63,14 @@ double OptimalEightTiltDeg();
 
 // Which parameters are free and how noisy a position mean is.
 struct DesignModel {
-  std::vector<ParamId> turntable;       // turntable errors estimated (model.h ids)
+  std::vector<ParamId> turntable;   // turntable errors estimated (model.h ids)
   bool nonlinearity = false;        // estimate k2_x, k2_y, k2_z
   double sigma = 1e-5;              // per-sample output noise, output units
   int samples = 100;                // samples averaged at each position
   double angle_sigma_arcsec = 0.0;  // table angle-setting error per position, 1 sigma
   double nominal_scale = 1.0;       // output units per g: linearisation point, people's units
 
-  std::vector<ParamId> FreeParams() const;    // canonical order
+  std::vector<ParamId> FreeParams() const;  // canonical order
   // The errors the model does not estimate (turntable errors held at 0, k2
   // left out): the columns of the alias analysis.
   std::vector<ParamId> UnmodelledErrors() const;
@@ -103,27 +103,26 @@ struct AliasColumn {
 };
 
 struct DesignAnalysis {
-  std::vector<ParamId> free;             // canonical order
+  std::vector<ParamId> free;  // canonical order
   int num_positions = 0;
-  int num_measurements = 0;          // 3 N
+  int num_measurements = 0;  // 3 N
   int rank = 0;
   // Of M scaled to unit diagonal (= the normalised Jacobian's, squared); inf if singular.
   double condition_number = 0.0;
   std::vector<std::string> unobservable;  // null directions, in parameter names
-  std::vector<ParamSigma> sigma;     // order of `free`
-  double log10_det = 0.0;            // log10 |M|, file units (-inf if singular)
-  double d_criterion = 0.0;          // |M_r|^(1/p)
-  double a_criterion = 0.0;          // trace(M_r^-1) (inf if singular)
-  double e_criterion = 0.0;          // lambda_min(M_r)
-  double d_efficiency = 0.0;         // NaN when no reference is known
-  std::string d_reference;           // "bound N^4/27", "optimiser", or ""
-  std::vector<AliasColumn> alias;    // one per UnmodelledErrors(); empty if rank-deficient
+  std::vector<ParamSigma> sigma;          // order of `free`
+  double log10_det = 0.0;                 // log10 |M|, file units (-inf if singular)
+  double d_criterion = 0.0;               // |M_r|^(1/p)
+  double a_criterion = 0.0;               // trace(M_r^-1) (inf if singular)
+  double e_criterion = 0.0;               // lambda_min(M_r)
+  double d_efficiency = 0.0;              // NaN when no reference is known
+  std::string d_reference;                // "bound N^4/27", "optimiser", or ""
+  std::vector<AliasColumn> alias;         // one per UnmodelledErrors(); empty if rank-deficient
   bool FullRank() const { return rank == static_cast<int>(free.size()); }
 };
 
 // The information matrix over model.FreeParams() (file units).
-Eigen::MatrixXd DesignInformation(const std::vector<Position>& positions,
-                                  const DesignModel& model);
+Eigen::MatrixXd DesignInformation(const std::vector<Position>& positions, const DesignModel& model);
 // The contribution J_k^T Sigma_k^-1 J_k of one position (file units).
 Eigen::MatrixXd PositionInformation(const Position& position, const DesignModel& model);
 // log |M| in file units of the 12-parameter model's best N-position design.

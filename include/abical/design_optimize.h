@@ -61,10 +61,10 @@ double DesignCandidateCount(const DesignSearchOptions& options);
 
 struct DesignSearchResult {
   Scheme scheme;
-  double objective = 0.0;     // the criterion maximised (relative units)
-  double log_det = 0.0;       // natural log |M|, file units (design.h)
+  double objective = 0.0;  // the criterion maximised (relative units)
+  double log_det = 0.0;    // natural log |M|, file units (design.h)
   int starts_run = 0;
-  int starts_full_rank = 0;   // starts that ended at a design of full rank
+  int starts_full_rank = 0;  // starts that ended at a design of full rank
 };
 
 // Fails with kInvalidInput when the request cannot be met by any design

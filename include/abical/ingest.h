@@ -48,12 +48,12 @@ enum class InputKind {
 // told about how it was read.
 struct Observations {
   InputKind kind = InputKind::kPositions;
-  Dataset data;                           // per-position statistics; data.notes: for people
-  Scheme scheme;                          // logs: the scheme matched (a tumble: the intervals' directions)
+  Dataset data;   // per-position statistics; data.notes: for people
+  Scheme scheme;  // logs: the scheme matched (a tumble: the intervals' directions)
   // Logs: per position, in data order, then the rejected still runs
   // (position -1, `rejected` set); empty for a positions CSV.
   std::vector<StaticInterval> intervals;
-  std::string format;                     // tumble logs: csv | imu_tk, as read
+  std::string format;  // tumble logs: csv | imu_tk, as read
 
   bool OrientationKnown() const { return kind != InputKind::kTumbleLog; }
 };

@@ -25,9 +25,7 @@ namespace abical {
 // Parameter blocks, by meaning.
 enum class Block { kBias = 0, kScale, kMis, kK2, kTable };
 constexpr int kNumBlocks = 5;
-constexpr int BlockSize(Block b) {
-  return b == Block::kMis ? 6 : 3;
-}
+constexpr int BlockSize(Block b) { return b == Block::kMis ? 6 : 3; }
 
 // Every parameter of docs/model.md in its canonical order (the order of result
 // files and covariance matrices).
@@ -38,11 +36,24 @@ constexpr int kNumTriadLinear = 12;  // bias, scale, mis: the paper's 12
 // matrix cannot be passed where a parameter is meant: the conversions are
 // explicit (Index, ParamFromIndex).
 enum class ParamId : int {
-  kBiasX = 0, kBiasY, kBiasZ,
-  kScaleX, kScaleY, kScaleZ,
-  kMisXY, kMisXZ, kMisYX, kMisYZ, kMisZX, kMisZY,
-  kK2X, kK2Y, kK2Z,
-  kTiltZero, kTiltAxisLevel, kRotaryNonorth,
+  kBiasX = 0,
+  kBiasY,
+  kBiasZ,
+  kScaleX,
+  kScaleY,
+  kScaleZ,
+  kMisXY,
+  kMisXZ,
+  kMisYX,
+  kMisYZ,
+  kMisZX,
+  kMisZY,
+  kK2X,
+  kK2Y,
+  kK2Z,
+  kTiltZero,
+  kTiltAxisLevel,
+  kRotaryNonorth,
 };
 // Position of the parameter in the canonical order (0 .. kNumParams-1).
 constexpr int Index(ParamId id) { return static_cast<int>(id); }
@@ -79,13 +90,13 @@ constexpr ParamId kTiltZero = ParamId::kTiltZero, kTiltAxisLevel = ParamId::kTil
 // A full set of model parameters, stored by block. Default = ideal sensor on
 // an ideal table: unit scale, everything else zero.
 struct Calibration {
-  std::array<double, 3> bias{0.0, 0.0, 0.0};    // output units
-  std::array<double, 3> scale{1.0, 1.0, 1.0};   // output units per g
-  std::array<double, 6> mis{};                  // rad: xy xz yx yz zx zy
-  std::array<double, 3> k2{0.0, 0.0, 0.0};      // output units per g^2
-  std::array<double, 3> table{0.0, 0.0, 0.0};   // rad: tilt_zero,
-                                                // tilt_axis_level,
-                                                // rotary_nonorth
+  std::array<double, 3> bias{0.0, 0.0, 0.0};   // output units
+  std::array<double, 3> scale{1.0, 1.0, 1.0};  // output units per g
+  std::array<double, 6> mis{};                 // rad: xy xz yx yz zx zy
+  std::array<double, 3> k2{0.0, 0.0, 0.0};     // output units per g^2
+  std::array<double, 3> table{0.0, 0.0, 0.0};  // rad: tilt_zero,
+                                               // tilt_axis_level,
+                                               // rotary_nonorth
   double* BlockData(Block b);
   const double* BlockData(Block b) const;
   double Get(ParamId id) const { return BlockData(BlockOf(id))[IndexInBlock(id)]; }
@@ -106,8 +117,7 @@ using Mat3 = Eigen::Matrix<T, 3, 3>;
 // Specific force in the body frame, in g, for the commanded angles and the
 // turntable errors `table` = (tilt_zero, tilt_axis_level, rotary_nonorth).
 template <typename T>
-Vec3<T> SpecificForceBody(const T& tilt_rad, const T& rotary_rad,
-                          const T* table) {
+Vec3<T> SpecificForceBody(const T& tilt_rad, const T& rotary_rad, const T* table) {
   using std::cos;
   using std::sin;
   // Rz(g)^T (0,1,0) = (sin g, cos g, 0)
@@ -166,17 +176,14 @@ Mat3<T> KMatrix(const T* scale, const T* mis) {
 
 // The whole forward model for one commanded position.
 template <typename T>
-Vec3<T> PredictOutput(const T* bias, const T* scale, const T* mis, const T* k2,
-                      const T* table, const T& tilt_rad, const T& rotary_rad) {
-  return TriadOutput(bias, scale, mis, k2,
-                     SpecificForceBody(tilt_rad, rotary_rad, table));
+Vec3<T> PredictOutput(const T* bias, const T* scale, const T* mis, const T* k2, const T* table,
+                      const T& tilt_rad, const T& rotary_rad) {
+  return TriadOutput(bias, scale, mis, k2, SpecificForceBody(tilt_rad, rotary_rad, table));
 }
 
 // Double-precision conveniences over a Calibration.
-Eigen::Vector3d SpecificForceBody(const Calibration& c, double tilt_deg,
-                                  double rotary_deg);
-Eigen::Vector3d PredictOutput(const Calibration& c, double tilt_deg,
-                              double rotary_deg);
+Eigen::Vector3d SpecificForceBody(const Calibration& c, double tilt_deg, double rotary_deg);
+Eigen::Vector3d PredictOutput(const Calibration& c, double tilt_deg, double rotary_deg);
 
 // The linear model of the paper: v = K f_b + V0, K = diag(scale) U.
 Eigen::Matrix3d KFromCalibration(const Calibration& c);
@@ -189,8 +196,7 @@ Eigen::Matrix3d KFromCalibration(const Calibration& c);
 // the one with the atan2 angle in (-pi/2, pi/2] (the input axis' own body
 // component of u_i positive): a reversed axis comes back as a negative scale
 // with small misalignments, never as +|s| with a misalignment near 180 deg.
-bool CalibrationFromK(const Eigen::Matrix3d& K, const Eigen::Vector3d& V0,
-                      Calibration* c);
+bool CalibrationFromK(const Eigen::Matrix3d& K, const Eigen::Vector3d& V0, Calibration* c);
 
 // True when every axis of `c` is on CalibrationFromK's branch: the atan2
 // angles (mis_xy, mis_yx, mis_zx) in (-pi/2, pi/2] and the asin angles

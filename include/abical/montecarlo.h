@@ -24,10 +24,10 @@
 namespace abical {
 
 struct MonteCarloOptions {
-  int trials = 100;           // simulated runs
-  uint64_t seed = 1;          // trial i uses TrialSeed(seed, i): any thread count, same numbers
-  int threads = 0;            // 0: every core
-  double alpha = 0.05;        // two-sided level of the NEES acceptance interval
+  int trials = 100;     // simulated runs
+  uint64_t seed = 1;    // trial i uses TrialSeed(seed, i): any thread count, same numbers
+  int threads = 0;      // 0: every core
+  double alpha = 0.05;  // two-sided level of the NEES acceptance interval
   double sigma_tolerance_k = 4.0;  // |ratio - 1| allowed, in standard errors of the ratio
   // Simulate with this noise instead of the config's (the fits still assume
   // the config's): shows what a wrong noise model does to the check.
@@ -40,20 +40,20 @@ struct MonteCarloOptions {
 struct MonteCarloParam {
   ParamId id = ParamId::kBiasX;
   double truth = 0.0;
-  double mean_error = 0.0;        // mean(estimate - truth)
-  double mean_error_z = 0.0;      // mean_error / (empirical_sigma / sqrt(N))
-  double empirical_sigma = 0.0;   // sample standard deviation of the estimates
-  double reported_sigma = 0.0;    // mean over trials of the fit's sigma
-  double predicted_sigma = 0.0;   // sqrt(diag M^-1) of the plan at the truth
+  double mean_error = 0.0;       // mean(estimate - truth)
+  double mean_error_z = 0.0;     // mean_error / (empirical_sigma / sqrt(N))
+  double empirical_sigma = 0.0;  // sample standard deviation of the estimates
+  double reported_sigma = 0.0;   // mean over trials of the fit's sigma
+  double predicted_sigma = 0.0;  // sqrt(diag M^-1) of the plan at the truth
   double ratio_empirical_reported = 0.0;
   double ratio_reported_predicted = 0.0;
-  bool sigma_ok = false;          // |ratio_empirical_reported - 1| <= tolerance
-  bool bias_ok = false;           // |mean_error_z| <= sigma_tolerance_k
+  bool sigma_ok = false;  // |ratio_empirical_reported - 1| <= tolerance
+  bool bias_ok = false;   // |mean_error_z| <= sigma_tolerance_k
 };
 
 struct MonteCarloSummary {
-  int trials = 0;                 // requested
-  int succeeded = 0;              // fits that returned a result
+  int trials = 0;                     // requested
+  int succeeded = 0;                  // fits that returned a result
   std::vector<std::string> failures;  // first few failure messages
   uint64_t seed = 0;
   std::string scheme;
@@ -61,7 +61,7 @@ struct MonteCarloSummary {
   std::vector<MonteCarloParam> params;  // over the estimated parameters, canonical order
   double sigma_ratio_tolerance = 0.0;   // k / sqrt(2 (N - 1)): the allowed |ratio - 1|
   double mean_nees = 0.0;
-  int nees_dof = 0;                     // p, the number of estimated parameters
+  int nees_dof = 0;                        // p, the number of estimated parameters
   double nees_low = 0.0, nees_high = 0.0;  // acceptance interval of the mean NEES
   bool nees_ok = false;
   bool AllOk() const;

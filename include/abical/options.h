@@ -33,10 +33,10 @@ namespace abical {
 
 // The plan of a run: what simulate, design and montecarlo use.
 struct PlanOptions {
-  std::string scheme = "eight";        // eight | twelve | path to a scheme YAML
-  double tilt_deg = kOptimalTiltDeg;   // theta1 of the eight scheme
-  int samples_per_position = 100;      // samples averaged at each position
-  Status Validate() const;  // one line per bad key; Config::Validate adds the source
+  std::string scheme = "eight";       // eight | twelve | path to a scheme YAML
+  double tilt_deg = kOptimalTiltDeg;  // theta1 of the eight scheme
+  int samples_per_position = 100;     // samples averaged at each position
+  Status Validate() const;            // one line per bad key; Config::Validate adds the source
 };
 
 struct NoiseOptions {
@@ -53,33 +53,33 @@ struct NoiseOptions {
 };
 
 struct ModelOptions {
-  std::string type = "full";        // full | linear
-  std::vector<ParamId> turntable;   // turntable errors to estimate (model.h ids)
-  bool nonlinearity = false;        // estimate k2_x, k2_y, k2_z
-  bool hold_unobservable = false;   // hold, rather than refuse, what cannot be estimated
-  std::map<ParamId, double> held;   // values of parameters not estimated (default 0)
-  Status Validate() const;  // one line per bad key; Config::Validate adds the source
+  std::string type = "full";       // full | linear
+  std::vector<ParamId> turntable;  // turntable errors to estimate (model.h ids)
+  bool nonlinearity = false;       // estimate k2_x, k2_y, k2_z
+  bool hold_unobservable = false;  // hold, rather than refuse, what cannot be estimated
+  std::map<ParamId, double> held;  // values of parameters not estimated (default 0)
+  Status Validate() const;         // one line per bad key; Config::Validate adds the source
 };
 
 struct RobustOptions {
-  std::string loss = "none";        // none | huber | cauchy
-  double loss_scale = 3.0;          // in sigma units of the whitened residual
-  double outlier_threshold = 4.0;   // a position whose normalised residual exceeds this is listed
-  Status Validate() const;  // one line per bad key; Config::Validate adds the source
+  std::string loss = "none";       // none | huber | cauchy
+  double loss_scale = 3.0;         // in sigma units of the whitened residual
+  double outlier_threshold = 4.0;  // a position whose normalised residual exceeds this is listed
+  Status Validate() const;         // one line per bad key; Config::Validate adds the source
 };
 
 struct SensorOptions {
-  std::string output_unit = "g";    // V, mA, counts or g: for people only
-  double nominal_scale = 1.0;       // output units per g; ppm deviations are against it
-  Status Validate() const;  // one line per bad key; Config::Validate adds the source
+  std::string output_unit = "g";  // V, mA, counts or g: for people only
+  double nominal_scale = 1.0;     // output units per g; ppm deviations are against it
+  Status Validate() const;        // one line per bad key; Config::Validate adds the source
 };
 
 // The field calibration without known orientations (model gravity_norm):
 // every still interval's |f_b| equals the local gravity, which is an input
 // (it cannot be estimated: it is indistinguishable from a common scale).
 struct GravityOptions {
-  double local = 1.0;               // magnitude of local gravity, in `unit`
-  std::string unit = "g";           // g (scales per that g) | m/s2 (scales per 9.80665 m/s^2)
+  double local = 1.0;       // magnitude of local gravity, in `unit`
+  std::string unit = "g";   // g (scales per that g) | m/s2 (scales per 9.80665 m/s^2)
   Status Validate() const;  // one line per bad key; Config::Validate adds the source
 };
 
@@ -87,17 +87,18 @@ struct GravityOptions {
 // group's parameters are polynomials in T - t_ref_c; all orders 0 = the
 // isothermal fit.
 struct ThermalOptions {
-  double t_ref_c = NAN;             // reference temperature, degC; NaN (absent) = mean plateau temperature
-  ThermalOrders orders;             // keys bias, scale, mis, k2: order 0..3 of each group (default 0)
-  double plateau_tolerance_c = 2.0; // positions whose mean temperatures differ less are one plateau
-  double max_drift_c = 1.0;         // a position whose temp_c spans more during its dwell is flagged
-  Status Validate() const;  // one line per bad key; Config::Validate adds the source
+  double t_ref_c = NAN;  // reference temperature, degC; NaN (absent) = mean plateau temperature
+  ThermalOrders orders;  // keys bias, scale, mis, k2: order 0..3 of each group (default 0)
+  double plateau_tolerance_c =
+      2.0;                   // positions whose mean temperatures differ less are one plateau
+  double max_drift_c = 1.0;  // a position whose temp_c spans more during its dwell is flagged
+  Status Validate() const;   // one line per bad key; Config::Validate adds the source
 };
 
 struct QaLimit {
-  double min = -1e300;              // allowed range of the value, file units
+  double min = -1e300;  // allowed range of the value, file units
   double max = 1e300;
-  double drift = 0.0;               // allowed |change| between calibrations (0: none set)
+  double drift = 0.0;  // allowed |change| between calibrations (0: none set)
 };
 
 }  // namespace abical

@@ -24,10 +24,10 @@
 namespace abical {
 
 struct ReportOptions {
-  std::map<ParamId, QaLimit> limits;   // a config's qa section; empty: no pass/fail
-  std::string limits_source;       // where the limits came from (for the page)
-  std::string result_source;       // the result file's name (for the page)
-  bool plots = true;               // false: no plots (the page says so)
+  std::map<ParamId, QaLimit> limits;  // a config's qa section; empty: no pass/fail
+  std::string limits_source;          // where the limits came from (for the page)
+  std::string result_source;          // the result file's name (for the page)
+  bool plots = true;                  // false: no plots (the page says so)
   std::string title = "abical calibration report";
   const SplitCheck* split_check = nullptr;  // a split check of the same log: its own section
 };

@@ -17,9 +17,9 @@
 namespace abical {
 
 struct SolverInfo {
-  bool used = false;           // false for the linear fit
-  std::string termination;     // Ceres' termination type
-  std::string message;         // Ceres' message
+  bool used = false;        // false for the linear fit
+  std::string termination;  // Ceres' termination type
+  std::string message;      // Ceres' message
   int iterations = 0;
   double initial_cost = 0.0;
   double final_cost = 0.0;
@@ -28,15 +28,15 @@ struct SolverInfo {
 struct FitInfo {
   int positions = 0;
   long samples = 0;
-  int dof = 0;                   // 3 x positions - estimated parameters
+  int dof = 0;                                            // 3 x positions - estimated parameters
   Eigen::Vector3d rms = Eigen::Vector3d::Zero();          // residual RMS per axis, output units
   Eigen::Vector3d noise_sigma = Eigen::Vector3d::Zero();  // per-sample sigma per axis used
-  double chi2 = 0.0;             // sum of squared whitened residuals
-  double p_value = 1.0;          // P(chi2_dof > chi2)
-  std::string sigma_source;      // "scatter" (from the samples) or "residuals"
+  double chi2 = 0.0;                                      // sum of squared whitened residuals
+  double p_value = 1.0;                                   // P(chi2_dof > chi2)
+  std::string sigma_source;  // "scatter" (from the samples) or "residuals"
   // noise.misfit (docs/formats.md, fit.misfit): what was done about chi2.
-  std::string misfit = "none";   // estimate | scale | none | auto (angle_sigma_arcsec: auto)
-  bool misfit_applied = false;   // estimate/auto: the component is in the noise model
+  std::string misfit = "none";  // estimate | scale | none | auto (angle_sigma_arcsec: auto)
+  bool misfit_applied = false;  // estimate/auto: the component is in the noise model
   // The estimated component (REML), a sigma added in variance to the given
   // noise: "angle_sigma_arcsec" (an angle-setting error per position, the
   // turntable fits) or "norm_sigma_g" (an error of each interval's |f|, g,
@@ -44,8 +44,8 @@ struct FitInfo {
   std::string misfit_component;
   double misfit_value = 0.0;
   double misfit_value_sigma = 0.0;
-  double misfit_scale = 1.0;     // scale: the covariance was multiplied by chi2 / dof
-  double chi2_given = 0.0;       // chi2 with the noise model as given, before the misfit step
+  double misfit_scale = 1.0;  // scale: the covariance was multiplied by chi2 / dof
+  double chi2_given = 0.0;    // chi2 with the noise model as given, before the misfit step
   Eigen::Vector3d correlation_ratio = Eigen::Vector3d::Zero();  // noise.h; 0: unknown
 };
 
@@ -67,13 +67,13 @@ struct PositionResidual {
 };
 
 struct CalibrationResult {
-  std::string model = "linear";      // linear | full | thermal | gravity_norm
-  Calibration calibration;           // all parameters (estimated and held)
-  std::vector<ParamId> estimated;        // ids of the estimated parameters, canonical order
-  std::vector<ParamId> held;             // ids of parameters held fixed that the user asked about
-  Eigen::MatrixXd cov_estimated;     // over `estimated`
-  Eigen::MatrixXd cov_predicted;     // over `estimated`, from the information matrix
-  double sigma_rel_diff = 0.0;       // max over parameters of |sigma_est / sigma_pred - 1|
+  std::string model = "linear";    // linear | full | thermal | gravity_norm
+  Calibration calibration;         // all parameters (estimated and held)
+  std::vector<ParamId> estimated;  // ids of the estimated parameters, canonical order
+  std::vector<ParamId> held;       // ids of parameters held fixed that the user asked about
+  Eigen::MatrixXd cov_estimated;   // over `estimated`
+  Eigen::MatrixXd cov_predicted;   // over `estimated`, from the information matrix
+  double sigma_rel_diff = 0.0;     // max over parameters of |sigma_est / sigma_pred - 1|
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d K_inv = Eigen::Matrix3d::Identity();
   FitInfo fit;

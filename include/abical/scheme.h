@@ -34,8 +34,7 @@ Scheme TwelvePositionScheme();
 //     - [35.26, 0]
 //     - {tilt_deg: 35.26, rotary_deg: 90}   # this form too
 Expected<Scheme> LoadSchemeFile(const std::string& path);
-Expected<Scheme> ParseSchemeYaml(const std::string& text,
-                                 const std::string& source);
+Expected<Scheme> ParseSchemeYaml(const std::string& text, const std::string& source);
 // A calibration needs at least this many distinct positions: 12 parameters,
 // 3 readings per position (a design may still analyse fewer).
 constexpr int kMinCalibrationPositions = 4;

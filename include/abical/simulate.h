@@ -20,7 +20,7 @@ struct SimulationOptions {
   double sigma = 1e-5;              // per-sample output noise, output units (all axes)
   double angle_sigma_arcsec = 0.0;  // one random tilt and rotary error per position
   uint64_t seed = 1;
-  double sample_rate_hz = 100.0;    // for the time_s column
+  double sample_rate_hz = 100.0;  // for the time_s column
 };
 
 // A truth file: a flat map of docs/model.md names to values (angles in rad); a
@@ -31,8 +31,7 @@ std::string TruthToYaml(const Calibration& truth);
 
 // The CSV text (position,tilt_deg,rotary_deg,time_s,vx,vy,vz), given to
 // `sink` in consecutive pieces of about 1 MiB (constant memory for any run).
-void SimulateCsvTo(const Calibration& truth, const Scheme& scheme,
-                   const SimulationOptions& options,
+void SimulateCsvTo(const Calibration& truth, const Scheme& scheme, const SimulationOptions& options,
                    const std::function<void(std::string_view)>& sink);
 // The same text whole (tests).
 std::string SimulateCsv(const Calibration& truth, const Scheme& scheme,

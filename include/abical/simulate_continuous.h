@@ -30,18 +30,18 @@ struct ContinuousSimulationOptions {
   double overshoot_hz = 3.0;        // its oscillation
   double vibration = 0.0;           // output units, sine plus noise on every axis while moving
   double vibration_hz = 37.0;
-  bool temperature = true;          // write a slowly drifting temp_c column
+  bool temperature = true;  // write a slowly drifting temp_c column
   // Write position,tilt_deg,rotary_deg and only the dwell rows (a positions
   // log for ReadDatasetCsv) instead of the continuous columns.
   bool labelled = false;
-  int decimals = 9;                 // of vx, vy, vz (fixed point, like acquisition systems)
+  int decimals = 9;  // of vx, vy, vz (fixed point, like acquisition systems)
   uint64_t seed = 1;
   // Real-log shapes (static detection tests):
-  bool back_to_back = false;        // no motion: each dwell follows the last at once
-  std::vector<double> sigma_factors;  // per position, times sigma (empty: all 1)
-  double ar1 = 0.0;                 // lag-1 correlation of the noise (AR(1), variance sigma^2)
-  bool time_column = true;          // write time_s (false: a log read with a sample rate)
-  double time_resolution_s = 0.0;   // stamps floored to this (repeated stamps); 0: exact
+  bool back_to_back = false;            // no motion: each dwell follows the last at once
+  std::vector<double> sigma_factors;    // per position, times sigma (empty: all 1)
+  double ar1 = 0.0;                     // lag-1 correlation of the noise (AR(1), variance sigma^2)
+  bool time_column = true;              // write time_s (false: a log read with a sample rate)
+  double time_resolution_s = 0.0;       // stamps floored to this (repeated stamps); 0: exact
   double gap_at_s = -1.0, gap_s = 0.0;  // rows in [gap_at_s, gap_at_s + gap_s) not written
 };
 
@@ -63,8 +63,8 @@ std::string SimulateContinuousCsv(const Calibration& truth, const Scheme& scheme
                                   const ContinuousSimulationOptions& options,
                                   std::vector<SimulatedDwell>* dwells = nullptr);
 // Streams to a file (atomically, never over an input).
-Status WriteContinuousCsv(const std::string& path, const Calibration& truth,
-                          const Scheme& scheme, const ContinuousSimulationOptions& options,
+Status WriteContinuousCsv(const std::string& path, const Calibration& truth, const Scheme& scheme,
+                          const ContinuousSimulationOptions& options,
                           std::vector<SimulatedDwell>* dwells = nullptr);
 
 }  // namespace abical

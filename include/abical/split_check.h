@@ -33,15 +33,15 @@ struct SplitCheckOptions {
 };
 
 struct SplitHalves {
-  std::string kind;            // time | alternate
-  std::string description;     // which positions each half holds, for people
+  std::string kind;         // time | alternate
+  std::string description;  // which positions each half holds, for people
   int positions_a = 0, positions_b = 0;
-  bool made = false;           // both halves calibrated and compared
-  std::string problem;         // when not made: why
-  DriftReport drift;           // when made: the comparison (z_threshold = max_abs_z)
-  double max_abs_z = 0.0;      // over the parameters estimated in both
+  bool made = false;                // both halves calibrated and compared
+  std::string problem;              // when not made: why
+  DriftReport drift;                // when made: the comparison (z_threshold = max_abs_z)
+  double max_abs_z = 0.0;           // over the parameters estimated in both
   std::optional<ParamId> worst_id;  // the parameter with that |z| (none: no parameter compared)
-  bool consistent = false;     // made, joint p >= min_p_value and max_abs_z <= the limit
+  bool consistent = false;          // made, joint p >= min_p_value and max_abs_z <= the limit
 };
 
 struct SplitCheck {

@@ -48,11 +48,12 @@
 namespace abical {
 
 struct StaticDetectOptions {
-  double window_s = 0.2;            // variance window; at least min_window_samples samples
-  int min_window_samples = 10;      // fewer samples make the variance too noisy to judge
-  double threshold_factor = 10.0;   // window variance vs the interval's: within this factor either way
-  double jump_factor = 10.0;        // window means agree to this many standard errors
-  double min_dwell_s = 0.3;         // shorter still runs are motion pauses or vibration nulls
+  double window_s = 0.2;        // variance window; at least min_window_samples samples
+  int min_window_samples = 10;  // fewer samples make the variance too noisy to judge
+  double threshold_factor =
+      10.0;                   // window variance vs the interval's: within this factor either way
+  double jump_factor = 10.0;  // window means agree to this many standard errors
+  double min_dwell_s = 0.3;   // shorter still runs are motion pauses or vibration nulls
   double min_dwell_fraction = 0.2;  // ... as are runs shorter than this x the log's typical hold
   double settle_s = 0.0;            // extra cut at each end (the window tests already cut motion)
   double noise_quantile = 0.5;      // of the candidates' noise: the log's reference still noise
@@ -60,7 +61,7 @@ struct StaticDetectOptions {
   double max_gap_factor = 5.0;      // a time step above this times the median step is a gap
   double rate_hz = 0.0;             // sample rate for a log with no time column (0: none given)
   double max_direction_error_deg = 15.0;  // interval output vs its position's gravity direction
-  int max_intervals = 100000;       // more candidate intervals: not a calibration log
+  int max_intervals = 100000;             // more candidate intervals: not a calibration log
 
   // Every bad field, one line each, named by its config key (`static.min_dwell_s`...).
   Status Validate() const;
@@ -68,14 +69,15 @@ struct StaticDetectOptions {
 
 // One static interval: where it was found and the part that was averaged.
 struct StaticInterval {
-  int position = -1;                // index into the scheme, -1 if unmatched
+  int position = -1;                                    // index into the scheme, -1 if unmatched
   double detected_start_s = 0.0, detected_end_s = 0.0;  // quiet run
   double used_start_s = 0.0, used_end_s = 0.0;          // after the settling cut
   long first_line = 0, last_line = 0;                   // of the used samples
   long count = 0;                                       // used samples
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   Eigen::Vector3d stddev = Eigen::Vector3d::Zero();
-  Eigen::Vector3d mean_var = Eigen::Vector3d::Zero();  // variance of `mean` by batch means (0: unknown)
+  Eigen::Vector3d mean_var =
+      Eigen::Vector3d::Zero();       // variance of `mean` by batch means (0: unknown)
   double direction_error_deg = 0.0;  // angle between the mean output and the ideal f_b
   // Empty for a used interval. A rejected candidate (position -1) says why,
   // e.g. "shorter than static.min_dwell_s (0.42 s < 0.50 s)"; its times and
@@ -96,13 +98,14 @@ constexpr int kMinBatches = 8;
 Eigen::Vector3d BatchMeansVariance(const std::vector<SampleBlock>& blocks);
 
 struct StaticDetection {
-  Dataset data;                           // one position per scheme position, labels "1".."n"
+  Dataset data;  // one position per scheme position, labels "1".."n"
   // Per position, in scheme order; then every rejected candidate (position
   // -1, `rejected` set), in time order.
   std::vector<StaticInterval> intervals;
   Eigen::Vector3d noise_sigma = Eigen::Vector3d::Zero();  // per-sample, from the noise level
-  Eigen::Vector3d threshold_var = Eigen::Vector3d::Zero();  // noise limit: max_noise_ratio^2 x reference
-  long gaps = 0, repeated_stamps = 0;     // time steps above the gap limit; rows with a repeated stamp
+  Eigen::Vector3d threshold_var =
+      Eigen::Vector3d::Zero();         // noise limit: max_noise_ratio^2 x reference
+  long gaps = 0, repeated_stamps = 0;  // time steps above the gap limit; rows with a repeated stamp
 };
 
 // Reads a continuous log and returns the positions of `scheme`. Refuses, with

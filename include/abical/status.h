@@ -12,18 +12,17 @@ namespace abical {
 
 enum class StatusCode {
   kOk = 0,
-  kInvalidInput,    // bad file, bad value, bad flag: exit code 2
-  kUnobservable,    // the positions cannot separate what was asked: exit code 2
-  kNotConverged,    // the solver failed: exit code 1
-  kIoError,         // cannot read or write a file: exit code 2
-  kCheckFailed,     // a QA check failed: exit code 1
+  kInvalidInput,  // bad file, bad value, bad flag: exit code 2
+  kUnobservable,  // the positions cannot separate what was asked: exit code 2
+  kNotConverged,  // the solver failed: exit code 1
+  kIoError,       // cannot read or write a file: exit code 2
+  kCheckFailed,   // a QA check failed: exit code 1
 };
 
 class Status {
  public:
   Status() = default;
-  Status(StatusCode code, std::string message)
-      : code_(code), message_(std::move(message)) {}
+  Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
 
   static Status Ok() { return Status(); }
   bool ok() const { return code_ == StatusCode::kOk; }
@@ -62,7 +61,7 @@ inline int ExitCode(const Status& s) {
 template <typename T>
 class Expected {
  public:
-  Expected(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
+  Expected(T value) : value_(std::move(value)) {}          // NOLINT: implicit by design
   Expected(Status status) : status_(std::move(status)) {}  // NOLINT
 
   bool ok() const { return value_.has_value(); }

@@ -43,9 +43,9 @@ std::string FormatThermalOrders(const ThermalOrders& o);  // "bias:2,scale:2,mis
 
 // One coefficient p_tk.
 struct ThermalTerm {
-  ParamId param_id = ParamId::kBiasX;    // model.h id of p_0 (a triad parameter, id < 15)
-  int power = 1;       // k, 1..3
-  double value = 0.0;  // p_0's unit per degC^k
+  ParamId param_id = ParamId::kBiasX;  // model.h id of p_0 (a triad parameter, id < 15)
+  int power = 1;                       // k, 1..3
+  double value = 0.0;                  // p_0's unit per degC^k
 };
 
 std::string ThermalTermName(ParamId param_id, int power);  // "bias_x_t1"
@@ -60,8 +60,7 @@ std::vector<ThermalTerm> ThermalTermsFor(const ThermalOrders& orders);
 // out[i] = base[i] + sum_{k=1..order} coeffs[(k-1) size + i] dT^k, for
 // double and ceres::Jet alike (the one place the polynomial is written).
 template <typename T>
-void ThermalPolynomial(const T* base, const T* coeffs, int size, int order, const T& dt,
-                       T* out) {
+void ThermalPolynomial(const T* base, const T* coeffs, int size, int order, const T& dt, T* out) {
   for (int i = 0; i < size; ++i) {
     T value = base[i];
     T power = dt;
@@ -76,9 +75,9 @@ void ThermalPolynomial(const T* base, const T* coeffs, int size, int order, cons
 // A temperature plateau of the data: positions whose mean temperatures are
 // within the plateau tolerance of their neighbours.
 struct ThermalPlateau {
-  double temp_c = 0.0;      // mean of its positions' mean temperatures
+  double temp_c = 0.0;  // mean of its positions' mean temperatures
   int positions = 0;
-  double max_drift_c = 0.0; // largest (max - min) temperature of a position during its dwell
+  double max_drift_c = 0.0;  // largest (max - min) temperature of a position during its dwell
 };
 
 // The temperature part of a thermal calibration result.
@@ -89,7 +88,7 @@ struct ThermalCalibration {
   // Joint covariance over (the result's `estimated` parameters, then `terms`):
   // the order-0 block equals the result's cov_estimated.
   Eigen::MatrixXd cov_estimated;
-  Eigen::MatrixXd cov_predicted;   // the same from the information matrix
+  Eigen::MatrixXd cov_predicted;  // the same from the information matrix
   std::vector<ThermalPlateau> plateaus;
 
   bool Empty() const { return terms.empty(); }
@@ -108,7 +107,7 @@ std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<ParamId
 // A truth for thermal simulation: docs/model.md names, thermal names and t_ref_c
 // (default 25) in one flat YAML map.
 struct ThermalTruth {
-  Calibration base;       // p_0
+  Calibration base;  // p_0
   ThermalCalibration thermal;
 };
 Expected<ThermalTruth> ParseThermalTruthYaml(const std::string& text, const std::string& source);

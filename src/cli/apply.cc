@@ -2,10 +2,10 @@
 #include <iostream>
 
 #include "abical/apply.h"
-#include "internal/io_util.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "cli.h"
+#include "internal/io_util.h"
 
 namespace abical::cli {
 namespace {
@@ -55,12 +55,11 @@ int RunApply(const std::vector<std::string>& args) {
   auto result = LoadResultFile(result_path);
   if (!result.ok()) return Fail("apply", result.status());
   // Streamed: read a row, write a row (a failed row leaves no output).
-  Status s = WriteFileAtomicChecked(
-      out_path,
-      [&](const std::function<void(std::string_view)>& sink) {
-        return ApplyCalibrationCsvTo(*result, data_path, o, sink);
-      },
-      {result_path, data_path});
+  Status s = WriteFileAtomicChecked(out_path,
+                                    [&](const std::function<void(std::string_view)>& sink) {
+                                      return ApplyCalibrationCsvTo(*result, data_path, o, sink);
+                                    },
+                                    {result_path, data_path});
   if (!s.ok()) return Fail("apply", s);
   std::cerr << "corrected readings written to " << out_path << "\n";
   return 0;

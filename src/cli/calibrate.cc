@@ -6,13 +6,13 @@
 #include "abical/calibrate.h"
 #include "abical/config.h"
 #include "abical/ingest.h"
-#include "internal/io_util.h"
 #include "abical/report.h"
 #include "abical/result.h"
 #include "abical/split_check.h"
 #include "abical/static_detect.h"
 #include "abical/summary.h"
 #include "cli.h"
+#include "internal/io_util.h"
 
 namespace abical::cli {
 namespace {
@@ -35,9 +35,12 @@ std::string DescribeStillInterval(const StaticInterval& iv, size_t k) {
 
 const char kUsage[] =
     "abical calibrate CONFIG.yaml DATA.csv [-o RESULT.yaml] [--model full|linear] "
-    "[--turntable LIST] [--nonlinearity] [--thermal bias:2,scale:2,mis:1] [--loss none|huber|cauchy] [--loss-scale S] "
-    "[--angle-sigma-arcsec A|auto] [--sigma-floor S] [--hold-unobservable] [--scheme eight|twelve|FILE] [--min-dwell S] [--settle S] [--rate HZ] [--report FILE.html] "
-    "[--orientation known|unknown] [--gravity G] [--gravity-unit g|m/s2] [--format auto|csv|imu_tk] [--split-check]";
+    "[--turntable LIST] [--nonlinearity] [--thermal bias:2,scale:2,mis:1] [--loss "
+    "none|huber|cauchy] [--loss-scale S] "
+    "[--angle-sigma-arcsec A|auto] [--sigma-floor S] [--hold-unobservable] [--scheme "
+    "eight|twelve|FILE] [--min-dwell S] [--settle S] [--rate HZ] [--report FILE.html] "
+    "[--orientation known|unknown] [--gravity G] [--gravity-unit g|m/s2] [--format "
+    "auto|csv|imu_tk] [--split-check]";
 
 const std::vector<FlagSpec> kFlags = {
     {"-o", true, "write the result YAML here (atomically; never over an input)"},
@@ -71,9 +74,11 @@ const std::vector<FlagSpec> kFlags = {
     {"--orientation", true,
      "known (default: a turntable log) or unknown: a handheld tumble, calibrated from the "
      "magnitude of gravity alone (model gravity_norm): overrides ingest.orientation"},
-    {"--gravity", true, "--orientation unknown: local gravity, in --gravity-unit: overrides gravity.local"},
+    {"--gravity", true,
+     "--orientation unknown: local gravity, in --gravity-unit: overrides gravity.local"},
     {"--gravity-unit", true, "g or m/s2: overrides gravity.unit"},
-    {"--format", true, "--orientation unknown: the log's format, auto (default), csv or imu_tk (t x y z text): "
+    {"--format", true,
+     "--orientation unknown: the log's format, auto (default), csv or imu_tk (t x y z text): "
      "overrides ingest.format"},
     {"--split-check", false,
      "also calibrate two halves of the log (by time, and alternating positions) and check that "
@@ -84,6 +89,78 @@ const std::vector<FlagSpec> kFlags = {
 };
 
 }  // namespace
+
+// The flags over the config's values; a bad flag returns its exit code.
+std::optional<int> ApplyFlags(const Flags& flags, Config* c) {
+  if (flags.Has("--model")) c->model.type = flags.Get("--model");
+  if (flags.Has("--turntable")) {
+    auto t = ParseTurntableList(flags.Get("--turntable"));
+    if (!t.ok()) return UsageError("calibrate", t.status().message(), kUsage);
+    c->model.turntable = *t;
+  }
+  if (flags.Has("--nonlinearity")) c->model.nonlinearity = true;
+  if (flags.Has("--thermal")) {
+    auto t = ParseThermalOrders(flags.Get("--thermal"));
+    if (!t.ok()) return UsageError("calibrate", t.status().message(), kUsage);
+    c->thermal.orders = *t;
+  }
+  if (flags.Has("--hold-unobservable")) c->model.hold_unobservable = true;
+  if (flags.Has("--loss")) c->robust.loss = flags.Get("--loss");
+  // --angle-sigma-arcsec auto: estimated (REML) instead of given.
+  const bool angle_auto =
+      flags.Has("--angle-sigma-arcsec") && flags.Get("--angle-sigma-arcsec") == "auto";
+  if (angle_auto) c->noise.angle_sigma_auto = true;
+  for (auto [flag, field] : {std::pair{"--loss-scale", &c->robust.loss_scale},
+                             std::pair{"--angle-sigma-arcsec", &c->noise.angle_sigma_arcsec},
+                             std::pair{"--sigma-floor", &c->noise.sigma_floor}}) {
+    if (angle_auto && field == &c->noise.angle_sigma_arcsec) continue;
+    auto v = flags.GetDouble(flag, *field);
+    if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
+    *field = *v;
+  }
+  if (flags.Has("--gravity-unit")) c->gravity.unit = flags.Get("--gravity-unit");
+  if (auto v = flags.GetDouble("--gravity", c->gravity.local); v.ok()) {
+    c->gravity.local = *v;
+  } else {
+    return UsageError("calibrate", v.status().message(), kUsage);
+  }
+  if (flags.Has("--orientation")) c->ingest.orientation = flags.Get("--orientation");
+  if (c->ingest.orientation != "known" && c->ingest.orientation != "unknown") {
+    return UsageError("calibrate", "--orientation must be known or unknown", kUsage);
+  }
+  if (c->ingest.orientation == "unknown" &&
+      (c->model.nonlinearity || !c->model.turntable.empty() || c->thermal.orders.Any())) {
+    return UsageError("calibrate",
+                      "--orientation unknown (model gravity_norm) estimates no k2, "
+                      "no turntable errors and no thermal model",
+                      kUsage);
+  }
+  if (flags.Has("--format")) c->ingest.format = flags.Get("--format");
+  if (flags.Has("--scheme")) c->ingest.scheme = flags.Get("--scheme");
+  for (auto [flag, field] : {std::pair{"--min-dwell", &c->ingest.static_detect.min_dwell_s},
+                             std::pair{"--settle", &c->ingest.static_detect.settle_s},
+                             std::pair{"--rate", &c->ingest.static_detect.rate_hz}}) {
+    auto v = flags.GetDouble(flag, *field);
+    if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
+    *field = *v;
+  }
+  return std::nullopt;
+}
+
+// What static detection used (and, summarised, what it rejected), on stderr.
+void PrintIntervals(const Observations& obs) {
+  for (size_t k = 0; k < obs.intervals.size(); ++k) {
+    const auto& iv = obs.intervals[k];
+    if (!iv.rejected.empty()) continue;
+    std::cerr << "static: "
+              << (obs.OrientationKnown() ? DescribeInterval(iv, obs.scheme)
+                                         : DescribeStillInterval(iv, k))
+              << "\n";
+  }
+  if (const std::string r = SummariseRejected(obs.intervals); !r.empty()) {
+    std::cerr << "static: " << r << "\n";
+  }
+}
 
 int RunCalibrate(const std::vector<std::string>& args) {
   for (const auto& a : args) {
@@ -106,56 +183,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   auto config = LoadConfigFile(config_path);
   if (!config.ok()) return Fail("calibrate", config.status());
   Config c = *config;
-  if (flags->Has("--model")) c.model.type = flags->Get("--model");
-  if (flags->Has("--turntable")) {
-    auto t = ParseTurntableList(flags->Get("--turntable"));
-    if (!t.ok()) return UsageError("calibrate", t.status().message(), kUsage);
-    c.model.turntable = *t;
-  }
-  if (flags->Has("--nonlinearity")) c.model.nonlinearity = true;
-  if (flags->Has("--thermal")) {
-    auto t = ParseThermalOrders(flags->Get("--thermal"));
-    if (!t.ok()) return UsageError("calibrate", t.status().message(), kUsage);
-    c.thermal.orders = *t;
-  }
-  if (flags->Has("--hold-unobservable")) c.model.hold_unobservable = true;
-  if (flags->Has("--loss")) c.robust.loss = flags->Get("--loss");
-  // --angle-sigma-arcsec auto: estimated (REML) instead of given.
-  const bool angle_auto =
-      flags->Has("--angle-sigma-arcsec") && flags->Get("--angle-sigma-arcsec") == "auto";
-  if (angle_auto) c.noise.angle_sigma_auto = true;
-  for (auto [flag, field] : {std::pair{"--loss-scale", &c.robust.loss_scale},
-                             std::pair{"--angle-sigma-arcsec", &c.noise.angle_sigma_arcsec},
-                             std::pair{"--sigma-floor", &c.noise.sigma_floor}}) {
-    if (angle_auto && field == &c.noise.angle_sigma_arcsec) continue;
-    auto v = flags->GetDouble(flag, *field);
-    if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
-    *field = *v;
-  }
-  if (flags->Has("--gravity-unit")) c.gravity.unit = flags->Get("--gravity-unit");
-  if (auto v = flags->GetDouble("--gravity", c.gravity.local); v.ok()) {
-    c.gravity.local = *v;
-  } else {
-    return UsageError("calibrate", v.status().message(), kUsage);
-  }
-  if (flags->Has("--orientation")) c.ingest.orientation = flags->Get("--orientation");
-  if (c.ingest.orientation != "known" && c.ingest.orientation != "unknown") {
-    return UsageError("calibrate", "--orientation must be known or unknown", kUsage);
-  }
-  if (c.ingest.orientation == "unknown" &&
-      (c.model.nonlinearity || !c.model.turntable.empty() || c.thermal.orders.Any())) {
-    return UsageError("calibrate", "--orientation unknown (model gravity_norm) estimates no k2, "
-                                   "no turntable errors and no thermal model", kUsage);
-  }
-  if (flags->Has("--format")) c.ingest.format = flags->Get("--format");
-  if (flags->Has("--scheme")) c.ingest.scheme = flags->Get("--scheme");
-  for (auto [flag, field] : {std::pair{"--min-dwell", &c.ingest.static_detect.min_dwell_s},
-                             std::pair{"--settle", &c.ingest.static_detect.settle_s},
-                             std::pair{"--rate", &c.ingest.static_detect.rate_hz}}) {
-    auto v = flags->GetDouble(flag, *field);
-    if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
-    *field = *v;
-  }
+  if (std::optional<int> bad = ApplyFlags(*flags, &c)) return *bad;
   if (Status s = c.Validate(); !s.ok()) return Fail("calibrate", s);
   const std::string out_path = flags->Get("-o");
   const std::string report_path = flags->Get("--report");
@@ -170,17 +198,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   auto obs = LoadObservations(data_path, c.ingest);
   if (!obs.ok()) return Fail("calibrate", obs.status());
   for (const auto& note : obs->data.notes) std::cerr << "note: " << note << "\n";
-  for (size_t k = 0; k < obs->intervals.size(); ++k) {
-    const auto& iv = obs->intervals[k];
-    if (!iv.rejected.empty()) continue;
-    std::cerr << "static: "
-              << (obs->OrientationKnown() ? DescribeInterval(iv, obs->scheme)
-                                          : DescribeStillInterval(iv, k))
-              << "\n";
-  }
-  if (const std::string r = SummariseRejected(obs->intervals); !r.empty()) {
-    std::cerr << "static: " << r << "\n";
-  }
+  PrintIntervals(*obs);
   const Expected<CalibrationResult> result = Calibrate(*obs, c);
   if (!result.ok()) return Fail("calibrate", result.status());
   for (const auto& w : result->warnings) std::cerr << "warning: " << w << "\n";

@@ -3,9 +3,9 @@
 
 #include "abical/config.h"
 #include "abical/ingest.h"
-#include "internal/io_util.h"
 #include "abical/split_check.h"
 #include "cli.h"
+#include "internal/io_util.h"
 
 namespace abical::cli {
 namespace {
@@ -64,8 +64,8 @@ int RunCheckSplit(const std::vector<std::string>& args) {
   if (!check.ok()) return Fail("check-split", check.status());
   std::cout << FormatSplitCheck(*check);
   if (!out_path.empty()) {
-    Status s = WriteFileAtomic(out_path, "abical_split_check: 1\n" + SplitCheckToYaml(*check),
-                               inputs);
+    Status s =
+        WriteFileAtomic(out_path, "abical_split_check: 1\n" + SplitCheckToYaml(*check), inputs);
     if (!s.ok()) return Fail("check-split", s);
     std::cout << "split check written to " << out_path << "\n";
   }

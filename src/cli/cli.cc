@@ -123,8 +123,7 @@ Expected<uint64_t> Flags::GetSeed(const std::string& name, uint64_t fallback) co
     return InvalidInput("flag '" + name + "': expected an integer, found '" + s + "'");
   }
   if (r.ec == std::errc::result_out_of_range) {
-    return InvalidInput("flag '" + name + "': " + s +
-                        " is out of range (0..18446744073709551615)");
+    return InvalidInput("flag '" + name + "': " + s + " is out of range (0..18446744073709551615)");
   }
   return v;
 }
@@ -146,10 +145,9 @@ int Fail(const std::string& command, const Status& s) {
   return ExitCode(s);
 }
 
-int UsageError(const std::string& command, const std::string& message,
-               const std::string& usage) {
-  std::cerr << "abical " << command << ": " << message << "\nusage: " << usage
-            << "\n(see abical " << command << " --help)\n";
+int UsageError(const std::string& command, const std::string& message, const std::string& usage) {
+  std::cerr << "abical " << command << ": " << message << "\nusage: " << usage << "\n(see abical "
+            << command << " --help)\n";
   return 2;
 }
 

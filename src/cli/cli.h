@@ -13,9 +13,9 @@
 namespace abical::cli {
 
 struct FlagSpec {
-  std::string name;      // "--model" or "-o"
+  std::string name;  // "--model" or "-o"
   bool takes_value;
-  std::string help;      // one line; "VALUE: what it does"
+  std::string help;  // one line; "VALUE: what it does"
 };
 
 class Flags {
@@ -46,8 +46,7 @@ std::string HelpText(const std::string& usage, const std::string& about,
 // Prints a failed status to stderr as "abical COMMAND: message" and returns
 // its exit code.
 int Fail(const std::string& command, const Status& s);
-int UsageError(const std::string& command, const std::string& message,
-               const std::string& usage);
+int UsageError(const std::string& command, const std::string& message, const std::string& usage);
 
 int RunCalibrate(const std::vector<std::string>& args);
 int RunDesign(const std::vector<std::string>& args);

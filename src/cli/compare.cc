@@ -3,15 +3,16 @@
 
 #include "abical/compare.h"
 #include "abical/config.h"
-#include "internal/io_util.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "cli.h"
+#include "internal/io_util.h"
 
 namespace abical::cli {
 namespace {
 
-const char kUsage[] = "abical compare OLD.yaml NEW.yaml [--config CONFIG.yaml] [--z Z] [-o DRIFT.yaml]";
+const char kUsage[] =
+    "abical compare OLD.yaml NEW.yaml [--config CONFIG.yaml] [--z Z] [-o DRIFT.yaml]";
 
 const std::vector<FlagSpec> kFlags = {
     {"--config", true, "a config whose qa.NAME.drift entries limit the allowed change"},

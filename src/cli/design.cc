@@ -8,10 +8,10 @@
 #include "abical/config.h"
 #include "abical/design.h"
 #include "abical/design_optimize.h"
-#include "internal/io_util.h"
 #include "abical/limits.h"
 #include "abical/scheme.h"
 #include "cli.h"
+#include "internal/io_util.h"
 
 namespace abical::cli {
 namespace {
@@ -38,14 +38,16 @@ const std::vector<FlagSpec> kFlags = {
     {"--angle-sigma-arcsec", true, "angle-setting noise per position, 1 sigma (default: config)"},
     {"--optimize", false, "search for the best design instead of analysing one"},
     {"--positions", true, "N: the number of positions of the design to find"},
-    {"--smallest", false, "find the smallest N whose best design makes every free parameter "
-                          "observable, and that design"},
+    {"--smallest", false,
+     "find the smallest N whose best design makes every free parameter "
+     "observable, and that design"},
     {"--max-positions", true, "largest N tried by --smallest (default 24)"},
     {"--criterion", true, "D (default), A or E"},
     {"--structure", true,
      "free (default) or eight: (t1, psi), (t1 + 180, psi), psi quarter turns; t1 searched"},
-    {"--tilt-range", true, "FROM:TO in degrees, the tilt axis' limits (default 0:360, the whole "
-                           "circle; 0:90 for t1 of --structure eight)"},
+    {"--tilt-range", true,
+     "FROM:TO in degrees, the tilt axis' limits (default 0:360, the whole "
+     "circle; 0:90 for t1 of --structure eight)"},
     {"--rotary-range", true, "FROM:TO in degrees, the rotary axis' limits (default 0:360)"},
     {"--grid-step", true, "candidate grid spacing in degrees (default 15)"},
     {"--starts", true, "random starts of the exchange (default 8)"},
@@ -94,8 +96,8 @@ Expected<DesignModel> ModelFromFlags(const Flags& f, const Config& c) {
   }
   m.nonlinearity = c.model.nonlinearity || f.Has("--nonlinearity");
   auto sigma = f.GetDouble("--sigma", c.noise.sigma);
-  auto samples = f.GetCount("--samples", c.plan.samples_per_position, 1,
-                            limits::kMaxSamplesPerPosition);
+  auto samples =
+      f.GetCount("--samples", c.plan.samples_per_position, 1, limits::kMaxSamplesPerPosition);
   auto angle = f.GetDouble("--angle-sigma-arcsec", c.noise.angle_sigma_arcsec);
   for (const Status* s : {&sigma.status(), &samples.status(), &angle.status()})
     if (!s->ok()) return *s;
@@ -185,9 +187,8 @@ int RunOptimize(const Flags& f, const Config& c, const std::vector<std::string>&
   }
   auto max_n = f.GetCount("--max-positions", 24, 1, limits::kMaxDesignPositions);
   if (!max_n.ok()) return UsageError("design", max_n.status().message(), kUsage);
-  auto found = f.Has("--smallest")
-                   ? SmallestObservableDesign(*model, *search, *max_n)
-                   : OptimizeDesign(*model, *search);
+  auto found = f.Has("--smallest") ? SmallestObservableDesign(*model, *search, *max_n)
+                                   : OptimizeDesign(*model, *search);
   if (!found.ok()) return Fail("design", found.status());
   auto a = AnalyzeDesign(found->scheme.positions, *model, found->log_det);
   if (!a.ok()) return Fail("design", a.status());
@@ -195,12 +196,11 @@ int RunOptimize(const Flags& f, const Config& c, const std::vector<std::string>&
 
   std::ostringstream t;
   t << "optimal design: criterion " << DesignCriterionName(search->criterion) << ", "
-    << (search->structure == DesignStructure::kEight ? "eight structure" : "free positions")
-    << ", " << n << " positions (" << found->starts_full_rank << " of " << found->starts_run
+    << (search->structure == DesignStructure::kEight ? "eight structure" : "free positions") << ", "
+    << n << " positions (" << found->starts_full_rank << " of " << found->starts_run
     << " starts of full rank)\n";
   if (f.Has("--smallest")) {
-    t << "smallest N making all " << a->free.size() << " free parameters observable: " << n
-      << "\n";
+    t << "smallest N making all " << a->free.size() << " free parameters observable: " << n << "\n";
   }
   t << "positions [tilt_deg, rotary_deg]:\n";
   char buf[128];
@@ -257,7 +257,8 @@ int RunAnalysis(const Flags& f, const Config& c, const Scheme& scheme,
   }
   const std::string table = legacy + "\n" + FormatDesignAnalysis(*a, *model) + note;
   Scheme named = scheme;
-  return Emit(f, inputs, table, SchemeToYaml(named, "design:\n" + DesignAnalysisYaml(*a, *model, 2)));
+  return Emit(f, inputs, table,
+              SchemeToYaml(named, "design:\n" + DesignAnalysisYaml(*a, *model, 2)));
 }
 
 Expected<std::vector<double>> ParseRange(const std::string& s) {
@@ -323,8 +324,8 @@ int RunDesign(const std::vector<std::string>& args) {
     }
     const double opt = OptimalEightTiltDeg();
     std::printf("grid maximum: theta1 = %.3f deg\n", rows[best].tilt_deg);
-    std::printf("continuous maximum: theta1 = %.6f deg (atan(1/sqrt(2)) = %.6f), |M| = %.6g\n",
-                opt, kOptimalTiltDeg, LinearInfoDet12(EightPositionScheme(opt).positions));
+    std::printf("continuous maximum: theta1 = %.6f deg (atan(1/sqrt(2)) = %.6f), |M| = %.6g\n", opt,
+                kOptimalTiltDeg, LinearInfoDet12(EightPositionScheme(opt).positions));
     return 0;
   }
   std::vector<std::string> inputs;
@@ -343,8 +344,8 @@ int RunDesign(const std::vector<std::string>& args) {
     }
     return RunOptimize(*flags, c, inputs);
   }
-  for (const char* only : {"--positions", "--smallest", "--criterion", "--structure",
-                           "--max-positions"}) {
+  for (const char* only :
+       {"--positions", "--smallest", "--criterion", "--structure", "--max-positions"}) {
     if (flags->Has(only)) {
       return UsageError("design", std::string(only) + " needs --optimize", kUsage);
     }
@@ -359,8 +360,7 @@ int RunDesign(const std::vector<std::string>& args) {
   std::snprintf(buf, sizeof(buf), "scheme %s: %zu positions\n", scheme->name.c_str(), pos.size());
   legacy << buf;
   std::snprintf(buf, sizeof(buf), "|sum h h^T| = %.6g (bound for %zu positions: %.6g)\n",
-                LinearInfoDet4(pos), pos.size(),
-                LinearInfoDet4Bound(static_cast<int>(pos.size())));
+                LinearInfoDet4(pos), pos.size(), LinearInfoDet4Bound(static_cast<int>(pos.size())));
   legacy << buf;
   std::snprintf(buf, sizeof(buf), "|M| (12-parameter linear model, unit noise) = %.6g\n",
                 LinearInfoDet12(pos));

@@ -36,7 +36,8 @@ void PrintHelp(std::ostream& o) {
     o << "  " << n << std::string(12 - n.size(), ' ') << c.about << "\n";
   }
   o << "\n'abical COMMAND --help' lists every flag of a command.\n"
-       "exit codes: 0 ok, 1 a check failed (or the solver did not converge), 2 bad input or usage\n";
+       "exit codes: 0 ok, 1 a check failed (or the solver did not converge), 2 bad input or "
+       "usage\n";
 }
 
 }  // namespace

@@ -5,11 +5,11 @@
 #include <iostream>
 
 #include "abical/config.h"
-#include "internal/io_util.h"
 #include "abical/limits.h"
 #include "abical/montecarlo.h"
 #include "abical/simulate.h"
 #include "cli.h"
+#include "internal/io_util.h"
 
 namespace abical::cli {
 namespace {

@@ -2,12 +2,12 @@
 #include <iostream>
 
 #include "abical/config.h"
-#include "internal/io_util.h"
 #include "abical/report.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/split_check.h"
 #include "cli.h"
+#include "internal/io_util.h"
 
 namespace abical::cli {
 namespace {
@@ -78,9 +78,9 @@ int RunReport(const std::vector<std::string>& args) {
   for (const auto& c : rep.checks) failed += !c.pass;
   std::cout << "report written to " << out_path << " (QA: "
             << (rep.checks.empty() ? std::string("no limits")
-                                   : failed ? std::to_string(failed) + " of " +
-                                                  std::to_string(rep.checks.size()) + " limits failed"
-                                            : std::string("pass"))
+                : failed ? std::to_string(failed) + " of " + std::to_string(rep.checks.size()) +
+                               " limits failed"
+                         : std::string("pass"))
             << ")\n";
   return failed ? 1 : 0;
 }

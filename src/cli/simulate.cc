@@ -7,13 +7,13 @@
 #include <utility>
 
 #include "abical/config.h"
-#include "internal/io_util.h"
 #include "abical/limits.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
-#include "internal/thermal.h"
 #include "cli.h"
+#include "internal/io_util.h"
+#include "internal/thermal.h"
 
 namespace abical::cli {
 namespace {
@@ -25,7 +25,8 @@ const char kUsage[] =
     "[--continuous [--dwell S] [--dwell-jitter F] [--overshoot DEG] [--vibration V]]";
 
 const std::vector<FlagSpec> kFlags = {
-    {"--truth", true, "truth YAML: parameter names (docs/model.md) to values (angles rad; missing = 0, scale = 1)"},
+    {"--truth", true,
+     "truth YAML: parameter names (docs/model.md) to values (angles rad; missing = 0, scale = 1)"},
     {"--scheme", true, "eight, twelve or a scheme YAML (default: the config's plan.scheme)"},
     {"--tilt", true, "theta1 of the eight scheme in degrees (default 35.264)"},
     {"--samples", true, "samples per position (default: plan.samples_per_position)"},
@@ -59,8 +60,7 @@ Expected<std::vector<double>> ParseTemps(const std::string& list) {
       return InvalidInput("--temps: '" + item + "' is not a temperature in degC");
     }
     if (temps.size() == static_cast<size_t>(limits::kMaxTemperaturePlateaus)) {
-      return InvalidInput("--temps: more than " +
-                          std::to_string(limits::kMaxTemperaturePlateaus) +
+      return InvalidInput("--temps: more than " + std::to_string(limits::kMaxTemperaturePlateaus) +
                           " temperatures (the limit)");
     }
     temps.push_back(t);
@@ -79,10 +79,9 @@ int RunContinuous(const Flags& flags, const Calibration& truth, const Scheme& sc
   co.seed = o.seed;
   co.overshoot_deg = 0.2;
   co.vibration = 1e-3;
-  for (auto [flag, field] : {std::pair{"--dwell", &co.dwell_s},
-                             std::pair{"--dwell-jitter", &co.dwell_jitter},
-                             std::pair{"--overshoot", &co.overshoot_deg},
-                             std::pair{"--vibration", &co.vibration}}) {
+  for (auto [flag, field] :
+       {std::pair{"--dwell", &co.dwell_s}, std::pair{"--dwell-jitter", &co.dwell_jitter},
+        std::pair{"--overshoot", &co.overshoot_deg}, std::pair{"--vibration", &co.vibration}}) {
     auto v = flags.GetDouble(flag, *field);
     if (!v.ok()) return UsageError("simulate", v.status().message(), kUsage);
     *field = *v;
@@ -100,8 +99,8 @@ int RunContinuous(const Flags& flags, const Calibration& truth, const Scheme& sc
   }
   Status s = WriteContinuousCsv(flags.Get("-o"), truth, scheme, co);
   if (!s.ok()) return Fail("simulate", s);
-  std::cerr << "simulated a continuous log of " << scheme.positions.size()
-            << " positions into " << flags.Get("-o") << "\n";
+  std::cerr << "simulated a continuous log of " << scheme.positions.size() << " positions into "
+            << flags.Get("-o") << "\n";
   return 0;
 }
 
@@ -148,8 +147,8 @@ int RunSimulate(const std::vector<std::string>& args) {
     if (!truth.ok()) return Fail("simulate", truth.status());
   }
   auto tilt = flags->GetDouble("--tilt", c.plan.tilt_deg);
-  auto samples = flags->GetCount("--samples", c.plan.samples_per_position, 1,
-                                 limits::kMaxSamplesPerPosition);
+  auto samples =
+      flags->GetCount("--samples", c.plan.samples_per_position, 1, limits::kMaxSamplesPerPosition);
   auto sigma = flags->GetDouble("--sigma", c.noise.sigma);
   auto angle = flags->GetDouble("--angle-sigma-arcsec", c.noise.angle_sigma_arcsec);
   auto seed = flags->GetSeed("--seed", 1);
@@ -188,15 +187,16 @@ int RunSimulate(const std::vector<std::string>& args) {
     return RunContinuous(*flags, *truth, *scheme, o);
   }
   const double rows = static_cast<double>(scheme->positions.size()) *
-                      static_cast<double>(std::max<size_t>(1, temps.size())) * o.samples_per_position;
+                      static_cast<double>(std::max<size_t>(1, temps.size())) *
+                      o.samples_per_position;
   if (rows > limits::kMaxSimulatedRows) {
-    return Fail("simulate", InvalidInput(
-                                "--samples " + std::to_string(o.samples_per_position) + " x " +
-                                std::to_string(scheme->positions.size()) + " positions" +
-                                (temps.empty() ? "" : " x " + std::to_string(temps.size()) +
-                                                          " temperatures") +
-                                " is " + FormatDouble(rows) + " rows; the limit is " +
-                                std::to_string(static_cast<long long>(limits::kMaxSimulatedRows))));
+    return Fail(
+        "simulate",
+        InvalidInput("--samples " + std::to_string(o.samples_per_position) + " x " +
+                     std::to_string(scheme->positions.size()) + " positions" +
+                     (temps.empty() ? "" : " x " + std::to_string(temps.size()) + " temperatures") +
+                     " is " + FormatDouble(rows) + " rows; the limit is " +
+                     std::to_string(static_cast<long long>(limits::kMaxSimulatedRows))));
   }
   // Streamed: the rows go to the temporary file as they are made.
   Status s = WriteFileAtomicStreamed(
@@ -211,8 +211,8 @@ int RunSimulate(const std::vector<std::string>& args) {
       inputs);
   if (!s.ok()) return Fail("simulate", s);
   std::cerr << "simulated " << scheme->positions.size() * std::max<size_t>(1, temps.size())
-            << " positions x " << o.samples_per_position
-            << " samples into " << flags->Get("-o") << "\n";
+            << " positions x " << o.samples_per_position << " samples into " << flags->Get("-o")
+            << "\n";
   return 0;
 }
 

@@ -154,7 +154,8 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
                               "real inverse there)");
         }
         if (header.has_text_column) out += CsvField(row.text) + ",";
-        if (with_angles) out += FormatDouble(row.values[3]) + "," + FormatDouble(row.values[4]) + ",";
+        if (with_angles)
+          out += FormatDouble(row.values[3]) + "," + FormatDouble(row.values[4]) + ",";
         for (int i = 0; i < 3; ++i) out += FormatDouble(a.f_g[i]) + ",";
         for (int i = 0; i < 3; ++i) out += FormatDouble(a.f_sigma[i]) + ",";
         auto num = [](double x) { return std::isfinite(x) ? FormatDouble(x) : std::string("nan"); };

@@ -1,11 +1,11 @@
 #include "abical/calibrate.h"
 
+#include "abical/result_io.h"
+#include "abical/static_detect.h"
 #include "internal/fit.h"
 #include "internal/gravity_fit.h"
 #include "internal/io_util.h"
 #include "internal/linear_fit.h"
-#include "abical/result_io.h"
-#include "abical/static_detect.h"
 #include "internal/thermal.h"
 
 namespace abical {
@@ -63,7 +63,8 @@ Expected<CalibrationResult> RefuseNoDof(Expected<CalibrationResult> r, const std
                       std::to_string(r->fit.dof + params) + " readings for " +
                       std::to_string(params) + " parameters: " + std::to_string(r->fit.dof) +
                       " residual degrees of freedom; at least 1 is needed to check the fit: "
-                      "add " + item + "s or estimate fewer parameters");
+                      "add " +
+                      item + "s or estimate fewer parameters");
 }
 
 }  // namespace

@@ -5,10 +5,10 @@
 
 #include <Eigen/Dense>
 
-#include "internal/io_util.h"
 #include "abical/result_io.h"
-#include "internal/stats.h"
 #include "abical/units.h"
+#include "internal/io_util.h"
+#include "internal/stats.h"
 
 namespace abical {
 
@@ -79,15 +79,15 @@ Expected<DriftReport> CompareResults(const CalibrationResult& a, const Calibrati
 std::string FormatDrift(const DriftReport& d, const CalibrationResult& r) {
   std::string o;
   char line[320];
-  std::snprintf(line, sizeof(line), "%-16s %14s %14s %11s %11s %8s  %-20s %s\n", "parameter",
-                "old", "new", "change", "sigma", "z", "change for people", "flags");
+  std::snprintf(line, sizeof(line), "%-16s %14s %14s %11s %11s %8s  %-20s %s\n", "parameter", "old",
+                "new", "change", "sigma", "z", "change for people", "flags");
   o += line;
   for (const auto& p : d.params) {
     // The change in people's units at the new calibration's scale of the
     // axis (a scale's change against the nominal with the axis' own sign: a
     // reversed axis has a negative scale).
-    const PeopleValue pv = PeopleChangeOf(p.id, p.change, p.sigma,
-                                          AxisScaleOf(p.id, r.calibration), r.nominal_scale);
+    const PeopleValue pv =
+        PeopleChangeOf(p.id, p.change, p.sigma, AxisScaleOf(p.id, r.calibration), r.nominal_scale);
     std::string flags;
     if (p.significant) flags += " >" + FormatDouble(d.z_threshold) + "sigma";
     if (p.beyond_limit) flags += " >limit(" + FormatDouble(p.limit) + ")";
@@ -117,9 +117,9 @@ std::string DriftToYaml(const DriftReport& d) {
   for (const auto& p : d.params) {
     o += std::string("  ") + ParamName(p.id) + ": {old: " + FormatDouble(p.old_value) +
          ", new: " + FormatDouble(p.new_value) + ", change: " + FormatDouble(p.change) +
-         ", old_sigma: " + FormatDouble(p.old_sigma) + ", new_sigma: " +
-         FormatDouble(p.new_sigma) + ", sigma: " + FormatDouble(p.sigma) +
-         ", z: " + FormatDouble(p.z) + ", limit: " + FormatDouble(p.limit) +
+         ", old_sigma: " + FormatDouble(p.old_sigma) + ", new_sigma: " + FormatDouble(p.new_sigma) +
+         ", sigma: " + FormatDouble(p.sigma) + ", z: " + FormatDouble(p.z) +
+         ", limit: " + FormatDouble(p.limit) +
          ", significant: " + (p.significant ? "true" : "false") +
          ", beyond_limit: " + (p.beyond_limit ? "true" : "false") + "}\n";
   }

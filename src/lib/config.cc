@@ -6,8 +6,8 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "internal/io_util.h"
 #include "abical/limits.h"
+#include "internal/io_util.h"
 #include "internal/yaml_util.h"
 
 namespace abical {
@@ -38,15 +38,13 @@ class Loader {
         std::string list;
         for (const auto& s : keys) list += (list.empty() ? "" : ", ") + s;
         errors_.push_back(Where(kv.first) + ": unknown key '" +
-                          (section.empty() ? k : section + "." + k) +
-                          "' (known: " + list + ")");
+                          (section.empty() ? k : section + "." + k) + "' (known: " + list + ")");
       }
     }
   }
 
   template <typename T>
-  void Get(const YAML::Node& map, const std::string& key, const std::string& path,
-           T* out) {
+  void Get(const YAML::Node& map, const std::string& key, const std::string& path, T* out) {
     const YAML::Node n = map[key];
     if (!n) return;
     try {
@@ -77,8 +75,8 @@ class Loader {
       return;
     }
     if (v < min || v > max) {
-      Error(n, "'" + path + "': " + n.Scalar() + " is out of range (" + std::to_string(min) +
-                   ".." + std::to_string(max) + ")");
+      Error(n, "'" + path + "': " + n.Scalar() + " is out of range (" + std::to_string(min) + ".." +
+                   std::to_string(max) + ")");
       return;
     }
     *out = static_cast<int>(v);
@@ -185,9 +183,9 @@ Status Config::Validate() const {
   std::vector<std::string> e;
   const std::string where = source.empty() ? "config" : source;
   // The parts' own rules, in file order; then the rules across parts.
-  for (const Status& s : {plan.Validate(), noise.Validate(), model.Validate(), robust.Validate(),
-                          sensor.Validate(), gravity.Validate(), thermal.Validate(),
-                          ingest.Validate()}) {
+  for (const Status& s :
+       {plan.Validate(), noise.Validate(), model.Validate(), robust.Validate(), sensor.Validate(),
+        gravity.Validate(), thermal.Validate(), ingest.Validate()}) {
     if (s.ok()) continue;
     std::stringstream lines(s.message());
     for (std::string line; std::getline(lines, line);) e.push_back(where + ": " + line);
@@ -200,8 +198,9 @@ Status Config::Validate() const {
     e.push_back(where + ": the linear model has no turntable errors or k2; use model.type: full");
   if (ingest.orientation == "unknown" &&
       (model.nonlinearity || !model.turntable.empty() || thermal.orders.Any()))
-    e.push_back(where + ": ingest.orientation unknown (model gravity_norm) estimates no k2, "
-                        "no turntable errors and no thermal model");
+    e.push_back(where +
+                ": ingest.orientation unknown (model gravity_norm) estimates no k2, "
+                "no turntable errors and no thermal model");
   return Problems(e);
 }
 
@@ -217,8 +216,9 @@ void ParsePlan(const YAML::Node& n, Loader& L, PlanOptions* o) {
 }
 
 void ParseNoise(const YAML::Node& n, Loader& L, NoiseOptions* o) {
-  L.OnlyKeys(n, "noise", {"sigma", "sigma_floor", "angle_sigma_arcsec", "correlation_ratio",
-                          "misfit", "misfit_p"});
+  L.OnlyKeys(
+      n, "noise",
+      {"sigma", "sigma_floor", "angle_sigma_arcsec", "correlation_ratio", "misfit", "misfit_p"});
   if (!n.IsMap()) return;
   L.Get(n, "sigma", "noise.sigma", &o->sigma);
   L.Get(n, "sigma_floor", "noise.sigma_floor", &o->sigma_floor);
@@ -332,9 +332,9 @@ void ParseIngest(const YAML::Node& n, Loader& L, IngestOptions* o) {
 
 void ParseStatic(const YAML::Node& n, Loader& L, StaticDetectOptions* o) {
   L.OnlyKeys(n, "static",
-             {"window_s", "min_window_samples", "noise_quantile", "threshold_factor",
-              "jump_factor", "min_dwell_s", "settle_s", "max_direction_error_deg",
-              "max_noise_ratio", "max_gap_factor", "min_dwell_fraction"});
+             {"window_s", "min_window_samples", "noise_quantile", "threshold_factor", "jump_factor",
+              "min_dwell_s", "settle_s", "max_direction_error_deg", "max_noise_ratio",
+              "max_gap_factor", "min_dwell_fraction"});
   if (!n.IsMap()) return;
   L.Get(n, "window_s", "static.window_s", &o->window_s);
   L.GetCount(n, "min_window_samples", "static.min_window_samples", 2,
@@ -385,13 +385,15 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   if (root.IsNull()) return c;  // an empty config: all defaults
   Loader L(source);
   if (!root.IsMap()) return InvalidInput(source + ": a config file is a YAML map");
-  L.OnlyKeys(root, "", {"abical_config", "plan", "noise", "model", "robust", "sensor", "gravity",
-                        "thermal", "ingest", "static", "qa"});
+  L.OnlyKeys(root, "",
+             {"abical_config", "plan", "noise", "model", "robust", "sensor", "gravity", "thermal",
+              "ingest", "static", "qa"});
   if (const YAML::Node n = root["plan"]) ParsePlan(n, L, &c.plan);
   if (const YAML::Node n = root["noise"]) ParseNoise(n, L, &c.noise);
   if (const YAML::Node n = root["model"]) ParseModel(n, L, &c.model);
   if (const YAML::Node n = root["robust"]) ParseRobust(n, L, &c.robust);
-  if (const YAML::Node n = root["sensor"]) ParseSensor(n, L, &c.sensor, &c.ingest.static_detect.rate_hz);
+  if (const YAML::Node n = root["sensor"])
+    ParseSensor(n, L, &c.sensor, &c.ingest.static_detect.rate_hz);
   if (const YAML::Node n = root["gravity"]) ParseGravity(n, L, &c.gravity);
   if (const YAML::Node n = root["thermal"]) ParseThermal(n, L, &c.thermal);
   if (const YAML::Node n = root["ingest"]) ParseIngest(n, L, &c.ingest);

@@ -95,8 +95,8 @@ size_t FieldEnd(std::string_view line, size_t start) {
 // Parses the lines of a CSV; fed one complete line at a time.
 class LineParser {
  public:
-  LineParser(const std::string& source, const CsvSpec& spec,
-             const CsvRowFn& on_row, CsvHeaderInfo* header)
+  LineParser(const std::string& source, const CsvSpec& spec, const CsvRowFn& on_row,
+             CsvHeaderInfo* header)
       : source_(source), spec_(spec), on_row_(on_row), header_(header) {
     ncols_ = spec.required.size() + spec.optional.size();
     values_.assign(ncols_, NAN);
@@ -104,8 +104,7 @@ class LineParser {
 
   Status Line(std::string_view line) {
     ++line_no_;
-    if (line_no_ == 1 && line.size() >= 3 &&
-        static_cast<unsigned char>(line[0]) == 0xEF &&
+    if (line_no_ == 1 && line.size() >= 3 && static_cast<unsigned char>(line[0]) == 0xEF &&
         static_cast<unsigned char>(line[1]) == 0xBB &&
         static_cast<unsigned char>(line[2]) == 0xBF) {
       line.remove_prefix(3);  // UTF-8 byte order mark
@@ -160,9 +159,10 @@ class LineParser {
         (line.size() >= 2 && static_cast<unsigned char>(line[0]) == 0xFF &&
          static_cast<unsigned char>(line[1]) == 0xFE)) {
       return InvalidInput(source_ + ":" + std::to_string(line_no_) +
-                          ": missing required columns (the header must name " +
-                          ExpectedColumns() + "): the first line is not a comma-separated UTF-8 "
-                          "header" + DescribeHeaderShape(line));
+                          ": missing required columns (the header must name " + ExpectedColumns() +
+                          "): the first line is not a comma-separated UTF-8 "
+                          "header" +
+                          DescribeHeaderShape(line));
     }
     header_line_ = line_no_;
     header_->present.assign(ncols_, false);
@@ -173,19 +173,18 @@ class LineParser {
     int col = 0;
     while (true) {
       size_t comma = FieldEnd(line, start);
-      std::string_view f =
-          Trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
-                                                                  : comma - start));
+      std::string_view f = Trim(line.substr(
+          start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
       ++col;
       if (col > limits::kMaxCsvColumns) {
         return InvalidInput(source_ + ":" + std::to_string(line_no_) +
-                            ": the header has more than " +
-                            std::to_string(limits::kMaxCsvColumns) + " columns (the limit)");
+                            ": the header has more than " + std::to_string(limits::kMaxCsvColumns) +
+                            " columns (the limit)");
       }
       std::string name(f);
       if (!seen.insert(f).second) {
-        return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" +
-                            std::to_string(col) + ": duplicate column '" + name + "'");
+        return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" + std::to_string(col) +
+                            ": duplicate column '" + name + "'");
       }
       int target = -2;  // -2 ignored, -1 text column, >= 0 value index
       if (!spec_.text_column.empty() && name == spec_.text_column) {
@@ -195,15 +194,14 @@ class LineParser {
       for (size_t i = 0; i < spec_.required.size(); ++i)
         if (name == spec_.required[i]) target = static_cast<int>(i);
       for (size_t i = 0; i < spec_.optional.size(); ++i)
-        if (name == spec_.optional[i])
-          target = static_cast<int>(spec_.required.size() + i);
+        if (name == spec_.optional[i]) target = static_cast<int>(spec_.required.size() + i);
       for (size_t i = 0; i < spec_.aliases.size() && i < ncols_ && target == -2; ++i)
         for (const auto& alias : spec_.aliases[i])
           if (name == alias) target = static_cast<int>(i);
       if (target >= 0 && header_->present[target]) {
-        return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" +
-                            std::to_string(col) + ": column '" + name + "' names column '" +
-                            ColumnName(target) + "' a second time");
+        return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" + std::to_string(col) +
+                            ": column '" + name + "' names column '" + ColumnName(target) +
+                            "' a second time");
       }
       if (target >= 0) header_->present[target] = true;
       if (target == -2) {
@@ -215,18 +213,15 @@ class LineParser {
       start = comma + 1;
     }
     std::vector<std::string> missing;
-    if (spec_.text_required && !header_->has_text_column)
-      missing.push_back(spec_.text_column);
+    if (spec_.text_required && !header_->has_text_column) missing.push_back(spec_.text_column);
     for (size_t i = 0; i < spec_.required.size(); ++i)
       if (!header_->present[i]) missing.push_back(spec_.required[i]);
     if (!missing.empty()) {
       std::string m;
       for (const auto& s : missing) m += (m.empty() ? "'" : ", '") + s + "'";
-      return InvalidInput(source_ + ":" + std::to_string(line_no_) +
-                          ": missing required column" +
-                          (missing.size() > 1 ? "s " : " ") + m +
-                          " (the header must name " + ExpectedColumns() + ")" +
-                          DescribeHeaderShape(line));
+      return InvalidInput(source_ + ":" + std::to_string(line_no_) + ": missing required column" +
+                          (missing.size() > 1 ? "s " : " ") + m + " (the header must name " +
+                          ExpectedColumns() + ")" + DescribeHeaderShape(line));
     }
     return Status::Ok();
   }
@@ -275,10 +270,9 @@ class LineParser {
       p = next + 1;
     }
     if (col != nfields) {
-      return InvalidInput(source_ + ":" + std::to_string(line_no_) + ": " +
-                          std::to_string(col) + " fields where the header (line " +
-                          std::to_string(header_line_) + ") has " + std::to_string(nfields) +
-                          " (a truncated line?)");
+      return InvalidInput(source_ + ":" + std::to_string(line_no_) + ": " + std::to_string(col) +
+                          " fields where the header (line " + std::to_string(header_line_) +
+                          ") has " + std::to_string(nfields) + " (a truncated line?)");
     }
     ++rows_;
     CsvRow row;
@@ -324,12 +318,10 @@ class LineParser {
                        : target < static_cast<int>(spec_.required.size())
                            ? spec_.required[target]
                            : spec_.optional[target - spec_.required.size()];
-    return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" +
-                        std::to_string(col + 1) + ": column '" + name +
-                        "': expected " + expected + ", found '" + Printable(text) + "'" +
-                        (text.find(',') != std::string_view::npos
-                             ? " (a decimal comma? write 1.5, not 1,5)"
-                             : ""));
+    return InvalidInput(
+        source_ + ":" + std::to_string(line_no_) + ":" + std::to_string(col + 1) + ": column '" +
+        name + "': expected " + expected + ", found '" + Printable(text) + "'" +
+        (text.find(',') != std::string_view::npos ? " (a decimal comma? write 1.5, not 1,5)" : ""));
   }
 
   const std::string& source_;
@@ -347,9 +339,8 @@ class LineParser {
 
 }  // namespace
 
-Status ParseCsvText(std::string_view text, const std::string& source,
-                    const CsvSpec& spec, const CsvRowFn& on_row,
-                    CsvHeaderInfo* header) {
+Status ParseCsvText(std::string_view text, const std::string& source, const CsvSpec& spec,
+                    const CsvRowFn& on_row, CsvHeaderInfo* header) {
   LineParser p(source, spec, on_row, header);
   size_t start = 0;
   while (start < text.size()) {
@@ -362,8 +353,8 @@ Status ParseCsvText(std::string_view text, const std::string& source,
   return p.Finish();
 }
 
-Status ReadCsvFile(const std::string& path, const CsvSpec& spec,
-                   const CsvRowFn& on_row, CsvHeaderInfo* header) {
+Status ReadCsvFile(const std::string& path, const CsvSpec& spec, const CsvRowFn& on_row,
+                   CsvHeaderInfo* header) {
   auto opened = OpenInputFile(path);
   if (!opened.ok()) return opened.status();
   FilePtr f = std::move(*opened);

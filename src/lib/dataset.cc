@@ -134,12 +134,11 @@ class Accumulator {
     PositionData& p = s.data;
     if (std::abs(p.tilt_deg - r.values[kTilt]) > kAngleAgreementDeg ||
         std::abs(p.rotary_deg - r.values[kRotary]) > kAngleAgreementDeg) {
-      return InvalidInput(source_ + ":" + std::to_string(r.line) + ": position '" + p.label +
-                          "' has tilt_deg " + FormatNum(r.values[kTilt]) + ", rotary_deg " +
-                          FormatNum(r.values[kRotary]) + " but line " +
-                          std::to_string(p.first_line) + " gave it " + FormatNum(p.tilt_deg) +
-                          ", " + FormatNum(p.rotary_deg) +
-                          ": the rows of one position must agree on its angles");
+      return InvalidInput(
+          source_ + ":" + std::to_string(r.line) + ": position '" + p.label + "' has tilt_deg " +
+          FormatNum(r.values[kTilt]) + ", rotary_deg " + FormatNum(r.values[kRotary]) +
+          " but line " + std::to_string(p.first_line) + " gave it " + FormatNum(p.tilt_deg) + ", " +
+          FormatNum(p.rotary_deg) + ": the rows of one position must agree on its angles");
     }
     const Eigen::Vector3d v(r.values[kVx], r.values[kVy], r.values[kVz]);
     s.stats.Add(v);
@@ -209,8 +208,8 @@ bool Dataset::SingleSamplePositions() const {
 Expected<Dataset> ReadDatasetCsv(const std::string& path) {
   Accumulator acc(path);
   CsvHeaderInfo header;
-  Status s = ReadCsvFile(path, DatasetSpec(),
-                         [&](const CsvRow& r) { return acc.Row(r); }, &header);
+  Status s = ReadCsvFile(
+      path, DatasetSpec(), [&](const CsvRow& r) { return acc.Row(r); }, &header);
   if (!s.ok()) return s;
   return acc.Finish(header.notes);
 }
@@ -218,8 +217,8 @@ Expected<Dataset> ReadDatasetCsv(const std::string& path) {
 Expected<Dataset> ParseDatasetCsv(const std::string& text, const std::string& source) {
   Accumulator acc(source);
   CsvHeaderInfo header;
-  Status s = ParseCsvText(text, source, DatasetSpec(),
-                          [&](const CsvRow& r) { return acc.Row(r); }, &header);
+  Status s = ParseCsvText(
+      text, source, DatasetSpec(), [&](const CsvRow& r) { return acc.Row(r); }, &header);
   if (!s.ok()) return s;
   return acc.Finish(header.notes);
 }

@@ -8,14 +8,14 @@
 
 #include <Eigen/Dense>
 
-#include "internal/io_util.h"
-#include "internal/jacobian.h"
 #include "abical/limits.h"
 #include "abical/model.h"
-#include "internal/noise.h"
-#include "internal/observability.h"
 #include "abical/units.h"
 #include "internal/golden_section.h"
+#include "internal/io_util.h"
+#include "internal/jacobian.h"
+#include "internal/noise.h"
+#include "internal/observability.h"
 
 namespace abical {
 
@@ -76,9 +76,8 @@ std::vector<TiltSweepRow> SweepEightTilt(double from_deg, double to_deg, double 
 }
 
 double OptimalEightTiltDeg() {
-  return GoldenSectionMax(
-      [](double t) { return LinearInfoDet4(EightPositionScheme(t).positions); }, 1.0, 89.0,
-      1e-10);
+  return GoldenSectionMax([](double t) { return LinearInfoDet4(EightPositionScheme(t).positions); },
+                          1.0, 89.0, 1e-10);
 }
 
 // ---------------------------------------------------------------------------
@@ -273,9 +272,9 @@ Expected<DesignAnalysis> AnalyzeDesign(const std::vector<Position>& positions,
       m_rel.row(c) *= rel;
       m_rel.col(c) *= rel;
     }
-    a.e_criterion = std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
-                                      m_rel, Eigen::EigenvaluesOnly)
-                                      .eigenvalues()[0]);
+    a.e_criterion =
+        std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m_rel, Eigen::EigenvaluesOnly)
+                          .eigenvalues()[0]);
   }
 
   std::optional<double> ref;
@@ -321,12 +320,13 @@ std::string FormatDesignAnalysis(const DesignAnalysis& a, const DesignModel& mod
   char buf[256];
   std::string extra;
   for (ParamId id : a.free)
-    if (Index(id) >= kNumTriadLinear) extra += (extra.empty() ? " + " : ", ") + std::string(ParamName(id));
+    if (Index(id) >= kNumTriadLinear)
+      extra += (extra.empty() ? " + " : ", ") + std::string(ParamName(id));
   std::snprintf(buf, sizeof(buf),
                 "model: %zu free parameters (12%s); noise %g per sample, %d samples, angle "
                 "noise %g arcsec; nominal scale %g\n",
-                a.free.size(), extra.c_str(), model.sigma, model.samples,
-                model.angle_sigma_arcsec, model.nominal_scale);
+                a.free.size(), extra.c_str(), model.sigma, model.samples, model.angle_sigma_arcsec,
+                model.nominal_scale);
   o << buf;
   std::snprintf(buf, sizeof(buf),
                 "positions %d, measurements %d: rank %d of %zu, condition number %.6g\n",
@@ -356,8 +356,7 @@ std::string FormatDesignAnalysis(const DesignAnalysis& a, const DesignModel& mod
       std::snprintf(buf, sizeof(buf), "  %-16s %14.6g %10.4f %s\n", ParamName(s.id), s.sigma,
                     s.sigma_people, PeopleUnit(s.id));
     } else {
-      std::snprintf(buf, sizeof(buf), "  %-16s %14s %14s\n", ParamName(s.id), "unobservable",
-                    "-");
+      std::snprintf(buf, sizeof(buf), "  %-16s %14s %14s\n", ParamName(s.id), "unobservable", "-");
     }
     o << buf;
   }
@@ -366,8 +365,8 @@ std::string FormatDesignAnalysis(const DesignAnalysis& a, const DesignModel& mod
     std::snprintf(buf, sizeof(buf), "  %-16s", "per");
     o << buf;
     for (const AliasColumn& c : a.alias) {
-      const std::string h = std::string(ParamName(c.error_id)) +
-                            (IsAngle(c.error_id) ? " 1\"" : " 1ug/g2");
+      const std::string h =
+          std::string(ParamName(c.error_id)) + (IsAngle(c.error_id) ? " 1\"" : " 1ug/g2");
       std::snprintf(buf, sizeof(buf), " %18s", h.c_str());
       o << buf;
     }
@@ -386,7 +385,7 @@ std::string FormatDesignAnalysis(const DesignAnalysis& a, const DesignModel& mod
       std::snprintf(buf, sizeof(buf), "  %-16s", rows[k]);
       o << buf;
       for (const AliasColumn& c : a.alias) {
-        const double v = k == 0 ? c.residual_rms_people
+        const double v = k == 0   ? c.residual_rms_people
                          : k == 1 ? c.residual_max_people
                                   : c.residual_chi;
         std::snprintf(buf, sizeof(buf), " %11.4f %-6s", v, "");

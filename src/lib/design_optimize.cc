@@ -6,11 +6,11 @@
 
 #include <Eigen/Dense>
 
-#include "internal/io_util.h"
 #include "abical/limits.h"
 #include "abical/model.h"
-#include "internal/stats.h"
 #include "internal/golden_section.h"
+#include "internal/io_util.h"
+#include "internal/stats.h"
 
 namespace abical {
 namespace {
@@ -47,9 +47,8 @@ class Criterion {
   // The value to maximise; -inf for a singular M.
   double operator()(const Eigen::MatrixXd& m) {
     if (kind_ == DesignCriterion::kE) {
-      const double lmin =
-          Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m, Eigen::EigenvaluesOnly)
-              .eigenvalues()[0];
+      const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m, Eigen::EigenvaluesOnly)
+                              .eigenvalues()[0];
       return lmin > 0.0 ? std::log(lmin) : kNegInf;
     }
     llt_.compute(m);
@@ -63,8 +62,8 @@ class Criterion {
       }
       return s;
     }
-    const Eigen::MatrixXd linv = llt_.matrixL().solve(
-        Eigen::MatrixXd::Identity(m.rows(), m.cols()));
+    const Eigen::MatrixXd linv =
+        llt_.matrixL().solve(Eigen::MatrixXd::Identity(m.rows(), m.cols()));
     const double trace = linv.squaredNorm();
     return std::isfinite(trace) && trace > 0.0 ? -std::log(trace) : kNegInf;
   }
@@ -262,7 +261,8 @@ Expected<DesignSearchResult> SearchEight(const DesignModel& model, const DesignS
   const InfoModel info{model, RelativeScale(model)};
   auto value = [&](double t1) {
     Eigen::MatrixXd m = Eigen::MatrixXd::Zero(p, p);
-    for (const Position& q : EightPositionScheme(t1).positions) m += info.At(q.tilt_deg, q.rotary_deg);
+    for (const Position& q : EightPositionScheme(t1).positions)
+      m += info.At(q.tilt_deg, q.rotary_deg);
     return crit(m);
   };
   const std::vector<double> grid = GridValues(o.tilt, o.grid_step_deg);
@@ -331,7 +331,8 @@ Status DesignSearchOptions::Validate() const {
                 ") is out of range (1.." + std::to_string(limits::kMaxDesignPositions) + ")");
   if (structure == DesignStructure::kEight && num_positions != 8)
     e.push_back("the eight structure has 8 positions, not " + std::to_string(num_positions));
-  for (const auto& [name, r] : {std::pair<const char*, AngleRange>{"tilt", tilt}, {"rotary", rotary}}) {
+  for (const auto& [name, r] :
+       {std::pair<const char*, AngleRange>{"tilt", tilt}, {"rotary", rotary}}) {
     if (!std::isfinite(r.from_deg) || !std::isfinite(r.to_deg) || r.to_deg < r.from_deg ||
         std::abs(r.from_deg) > limits::kMaxSweepAbsDeg ||
         std::abs(r.to_deg) > limits::kMaxSweepAbsDeg)
@@ -343,17 +344,18 @@ Status DesignSearchOptions::Validate() const {
   } else if (e.empty() && DesignCandidateCount(*this) > limits::kMaxDesignCandidates) {
     e.push_back("grid step " + FormatDouble(grid_step_deg) + " deg gives " +
                 FormatDouble(DesignCandidateCount(*this)) + " candidates; the limit is " +
-                std::to_string(limits::kMaxDesignCandidates) + " (a coarser step or narrower ranges)");
+                std::to_string(limits::kMaxDesignCandidates) +
+                " (a coarser step or narrower ranges)");
   }
   if (e.empty() && structure == DesignStructure::kFree &&
       static_cast<double>(starts) * num_positions * DesignCandidateCount(*this) >
           limits::kMaxDesignWork) {
-    e.push_back("the search is too large: " + std::to_string(starts) + " starts (--starts) x " +
-                std::to_string(num_positions) + " positions (--positions) x " +
-                FormatDouble(DesignCandidateCount(*this)) + " candidates (--grid-step) = " +
-                FormatDouble(static_cast<double>(starts) * num_positions *
-                             DesignCandidateCount(*this)) +
-                "; the limit is " + std::to_string(static_cast<long long>(limits::kMaxDesignWork)));
+    e.push_back(
+        "the search is too large: " + std::to_string(starts) + " starts (--starts) x " +
+        std::to_string(num_positions) + " positions (--positions) x " +
+        FormatDouble(DesignCandidateCount(*this)) + " candidates (--grid-step) = " +
+        FormatDouble(static_cast<double>(starts) * num_positions * DesignCandidateCount(*this)) +
+        "; the limit is " + std::to_string(static_cast<long long>(limits::kMaxDesignWork)));
   }
   if (starts < 1 || starts > limits::kMaxDesignStarts)
     e.push_back("starts (" + std::to_string(starts) + ") is out of range (1.." +
@@ -373,8 +375,8 @@ Expected<DesignSearchResult> OptimizeDesign(const DesignModel& model,
   const int n = o.num_positions;
   if (p > 3 * n) {
     return InvalidInput(std::to_string(n) + " positions give " + std::to_string(3 * n) +
-                        " readings, fewer than the " + std::to_string(p) +
-                        " free parameters (" + FreeList(model) + "): no design can make them " +
+                        " readings, fewer than the " + std::to_string(p) + " free parameters (" +
+                        FreeList(model) + "): no design can make them " +
                         "observable; use at least " + std::to_string((p + 2) / 3) +
                         " positions or free fewer parameters");
   }
@@ -417,8 +419,8 @@ Expected<DesignSearchResult> OptimizeDesign(const DesignModel& model,
   }
   if (best.starts_full_rank == 0) {
     return Unobservable("no design of " + std::to_string(n) +
-                        " positions found in the table's ranges makes all of " +
-                        FreeList(model) + " observable (" + std::to_string(o.starts) +
+                        " positions found in the table's ranges makes all of " + FreeList(model) +
+                        " observable (" + std::to_string(o.starts) +
                         " starts); add positions, widen the ranges or free fewer parameters");
   }
   for (Position& q : best.scheme.positions) {

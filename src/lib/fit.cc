@@ -11,14 +11,14 @@
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
 
+#include "abical/model.h"
+#include "estimation/diagnostics.h"
+#include "estimation/problem.h"
 #include "internal/io_util.h"
 #include "internal/jacobian.h"
 #include "internal/linear_fit.h"
-#include "abical/model.h"
 #include "internal/noise.h"
 #include "internal/stats.h"
-#include "estimation/diagnostics.h"
-#include "estimation/problem.h"
 
 namespace abical {
 namespace {
@@ -69,8 +69,8 @@ class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, 3> {
   }
 
   static ceres::CostFunction* Create(double tilt_rad, double rotary_rad,
-                                     const Eigen::Vector3d& mean,
-                                     const Eigen::Matrix3d& sqrt_info, AngleTrigMemo* memo) {
+                                     const Eigen::Vector3d& mean, const Eigen::Matrix3d& sqrt_info,
+                                     AngleTrigMemo* memo) {
     return new PositionCost(tilt_rad, rotary_rad, mean, sqrt_info, memo);
   }
 
@@ -134,15 +134,16 @@ std::string Refusal(ParamId id, const NullDirection& d) {
   std::string what = others.empty() ? "it has no effect on the readings"
                      : all_scales   ? "it only rescales " + list
                                     : "it is confounded with " + list;
-  return std::string(ParamName(id)) + " cannot be estimated from these positions: " + what +
-         "; " + Hint(id) + " or hold it (--hold-unobservable)";
+  return std::string(ParamName(id)) + " cannot be estimated from these positions: " + what + "; " +
+         Hint(id) + " or hold it (--hold-unobservable)";
 }
 
 }  // namespace
 
 ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
                                       const std::vector<Eigen::Matrix3d>& noise_cov,
-                                      const Calibration& at, const std::vector<ParamId>& requested) {
+                                      const Calibration& at,
+                                      const std::vector<ParamId>& requested) {
   ObservabilityCheck out;
   // At the nominal geometry: misalignments of tens of arcseconds would make
   // an exactly confounded pair (k2_z and bias_z on the eight scheme) look
@@ -236,7 +237,8 @@ namespace {
 // chi2 and the solver's costs are dimensionless.
 double NormalisingUnit(const Calibration& linear_start) {
   const double mean_abs_scale = (std::abs(linear_start.scale[0]) + std::abs(linear_start.scale[1]) +
-                                 std::abs(linear_start.scale[2])) / 3.0;
+                                 std::abs(linear_start.scale[2])) /
+                                3.0;
   if (!(mean_abs_scale > 0.0) || !std::isfinite(mean_abs_scale)) return 1.0;
   return std::ldexp(1.0, static_cast<int>(std::lround(std::log2(mean_abs_scale))));
 }
@@ -337,8 +339,8 @@ Status SetUpFull(const Dataset& data, const FullFitOptions& options,
   s->obs = CheckObservability(s->positions, s->cov, s->cal, requested);
   Calibration cal_in_output_units = s->cal;  // for the "held at" messages
   ScaleCalibration(unit, &cal_in_output_units);
-  if (Status st = HoldOrRefuse(s->obs, options.hold_unobservable, options.held,
-                               cal_in_output_units, data.source, out);
+  if (Status st = HoldOrRefuse(s->obs, options.hold_unobservable, options.held, cal_in_output_units,
+                               data.source, out);
       !st.ok()) {
     return st;
   }
@@ -349,7 +351,8 @@ Status SetUpFull(const Dataset& data, const FullFitOptions& options,
                         std::to_string(3 * n) + " measurements");
   }
   if (s->from_residuals && s->dof == 0) {
-    return InvalidInput(data.source + ": single-row positions with no degrees of freedom left: "
+    return InvalidInput(data.source +
+                        ": single-row positions with no degrees of freedom left: "
                         "the uncertainty cannot be estimated");
   }
   return Status::Ok();
@@ -468,8 +471,8 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
   if (!e.ok()) return e.status();
   if (e->beyond_max) {  // back to the fit with the given noise model
     s->cal = before;
-    fit->misfit_component = "beyond_" + std::to_string(static_cast<int>(kMaxMisfitAngleArcsec)) +
-                            "_arcsec";
+    fit->misfit_component =
+        "beyond_" + std::to_string(static_cast<int>(kMaxMisfitAngleArcsec)) + "_arcsec";
     auto noise = ComputeObservationNoise(data, s->cal, no);
     if (!noise.ok()) return noise.status();
     s->cov = noise->cov;
@@ -495,19 +498,18 @@ std::string MisfitWarning(const FitInfo& f) {
     std::snprintf(b, sizeof(b),
                   "chi2 = %.1f for %d dof (p = %.3g): the misfit is not an angle-setting error "
                   "(it would need more than %.0f arcsec per position): sigma NOT corrected; "
-                  "look at the outlier positions", f.chi2_given, f.dof, p, kMaxMisfitAngleArcsec);
+                  "look at the outlier positions",
+                  f.chi2_given, f.dof, p, kMaxMisfitAngleArcsec);
   } else if (f.misfit_applied) {
     std::snprintf(b, sizeof(b),
                   "chi2 = %.1f for %d dof (p = %.3g) with the given noise model%s: estimated "
                   "an angle-setting error of %.3g +- %.2g arcsec per position (REML) and "
                   "included it in the noise model and every sigma (noise.%s); chi2 = %.1f after",
-                  f.chi2_given, f.dof, p,
-                  p < 1e-3 ? ": the residuals exceed the noise model" : "",
+                  f.chi2_given, f.dof, p, p < 1e-3 ? ": the residuals exceed the noise model" : "",
                   f.misfit_value, f.misfit_value_sigma,
                   f.misfit == "auto" ? "angle_sigma_arcsec: auto" : "misfit: estimate", f.chi2);
   } else if (f.misfit_scale != 1.0) {
-    std::snprintf(b, sizeof(b),
-                  "sigma multiplied by sqrt(chi2 / dof) = %.3g (noise.misfit: scale)",
+    std::snprintf(b, sizeof(b), "sigma multiplied by sqrt(chi2 / dof) = %.3g (noise.misfit: scale)",
                   std::sqrt(f.misfit_scale));
   } else {
     return "";
@@ -537,8 +539,8 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
       data.source, "nonlinear fit", layout, n,
       [&](int k) {
         const PositionData& d = data.positions[k];
-        return PositionCost::Create(d.tilt_deg * kDegToRad, d.rotary_deg * kDegToRad, d.mean,
-                                    w[k], &memo);
+        return PositionCost::Create(d.tilt_deg * kDegToRad, d.rotary_deg * kDegToRad, d.mean, w[k],
+                                    &memo);
       },
       {options.robust.loss, options.robust.loss_scale, options.max_iterations});
   if (Status st = SolveFull(data, options, &s, &problem, &w); !st.ok()) return st;
@@ -570,8 +572,8 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   if (options.robust.loss != "none") {
     // The M-estimator's sandwich (estimation/problem.h) instead of Ceres'
     // loss-corrected Hessian alone.
-    auto sandwich = estimation::SandwichCovariance(jw, 3, whitened_sq, problem.options(),
-                                                   data.source);
+    auto sandwich =
+        estimation::SandwichCovariance(jw, 3, whitened_sq, problem.options(), data.source);
     if (!sandwich.ok()) return sandwich.status();
     out.cov_estimated = *sandwich;
   }

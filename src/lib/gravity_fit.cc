@@ -13,13 +13,13 @@
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
 
+#include "abical/units.h"
+#include "estimation/diagnostics.h"
+#include "estimation/problem.h"
 #include "internal/io_util.h"
 #include "internal/noise.h"
 #include "internal/observability.h"
 #include "internal/stats.h"
-#include "estimation/diagnostics.h"
-#include "abical/units.h"
-#include "estimation/problem.h"
 
 namespace abical {
 namespace {
@@ -44,8 +44,7 @@ struct GravityNormCost {
     return true;
   }
 
-  static ceres::CostFunction* Create(const Eigen::Vector3d& mean, double gravity_g,
-                                     double sigma) {
+  static ceres::CostFunction* Create(const Eigen::Vector3d& mean, double gravity_g, double sigma) {
     return new ceres::AutoDiffCostFunction<GravityNormCost, 1, 3, 3, 6>(
         new GravityNormCost(mean, gravity_g, sigma));
   }
@@ -124,25 +123,25 @@ Status CheckNormRank(const Dataset& data, const std::vector<double>& sigma, doub
     weak += (weak.empty() ? "" : "; ") + DescribeDirection(nd);
   const Eigen::VectorXd& sv = ra.singular_values;
   const double cond = sv.minCoeff() > 0.0 ? sv.maxCoeff() / sv.minCoeff() : INFINITY;
-  return Unobservable(data.source + ": " + DescribeSpread(data, cal) +
-                      ": they cannot separate " + weak + " (normalised condition number " +
-                      Fixed(cond, 0) + ", limit " + Fixed(1.0 / kGravityRankTolerance, 0) +
+  return Unobservable(data.source + ": " + DescribeSpread(data, cal) + ": they cannot separate " +
+                      weak + " (normalised condition number " + Fixed(cond, 0) + ", limit " +
+                      Fixed(1.0 / kGravityRankTolerance, 0) +
                       "); tumble the unit so that each axis points up and down");
 }
 
 // What the gauge of the gravity-norm fit means, for people.
 std::string GaugeWarning(const GravityFitOptions& options) {
   return "gravity_norm: the body frame is the instrument's own (x along the x input axis, y in "
-      "the plane of the x and y input axes), so mis_xy, mis_xz and mis_yz are 0 by "
-      "definition, not measured; the orientation of the triad against a mounting frame is "
-      "not determined, and the scales are per " +
-      std::string(options.gravity.unit == "m/s2" ? "9.80665 m/s^2"
-                                                 : "g of the given local gravity") +
-      " (local gravity " + FormatDouble(options.gravity.local) + " " + options.gravity.unit +
-      ", an input: it cannot be estimated); |f| cannot see the sign of an axis either, so every "
-      "scale is positive by this convention: an axis mounted reversed reads with a positive "
-      "scale (and, with one or three reversed, the instrument frame is mirrored); the magnitude "
-      "of the corrected readings is right either way";
+         "the plane of the x and y input axes), so mis_xy, mis_xz and mis_yz are 0 by "
+         "definition, not measured; the orientation of the triad against a mounting frame is "
+         "not determined, and the scales are per " +
+         std::string(options.gravity.unit == "m/s2" ? "9.80665 m/s^2"
+                                                    : "g of the given local gravity") +
+         " (local gravity " + FormatDouble(options.gravity.local) + " " + options.gravity.unit +
+         ", an input: it cannot be estimated); |f| cannot see the sign of an axis either, so every "
+         "scale is positive by this convention: an axis mounted reversed reads with a positive "
+         "scale (and, with one or three reversed, the instrument frame is mirrored); the magnitude "
+         "of the corrected readings is right either way";
 }
 
 // The readings' units as units.h resolves them: with gravity.unit m/s2 and
@@ -158,8 +157,8 @@ void SetReadingUnits(const GravityFitOptions& options, CalibrationResult* out) {
 
 const std::vector<ParamId>& GravityNormEstimated() {
   static const std::vector<ParamId> ids = {pid::kBiasX,  pid::kBiasY,  pid::kBiasZ,
-                                       pid::kScaleX, pid::kScaleY, pid::kScaleZ,
-                                       pid::kMisYX,  pid::kMisZX,  pid::kMisZY};
+                                           pid::kScaleX, pid::kScaleY, pid::kScaleZ,
+                                           pid::kMisYX,  pid::kMisZX,  pid::kMisZY};
   return ids;
 }
 
@@ -197,15 +196,16 @@ Expected<Calibration> EllipsoidFit(const std::vector<Eigen::Vector3d>& readings,
   Eigen::MatrixXd d(n, 10);
   for (int k = 0; k < n; ++k) {
     const Eigen::Vector3d w = (readings[k] - c0) / s0;
-    d.row(k) << w.x() * w.x(), w.y() * w.y(), w.z() * w.z(), 2 * w.x() * w.y(),
-        2 * w.x() * w.z(), 2 * w.y() * w.z(), 2 * w.x(), 2 * w.y(), 2 * w.z(), 1.0;
+    d.row(k) << w.x() * w.x(), w.y() * w.y(), w.z() * w.z(), 2 * w.x() * w.y(), 2 * w.x() * w.z(),
+        2 * w.y() * w.z(), 2 * w.x(), 2 * w.y(), 2 * w.z(), 1.0;
   }
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(d, Eigen::ComputeFullV);
   const Eigen::VectorXd sv = svd.singularValues();
   if (sv[8] <= kQuadricDegenerateTolerance * sv[0]) {
-    return Unobservable(source + ": the still readings lie on more than one quadric (one "
-                                 "plane or conic: turns about a single axis?); the ellipsoid "
-                                 "is not determined");
+    return Unobservable(source +
+                        ": the still readings lie on more than one quadric (one "
+                        "plane or conic: turns about a single axis?); the ellipsoid "
+                        "is not determined");
   }
   const Eigen::VectorXd a = svd.matrixV().col(9);
   Eigen::Matrix3d A;
@@ -213,8 +213,9 @@ Expected<Calibration> EllipsoidFit(const std::vector<Eigen::Vector3d>& readings,
   const Eigen::Vector3d p(a[6], a[7], a[8]);
   Eigen::FullPivLU<Eigen::Matrix3d> lu(A);
   if (!lu.isInvertible()) {
-    return Unobservable(source + ": the quadric through the still readings has no centre: "
-                                 "not an ellipsoid");
+    return Unobservable(source +
+                        ": the quadric through the still readings has no centre: "
+                        "not an ellipsoid");
   }
   const Eigen::Vector3d bw = -lu.solve(p);
   const double rho = bw.dot(A * bw) - a[9];
@@ -222,8 +223,9 @@ Expected<Calibration> EllipsoidFit(const std::vector<Eigen::Vector3d>& readings,
   // (w - bw)^T m (w - bw) = 1: an ellipsoid when m is positive definite.
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
   if (eig.eigenvalues().minCoeff() <= 0.0) {
-    return Unobservable(source + ": the quadric through the still readings is not an "
-                                 "ellipsoid (orientations too few or too close together)");
+    return Unobservable(source +
+                        ": the quadric through the still readings is not an "
+                        "ellipsoid (orientations too few or too close together)");
   }
   // In v: (v - b)^T (m / s0^2) (v - b) = 1 = |f|^2 / g^2 with |f|^2 =
   // (v - b)^T K^-T K^-1 (v - b), so K K^T = s0^2 g^2 m^-1: K is its Cholesky
@@ -303,7 +305,8 @@ std::string NormMisfitWarning(const FitInfo& f, int dof) {
   if (f.misfit_component.rfind("beyond_", 0) == 0) {
     std::snprintf(b, sizeof(b),
                   "chi2 = %.1f for %d dof (p = %.3g): the misfit is not an error of |f| of "
-                  "under 0.05 g per interval: sigma NOT corrected", f.chi2_given, dof, p);
+                  "under 0.05 g per interval: sigma NOT corrected",
+                  f.chi2_given, dof, p);
   } else if (f.misfit_applied) {
     std::snprintf(b, sizeof(b),
                   "chi2 = %.1f for %d dof (p = %.3g) with the given noise model: estimated an "
@@ -311,8 +314,10 @@ std::string NormMisfitWarning(const FitInfo& f, int dof) {
                   "the noise model and every sigma (noise.misfit: estimate); chi2 = %.1f after",
                   f.chi2_given, dof, p, f.misfit_value, f.misfit_value_sigma, f.chi2);
   } else if (f.misfit_scale != 1.0) {
-    std::snprintf(b, sizeof(b), "sigma multiplied by sqrt(chi2 / dof) = %.3g (noise.misfit: "
-                  "scale)", std::sqrt(f.misfit_scale));
+    std::snprintf(b, sizeof(b),
+                  "sigma multiplied by sqrt(chi2 / dof) = %.3g (noise.misfit: "
+                  "scale)",
+                  std::sqrt(f.misfit_scale));
   } else {
     return "";
   }
@@ -368,9 +373,9 @@ Eigen::Vector3d NormResiduals(const Dataset& data, const Calibration& cal, doubl
       const double s = std::sqrt(noise.cov[k](i, i));
       pr.normalized[i] = s > 0.0 && !from_residuals ? pr.residual[i] / s : 0.0;
     }
-    pr.norm = estimation::Studentise(r.segment(k, 1), one, one, jw.row(k), info.weight[k],
-                                     info.irls)
-                  .norm;
+    pr.norm =
+        estimation::Studentise(r.segment(k, 1), one, one, jw.row(k), info.weight[k], info.irls)
+            .norm;
     pr.outlier = pr.norm > outlier_threshold;
     ss += pr.residual.cwiseProduct(pr.residual);
     out->push_back(pr);
@@ -378,15 +383,15 @@ Eigen::Vector3d NormResiduals(const Dataset& data, const Calibration& cal, doubl
   return ss;
 }
 
-Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
-                                           const GravityFitOptions& options) {
+Expected<CalibrationResult> FitGravityNorm(const Dataset& data, const GravityFitOptions& options) {
   const int n = static_cast<int>(data.positions.size());
   const std::string& src = data.source;
   if (n < kGravityMinIntervals) {
-    return Unobservable(src + ": " + std::to_string(n) + " still interval" +
-                        (n == 1 ? "" : "s") + ", but the gravity-norm fit estimates 9 "
+    return Unobservable(src + ": " + std::to_string(n) + " still interval" + (n == 1 ? "" : "s") +
+                        ", but the gravity-norm fit estimates 9 "
                         "parameters (3 bias, 3 scale, 3 misalignment) from one magnitude "
-                        "each and needs at least " + std::to_string(kGravityMinIntervals) +
+                        "each and needs at least " +
+                        std::to_string(kGravityMinIntervals) +
                         " (12 or more, covering every axis up and down, to check the fit)");
   }
   const double g = GravityNormG(options.gravity);
@@ -404,8 +409,9 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   const std::vector<ParamId>& free = GravityNormEstimated();
   const int dof = n - static_cast<int>(free.size());
   if (from_residuals && dof == 0) {
-    return InvalidInput(src + ": single-sample intervals with no degrees of freedom left: the "
-                              "uncertainty cannot be estimated");
+    return InvalidInput(src +
+                        ": single-sample intervals with no degrees of freedom left: the "
+                        "uncertainty cannot be estimated");
   }
 
   std::vector<double> sigma = NormSigmas(data, noise->cov, cal);
@@ -445,8 +451,7 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   out.cov_estimated = *estimated;
   out.cov_predicted = info->predicted;
   if (options.robust.loss != "none") {  // the M-estimator's sandwich (estimation/problem.h)
-    auto sandwich =
-        estimation::SandwichCovariance(jw, 1, r.cwiseAbs2(), problem.options(), src);
+    auto sandwich = estimation::SandwichCovariance(jw, 1, r.cwiseAbs2(), problem.options(), src);
     if (!sandwich.ok()) return sandwich.status();
     out.cov_estimated = *sandwich;
   }
@@ -471,7 +476,8 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data,
   for (const std::string& w : noise->warnings) out.warnings.push_back(w);
   out.fit.correlation_ratio = noise->correlation_ratio;
   if (std::string w = NormMisfitWarning(out.fit, dof); !w.empty()) out.warnings.push_back(w);
-  FinishFitDiagnostics("still interval", "the model or the noise model does not fit the data", &out);
+  FinishFitDiagnostics("still interval", "the model or the noise model does not fit the data",
+                       &out);
   return out;
 }
 
@@ -518,8 +524,8 @@ Status ReadImuTkText(const std::string& path, const CsvRowFn& on_row) {
       const size_t begin = pos;
       while (pos < line.size() && !is_space(line[pos])) ++pos;
       const std::string token = line.substr(begin, pos - begin);
-      const std::string where = path + ":" + std::to_string(line_no) + ":" +
-                                std::to_string(begin + 1) + ": ";
+      const std::string where =
+          path + ":" + std::to_string(line_no) + ":" + std::to_string(begin + 1) + ": ";
       if (field >= 4) {
         return InvalidInput(where + "more than 4 fields; an imu_tk log has `t x y z` per line");
       }

@@ -6,9 +6,9 @@
 #include <utility>
 
 #include "abical/csv.h"
+#include "abical/model.h"
 #include "internal/gravity_fit.h"
 #include "internal/io_util.h"
-#include "abical/model.h"
 
 namespace abical {
 namespace {
@@ -62,19 +62,22 @@ Expected<Observations> LoadSegmentedLog(const std::string& path) {
   std::map<std::string, size_t, std::less<>> index;
   size_t current = SIZE_MAX;
   CsvHeaderInfo header;
-  Status s = ReadCsvFile(path, spec, [&](const CsvRow& r) {
-    auto it = index.find(r.text);
-    if (it == index.end()) {
-      it = index.emplace(std::string(r.text), segs.size()).first;
-      segs.emplace_back();
-      segs.back().label = std::string(r.text);
-    }
-    if (current != SIZE_MAX && current != it->second) segs[current].EndBlock();
-    current = it->second;
-    segs[current].Add(r.line, r.values[3], Eigen::Vector3d(r.values[0], r.values[1], r.values[2]),
-                      r.values[4]);
-    return Status::Ok();
-  }, &header);
+  Status s = ReadCsvFile(
+      path, spec,
+      [&](const CsvRow& r) {
+        auto it = index.find(r.text);
+        if (it == index.end()) {
+          it = index.emplace(std::string(r.text), segs.size()).first;
+          segs.emplace_back();
+          segs.back().label = std::string(r.text);
+        }
+        if (current != SIZE_MAX && current != it->second) segs[current].EndBlock();
+        current = it->second;
+        segs[current].Add(r.line, r.values[3],
+                          Eigen::Vector3d(r.values[0], r.values[1], r.values[2]), r.values[4]);
+        return Status::Ok();
+      },
+      &header);
   if (!s.ok()) return s;
   Observations obs;
   obs.kind = InputKind::kTumbleLog;
@@ -116,8 +119,10 @@ Expected<Observations> LoadSegmentedLog(const std::string& path) {
     obs.data.positions.push_back(p);
     obs.data.total_samples += p.count;
   }
-  obs.data.notes.push_back(path + ": pre-segmented log (a position column, orientations "
-                           "unknown): " + std::to_string(segs.size()) + " positions, " +
+  obs.data.notes.push_back(path +
+                           ": pre-segmented log (a position column, orientations "
+                           "unknown): " +
+                           std::to_string(segs.size()) + " positions, " +
                            std::to_string(obs.data.total_samples) + " samples");
   return obs;
 }

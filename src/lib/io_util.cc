@@ -138,8 +138,9 @@ Status CheckOutputTarget(const std::string& path, const std::string& flag) {
   struct stat st;
   if (::lstat(path.c_str(), &st) == 0) {
     if (S_ISLNK(st.st_mode)) {
-      return InvalidInput(who + ": is a symbolic link; abical does not write through links or "
-                                "replace them (name the file itself)");
+      return InvalidInput(who +
+                          ": is a symbolic link; abical does not write through links or "
+                          "replace them (name the file itself)");
     }
     if (!S_ISREG(st.st_mode)) {
       return InvalidInput(who + ": is " + KindOf(st.st_mode) +
@@ -236,8 +237,7 @@ bool SamePath(const std::string& a, const std::string& b) {
   return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
 }
 
-Status CheckOutputs(const std::vector<std::string>& outputs,
-                    const std::vector<std::string>& flags,
+Status CheckOutputs(const std::vector<std::string>& outputs, const std::vector<std::string>& flags,
                     const std::vector<std::string>& inputs) {
   for (size_t i = 0; i < outputs.size(); ++i) {
     const std::string& out = outputs[i];
@@ -292,7 +292,8 @@ Status WriteFileAtomicChecked(
   std::vector<char> name(tmpl.begin(), tmpl.end());
   name.push_back('\0');
   const int fd = ::mkostemp(name.data(), O_CLOEXEC);
-  if (fd < 0) return IoError(path + ": cannot create a temporary file beside it: " + std::strerror(errno));
+  if (fd < 0)
+    return IoError(path + ": cannot create a temporary file beside it: " + std::strerror(errno));
   const std::string tmp(name.data());
   const int slot = RegisterTemp(tmp);
   auto fail = [&](const std::string& what, int err) {

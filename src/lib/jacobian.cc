@@ -117,11 +117,10 @@ void EvaluateModelJacobian(const double* bias, const double* scale, const double
   }
 }
 
-ModelJacobian EvaluateModelJacobian(const Calibration& c, double tilt_deg,
-                                    double rotary_deg) {
+ModelJacobian EvaluateModelJacobian(const Calibration& c, double tilt_deg, double rotary_deg) {
   ModelJacobian out;
-  EvaluateModelJacobian(c.bias.data(), c.scale.data(), c.mis.data(), c.k2.data(),
-                        c.table.data(), tilt_deg * kDegToRad, rotary_deg * kDegToRad, &out);
+  EvaluateModelJacobian(c.bias.data(), c.scale.data(), c.mis.data(), c.k2.data(), c.table.data(),
+                        tilt_deg * kDegToRad, rotary_deg * kDegToRad, &out);
   return out;
 }
 

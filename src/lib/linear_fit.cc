@@ -8,13 +8,13 @@
 
 #include <Eigen/Dense>
 
+#include "estimation/diagnostics.h"
+#include "estimation/problem.h"
 #include "internal/io_util.h"
 #include "internal/jacobian.h"
 #include "internal/noise.h"
 #include "internal/observability.h"
 #include "internal/stats.h"
-#include "estimation/diagnostics.h"
-#include "estimation/problem.h"
 
 namespace abical {
 namespace {
@@ -73,8 +73,8 @@ bool ClearlyWellConditioned(const std::array<Eigen::Matrix4d, 3>& info,
                             const std::array<Eigen::Matrix4d, 3>& dxdp_axis,
                             const std::vector<Eigen::Matrix3d>& cov) {
   for (const Eigen::Matrix3d& c : cov) {
-    if (c(0, 1) != 0.0 || c(0, 2) != 0.0 || c(1, 2) != 0.0 || c(1, 0) != 0.0 ||
-        c(2, 0) != 0.0 || c(2, 1) != 0.0) {
+    if (c(0, 1) != 0.0 || c(0, 2) != 0.0 || c(1, 2) != 0.0 || c(1, 0) != 0.0 || c(2, 0) != 0.0 ||
+        c(2, 1) != 0.0) {
       return false;
     }
   }
@@ -137,8 +137,8 @@ std::string ConditioningWarning(const RankAnalysis& whitened, const CalibrationR
     main.components.push_back({id, w});
     char b[96];
     const ParamId p = ParamFromIndex(id);
-    std::snprintf(b, sizeof(b), "%s%s %.3g%s", sigmas.empty() ? "" : ", ", ParamName(p),
-                  r.Sigma(p), IsAngle(p) ? " rad" : "");
+    std::snprintf(b, sizeof(b), "%s%s %.3g%s", sigmas.empty() ? "" : ", ", ParamName(p), r.Sigma(p),
+                  IsAngle(p) ? " rad" : "");
     sigmas += b;
   }
   char c[160];
@@ -198,10 +198,10 @@ Status ZeroRow(const Dataset& data) {
 // (unscaled: Hw' Hw) and covariance, and its residuals.
 struct AxisFits {
   Eigen::Matrix<double, 4, 3> x;
-  std::array<Eigen::Matrix4d, 3> info;      // Hw' Hw per axis
-  std::array<Eigen::Matrix4d, 3> cov;       // of x per axis (residual-scaled when asked)
+  std::array<Eigen::Matrix4d, 3> info;               // Hw' Hw per axis
+  std::array<Eigen::Matrix4d, 3> cov;                // of x per axis (residual-scaled when asked)
   Eigen::Vector3d scale2 = Eigen::Vector3d::Ones();  // residual variance factor per axis
-  Eigen::MatrixXd w, resid;                 // n x 3: 1 / variance, observed - model
+  Eigen::MatrixXd w, resid;                          // n x 3: 1 / variance, observed - model
   Eigen::Vector3d rms, noise_sigma;
   double chi2 = 0.0;
 };

@@ -105,17 +105,13 @@ std::array<double, kNumParams> Calibration::ToArray() const {
   return a;
 }
 
-Eigen::Vector3d SpecificForceBody(const Calibration& c, double tilt_deg,
-                                  double rotary_deg) {
-  return SpecificForceBody<double>(tilt_deg * kDegToRad, rotary_deg * kDegToRad,
-                                   c.table.data());
+Eigen::Vector3d SpecificForceBody(const Calibration& c, double tilt_deg, double rotary_deg) {
+  return SpecificForceBody<double>(tilt_deg * kDegToRad, rotary_deg * kDegToRad, c.table.data());
 }
 
-Eigen::Vector3d PredictOutput(const Calibration& c, double tilt_deg,
-                              double rotary_deg) {
-  return PredictOutput<double>(c.bias.data(), c.scale.data(), c.mis.data(),
-                               c.k2.data(), c.table.data(),
-                               tilt_deg * kDegToRad, rotary_deg * kDegToRad);
+Eigen::Vector3d PredictOutput(const Calibration& c, double tilt_deg, double rotary_deg) {
+  return PredictOutput<double>(c.bias.data(), c.scale.data(), c.mis.data(), c.k2.data(),
+                               c.table.data(), tilt_deg * kDegToRad, rotary_deg * kDegToRad);
 }
 
 Eigen::Matrix3d KFromCalibration(const Calibration& c) {
@@ -144,8 +140,7 @@ double BranchSign(const Eigen::Vector3d& row, int i) {
 
 }  // namespace
 
-bool CalibrationFromK(const Eigen::Matrix3d& K, const Eigen::Vector3d& V0,
-                      Calibration* c) {
+bool CalibrationFromK(const Eigen::Matrix3d& K, const Eigen::Vector3d& V0, Calibration* c) {
   for (int i = 0; i < 3; ++i) {
     const double s = K.row(i).norm();
     if (!(s > 0.0) || !std::isfinite(s)) return false;
@@ -156,12 +151,12 @@ bool CalibrationFromK(const Eigen::Matrix3d& K, const Eigen::Vector3d& V0,
   const Eigen::Vector3d uy = K.row(1).transpose() / c->scale[1];
   const Eigen::Vector3d uz = K.row(2).transpose() / c->scale[2];
   // mis_ij: axis i leans toward body axis j; asin for the second-named angle.
-  c->mis[0] = std::atan2(ux[1], ux[0]);                     // xy
-  c->mis[1] = std::asin(std::clamp(ux[2], -1.0, 1.0));      // xz
-  c->mis[2] = std::atan2(uy[0], uy[1]);                     // yx
-  c->mis[3] = std::asin(std::clamp(uy[2], -1.0, 1.0));      // yz
-  c->mis[4] = std::atan2(uz[0], uz[2]);                     // zx
-  c->mis[5] = std::asin(std::clamp(uz[1], -1.0, 1.0));      // zy
+  c->mis[0] = std::atan2(ux[1], ux[0]);                 // xy
+  c->mis[1] = std::asin(std::clamp(ux[2], -1.0, 1.0));  // xz
+  c->mis[2] = std::atan2(uy[0], uy[1]);                 // yx
+  c->mis[3] = std::asin(std::clamp(uy[2], -1.0, 1.0));  // yz
+  c->mis[4] = std::atan2(uz[0], uz[2]);                 // zx
+  c->mis[5] = std::asin(std::clamp(uz[1], -1.0, 1.0));  // zy
   return true;
 }
 

@@ -12,11 +12,11 @@
 
 #include "abical/calibrate.h"
 #include "abical/ingest.h"
+#include "abical/limits.h"
+#include "abical/simulate.h"
 #include "internal/io_util.h"
 #include "internal/jacobian.h"
-#include "abical/limits.h"
 #include "internal/noise.h"
-#include "abical/simulate.h"
 #include "internal/stats.h"
 
 namespace abical {
@@ -28,8 +28,8 @@ struct Trial {
   bool ok = false;
   std::string error;
   std::vector<ParamId> estimated;
-  Eigen::VectorXd error_vec;   // estimate - truth over `estimated`
-  Eigen::VectorXd sigma;       // reported
+  Eigen::VectorXd error_vec;  // estimate - truth over `estimated`
+  Eigen::VectorXd sigma;      // reported
   double nees = 0.0;
 };
 
@@ -77,8 +77,8 @@ Trial RunTrial(const Config& config, const NoiseOptions& sim_noise, const Scheme
 }
 
 // sqrt(diag M^-1), M = sum_k J_k^T Sigma_k^-1 J_k at the truth, for the plan.
-Eigen::VectorXd PredictedSigma(const Config& config, const Scheme& scheme,
-                               const Calibration& truth, const std::vector<ParamId>& ids) {
+Eigen::VectorXd PredictedSigma(const Config& config, const Scheme& scheme, const Calibration& truth,
+                               const std::vector<ParamId>& ids) {
   const std::vector<Eigen::Matrix3d> cov =
       PlannedObservationNoise(scheme.positions, truth, config.noise.sigma,
                               config.plan.samples_per_position, config.noise.angle_sigma_arcsec);
@@ -146,8 +146,8 @@ Expected<MonteCarloSummary> RunMonteCarlo(const Config& config, const Calibratio
       }
     }
   };
-  int threads = options.threads > 0 ? options.threads
-                                    : static_cast<int>(std::thread::hardware_concurrency());
+  int threads =
+      options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::clamp(threads, 1, n);
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
@@ -208,7 +208,8 @@ Expected<MonteCarloSummary> RunMonteCarlo(const Config& config, const Calibratio
     q.reported_sigma = sum_sigma[a] / m;
     q.predicted_sigma = predicted[a];
     q.mean_error_z = empirical[a] > 0.0 ? mean[a] / (empirical[a] / std::sqrt(m)) : 0.0;
-    q.ratio_empirical_reported = q.reported_sigma > 0.0 ? q.empirical_sigma / q.reported_sigma : 0.0;
+    q.ratio_empirical_reported =
+        q.reported_sigma > 0.0 ? q.empirical_sigma / q.reported_sigma : 0.0;
     q.ratio_reported_predicted =
         q.predicted_sigma > 0.0 ? q.reported_sigma / q.predicted_sigma : 0.0;
     q.sigma_ok = std::abs(q.ratio_empirical_reported - 1.0) <= s.sigma_ratio_tolerance;

@@ -17,8 +17,7 @@ Eigen::Matrix3d AngleCovariance(const Calibration& at, double tilt_deg, double r
                                 double angle_sigma_arcsec) {
   if (angle_sigma_arcsec <= 0.0) return Eigen::Matrix3d::Zero();
   const double sa = angle_sigma_arcsec * kArcsecToRad;
-  const Eigen::Matrix<double, 3, 2> g =
-      EvaluateModelJacobian(at, tilt_deg, rotary_deg).angles;
+  const Eigen::Matrix<double, 3, 2> g = EvaluateModelJacobian(at, tilt_deg, rotary_deg).angles;
   return sa * sa * g * g.transpose();
 }
 
@@ -44,8 +43,7 @@ Pooled PoolScatter(const Dataset& data) {
 // scatter s (already floored) inflated by (n-1)/(n-3) when n is large enough;
 // else the pooled variance, inflated by dof/(dof-2) (the same rule with the
 // pooled dof). A floor that decides is used as it is.
-double SmallSampleRule(const PositionData& p, int i, double s, const Pooled& pooled,
-                       double floor) {
+double SmallSampleRule(const PositionData& p, int i, double s, const Pooled& pooled, double floor) {
   const double n = static_cast<double>(p.count);
   if (p.count >= kMinSamplesForOwnScatter || pooled.dof <= 2.0) {
     const double unbias = p.count > 3 ? (n - 1.0) / (n - 3.0) : 1.0;
@@ -91,8 +89,10 @@ void CorrelationRatios(const Dataset& data, const NoiseOptions& noise, Observati
       names += (j ? ", '" : "'") + p.label + "' (" + Ratio(ratios[j].first) + ")";
     }
     out->warnings.push_back(
-        data.source + ": axis " + "xyz"[i] + ": the variance of a position mean from batch "
-        "means is " + Ratio(c) + " x s^2/n on average over " + std::to_string(ratios.size()) +
+        data.source + ": axis " + "xyz"[i] +
+        ": the variance of a position mean from batch "
+        "means is " +
+        Ratio(c) + " x s^2/n on average over " + std::to_string(ratios.size()) +
         " positions (most: " + names + "): " +
         (larger ? "the samples are correlated; the fit uses " + Ratio(c) + " x s^2/n"
                 : "below s^2/n (drift or quantisation?); the fit keeps s^2/n") +
@@ -123,15 +123,14 @@ Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Ca
       for (int i = 0; i < 3; ++i) {
         const double s = std::max(p.stddev[i], noise.sigma_floor);
         if (p.count < 2 && noise.sigma_floor <= 0.0) {
-          return InvalidInput(data.source + ":" + std::to_string(p.first_line) +
-                              ": position '" + p.label +
+          return InvalidInput(data.source + ":" + std::to_string(p.first_line) + ": position '" +
+                              p.label +
                               "' has a single sample while others have many: its scatter is "
                               "unknown; set noise.sigma_floor or give every position its samples");
         }
         if (!(s > 0.0)) {
-          return InvalidInput(data.source + ":" + std::to_string(p.first_line) +
-                              ": position '" + p.label + "' has zero scatter on axis " +
-                              "xyz"[i] +
+          return InvalidInput(data.source + ":" + std::to_string(p.first_line) + ": position '" +
+                              p.label + "' has zero scatter on axis " + "xyz"[i] +
                               " (quantised output?): set noise.sigma_floor to the output's "
                               "resolution / sqrt(12)");
         }

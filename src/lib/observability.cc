@@ -13,8 +13,7 @@
 
 namespace abical {
 
-RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian,
-                         const std::vector<int>& param_ids,
+RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian, const std::vector<int>& param_ids,
                          double relative_tolerance) {
   RankAnalysis out;
   const int p = static_cast<int>(jacobian.cols());
@@ -31,9 +30,7 @@ RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian,
       if (std::abs(v[c]) > 1e-6) d.components.push_back({param_ids[c], v[c]});
     }
     std::sort(d.components.begin(), d.components.end(),
-              [](const auto& a, const auto& b) {
-                return std::abs(a.second) > std::abs(b.second);
-              });
+              [](const auto& a, const auto& b) { return std::abs(a.second) > std::abs(b.second); });
     return d;
   };
   // Fast path for a clearly well-conditioned j: the eigenvalues of the p x p
@@ -75,8 +72,8 @@ RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian,
     if (out.singular_values[i] > relative_tolerance * smax) ++rank;
   }
   out.rank = rank;
-  out.condition_number = rank == p ? smax / out.singular_values[p - 1]
-                                   : std::numeric_limits<double>::infinity();
+  out.condition_number =
+      rank == p ? smax / out.singular_values[p - 1] : std::numeric_limits<double>::infinity();
   for (int i = rank; i < p; ++i) out.null_directions.push_back(direction(svd.matrixV().col(i)));
   out.weakest = direction(svd.matrixV().col(p - 1));
   return out;

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <cstdio>
 
-#include "internal/covariance.h"
-#include "internal/io_util.h"
 #include "abical/summary.h"
 #include "abical/units.h"
+#include "internal/covariance.h"
+#include "internal/io_util.h"
 #include "internal/svg_plot.h"
 
 namespace abical {
@@ -66,7 +66,8 @@ svg::CategoryPlot ResidualPlot(const CalibrationResult& r, bool normalized, doub
     svg::Series s;
     s.name = kAxis[i];
     s.color = kColor[i];
-    for (const auto& pr : r.residuals) s.y.push_back(normalized ? pr.normalized[i] : pr.residual[i]);
+    for (const auto& pr : r.residuals)
+      s.y.push_back(normalized ? pr.normalized[i] : pr.residual[i]);
     p.series.push_back(std::move(s));
   }
   for (const auto& pr : r.residuals) p.categories.push_back(pr.label);
@@ -125,10 +126,11 @@ std::string HeaderHtml(const CalibrationResult& r, const ReportOptions& options,
   } else {
     int failed = 0;
     for (const auto& c : rep.checks) failed += !c.pass;
-    h += rep.QaPassed() ? "<span class=\"banner pass\">QA PASS: " +
-                              std::to_string(rep.checks.size()) + " limits met</span>"
-                        : "<span class=\"banner fail\">QA FAIL: " + std::to_string(failed) +
-                              " of " + std::to_string(rep.checks.size()) + " limits violated</span>";
+    h += rep.QaPassed()
+             ? "<span class=\"banner pass\">QA PASS: " + std::to_string(rep.checks.size()) +
+                   " limits met</span>"
+             : "<span class=\"banner fail\">QA FAIL: " + std::to_string(failed) + " of " +
+                   std::to_string(rep.checks.size()) + " limits violated</span>";
   }
   if (!r.warnings.empty()) {
     h += "<span class=\"banner warn\">" + std::to_string(r.warnings.size()) +
@@ -177,8 +179,8 @@ std::string ParametersHtml(const CalibrationResult& r, const Report& rep) {
   for (const auto& c : rep.checks) {
     if (r.IndexOf(c.id) < 0 && std::find(r.held.begin(), r.held.end(), c.id) == r.held.end()) {
       h += "<div class=\"" + std::string(c.pass ? "" : "fail") + "\">QA limit on " +
-           ParamName(c.id) + " (not estimated, value " + Esc(FormatDouble(c.value)) + "): " +
-           (c.pass ? "pass" : "FAIL") + "</div>\n";
+           ParamName(c.id) + " (not estimated, value " + Esc(FormatDouble(c.value)) +
+           "): " + (c.pass ? "pass" : "FAIL") + "</div>\n";
     }
   }
   return h;
@@ -228,8 +230,11 @@ std::string CorrelationHtml(const CalibrationResult& r) {
   h += "</table>\n<div class=\"small\">colour: <span style=\"background:" + HeatColor(-1) +
        ";color:white;padding:0 6px\">&minus;1</span><span style=\"background:" + HeatColor(-0.5) +
        ";padding:0 6px\">&minus;0.5</span><span style=\"padding:0 6px\">0</span>"
-       "<span style=\"background:" + HeatColor(0.5) + ";padding:0 6px\">+0.5</span><span "
-       "style=\"background:" + HeatColor(1) + ";color:white;padding:0 6px\">+1</span></div>\n";
+       "<span style=\"background:" +
+       HeatColor(0.5) +
+       ";padding:0 6px\">+0.5</span><span "
+       "style=\"background:" +
+       HeatColor(1) + ";color:white;padding:0 6px\">+1</span></div>\n";
   return h;
 }
 
@@ -282,8 +287,8 @@ std::string DiagnosticsHtml(const CalibrationResult& r) {
   row("degrees of freedom", std::to_string(r.fit.dof));
   row("&chi;&sup2;", Num("%.5g", r.fit.chi2) + " (p = " + Num("%.3g", r.fit.p_value) + ")");
   row("residual RMS x, y, z [" + Esc(r.output_unit) + "]", Num("%.3g", r.fit.rms[0]) + ", " +
-                                                             Num("%.3g", r.fit.rms[1]) + ", " +
-                                                             Num("%.3g", r.fit.rms[2]));
+                                                               Num("%.3g", r.fit.rms[1]) + ", " +
+                                                               Num("%.3g", r.fit.rms[2]));
   row("per-sample &sigma; x, y, z [" + Esc(r.output_unit) + "]",
       Num("%.3g", r.fit.noise_sigma[0]) + ", " + Num("%.3g", r.fit.noise_sigma[1]) + ", " +
           Num("%.3g", r.fit.noise_sigma[2]));
@@ -318,9 +323,9 @@ std::string SplitCheckHtml(const SplitCheck& c) {
   const std::string v = c.Verdict();
   std::string h = "<h2>Split check</h2>\n<div><span class=\"banner " +
                   std::string(v == "consistent" ? "pass" : "fail") + "\">split check: " +
-                  (v == "consistent" ? "the two halves agree" : v == "inconsistent"
-                       ? "INCONSISTENT: the halves disagree beyond their sigma"
-                       : "UNDETERMINED: a split could not be made") +
+                  (v == "consistent"     ? "the two halves agree"
+                   : v == "inconsistent" ? "INCONSISTENT: the halves disagree beyond their sigma"
+                                         : "UNDETERMINED: a split could not be made") +
                   "</span></div>\n<table><tr><th class=\"l\">split</th><th class=\"l\">halves</th>"
                   "<th>positions</th><th>joint &chi;&sup2;</th><th>parameters</th><th>p</th>"
                   "<th>max |z|</th><th class=\"l\">worst</th><th class=\"l\">verdict</th></tr>\n";
@@ -334,10 +339,10 @@ std::string SplitCheckHtml(const SplitCheck& c) {
       continue;
     }
     h += "<td>" + Num("%.4g", s.drift.chi2) + "</td><td>" + std::to_string(s.drift.chi2_dof) +
-         "</td><td>" + Num("%.3g", s.drift.chi2_p_value) + "</td><td>" +
-         Num("%.2f", s.max_abs_z) + "</td><td class=\"l\">" +
-         (s.worst_id ? ParamName(*s.worst_id) : "&ndash;") + "</td><td class=\"l " +
-         (s.consistent ? "pass\">consistent" : "fail\">INCONSISTENT") + "</td></tr>\n";
+         "</td><td>" + Num("%.3g", s.drift.chi2_p_value) + "</td><td>" + Num("%.2f", s.max_abs_z) +
+         "</td><td class=\"l\">" + (s.worst_id ? ParamName(*s.worst_id) : "&ndash;") +
+         "</td><td class=\"l " + (s.consistent ? "pass\">consistent" : "fail\">INCONSISTENT") +
+         "</td></tr>\n";
   }
   h += "</table>\n<div class=\"small\">Each half calibrated alone and compared as by "
        "<code>abical compare</code>; a split agrees when joint p &ge; " +
@@ -374,10 +379,11 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
   }
   if (!plot_problem.empty()) rep.notes.push_back("plots missing: " + plot_problem);
 
-  rep.html = HeaderHtml(r, options, rep) + ParametersHtml(r, rep) + LinearModelHtml(r) +
-             CorrelationHtml(r) + ResidualsHtml(r, svgs, plot_problem) + DiagnosticsHtml(r) +
-             (options.split_check != nullptr ? SplitCheckHtml(*options.split_check) : std::string()) +
-             WarningsHtml(r, options) + "<p class=\"small\">written by abical</p>\n</body></html>\n";
+  rep.html =
+      HeaderHtml(r, options, rep) + ParametersHtml(r, rep) + LinearModelHtml(r) +
+      CorrelationHtml(r) + ResidualsHtml(r, svgs, plot_problem) + DiagnosticsHtml(r) +
+      (options.split_check != nullptr ? SplitCheckHtml(*options.split_check) : std::string()) +
+      WarningsHtml(r, options) + "<p class=\"small\">written by abical</p>\n</body></html>\n";
   return rep;
 }
 

@@ -4,12 +4,12 @@
 #include <cmath>
 #include <sstream>
 
-#include <Eigen/Dense>
 #include <yaml-cpp/yaml.h>
+#include <Eigen/Dense>
 
+#include "estimation/diagnostics.h"
 #include "internal/covariance.h"
 #include "internal/io_util.h"
-#include "estimation/diagnostics.h"
 #include "internal/noise.h"
 #include "internal/thermal_yaml.h"
 #include "internal/yaml_util.h"
@@ -79,12 +79,15 @@ void FewDofWarnings(const std::string& item, CalibrationResult* r) {
                           names + ") take " + std::to_string(added) + " of the " +
                           std::to_string(base) + " residual degrees of freedom the " +
                           "model leaves without them: they can fit away a misfit, and every "
-                          "sigma rests on " + std::to_string(dof) + " dof; add " + item + "s");
+                          "sigma rests on " +
+                          std::to_string(dof) + " dof; add " + item + "s");
   } else if (dof > 0 && dof <= 3) {
     r->warnings.push_back("only " + std::to_string(dof) + " residual degree(s) of freedom (" +
                           std::to_string(r->fit.positions) + " " + item + "s, " +
-                          std::to_string(r->estimated.size()) + " parameters): chi2 and the "
-                          "outlier test can hardly see a misfit; add " + item + "s");
+                          std::to_string(r->estimated.size()) +
+                          " parameters): chi2 and the "
+                          "outlier test can hardly see a misfit; add " +
+                          item + "s");
   }
 }
 
@@ -100,9 +103,10 @@ void ResidualSigmaWarning(const std::string& item, CalibrationResult* r) {
              " sigma, and the RMS of (estimate - truth)/sigma is " +
              F(std::round(100.0 * std::sqrt(nu / (nu - 2.0))) / 100.0);
   } else {
-    t_part = "with so few the spread of (estimate - truth)/sigma is unbounded: these sigma "
-             "are no standard deviations; 95% needs +-" +
-             F(std::round(100.0 * StudentT95(nu)) / 100.0) + " sigma";
+    t_part =
+        "with so few the spread of (estimate - truth)/sigma is unbounded: these sigma "
+        "are no standard deviations; 95% needs +-" +
+        F(std::round(100.0 * StudentT95(nu)) / 100.0) + " sigma";
   }
   r->warnings.push_back(
       "one row per " + item + ": the noise is estimated from the residuals, so chi2 = " +
@@ -123,13 +127,15 @@ void SmallSampleWarning(const std::string& item, CalibrationResult* r) {
     }
   }
   if (few == 0) return;
-  r->warnings.push_back(
-      std::to_string(few) + " of " + std::to_string(r->residuals.size()) + " " + item +
-      "s have fewer than " + std::to_string(kMinSamplesForOwnScatter) + " samples (fewest " +
-      std::to_string(fewest) + "): too few for their own scatter, they are weighted by the "
-      "scatter pooled over every " + item + ", which assumes the same noise at each; the "
-      "sigma hold when it is, or with " + std::to_string(kMinSamplesForOwnScatter) +
-      " samples or more per " + item);
+  r->warnings.push_back(std::to_string(few) + " of " + std::to_string(r->residuals.size()) + " " +
+                        item + "s have fewer than " + std::to_string(kMinSamplesForOwnScatter) +
+                        " samples (fewest " + std::to_string(fewest) +
+                        "): too few for their own scatter, they are weighted by the "
+                        "scatter pooled over every " +
+                        item +
+                        ", which assumes the same noise at each; the "
+                        "sigma hold when it is, or with " +
+                        std::to_string(kMinSamplesForOwnScatter) + " samples or more per " + item);
 }
 
 }  // namespace
@@ -147,9 +153,8 @@ void FinishFitDiagnostics(const std::string& item, const std::string& chi2_hint,
   }
   const FitInfo& f = r->fit;
   if (f.sigma_source != "residuals" && f.dof > 0 && f.p_value < 1e-3) {
-    r->warnings.push_back("chi2 = " + F(f.chi2) + " for " + std::to_string(f.dof) +
-                          " dof (p = " + F(f.p_value) +
-                          "): the residuals exceed the noise model; " + chi2_hint);
+    r->warnings.push_back("chi2 = " + F(f.chi2) + " for " + std::to_string(f.dof) + " dof (p = " +
+                          F(f.p_value) + "): the residuals exceed the noise model; " + chi2_hint);
   }
   // The lower tail too: a noise model that overstates the noise passes
   // every outlier test and reports pessimistic sigma.
@@ -166,7 +171,8 @@ void FinishFitDiagnostics(const std::string& item, const std::string& chi2_hint,
     r->warnings.push_back("reported and predicted sigmas differ by up to " +
                           F(std::round(r->sigma_rel_diff * 1000) / 10) +
                           "%: the noise model or the data is wrong, or a robust loss has "
-                          "down-weighted some " + item + "s");
+                          "down-weighted some " +
+                          item + "s");
   }
   for (const auto& res : r->residuals) {
     if (res.outlier) {
@@ -213,12 +219,11 @@ std::string ResultToYaml(const CalibrationResult& r) {
   WriteMatrix(o, ku.K_sigma, "  ");
   o << "K_inv_sigma:   # 1 sigma of K_inv";
   WriteMatrix(o, ku.K_inv_sigma, "  ");
-  o << "bias: " << Row3(Eigen::Vector3d(r.calibration.bias[0], r.calibration.bias[1],
-                                        r.calibration.bias[2]))
+  o << "bias: "
+    << Row3(Eigen::Vector3d(r.calibration.bias[0], r.calibration.bias[1], r.calibration.bias[2]))
     << "\n";
   o << "covariance:\n  names: [";
-  for (size_t i = 0; i < r.estimated.size(); ++i)
-    o << (i ? ", " : "") << ParamName(r.estimated[i]);
+  for (size_t i = 0; i < r.estimated.size(); ++i) o << (i ? ", " : "") << ParamName(r.estimated[i]);
   o << "]\n  estimated:";
   WriteMatrix(o, r.cov_estimated, "    ");
   o << "  predicted:";
@@ -236,7 +241,8 @@ std::string ResultToYaml(const CalibrationResult& r) {
   o << "  chi2: " << F(r.fit.chi2) << "\n";
   o << "  p_value: " << F(r.fit.p_value) << "\n";
   o << "  sigma_source: " << r.fit.sigma_source << "\n";
-  o << "  misfit: {mode: " << r.fit.misfit << ", applied: " << (r.fit.misfit_applied ? "true" : "false")
+  o << "  misfit: {mode: " << r.fit.misfit
+    << ", applied: " << (r.fit.misfit_applied ? "true" : "false")
     << ", component: " << (r.fit.misfit_component.empty() ? "none" : r.fit.misfit_component)
     << ", value: " << F(r.fit.misfit_value) << ", value_sigma: " << F(r.fit.misfit_value_sigma)
     << ", scale: " << F(r.fit.misfit_scale) << ", chi2_given: " << F(r.fit.chi2_given)
@@ -259,9 +265,9 @@ std::string ResultToYaml(const CalibrationResult& r) {
     } else {
       o << ", tilt_deg: " << F(p.tilt_deg) << ", rotary_deg: " << F(p.rotary_deg);
     }
-    o << ", samples: " << p.count
-      << ", residual: " << Row3(p.residual) << ", normalized: " << Row3(p.normalized)
-      << ", norm: " << F(p.norm) << ", outlier: " << (p.outlier ? "true" : "false") << "}\n";
+    o << ", samples: " << p.count << ", residual: " << Row3(p.residual)
+      << ", normalized: " << Row3(p.normalized) << ", norm: " << F(p.norm)
+      << ", outlier: " << (p.outlier ? "true" : "false") << "}\n";
   }
   o << "outliers: [";
   bool first = true;
@@ -290,8 +296,7 @@ Status ReadResidual(const YAML::Node& item, const std::string& source, PositionR
       return InvalidInput(source + ":" + std::to_string(g.Mark().line + 1) +
                           ": residuals: 'gravity_direction' must be a list of 3 numbers");
     }
-    p.gravity_direction = Eigen::Vector3d(g[0].as<double>(), g[1].as<double>(),
-                                          g[2].as<double>());
+    p.gravity_direction = Eigen::Vector3d(g[0].as<double>(), g[1].as<double>(), g[2].as<double>());
   } else {
     p.tilt_deg = item["tilt_deg"].as<double>();
     p.rotary_deg = item["rotary_deg"].as<double>();
@@ -318,7 +323,8 @@ Status ReadWord(const YAML::Node& n, const std::string& key, const std::string& 
   if (!n || n.IsNull()) return Status::Ok();
   const std::string w = n.as<std::string>();
   bool ok = !w.empty();
-  for (char c : w) ok &= std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
+  for (char c : w)
+    ok &= std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
   if (!ok) {
     return InvalidInput(source + ":" + std::to_string(n.Mark().line + 1) + ": '" + key +
                         "' must be a word such as linear, full, scatter or CONVERGENCE");
@@ -370,8 +376,8 @@ Status ReadCovariance(const YAML::Node& root, const std::string& source, Calibra
   if (cov && cov.IsMap()) {
     if (const YAML::Node names = cov["names"]) {
       if (!names.IsSequence() || static_cast<int>(names.size()) != n) {
-        return InvalidInput(source + ": covariance.names must list the " +
-                            std::to_string(n) + " estimated parameters");
+        return InvalidInput(source + ": covariance.names must list the " + std::to_string(n) +
+                            " estimated parameters");
       }
       for (int i = 0; i < n; ++i) {
         if (names[i].as<std::string>() != ParamName(r->estimated[i])) {
@@ -427,8 +433,7 @@ Status CheckCalibration(const std::string& source, CalibrationResult* r) {
 
 Status ReadSolver(const YAML::Node& s, const std::string& source, SolverInfo* solver) {
   solver->used = true;
-  if (Status w = ReadWord(s["termination"], "fit.solver.termination", source,
-                          &solver->termination);
+  if (Status w = ReadWord(s["termination"], "fit.solver.termination", source, &solver->termination);
       !w.ok()) {
     return w;
   }
@@ -473,7 +478,10 @@ Status ReadFit(const YAML::Node& fit, const std::string& source, CalibrationResu
     const YAML::Node v = fit[key];
     if (v && v.IsSequence() && v.size() == 3) {
       Eigen::Vector3d x(v[0].as<double>(), v[1].as<double>(), v[2].as<double>());
-      if (std::string(key) == "rms") r->fit.rms = x; else r->fit.noise_sigma = x;
+      if (std::string(key) == "rms")
+        r->fit.rms = x;
+      else
+        r->fit.noise_sigma = x;
     }
   }
   if (const YAML::Node m = fit["misfit"]; m && m.IsMap()) {
@@ -494,8 +502,7 @@ Status ReadResiduals(const YAML::Node& res, const std::string& source,
 }
 
 // Every section in file order; the first problem wins.
-Status ReadResultSections(const YAML::Node& root, const std::string& source,
-                          CalibrationResult* r) {
+Status ReadResultSections(const YAML::Node& root, const std::string& source, CalibrationResult* r) {
   if (Status s = ReadWord(root["model"], "model", source, &r->model); !s.ok()) return s;
   if (root["output_unit"]) r->output_unit = root["output_unit"].as<std::string>();
   if (root["nominal_scale"]) r->nominal_scale = root["nominal_scale"].as<double>();
@@ -552,8 +559,8 @@ std::string CovarianceProblem(const Eigen::MatrixXd& m, const std::vector<ParamI
   }
   for (int i = 0; i < n; ++i) {
     if (!(m(i, i) > 0.0)) {
-      return std::string("gives ") + ParamName(ids[i]) + " a variance of " +
-             FormatDouble(m(i, i)) + " (it must be > 0)";
+      return std::string("gives ") + ParamName(ids[i]) + " a variance of " + FormatDouble(m(i, i)) +
+             " (it must be > 0)";
     }
   }
   for (int i = 0; i < n; ++i) {

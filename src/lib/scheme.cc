@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <utility>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include <yaml-cpp/yaml.h>
 
@@ -27,14 +27,13 @@ Scheme EightPositionScheme(double tilt1_deg) {
 Scheme TwelvePositionScheme() {
   Scheme s;
   s.name = "twelve";
-  s.positions = {{0, 0},  {90, 0}, {180, 0},  {270, 0},  //
-                 {0, 0},  {0, 90}, {0, 180},  {0, 270},  //
-                 {0, 90}, {90, 0}, {0, 270},  {270, 0}};
+  s.positions = {{0, 0},  {90, 0}, {180, 0}, {270, 0},  //
+                 {0, 0},  {0, 90}, {0, 180}, {0, 270},  //
+                 {0, 90}, {90, 0}, {0, 270}, {270, 0}};
   return s;
 }
 
-Expected<Scheme> ParseSchemeYaml(const std::string& text,
-                                 const std::string& source) {
+Expected<Scheme> ParseSchemeYaml(const std::string& text, const std::string& source) {
   auto doc = yaml::Load(text, source);
   if (!doc.ok()) return doc.status();
   const YAML::Node& root = *doc;
@@ -44,11 +43,9 @@ Expected<Scheme> ParseSchemeYaml(const std::string& text,
   std::vector<std::string> errors;
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
-    if (key != "abical_scheme" && key != "name" && key != "positions" &&
-        key != "design") {
-      errors.push_back(source + ":" + std::to_string(kv.first.Mark().line + 1) +
-                       ": unknown key '" + key +
-                       "' (expected abical_scheme, name, positions)");
+    if (key != "abical_scheme" && key != "name" && key != "positions" && key != "design") {
+      errors.push_back(source + ":" + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" +
+                       key + "' (expected abical_scheme, name, positions)");
     }
   }
   Scheme s;
@@ -61,9 +58,8 @@ Expected<Scheme> ParseSchemeYaml(const std::string& text,
     int k = 0;
     for (const auto& item : list) {
       ++k;
-      const std::string where = source + ":" +
-                                std::to_string(item.Mark().line + 1) +
-                                ": position " + std::to_string(k);
+      const std::string where =
+          source + ":" + std::to_string(item.Mark().line + 1) + ": position " + std::to_string(k);
       Position p;
       bool good = false;
       try {
@@ -71,8 +67,7 @@ Expected<Scheme> ParseSchemeYaml(const std::string& text,
           p.tilt_deg = item[0].as<double>();
           p.rotary_deg = item[1].as<double>();
           good = true;
-        } else if (item.IsMap() && item["tilt_deg"] && item["rotary_deg"] &&
-                   item.size() == 2) {
+        } else if (item.IsMap() && item["tilt_deg"] && item["rotary_deg"] && item.size() == 2) {
           p.tilt_deg = item["tilt_deg"].as<double>();
           p.rotary_deg = item["rotary_deg"].as<double>();
           good = true;
@@ -118,10 +113,9 @@ int DistinctPositions(const Scheme& scheme) {
 Status CheckCalibrationScheme(const Scheme& scheme, const std::string& where) {
   const int n = DistinctPositions(scheme);
   if (n < kMinCalibrationPositions) {
-    return InvalidInput(where + ": " + std::to_string(n) +
-                        " distinct positions; a calibration needs at least " +
-                        std::to_string(kMinCalibrationPositions) +
-                        " (12 parameters, 3 readings per position)");
+    return InvalidInput(
+        where + ": " + std::to_string(n) + " distinct positions; a calibration needs at least " +
+        std::to_string(kMinCalibrationPositions) + " (12 parameters, 3 readings per position)");
   }
   return Status::Ok();
 }

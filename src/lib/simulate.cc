@@ -12,7 +12,8 @@ namespace abical {
 Expected<Calibration> ParseTruthYaml(const std::string& text, const std::string& source) {
   auto root = yaml::Load(text, source);
   if (!root.ok()) return root.status();
-  if (!root->IsMap()) return InvalidInput(source + ": a truth file is a map of parameter names to values");
+  if (!root->IsMap())
+    return InvalidInput(source + ": a truth file is a map of parameter names to values");
   Calibration c;
   std::vector<std::string> errors;
   yaml::ForEachNumber(
@@ -21,7 +22,8 @@ Expected<Calibration> ParseTruthYaml(const std::string& text, const std::string&
         if (auto id = ParamIdFromName(key)) {
           c.Set(*id, v);
         } else {
-          errors.push_back(where + ": unknown parameter '" + key + "' (the names of docs/model.md)");
+          errors.push_back(where + ": unknown parameter '" + key +
+                           "' (the names of docs/model.md)");
         }
       },
       &errors);
@@ -114,8 +116,7 @@ Dataset SimulateDataset(const Calibration& truth, const Scheme& scheme,
   Dataset d;
   d.source = "simulated";
   std::vector<RunningStats> stats(scheme.positions.size());
-  Generate(truth, scheme, o,
-           [&](size_t k, int, const Eigen::Vector3d& v) { stats[k].Add(v); });
+  Generate(truth, scheme, o, [&](size_t k, int, const Eigen::Vector3d& v) { stats[k].Add(v); });
   for (size_t k = 0; k < scheme.positions.size(); ++k) {
     PositionData p;
     p.label = std::to_string(k + 1);

@@ -1,12 +1,12 @@
 #include "abical/simulate_continuous.h"
 
+#include <unistd.h>
 #include <algorithm>
-#include <charconv>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <unistd.h>
 
 #include "internal/io_util.h"
 #include "internal/stats.h"
@@ -22,7 +22,7 @@ constexpr double kOvershootCutTau = 6.0;
 
 struct Segment {
   bool moving = false;
-  int position = 0;         // dwell: the position; move: the target
+  int position = 0;  // dwell: the position; move: the target
   double start_s = 0.0, end_s = 0.0;
   double from_tilt = 0.0, from_rotary = 0.0;  // deg, actual (with setting error)
   double to_tilt = 0.0, to_rotary = 0.0;
@@ -116,14 +116,15 @@ std::vector<SimulatedDwell> SimulateContinuous(const Calibration& truth, const S
       v = PredictOutput(truth, s.from_tilt + w * (s.to_tilt - s.from_tilt),
                         s.from_rotary + w * (s.to_rotary - s.from_rotary));
       for (int a = 0; a < 3; ++a)
-        v[a] += o.vibration * (std::sin(2.0 * kPi * o.vibration_hz * ts + 2.1 * a) +
-                               0.3 * rng.Normal());
+        v[a] += o.vibration *
+                (std::sin(2.0 * kPi * o.vibration_hz * ts + 2.1 * a) + 0.3 * rng.Normal());
     } else if (s.position > 0 && o.overshoot_deg > 0 && dt < overshoot_end) {
       const double e = o.overshoot_deg * std::exp(-dt / o.overshoot_tau_s) *
                        std::cos(2.0 * kPi * o.overshoot_hz * dt);
       const double st = s.to_tilt > s.from_tilt ? 1.0 : s.to_tilt < s.from_tilt ? -1.0 : 0.0;
-      const double sr =
-          s.to_rotary > s.from_rotary ? 1.0 : s.to_rotary < s.from_rotary ? -1.0 : 0.0;
+      const double sr = s.to_rotary > s.from_rotary   ? 1.0
+                        : s.to_rotary < s.from_rotary ? -1.0
+                                                      : 0.0;
       v = PredictOutput(truth, s.to_tilt + st * e, s.to_rotary + sr * e);
     } else {
       if (cached_position != s.position) {
@@ -199,8 +200,8 @@ std::string SimulateContinuousCsv(const Calibration& truth, const Scheme& scheme
   return text;
 }
 
-Status WriteContinuousCsv(const std::string& path, const Calibration& truth,
-                          const Scheme& scheme, const ContinuousSimulationOptions& options,
+Status WriteContinuousCsv(const std::string& path, const Calibration& truth, const Scheme& scheme,
+                          const ContinuousSimulationOptions& options,
                           std::vector<SimulatedDwell>* dwells) {
   std::vector<SimulatedDwell> d;
   Status s = WriteFileAtomicStreamed(path, [&](const std::function<void(std::string_view)>& sink) {

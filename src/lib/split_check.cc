@@ -77,8 +77,9 @@ SplitHalves RunSplit(const Observations& obs, const Config& config,
   }
   s.drift = std::move(*drift);
   if (s.drift.chi2_dof == 0) {
-    s.problem = "the two halves have no joint chi2 (no parameter estimated in both, or a "
-                "singular summed covariance)";
+    s.problem =
+        "the two halves have no joint chi2 (no parameter estimated in both, or a "
+        "singular summed covariance)";
     return s;
   }
   s.made = true;
@@ -115,12 +116,12 @@ Expected<SplitCheck> CheckSplit(const Observations& obs, const Config& config,
   const std::vector<int> order = TimeOrder(obs.data);
   const int n = static_cast<int>(order.size());
   const int first = (n + 1) / 2;
-  std::vector<int> early(order.begin(), order.begin() + first), late(order.begin() + first,
-                                                                       order.end());
-  std::string time_desc = n < 2 ? "fewer than two positions"
-                                : "positions " + Ordinal(0) + "-" + Ordinal(first - 1) +
-                                      " against " + Ordinal(first) + "-" + Ordinal(n - 1) +
-                                      " in time order";
+  std::vector<int> early(order.begin(), order.begin() + first),
+      late(order.begin() + first, order.end());
+  std::string time_desc = n < 2
+                              ? "fewer than two positions"
+                              : "positions " + Ordinal(0) + "-" + Ordinal(first - 1) + " against " +
+                                    Ordinal(first) + "-" + Ordinal(n - 1) + " in time order";
   std::vector<int> odd, even;
   for (int i = 0; i < n; ++i) (i % 2 == 0 ? odd : even).push_back(order[i]);
   const std::string alt_desc = "positions 1, 3, 5, ... against 2, 4, 6, ... in time order";
@@ -179,9 +180,9 @@ std::string SplitCheckToYaml(const SplitCheck& c) {
       continue;
     }
     o += std::string("      consistent: ") + (s.consistent ? "true" : "false") + "\n";
-    o += "      joint: {chi2: " + FormatDouble(s.drift.chi2) + ", dof: " +
-         std::to_string(s.drift.chi2_dof) + ", p_value: " + FormatDouble(s.drift.chi2_p_value) +
-         "}\n";
+    o += "      joint: {chi2: " + FormatDouble(s.drift.chi2) +
+         ", dof: " + std::to_string(s.drift.chi2_dof) +
+         ", p_value: " + FormatDouble(s.drift.chi2_p_value) + "}\n";
     o += "      max_abs_z: " + FormatDouble(s.max_abs_z) + "\n";
     o += std::string("      worst: ") + (s.worst_id ? ParamName(*s.worst_id) : "none") + "\n";
     o += "      parameters:   # change = second half - first half, sigma of the change, z\n";
@@ -203,8 +204,8 @@ Status ReadSplit(const YAML::Node& n, const std::string& source, SplitHalves* s)
   }
   s->kind = n["kind"].as<std::string>();
   if (s->kind != "time" && s->kind != "alternate") {
-    return InvalidInput(where + ": split_check: kind must be time or alternate, not '" +
-                        s->kind + "'");
+    return InvalidInput(where + ": split_check: kind must be time or alternate, not '" + s->kind +
+                        "'");
   }
   if (n["description"]) s->description = n["description"].as<std::string>();
   if (const YAML::Node p = n["positions"]; p && p.IsSequence() && p.size() == 2) {
@@ -218,7 +219,8 @@ Status ReadSplit(const YAML::Node& n, const std::string& source, SplitHalves* s)
   }
   const YAML::Node joint = n["joint"];
   if (!joint || !joint.IsMap() || !n["consistent"] || !n["max_abs_z"]) {
-    return InvalidInput(where + ": split_check: a split made needs consistent, joint and "
+    return InvalidInput(where +
+                        ": split_check: a split made needs consistent, joint and "
                         "max_abs_z");
   }
   s->consistent = n["consistent"].as<bool>();

@@ -11,8 +11,8 @@
 #include <memory>
 
 #include "abical/csv.h"
-#include "internal/io_util.h"
 #include "abical/model.h"
+#include "internal/io_util.h"
 
 namespace abical {
 namespace {
@@ -171,11 +171,11 @@ class QuantileHistogram {
 // A still run: the used part (after any settling cut), the whole run, the
 // within-window noise and the batch-means variance of the used mean.
 struct Candidate {
-  Summary run;                 // every window of the still run
-  Summary used;                // the averaged part
+  Summary run;                                          // every window of the still run
+  Summary used;                                         // the averaged part
   Eigen::Vector3d noise_var = Eigen::Vector3d::Zero();  // pooled within-window variance
   Eigen::Vector3d mean_var = Eigen::Vector3d::Zero();
-  std::string rejected;        // why it is not used ("" when it is)
+  std::string rejected;                          // why it is not used ("" when it is)
   Eigen::Vector3d m2 = Eigen::Vector3d::Zero();  // within-window sums of squares
   long dof = 0;
   std::vector<Summary> windows;  // until Finalise
@@ -211,8 +211,8 @@ class Detector {
           ++gaps_;
           if (gaps_ <= static_cast<long>(kMaxListed)) {
             notes_.push_back("a gap of " + Num(dt, 3) + " s in time_s between lines " +
-                             std::to_string(last_line_) + " and " + std::to_string(r.line) +
-                             " (" + Num(last_t_, 3) + " to " + Num(t, 3) + " s; median step " +
+                             std::to_string(last_line_) + " and " + std::to_string(r.line) + " (" +
+                             Num(last_t_, 3) + " to " + Num(t, 3) + " s; median step " +
                              Num(dt_hist_.Value(), 4) + " s): no still interval spans it");
           }
           if (Status s = EndWindow(); !s.ok()) return s;
@@ -245,7 +245,8 @@ class Detector {
                        " more gaps in time_s");
     }
     if (repeated_ > 0) {
-      notes_.push_back(std::to_string(repeated_) + " rows repeat the previous row's time_s "
+      notes_.push_back(std::to_string(repeated_) +
+                       " rows repeat the previous row's time_s "
                        "(a coarse clock): they were kept with their stamps");
     }
     RejectShortAgainstTypical();
@@ -270,9 +271,7 @@ class Detector {
     }
     return ref;
   }
-  Eigen::Vector3d Threshold() const {
-    return (o_.max_noise_ratio * Reference()).cwiseAbs2();
-  }
+  Eigen::Vector3d Threshold() const { return (o_.max_noise_ratio * Reference()).cwiseAbs2(); }
   // Every still run kept (used and rejected), in time order.
   const std::vector<Candidate>& all() const { return all_; }
   // Rejects the k-th used candidate (in candidates() order) for `why`.
@@ -320,10 +319,10 @@ class Detector {
     const Eigen::Vector3d s2 = LocalVar(), v = w.Variance();
     const Summary& prev = seg_windows_.back();
     const double j = o_.jump_factor;
-    const double log_limit = std::min(
-        std::log(o_.threshold_factor),
-        kVarRatioZ * std::sqrt(2.0 / static_cast<double>(w.n - 1) +
-                               2.0 / static_cast<double>(std::max<long>(seg_dof_, 1))));
+    const double log_limit =
+        std::min(std::log(o_.threshold_factor),
+                 kVarRatioZ * std::sqrt(2.0 / static_cast<double>(w.n - 1) +
+                                        2.0 / static_cast<double>(std::max<long>(seg_dof_, 1))));
     for (int i = 0; i < 3; ++i) {
       const double fl = VarFloor(w.mean[i]);
       const double a = std::max(v[i], fl), b = std::max(s2[i], fl);
@@ -331,8 +330,8 @@ class Detector {
       double se2 = b * (1.0 / static_cast<double>(w.n) + 1.0 / static_cast<double>(prev.n));
       if (seg_steps_ >= kMinSteps) {
         const double mean_step = seg_step_[i] / seg_steps_;
-        se2 = std::max(se2, (seg_step2_[i] - seg_steps_ * mean_step * mean_step) /
-                                (seg_steps_ - 1.0));
+        se2 = std::max(se2,
+                       (seg_step2_[i] - seg_steps_ * mean_step * mean_step) / (seg_steps_ - 1.0));
       }
       if (std::abs(w.mean[i] - prev.mean[i]) > j * std::sqrt(se2)) return false;
     }
@@ -509,8 +508,8 @@ class Detector {
     for (Candidate& c : all_) {
       if (c.rejected.empty() && c.run.t1 - c.run.t0 < limit) {
         c.rejected = "shorter than static.min_dwell_fraction of the log's typical hold (" +
-                     Num(c.run.t1 - c.run.t0, 2) + " s < " + Num(o_.min_dwell_fraction, 2) +
-                     " x " + Num(typical, 2) + " s)";
+                     Num(c.run.t1 - c.run.t0, 2) + " s < " + Num(o_.min_dwell_fraction, 2) + " x " +
+                     Num(typical, 2) + " s)";
       }
     }
   }
@@ -524,8 +523,10 @@ class Detector {
       for (int i = 0; i < 3; ++i)
         if (ref[i] > 0.0) worst = std::max(worst, std::sqrt(c.noise_var[i]) / ref[i]);
       if (worst > o_.max_noise_ratio) {
-        c.rejected = "noise " + Num(worst, 1) + " times the log's reference still noise "
-                     "(limit static.max_noise_ratio " + Num(o_.max_noise_ratio, 1) + ")";
+        c.rejected = "noise " + Num(worst, 1) +
+                     " times the log's reference still noise "
+                     "(limit static.max_noise_ratio " +
+                     Num(o_.max_noise_ratio, 1) + ")";
       }
     }
   }
@@ -563,7 +564,7 @@ class Detector {
   bool has_held_ = false;
   bool open_last_ = false;       // all_.back() may still take the next run
   bool gap_since_last_ = false;  // a time gap since all_.back() ended
-  Summary held_;  // a window that failed inside the open run
+  Summary held_;                 // a window that failed inside the open run
   std::vector<Summary> seg_windows_;
   Summary seg_all_;
   Eigen::Vector3d seg_m2_ = Eigen::Vector3d::Zero();
@@ -583,15 +584,15 @@ double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 std::string PositionName(const Scheme& scheme, int k) {
   const Position& p = scheme.positions[k];
-  return std::to_string(k + 1) + " (tilt " + Num(p.tilt_deg) + ", rotary " +
-         Num(p.rotary_deg) + ")";
+  return std::to_string(k + 1) + " (tilt " + Num(p.tilt_deg) + ", rotary " + Num(p.rotary_deg) +
+         ")";
 }
 
 std::string ListCandidates(const std::vector<Candidate>& cs) {
   std::string s;
   for (size_t j = 0; j < cs.size() && j < kMaxListed; ++j) {
-    s += (j ? ", " : "") + std::string("#") + std::to_string(j + 1) + " " +
-         Num(cs[j].run.t0) + "-" + Num(cs[j].run.t1) + " s";
+    s += (j ? ", " : "") + std::string("#") + std::to_string(j + 1) + " " + Num(cs[j].run.t0) +
+         "-" + Num(cs[j].run.t1) + " s";
   }
   if (cs.size() > kMaxListed) s += ", ... (" + std::to_string(cs.size() - kMaxListed) + " more)";
   return s.empty() ? "none" : s;
@@ -686,11 +687,69 @@ size_t RejectUnmatched(const std::vector<Eigen::Vector3d>& ideal, double max_deg
     if (assign[j] >= 0) continue;
     double nearest = kInf;
     for (const Eigen::Vector3d& d : ideal) nearest = std::min(nearest, AngleDeg(dirs[j], d));
-    det.RejectCandidate(j, "matches no position of the scheme in order (nearest " +
-                               Num(nearest, 1) + " deg)");
+    det.RejectCandidate(
+        j, "matches no position of the scheme in order (nearest " + Num(nearest, 1) + " deg)");
     ++rejected;
   }
   return rejected;
+}
+
+// Why m still intervals cannot be matched to the n positions of `scheme`
+// (m != n): the positions missing and the intervals matching none, by the
+// alignment of their directions.
+std::string CountMismatch(const std::vector<Eigen::Vector3d>& dirs,
+                          const std::vector<Eigen::Vector3d>& ideal, const Scheme& scheme,
+                          double max_deg) {
+  const size_t m = dirs.size(), n = ideal.size();
+  const std::vector<int> assign = AlignByDirection(dirs, ideal, max_deg);
+  std::vector<bool> seen(n, false);
+  std::string extra;
+  for (size_t j = 0; j < m; ++j) {
+    if (assign[j] >= 0) {
+      seen[assign[j]] = true;
+    } else {
+      extra += (extra.empty() ? "" : ", ") + std::string("#") + std::to_string(j + 1);
+    }
+  }
+  std::string missing;
+  for (size_t k = 0; k < n; ++k)
+    if (!seen[k]) missing += (missing.empty() ? "" : ", ") + PositionName(scheme, k);
+  std::string msg;
+  if (!missing.empty()) msg += "missing position" + std::string(m + 1 < n ? "s " : " ") + missing;
+  if (!extra.empty())
+    msg += (missing.empty() ? "" : "; ") + std::string("intervals ") + extra +
+           " match no position in order";
+  msg += " (judged by the output directions)";
+  return msg;
+}
+
+// The intervals that point beyond `max_deg` from their position (m == n),
+// each with the position it is nearest to ("" when every one is in order).
+std::string OrderProblems(const std::vector<Candidate>& cs,
+                          const std::vector<Eigen::Vector3d>& dirs,
+                          const std::vector<Eigen::Vector3d>& ideal, const Scheme& scheme,
+                          double max_deg) {
+  const size_t n = ideal.size();
+  std::string wrong;
+  size_t num_wrong = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const double a = AngleDeg(dirs[k], ideal[k]);
+    if (a <= max_deg) continue;
+    // The nearest position is a scan of all n: named for the first few only.
+    if (++num_wrong > kMaxListed) continue;
+    size_t best = 0;
+    for (size_t q = 1; q < n; ++q)
+      if (AngleDeg(dirs[k], ideal[q]) < AngleDeg(dirs[k], ideal[best])) best = q;
+    wrong += (wrong.empty() ? "" : "; ") + std::string("interval #") + std::to_string(k + 1) +
+             " (" + Num(cs[k].run.t0) + "-" + Num(cs[k].run.t1) + " s) points " + Num(a, 1) +
+             " deg from position " + PositionName(scheme, k) + ", nearest is position " +
+             PositionName(scheme, static_cast<int>(best)) + " (" +
+             Num(AngleDeg(dirs[k], ideal[best]), 1) + " deg)";
+  }
+  if (num_wrong > kMaxListed) {
+    wrong += "; ... (" + std::to_string(num_wrong - kMaxListed) + " more)";
+  }
+  return wrong;
 }
 
 Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
@@ -716,53 +775,20 @@ Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
   // cells (~320 MB) the counts alone are reported.
   constexpr double kMaxAlignCells = 4e7;
   if (m != n && static_cast<double>(m + 1) * static_cast<double>(n + 1) > kMaxAlignCells) {
-    return InvalidInput(found + hint + ": the counts differ (too many to align position by "
-                                       "position: " + std::to_string(m) + " x " +
-                        std::to_string(n) + " > " + Num(kMaxAlignCells, 0) + ")");
+    return InvalidInput(found + hint +
+                        ": the counts differ (too many to align position by "
+                        "position: " +
+                        std::to_string(m) + " x " + std::to_string(n) + " > " +
+                        Num(kMaxAlignCells, 0) + ")");
   }
   if (m != n) {
-    const std::vector<int> assign = AlignByDirection(dirs, ideal, o.max_direction_error_deg);
-    std::vector<bool> seen(n, false);
-    std::string extra;
-    for (size_t j = 0; j < m; ++j) {
-      if (assign[j] >= 0) {
-        seen[assign[j]] = true;
-      } else {
-        extra += (extra.empty() ? "" : ", ") + std::string("#") + std::to_string(j + 1);
-      }
-    }
-    std::string missing;
-    for (size_t k = 0; k < n; ++k)
-      if (!seen[k]) missing += (missing.empty() ? "" : ", ") + PositionName(scheme, k);
-    std::string msg = found + hint + ": ";
-    if (!missing.empty()) msg += "missing position" + std::string(m + 1 < n ? "s " : " ") + missing;
-    if (!extra.empty()) msg += (missing.empty() ? "" : "; ") + std::string("intervals ") + extra +
-                               " match no position in order";
-    msg += " (judged by the output directions)";
-    return InvalidInput(msg);
+    return InvalidInput(found + hint + ": " +
+                        CountMismatch(dirs, ideal, scheme, o.max_direction_error_deg));
   }
-  std::string wrong;
-  size_t num_wrong = 0;
-  for (size_t k = 0; k < n; ++k) {
-    const double a = AngleDeg(dirs[k], ideal[k]);
-    if (a <= o.max_direction_error_deg) continue;
-    // The nearest position is a scan of all n: named for the first few only.
-    if (++num_wrong > kMaxListed) continue;
-    size_t best = 0;
-    for (size_t q = 1; q < n; ++q)
-      if (AngleDeg(dirs[k], ideal[q]) < AngleDeg(dirs[k], ideal[best])) best = q;
-    wrong += (wrong.empty() ? "" : "; ") + std::string("interval #") + std::to_string(k + 1) +
-             " (" + Num(cs[k].run.t0) + "-" + Num(cs[k].run.t1) +
-             " s) points " + Num(a, 1) + " deg from position " + PositionName(scheme, k) +
-             ", nearest is position " + PositionName(scheme, static_cast<int>(best)) + " (" +
-             Num(AngleDeg(dirs[k], ideal[best]), 1) + " deg)";
-  }
-  if (num_wrong > kMaxListed) {
-    wrong += "; ... (" + std::to_string(num_wrong - kMaxListed) + " more)";
-  }
+  const std::string wrong = OrderProblems(cs, dirs, ideal, scheme, o.max_direction_error_deg);
   if (!wrong.empty()) {
-    return InvalidInput(found + ", but not in the scheme's order: " + wrong +
-                        " (limit " + Num(o.max_direction_error_deg, 1) + " deg)");
+    return InvalidInput(found + ", but not in the scheme's order: " + wrong + " (limit " +
+                        Num(o.max_direction_error_deg, 1) + " deg)");
   }
 
   StaticDetection out;
@@ -828,17 +854,17 @@ Expected<StaticDetection> Match(const std::string& source, const Scheme& scheme,
     out.intervals.push_back(iv);
   }
   for (auto& note : det.notes()) out.data.notes.push_back(source + ": " + note);
-  out.data.notes.push_back(source + ": continuous log: " + std::to_string(n) +
-                           " still intervals in " + Num(det.duration_s(), 1) + " s (" +
-                           std::to_string(det.samples()) + " samples), " +
-                           std::to_string(out.data.total_samples) + " averaged; " +
-                           RejectedCount(det));
+  out.data.notes.push_back(
+      source + ": continuous log: " + std::to_string(n) + " still intervals in " +
+      Num(det.duration_s(), 1) + " s (" + std::to_string(det.samples()) + " samples), " +
+      std::to_string(out.data.total_samples) + " averaged; " + RejectedCount(det));
   return out;
 }
 
 Status ValidateOptions(const StaticDetectOptions& o, const Scheme& scheme) {
   if (Status s = o.Validate(); !s.ok()) return InvalidInput("static detection: " + s.message());
-  if (scheme.positions.empty()) return InvalidInput("static detection: the scheme has no positions");
+  if (scheme.positions.empty())
+    return InvalidInput("static detection: the scheme has no positions");
   return Status::Ok();
 }
 
@@ -869,7 +895,8 @@ Status StaticDetectOptions::Validate() const {
     e.push_back("static.min_dwell_fraction must be in [0, 1), not " + Num(min_dwell_fraction, 3));
   positive("max_direction_error_deg", max_direction_error_deg);
   if (min_window_samples < 2)
-    e.push_back("static.min_window_samples must be >= 2, not " + std::to_string(min_window_samples));
+    e.push_back("static.min_window_samples must be >= 2, not " +
+                std::to_string(min_window_samples));
   if (!(noise_quantile > 0.0 && noise_quantile < 1.0))
     e.push_back("static.noise_quantile must be in (0, 1), not " + Num(noise_quantile, 3));
   if (!(settle_s >= 0.0)) e.push_back("static.settle_s must be >= 0, not " + Num(settle_s, 3));
@@ -935,14 +962,14 @@ Expected<StaticDetection> DetectStaticIntervals(const std::string& source,
   if (distinct < kMinDistinctOrientations) {
     return InvalidInput(
         source + ": " + std::to_string(cs.size()) + " still interval" +
-        (cs.size() == 1 ? "" : "s") + " at " + std::to_string(distinct) +
-        " distinct orientation" + (distinct == 1 ? "" : "s") + " (" + Num(kDistinctDeg, 0) +
+        (cs.size() == 1 ? "" : "s") + " at " + std::to_string(distinct) + " distinct orientation" +
+        (distinct == 1 ? "" : "s") + " (" + Num(kDistinctDeg, 0) +
         " deg apart), but the gravity-norm fit needs at least " +
         std::to_string(kMinDistinctOrientations) + " (12 or more, every axis up and down): " +
         "hold the unit still in more orientations; if the log has shorter holds, lower "
         "static.min_dwell_s (--min-dwell); if holds were split or dropped, raise "
-        "static.jump_factor or static.threshold_factor (now " + settings + "; " +
-        RejectedCount(det) + ")");
+        "static.jump_factor or static.threshold_factor (now " +
+        settings + "; " + RejectedCount(det) + ")");
   }
   auto out = Match(source, own, options, det, header.notes);
   if (out.ok() && scheme) *scheme = own;
@@ -998,11 +1025,11 @@ Expected<bool> CsvHasPositionColumn(const std::string& path) {
 }
 
 std::string DescribeInterval(const StaticInterval& iv, const Scheme& scheme) {
-  const std::string lines = "lines " + std::to_string(iv.first_line) + "-" +
-                            std::to_string(iv.last_line);
+  const std::string lines =
+      "lines " + std::to_string(iv.first_line) + "-" + std::to_string(iv.last_line);
   if (!iv.rejected.empty()) {
-    return "rejected " + Num(iv.detected_start_s) + "-" + Num(iv.detected_end_s) + " s (" +
-           lines + ", " + std::to_string(iv.count) + " samples): " + iv.rejected;
+    return "rejected " + Num(iv.detected_start_s) + "-" + Num(iv.detected_end_s) + " s (" + lines +
+           ", " + std::to_string(iv.count) + " samples): " + iv.rejected;
   }
   return "position " +
          (iv.position >= 0 && iv.position < static_cast<int>(scheme.positions.size())
@@ -1031,9 +1058,9 @@ std::string SummariseRejected(const std::vector<StaticInterval>& intervals) {
       ++it->second;
     }
     if (++n <= kMaxRejectedListed) {
-      listed += "\n  lines " + std::to_string(iv.first_line) + "-" +
-                std::to_string(iv.last_line) + " (" + Num(iv.detected_start_s) + "-" +
-                Num(iv.detected_end_s) + " s): " + iv.rejected;
+      listed += "\n  lines " + std::to_string(iv.first_line) + "-" + std::to_string(iv.last_line) +
+                " (" + Num(iv.detected_start_s) + "-" + Num(iv.detected_end_s) +
+                " s): " + iv.rejected;
     }
   }
   if (n == 0) return "";
@@ -1052,18 +1079,18 @@ std::string StaticIntervalsToYaml(const std::vector<StaticInterval>& intervals,
   for (const StaticInterval& iv : intervals) {
     if (!iv.rejected.empty()) {
       r += "  - {detected_s: [" + FormatDouble(iv.detected_start_s) + ", " +
-           FormatDouble(iv.detected_end_s) + "], lines: [" + std::to_string(iv.first_line) +
-           ", " + std::to_string(iv.last_line) + "], samples: " + std::to_string(iv.count) +
+           FormatDouble(iv.detected_end_s) + "], lines: [" + std::to_string(iv.first_line) + ", " +
+           std::to_string(iv.last_line) + "], samples: " + std::to_string(iv.count) +
            ", reason: \"" + iv.rejected + "\"}\n";
       continue;
     }
     const Position& p = scheme.positions.at(iv.position);
     s += "  - {position: \"" + std::to_string(iv.position + 1) +
-         "\", tilt_deg: " + FormatDouble(p.tilt_deg) + ", rotary_deg: " +
-         FormatDouble(p.rotary_deg) + ", detected_s: [" + FormatDouble(iv.detected_start_s) +
-         ", " + FormatDouble(iv.detected_end_s) + "], used_s: [" +
-         FormatDouble(iv.used_start_s) + ", " + FormatDouble(iv.used_end_s) + "], lines: [" +
-         std::to_string(iv.first_line) + ", " + std::to_string(iv.last_line) +
+         "\", tilt_deg: " + FormatDouble(p.tilt_deg) +
+         ", rotary_deg: " + FormatDouble(p.rotary_deg) + ", detected_s: [" +
+         FormatDouble(iv.detected_start_s) + ", " + FormatDouble(iv.detected_end_s) +
+         "], used_s: [" + FormatDouble(iv.used_start_s) + ", " + FormatDouble(iv.used_end_s) +
+         "], lines: [" + std::to_string(iv.first_line) + ", " + std::to_string(iv.last_line) +
          "], samples: " + std::to_string(iv.count) + ", mean_var: [" +
          FormatDouble(iv.mean_var[0]) + ", " + FormatDouble(iv.mean_var[1]) + ", " +
          FormatDouble(iv.mean_var[2]) + "]}\n";
@@ -1071,8 +1098,7 @@ std::string StaticIntervalsToYaml(const std::vector<StaticInterval>& intervals,
   std::string out;
   if (!s.empty())
     out += "static_intervals:   # continuous log: the interval averaged for each position\n" + s;
-  if (!r.empty())
-    out += "rejected_intervals:   # still runs not used, with the reason\n" + r;
+  if (!r.empty()) out += "rejected_intervals:   # still runs not used, with the reason\n" + r;
   return out;
 }
 
@@ -1096,8 +1122,7 @@ Eigen::Vector3d BatchMeansVariance(const std::vector<SampleBlock>& blocks) {
   }
   const Eigen::Vector3d m = sum / static_cast<double>(total);
   Eigen::Vector3d ss = Eigen::Vector3d::Zero();
-  for (const SampleBlock& b : batch)
-    ss += static_cast<double>(b.n) * (b.mean - m).cwiseAbs2();
+  for (const SampleBlock& b : batch) ss += static_cast<double>(b.n) * (b.mean - m).cwiseAbs2();
   return ss / (static_cast<double>(nb - 1) * static_cast<double>(total));
 }
 

@@ -37,8 +37,7 @@ std::string ParameterTable(const CalibrationResult& r) {
     const std::string unit = FileUnit(id, r.output_unit);
     std::snprintf(line, sizeof(line), "%-16s %16.9g %12.3g %-6s %12s %10s %s\n", ParamName(id),
                   r.calibration.Get(id), r.Sigma(id), unit.c_str(),
-                  FormatPeopleNumber(p.value).c_str(), FormatPeopleSigma(p.sigma).c_str(),
-                  p.unit);
+                  FormatPeopleNumber(p.value).c_str(), FormatPeopleSigma(p.sigma).c_str(), p.unit);
     o += line;
   }
   for (ParamId id : r.held) {
@@ -77,7 +76,8 @@ std::string FormatSummary(const CalibrationResult& r) {
                 r.model.c_str(), r.fit.positions, r.fit.samples, r.fit.sigma_source.c_str());
   o += line;
   o += ParameterTable(r);
-  std::snprintf(line, sizeof(line), "residual rms [%s]: %.3g %.3g %.3g   per-sample sigma: %.3g %.3g %.3g\n",
+  std::snprintf(line, sizeof(line),
+                "residual rms [%s]: %.3g %.3g %.3g   per-sample sigma: %.3g %.3g %.3g\n",
                 r.output_unit.c_str(), r.fit.rms[0], r.fit.rms[1], r.fit.rms[2],
                 r.fit.noise_sigma[0], r.fit.noise_sigma[1], r.fit.noise_sigma[2]);
   o += line;

@@ -86,11 +86,11 @@ std::string C(double v) {
 }
 
 std::string Color(const std::string& c) {
-  const bool hex = (c.size() == 4 || c.size() == 7) && c[0] == '#' &&
-                   std::all_of(c.begin() + 1, c.end(), [](char ch) {
-                     return (ch >= '0' && ch <= '9') || (ch >= 'a' && ch <= 'f') ||
-                            (ch >= 'A' && ch <= 'F');
-                   });
+  const bool hex =
+      (c.size() == 4 || c.size() == 7) && c[0] == '#' &&
+      std::all_of(c.begin() + 1, c.end(), [](char ch) {
+        return (ch >= '0' && ch <= '9') || (ch >= 'a' && ch <= 'f') || (ch >= 'A' && ch <= 'F');
+      });
   return hex ? c : "#000000";
 }
 
@@ -142,12 +142,23 @@ std::string EscapeXml(std::string_view s, size_t max_chars) {
     if (!Allowed(cp)) cp = kReplacement;
     ++n;
     switch (cp) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      case '\'': o += "&#39;"; break;
-      default: AppendUtf8(cp, &o);
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      case '\'':
+        o += "&#39;";
+        break;
+      default:
+        AppendUtf8(cp, &o);
     }
   }
   return o;
@@ -303,7 +314,8 @@ void AxesSvg(const CategoryPlot& p, const Frame& f, const Ticks& ticks, std::str
     tickmarks += "M" + C(f.x0 - 5) + "," + C(y) + "H" + C(f.x0);
     Put({f.x0 - 8, y + 4, "end", "tick", TickLabel(t, ticks.step), ""}, o);
   }
-  *o += "<path d=\"" + grid + "\" stroke=\"#dddddd\" stroke-width=\"1\" stroke-dasharray=\"2,3\"/>\n";
+  *o +=
+      "<path d=\"" + grid + "\" stroke=\"#dddddd\" stroke-width=\"1\" stroke-dasharray=\"2,3\"/>\n";
   if (f.ylo < 0 && f.yhi > 0) {
     *o += "<path d=\"M" + C(f.x0) + "," + C(f.py(0)) + "H" + C(f.x1) +
           "\" stroke=\"#000000\" stroke-width=\"1\"/>\n";
@@ -315,8 +327,8 @@ void AxesSvg(const CategoryPlot& p, const Frame& f, const Ticks& ticks, std::str
     const double x = f.px(static_cast<double>(k + 1));
     tickmarks += "M" + C(x) + "," + C(f.y1) + "V" + C(f.y1 + 4);
     if (k % every != 0) continue;
-    const std::string label = k < p.categories.size() ? EscapeXml(p.categories[k], label_chars)
-                                                      : std::to_string(k + 1);
+    const std::string label =
+        k < p.categories.size() ? EscapeXml(p.categories[k], label_chars) : std::to_string(k + 1);
     if (f.rotated) {
       Put({0, 0, "end", "cat", label,
            " transform=\"translate(" + C(x + 3) + " " + C(f.y1 + 10) + ") rotate(-50)\""},
@@ -353,7 +365,8 @@ void MarksSvg(const CategoryPlot& p, const Frame& f, std::string* o) {
              C(2 * dot_r) + ",0a" + C(dot_r) + "," + C(dot_r) + " 0 1,0 " + C(-2 * dot_r) + ",0Z";
       }
     }
-    if (!d.empty()) *o += "<path d=\"" + d + "\" fill=\"" + Color(s.color) + "\" stroke=\"none\"/>\n";
+    if (!d.empty())
+      *o += "<path d=\"" + d + "\" fill=\"" + Color(s.color) + "\" stroke=\"none\"/>\n";
   }
   for (const auto& l : p.lines) {
     if (!std::isfinite(l.y)) continue;

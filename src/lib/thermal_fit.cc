@@ -11,14 +11,14 @@
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
 
+#include "abical/model.h"
+#include "estimation/diagnostics.h"
+#include "estimation/problem.h"
 #include "internal/io_util.h"
 #include "internal/linear_fit.h"
-#include "abical/model.h"
 #include "internal/noise.h"
 #include "internal/observability.h"
 #include "internal/stats.h"
-#include "estimation/diagnostics.h"
-#include "estimation/problem.h"
 
 namespace abical {
 namespace {
@@ -79,10 +79,13 @@ struct ThermalBlocks {
 // r_k = L_k^-1 (PredictOutput(p(T_k), table; theta_k, psi_k) - vbar_k),
 // p(T_k) = p_0 + sum_j p_tj (T_k - T_ref)^j for each group (ThermalPolynomial).
 struct ThermalPositionCost {
-  ThermalPositionCost(double tilt_rad, double rotary_rad, double dt_c,
-                      const ThermalOrders& orders, const Eigen::Vector3d& mean,
-                      const Eigen::Matrix3d& sqrt_info)
-      : tilt_rad(tilt_rad), rotary_rad(rotary_rad), dt_c(dt_c), orders(orders), mean(mean),
+  ThermalPositionCost(double tilt_rad, double rotary_rad, double dt_c, const ThermalOrders& orders,
+                      const Eigen::Vector3d& mean, const Eigen::Matrix3d& sqrt_info)
+      : tilt_rad(tilt_rad),
+        rotary_rad(rotary_rad),
+        dt_c(dt_c),
+        orders(orders),
+        mean(mean),
         sqrt_info(sqrt_info) {}
 
   template <typename T>
@@ -98,8 +101,7 @@ struct ThermalPositionCost {
       ThermalPolynomial(p[g], n > 0 ? p[next++] : p[g], BlockSize(b), n, dt, at[g]);
     }
     const Vec3<T> v = PredictOutput(bias.data(), scale.data(), mis.data(), k2.data(),
-                                    p[static_cast<int>(Block::kTable)], T(tilt_rad),
-                                    T(rotary_rad));
+                                    p[static_cast<int>(Block::kTable)], T(tilt_rad), T(rotary_rad));
     Eigen::Map<Vec3<T>> r(residual);
     r = sqrt_info.cast<T>() * (v - mean.cast<T>());
     return true;
@@ -214,15 +216,17 @@ Status RefuseHeldThermalK2(const ObservabilityCheck& check, const ThermalOrders&
 // The orders a thermal fit accepts.
 Status CheckOrders(const Dataset& data, const FullFitOptions& fo, const ThermalOrders& orders) {
   if (!orders.Any()) {
-    return InvalidInput(data.source + ": a thermal fit needs at least one group of order >= 1 "
-                                      "(thermal.bias/scale/mis/k2 or --thermal bias:1,...)");
+    return InvalidInput(data.source +
+                        ": a thermal fit needs at least one group of order >= 1 "
+                        "(thermal.bias/scale/mis/k2 or --thermal bias:1,...)");
   }
   if (orders.Max() > kMaxThermalOrder) {
     return InvalidInput("thermal orders must be 0.." + std::to_string(kMaxThermalOrder));
   }
   if (orders.k2 > 0 && !fo.nonlinearity) {
-    return InvalidInput(data.source + ": thermal k2 terms need k2 estimated "
-                                      "(model.nonlinearity / --nonlinearity)");
+    return InvalidInput(data.source +
+                        ": thermal k2 terms need k2 estimated "
+                        "(model.nonlinearity / --nonlinearity)");
   }
 
   return Status::Ok();
@@ -233,36 +237,35 @@ Status RefuseFewPlateaus(const Dataset& data, const ThermalOrders& orders,
                          const std::vector<ThermalPlateau>& plateaus, double tolerance_c) {
   const int num_plateaus = static_cast<int>(plateaus.size());
 
-    std::string temps;
-    for (const ThermalPlateau& p : plateaus)
-      temps += (temps.empty() ? "" : ", ") + FormatDouble(std::round(p.temp_c * 10) / 10);
-    std::vector<std::string> refusals;
-    for (auto [name, n] : {std::pair{"bias", orders.bias}, std::pair{"scale", orders.scale},
-                           std::pair{"mis", orders.mis}, std::pair{"k2", orders.k2}}) {
-      if (n + 1 > num_plateaus) {
-        refusals.push_back(
-            data.source + ": thermal " + name + " order " + std::to_string(n) + " needs " +
-            std::to_string(n + 1) + " distinct temperature plateaus, the data has " +
-            std::to_string(num_plateaus) + " (" + temps + " degC, plateaus closer than " +
-            FormatDouble(tolerance_c) +
-            " degC merged): lower the order (--thermal) or add plateaus");
-      }
+  std::string temps;
+  for (const ThermalPlateau& p : plateaus)
+    temps += (temps.empty() ? "" : ", ") + FormatDouble(std::round(p.temp_c * 10) / 10);
+  std::vector<std::string> refusals;
+  for (auto [name, n] : {std::pair{"bias", orders.bias}, std::pair{"scale", orders.scale},
+                         std::pair{"mis", orders.mis}, std::pair{"k2", orders.k2}}) {
+    if (n + 1 > num_plateaus) {
+      refusals.push_back(
+          data.source + ": thermal " + name + " order " + std::to_string(n) + " needs " +
+          std::to_string(n + 1) + " distinct temperature plateaus, the data has " +
+          std::to_string(num_plateaus) + " (" + temps + " degC, plateaus closer than " +
+          FormatDouble(tolerance_c) + " degC merged): lower the order (--thermal) or add plateaus");
     }
-    if (!refusals.empty()) return Unobservable(JoinLines(refusals));
-  return Status::Ok();
   }
+  if (!refusals.empty()) return Unobservable(JoinLines(refusals));
+  return Status::Ok();
+}
 
 // A warning for each position whose temperature drifted beyond the limit.
 void DriftWarnings(const Dataset& data, const ThermalOptions& to, CalibrationResult* out) {
   for (const PositionData& d : data.positions) {
     const double drift = d.temp_max_c - d.temp_min_c;
     if (drift > to.max_drift_c) {
-      out->warnings.push_back(data.source + ":" + std::to_string(d.first_line) + "-" +
-                              std::to_string(d.last_line) + ": position '" + d.label +
-                              "': temperature drifted " +
-                              FormatDouble(std::round(drift * 100) / 100) +
-                              " degC during its dwell (limit thermal.max_drift_c = " +
-                              FormatDouble(to.max_drift_c) + "); its mean is used");
+      out->warnings.push_back(
+          data.source + ":" + std::to_string(d.first_line) + "-" + std::to_string(d.last_line) +
+          ": position '" + d.label + "': temperature drifted " +
+          FormatDouble(std::round(drift * 100) / 100) +
+          " degC during its dwell (limit thermal.max_drift_c = " + FormatDouble(to.max_drift_c) +
+          "); its mean is used");
     }
   }
 }
@@ -358,8 +361,8 @@ Status SetUpThermal(const Dataset& data, const ThermalFitOptions& options, Therm
   std::vector<Observation>& obs = s->obs;
   for (const PositionData& p : data.positions) {
     positions.push_back({p.tilt_deg, p.rotary_deg});
-    obs.push_back({p.tilt_deg * kDegToRad, p.rotary_deg * kDegToRad, p.temp_mean_c - t_ref,
-                   p.mean});
+    obs.push_back(
+        {p.tilt_deg * kDegToRad, p.rotary_deg * kDegToRad, p.temp_mean_c - t_ref, p.mean});
   }
   auto noise = ComputeObservationNoise(data, blocks.base, fo.noise);
   if (!noise.ok()) return noise.status();
@@ -430,17 +433,18 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
   {
     const std::vector<double*> ptrs = blocks.Pointers();
     const std::vector<int> sizes = blocks.Sizes();
-    for (size_t b = kNumBlocks; b < ptrs.size(); ++b) layout.blocks.push_back({ptrs[b], sizes[b], {}});
+    for (size_t b = kNumBlocks; b < ptrs.size(); ++b)
+      layout.blocks.push_back({ptrs[b], sizes[b], {}});
     for (size_t c = free.size(); c < cols.size(); ++c)
       layout.free.push_back({cols[c].block, cols[c].index});
   }
-  estimation::Problem problem(
-      data.source, "thermal fit", layout, n,
-      [&](int k) {
-        return ThermalPositionCost::Create(obs[k].tilt_rad, obs[k].rotary_rad, obs[k].dt_c,
-                                           blocks, obs[k].mean, SqrtInformationOf(cov[k]));
-      },
-      {fo.robust.loss, fo.robust.loss_scale, fo.max_iterations});
+  estimation::Problem problem(data.source, "thermal fit", layout, n,
+                              [&](int k) {
+                                return ThermalPositionCost::Create(
+                                    obs[k].tilt_rad, obs[k].rotary_rad, obs[k].dt_c, blocks,
+                                    obs[k].mean, SqrtInformationOf(cov[k]));
+                              },
+                              {fo.robust.loss, fo.robust.loss_scale, fo.max_iterations});
   auto residual_of = [&](int k) -> Eigen::Vector3d {
     const PositionData& d = data.positions[k];
     const Calibration at = blocks.Thermal(t_ref).At(blocks.base, d.temp_mean_c);
@@ -508,17 +512,16 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
 
   // Residuals, studentised by their own covariance.
   Eigen::Vector3d ss;
-  const double chi2 = estimation::StudentisePositions(data.positions, resid, cov, w, jw, *info,
-                                                      fo.robust.outlier_threshold,
-                                                      &out.residuals, &ss);
-  estimation::SetFitStatistics(n, data.total_samples, dof, ss, chi2, from_residuals,
-                               from_residuals ? Eigen::Vector3d(cov[0].diagonal().cwiseSqrt())
-                                              : s->sample_sigma,
-                               &out.fit);
+  const double chi2 = estimation::StudentisePositions(
+      data.positions, resid, cov, w, jw, *info, fo.robust.outlier_threshold, &out.residuals, &ss);
+  estimation::SetFitStatistics(
+      n, data.total_samples, dof, ss, chi2, from_residuals,
+      from_residuals ? Eigen::Vector3d(cov[0].diagonal().cwiseSqrt()) : s->sample_sigma, &out.fit);
 
   for (const auto& w : DatasetWarnings(data)) out.warnings.push_back(w);
   DriftWarnings(data, to, &out);
-  FinishFitDiagnostics("position", "the thermal orders or the noise model do not fit the data", &out);
+  FinishFitDiagnostics("position", "the thermal orders or the noise model do not fit the data",
+                       &out);
   return out;
 }
 }  // namespace

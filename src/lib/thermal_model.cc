@@ -15,10 +15,14 @@ const char* const kGroupNames[kNumThermalGroups] = {"bias", "scale", "mis", "k2"
 
 int* OrderField(ThermalOrders* o, int group) {
   switch (group) {
-    case 0: return &o->bias;
-    case 1: return &o->scale;
-    case 2: return &o->mis;
-    default: return &o->k2;
+    case 0:
+      return &o->bias;
+    case 1:
+      return &o->scale;
+    case 2:
+      return &o->mis;
+    default:
+      return &o->k2;
   }
 }
 
@@ -26,11 +30,16 @@ int* OrderField(ThermalOrders* o, int group) {
 
 int ThermalOrders::Of(Block b) const {
   switch (b) {
-    case Block::kBias: return bias;
-    case Block::kScale: return scale;
-    case Block::kMis: return mis;
-    case Block::kK2: return k2;
-    default: return 0;
+    case Block::kBias:
+      return bias;
+    case Block::kScale:
+      return scale;
+    case Block::kMis:
+      return mis;
+    case Block::kK2:
+      return k2;
+    default:
+      return 0;
   }
 }
 
@@ -154,7 +163,8 @@ std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<ParamId
   o << "  covariance:   # joint, over the parameters then the coefficients\n    names: [";
   std::vector<std::string> names;
   for (ParamId id : estimated) names.push_back(ParamName(id));
-  for (const ThermalTerm& term : t.terms) names.push_back(ThermalTermName(term.param_id, term.power));
+  for (const ThermalTerm& term : t.terms)
+    names.push_back(ThermalTermName(term.param_id, term.power));
   for (size_t i = 0; i < names.size(); ++i) o << (i ? ", " : "") << names[i];
   o << "]\n    estimated:";
   WriteMatrix(o, t.cov_estimated, "      ");
@@ -209,15 +219,16 @@ Status ParseThermalNode(const YAML::Node& root, const std::string& source,
         const YAML::Node m = cov[key];
         if (!m) continue;
         if (!m.IsSequence() || static_cast<int>(m.size()) != n) {
-          return InvalidInput(yaml::Where(source, m) + ": thermal.covariance." + key + " must have " +
-                              std::to_string(n) + " rows (parameters + coefficients)");
+          return InvalidInput(yaml::Where(source, m) + ": thermal.covariance." + key +
+                              " must have " + std::to_string(n) +
+                              " rows (parameters + coefficients)");
         }
         Eigen::MatrixXd x(n, n);
         for (int i = 0; i < n; ++i) {
           if (!m[i].IsSequence() || static_cast<int>(m[i].size()) != n) {
-            return InvalidInput(yaml::Where(source, m[i]) + ": thermal.covariance." + key + " row " +
-                                std::to_string(i + 1) + " must have " + std::to_string(n) +
-                                " numbers");
+            return InvalidInput(yaml::Where(source, m[i]) + ": thermal.covariance." + key +
+                                " row " + std::to_string(i + 1) + " must have " +
+                                std::to_string(n) + " numbers");
           }
           for (int j = 0; j < n; ++j) x(i, j) = m[i][j].as<double>();
         }
@@ -258,8 +269,9 @@ Expected<ThermalTruth> ParseThermalTruthYaml(const std::string& text, const std:
           int* order = OrderField(&truth.thermal.orders, static_cast<int>(BlockOf(term->param_id)));
           *order = std::max(*order, term->power);
         } else {
-          errors.push_back(where + ": unknown parameter '" + key +
-                           "' (the names of docs/model.md, thermal names such as bias_x_t1, or t_ref_c)");
+          errors.push_back(
+              where + ": unknown parameter '" + key +
+              "' (the names of docs/model.md, thermal names such as bias_x_t1, or t_ref_c)");
         }
       },
       &errors);

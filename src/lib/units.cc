@@ -27,22 +27,30 @@ std::string Shortest(double v) {
 
 std::string FileUnit(ParamId id, const std::string& output_unit) {
   switch (BlockOf(id)) {
-    case Block::kBias: return output_unit;
-    case Block::kScale: return output_unit + "/g";
-    case Block::kK2: return output_unit + "/g^2";
+    case Block::kBias:
+      return output_unit;
+    case Block::kScale:
+      return output_unit + "/g";
+    case Block::kK2:
+      return output_unit + "/g^2";
     case Block::kMis:
-    case Block::kTable: break;
+    case Block::kTable:
+      break;
   }
   return "rad";
 }
 
 const char* PeopleUnitOf(ParamId id) {
   switch (BlockOf(id)) {
-    case Block::kBias: return "ug";
-    case Block::kScale: return "ppm";
-    case Block::kK2: return "ug/g^2";
+    case Block::kBias:
+      return "ug";
+    case Block::kScale:
+      return "ppm";
+    case Block::kK2:
+      return "ug/g^2";
     case Block::kMis:
-    case Block::kTable: break;
+    case Block::kTable:
+      break;
   }
   return "arcsec";
 }
@@ -50,10 +58,13 @@ const char* PeopleUnitOf(ParamId id) {
 double AxisScaleOf(ParamId id, const Calibration& c) {
   switch (BlockOf(id)) {
     case Block::kBias:
-    case Block::kK2: return c.scale[IndexInBlock(id)];
-    case Block::kScale: return c.Get(id);
+    case Block::kK2:
+      return c.scale[IndexInBlock(id)];
+    case Block::kScale:
+      return c.Get(id);
     case Block::kMis:
-    case Block::kTable: break;
+    case Block::kTable:
+      break;
   }
   return 1.0;
 }
@@ -61,10 +72,13 @@ double AxisScaleOf(ParamId id, const Calibration& c) {
 double PeopleFactorOf(ParamId id, double axis_scale, double nominal_scale) {
   switch (BlockOf(id)) {
     case Block::kBias:
-    case Block::kK2: return kMicro / axis_scale;
-    case Block::kScale: return kMicro / std::copysign(std::abs(nominal_scale), axis_scale);
+    case Block::kK2:
+      return kMicro / axis_scale;
+    case Block::kScale:
+      return kMicro / std::copysign(std::abs(nominal_scale), axis_scale);
     case Block::kMis:
-    case Block::kTable: break;
+    case Block::kTable:
+      break;
   }
   return kRadToArcsec;
 }

@@ -29,8 +29,9 @@ class Checker : public YAML::EventHandler {
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { Node(mark, true, "null"); }
   void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
-    throw Refusal{At(mark) + ": YAML aliases (*name) are not accepted in abical files; write "
-                             "the value out"};
+    throw Refusal{At(mark) +
+                  ": YAML aliases (*name) are not accepted in abical files; write "
+                  "the value out"};
   }
   void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
                 const std::string& value) override {

@@ -14,7 +14,6 @@
 #include <string>
 #include <vector>
 
-#include "internal/svg_plot.h"
 #include "abical/config.h"
 #include "abical/dataset.h"
 #include "abical/report.h"
@@ -22,6 +21,7 @@
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "internal/svg_plot.h"
 
 namespace abical::fuzz {
 
@@ -232,16 +232,21 @@ class ByteReader {
         std::memcpy(&v, &bits, sizeof v);
         return v;
       }
-      case 1: return static_cast<int8_t>(Byte()) * std::pow(10.0, static_cast<int8_t>(Byte()) % 40);
+      case 1:
+        return static_cast<int8_t>(Byte()) * std::pow(10.0, static_cast<int8_t>(Byte()) % 40);
       case 2: {
         const double kSpecial[] = {std::numeric_limits<double>::quiet_NaN(),
                                    std::numeric_limits<double>::infinity(),
                                    -std::numeric_limits<double>::infinity(),
-                                   0.0, 1.7976931348623157e308, -1.7976931348623157e308,
-                                   4.9e-324, 1e-300};
+                                   0.0,
+                                   1.7976931348623157e308,
+                                   -1.7976931348623157e308,
+                                   4.9e-324,
+                                   1e-300};
         return kSpecial[Byte() % 8];
       }
-      default: return static_cast<int8_t>(Byte()) / 16.0;
+      default:
+        return static_cast<int8_t>(Byte()) / 16.0;
     }
   }
 
@@ -279,8 +284,7 @@ inline std::string CheckSvgPlot(const std::string& bytes) {
   if (std::string problem = CheckSvg(out); !problem.empty()) return "plot: " + problem;
   const size_t title_chars = std::max(300, std::min(4000, p.width)) / 8;  // as RenderCategoryPlot
   if (out.find("class=\"title\" font-size=\"13\">" + svg::EscapeXml(p.title, title_chars) +
-               "</text>") ==
-      std::string::npos) {
+               "</text>") == std::string::npos) {
     return "the title is not shown literally";
   }
 

@@ -40,8 +40,8 @@ constexpr double kResidualNullFraction = 1e-12;
 
 template <int D>
 Studentised StudentiseFixed(const Eigen::VectorXd& r_in, const Eigen::MatrixXd& sigma_in,
-                            const Eigen::MatrixXd& w_in, const Eigen::MatrixXd& jk,
-                            double weight, const Eigen::MatrixXd& irls) {
+                            const Eigen::MatrixXd& w_in, const Eigen::MatrixXd& jk, double weight,
+                            const Eigen::MatrixXd& irls) {
   using Vec = Eigen::Matrix<double, D, 1>;
   using Mat = Eigen::Matrix<double, D, D>;
   const Vec r = r_in;
@@ -88,11 +88,13 @@ void AddCalibrationBlocks(Calibration* cal, int num_blocks, const std::vector<Pa
     pb.data = cal->BlockData(block);
     pb.size = BlockSize(block);
     for (int i = 0; i < pb.size; ++i) {
-      if (std::find(free.begin(), free.end(), ParamOf(block, i)) == free.end()) pb.held.push_back(i);
+      if (std::find(free.begin(), free.end(), ParamOf(block, i)) == free.end())
+        pb.held.push_back(i);
     }
     layout->blocks.push_back(pb);
   }
-  for (ParamId id : free) layout->free.push_back({first + static_cast<int>(BlockOf(id)), IndexInBlock(id)});
+  for (ParamId id : free)
+    layout->free.push_back({first + static_cast<int>(BlockOf(id)), IndexInBlock(id)});
 }
 
 std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& loss, double scale) {
@@ -272,8 +274,8 @@ double StudentisePositions(const std::vector<PositionData>& positions,
     const Eigen::Vector3d& r = resid[k];
     chi2 += (w[k] * r).squaredNorm();
     *sum_sq += r.cwiseProduct(r);
-    const Studentised st = Studentise(r, cov[k], w[k], jw.middleRows(3 * k, 3), info.weight[k],
-                                      info.irls);
+    const Studentised st =
+        Studentise(r, cov[k], w[k], jw.middleRows(3 * k, 3), info.weight[k], info.irls);
     PositionResidual pr;
     pr.label = d.label;
     pr.tilt_deg = d.tilt_deg;
@@ -324,8 +326,9 @@ Expected<Eigen::MatrixXd> SandwichCovariance(const Eigen::MatrixXd& jw, int rows
   if (rows > p) c *= static_cast<double>(rows) / static_cast<double>(rows - p);
   Eigen::MatrixXd info_inv;
   if (!(sum_a > 0.0) || !(c > 0.0) || !InverseSpd(info, &info_inv)) {
-    return Unobservable(source + ": the robust fit's expected Hessian is not positive definite "
-                                 "at the solution: its sandwich covariance is undefined");
+    return Unobservable(source +
+                        ": the robust fit's expected Hessian is not positive definite "
+                        "at the solution: its sandwich covariance is undefined");
   }
   return Eigen::MatrixXd(c * info_inv);
 }
@@ -418,8 +421,9 @@ Expected<VarianceEstimate> EstimateVarianceComponent(const SolveAtVariance& solv
     if (!model.ok()) return model.status();
     VarianceEstimate e = RemlVariance(*model, v);
     if (!(e.sigma > 0.0)) {
-      return Unobservable(source + ": the variance component cannot be estimated: the "
-                                   "restricted likelihood has no curvature at the solution");
+      return Unobservable(source +
+                          ": the variance component cannot be estimated: the "
+                          "restricted likelihood has no curvature at the solution");
     }
     if (std::abs(e.value - v) <= 1e-6 * std::max(v, e.sigma)) {
       e.value = v;  // the fit was solved at v
@@ -433,15 +437,16 @@ Expected<VarianceEstimate> EstimateVarianceComponent(const SolveAtVariance& solv
     v = e.value;
   }
   return Status(StatusCode::kNotConverged,
-                source + ": the estimate of the misfit variance component did not settle in 30 "
-                         "solves");
+                source +
+                    ": the estimate of the misfit variance component did not settle in 30 "
+                    "solves");
 }
 
 Status NotConverged(const std::string& source, const std::string& what,
                     const ceres::Solver::Summary& s) {
-  return Status(StatusCode::kNotConverged,
-                source + ": the " + what + " did not converge (" +
-                    ceres::TerminationTypeToString(s.termination_type) + "): " + s.message);
+  return Status(StatusCode::kNotConverged, source + ": the " + what + " did not converge (" +
+                                               ceres::TerminationTypeToString(s.termination_type) +
+                                               "): " + s.message);
 }
 
 }  // namespace abical::estimation

@@ -195,10 +195,10 @@ struct VarianceModel {
 };
 
 struct VarianceEstimate {
-  double value = 0.0;  // v, in the units of shape's inverse
-  double sigma = 0.0;  // sqrt(2 / tr(P D P D)) at v: the restricted-likelihood Fisher bound
-  double chi2 = 0.0;   // sum_k r_k' Sigma_k(v)^-1 r_k
-  int iterations = 0;  // outer solves (EstimateVarianceComponent) or scoring steps
+  double value = 0.0;       // v, in the units of shape's inverse
+  double sigma = 0.0;       // sqrt(2 / tr(P D P D)) at v: the restricted-likelihood Fisher bound
+  double chi2 = 0.0;        // sum_k r_k' Sigma_k(v)^-1 r_k
+  int iterations = 0;       // outer solves (EstimateVarianceComponent) or scoring steps
   bool beyond_max = false;  // EstimateVarianceComponent stopped: v > max_value
 };
 

@@ -13,33 +13,33 @@
 #include <vector>
 
 #include "abical/dataset.h"
-#include "internal/observability.h"
 #include "abical/options.h"
 #include "abical/result.h"
 #include "abical/status.h"
+#include "internal/observability.h"
 
 namespace abical {
 
 struct FullFitOptions {
   NoiseOptions noise;              // floor and angle-setting noise
-  std::vector<ParamId> turntable;      // turntable errors to estimate (ids)
+  std::vector<ParamId> turntable;  // turntable errors to estimate (ids)
   bool nonlinearity = false;       // estimate k2
   bool hold_unobservable = false;  // hold what cannot be estimated instead of refusing
-  std::map<ParamId, double> held;      // values of the parameters not estimated (default 0)
+  std::map<ParamId, double> held;  // values of the parameters not estimated (default 0)
   RobustOptions robust;            // loss and outlier threshold
   int max_iterations = 200;        // Levenberg-Marquardt iterations
   std::string output_unit = "g";
   double nominal_scale = 1.0;
-  int num_threads = 1;             // ignored: the solve runs on one thread so that results
-                                   // are byte-identical whatever the count (see fit.cc)
+  int num_threads = 1;  // ignored: the solve runs on one thread so that results
+                        // are byte-identical whatever the count (see fit.cc)
 };
 
 // Which of the requested parameters the positions can separate.
 struct ObservabilityCheck {
-  std::vector<ParamId> free;           // estimable requested parameters, canonical order
-  std::vector<ParamId> unobservable;   // requested but not separable
+  std::vector<ParamId> free;          // estimable requested parameters, canonical order
+  std::vector<ParamId> unobservable;  // requested but not separable
   std::vector<std::string> messages;  // one per unobservable parameter, for people
-  RankAnalysis analysis;           // of the Jacobian over `free`
+  RankAnalysis analysis;              // of the Jacobian over `free`
 };
 
 // The whitened Jacobian's rank (SVD, kRankRelativeTolerance of
@@ -51,8 +51,7 @@ struct ObservabilityCheck {
 // parameter it is about and the ones it is confounded with.
 ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
                                       const std::vector<Eigen::Matrix3d>& noise_cov,
-                                      const Calibration& at,
-                                      const std::vector<ParamId>& requested);
+                                      const Calibration& at, const std::vector<ParamId>& requested);
 
 // What every estimator does with the check: refuses (kUnobservable, every
 // message) when a parameter cannot be estimated and `hold_unobservable` is off

@@ -61,10 +61,10 @@ constexpr double kGravityRankTolerance = 1e-3;
 constexpr int kGravityMinIntervals = 9;
 
 struct GravityFitOptions {
-  GravityOptions gravity;          // local gravity (input, never estimated)
-  NoiseOptions noise;              // sigma_floor used; angle noise has no meaning here
-  RobustOptions robust;            // loss and outlier threshold
-  int max_iterations = 100;        // Levenberg-Marquardt iterations
+  GravityOptions gravity;    // local gravity (input, never estimated)
+  NoiseOptions noise;        // sigma_floor used; angle noise has no meaning here
+  RobustOptions robust;      // loss and outlier threshold
+  int max_iterations = 100;  // Levenberg-Marquardt iterations
   std::string output_unit = "g";
   double nominal_scale = 1.0;
 };

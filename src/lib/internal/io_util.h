@@ -44,16 +44,18 @@ Status WriteFileAtomic(const std::string& path, const std::string& contents,
                        const std::vector<std::string>& inputs = {});
 // The same for output produced piece by piece (too large to hold in memory):
 // `produce` is given a sink that appends to the temporary file.
-Status WriteFileAtomicStreamed(const std::string& path,
-                               const std::function<void(const std::function<void(std::string_view)>&)>& produce,
-                               const std::vector<std::string>& inputs = {});
+Status WriteFileAtomicStreamed(
+    const std::string& path,
+    const std::function<void(const std::function<void(std::string_view)>&)>& produce,
+    const std::vector<std::string>& inputs = {});
 
 // The same for a producer that can fail part way (a bad input row): on an
 // error status the temporary file is removed, nothing appears at `path`, and
 // the status is returned.
-Status WriteFileAtomicChecked(const std::string& path,
-                              const std::function<Status(const std::function<void(std::string_view)>&)>& produce,
-                              const std::vector<std::string>& inputs = {});
+Status WriteFileAtomicChecked(
+    const std::string& path,
+    const std::function<Status(const std::function<void(std::string_view)>&)>& produce,
+    const std::vector<std::string>& inputs = {});
 
 // The canonical absolute form of `path` whether or not it exists: its folder
 // resolved with realpath, and the last component resolved too when it is an
@@ -69,8 +71,7 @@ bool SamePath(const std::string& a, const std::string& b);
 // canonical path, existing or not) and be writable as a regular file
 // (absent or a regular file; its folder exists). `flags` names each output's
 // flag for the message ("-o", "--report"); same length as `outputs`.
-Status CheckOutputs(const std::vector<std::string>& outputs,
-                    const std::vector<std::string>& flags,
+Status CheckOutputs(const std::vector<std::string>& outputs, const std::vector<std::string>& flags,
                     const std::vector<std::string>& inputs);
 
 std::string JoinLines(const std::vector<std::string>& lines);

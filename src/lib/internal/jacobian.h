@@ -14,13 +14,12 @@
 namespace abical {
 
 struct ModelJacobian {
-  Eigen::Vector3d value;                         // v at the position
-  Eigen::Matrix<double, 3, kNumParams> params;   // dv / d(parameter), canonical order
-  Eigen::Matrix<double, 3, 2> angles;            // dv / d(tilt_rad, rotary_rad)
+  Eigen::Vector3d value;                        // v at the position
+  Eigen::Matrix<double, 3, kNumParams> params;  // dv / d(parameter), canonical order
+  Eigen::Matrix<double, 3, 2> angles;           // dv / d(tilt_rad, rotary_rad)
 };
 
-ModelJacobian EvaluateModelJacobian(const Calibration& c, double tilt_deg,
-                                    double rotary_deg);
+ModelJacobian EvaluateModelJacobian(const Calibration& c, double tilt_deg, double rotary_deg);
 // The same over raw parameter blocks (the layout of Calibration's blocks) and
 // angles in rad: what the full fit's cost function calls.
 void EvaluateModelJacobian(const double* bias, const double* scale, const double* mis,

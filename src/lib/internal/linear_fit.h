@@ -10,16 +10,16 @@
 #include <vector>
 
 #include "abical/dataset.h"
-#include "internal/observability.h"
 #include "abical/options.h"
 #include "abical/result.h"
 #include "abical/status.h"
+#include "internal/observability.h"
 
 namespace abical {
 
 struct LinearFitOptions {
-  NoiseOptions noise;               // floor and angle-setting noise
-  double outlier_threshold = 4.0;   // Mahalanobis norm of a position's studentised residual
+  NoiseOptions noise;              // floor and angle-setting noise
+  double outlier_threshold = 4.0;  // Mahalanobis norm of a position's studentised residual
   std::string output_unit = "g";
   double nominal_scale = 1.0;
   // Check the whitened Jacobian's conditioning and warn (a rank analysis per

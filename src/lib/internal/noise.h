@@ -28,7 +28,7 @@ namespace abical {
 constexpr long kMinSamplesForOwnScatter = 30;
 
 struct ObservationNoise {
-  std::vector<Eigen::Matrix3d> cov;  // per position, output units^2
+  std::vector<Eigen::Matrix3d> cov;                        // per position, output units^2
   Eigen::Vector3d sample_sigma = Eigen::Vector3d::Zero();  // pooled per-sample sigma per axis
   // True when every position is a single row: the scatter is unknown, and
   // `cov` holds unit weights (or the floor) to be rescaled by the residuals.
@@ -43,15 +43,13 @@ struct ObservationNoise {
 
 // Fails with a message naming the position when a position's scatter is
 // unknown (one sample, or zero scatter) and no floor is configured.
-Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data,
-                                                   const Calibration& at,
+Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Calibration& at,
                                                    const NoiseOptions& noise);
 
 // The same model for a planned design (no data): per-sample sigma, n samples.
 std::vector<Eigen::Matrix3d> PlannedObservationNoise(const std::vector<Position>& positions,
-                                                     const Calibration& at,
-                                                     double sigma, int samples,
-                                                     double angle_sigma_arcsec);
+                                                     const Calibration& at, double sigma,
+                                                     int samples, double angle_sigma_arcsec);
 
 // Whitening: W = L^-1 for Sigma = L L^T, so that W r has unit covariance.
 // False (and `w` unchanged) when Sigma is not positive definite.

@@ -17,8 +17,8 @@ double Chi2Quantile(double p, double dof);
 class NormalRng {
  public:
   explicit NormalRng(uint64_t seed);
-  double Uniform();   // in [0, 1)
-  double Normal();    // N(0, 1)
+  double Uniform();  // in [0, 1)
+  double Normal();   // N(0, 1)
   uint64_t Next();
 
  private:

@@ -37,8 +37,8 @@ std::string TickLabel(double v, double step);
 enum class Mark { kBar, kPoint };
 
 struct Series {
-  std::string name;       // legend text
-  std::string color;      // "#rgb" or "#rrggbb"; anything else draws black
+  std::string name;   // legend text
+  std::string color;  // "#rgb" or "#rrggbb"; anything else draws black
   Mark mark = Mark::kBar;
   std::vector<double> y;  // one value per category; a non-finite value is not drawn
 };

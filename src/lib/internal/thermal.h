@@ -20,19 +20,19 @@
 #include <vector>
 
 #include "abical/dataset.h"
-#include "internal/fit.h"
 #include "abical/options.h"
 #include "abical/result.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "abical/status.h"
 #include "abical/thermal_model.h"
+#include "internal/fit.h"
 
 namespace abical {
 
 struct ThermalFitOptions {
-  FullFitOptions base;      // what the isothermal fit takes (noise, turntable, k2, ...)
-  ThermalOptions thermal;   // orders, T_ref, plateau tolerance, drift limit (options.h)
+  FullFitOptions base;     // what the isothermal fit takes (noise, turntable, k2, ...)
+  ThermalOptions thermal;  // orders, T_ref, plateau tolerance, drift limit (options.h)
 };
 
 // Groups positions into plateaus: sorted by mean temperature, a gap larger
@@ -61,12 +61,12 @@ void SimulateThermalCsvTo(const ThermalTruth& truth, const Scheme& scheme,
                           const std::vector<double>& temps_c, const SimulationOptions& options,
                           double temp_noise_c, const std::function<void(std::string_view)>& sink);
 std::string SimulateThermalCsv(const ThermalTruth& truth, const Scheme& scheme,
-                               const std::vector<double>& temps_c,
-                               const SimulationOptions& options, double temp_noise_c = 0.0);
+                               const std::vector<double>& temps_c, const SimulationOptions& options,
+                               double temp_noise_c = 0.0);
 // The same run as per-position statistics (no text), for tests.
 Dataset SimulateThermalDataset(const ThermalTruth& truth, const Scheme& scheme,
-                               const std::vector<double>& temps_c,
-                               const SimulationOptions& options, double temp_noise_c = 0.0);
+                               const std::vector<double>& temps_c, const SimulationOptions& options,
+                               double temp_noise_c = 0.0);
 
 }  // namespace abical
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
+#include <Eigen/Core>
 
 #include "abical/status.h"
 
@@ -24,10 +24,10 @@ std::string Where(const std::string& source, const YAML::Node& n);
 // For a flat map of names to numbers: calls fn(key, value, where) for each
 // finite value, and adds "'key' must be a number" / "must be finite" to
 // `errors` for the others. `skip` names a key to pass over (a format tag).
-void ForEachNumber(const YAML::Node& map, const std::string& source, const std::string& skip,
-                   const std::function<void(const std::string& key, double value,
-                                            const std::string& where)>& fn,
-                   std::vector<std::string>* errors);
+void ForEachNumber(
+    const YAML::Node& map, const std::string& source, const std::string& skip,
+    const std::function<void(const std::string& key, double value, const std::string& where)>& fn,
+    std::vector<std::string>* errors);
 
 // A rows x cols matrix given as a list of rows; `what` prefixes the errors.
 Status ReadMatrix(const YAML::Node& n, int rows, int cols, const std::string& what,
