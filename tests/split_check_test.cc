@@ -296,15 +296,20 @@ TEST(SplitCheckCli, BadInputIsExitTwoWithNoOutput) {
   EXPECT_EQ(run.exit_code, 2);
 }
 
-// The peer logs (../shared/peers): the check must run and give a verdict.
-// Today both disagree (sigma 4-7x optimistic, issue 14), so no verdict is
-// asserted; the test prints it.
+// The peer logs (../shared/peers): the verdict, printed for the docs.
 void PrintVerdict(const std::string& name, const SplitCheck& c) {
   std::printf("%s: split check %s\n%s", name.c_str(), c.Verdict().c_str(),
               FormatSplitCheck(c).c_str());
 }
 
-TEST(SplitCheckPeerLogs, ImuTkXsensLogGivesAVerdict) {
+// The issue's acceptance test on real data: each peer log cut into two
+// halves (by time, and by alternate holds) gives two calibrations that
+// `compare` finds consistent (joint p >= 0.001, every |z| <= 4). It needs
+// both the still detection that finds every hold and sigma that include the
+// misfit the noise model alone leaves out (noise.misfit: estimate, the
+// default): with the given noise alone the halves disagree (chi2 151 for 9 on
+// this log, 2951 for 9 on CK-Explorer, measured before).
+TEST(SplitCheckPeerLogs, ImuTkXsensLogHalvesAgree) {
   const std::string path = test::SharedDir() + "/peers/imu_tk/xsens_acc.mat";
   if (!test::FileExists(path)) GTEST_SKIP() << path << " is absent";
   auto c = ParseConfigYaml(
@@ -314,42 +319,38 @@ TEST(SplitCheckPeerLogs, ImuTkXsensLogGivesAVerdict) {
   ASSERT_TRUE(c.ok()) << c.status().message();
   auto obs = LoadObservations(path, c->ingest);
   ASSERT_TRUE(obs.ok()) << obs.status().message();
+  EXPECT_GE(obs->data.positions.size(), 38u);  // imu_tk's own count
   auto check = CheckSplit(*obs, *c);
   ASSERT_TRUE(check.ok()) << check.status().message();
   for (const SplitHalves& s : check->splits) {
     EXPECT_TRUE(s.made) << s.kind << ": " << s.problem;
     EXPECT_EQ(s.drift.chi2_dof, 9) << s.kind;  // the gravity-norm fit's 9 parameters
+    EXPECT_GE(s.drift.chi2_p_value, 0.001) << s.kind;
+    EXPECT_LE(s.max_abs_z, 4.0) << s.kind;
   }
-  const std::string v = check->Verdict();
-  EXPECT_TRUE(v == "consistent" || v == "inconsistent") << v;
+  EXPECT_EQ(check->Verdict(), "consistent");
   PrintVerdict("imu_tk xsens_acc.mat", *check);
 }
 
-// CK-Explorer's log has no time column: given one at 10 Hz (the README: a
-// rate only sets the time axis; at 10 Hz a hold of 100 samples lasts 10 s,
-// above the default minimum dwell), in a temporary folder.
-TEST(SplitCheckPeerLogs, CkExplorerLogGivesAVerdict) {
+// CK-Explorer's log (no time column: its README's 100 Hz as sensor.rate_hz),
+// all 160 holds, default detection settings.
+TEST(SplitCheckPeerLogs, CkExplorerLogHalvesAgree) {
   const std::string path = test::SharedDir() + "/peers/ck-explorer/acc_log.csv";
   if (!test::FileExists(path)) GTEST_SKIP() << path << " is absent";
-  test::TempDir dir;
-  {
-    std::ifstream in(path);
-    std::ofstream out(dir.File("ck.csv"));
-    std::string line;
-    std::getline(in, line);  // ax,ay,az
-    out << "time_s,vx,vy,vz\n";
-    for (long k = 0; std::getline(in, line); ++k) out << k / 10.0 << "," << line << "\n";
-  }
-  auto c = ParseConfigYaml("ingest:\n  orientation: unknown\n", "ck.yaml");
-  ASSERT_TRUE(c.ok());
-  auto obs = LoadObservations(dir.File("ck.csv"), c->ingest);
+  auto c = ParseConfigYaml("ingest:\n  orientation: unknown\nsensor:\n  rate_hz: 100\n", "ck.yaml");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  auto obs = LoadObservations(path, c->ingest);
   ASSERT_TRUE(obs.ok()) << obs.status().message();
+  EXPECT_EQ(obs->data.positions.size(), 160u);
   auto check = CheckSplit(*obs, *c);
   ASSERT_TRUE(check.ok()) << check.status().message();
-  for (const SplitHalves& s : check->splits) EXPECT_TRUE(s.made) << s.kind << ": " << s.problem;
-  const std::string v = check->Verdict();
-  EXPECT_TRUE(v == "consistent" || v == "inconsistent") << v;
-  PrintVerdict("ck-explorer acc_log.csv at 10 Hz", *check);
+  for (const SplitHalves& s : check->splits) {
+    EXPECT_TRUE(s.made) << s.kind << ": " << s.problem;
+    EXPECT_GE(s.drift.chi2_p_value, 0.001) << s.kind;
+    EXPECT_LE(s.max_abs_z, 4.0) << s.kind;
+  }
+  EXPECT_EQ(check->Verdict(), "consistent");
+  PrintVerdict("ck-explorer acc_log.csv at 100 Hz", *check);
 }
 
 // imucal's six holds (each axis up and down), as a continuous log of the
