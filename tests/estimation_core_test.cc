@@ -17,6 +17,7 @@
 #include "internal/noise.h"
 #include "internal/stats.h"
 #include "internal/thermal.h"
+#include "test_schemes.h"
 #include "test_support.h"
 
 namespace abical {
@@ -59,13 +60,7 @@ Calibration TruthWithLevel() {
   return c;
 }
 
-Scheme Grid45() {
-  Scheme s;
-  s.name = "grid45";
-  for (int t = 0; t < 8; ++t)
-    for (double r : {0.0, 90.0, 180.0, 270.0}) s.positions.push_back({45.0 * t, r});
-  return s;
-}
+using test::Grid45;
 
 Dataset FullData(uint64_t seed) {
   SimulationOptions so;

@@ -13,6 +13,7 @@
 #include "abical/config.h"
 #include "abical/simulate.h"
 #include "internal/noise.h"
+#include "test_schemes.h"
 #include "test_support.h"
 
 namespace abical {
@@ -36,14 +37,7 @@ Scheme Tetrahedron() {
   return s;
 }
 
-Scheme RandomScheme(int n, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> deg(0.0, 360.0);
-  Scheme s;
-  s.name = "random";
-  for (int k = 0; k < n; ++k) s.positions.push_back({deg(rng), deg(rng)});
-  return s;
-}
+using test::RandomScheme;
 
 SimulationOptions Sim(int samples, uint64_t seed, double angle_arcsec = 0.0) {
   SimulationOptions so;

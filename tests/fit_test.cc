@@ -17,6 +17,7 @@
 #include "internal/linear_fit.h"
 #include "internal/noise.h"
 #include "internal/stats.h"
+#include "test_schemes.h"
 #include "test_support.h"
 
 namespace abical {
@@ -36,14 +37,7 @@ constexpr double kSpreadFalseAlarm = 1e-4;
 
 constexpr double kAs = kArcsecToRad;
 
-// tilt 0..315 step 45 x rotary 0/90/180/270: every turntable error observable.
-Scheme Grid45() {
-  Scheme s;
-  s.name = "grid45";
-  for (int t = 0; t < 8; ++t)
-    for (double r : {0.0, 90.0, 180.0, 270.0}) s.positions.push_back({45.0 * t, r});
-  return s;
-}
+using test::Grid45;
 
 Calibration TruthWithTable() {
   Calibration c = test::QuartzFlexTruth();

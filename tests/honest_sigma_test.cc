@@ -19,18 +19,13 @@
 #include "abical/simulate.h"
 #include "internal/fit.h"
 #include "internal/noise.h"
+#include "test_schemes.h"
 #include "test_support.h"
 
 namespace abical {
 namespace {
 
-Scheme Grid45() {
-  Scheme s;
-  s.name = "grid45";
-  for (int t = 0; t < 8; ++t)
-    for (double r : {0.0, 90.0, 180.0, 270.0}) s.positions.push_back({45.0 * t, r});
-  return s;
-}
+using test::Grid45;
 
 // The Monte Carlo of one fit configuration: per parameter the spread of the
 // estimates about the truth and the mean reported sigma; NEES per trial.

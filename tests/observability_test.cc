@@ -12,6 +12,7 @@
 #include "abical/simulate.h"
 #include "internal/fit.h"
 #include "internal/noise.h"
+#include "test_schemes.h"
 #include "test_support.h"
 
 namespace abical {
@@ -19,12 +20,7 @@ namespace {
 
 constexpr double kAs = kArcsecToRad;
 
-Scheme Grid45() {
-  Scheme s;
-  for (int t = 0; t < 8; ++t)
-    for (double r : {0.0, 90.0, 180.0, 270.0}) s.positions.push_back({45.0 * t, r});
-  return s;
-}
+using test::Grid45;
 
 std::vector<ParamId> Twelve() {
   std::vector<ParamId> ids;

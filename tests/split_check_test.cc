@@ -14,6 +14,7 @@
 #include "abical/report.h"
 #include "abical/result.h"
 #include "abical/simulate.h"
+#include "test_schemes.h"
 #include "test_support.h"
 
 namespace abical {
@@ -21,16 +22,7 @@ namespace {
 
 constexpr int kPositions = 32;
 
-// Positions of a turntable at random (tilt, rotary), fixed seed: both the
-// time halves and the alternating halves see every axis at many levels.
-Scheme RandomScheme(int n, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> deg(0.0, 360.0);
-  Scheme s;
-  s.name = "random";
-  for (int k = 0; k < n; ++k) s.positions.push_back({deg(rng), deg(rng)});
-  return s;
-}
+using test::RandomScheme;
 
 Observations PositionsOf(Dataset data) {
   Observations obs;
