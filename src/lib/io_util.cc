@@ -104,6 +104,26 @@ int RegisterTemp(const std::string& path) {
   return -1;
 }
 
+// Holds off the cleanup signals while a temporary exists but is not yet
+// registered: a SIGTERM between mkostemp and RegisterTemp would otherwise
+// leave the file behind (seen under load). A signal that arrives meanwhile is
+// delivered when the scope ends, when the handler can remove the file.
+class HoldCleanupSignals {
+ public:
+  HoldCleanupSignals() {
+    sigset_t block;
+    sigemptyset(&block);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT}) sigaddset(&block, sig);
+    ::pthread_sigmask(SIG_BLOCK, &block, &old_);
+  }
+  ~HoldCleanupSignals() { ::pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+  HoldCleanupSignals(const HoldCleanupSignals&) = delete;
+  HoldCleanupSignals& operator=(const HoldCleanupSignals&) = delete;
+
+ private:
+  sigset_t old_;
+};
+
 void UnregisterTemp(int slot) {
   if (slot < 0) return;
   std::lock_guard<std::mutex> lock(g_temp_mutex);
@@ -291,11 +311,17 @@ Status WriteFileAtomicChecked(
   std::string tmpl = DirName(path) + "/." + BaseName(path) + ".tmp.XXXXXX";
   std::vector<char> name(tmpl.begin(), tmpl.end());
   name.push_back('\0');
-  const int fd = ::mkostemp(name.data(), O_CLOEXEC);
-  if (fd < 0)
-    return IoError(path + ": cannot create a temporary file beside it: " + std::strerror(errno));
-  const std::string tmp(name.data());
-  const int slot = RegisterTemp(tmp);
+  int fd = -1, slot = -1;
+  std::string tmp;
+  {
+    const HoldCleanupSignals hold;  // created and registered as one step
+    fd = ::mkostemp(name.data(), O_CLOEXEC);
+    if (fd < 0) {
+      return IoError(path + ": cannot create a temporary file beside it: " + std::strerror(errno));
+    }
+    tmp = name.data();
+    slot = RegisterTemp(tmp);
+  }
   auto fail = [&](const std::string& what, int err) {
     ::unlink(tmp.c_str());
     UnregisterTemp(slot);
