@@ -331,6 +331,37 @@ TEST(FullFit, GrossErrorWithoutRobustLossStandsOut) {
   EXPECT_TRUE(worst->outlier);
 }
 
+// A 180 deg error is no angle-setting noise: REML asks for more than the
+// component's limit, which is not applied; the sigma are then scaled by
+// chi2 / dof rather than left where chi2 rejects them.
+TEST(FullFit, MisfitBeyondTheComponentFallsBackToChi2Scaling) {
+  std::string bad_label;
+  const Dataset d = WithGrossRotaryError(
+      SimulateDataset(TruthWithTable(), Grid45(), Sim(11, 1e-5, 2.0)), &bad_label);
+  FullFitOptions o;
+  o.turntable = kAllTable;
+  o.noise.angle_sigma_arcsec = 2.0;
+  FullFitOptions none = o;
+  none.noise.misfit = "none";
+  auto r = FitFull(d, o);
+  auto plain = FitFull(d, none);
+  ASSERT_TRUE(r.ok() && plain.ok());
+  EXPECT_EQ(r->fit.misfit_component.rfind("beyond_", 0), 0u) << r->fit.misfit_component;
+  EXPECT_FALSE(r->fit.misfit_applied);
+  EXPECT_GT(r->fit.chi2_given, 10.0 * r->fit.dof);
+  EXPECT_NEAR(r->fit.misfit_scale, r->fit.chi2_given / r->fit.dof, 1e-9 * r->fit.misfit_scale);
+  for (ParamId id : r->estimated) {
+    EXPECT_EQ(r->calibration.Get(id), plain->calibration.Get(id)) << ParamName(id);
+    EXPECT_NEAR(r->Sigma(id) / plain->Sigma(id), std::sqrt(r->fit.misfit_scale),
+                1e-6 * std::sqrt(r->fit.misfit_scale))
+        << ParamName(id);
+  }
+  bool warned = false;
+  for (const std::string& w : r->warnings)
+    warned |= w.find("sqrt(chi2 / dof)") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
 TEST(FullFit, NonConvergenceIsAnErrorWithCeresMessage) {
   // One Levenberg-Marquardt step from the linear start cannot reach the
   // minimum when the turntable errors must first be found.

@@ -9,6 +9,7 @@
 #include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
+#include "internal/batch_means.h"
 #include "internal/fit.h"
 #include "internal/stats.h"
 #include "test_support.h"
@@ -467,6 +468,7 @@ TEST(StaticDetect, BatchMeansGiveTheVarianceOfACorrelatedMean) {
   o.temperature = false;
   constexpr int kRuns = 60;
   std::vector<double> ratio;  // estimate / theory, per axis and run
+  double over_white = 0.0;    // estimate / (s^2 / n), mean over axes and runs
   for (int run = 0; run < kRuns; ++run) {
     o.seed = 1000 + run;
     auto d = DetectStaticText(SimulateContinuousCsv(truth, one, o), "ar1.csv", one,
@@ -475,24 +477,34 @@ TEST(StaticDetect, BatchMeansGiveTheVarianceOfACorrelatedMean) {
     const StaticInterval& iv = d->intervals[0];
     const double theory = Ar1MeanVariance(o.sigma * o.sigma, o.ar1, iv.count);
     for (int i = 0; i < 3; ++i) ratio.push_back(iv.mean_var[i] / theory);
-    // The white-noise formula is 1 / 6.1 of it.
     for (int i = 0; i < 3; ++i)
-      EXPECT_GT(iv.mean_var[i], 3.0 * iv.stddev[i] * iv.stddev[i] / iv.count);
+      over_white += iv.mean_var[i] / (iv.stddev[i] * iv.stddev[i] / iv.count) / (3.0 * kRuns);
   }
+  // The white-noise formula is 1 / 6.1 of it; the fit pools the ratio over
+  // positions (noise.cc), as here over runs (one estimate of ~19 batches
+  // has a relative sigma of ~0.33).
+  EXPECT_GT(over_white, 5.0);
   double mean = 0.0, ss = 0.0;
   for (double r : ratio) mean += r / ratio.size();
   for (double r : ratio) ss += (r - mean) * (r - mean) / (ratio.size() - 1);
-  // ~110 batches of ~110 samples: each estimate has a relative sigma of
-  // sqrt(2 / 109) = 0.135; the batch length's bias is -2 rho / ((1 - rho)^2
-  // tau b) ~ -2% (tau = 6.1, b = 110). Mean over 180: 1% sigma.
+  // The batches of one interval: its 0.2 s windows (20 samples) grouped by
+  // BatchMeans into 16..32 batches of ~600 samples. Each estimate then has a
+  // relative sigma of sqrt(2 / (m - 1)); the batch length's bias is
+  // -2 rho / ((1 - rho)^2 tau b) ~ -0.4% (tau = 6.1). Mean over 180: ~2.5%.
+  BatchMeans probe;
+  for (long j = 0; j < 12000 / 20; ++j) probe.AddBlock(20, Eigen::Vector3d::Zero());
+  const double m = probe.batches();
+  ASSERT_GE(m, BatchMeans::kMaxBatches / 2);
+  ASSERT_LE(m, BatchMeans::kMaxBatches);
   const double se = std::sqrt(ss / ratio.size());
-  std::printf("batch means / theory: mean %.4f, sd %.4f over %zu\n", mean, std::sqrt(ss),
-              ratio.size());
+  std::printf("batch means / theory: mean %.4f, sd %.4f over %zu (%g batches)\n", mean,
+              std::sqrt(ss), ratio.size(), m);
   EXPECT_NEAR(mean, 1.0, 4.0 * se + 0.02);
-  EXPECT_NEAR(std::sqrt(ss), std::sqrt(2.0 / 109.0), 0.4 * std::sqrt(2.0 / 109.0));
+  EXPECT_NEAR(std::sqrt(ss), std::sqrt(2.0 / (m - 1.0)), 0.4 * std::sqrt(2.0 / (m - 1.0)));
   // Fewer than 8 batches: unknown.
-  EXPECT_EQ(BatchMeansVariance(std::vector<SampleBlock>(7, SampleBlock{20, {}})),
-            Eigen::Vector3d::Zero());
+  BatchMeans seven;
+  for (int j = 0; j < 7; ++j) seven.AddBlock(20, Eigen::Vector3d::Constant(j));
+  EXPECT_EQ(seven.MeanVariance(), Eigen::Vector3d::Zero());
 }
 
 TEST(StaticDetect, PreSegmentedTumbleLogIsOneIntervalPerPosition) {

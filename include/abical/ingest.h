@@ -33,6 +33,10 @@ struct IngestOptions {
   std::string scheme = "eight";       // continuous log: eight | twelve | path to a scheme YAML
   double tilt_deg = kOptimalTiltDeg;  // theta1 of the eight scheme
   StaticDetectOptions static_detect;  // continuous and tumble logs: finding the static intervals
+  // Averaged rows with columns sx, sy, sz: their sigma is of the row's mean
+  // ("mean") or of one of its n samples ("sample", column n); "" refuses
+  // such a file until it is said (dataset.h, ApplyRowSigma).
+  std::string row_sigma;
 
   // Every bad field, one line each, named by its config key.
   Status Validate() const;

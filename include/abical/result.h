@@ -33,7 +33,8 @@ struct FitInfo {
   Eigen::Vector3d noise_sigma = Eigen::Vector3d::Zero();  // per-sample sigma per axis used
   double chi2 = 0.0;                                      // sum of squared whitened residuals
   double p_value = 1.0;                                   // P(chi2_dof > chi2)
-  std::string sigma_source;  // "scatter" (from the samples) or "residuals"
+  std::string sigma_source;  // "scatter" (from the samples), "given" (sx, sy, sz of each mean) or
+                             // "residuals"
   // noise.misfit (docs/formats.md, fit.misfit): what was done about chi2.
   std::string misfit = "none";  // estimate | scale | none | auto (angle_sigma_arcsec: auto)
   bool misfit_applied = false;  // estimate/auto: the component is in the noise model

@@ -85,18 +85,6 @@ struct StaticInterval {
   std::string rejected;
 };
 
-// The variance of the mean of consecutive blocks (n samples with mean m each),
-// by batch means: the blocks are grouped, in order, into at least 8 batches of
-// about sqrt(total) samples (or of single blocks when too few), and the
-// variance of the batch means, weighted by size, is divided by the number of
-// batches. 0 when fewer than 8 batches can be formed.
-struct SampleBlock {
-  long n = 0;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-};
-constexpr int kMinBatches = 8;
-Eigen::Vector3d BatchMeansVariance(const std::vector<SampleBlock>& blocks);
-
 struct StaticDetection {
   Dataset data;  // one position per scheme position, labels "1".."n"
   // Per position, in scheme order; then every rejected candidate (position

@@ -40,7 +40,7 @@ const char kUsage[] =
     "[--angle-sigma-arcsec A|auto] [--sigma-floor S] [--hold-unobservable] [--scheme "
     "eight|twelve|FILE] [--min-dwell S] [--settle S] [--rate HZ] [--report FILE.html] "
     "[--orientation known|unknown] [--gravity G] [--gravity-unit g|m/s2] [--format "
-    "auto|csv|imu_tk] [--split-check]";
+    "auto|csv|imu_tk] [--row-sigma mean|sample] [--split-check]";
 
 const std::vector<FlagSpec> kFlags = {
     {"-o", true, "write the result YAML here (atomically; never over an input)"},
@@ -80,6 +80,9 @@ const std::vector<FlagSpec> kFlags = {
     {"--format", true,
      "--orientation unknown: the log's format, auto (default), csv or imu_tk (t x y z text): "
      "overrides ingest.format"},
+    {"--row-sigma", true,
+     "averaged rows with columns sx, sy, sz: mean (the sigma of each row's mean) or sample (of "
+     "one of the n samples it averages, column n): overrides ingest.row_sigma"},
     {"--split-check", false,
      "also calibrate two halves of the log (by time, and alternating positions) and check that "
      "they agree (abical check-split): a split_check section in the result and the report; "
@@ -115,7 +118,12 @@ std::optional<int> ApplyFlags(const Flags& flags, Config* c) {
                              std::pair{"--sigma-floor", &c->noise.sigma_floor}}) {
     if (angle_auto && field == &c->noise.angle_sigma_arcsec) continue;
     auto v = flags.GetDouble(flag, *field);
-    if (!v.ok()) return UsageError("calibrate", v.status().message(), kUsage);
+    if (!v.ok()) {
+      const bool angle = field == &c->noise.angle_sigma_arcsec;
+      return UsageError("calibrate",
+                        v.status().message() + (angle ? " or the word auto (estimated)" : ""),
+                        kUsage);
+    }
     *field = *v;
   }
   if (flags.Has("--gravity-unit")) c->gravity.unit = flags.Get("--gravity-unit");
@@ -136,6 +144,7 @@ std::optional<int> ApplyFlags(const Flags& flags, Config* c) {
                       kUsage);
   }
   if (flags.Has("--format")) c->ingest.format = flags.Get("--format");
+  if (flags.Has("--row-sigma")) c->ingest.row_sigma = flags.Get("--row-sigma");
   if (flags.Has("--scheme")) c->ingest.scheme = flags.Get("--scheme");
   for (auto [flag, field] : {std::pair{"--min-dwell", &c->ingest.static_detect.min_dwell_s},
                              std::pair{"--settle", &c->ingest.static_detect.settle_s},

@@ -324,10 +324,11 @@ void ParseThermal(const YAML::Node& n, Loader& L, ThermalOptions* o) {
 }
 
 void ParseIngest(const YAML::Node& n, Loader& L, IngestOptions* o) {
-  L.OnlyKeys(n, "ingest", {"orientation", "format"});
+  L.OnlyKeys(n, "ingest", {"orientation", "format", "row_sigma"});
   if (!n.IsMap()) return;
   L.Get(n, "orientation", "ingest.orientation", &o->orientation);
   L.Get(n, "format", "ingest.format", &o->format);
+  L.Get(n, "row_sigma", "ingest.row_sigma", &o->row_sigma);
 }
 
 void ParseStatic(const YAML::Node& n, Loader& L, StaticDetectOptions* o) {

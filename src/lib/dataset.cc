@@ -7,6 +7,8 @@
 
 #include "abical/csv.h"
 #include "abical/limits.h"
+#include "internal/batch_means.h"
+#include "internal/dataset_read.h"
 
 namespace abical {
 namespace {
@@ -15,7 +17,8 @@ namespace {
 // commanded angles are exact, so this only forgives text rounding.
 constexpr double kAngleAgreementDeg = 1e-6;
 
-enum Col { kTilt = 0, kRotary, kVx, kVy, kVz, kTime, kTemp };
+// A row in one layout whatever the file's columns (NaN: absent).
+enum Col { kTilt = 0, kRotary, kVx, kVy, kVz, kTime, kTemp, kSx, kSy, kSz, kN, kNumCols };
 
 // Largest |output| accepted, in any unit: far beyond any sensor (32-bit
 // counts are 4e9), and small enough that sums of squares over billions of
@@ -24,85 +27,66 @@ constexpr double kMaxAbsOutput = 1e15;
 // Largest |commanded angle| accepted, deg (~280 turns): beyond it the angle's
 // text has lost the resolution a calibration needs.
 constexpr double kMaxAbsAngleDeg = 1e5;
+// Largest sample count of an averaged row (n): a year at 30 kHz.
+constexpr double kMaxRowSamples = 1e12;
 
-const char* const kColName[] = {"tilt_deg", "rotary_deg", "vx", "vy", "vz"};
+const char* const kColName[] = {"tilt_deg", "rotary_deg", "vx", "vy", "vz", "time_s",
+                                "temp_c",   "sx",         "sy", "sz", "n"};
 
-// Refuses values that are finite but cannot be a reading or a table angle.
-Status CheckRange(const std::string& source, const CsvRow& r) {
-  for (int c = kTilt; c <= kVz; ++c) {
-    const double limit = c <= kRotary ? kMaxAbsAngleDeg : kMaxAbsOutput;
-    if (std::abs(r.values[c]) > limit) {
-      char b[160];
-      std::snprintf(b, sizeof(b), ": column '%s': %.17g is out of range (|value| <= %g)",
-                    kColName[c], r.values[c], limit);
-      return InvalidInput(source + ":" + std::to_string(r.line) + b);
+std::string Num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.10g", v);
+  return b;
+}
+
+// Refuses values that are finite but cannot be a reading, a table angle, a
+// sigma or a sample count.
+Status CheckRange(const std::string& source, long line, const double* v) {
+  for (int c = kTilt; c < kNumCols; ++c) {
+    if (c == kTime || c == kTemp || std::isnan(v[c])) continue;
+    double limit = c <= kRotary ? kMaxAbsAngleDeg : kMaxAbsOutput;
+    if (c == kN) limit = kMaxRowSamples;
+    bool ok = std::abs(v[c]) <= limit;
+    const char* what = "|value| <= %g";
+    if (c >= kSx && c <= kSz && v[c] < 0.0) ok = false, what = "a sigma is >= 0, and <= %g";
+    if (c == kN && (v[c] < 1.0 || v[c] != std::floor(v[c])))
+      ok = false, what = "a whole number of samples, 1 .. %g";
+    if (!ok) {
+      char b[200], w[64];
+      std::snprintf(w, sizeof(w), what, limit);
+      std::snprintf(b, sizeof(b), ": column '%s': %.17g is out of range (%s)", kColName[c], v[c],
+                    w);
+      return InvalidInput(source + ":" + std::to_string(line) + b);
     }
   }
   return Status::Ok();
 }
 
-CsvSpec DatasetSpec() {
+CsvSpec Spec(PositionAngles angles) {
   CsvSpec s;
-  s.required = {"tilt_deg", "rotary_deg", "vx", "vy", "vz"};
-  s.optional = {"time_s", "temp_c"};
   s.text_column = "position";
   s.text_required = true;
+  s.optional = {"time_s", "temp_c", "sx", "sy", "sz", "n"};
+  if (angles == PositionAngles::kRequired) {
+    s.required = {"tilt_deg", "rotary_deg", "vx", "vy", "vz"};
+    s.aliases = {{}, {}, {"ax", "acc_x"}, {"ay", "acc_y"}, {"az", "acc_z"}};
+  } else {
+    s.required = {"vx", "vy", "vz"};
+    s.aliases = {{"ax", "acc_x"}, {"ay", "acc_y"}, {"az", "acc_z"}};
+  }
   return s;
 }
 
-// Batch means over the consecutive rows of one position, streaming in
-// constant memory: batches start one row long; when kMaxBatches are full,
-// neighbours are merged (the batch length doubles), so that a position of n
-// rows ends with kMaxBatches / 2 .. kMaxBatches - 1 full batches of length
-// ~n / kMaxBatches .. 2n / kMaxBatches (the partial last batch is left out). The variance of the
-// position mean is then var(batch means) / batches: it holds for correlated
-// samples as long as a batch is much longer than their correlation time.
-class BatchMeans {
- public:
-  void Add(const Eigen::Vector3d& v) {
-    if (count_ == 0) offset_ = v;  // sums of v - v0: no cancellation at 1e6 counts
-    ++count_;
-    current_ += v - offset_;
-    if (++in_current_ < length_) return;
-    sums_.push_back(current_);
-    current_.setZero();
-    in_current_ = 0;
-    if (static_cast<int>(sums_.size()) < kMaxBatches) return;
-    for (int j = 0; j < kMaxBatches / 2; ++j) sums_[j] = sums_[2 * j] + sums_[2 * j + 1];
-    sums_.resize(kMaxBatches / 2);
-    length_ *= 2;
-  }
-  // 0 (unknown) with fewer than kMinBatches batches or batches shorter than
-  // kMinLength rows: too few to say anything beyond s^2 / n.
-  Eigen::Vector3d MeanVariance() const {
-    const int m = static_cast<int>(sums_.size());
-    if (m < kMinBatches || length_ < kMinLength) return Eigen::Vector3d::Zero();
-    RunningStats s;
-    for (const Eigen::Vector3d& b : sums_) s.Add(b / static_cast<double>(length_));
-    const Eigen::Vector3d var_batch = s.m2 / static_cast<double>(m - 1);
-    return var_batch / static_cast<double>(m);
-  }
-
- private:
-  // Few long batches rather than many short ones: batch means underestimate
-  // by ~2 tau / b (tau the correlation time, b the batch length), and the
-  // fit pools the ratio over positions (noise.cc), which averages the noise
-  // of 16..31 batches away.
-  static constexpr int kMaxBatches = 32;
-  static constexpr int kMinBatches = 8;
-  static constexpr long kMinLength = 4;
-  long count_ = 0, length_ = 1, in_current_ = 0;
-  Eigen::Vector3d offset_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d current_ = Eigen::Vector3d::Zero();
-  std::vector<Eigen::Vector3d> sums_;
-};
-
 class Accumulator {
  public:
-  explicit Accumulator(const std::string& source) : source_(source) {}
+  Accumulator(const std::string& source, PositionAngles angles)
+      : source_(source), angles_(angles) {}
 
   Status Row(const CsvRow& r) {
-    if (Status s = CheckRange(source_, r); !s.ok()) return s;
+    double v[kNumCols];
+    const int shift = angles_ == PositionAngles::kRequired ? 0 : kVx;
+    for (int c = 0; c < kNumCols; ++c) v[c] = c < shift ? NAN : r.values[c - shift];
+    if (Status s = CheckRange(source_, r.line, v); !s.ok()) return s;
     // Raw logs hold long runs of one label: compare with the last label
     // before the map lookup, which would build a std::string per row.
     size_t k;
@@ -122,28 +106,37 @@ class Accumulator {
       pos_.emplace_back();
       PositionData& p = pos_.back().data;
       p.label = std::string(r.text);
-      p.tilt_deg = r.values[kTilt];
-      p.rotary_deg = r.values[kRotary];
+      p.tilt_deg = std::isnan(v[kTilt]) ? 0.0 : v[kTilt];
+      p.rotary_deg = std::isnan(v[kRotary]) ? 0.0 : v[kRotary];
       p.first_line = r.line;
-      p.time_first_s = r.values[kTime];
+      p.time_first_s = v[kTime];
       p.temp_min_c = std::numeric_limits<double>::infinity();
       p.temp_max_c = -std::numeric_limits<double>::infinity();
+      if (!std::isnan(v[kSx])) p.row_sigma = Eigen::Vector3d(v[kSx], v[kSy], v[kSz]);
+      if (!std::isnan(v[kN])) p.row_samples = static_cast<long>(v[kN]);
     }
     last_ = k;
     Slot& s = pos_[k];
     PositionData& p = s.data;
-    if (std::abs(p.tilt_deg - r.values[kTilt]) > kAngleAgreementDeg ||
-        std::abs(p.rotary_deg - r.values[kRotary]) > kAngleAgreementDeg) {
-      return InvalidInput(
-          source_ + ":" + std::to_string(r.line) + ": position '" + p.label + "' has tilt_deg " +
-          FormatNum(r.values[kTilt]) + ", rotary_deg " + FormatNum(r.values[kRotary]) +
-          " but line " + std::to_string(p.first_line) + " gave it " + FormatNum(p.tilt_deg) + ", " +
-          FormatNum(p.rotary_deg) + ": the rows of one position must agree on its angles");
+    if (angles_ == PositionAngles::kRequired &&
+        (std::abs(p.tilt_deg - v[kTilt]) > kAngleAgreementDeg ||
+         std::abs(p.rotary_deg - v[kRotary]) > kAngleAgreementDeg)) {
+      return InvalidInput(source_ + ":" + std::to_string(r.line) + ": position '" + p.label +
+                          "' has tilt_deg " + Num(v[kTilt]) + ", rotary_deg " + Num(v[kRotary]) +
+                          " but line " + std::to_string(p.first_line) + " gave it " +
+                          Num(p.tilt_deg) + ", " + Num(p.rotary_deg) +
+                          ": the rows of one position must agree on its angles");
     }
-    const Eigen::Vector3d v(r.values[kVx], r.values[kVy], r.values[kVz]);
-    s.stats.Add(v);
-    s.batches.Add(v);
-    const double temp = r.values[kTemp];
+    if (s.stats.count > 0 && (!std::isnan(v[kSx]) || !std::isnan(v[kN]))) {
+      return InvalidInput(source_ + ":" + std::to_string(r.line) + ": position '" + p.label +
+                          "' has a second row (the first is line " + std::to_string(p.first_line) +
+                          "), but columns sx, sy, sz and n describe an averaged row: give one "
+                          "row per position with them, or the raw samples without them");
+    }
+    const Eigen::Vector3d x(v[kVx], v[kVy], v[kVz]);
+    s.stats.Add(x);
+    s.batches.Add(x);
+    const double temp = v[kTemp];
     if (!std::isnan(temp)) {
       s.temp_sum += temp;
       ++s.temp_n;
@@ -151,16 +144,23 @@ class Accumulator {
       p.temp_max_c = std::max(p.temp_max_c, temp);
     }
     p.last_line = r.line;
-    p.time_last_s = r.values[kTime];
+    p.time_last_s = v[kTime];
     ++total_;
     return Status::Ok();
   }
 
-  Dataset Finish(std::vector<std::string> notes) {
+  Dataset Finish(const CsvHeaderInfo& header) {
     Dataset d;
     d.source = source_;
     d.total_samples = total_;
-    d.notes = std::move(notes);
+    d.notes = header.notes;
+    // present[] is in spec order: required then optional (time_s, temp_c, sx, sy, sz, n).
+    const size_t opt = header.present.size() - 6;
+    const bool sx = header.present[opt + 2], sy = header.present[opt + 3],
+               sz = header.present[opt + 4];
+    d.row_sigma_columns = sx || sy || sz;
+    d.row_samples_column = header.present[opt + 5];
+    d.row_sigma_columns_complete = sx && sy && sz;
     for (Slot& s : pos_) {
       PositionData p = s.data;
       p.count = s.stats.count;
@@ -178,11 +178,6 @@ class Accumulator {
   }
 
  private:
-  static std::string FormatNum(double v) {
-    char b[32];
-    std::snprintf(b, sizeof(b), "%.10g", v);
-    return b;
-  }
   struct Slot {
     PositionData data;
     RunningStats stats;
@@ -191,36 +186,109 @@ class Accumulator {
     long temp_n = 0;
   };
   const std::string& source_;
+  const PositionAngles angles_;
   std::unordered_map<std::string, size_t> index_;
   std::vector<Slot> pos_;
   size_t last_ = static_cast<size_t>(-1);  // slot of the previous row
   long total_ = 0;
 };
 
+Status CheckRowSigmaColumns(const Dataset& d, long header_line) {
+  if (d.row_sigma_columns && !d.row_sigma_columns_complete) {
+    return InvalidInput(d.source + ":" + std::to_string(header_line) +
+                        ": the header names some of sx, sy, sz but not all three: give the "
+                        "sigma of every axis");
+  }
+  if (d.row_samples_column && !d.row_sigma_columns) {
+    return InvalidInput(d.source + ":" + std::to_string(header_line) +
+                        ": the header names n (samples per averaged row) without sx, sy, sz: "
+                        "n is read only with each row's sigma");
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 bool Dataset::SingleSamplePositions() const {
   for (const auto& p : positions)
-    if (p.count > 1) return false;
+    if (p.count > 1 || p.given_mean_var.maxCoeff() > 0.0) return false;
   return true;
 }
 
-Expected<Dataset> ReadDatasetCsv(const std::string& path) {
-  Accumulator acc(path);
+Expected<Dataset> ReadPositionsCsv(const std::string& path, PositionAngles angles) {
+  Accumulator acc(path, angles);
   CsvHeaderInfo header;
   Status s = ReadCsvFile(
-      path, DatasetSpec(), [&](const CsvRow& r) { return acc.Row(r); }, &header);
+      path, Spec(angles), [&](const CsvRow& r) { return acc.Row(r); }, &header);
   if (!s.ok()) return s;
-  return acc.Finish(header.notes);
+  Dataset d = acc.Finish(header);
+  if (Status c = CheckRowSigmaColumns(d, 1); !c.ok()) return c;
+  return d;
+}
+
+Expected<Dataset> ParsePositionsCsv(const std::string& text, const std::string& source,
+                                    PositionAngles angles) {
+  Accumulator acc(source, angles);
+  CsvHeaderInfo header;
+  Status s = ParseCsvText(
+      text, source, Spec(angles), [&](const CsvRow& r) { return acc.Row(r); }, &header);
+  if (!s.ok()) return s;
+  Dataset d = acc.Finish(header);
+  if (Status c = CheckRowSigmaColumns(d, 1); !c.ok()) return c;
+  return d;
+}
+
+Expected<Dataset> ReadDatasetCsv(const std::string& path) {
+  return ReadPositionsCsv(path, PositionAngles::kRequired);
 }
 
 Expected<Dataset> ParseDatasetCsv(const std::string& text, const std::string& source) {
-  Accumulator acc(source);
-  CsvHeaderInfo header;
-  Status s = ParseCsvText(
-      text, source, DatasetSpec(), [&](const CsvRow& r) { return acc.Row(r); }, &header);
-  if (!s.ok()) return s;
-  return acc.Finish(header.notes);
+  return ParsePositionsCsv(text, source, PositionAngles::kRequired);
+}
+
+Status ApplyRowSigma(const std::string& kind, Dataset* d) {
+  if (!d->row_sigma_columns) {
+    if (kind.empty()) return Status::Ok();
+    return InvalidInput(d->source + ": ingest.row_sigma is '" + kind +
+                        "' but the file has no sx, sy, sz columns");
+  }
+  if (kind != "mean" && kind != "sample") {
+    return InvalidInput(
+        d->source +
+        ":1: columns sx, sy, sz give each row's sigma: say whether it is the sigma of the "
+        "row's mean or of one of the samples it averages (ingest.row_sigma: mean | sample, or "
+        "--row-sigma mean|sample; sample needs a column n with the samples per row)");
+  }
+  if (kind == "sample" && !d->row_samples_column) {
+    return InvalidInput(d->source +
+                        ":1: ingest.row_sigma sample: the sigma of one sample needs the number of "
+                        "samples each row averages, in a column n");
+  }
+  for (PositionData& p : d->positions) {
+    const std::string at =
+        d->source + ":" + std::to_string(p.first_line) + ": position '" + p.label + "': ";
+    if (!(p.row_sigma.minCoeff() > 0.0)) {
+      return InvalidInput(at +
+                          "sx, sy, sz must be > 0 (a sigma of 0 would weigh the row "
+                          "infinitely)");
+    }
+    if (kind == "mean") {
+      p.given_mean_var = p.row_sigma.cwiseAbs2();
+      if (p.row_samples > 0) p.count = p.row_samples;
+    } else {
+      if (p.row_samples < 2) {
+        return InvalidInput(at + "n is " + std::to_string(p.row_samples) +
+                            ": a sigma of one sample needs n >= 2 samples in the row");
+      }
+      p.count = p.row_samples;
+      p.stddev = p.row_sigma;
+    }
+    p.mean_var.setZero();
+  }
+  d->total_samples = 0;
+  for (const PositionData& p : d->positions) d->total_samples += p.count;
+  d->row_sigma = kind;
+  return Status::Ok();
 }
 
 }  // namespace abical

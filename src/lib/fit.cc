@@ -297,6 +297,7 @@ struct FullSetup {
   std::vector<Position> positions;
   std::vector<Eigen::Matrix3d> cov;
   bool from_residuals = false;
+  const char* sigma_source = "scatter";
   Eigen::Vector3d residual_sigma = Eigen::Vector3d::Zero();
   ObservabilityCheck obs;
   int dof = 0;
@@ -329,6 +330,7 @@ Status SetUpFull(const Dataset& data, const FullFitOptions& options,
   if (!noise.ok()) return noise.status();
   s->cov = noise->cov;
   s->from_residuals = noise->from_residuals;
+  s->sigma_source = noise->SigmaSource();
   s->noise_warnings = noise->warnings;
   s->correlation_ratio = noise->correlation_ratio;
   // Single-row positions: the sigma of each axis comes from the residuals,
@@ -466,18 +468,24 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
     return m;
   };
   const Calibration before = s->cal;
+  const std::vector<Eigen::Matrix3d> before_cov = s->cov;
   const double max_v = kMaxMisfitAngleArcsec * kMaxMisfitAngleArcsec;
   auto e = estimation::EstimateVarianceComponent(solve_at, 0.0, max_v, data.source);
   if (!e.ok()) return e.status();
-  if (e->beyond_max) {  // back to the fit with the given noise model
+  if (e->beyond_max) {
+    // Back to the fit with the given noise model; its sigma scaled by
+    // chi2 / dof (as noise.misfit: scale), since the misfit is real even
+    // when it is no angle-setting error: never sigma that chi2 rejects.
     s->cal = before;
     fit->misfit_component =
         "beyond_" + std::to_string(static_cast<int>(kMaxMisfitAngleArcsec)) + "_arcsec";
-    auto noise = ComputeObservationNoise(data, s->cal, no);
-    if (!noise.ok()) return noise.status();
-    s->cov = noise->cov;
+    if (rejected && fit->chi2_given > s->dof) fit->misfit_scale = fit->chi2_given / s->dof;
+    // `before` is that fit's solution: restored with its noise model, not
+    // solved again (a fit this far off has many nearby minima).
+    s->cov = before_cov;
     if (Status st = Whiten(data, s->cov, w); !st.ok()) return st;
-    return problem->Refine();
+    problem->Rebuild();
+    return Status::Ok();
   }
   // The table's angle-setting sigma in use: the given one and the estimate.
   fit->misfit_applied = true;
@@ -492,19 +500,21 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
 
 // The warning that says what noise.misfit did.
 std::string MisfitWarning(const FitInfo& f) {
-  char b[400];
+  char b[600];
   const double p = Chi2SurvivalFunction(f.chi2_given, f.dof);
   if (f.misfit_component.rfind("beyond_", 0) == 0) {
     std::snprintf(b, sizeof(b),
                   "chi2 = %.1f for %d dof (p = %.3g): the misfit is not an angle-setting error "
-                  "(it would need more than %.0f arcsec per position): sigma NOT corrected; "
-                  "look at the outlier positions",
-                  f.chi2_given, f.dof, p, kMaxMisfitAngleArcsec);
+                  "(it would need more than %.0f arcsec per position): sigma multiplied by "
+                  "sqrt(chi2 / dof) = %.3g instead (as noise.misfit: scale); look at the "
+                  "outlier positions",
+                  f.chi2_given, f.dof, p, kMaxMisfitAngleArcsec, std::sqrt(f.misfit_scale));
   } else if (f.misfit_applied) {
     std::snprintf(b, sizeof(b),
                   "chi2 = %.1f for %d dof (p = %.3g) with the given noise model%s: estimated "
                   "an angle-setting error of %.3g +- %.2g arcsec per position (REML) and "
-                  "included it in the noise model and every sigma (noise.%s); chi2 = %.1f after",
+                  "included it in the noise model and every sigma (noise.%s); chi2 = %.1f after "
+                  "(near dof by construction: no test of the model)",
                   f.chi2_given, f.dof, p, p < 1e-3 ? ": the residuals exceed the noise model" : "",
                   f.misfit_value, f.misfit_value_sigma,
                   f.misfit == "auto" ? "angle_sigma_arcsec: auto" : "misfit: estimate", f.chi2);
@@ -596,7 +606,7 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   const double chi2 =
       estimation::StudentisePositions(data.positions, resid, s.cov, w, jw, *info,
                                       options.robust.outlier_threshold, &out.residuals, &ss);
-  estimation::SetFitStatistics(n, data.total_samples, s.dof, ss, chi2, s.from_residuals,
+  estimation::SetFitStatistics(n, data.total_samples, s.dof, ss, chi2, s.sigma_source,
                                s.from_residuals ? s.residual_sigma : linear.fit.noise_sigma,
                                &out.fit);
   for (const auto& warning : DatasetWarnings(data)) out.warnings.push_back(warning);

@@ -284,11 +284,15 @@ Status NormMisfit(const Dataset& data, const GravityFitOptions& options, double 
   // 0.05 g per interval is not a noise of |f| but a wrong model or interval.
   auto e = estimation::EstimateVarianceComponent(solve_at, 0.0, 0.05 * 0.05, data.source);
   if (!e.ok()) return e.status();
-  if (e->beyond_max) {  // back to the fit with the given noise model
+  if (e->beyond_max) {
+    // Back to the fit with the given noise model, its sigma scaled by
+    // chi2 / dof: never sigma that chi2 rejects.
     *cal = before;
     *sigma = given;
     fit->misfit_component = "beyond_0.05_g";
-    return problem->Refine();
+    if (fit->chi2_given > dof) fit->misfit_scale = fit->chi2_given / dof;
+    problem->Rebuild();  // `before` is that fit's solution: not solved again
+    return Status::Ok();
   }
   fit->misfit_applied = true;
   fit->misfit_component = "norm_sigma_g";
@@ -300,18 +304,20 @@ Status NormMisfit(const Dataset& data, const GravityFitOptions& options, double 
 
 // The warning that says what NormMisfit did ("" when nothing).
 std::string NormMisfitWarning(const FitInfo& f, int dof) {
-  char b[400];
+  char b[600];
   const double p = Chi2SurvivalFunction(f.chi2_given, dof);
   if (f.misfit_component.rfind("beyond_", 0) == 0) {
     std::snprintf(b, sizeof(b),
                   "chi2 = %.1f for %d dof (p = %.3g): the misfit is not an error of |f| of "
-                  "under 0.05 g per interval: sigma NOT corrected",
-                  f.chi2_given, dof, p);
+                  "under 0.05 g per interval: sigma multiplied by sqrt(chi2 / dof) = %.3g "
+                  "instead (as noise.misfit: scale)",
+                  f.chi2_given, dof, p, std::sqrt(f.misfit_scale));
   } else if (f.misfit_applied) {
     std::snprintf(b, sizeof(b),
                   "chi2 = %.1f for %d dof (p = %.3g) with the given noise model: estimated an "
                   "error of each interval's |f| of %.3g +- %.2g g (REML) and included it in "
-                  "the noise model and every sigma (noise.misfit: estimate); chi2 = %.1f after",
+                  "the noise model and every sigma (noise.misfit: estimate); chi2 = %.1f after "
+                  "(near dof by construction: no test of the model)",
                   f.chi2_given, dof, p, f.misfit_value, f.misfit_value_sigma, f.chi2);
   } else if (f.misfit_scale != 1.0) {
     std::snprintf(b, sizeof(b),
@@ -469,8 +475,8 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data, const GravityFit
 
   const Eigen::Vector3d ss = NormResiduals(data, cal, g, *noise, r, jw, *info,
                                            options.robust.outlier_threshold, &out.residuals);
-  estimation::SetFitStatistics(n, data.total_samples, dof, ss, r.squaredNorm(), from_residuals,
-                               noise->sample_sigma, &out.fit);
+  estimation::SetFitStatistics(n, data.total_samples, dof, ss, r.squaredNorm(),
+                               noise->SigmaSource(), noise->sample_sigma, &out.fit);
 
   out.warnings.push_back(GaugeWarning(options));
   for (const std::string& w : noise->warnings) out.warnings.push_back(w);

@@ -364,7 +364,7 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
   out.fit.noise_sigma = f.noise_sigma;
   out.fit.chi2 = f.chi2;
   out.fit.p_value = out.fit.dof > 0 ? Chi2SurvivalFunction(f.chi2, out.fit.dof) : 1.0;
-  out.fit.sigma_source = noise->from_residuals ? "residuals" : "scatter";
+  out.fit.sigma_source = noise->SigmaSource();
   if (options.start_only) return out;
   std::array<Eigen::Matrix4d, 3> dxdp_axis;
   out.cov_estimated = ParameterCovariance(cal, f, &dxdp_axis);

@@ -101,11 +101,46 @@ void CorrelationRatios(const Dataset& data, const NoiseOptions& noise, Observati
   }
 }
 
+// Averaged rows whose file gives the sigma of each mean: used as given (the
+// floor still applies), with the angle-setting noise added.
+Expected<ObservationNoise> GivenNoise(const Dataset& data, const Calibration& at,
+                                      const NoiseOptions& noise) {
+  ObservationNoise out;
+  out.given = true;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const PositionData& p : data.positions) {
+    if (!(p.given_mean_var.minCoeff() > 0.0)) {
+      return InvalidInput(data.source + ":" + std::to_string(p.first_line) + ": position '" +
+                          p.label + "' has no sigma of its mean (sx, sy, sz)");
+    }
+    const Eigen::Vector3d floor2 = Eigen::Vector3d::Constant(
+        noise.sigma_floor * noise.sigma_floor / static_cast<double>(std::max(1L, p.count)));
+    const Eigen::Vector3d var = p.given_mean_var.cwiseMax(floor2);
+    Eigen::Matrix3d cov = var.asDiagonal();
+    cov += AngleCovariance(at, p.tilt_deg, p.rotary_deg, noise.angle_sigma_arcsec);
+    out.cov.push_back(cov);
+    sum += var * static_cast<double>(std::max(1L, p.count));
+  }
+  if (!data.positions.empty())
+    out.sample_sigma = (sum / static_cast<double>(data.positions.size())).cwiseSqrt();
+  return out;
+}
+
 }  // namespace
+
+const char* ObservationNoise::SigmaSource() const {
+  return from_residuals ? "residuals" : given ? "given" : "scatter";
+}
 
 Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Calibration& at,
                                                    const NoiseOptions& noise) {
   ObservationNoise out;
+  if (data.row_sigma_columns && data.row_sigma.empty()) {
+    return InvalidInput(data.source +
+                        ": columns sx, sy, sz were read but not declared the sigma of the mean "
+                        "or of a sample (ApplyRowSigma; ingest.row_sigma)");
+  }
+  if (data.row_sigma == "mean") return GivenNoise(data, at, noise);
   out.from_residuals = data.SingleSamplePositions();
   if (!out.from_residuals) CorrelationRatios(data, noise, &out);
   Eigen::Vector3d inflate = Eigen::Vector3d::Ones();

@@ -12,6 +12,7 @@
 
 #include "abical/csv.h"
 #include "abical/model.h"
+#include "internal/batch_means.h"
 #include "internal/io_util.h"
 
 namespace abical {
@@ -466,17 +467,17 @@ class Detector {
       c->rejected = "shorter than static.min_dwell_s (" + Num(duration, 2) + " s < " +
                     Num(o_.min_dwell_s, 2) + " s)";
     } else {
-      std::vector<SampleBlock> blocks;
+      BatchMeans batches;
       for (const Summary& w : c->windows) {
         if (w.t0 < c->run.t0 + o_.settle_s || w.t1 > c->run.t1 - o_.settle_s) continue;
         c->used.Merge(w);
-        blocks.push_back({w.n, w.mean});
+        batches.AddBlock(w.n, w.mean);
       }
       if (c->used.n == 0) {
         c->rejected = "nothing left after the settling cut (static.settle_s " +
                       Num(o_.settle_s, 2) + " s at each end)";
       } else {
-        c->mean_var = BatchMeansVariance(blocks);
+        c->mean_var = batches.MeanVariance();
       }
     }
     c->windows.clear();
@@ -1100,30 +1101,6 @@ std::string StaticIntervalsToYaml(const std::vector<StaticInterval>& intervals,
     out += "static_intervals:   # continuous log: the interval averaged for each position\n" + s;
   if (!r.empty()) out += "rejected_intervals:   # still runs not used, with the reason\n" + r;
   return out;
-}
-
-Eigen::Vector3d BatchMeansVariance(const std::vector<SampleBlock>& blocks) {
-  long total = 0;
-  for (const SampleBlock& b : blocks) total += b.n;
-  const long nblocks = static_cast<long>(blocks.size());
-  if (nblocks < kMinBatches || total < 2) return Eigen::Vector3d::Zero();
-  // About sqrt(total) samples per batch, at least kMinBatches batches.
-  const long root = static_cast<long>(std::sqrt(static_cast<double>(total)));
-  const long nb = std::min(nblocks, std::max<long>(kMinBatches, root));
-  std::vector<SampleBlock> batch(static_cast<size_t>(nb));
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (long j = 0; j < nblocks; ++j) {
-    SampleBlock& b = batch[static_cast<size_t>(j * nb / nblocks)];
-    const SampleBlock& x = blocks[static_cast<size_t>(j)];
-    b.mean = (b.mean * static_cast<double>(b.n) + x.mean * static_cast<double>(x.n)) /
-             static_cast<double>(b.n + x.n);
-    b.n += x.n;
-    sum += x.mean * static_cast<double>(x.n);
-  }
-  const Eigen::Vector3d m = sum / static_cast<double>(total);
-  Eigen::Vector3d ss = Eigen::Vector3d::Zero();
-  for (const SampleBlock& b : batch) ss += static_cast<double>(b.n) * (b.mean - m).cwiseAbs2();
-  return ss / (static_cast<double>(nb - 1) * static_cast<double>(total));
 }
 
 }  // namespace abical

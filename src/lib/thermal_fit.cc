@@ -317,6 +317,7 @@ struct ThermalSetup {
   std::vector<Eigen::Matrix3d> cov;
   Eigen::Vector3d sample_sigma = Eigen::Vector3d::Zero();
   bool from_residuals = false;
+  const char* sigma_source = "scatter";
   ObservabilityCheck check;
   std::vector<Column> cols;
   int dof = 0;
@@ -369,6 +370,7 @@ Status SetUpThermal(const Dataset& data, const ThermalFitOptions& options, Therm
   s->cov = noise->cov;
   s->sample_sigma = noise->sample_sigma;
   s->from_residuals = noise->from_residuals;
+  s->sigma_source = noise->SigmaSource();
   const std::vector<Eigen::Matrix3d>& cov = s->cov;
   const bool from_residuals = s->from_residuals;
 
@@ -515,7 +517,7 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
   const double chi2 = estimation::StudentisePositions(
       data.positions, resid, cov, w, jw, *info, fo.robust.outlier_threshold, &out.residuals, &ss);
   estimation::SetFitStatistics(
-      n, data.total_samples, dof, ss, chi2, from_residuals,
+      n, data.total_samples, dof, ss, chi2, s->sigma_source,
       from_residuals ? Eigen::Vector3d(cov[0].diagonal().cwiseSqrt()) : s->sample_sigma, &out.fit);
 
   for (const auto& w : DatasetWarnings(data)) out.warnings.push_back(w);

@@ -123,7 +123,7 @@ Status Problem::SolveFromStart() {
 
 Status Problem::Refine() { return SolveWith(options_.loss); }
 
-Status Problem::SolveWith(const std::string& loss) {
+void Problem::Build(const std::string& loss) {
   last_ = std::make_unique<ceres::Problem>();
   const std::vector<double*> ptrs = layout_.Pointers();
   for (int k = 0; k < num_observations_; ++k) {
@@ -136,6 +136,12 @@ Status Problem::SolveWith(const std::string& loss) {
       last_->SetManifold(b.data, new ceres::SubsetManifold(b.size, b.held));
     }
   }
+}
+
+void Problem::Rebuild() { Build(options_.loss); }
+
+Status Problem::SolveWith(const std::string& loss) {
+  Build(loss);
   ceres::Solver::Summary summary;
   ceres::Solve(Options(options_.max_iterations), last_.get(), &summary);
   const int iterations = static_cast<int>(summary.iterations.size()) - 1;
@@ -291,7 +297,7 @@ double StudentisePositions(const std::vector<PositionData>& positions,
 }
 
 void SetFitStatistics(int observations, long samples, int dof, const Eigen::Vector3d& sum_sq,
-                      double chi2, bool from_residuals, const Eigen::Vector3d& noise_sigma,
+                      double chi2, const char* sigma_source, const Eigen::Vector3d& noise_sigma,
                       FitInfo* fit) {
   fit->positions = observations;
   fit->samples = samples;
@@ -300,7 +306,7 @@ void SetFitStatistics(int observations, long samples, int dof, const Eigen::Vect
   fit->noise_sigma = noise_sigma;
   fit->chi2 = chi2;
   fit->p_value = dof > 0 ? Chi2SurvivalFunction(chi2, dof) : 1.0;
-  fit->sigma_source = from_residuals ? "residuals" : "scatter";
+  fit->sigma_source = sigma_source;
 }
 
 Expected<Eigen::MatrixXd> SandwichCovariance(const Eigen::MatrixXd& jw, int rows_per_observation,

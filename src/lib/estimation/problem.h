@@ -89,6 +89,10 @@ class Problem {
   // One more solve with the loss alone (after the noise model or the start
   // was re-evaluated at the solution).
   Status Refine();
+  // The problem at the current parameters with cost functions made anew (so
+  // with the weights of now), not solved: for Covariance() at a solution
+  // that is restored rather than solved again.
+  void Rebuild();
 
   // Ceres' covariance (dense SVD, one thread) of the free parameters at the
   // last solve's solution, robust loss included as Ceres corrects the
@@ -104,6 +108,7 @@ class Problem {
 
  private:
   Status SolveWith(const std::string& loss);
+  void Build(const std::string& loss);
 
   std::string source_, what_;
   Layout layout_;
@@ -163,7 +168,7 @@ double StudentisePositions(const std::vector<PositionData>& positions,
 
 // The fit statistics every estimator reports: chi2 and its p-value for `dof`.
 void SetFitStatistics(int observations, long samples, int dof, const Eigen::Vector3d& sum_sq,
-                      double chi2, bool from_residuals, const Eigen::Vector3d& noise_sigma,
+                      double chi2, const char* sigma_source, const Eigen::Vector3d& noise_sigma,
                       FitInfo* fit);
 
 // The M-estimator's sandwich covariance of a robust fit (loss huber or

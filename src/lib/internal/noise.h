@@ -33,6 +33,11 @@ struct ObservationNoise {
   // True when every position is a single row: the scatter is unknown, and
   // `cov` holds unit weights (or the floor) to be rescaled by the residuals.
   bool from_residuals = false;
+  // True when the file gave the sigma of every position mean (columns sx,
+  // sy, sz declared "mean"): `cov` holds them, nothing is estimated.
+  bool given = false;
+  // fit.sigma_source: "residuals", "given" or "scatter".
+  const char* SigmaSource() const;
   // Per axis: variance of a position mean over s^2/n from the samples'
   // correlation (mean over the positions where it is known; 0: unknown), and
   // whether it was applied (c_i above).
