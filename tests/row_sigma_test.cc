@@ -42,7 +42,8 @@ std::string AveragedCsv(const Calibration& truth, const Scheme& scheme, uint64_t
   std::normal_distribution<double> g(0.0, 1.0);
   std::ostringstream o;
   o.precision(17);
-  o << (tumble ? "position,vx,vy,vz,sx,sy,sz\n" : "position,tilt_deg,rotary_deg,vx,vy,vz,sx,sy,sz\n");
+  o << (tumble ? "position,vx,vy,vz,sx,sy,sz\n"
+               : "position,tilt_deg,rotary_deg,vx,vy,vz,sx,sy,sz\n");
   for (size_t k = 0; k < scheme.positions.size(); ++k) {
     const Position& p = scheme.positions[k];
     const Eigen::Vector3d s = SigmaOf(k);
@@ -146,8 +147,8 @@ TEST(RowSigma, SampleSigmaWithCountWeighsAsTheScatterOfNSamples) {
     const ParamId id = a->estimated[i];
     EXPECT_NEAR(a->calibration.Get(id), b->calibration.Get(id),
                 1e-6 * std::sqrt(a->cov_estimated(i, i)));
-    EXPECT_NEAR(std::sqrt(b->cov_estimated(i, i) / a->cov_estimated(i, i)),
-                std::sqrt(99.0 / 97.0), 1e-6);
+    EXPECT_NEAR(std::sqrt(b->cov_estimated(i, i) / a->cov_estimated(i, i)), std::sqrt(99.0 / 97.0),
+                1e-6);
   }
 }
 

@@ -1,5 +1,6 @@
 // The thermal calibration (thermal.h) against simulated plateaus.
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "internal/fit.h"
+#include "internal/stats.h"
 #include "internal/thermal.h"
 #include "test_support.h"
 
@@ -125,6 +127,59 @@ TEST(ThermalFit, NoisyRunsWithinReportedSigmaAndSpreadMatches) {
   const double mean_z2 = sum_z2 / count;
   EXPECT_GT(mean_z2, kMinMeanZ2);
   EXPECT_LT(mean_z2, kMaxMeanZ2);
+}
+
+// An angle-setting error the fit is not told of (20 arcsec per position):
+// chi2 rejects the given noise model, and the thermal fit, which estimates
+// no variance component, scales sigma by chi2 / dof (noise.misfit estimate
+// or scale) so that the coefficients stay within their sigma; `none` keeps
+// the rejected sigma, and the scaled ones are exactly sqrt(chi2 / dof) x
+// those.
+TEST(ThermalFit, RejectedNoiseModelScalesSigmaByChi2) {
+  const ThermalTruth t = Truth();
+  auto scheme = ResolveScheme("eight", kOptimalTiltDeg);
+  double sum_z2 = 0.0, sum_z2_none = 0.0;
+  int count = 0;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    SimulationOptions so;
+    so.samples_per_position = 100;
+    so.sigma = 1e-5;
+    so.angle_sigma_arcsec = 20.0;
+    so.seed = seed;
+    const Dataset d = SimulateThermalDataset(t, *scheme, kPlateausC, so);
+    ThermalFitOptions none = Options();
+    none.base.noise.misfit = "none";
+    auto r = FitThermal(d, Options());
+    auto plain = FitThermal(d, none);
+    ASSERT_TRUE(r.ok() && plain.ok()) << r.status().message();
+    ASSERT_LT(Chi2SurvivalFunction(r->fit.chi2_given, r->fit.dof), 1e-6);
+    EXPECT_NEAR(r->fit.misfit_scale, r->fit.chi2_given / r->fit.dof, 1e-12 * r->fit.misfit_scale);
+    EXPECT_EQ(plain->fit.misfit_scale, 1.0);
+    bool warned = false;
+    for (const std::string& w : r->warnings)
+      warned |= w.find("sqrt(chi2 / dof)") != std::string::npos;
+    EXPECT_TRUE(warned);
+    const int n = r->thermal.cov_estimated.rows();
+    for (int c = 0; c < n; ++c) {
+      const double value = c < static_cast<int>(r->estimated.size())
+                               ? r->calibration.Get(r->estimated[c])
+                               : r->thermal.terms[c - r->estimated.size()].value;
+      const double sigma = std::sqrt(r->thermal.cov_estimated(c, c));
+      const double sigma_none = std::sqrt(plain->thermal.cov_estimated(c, c));
+      EXPECT_NEAR(sigma / sigma_none, std::sqrt(r->fit.misfit_scale), 1e-6 * sigma / sigma_none);
+      const double e = value - TruthOf(t, *r, c);
+      sum_z2 += e * e / (sigma * sigma);
+      sum_z2_none += e * e / (sigma_none * sigma_none);
+      ++count;
+    }
+  }
+  std::printf("mean z^2: scaled %.3f, unscaled %.3f over %d\n", sum_z2 / count, sum_z2_none / count,
+              count);
+  // Scaled: mean z^2 near 1 (1.11 measured; the angle error is not white
+  // across axes, so a scale is only an approximation); unscaled: ~9000.
+  EXPECT_GT(sum_z2 / count, kMinMeanZ2);
+  EXPECT_LT(sum_z2 / count, kMaxMeanZ2);
+  EXPECT_GT(sum_z2_none / count, 10.0);
 }
 
 TEST(ThermalFit, IsothermalFitOfTheSameDataIsBiased) {

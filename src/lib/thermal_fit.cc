@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <numeric>
 
@@ -412,6 +413,20 @@ Status SetUpThermal(const Dataset& data, const ThermalFitOptions& options, Therm
 }
 
 // The thermal fit on the estimation core from `s`.
+// noise.misfit for the thermal fit: it estimates no variance component, so
+// when chi2 rejects the given noise model (at noise.misfit_p) both
+// `estimate` and `scale` multiply the covariance by chi2 / dof (never sigma
+// that chi2 rejects); `none` only warns. Single-row positions take their
+// sigma from the residuals: nothing to do.
+void ThermalMisfit(const FullFitOptions& fo, bool from_residuals, int dof, double chi2,
+                   FitInfo* fit) {
+  fit->misfit = fo.noise.misfit;
+  fit->chi2_given = chi2;
+  if (from_residuals || dof <= 0 || fo.noise.misfit == "none") return;
+  if (Chi2SurvivalFunction(chi2, dof) < fo.noise.misfit_p && chi2 > dof)
+    fit->misfit_scale = chi2 / dof;
+}
+
 Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOptions& options,
                                          ThermalSetup* s) {
   const FullFitOptions& fo = options.base;
@@ -478,7 +493,7 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
   // Joint covariances: Ceres' at the solution, and the predicted one.
   auto estimated = problem.Covariance();
   if (!estimated.ok()) return estimated.status();
-  const Eigen::MatrixXd& joint = *estimated;
+  Eigen::MatrixXd joint = *estimated;
   const Eigen::MatrixXd jw = JointJacobian(obs, cov, blocks, cols);
   std::vector<Eigen::Vector3d> resid(n);
   std::vector<Eigen::Matrix3d> w(n);
@@ -490,7 +505,17 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
   }
   auto info = estimation::InformationAt(jw, 3, whitened_sq, problem.options(), data.source);
   if (!info.ok()) return info.status();
-  const Eigen::MatrixXd& predicted = info->predicted;
+  Eigen::MatrixXd predicted = info->predicted;
+  if (fo.robust.loss != "none") {
+    // The M-estimator's sandwich, as in the full fit (estimation/problem.h).
+    auto sandwich =
+        estimation::SandwichCovariance(jw, 3, whitened_sq, problem.options(), data.source);
+    if (!sandwich.ok()) return sandwich.status();
+    joint = *sandwich;
+  }
+  ThermalMisfit(fo, from_residuals, dof, whitened_sq.sum(), &out.fit);
+  joint *= out.fit.misfit_scale;
+  predicted *= out.fit.misfit_scale;
   const int p0 = static_cast<int>(free.size());
 
   out.model = "thermal";
@@ -521,6 +546,16 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
       from_residuals ? Eigen::Vector3d(cov[0].diagonal().cwiseSqrt()) : s->sample_sigma, &out.fit);
 
   for (const auto& w : DatasetWarnings(data)) out.warnings.push_back(w);
+  if (out.fit.misfit_scale != 1.0) {
+    char b[400];
+    std::snprintf(b, sizeof(b),
+                  "chi2 = %.1f for %d dof (p = %.3g) with the given noise model: the thermal fit "
+                  "estimates no misfit component; sigma multiplied by sqrt(chi2 / dof) = %.3g "
+                  "(noise.misfit: %s)",
+                  out.fit.chi2_given, dof, Chi2SurvivalFunction(out.fit.chi2_given, dof),
+                  std::sqrt(out.fit.misfit_scale), out.fit.misfit.c_str());
+    out.warnings.push_back(b);
+  }
   DriftWarnings(data, to, &out);
   FinishFitDiagnostics("position", "the thermal orders or the noise model do not fit the data",
                        &out);
