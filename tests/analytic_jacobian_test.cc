@@ -21,7 +21,7 @@ constexpr double kRelative = 1e-10;
 ModelJacobian AutoDiffJacobian(const Calibration& c, double tilt_deg, double rotary_deg) {
   constexpr int kN = kNumParams + 2;
   using J = ceres::Jet<double, kN>;
-  J block[kNumBlocks][6];
+  J block[kNumBlocks][kNumTable];
   for (ParamId id : AllParams()) {
     block[static_cast<int>(BlockOf(id))][IndexInBlock(id)] = J(c.Get(id), Index(id));
   }
@@ -50,6 +50,9 @@ Calibration RandomCalibration(std::mt19937_64* rng, double angle_range) {
     c.table[i] = angle_range * u(*rng);
   }
   for (double& m : c.mis) m = angle_range * u(*rng);
+  // The six angle-dependent table errors (step sizes and harmonics), after
+  // the others so that those keep their draws.
+  for (int i = 3; i < kNumTable; ++i) c.table[i] = angle_range * u(*rng);
   return c;
 }
 

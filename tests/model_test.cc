@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <Eigen/Dense>
 
 #include "internal/jacobian.h"
@@ -98,7 +100,7 @@ TEST(Model, NamesRoundTrip) {
 TEST(Jacobian, MatchesCentralDifferences) {
   Calibration c = test::QuartzFlexTruth();
   c.k2 = {1e-3, 2e-3, -1e-3};
-  c.table = {1e-4, 2e-4, -3e-4};
+  c.table = {1e-4, 2e-4, -3e-4, 1e-5, -2e-5, 2e-5, -1.5e-5, 3e-5, 1e-5};
   const double t = 47.0, r = 123.0;
   const ModelJacobian j = EvaluateModelJacobian(c, t, r);
   EXPECT_LT((j.value - PredictOutput(c, t, r)).norm(), kExact);
@@ -113,6 +115,31 @@ TEST(Jacobian, MatchesCentralDifferences) {
   const double hd = h / kDegToRad;
   const Eigen::Vector3d dt = (PredictOutput(c, t + hd, r) - PredictOutput(c, t - hd, r)) / (2 * h);
   EXPECT_LT((dt - j.angles.col(0)).norm(), 1e-8);
+  const Eigen::Vector3d dr = (PredictOutput(c, t, r + hd) - PredictOutput(c, t, r - hd)) / (2 * h);
+  EXPECT_LT((dr - j.angles.col(1)).norm(), 1e-8);
+}
+
+// The angle-dependent table errors enter as docs/model.md writes them: the
+// table reaches theta_t, psi_t, and the model at the commanded angles with
+// them equals the ideal table's model at (theta_t, psi_t). Commanded angles
+// are not wrapped: 270 deg is 3 pi / 2, so rotary_scale acts on 270 deg.
+TEST(Model, AngleDependentTableErrorsMoveTheAnglesTheTableReaches) {
+  Calibration c = test::QuartzFlexTruth();
+  c.table = {1e-4, 0.0, 0.0, 1e-5, -2e-5, 2e-5, -1.5e-5, 3e-5, 1e-5};
+  for (double t : {0.0, 35.0, 215.0, 315.0}) {
+    for (double r : {0.0, 90.0, 270.0}) {
+      const double tr = t * kDegToRad, rr = r * kDegToRad;
+      const double tt = tr + 1e-4 + 1e-5 * tr + 2e-5 * std::cos(tr) - 1.5e-5 * std::sin(tr);
+      const double rt = rr - 2e-5 * rr + 3e-5 * std::cos(rr) + 1e-5 * std::sin(rr);
+      EXPECT_NEAR(TrueTiltAngle(tr, c.table.data()), tt, 1e-15);
+      EXPECT_NEAR(TrueRotaryAngle(rr, c.table.data()), rt, 1e-15);
+      Calibration ideal = c;
+      ideal.table.fill(0.0);
+      EXPECT_LT(
+          (PredictOutput(c, t, r) - PredictOutput(ideal, tt / kDegToRad, rt / kDegToRad)).norm(),
+          1e-13);
+    }
+  }
 }
 
 }  // namespace

@@ -70,7 +70,8 @@ TEST(SpeedPaths, TrigMemoAndOverloadAreBitForBitThePlainEvaluation) {
                             c.table.data(), tilt * kDegToRad, rotary * kDegToRad, &plain);
       EvaluateModelJacobian(c.bias.data(), c.scale.data(), c.k2.data(), c.table.data(),
                             memo.Of(c.mis.data(), c.table.data()), tilt * kDegToRad,
-                            std::sin(rotary * kDegToRad), std::cos(rotary * kDegToRad), &fast);
+                            rotary * kDegToRad, std::sin(rotary * kDegToRad),
+                            std::cos(rotary * kDegToRad), &fast);
       EXPECT_EQ(plain.value, fast.value);
       EXPECT_EQ(plain.params, fast.params);
       EXPECT_EQ(plain.angles, fast.angles);

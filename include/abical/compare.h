@@ -37,11 +37,15 @@ struct ParamDrift {
 struct DriftReport {
   std::vector<ParamDrift> params;  // every parameter estimated in either, canonical order
   double z_threshold = 3.0;
-  double chi2 = 0.0;  // joint, over the parameters estimated in both
+  double chi2 = 0.0;  // joint, over the sensor parameters estimated in both
   int chi2_dof = 0;
   double chi2_p_value = 1.0;
   std::vector<std::string> notes;  // e.g. a model change between the two
-  bool Drift() const;              // any parameter significant or beyond its limit
+  // Any sensor parameter significant or beyond its limit. The turntable
+  // errors (Block::kTable) are properties of the table, not of the sensor:
+  // they are listed, flagged "(table)", and counted by TableChanged, not here.
+  bool Drift() const;
+  bool TableChanged() const;  // any turntable error significant or beyond its limit
 };
 
 // Fails closed: refuses (kInvalidInput) when either result cannot be judged

@@ -1,7 +1,11 @@
 // The measurement model of docs/model.md, written once.
 //
-// Turntable:  f_b = Rz(psi)^T Ry(rotary_nonorth)^T Rx(theta + tilt_zero)^T
+// Turntable:  f_b = Rz(psi_t)^T Ry(rotary_nonorth)^T Rx(theta_t)^T
 //                   Rz(tilt_axis_level)^T (0, 1, 0)^T            [g]
+//             theta_t = theta + tilt_zero + tilt_scale theta
+//                       + tilt_h1c cos(theta) + tilt_h1s sin(theta)
+//             psi_t   = psi + rotary_scale psi
+//                       + rotary_h1c cos(psi) + rotary_h1s sin(psi)
 // Triad:      v_i = bias_i + scale_i (u_i . f_b) + k2_i (u_i . f_b)^2
 // Input axes: u_x = ( cos(mis_xy) cos(mis_xz), sin(mis_xy) cos(mis_xz), sin(mis_xz) )
 //             u_y = ( sin(mis_yx) cos(mis_yz), cos(mis_yx) cos(mis_yz), sin(mis_yz) )
@@ -25,11 +29,12 @@ namespace abical {
 // Parameter blocks, by meaning.
 enum class Block { kBias = 0, kScale, kMis, kK2, kTable };
 constexpr int kNumBlocks = 5;
-constexpr int BlockSize(Block b) { return b == Block::kMis ? 6 : 3; }
+constexpr int BlockSize(Block b) { return b == Block::kMis ? 6 : b == Block::kTable ? 9 : 3; }
 
 // Every parameter of docs/model.md in its canonical order (the order of result
 // files and covariance matrices).
-constexpr int kNumParams = 18;
+constexpr int kNumParams = 24;
+constexpr int kNumTable = 9;         // the turntable errors: three constants, six angle-dependent
 constexpr int kNumTriadLinear = 12;  // bias, scale, mis: the paper's 12
 
 // A parameter's identity. A type of its own, so that a column index of some
@@ -54,6 +59,12 @@ enum class ParamId : int {
   kTiltZero,
   kTiltAxisLevel,
   kRotaryNonorth,
+  kTiltScale,
+  kRotaryScale,
+  kTiltH1c,
+  kTiltH1s,
+  kRotaryH1c,
+  kRotaryH1s,
 };
 // Position of the parameter in the canonical order (0 .. kNumParams-1).
 constexpr int Index(ParamId id) { return static_cast<int>(id); }
@@ -73,8 +84,13 @@ std::optional<ParamId> ParamIdFromName(const std::string& name);
 Block BlockOf(ParamId id);
 int IndexInBlock(ParamId id);
 ParamId ParamOf(Block b, int index_in_block);
-// Is the parameter an angle (radians in files, arcseconds for people)?
+// Is the parameter an angle (radians in files, arcseconds for people)? The
+// step-size errors (tilt_scale, rotary_scale, rad/rad) count as angles here
+// (no output units) but are read by people in ppm: IsStepSize.
 bool IsAngle(ParamId id);
+bool IsStepSize(ParamId id);
+// The nine turntable errors in canonical order.
+const std::array<ParamId, kNumTable>& TableParams();
 // Convenience ids (the enumerators under their historical short names).
 namespace pid {
 constexpr ParamId kBiasX = ParamId::kBiasX, kBiasY = ParamId::kBiasY, kBiasZ = ParamId::kBiasZ;
@@ -85,6 +101,9 @@ constexpr ParamId kMisXY = ParamId::kMisXY, kMisXZ = ParamId::kMisXZ, kMisYX = P
 constexpr ParamId kK2X = ParamId::kK2X, kK2Y = ParamId::kK2Y, kK2Z = ParamId::kK2Z;
 constexpr ParamId kTiltZero = ParamId::kTiltZero, kTiltAxisLevel = ParamId::kTiltAxisLevel,
                   kRotaryNonorth = ParamId::kRotaryNonorth;
+constexpr ParamId kTiltScale = ParamId::kTiltScale, kRotaryScale = ParamId::kRotaryScale;
+constexpr ParamId kTiltH1c = ParamId::kTiltH1c, kTiltH1s = ParamId::kTiltH1s,
+                  kRotaryH1c = ParamId::kRotaryH1c, kRotaryH1s = ParamId::kRotaryH1s;
 }  // namespace pid
 
 // A full set of model parameters, stored by block. Default = ideal sensor on
@@ -94,9 +113,12 @@ struct Calibration {
   std::array<double, 3> scale{1.0, 1.0, 1.0};  // output units per g
   std::array<double, 6> mis{};                 // rad: xy xz yx yz zx zy
   std::array<double, 3> k2{0.0, 0.0, 0.0};     // output units per g^2
-  std::array<double, 3> table{0.0, 0.0, 0.0};  // rad: tilt_zero,
+  std::array<double, kNumTable> table{};       // rad: tilt_zero,
                                                // tilt_axis_level,
-                                               // rotary_nonorth
+                                               // rotary_nonorth, tilt_scale,
+                                               // rotary_scale (rad/rad),
+                                               // tilt_h1c, tilt_h1s,
+                                               // rotary_h1c, rotary_h1s
   double* BlockData(Block b);
   const double* BlockData(Block b) const;
   double Get(ParamId id) const { return BlockData(BlockOf(id))[IndexInBlock(id)]; }
@@ -114,26 +136,50 @@ using Vec3 = Eigen::Matrix<T, 3, 1>;
 template <typename T>
 using Mat3 = Eigen::Matrix<T, 3, 3>;
 
-// Specific force in the body frame, in g, for the commanded angles and the
-// turntable errors `table` = (tilt_zero, tilt_axis_level, rotary_nonorth).
+// The angles the table reaches (docs/model.md, "Angle-dependent errors") for
+// the commanded ones, in rad, with the nine turntable errors `table`.
 template <typename T>
-Vec3<T> SpecificForceBody(const T& tilt_rad, const T& rotary_rad, const T* table) {
+T TrueTiltAngle(const T& tilt_rad, const T* table) {
+  using std::cos;
+  using std::sin;
+  return tilt_rad + table[0] + table[3] * tilt_rad + table[5] * cos(tilt_rad) +
+         table[6] * sin(tilt_rad);
+}
+template <typename T>
+T TrueRotaryAngle(const T& rotary_rad, const T* table) {
+  using std::cos;
+  using std::sin;
+  return rotary_rad + table[4] * rotary_rad + table[7] * cos(rotary_rad) +
+         table[8] * sin(rotary_rad);
+}
+
+// Specific force in the body frame, in g, for the angles the table reaches
+// (tilt a, rotary p) and its axis errors g = tilt_axis_level, e = rotary_nonorth.
+template <typename T>
+Vec3<T> SpecificForceAtTrueAngles(const T& a, const T& p, const T& g, const T& e) {
   using std::cos;
   using std::sin;
   // Rz(g)^T (0,1,0) = (sin g, cos g, 0)
-  const T g = table[1];
   Vec3<T> f(sin(g), cos(g), T(0.0));
   // Rx(a)^T f: (x, c y + s z, -s y + c z)
-  const T a = tilt_rad + table[0];
   const T ca = cos(a), sa = sin(a);
   f = Vec3<T>(f[0], ca * f[1] + sa * f[2], -sa * f[1] + ca * f[2]);
   // Ry(e)^T f: (c x - s z, y, s x + c z)
-  const T e = table[2];
   const T ce = cos(e), se = sin(e);
   f = Vec3<T>(ce * f[0] - se * f[2], f[1], se * f[0] + ce * f[2]);
   // Rz(p)^T f: (c x + s y, -s x + c y, z)
-  const T cp = cos(rotary_rad), sp = sin(rotary_rad);
+  const T cp = cos(p), sp = sin(p);
   return Vec3<T>(cp * f[0] + sp * f[1], -sp * f[0] + cp * f[1], f[2]);
+}
+
+// Specific force in the body frame, in g, for the commanded angles and the
+// nine turntable errors `table` (canonical order: tilt_zero, tilt_axis_level,
+// rotary_nonorth, tilt_scale, rotary_scale, tilt_h1c, tilt_h1s, rotary_h1c,
+// rotary_h1s).
+template <typename T>
+Vec3<T> SpecificForceBody(const T& tilt_rad, const T& rotary_rad, const T* table) {
+  return SpecificForceAtTrueAngles(TrueTiltAngle(tilt_rad, table),
+                                   TrueRotaryAngle(rotary_rad, table), table[1], table[2]);
 }
 
 // Rows are the unit input axes u_x, u_y, u_z in the body frame.

@@ -46,7 +46,8 @@ const std::vector<FlagSpec> kFlags = {
     {"-o", true, "write the result YAML here (atomically; never over an input)"},
     {"--model", true, "full (default) or linear: overrides model.type"},
     {"--turntable", true,
-     "comma list of turntable errors to estimate (tilt_zero,tilt_axis_level,rotary_nonorth) "
+     "comma list of turntable errors to estimate (tilt_zero, tilt_axis_level, rotary_nonorth, "
+     "tilt_scale, rotary_scale, tilt_h1c, tilt_h1s, rotary_h1c, rotary_h1s), 'all' (the nine) "
      "or 'none': overrides model.turntable"},
     {"--nonlinearity", false, "estimate k2_x, k2_y, k2_z: sets model.nonlinearity"},
     {"--thermal", true,

@@ -30,8 +30,9 @@ const std::vector<FlagSpec> kFlags = {
     {"--sweep-tilt", true,
      "FROM:TO:STEP in degrees: the eight scheme's |M| against theta1 (the paper's Table 1)"},
     {"--turntable", true,
-     "turntable errors estimated: tilt_zero,tilt_axis_level,rotary_nonorth, all or none "
-     "(default: model.turntable); the others are aliased"},
+     "turntable errors estimated: a comma list of tilt_zero, tilt_axis_level, rotary_nonorth, "
+     "tilt_scale, rotary_scale, tilt_h1c, tilt_h1s, rotary_h1c, rotary_h1s; all (the nine) or "
+     "none (default: model.turntable); the others are aliased"},
     {"--nonlinearity", false, "estimate k2_x, k2_y, k2_z (default: model.nonlinearity)"},
     {"--sigma", true, "per-sample output noise, 1 sigma, output units (default: noise.sigma)"},
     {"--samples", true, "samples averaged per position (default: plan.samples_per_position)"},
@@ -85,14 +86,9 @@ Expected<DesignModel> ModelFromFlags(const Flags& f, const Config& c) {
   DesignModel m;
   m.turntable = c.model.turntable;
   if (f.Has("--turntable")) {
-    const std::string list = f.Get("--turntable");
-    if (list == "all") {
-      m.turntable = {pid::kTiltZero, pid::kTiltAxisLevel, pid::kRotaryNonorth};
-    } else {
-      auto ids = ParseTurntableList(list);
-      if (!ids.ok()) return InvalidInput("--turntable: " + ids.status().message());
-      m.turntable = *ids;
-    }
+    auto ids = ParseTurntableList(f.Get("--turntable"));
+    if (!ids.ok()) return InvalidInput("--turntable: " + ids.status().message());
+    m.turntable = *ids;
   }
   m.nonlinearity = c.model.nonlinearity || f.Has("--nonlinearity");
   auto sigma = f.GetDouble("--sigma", c.noise.sigma);

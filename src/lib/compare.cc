@@ -14,7 +14,13 @@ namespace abical {
 
 bool DriftReport::Drift() const {
   for (const auto& p : params)
-    if (p.significant || p.beyond_limit) return true;
+    if (BlockOf(p.id) != Block::kTable && (p.significant || p.beyond_limit)) return true;
+  return false;
+}
+
+bool DriftReport::TableChanged() const {
+  for (const auto& p : params)
+    if (BlockOf(p.id) == Block::kTable && (p.significant || p.beyond_limit)) return true;
   return false;
 }
 
@@ -49,7 +55,7 @@ Expected<DriftReport> CompareResults(const CalibrationResult& a, const Calibrati
       p.limit = it->second.drift;
       p.beyond_limit = std::abs(p.change) > p.limit;
     }
-    if (in_a && in_b) common.push_back(id);
+    if (in_a && in_b && BlockOf(id) != Block::kTable) common.push_back(id);
     d.params.push_back(p);
   }
   if (!common.empty()) {
@@ -93,6 +99,7 @@ std::string FormatDrift(const DriftReport& d, const CalibrationResult& r) {
     if (p.beyond_limit) flags += " >limit(" + FormatDouble(p.limit) + ")";
     if (!p.in_old) flags += " (held in old)";
     if (!p.in_new) flags += " (held in new)";
+    if (BlockOf(p.id) == Block::kTable) flags += " (table)";
     const std::string people = FormatPeopleNumber(pv.value) + " " + pv.unit;
     std::snprintf(line, sizeof(line), "%-16s %14.8g %14.8g %11.3g %11.3g %8.2f  %-20s%s\n",
                   ParamName(p.id), p.old_value, p.new_value, p.change, p.sigma, p.z, people.c_str(),
@@ -105,6 +112,10 @@ std::string FormatDrift(const DriftReport& d, const CalibrationResult& r) {
     o += line;
   }
   for (const auto& n : d.notes) o += "note: " + n + "\n";
+  if (d.TableChanged()) {
+    o += "TABLE: at least one turntable error changed significantly (a property of the table, "
+         "not sensor drift)\n";
+  }
   o += d.Drift() ? "DRIFT: at least one parameter changed significantly or beyond its limit\n"
                  : "no significant drift\n";
   return o;
@@ -126,6 +137,7 @@ std::string DriftToYaml(const DriftReport& d) {
   o += "joint: {chi2: " + FormatDouble(d.chi2) + ", dof: " + std::to_string(d.chi2_dof) +
        ", p_value: " + FormatDouble(d.chi2_p_value) + "}\n";
   o += std::string("drift: ") + (d.Drift() ? "true" : "false") + "\n";
+  o += std::string("table_changed: ") + (d.TableChanged() ? "true" : "false") + "\n";
   return o;
 }
 

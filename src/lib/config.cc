@@ -1,5 +1,6 @@
 #include "abical/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -88,6 +89,14 @@ class Loader {
   const std::string& source_;
 };
 
+// "tilt_zero, tilt_axis_level, ..., rotary_h1s": every name a turntable list
+// takes (and 'all').
+std::string ExpectedTableNames() {
+  std::string names;
+  for (ParamId id : TableParams()) names += std::string(ParamName(id)) + ", ";
+  return "(expected " + names + "all or none)";
+}
+
 }  // namespace
 
 Expected<std::vector<ParamId>> ParseTurntableList(const std::string& list) {
@@ -96,10 +105,15 @@ Expected<std::vector<ParamId>> ParseTurntableList(const std::string& list) {
   std::string item;
   while (std::getline(ss, item, ',')) {
     if (item.empty() || item == "none") continue;
+    if (item == "all") {
+      for (ParamId t : TableParams()) {
+        if (std::find(ids.begin(), ids.end(), t) == ids.end()) ids.push_back(t);
+      }
+      continue;
+    }
     auto id = ParamIdFromName(item);
     if (!id || BlockOf(*id) != Block::kTable) {
-      return InvalidInput("unknown turntable error '" + item +
-                          "' (expected tilt_zero, tilt_axis_level, rotary_nonorth)");
+      return InvalidInput("unknown turntable error '" + item + "' " + ExpectedTableNames());
     }
     bool dup = false;
     for (ParamId x : ids) dup |= x == *id;
@@ -239,11 +253,14 @@ void ParseTurntable(const YAML::Node& t, Loader& L, std::vector<ParamId>* ids) {
     return;
   }
   for (const auto& item : t) {
+    if (item.IsScalar() && item.Scalar() == "all") {
+      for (ParamId x : TableParams()) ids->push_back(x);
+      continue;
+    }
     auto id = ParamIdFromName(item.IsScalar() ? item.Scalar() : "");
     if (!id || BlockOf(*id) != Block::kTable) {
       L.Error(item, "'model.turntable': unknown turntable error '" +
-                        (item.IsScalar() ? item.Scalar() : "?") +
-                        "' (expected tilt_zero, tilt_axis_level, rotary_nonorth)");
+                        (item.IsScalar() ? item.Scalar() : "?") + "' " + ExpectedTableNames());
     } else {
       ids->push_back(*id);
     }

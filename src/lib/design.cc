@@ -138,6 +138,14 @@ double RelativeFactor(ParamId id, double nominal_scale) {
   return IsAngle(id) ? 1.0 : nominal_scale;
 }
 
+// The unit of one alias column: 1 arcsec of an angle, 1 ppm (1e-6 rad/rad)
+// of a step size, 1 ug/g^2 of a nonlinearity; short for the table header.
+std::string AliasUnitLabel(ParamId id, bool short_form) {
+  if (IsStepSize(id)) return short_form ? " 1ppm" : "1 ppm";
+  if (IsAngle(id)) return short_form ? " 1\"" : "1 arcsec";
+  return short_form ? " 1ug/g2" : "1 ug/g^2";
+}
+
 std::string YamlNumber(double v) {
   if (std::isnan(v)) return ".nan";
   if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
@@ -162,7 +170,7 @@ std::vector<ParamId> DesignModel::UnmodelledErrors() const {
   std::vector<ParamId> ids;
   if (!nonlinearity)
     for (ParamId id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) ids.push_back(id);
-  for (ParamId id : {pid::kTiltZero, pid::kTiltAxisLevel, pid::kRotaryNonorth}) {
+  for (ParamId id : TableParams()) {
     if (std::find(turntable.begin(), turntable.end(), id) == turntable.end()) ids.push_back(id);
   }
   return ids;
@@ -365,8 +373,7 @@ std::string FormatDesignAnalysis(const DesignAnalysis& a, const DesignModel& mod
     std::snprintf(buf, sizeof(buf), "  %-16s", "per");
     o << buf;
     for (const AliasColumn& c : a.alias) {
-      const std::string h =
-          std::string(ParamName(c.error_id)) + (IsAngle(c.error_id) ? " 1\"" : " 1ug/g2");
+      const std::string h = std::string(ParamName(c.error_id)) + AliasUnitLabel(c.error_id, true);
       std::snprintf(buf, sizeof(buf), " %18s", h.c_str());
       o << buf;
     }
@@ -428,11 +435,11 @@ std::string DesignAnalysisYaml(const DesignAnalysis& a, const DesignModel& model
     o << i1 << ParamName(s.id) << ": {sigma: " << YamlNumber(s.sigma)
       << ", people: " << YamlNumber(s.sigma_people) << ", unit: " << PeopleUnit(s.id) << "}\n";
   }
-  o << i0 << "alias:   # bias in people's units per 1 arcsec (or 1 ug/g^2) of each error\n";
+  o << i0 << "alias:   # bias in people's units per 1 arcsec (1 ug/g^2, 1 ppm) of each error\n";
   if (a.alias.empty()) o << i1 << "{}\n";
   for (const AliasColumn& c : a.alias) {
     o << i1 << ParamName(c.error_id) << ":\n";
-    o << i2 << "per: " << (IsAngle(c.error_id) ? "1 arcsec" : "1 ug/g^2") << "\n";
+    o << i2 << "per: " << AliasUnitLabel(c.error_id, false) << "\n";
     o << i2 << "bias: {";
     for (size_t k = 0; k < a.free.size(); ++k)
       o << (k ? ", " : "") << ParamName(a.free[k]) << ": " << YamlNumber(c.bias_people[k]);

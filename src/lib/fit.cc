@@ -30,11 +30,12 @@ namespace {
 // The sines and cosines of the angle parameters come from the problem's
 // `memo` (computed once per parameter vector, not once per position), those of
 // the commanded rotary angle once, here.
-class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, 3> {
+class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, kNumTable> {
  public:
   PositionCost(double tilt_rad, double rotary_rad, const Eigen::Vector3d& mean,
                const Eigen::Matrix3d& sqrt_info, AngleTrigMemo* memo)
       : tilt_rad_(tilt_rad),
+        rotary_rad_(rotary_rad),
         sin_rotary_(std::sin(rotary_rad)),
         cos_rotary_(std::cos(rotary_rad)),
         mean_(mean),
@@ -43,8 +44,8 @@ class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, 3> {
 
   bool Evaluate(double const* const* x, double* residual, double** jacobians) const override {
     ModelJacobian mj;
-    EvaluateModelJacobian(x[0], x[1], x[3], x[4], memo_->Of(x[2], x[4]), tilt_rad_, sin_rotary_,
-                          cos_rotary_, &mj);
+    EvaluateModelJacobian(x[0], x[1], x[3], x[4], memo_->Of(x[2], x[4]), tilt_rad_, rotary_rad_,
+                          sin_rotary_, cos_rotary_, &mj);
     const double d[3] = {mj.value[0] - mean_[0], mj.value[1] - mean_[1], mj.value[2] - mean_[2]};
     const Eigen::Matrix3d& w = sqrt_info_;
     residual[0] = w(0, 0) * d[0];
@@ -76,6 +77,7 @@ class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, 3> {
 
  private:
   const double tilt_rad_;
+  const double rotary_rad_;
   const double sin_rotary_, cos_rotary_;
   const Eigen::Vector3d mean_;
   const Eigen::Matrix3d sqrt_info_;
@@ -108,6 +110,14 @@ std::string Hint(ParamId id) {
       return "add positions at more tilt angles, each at several rotary angles";
     case pid::kTiltAxisLevel:
       return "add positions at several rotary angles on each tilt";
+    case pid::kTiltScale:
+    case pid::kTiltH1c:
+    case pid::kTiltH1s:
+      return "add positions at more tilt angles (45 deg steps around the circle)";
+    case pid::kRotaryScale:
+    case pid::kRotaryH1c:
+    case pid::kRotaryH1s:
+      return "add positions at more rotary angles (45 deg steps around the circle)";
     default:
       return "add positions that load this axis at more than two levels";
   }

@@ -56,20 +56,33 @@ const AngleTrig& AngleTrigMemo::Of(const double* mis, const double* table) {
 void EvaluateModelJacobian(const double* bias, const double* scale, const double* mis,
                            const double* k2, const double* table, double tilt_rad,
                            double rotary_rad, ModelJacobian* out) {
-  EvaluateModelJacobian(bias, scale, k2, table, TrigOfAngles(mis, table), tilt_rad,
+  EvaluateModelJacobian(bias, scale, k2, table, TrigOfAngles(mis, table), tilt_rad, rotary_rad,
                         std::sin(rotary_rad), std::cos(rotary_rad), out);
 }
 
 void EvaluateModelJacobian(const double* bias, const double* scale, const double* k2,
                            const double* table, const AngleTrig& trig, double tilt_rad,
-                           double sin_rotary, double cos_rotary, ModelJacobian* out) {
+                           double rotary_rad, double sin_rotary, double cos_rotary,
+                           ModelJacobian* out) {
   // Turntable: f0 = Rz(g)^T e_y, f1 = Rx(a)^T f0, f2 = Ry(e)^T f1, f = Rz(p)^T f2,
-  // with a = tilt + tilt_zero, g = tilt_axis_level, e = rotary_nonorth.
+  // with a = TrueTiltAngle (tilt + tilt_zero + the step-size and harmonic
+  // errors), p = TrueRotaryAngle = rotary + dp, g = tilt_axis_level,
+  // e = rotary_nonorth.
   const double sg = trig.s[7], cg = trig.c[7];
-  const double a = tilt_rad + table[0];
+  const double sin_tilt = std::sin(tilt_rad), cos_tilt = std::cos(tilt_rad);
+  const double a =
+      tilt_rad + table[0] + table[3] * tilt_rad + table[5] * cos_tilt + table[6] * sin_tilt;
   const double sa = std::sin(a), ca = std::cos(a);
   const double se = trig.s[8], ce = trig.c[8];
-  const double sp = sin_rotary, cp = cos_rotary;
+  // sin and cos of p = rotary + dp from those of the commanded angle (exactly
+  // them when dp = 0).
+  const double dp = table[4] * rotary_rad + table[7] * cos_rotary + table[8] * sin_rotary;
+  double sp = sin_rotary, cp = cos_rotary;
+  if (dp != 0.0) {
+    const double sd = std::sin(dp), cd = std::cos(dp);
+    sp = sin_rotary * cd + cos_rotary * sd;
+    cp = cos_rotary * cd - sin_rotary * sd;
+  }
 
   const Eigen::Vector3d f0(sg, cg, 0.0);
   const Eigen::Vector3d f1(f0[0], ca * f0[1] + sa * f0[2], -sa * f0[1] + ca * f0[2]);
@@ -85,12 +98,26 @@ void EvaluateModelJacobian(const double* bias, const double* scale, const double
   auto rx = [&](const Eigen::Vector3d& x) {
     return Eigen::Vector3d(x[0], ca * x[1] + sa * x[2], -sa * x[1] + ca * x[2]);
   };
-  // df / d(tilt_zero) = df / d(tilt), d(tilt_axis_level), d(rotary_nonorth), d(rotary).
-  Eigen::Matrix3d df_dtable;
-  df_dtable.col(0) = rz(ry(Eigen::Vector3d(0.0, f1[2], -f1[1])));
+  // df / d(a) = df / d(tilt_zero), d(tilt_axis_level), d(rotary_nonorth), then
+  // the angle-dependent errors through a and p: d(a) / d(tilt_scale) = tilt,
+  // d(tilt_h1c) = cos tilt, d(tilt_h1s) = sin tilt, and for p likewise.
+  const Eigen::Vector3d df_da = rz(ry(Eigen::Vector3d(0.0, f1[2], -f1[1])));
+  const Eigen::Vector3d df_dp(f[1], -f[0], 0.0);
+  Eigen::Matrix<double, 3, kNumTable> df_dtable;
+  df_dtable.col(0) = df_da;
   df_dtable.col(1) = rz(ry(rx(Eigen::Vector3d(cg, -sg, 0.0))));
   df_dtable.col(2) = rz(Eigen::Vector3d(-f2[2], 0.0, f2[0]));
-  const Eigen::Vector3d df_drotary(f[1], -f[0], 0.0);
+  df_dtable.col(3) = tilt_rad * df_da;
+  df_dtable.col(4) = rotary_rad * df_dp;
+  df_dtable.col(5) = cos_tilt * df_da;
+  df_dtable.col(6) = sin_tilt * df_da;
+  df_dtable.col(7) = cos_rotary * df_dp;
+  df_dtable.col(8) = sin_rotary * df_dp;
+  // d(a) / d(tilt) and d(p) / d(rotary): 1 on an ideal table.
+  const double da_dtilt = 1.0 + table[3] - table[5] * sin_tilt + table[6] * cos_tilt;
+  const double dp_drot = 1.0 + table[4] - table[7] * sin_rotary + table[8] * cos_rotary;
+  const Eigen::Vector3d df_dtilt = da_dtilt * df_da;
+  const Eigen::Vector3d df_drotary = dp_drot * df_dp;
 
   // Input axes and their derivatives by their two angles.
   Eigen::Matrix3d u, du1, du2;
@@ -98,7 +125,8 @@ void EvaluateModelJacobian(const double* bias, const double* scale, const double
 
   const Eigen::Vector3d p = u * f;
   const Eigen::Vector3d dp1 = du1 * f, dp2 = du2 * f;
-  const Eigen::Matrix3d dp_dtable = u * df_dtable;
+  const Eigen::Matrix<double, 3, kNumTable> dp_dtable = u * df_dtable;
+  const Eigen::Vector3d dp_dtilt = u * df_dtilt;
   const Eigen::Vector3d dp_drotary = u * df_drotary;
 
   out->params.setZero();
@@ -111,8 +139,10 @@ void EvaluateModelJacobian(const double* bias, const double* scale, const double
     out->params(i, Index(pid::kMisXY) + 2 * i) = gain * dp1[i];
     out->params(i, Index(pid::kMisXY) + 2 * i + 1) = gain * dp2[i];
     out->params(i, Index(pid::kK2X) + i) = p[i] * p[i];
-    for (int t = 0; t < 3; ++t) out->params(i, Index(pid::kTiltZero) + t) = gain * dp_dtable(i, t);
-    out->angles(i, 0) = gain * dp_dtable(i, 0);
+    for (int t = 0; t < kNumTable; ++t) {
+      out->params(i, Index(pid::kTiltZero) + t) = gain * dp_dtable(i, t);
+    }
+    out->angles(i, 0) = gain * dp_dtilt[i];
     out->angles(i, 1) = gain * dp_drotary[i];
   }
 }

@@ -33,6 +33,12 @@ constexpr ParamInfo kParams[kNumParams] = {
     {"tilt_zero", Block::kTable, 0},
     {"tilt_axis_level", Block::kTable, 1},
     {"rotary_nonorth", Block::kTable, 2},
+    {"tilt_scale", Block::kTable, 3},
+    {"rotary_scale", Block::kTable, 4},
+    {"tilt_h1c", Block::kTable, 5},
+    {"tilt_h1s", Block::kTable, 6},
+    {"rotary_h1c", Block::kTable, 7},
+    {"rotary_h1s", Block::kTable, 8},
 };
 
 }  // namespace
@@ -77,6 +83,17 @@ ParamId ParamOf(Block b, int index_in_block) {
 bool IsAngle(ParamId id) {
   const Block b = BlockOf(id);
   return b == Block::kMis || b == Block::kTable;
+}
+
+bool IsStepSize(ParamId id) { return id == pid::kTiltScale || id == pid::kRotaryScale; }
+
+const std::array<ParamId, kNumTable>& TableParams() {
+  static const std::array<ParamId, kNumTable> nine = [] {
+    std::array<ParamId, kNumTable> a{};
+    for (int i = 0; i < kNumTable; ++i) a[i] = ParamOf(Block::kTable, i);
+    return a;
+  }();
+  return nine;
 }
 
 double* Calibration::BlockData(Block b) {

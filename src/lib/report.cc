@@ -8,6 +8,7 @@
 #include "abical/units.h"
 #include "internal/covariance.h"
 #include "internal/io_util.h"
+#include "internal/report_table.h"
 #include "internal/svg_plot.h"
 
 namespace abical {
@@ -381,7 +382,8 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
 
   rep.html =
       HeaderHtml(r, options, rep) + ParametersHtml(r, rep) + LinearModelHtml(r) +
-      CorrelationHtml(r) + ResidualsHtml(r, svgs, plot_problem) + DiagnosticsHtml(r) +
+      CorrelationHtml(r) + ResidualsHtml(r, svgs, plot_problem) +
+      TableCharacterisationHtml(r, options.plots && !r.residuals.empty()) + DiagnosticsHtml(r) +
       (options.split_check != nullptr ? SplitCheckHtml(*options.split_check) : std::string()) +
       WarningsHtml(r, options) + "<p class=\"small\">written by abical</p>\n</body></html>\n";
   return rep;

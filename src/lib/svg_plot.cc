@@ -295,6 +295,10 @@ bool YRange(const CategoryPlot& p, size_t n, double* lo, double* hi) {
     for (size_t k = 0; k < s.y.size() && k < n; ++k) {
       if (std::isfinite(s.y[k])) any_data = true;
       take(s.y[k]);
+      if (k < s.err.size() && std::isfinite(s.err[k]) && s.err[k] >= 0.0) {
+        take(s.y[k] - s.err[k]);
+        take(s.y[k] + s.err[k]);
+      }
     }
   }
   if (!any_data) return false;
@@ -340,6 +344,21 @@ void AxesSvg(const CategoryPlot& p, const Frame& f, const Ticks& ticks, std::str
   *o += "<path d=\"" + tickmarks + "\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
 }
 
+// The +-err bars of a point series, with caps as wide as the dot.
+void ErrorBarsSvg(const Series& s, const Frame& f, double dot_r, std::string* o) {
+  std::string d;
+  for (size_t k = 0; k < s.y.size() && k < s.err.size() && k < f.n; ++k) {
+    if (!std::isfinite(s.y[k]) || !std::isfinite(s.err[k]) || s.err[k] < 0.0) continue;
+    const double x = f.px(static_cast<double>(k + 1));
+    const double lo = f.py(s.y[k] - s.err[k]), hi = f.py(s.y[k] + s.err[k]);
+    d += "M" + C(x) + "," + C(lo) + "V" + C(hi) + "M" + C(x - dot_r) + "," + C(lo) + "H" +
+         C(x + dot_r) + "M" + C(x - dot_r) + "," + C(hi) + "H" + C(x + dot_r);
+  }
+  if (!d.empty())
+    *o += "<path d=\"" + d + "\" stroke=\"" + Color(s.color) +
+          "\" stroke-width=\"1\" fill=\"none\"/>\n";
+}
+
 // Bars side by side (x - 0.2, x, x + 0.2 for three), then points on top, then
 // the reference lines.
 void MarksSvg(const CategoryPlot& p, const Frame& f, std::string* o) {
@@ -367,6 +386,7 @@ void MarksSvg(const CategoryPlot& p, const Frame& f, std::string* o) {
     }
     if (!d.empty())
       *o += "<path d=\"" + d + "\" fill=\"" + Color(s.color) + "\" stroke=\"none\"/>\n";
+    if (s.mark == Mark::kPoint) ErrorBarsSvg(s, f, dot_r, o);
   }
   for (const auto& l : p.lines) {
     if (!std::isfinite(l.y)) continue;

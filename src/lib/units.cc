@@ -37,7 +37,7 @@ std::string FileUnit(ParamId id, const std::string& output_unit) {
     case Block::kTable:
       break;
   }
-  return "rad";
+  return IsStepSize(id) ? "rad/rad" : "rad";
 }
 
 const char* PeopleUnitOf(ParamId id) {
@@ -52,7 +52,7 @@ const char* PeopleUnitOf(ParamId id) {
     case Block::kTable:
       break;
   }
-  return "arcsec";
+  return IsStepSize(id) ? "ppm" : "arcsec";
 }
 
 double AxisScaleOf(ParamId id, const Calibration& c) {
@@ -80,7 +80,7 @@ double PeopleFactorOf(ParamId id, double axis_scale, double nominal_scale) {
     case Block::kTable:
       break;
   }
-  return kRadToArcsec;
+  return IsStepSize(id) ? kMicro : kRadToArcsec;
 }
 
 double PeopleZeroOf(ParamId id, double axis_scale, double nominal_scale) {

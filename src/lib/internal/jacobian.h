@@ -16,7 +16,7 @@ namespace abical {
 struct ModelJacobian {
   Eigen::Vector3d value;                        // v at the position
   Eigen::Matrix<double, 3, kNumParams> params;  // dv / d(parameter), canonical order
-  Eigen::Matrix<double, 3, 2> angles;           // dv / d(tilt_rad, rotary_rad)
+  Eigen::Matrix<double, 3, 2> angles;           // dv / d(commanded tilt_rad, rotary_rad)
 };
 
 ModelJacobian EvaluateModelJacobian(const Calibration& c, double tilt_deg, double rotary_deg);
@@ -52,10 +52,12 @@ class AngleTrigMemo {
 
 // The same with the trig of the angle parameters (TrigOfAngles of the mis and
 // table blocks) and of the commanded rotary angle given: a cost function
-// computes the rotary angle's once, when it is built.
+// computes the rotary angle's once, when it is built (rotary_rad itself is
+// needed too, for rotary_scale).
 void EvaluateModelJacobian(const double* bias, const double* scale, const double* k2,
                            const double* table, const AngleTrig& trig, double tilt_rad,
-                           double sin_rotary, double cos_rotary, ModelJacobian* out);
+                           double rotary_rad, double sin_rotary, double cos_rotary,
+                           ModelJacobian* out);
 
 // The linear model's unknowns x, per axis i: (K_i0, K_i1, K_i2, V0_i), axes
 // x, y, z in turn. Returns dx / dp for p = the 12 exact parameters (bias,

@@ -41,6 +41,9 @@ struct Series {
   std::string color;  // "#rgb" or "#rrggbb"; anything else draws black
   Mark mark = Mark::kBar;
   std::vector<double> y;  // one value per category; a non-finite value is not drawn
+  // Optional, points only: a vertical bar y +- err[k] at each point (a 1 sigma
+  // band); empty for none, a non-finite or negative entry draws no bar.
+  std::vector<double> err;
 };
 
 // A dashed horizontal reference line (e.g. an outlier threshold).
