@@ -26,7 +26,8 @@ noise:
 model:
   type: full                  # full (Ceres, docs/model.md's exact model) | linear (the paper's v = K f + V0);
                               # with no turntable errors and no k2 the two give the same fit
-  turntable: []               # turntable errors to estimate: tilt_zero, tilt_axis_level, rotary_nonorth
+  turntable: []               # turntable errors to estimate: tilt_zero, tilt_axis_level, rotary_nonorth,
+                              # tilt_scale, rotary_scale, tilt_h1c, tilt_h1s, rotary_h1c, rotary_h1s, all
                               # (full model only; refused when the positions cannot separate them)
   nonlinearity: false         # estimate k2_x, k2_y, k2_z (full model only)
   hold_unobservable: false    # true: hold what the positions cannot separate instead of refusing

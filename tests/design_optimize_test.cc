@@ -191,7 +191,8 @@ TEST(DesignOptimizeCli, WritesASchemeThatSimulateReads) {
   test::TempDir dir;
   const std::string scheme = dir.File("best.yaml");
   const auto r = test::RunCli(
-      "design --optimize --positions 5 --turntable all --grid-step 30 --starts 2 --seed 3 -o '" +
+      "design --optimize --positions 5 --turntable tilt_zero,tilt_axis_level,rotary_nonorth "
+      "--grid-step 30 --starts 2 --seed 3 -o '" +
       scheme + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("rank 15 of 15"), std::string::npos) << r.out;
@@ -221,7 +222,8 @@ TEST(DesignOptimizeCli, StructureEightAndSmallest) {
   EXPECT_NE(r.out.find("- [35.26439"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("structure: eight"), std::string::npos);
   r = test::RunCli(
-      "design --optimize --smallest --turntable all --nonlinearity --grid-step 30 --starts 2");
+      "design --optimize --smallest --turntable tilt_zero,tilt_axis_level,rotary_nonorth "
+      "--nonlinearity --grid-step 30 --starts 2");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("smallest N making all 18 free parameters observable: 6"), std::string::npos)
       << r.out;
@@ -229,9 +231,10 @@ TEST(DesignOptimizeCli, StructureEightAndSmallest) {
 
 TEST(DesignOptimizeCli, ImpossibleRequestExitsWith2AndWritesNothing) {
   test::TempDir dir;
-  const auto r =
-      test::RunCli("design --optimize --positions 5 --turntable all --nonlinearity -o '" +
-                   dir.File("x.yaml") + "'");
+  const auto r = test::RunCli(
+      "design --optimize --positions 5 --turntable tilt_zero,tilt_axis_level,rotary_nonorth "
+      "--nonlinearity -o '" +
+      dir.File("x.yaml") + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("5 positions give 15 readings, fewer than the 18 free parameters"),
             std::string::npos)

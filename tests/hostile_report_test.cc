@@ -294,6 +294,20 @@ TEST(SvgPlot, NonFiniteAndEmptyInputsGiveValidSvg) {
   EXPECT_LT(Count(svg::RenderCategoryPlot(p), "class=\"cat\""), 100u);
 }
 
+// Error bars (a 1 sigma band) on awkward numbers: non-finite or negative
+// entries draw no bar, a huge one is clamped like any value, and a short
+// `err` leaves the rest of the points without bars.
+TEST(SvgPlot, ErrorBarsOnAwkwardNumbersGiveValidSvg) {
+  svg::CategoryPlot p = PlotOf({1.0, 2.0, kNaN, -1.0, 0.5}, svg::Mark::kPoint);
+  p.series[0].err = {0.1, kNaN, 1.0, -3.0};
+  ExpectGood(p, true);
+  p.series[0].err = {kInf, 1.7976931348623157e308, 0.0, 5e-324, 0.2};
+  ExpectGood(p, true);
+  p = PlotOf({kNaN}, svg::Mark::kPoint);
+  p.series[0].err = {1.0};
+  ExpectGood(p, false);
+}
+
 TEST(SvgPlot, NiceTicksAndLabels) {
   svg::Ticks t = svg::NiceTicks(0.0, 1.0, 5);
   EXPECT_DOUBLE_EQ(t.step, 0.2);

@@ -120,8 +120,8 @@ TableAngleError TableAngleErrorAt(const CalibrationResult& r, double tilt_deg, d
   TableAngleError e;
   AxisError(r, true, t, q, &e.tilt_arcsec, &e.tilt_sigma_arcsec);
   AxisError(r, false, t, q, &e.rotary_arcsec, &e.rotary_sigma_arcsec);
-  for (double* v : {&e.tilt_arcsec, &e.tilt_sigma_arcsec, &e.rotary_arcsec,
-                    &e.rotary_sigma_arcsec}) {
+  for (double* v :
+       {&e.tilt_arcsec, &e.tilt_sigma_arcsec, &e.rotary_arcsec, &e.rotary_sigma_arcsec}) {
     *v *= kRadToArcsec;
   }
   return e;
