@@ -5,7 +5,9 @@
 // table view and compare's table/sensor split. Synthetic truths, fixed seeds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -119,7 +121,7 @@ TEST(TableErrors, RecoveryOfAllNineOverTwentySeeds) {
   FullFitOptions fo;
   fo.turntable = AllNine();
   fo.noise.angle_sigma_arcsec = 1.5;
-  std::vector<double> sum_z2(kNumParams, 0.0);
+  std::vector<double> sum_z2(kNumParams, 0.0), max_z(kNumParams, 0.0), sigma(kNumParams, 0.0);
   for (int seed = 1; seed <= kSeeds; ++seed) {
     SimulationOptions so;
     so.samples_per_position = 100;
@@ -133,7 +135,17 @@ TEST(TableErrors, RecoveryOfAllNineOverTwentySeeds) {
       const double z = (f->calibration.Get(id) - truth.Get(id)) / f->Sigma(id);
       EXPECT_LE(std::abs(z), kWithinSigmas) << "seed " << seed << " " << ParamName(id);
       sum_z2[Index(id)] += z * z;
+      max_z[Index(id)] = std::max(max_z[Index(id)], std::abs(z));
+      sigma[Index(id)] += f->Sigma(id) / kSeeds;
     }
+  }
+  // The table of docs/design.md (the table errors; people's units).
+  std::printf("| parameter | max abs(z) | RMS z | mean sigma |\n|---|---|---|---|\n");
+  for (ParamId id : TableParams()) {
+    const double u = IsStepSize(id) ? 1e6 : kRadToArcsec;
+    std::printf("| %s | %.2f | %.2f | %.3g %s |\n", ParamName(id), max_z[Index(id)],
+                std::sqrt(sum_z2[Index(id)] / kSeeds), sigma[Index(id)] * u,
+                IsStepSize(id) ? "ppm" : "arcsec");
   }
   const double lo = std::sqrt(Chi2Quantile(kSpreadFalseAlarm / 2, kSeeds) / kSeeds);
   const double hi = std::sqrt(Chi2Quantile(1.0 - kSpreadFalseAlarm / 2, kSeeds) / kSeeds);
