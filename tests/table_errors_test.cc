@@ -203,6 +203,22 @@ TEST(TableErrors, ReportShowsTheTableAngleErrorsWithSigma) {
   EXPECT_EQ(none.rotary_sigma_arcsec, 0.0);
 }
 
+// A lab's question in one command: the smallest design for the 12 and all
+// nine is 7 positions (3N = 21, no residual degree of freedom); the alias
+// of an unmodelled step size is per 1 ppm, of a harmonic per 1 arcsec.
+TEST(TableErrorsCli, SmallestDesignForAllNineAndAliasUnits) {
+  auto r = test::RunCli("design --optimize --smallest --turntable all --grid-step 30 --starts 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("smallest N making all 21 free parameters observable: 7"), std::string::npos)
+      << r.out;
+  r = test::RunCli("design --scheme eight --format yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const size_t at = r.out.find("  tilt_scale:\n");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_EQ(r.out.compare(at, 30, "  tilt_scale:\n      per: 1 ppm"), 0) << r.out.substr(at, 60);
+  EXPECT_NE(r.out.find("  tilt_h1c:\n      per: 1 arcsec"), std::string::npos);
+}
+
 // compare: a changed table is a property of the table, not sensor drift.
 TEST(TableErrors, CompareReportsATableChangeApartFromSensorDrift) {
   const Calibration truth = TruthWithNineTableErrors();
