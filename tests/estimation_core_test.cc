@@ -1,9 +1,12 @@
 // The estimation core (src/lib/estimation) through the fits that run on it:
 // determinism (byte-identical result YAML, whatever the thread count) and one
-// meaning of PositionResidual::norm in the full, thermal and gravity-norm fits.
+// meaning of PositionResidual::norm in the full, thermal and gravity-norm fits;
+// and the covariance's near-singularity rule (Ceres' sparse QR with the dense
+// SVD's limit).
 #include <cmath>
 #include <vector>
 
+#include <ceres/ceres.h>
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
@@ -12,6 +15,7 @@
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "estimation/problem.h"
 #include "internal/fit.h"
 #include "internal/gravity_fit.h"
 #include "internal/noise.h"
@@ -288,6 +292,68 @@ TEST(EstimationCoreResidualNorm, GravityNormFitNormIsTheMahalanobisNorm) {
     const double e = (f.norm() - 1.0) / sigma;
     const double e_loo = (CorrectReading(loo->calibration, v).norm() - 1.0) / sigma;
     ExpectLeaveOneOut(all->residuals[k].norm, e * e_loo, "gravity, interval " + std::to_string(k));
+  }
+}
+
+// ------------------------------------------------- covariance near-singularity
+
+// r_i = x0 + (1 + eps t_i) x1 - y_i, t_i = +-1: J'J = [[n, n], [n, n (1 + eps^2)]]
+// has lambda_min / lambda_max = eps^2 / 4 (to O(eps^2) relative), and the
+// inverse (n eps^2)^-1 [[1 + eps^2, -1], [-1, 1]].
+class NearlyCollinearCost final : public ceres::SizedCostFunction<1, 2> {
+ public:
+  NearlyCollinearCost(double slope, double y) : slope_(slope), y_(y) {}
+  bool Evaluate(double const* const* x, double* r, double** jac) const override {
+    r[0] = x[0][0] + slope_ * x[0][1] - y_;
+    if (jac != nullptr && jac[0] != nullptr) {
+      jac[0][0] = 1.0;
+      jac[0][1] = slope_;
+    }
+    return true;
+  }
+
+ private:
+  const double slope_, y_;
+};
+
+Expected<Eigen::MatrixXd> CollinearCovariance(double eps, int n) {
+  double x[2] = {0.5, -0.25};  // the truth, and the start: every residual exactly 0
+  estimation::Layout layout;
+  layout.blocks.push_back({x, 2, {}});
+  layout.free = {{0, 0}, {0, 1}};
+  auto slope = [eps](int k) { return 1.0 + eps * (k % 2 == 0 ? 1.0 : -1.0); };
+  const double x0 = x[0], x1 = x[1];
+  estimation::Problem problem(
+      "collinear", "test fit", layout, n,
+      [&](int k) { return new NearlyCollinearCost(slope(k), x0 + slope(k) * x1); },
+      estimation::SolveOptions{});
+  if (Status s = problem.SolveFromStart(); !s.ok()) return s;
+  return problem.Covariance();
+}
+
+// Ceres' DENSE_SVD refused sigma_min / sigma_max < 1e-7 (lambda ratio 1e-14);
+// the sparse QR alone would not (its R is far from exactly singular at these
+// eps): the core applies the same limit on the covariance's eigenvalues.
+TEST(EstimationCoreCovariance, RefusesWhereTheDenseSvdRefusedAndMatchesTheInverseElsewhere) {
+  const int n = 8;
+  for (double eps : {1e-8, 1e-7}) {  // lambda ratio 2.5e-17, 2.5e-15
+    auto c = CollinearCovariance(eps, n);
+    ASSERT_FALSE(c.ok()) << "eps " << eps;
+    EXPECT_EQ(c.status().code(), StatusCode::kUnobservable);
+    EXPECT_NE(c.status().message().find("could not compute the test covariance"), std::string::npos)
+        << c.status().message();
+  }
+  for (double eps : {1e-6, 1e-3, 0.5}) {  // lambda ratio 2.5e-13 and above
+    auto c = CollinearCovariance(eps, n);
+    ASSERT_TRUE(c.ok()) << "eps " << eps << ": " << c.status().message();
+    const double f = 1.0 / (n * eps * eps);
+    Eigen::Matrix2d expected;
+    expected << f * (1.0 + eps * eps), -f, -f, f;
+    // QR's accuracy: ~cond(J) * 1e-16 relative, cond(J) = 2 / eps.
+    const double tol = std::max(1e-12, 1e-14 / eps);
+    EXPECT_LE(((*c) - expected).cwiseAbs().maxCoeff(), tol * expected.cwiseAbs().maxCoeff())
+        << "eps " << eps << "\n"
+        << *c;
   }
 }
 

@@ -11,6 +11,51 @@
 namespace abical::estimation {
 namespace {
 
+// One Ceres context per thread, shared by every problem that thread builds.
+// Ceres 2.1 starts the worker threads of a context's pool on first use and
+// keeps them: Covariance's SPARSE_QR asks for one (EnsureMinimumThreads(1),
+// even with num_threads = 1), which with a context per problem meant a thread
+// started and joined at every covariance. Per thread, so no two solves share
+// one at the same time; it lives as long as the thread, longer than any
+// problem.
+ceres::Context* ThreadContext() {
+  thread_local const std::unique_ptr<ceres::Context> context(ceres::Context::Create());
+  return context.get();
+}
+
+ceres::Problem::Options ProblemOptions() {
+  ceres::Problem::Options po;
+  po.context = ThreadContext();
+  return po;
+}
+
+// Ceres' DENSE_SVD refuses a Jacobian whose sigma_min / sigma_max is below
+// sqrt(min_reciprocal_condition_number) (1e-14); SPARSE_QR only refuses an
+// exactly rank-deficient R. The same rule on the covariance's eigenvalues
+// (1 / sigma^2): lambda_min / lambda_max below 1e-14 is refused.
+constexpr double kMinReciprocalCondition = 1e-14;
+
+bool NearlySingular(const Eigen::MatrixXd& cov) {
+  if (cov.rows() == 0) return false;
+  // First a bound that needs no eigenvalues: for a symmetric positive
+  // definite C, lambda_max <= |C|_inf and 1 / lambda_min <= |C^-1|_inf, so
+  // lambda_min / lambda_max >= 1 / (|C|_inf |C^-1|_inf). Clear of the limit
+  // (every fit that is not nearly singular) it decides; otherwise the
+  // eigenvalues do.
+  const int p = static_cast<int>(cov.rows());
+  Eigen::LLT<Eigen::MatrixXd> llt(cov);
+  if (llt.info() == Eigen::Success) {
+    const Eigen::MatrixXd inv = llt.solve(Eigen::MatrixXd::Identity(p, p));
+    const double bound =
+        cov.cwiseAbs().rowwise().sum().maxCoeff() * inv.cwiseAbs().rowwise().sum().maxCoeff();
+    if (std::isfinite(bound) && bound * kMinReciprocalCondition < 1.0) return false;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov, Eigen::EigenvaluesOnly);
+  if (es.info() != Eigen::Success) return true;
+  const double lo = es.eigenvalues()[0], hi = es.eigenvalues()[cov.rows() - 1];
+  return !(lo > kMinReciprocalCondition * hi) || !std::isfinite(hi);
+}
+
 // Levenberg-Marquardt to tight tolerances (the fits must reproduce the
 // linear solution to ~1e-12 where the models coincide; the problems are
 // small, so the last iterations are cheap), silent, on ONE thread.
@@ -38,16 +83,22 @@ ceres::Solver::Options Options(int max_iterations) {
 // residual and are left out of the Mahalanobis norm.
 constexpr double kResidualNullFraction = 1e-12;
 
-template <int D>
-Studentised StudentiseFixed(const Eigen::VectorXd& r_in, const Eigen::MatrixXd& sigma_in,
-                            const Eigen::MatrixXd& w_in, const Eigen::MatrixXd& jk, double weight,
-                            const Eigen::MatrixXd& irls) {
+// D is the residual's dimension when known at compile time (3: a turntable
+// position), else Eigen::Dynamic. `jk` is any expression of the d whitened
+// Jacobian rows (a block of the whole Jacobian: no copy); `t` is scratch for
+// jk * irls, reused over calls. The products are coefficient-wise (lazy): at
+// 3 x 15 Eigen's blocked GEMM costs more in packing than in arithmetic.
+template <int D, typename R, typename S, typename W, typename J>
+Studentised StudentiseFixed(const R& r_in, const S& sigma_in, const W& w_in, const J& jk,
+                            double weight, const Eigen::MatrixXd& irls, Eigen::MatrixXd* t) {
   using Vec = Eigen::Matrix<double, D, 1>;
   using Mat = Eigen::Matrix<double, D, D>;
   const Vec r = r_in;
   const Mat sigma = sigma_in, w = w_in;
   const int d = static_cast<int>(r.size());
-  const Mat hkk = weight * (jk * irls * jk.transpose());
+  t->resize(d, irls.cols());
+  t->noalias() = jk.lazyProduct(irls);
+  const Mat hkk = weight * t->lazyProduct(jk.transpose());
   const Mat l = w.template triangularView<Eigen::Lower>().solve(Mat::Identity(d, d));
   Mat rc = sigma - l * hkk * l.transpose();
   rc = 0.5 * (rc + rc.transpose());
@@ -124,7 +175,7 @@ Status Problem::SolveFromStart() {
 Status Problem::Refine() { return SolveWith(options_.loss); }
 
 Status Problem::SolveWith(const std::string& loss) {
-  last_ = std::make_unique<ceres::Problem>();
+  last_ = std::make_unique<ceres::Problem>(ProblemOptions());
   const std::vector<double*> ptrs = layout_.Pointers();
   for (int k = 0; k < num_observations_; ++k) {
     last_->AddResidualBlock(cost_(k), MakeLoss(loss, options_.loss_scale).release(), ptrs);
@@ -157,12 +208,12 @@ Status Problem::SolveWith(const std::string& loss) {
 
 Expected<Eigen::MatrixXd> Problem::Covariance() const {
   ceres::Covariance::Options co;
-  // Dense SVD: a few tens of columns, and it reports rank deficiency honestly
-  // (sigma_min / sigma_max of J below sqrt(1e-14)). SPARSE_QR (Eigen's) costs
-  // 2.4x fewer instructions here, but Ceres 2.1 starts a thread for it at
-  // every call, which costs more CPU time than it saves (measured
-  // 2026-12-16, docs/performance.md).
-  co.algorithm_type = ceres::DENSE_SVD;
+  // Eigen's sparse QR of the Jacobian: 2x fewer instructions than the dense
+  // SVD for these 40-50 x 12-25 Jacobians (docs/performance.md), with the
+  // SVD's near-singularity rule applied below. Its one pool thread is the
+  // thread context's (ThreadContext), started once per thread.
+  co.algorithm_type = ceres::SPARSE_QR;
+  co.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
   co.num_threads = 1;
   ceres::Covariance covariance(co);
   std::vector<const double*> varying;
@@ -171,14 +222,15 @@ Expected<Eigen::MatrixXd> Problem::Covariance() const {
   std::vector<std::pair<const double*, const double*>> pairs;
   for (size_t i = 0; i < varying.size(); ++i)
     for (size_t j = i; j < varying.size(); ++j) pairs.push_back({varying[i], varying[j]});
-  if (!last_ || !covariance.Compute(pairs, last_.get())) {
+  auto refuse = [&]() -> Expected<Eigen::MatrixXd> {
     // "the thermal covariance" for the "thermal fit".
     const std::string noun = what_.size() > 4 && what_.compare(what_.size() - 4, 4, " fit") == 0
                                  ? what_.substr(0, what_.size() - 4)
                                  : what_;
     return Unobservable(source_ + ": Ceres could not compute the " + noun +
                         " covariance: the Jacobian is rank-deficient at the solution");
-  }
+  };
+  if (!last_ || !covariance.Compute(pairs, last_.get())) return refuse();
   // Each pair of blocks is read from Ceres once (GetCovarianceBlock copies
   // and transposes a whole block: reading it per element was ~p^2 calls).
   const std::vector<Column>& cols = layout_.free;
@@ -204,6 +256,7 @@ Expected<Eigen::MatrixXd> Problem::Covariance() const {
       out(b, a) = out(a, b);
     }
   }
+  if (NearlySingular(out)) return refuse();
   return out;
 }
 
@@ -251,13 +304,14 @@ Expected<Information> InformationAt(const Eigen::MatrixXd& jw, int rows_per_obse
 Studentised Studentise(const Eigen::VectorXd& r, const Eigen::MatrixXd& sigma,
                        const Eigen::MatrixXd& sqrt_info, const Eigen::MatrixXd& jw_rows,
                        double weight, const Eigen::MatrixXd& irls) {
+  Eigen::MatrixXd t;
   switch (r.size()) {
     case 1:
-      return StudentiseFixed<1>(r, sigma, sqrt_info, jw_rows, weight, irls);
+      return StudentiseFixed<1>(r, sigma, sqrt_info, jw_rows, weight, irls, &t);
     case 3:
-      return StudentiseFixed<3>(r, sigma, sqrt_info, jw_rows, weight, irls);
+      return StudentiseFixed<3>(r, sigma, sqrt_info, jw_rows, weight, irls, &t);
     default:
-      return StudentiseFixed<Eigen::Dynamic>(r, sigma, sqrt_info, jw_rows, weight, irls);
+      return StudentiseFixed<Eigen::Dynamic>(r, sigma, sqrt_info, jw_rows, weight, irls, &t);
   }
 }
 
@@ -269,13 +323,15 @@ double StudentisePositions(const std::vector<PositionData>& positions,
                            std::vector<PositionResidual>* out, Eigen::Vector3d* sum_sq) {
   double chi2 = 0.0;
   sum_sq->setZero();
+  Eigen::MatrixXd t;  // scratch of StudentiseFixed
+  out->reserve(out->size() + positions.size());
   for (size_t k = 0; k < positions.size(); ++k) {
     const PositionData& d = positions[k];
     const Eigen::Vector3d& r = resid[k];
     chi2 += (w[k] * r).squaredNorm();
     *sum_sq += r.cwiseProduct(r);
     const Studentised st =
-        Studentise(r, cov[k], w[k], jw.middleRows(3 * k, 3), info.weight[k], info.irls);
+        StudentiseFixed<3>(r, cov[k], w[k], jw.middleRows<3>(3 * k), info.weight[k], info.irls, &t);
     PositionResidual pr;
     pr.label = d.label;
     pr.tilt_deg = d.tilt_deg;
@@ -342,44 +398,52 @@ struct RemlTerms {
   bool ok = false;
 };
 
+// The per-observation pieces are stacked over the N = sum d_k rows once
+// (S J, D S J, S D S J and S r), so that each of the p x p sums is one
+// product of N x p matrices instead of n small products (each of which went
+// through Eigen's blocked GEMM, with its packing and temporaries: ~0.7 M
+// instructions a call on 16 positions before).
 RemlTerms RemlAt(const VarianceModel& m, double v) {
   RemlTerms t;
   const int n = static_cast<int>(m.base.size());
   const int p = static_cast<int>(m.jacobian.cols());
+  const int rows = static_cast<int>(m.jacobian.rows());
+  const Eigen::MatrixXd& j = m.jacobian;
   std::vector<Eigen::MatrixXd> sinv(n);
-  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(p, p);
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(p);
+  Eigen::MatrixXd sj(rows, p), dsj(rows, p), sdsj(rows, p);
+  Eigen::VectorXd sr(rows), r(rows);
+  double tr_sd = 0.0, tr_sdsd = 0.0;
   int row = 0;
   for (int k = 0; k < n; ++k) {
     const int d = static_cast<int>(m.base[k].rows());
     const Eigen::MatrixXd sigma = m.base[k] + v * m.shape[k];
     if (!InverseSpd(sigma, &sinv[k])) return t;
-    const Eigen::MatrixXd jk = m.jacobian.middleRows(row, d);
-    info += jk.transpose() * sinv[k] * jk;
-    u += jk.transpose() * (sinv[k] * m.residual[k]);
-    t.chi2 += m.residual[k].dot(sinv[k] * m.residual[k]);
+    const Eigen::MatrixXd& sk = sinv[k];
+    const Eigen::MatrixXd sd = sk.lazyProduct(m.shape[k]);
+    tr_sd += sd.trace();
+    tr_sdsd += sd.lazyProduct(sd).trace();
+    sj.middleRows(row, d).noalias() = sk.lazyProduct(j.middleRows(row, d));
+    dsj.middleRows(row, d).noalias() = m.shape[k].lazyProduct(sj.middleRows(row, d));
+    sdsj.middleRows(row, d).noalias() = sk.lazyProduct(dsj.middleRows(row, d));
+    r.segment(row, d) = m.residual[k];
+    sr.segment(row, d).noalias() = sk.lazyProduct(m.residual[k]);
     row += d;
   }
+  const Eigen::MatrixXd info = j.transpose() * sj;  // J'S J
+  t.chi2 = r.dot(sr);
   Eigen::MatrixXd info_inv;
-  if (!InverseSpd(info, &info_inv)) return t;
-  const Eigen::VectorXd beta = info_inv * u;
-  double tr_sd = 0.0, tr_sdsd = 0.0, q = 0.0;
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(p, p), b = Eigen::MatrixXd::Zero(p, p);
+  if (!InverseSpd(0.5 * (info + info.transpose()), &info_inv)) return t;
+  const Eigen::VectorXd beta = info_inv * (sj.transpose() * r);  // (J'SJ)^-1 J'S r
+  const Eigen::VectorXd pr = sr - sj * beta;                     // P r = S (r - J beta)
+  double q = 0.0;
   row = 0;
   for (int k = 0; k < n; ++k) {
     const int d = static_cast<int>(m.base[k].rows());
-    const Eigen::MatrixXd jk = m.jacobian.middleRows(row, d);
-    const Eigen::MatrixXd& sk = sinv[k];
-    const Eigen::MatrixXd sd = sk * m.shape[k];
-    const Eigen::VectorXd pr = sk * (m.residual[k] - jk * beta);
-    q += pr.dot(m.shape[k] * pr);
-    tr_sd += sd.trace();
-    tr_sdsd += (sd * sd).trace();
-    const Eigen::MatrixXd sj = sk * jk;
-    a += sj.transpose() * m.shape[k] * sj;
-    b += sj.transpose() * m.shape[k] * sd * sj;  // J'S D S D S J
+    q += pr.segment(row, d).dot(m.shape[k] * pr.segment(row, d));
     row += d;
   }
+  const Eigen::MatrixXd a = sj.transpose() * dsj;    // J'S D S J
+  const Eigen::MatrixXd b = dsj.transpose() * sdsj;  // J'S D S D S J
   const Eigen::MatrixXd ma = info_inv * a;
   const double tr_pd = tr_sd - ma.trace();
   t.info = tr_sdsd - 2.0 * (info_inv * b).trace() + (ma * ma).trace();
