@@ -41,14 +41,21 @@ RankAnalysis AnalyzeRank(const Eigen::MatrixXd& jacobian, const std::vector<int>
   // would too (a caller asking for 1e-3 means a condition limit of 1e3).
   constexpr double kGramConditionLimit = 1e5;
   const double limit = std::min(kGramConditionLimit, 1.0 / relative_tolerance);
+  // Eigenvalues only: the eigenvectors (the weakest direction) cost as much
+  // again and are read only for an ill-conditioned design (its warning), so
+  // they are computed only above kWeakestConditionFloor.
   if (j.rows() >= p) {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(j.transpose() * j);
+    const Eigen::MatrixXd gram = j.transpose() * j;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(gram, Eigen::EigenvaluesOnly);
     const Eigen::VectorXd lambda = es.eigenvalues();  // ascending
     if (es.info() == Eigen::Success && lambda[0] * limit * limit > lambda[p - 1]) {
       out.rank = p;
       out.singular_values = lambda.reverse().cwiseSqrt();
       out.condition_number = std::sqrt(lambda[p - 1] / lambda[0]);
-      out.weakest = direction(es.eigenvectors().col(0));
+      if (out.condition_number > kWeakestConditionFloor) {
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ev(gram);
+        if (ev.info() == Eigen::Success) out.weakest = direction(ev.eigenvectors().col(0));
+      }
       return out;
     }
   }

@@ -27,6 +27,10 @@ constexpr double kRankRelativeTolerance = 1e-9;
 // z sigmas are merely large); two tilt levels 0.01 deg apart have 1.7e4.
 constexpr double kIllConditionedThreshold = 1e4;
 
+// RankAnalysis::weakest is computed only above this condition number (100x
+// below kIllConditionedThreshold, where the fits' warning names it).
+constexpr double kWeakestConditionFloor = 100.0;
+
 struct NullDirection {
   // (column label, component) of a unit vector in the normalised parameter
   // space, largest first; only components above 1e-6 kept.
@@ -40,7 +44,10 @@ struct RankAnalysis {
   Eigen::VectorXd singular_values;
   std::vector<NullDirection> null_directions;
   // The right singular vector of the smallest singular value (the weakest
-  // combination), in the form of a NullDirection; empty when num_params == 0.
+  // combination), in the form of a NullDirection; empty when num_params == 0
+  // and when condition_number <= kWeakestConditionFloor (a well-conditioned
+  // design has no weak combination worth naming; computing it was half the
+  // rank check's cost).
   NullDirection weakest;
   bool FullRank() const { return rank == num_params; }
 };
