@@ -48,11 +48,10 @@ Trial RunTrial(const Config& config, const NoiseOptions& sim_noise, const Scheme
   so.sigma = sim_noise.sigma;
   so.angle_sigma_arcsec = sim_noise.angle_sigma_arcsec;
   so.seed = seed;
-  // Fitted exactly as `abical calibrate` fits a positions file.
-  Observations obs;
-  obs.kind = InputKind::kPositions;
-  obs.data = SimulateDataset(truth, scheme, so);
-  auto r = Calibrate(obs, config);
+  // Fitted exactly as `abical calibrate` fits a positions file (Calibrate's
+  // dispatch for known orientations), without validating the config again at
+  // every trial: RunMonteCarlo validated it once.
+  auto r = FitWithConfig(SimulateDataset(truth, scheme, so), config);
   if (!r.ok()) {
     t.error = r.status().message();
     return t;
