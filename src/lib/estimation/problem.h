@@ -70,7 +70,7 @@ struct SolveOptions {
 std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& loss, double scale);
 
 // The problem and its solve schedule. Every solve: Levenberg-Marquardt,
-// DENSE_QR, tight tolerances, silent, one thread (Ceres sums the cost over
+// DENSE_NORMAL_CHOLESKY, tight tolerances, silent, one thread (Ceres sums the cost over
 // threads in no fixed order: results must be byte-identical), and it must end
 // in CONVERGENCE with a usable solution, else kNotConverged (exit 1).
 class Problem {
@@ -90,9 +90,11 @@ class Problem {
   // was re-evaluated at the solution).
   Status Refine();
 
-  // Ceres' covariance (dense SVD, one thread) of the free parameters at the
-  // last solve's solution, robust loss included as Ceres corrects the
-  // Jacobian for it. Rank-deficient there: kUnobservable (exit 2).
+  // Ceres' covariance (sparse QR, one thread, on the thread's Ceres context)
+  // of the free parameters at the last solve's solution, robust loss
+  // included as Ceres corrects the Jacobian for it. Rank-deficient there, or
+  // nearly (lambda_min / lambda_max of the covariance below 1e-14, the limit
+  // Ceres' dense SVD applies): kUnobservable (exit 2).
   Expected<Eigen::MatrixXd> Covariance() const;
 
   // Termination and message of the last solve, iterations over every solve,
