@@ -5,7 +5,9 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
 #include <Eigen/Dense>
+#include <cstdlib>
 
 #include "abical/model.h"
 #include "abical/result.h"
@@ -152,14 +154,18 @@ TEST(EstimationCoreDeterminism, ThermalFitIsByteIdenticalAcrossRuns) {
                   SimulateThermalCsv(ThermalTruthForTest(), *scheme, {25, 60, 100, 150}, so));
   test::WriteText(dir.File("c.yaml"), "abical_config: 1\n");
   std::string yaml[2];
+  // The result records the time (fixed by SOURCE_DATE_EPOCH) and the command
+  // line (the same output path each time).
+  setenv("SOURCE_DATE_EPOCH", "1765000000", 1);
   for (int run = 0; run < 2; ++run) {
-    const std::string out = dir.File("r" + std::to_string(run) + ".yaml");
+    const std::string out = dir.File("r.yaml");
     const test::CliRun r =
         test::RunCli("calibrate '" + dir.File("c.yaml") + "' '" + dir.File("thermal.csv") +
                      "' --thermal bias:1,scale:1 -o '" + out + "'");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     yaml[run] = test::ReadText(out);
   }
+  unsetenv("SOURCE_DATE_EPOCH");
   EXPECT_FALSE(yaml[0].empty());
   EXPECT_EQ(yaml[0], yaml[1]);
 }

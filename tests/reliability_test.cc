@@ -3,6 +3,8 @@
 // same inputs and seed give byte-identical files across runs and threads.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <cmath>
 #include <string>
 
@@ -156,6 +158,10 @@ TEST(Determinism, CliFilesAreByteIdentical) {
   test::TempDir dir;
   test::WriteText(dir.File("truth.yaml"), TruthToYaml(test::QuartzFlexTruth()));
   test::WriteText(dir.File("config.yaml"), "noise:\n  sigma: 1e-5\n");
+  // The result records the run's time (SOURCE_DATE_EPOCH fixes it) and its
+  // command line: the same command, into the same file, each time.
+  setenv("SOURCE_DATE_EPOCH", "1765000000", 1);
+  std::string yaml[2];
   for (const char* name : {"a", "b"}) {
     auto s = test::RunCli("simulate --truth '" + dir.File("truth.yaml") +
                           "' --samples 20 --sigma 1e-5 --seed 9 -o '" +
@@ -163,13 +169,16 @@ TEST(Determinism, CliFilesAreByteIdentical) {
     ASSERT_EQ(s.exit_code, 0) << s.err;
     // The same input file both times (the result may name its source).
     auto c = test::RunCli("calibrate '" + dir.File("config.yaml") + "' '" + dir.File("a.csv") +
-                          "' -o '" + dir.File(std::string(name) + ".yaml") + "'");
+                          "' -o '" + dir.File("r.yaml") + "'");
     ASSERT_EQ(c.exit_code, 0) << c.err;
+    yaml[*name - 'a'] = test::ReadText(dir.File("r.yaml"));
   }
+  unsetenv("SOURCE_DATE_EPOCH");
   EXPECT_EQ(test::ReadText(dir.File("a.csv")), test::ReadText(dir.File("b.csv")));
-  const std::string a = test::ReadText(dir.File("a.yaml"));
+  const std::string a = yaml[0];
   EXPECT_NE(a.find("abical_result"), std::string::npos);
-  EXPECT_EQ(a, test::ReadText(dir.File("b.yaml")));
+  EXPECT_NE(a.find("run_utc: \"2025-12-06T05:46:40Z\""), std::string::npos);
+  EXPECT_EQ(a, yaml[1]);
   // A different seed is a different file: the comparison can fail.
   auto s = test::RunCli("simulate --truth '" + dir.File("truth.yaml") +
                         "' --samples 20 --sigma 1e-5 --seed 10 -o '" + dir.File("c.csv") + "'");

@@ -53,8 +53,9 @@ TEST(Report, WithoutPlotsEveryTableIsThereAndThePageSaysPlotsAreMissing) {
 TEST(Report, DrawsInlineSvgPlots) {
   const Report rep = RenderReport(Fitted(), ReportOptions());
   EXPECT_TRUE(rep.notes.empty()) << rep.notes[0];
-  EXPECT_EQ(Count(rep.html, "<svg"), 2u);
-  EXPECT_EQ(Count(rep.html, "</svg>"), 2u);
+  // The two residual plots and the normal probability plot.
+  EXPECT_EQ(Count(rep.html, "<svg"), 3u);
+  EXPECT_EQ(Count(rep.html, "</svg>"), 3u);
   EXPECT_EQ(rep.html.find("<?xml"), std::string::npos);
   EXPECT_EQ(rep.html.find("Plots are missing"), std::string::npos);
   // The content of the former gnuplot plots: titles, axis titles with the
@@ -62,7 +63,9 @@ TEST(Report, DrawsInlineSvgPlots) {
   // outlier threshold.
   EXPECT_NE(rep.html.find("residuals per position (observed − model)"), std::string::npos);
   EXPECT_NE(rep.html.find("studentised residuals per position"), std::string::npos);
-  EXPECT_NE(rep.html.find(">residual [g]</text>"), std::string::npos);
+  EXPECT_NE(rep.html.find(">residual [µg]</text>"), std::string::npos);
+  EXPECT_NE(rep.html.find("normal probability plot of the studentised residuals"),
+            std::string::npos);
   EXPECT_NE(rep.html.find(">residual / σ</text>"), std::string::npos);
   EXPECT_NE(rep.html.find(">outlier if norm &gt; 4</text>"), std::string::npos);
   EXPECT_NE(rep.html.find(">norm</text>"), std::string::npos);
@@ -93,7 +96,10 @@ TEST(Report, QaLimitsPassAndFail) {
   EXPECT_TRUE(rep.checks[0].pass);
   EXPECT_FALSE(rep.checks[1].pass);
   EXPECT_FALSE(rep.QaPassed());
-  EXPECT_NE(rep.html.find("QA FAIL: 1 of 2"), std::string::npos);
+  // Every check of the verdict counts: convergence, chi2, outliers, limits,
+  // observability apply (units: no config).
+  EXPECT_NE(rep.html.find("QA FAIL: 1 of 5 checks fail (limits)"), std::string::npos);
+  EXPECT_NE(rep.html.find("1 of 2 limits violated: scale_y"), std::string::npos);
   o.limits.erase(pid::kScaleY);
   EXPECT_TRUE(RenderReport(r, o).QaPassed());
 }

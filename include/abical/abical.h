@@ -25,6 +25,7 @@
 #include "abical/model.h"                // parameters (ParamId), the measurement model
 #include "abical/montecarlo.h"           // Monte Carlo check of the reported sigma
 #include "abical/options.h"              // the options of each part, with their defaults
+#include "abical/qa.h"                   // the QA verdict, table-error notices, uncertainty budget
 #include "abical/report.h"               // the HTML report and its QA verdict
 #include "abical/result.h"               // CalibrationResult
 #include "abical/result_io.h"            // its YAML file

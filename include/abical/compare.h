@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "abical/options.h"
+#include "abical/qa.h"
 #include "abical/result.h"
 
 namespace abical {
@@ -21,6 +22,7 @@ namespace abical {
 struct DriftOptions {
   double z_threshold = 3.0;           // |z| above this is significant
   std::map<ParamId, QaLimit> limits;  // qa section of a config (drift > 0 used)
+  QaInputs qa;                        // the verdict (qa.h) applied to each result
 };
 
 struct ParamDrift {
@@ -32,6 +34,9 @@ struct ParamDrift {
   bool in_old = false, in_new = false;                   // estimated there (else held)
   bool significant = false;                              // |z| > threshold
   bool beyond_limit = false;                             // limit > 0 and |change| > limit
+  // A turntable error estimated in only one of the two: a property of the
+  // table (or of the positions), not of the sensor: never counted as drift.
+  bool table_property = false;
 };
 
 struct DriftReport {
@@ -41,9 +46,13 @@ struct DriftReport {
   int chi2_dof = 0;
   double chi2_p_value = 1.0;
   std::vector<std::string> notes;  // e.g. a model change between the two
-  bool Drift() const;              // any parameter significant or beyond its limit
+  QaVerdict old_verdict, new_verdict;
+  bool Drift() const;   // any parameter significant or beyond its limit
+  bool Failed() const;  // drift, or either result fails its QA verdict (exit 1)
 };
 
+// Refuses (kInvalidInput) two results of different units of measure (output
+// unit, gravity unit); a note warns when their serial numbers differ.
 // Fails closed: refuses (kInvalidInput) when either result cannot be judged
 // (ValidateResult: sigmas missing or zero, a covariance that is not
 // symmetric positive semi-definite, ...), naming "old result"/"new result".

@@ -25,6 +25,8 @@ struct Config {
   ThermalOptions thermal;
   IngestOptions ingest;           // ingest.*, static.*; its scheme and tilt_deg are plan's
   std::map<ParamId, QaLimit> qa;  // per parameter id
+  QaPolicy qa_policy;             // qa.min_p, qa.max_outliers, ... (the keys that are no parameter)
+  UnitInfo unit;                  // unit: serial, model, operator, ...
 
   // Every part's rules (ingest.Validate() among them) and the rules across
   // parts; one line per problem, each prefixed with `source`.

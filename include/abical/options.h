@@ -14,6 +14,8 @@
 //   GravityOptions   the gravity-norm fit (gravity_fit.h)
 //   ThermalOptions   the thermal fit (thermal.h)
 //   QaLimit          the pass/fail and drift limits of report.h and compare.h
+//   QaPolicy         the verdict's other checks and the declared uncertainties (qa.h)
+//   UnitInfo         the unit under test and the lab (unit:), recorded in the result
 // (ingest.* and static.* are IngestOptions, ingest.h, and
 // StaticDetectOptions, static_detect.h.)
 #ifndef ABICAL_OPTIONS_H_
@@ -99,6 +101,36 @@ struct QaLimit {
   double min = -1e300;  // allowed range of the value, file units
   double max = 1e300;
   double drift = 0.0;  // allowed |change| between calibrations (0: none set)
+  bool HasMin() const { return min > -1e299; }
+  bool HasMax() const { return max < 1e299; }
+  // min <= max, both finite when set (NaN is refused), drift >= 0 and finite.
+  Status Validate() const;
+};
+
+// The qa.* keys that are not parameter names (docs/qa.md, "The verdict"):
+// what the verdict (qa.h) checks beyond the parameter limits, and what the
+// lab declares for the uncertainty budget (type B, as standard uncertainties).
+struct QaPolicy {
+  double min_p = 1e-3;      // qa.min_p: chi2's p-value (before any misfit handling) must exceed it
+  double max_misfit = 0.0;  // qa.max_misfit: accepted misfit component, arcsec (angle
+                            // setting) or ug (gravity norm); 0: a needed misfit fails
+  int max_outliers = 0;     // qa.max_outliers
+  double coverage_factor = 2.0;                 // qa.coverage_factor: U = k u
+  double table_angle_uncertainty_arcsec = 0.0;  // qa.table_angle_uncertainty_arcsec, 1 sigma
+  double gravity_uncertainty_ppm = 0.0;         // qa.gravity_uncertainty_ppm, 1 sigma
+  double temperature_uncertainty_c = 0.0;       // qa.temperature_uncertainty_c, 1 sigma
+  Status Validate() const;
+};
+
+// The unit under test and the lab's set-up (config section unit:): every
+// field optional ("" / NaN: not given), printed and recorded when present.
+struct UnitInfo {
+  std::string serial, model, operator_name, turntable_id, gravity_source;
+  double local_gravity = NAN;   // local gravity as the lab knows it, in gravity_unit
+  std::string gravity_unit;     // of local_gravity: g or m/s2 ("" when not given)
+  double ambient_temp_c = NAN;  // ambient temperature during the run, degC
+  bool Empty() const;
+  Status Validate() const;
 };
 
 }  // namespace abical

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "abical/options.h"
+#include "abical/qa.h"
 #include "abical/result.h"
 #include "abical/split_check.h"
 #include "abical/status.h"
@@ -24,26 +25,24 @@
 namespace abical {
 
 struct ReportOptions {
-  std::map<ParamId, QaLimit> limits;  // a config's qa section; empty: no pass/fail
+  std::map<ParamId, QaLimit> limits;  // a config's qa section; empty: no limit checks
   std::string limits_source;          // where the limits came from (for the page)
-  std::string result_source;          // the result file's name (for the page)
-  bool plots = true;                  // false: no plots (the page says so)
+  // The rest of the verdict's inputs (qa.h): the policy and the config's
+  // units; `limits` and `limits_source` above override qa.limits and
+  // qa.limits_source.
+  QaInputs qa;
+  std::string result_source;  // the result file's name (for the page)
+  bool plots = true;          // false: no plots (the page says so)
   std::string title = "abical calibration report";
   const SplitCheck* split_check = nullptr;  // a split check of the same log: its own section
-};
-
-struct QaCheck {
-  ParamId id = ParamId::kBiasX;
-  double value = 0.0;
-  QaLimit limit;
-  bool pass = false;
 };
 
 struct Report {
   std::string html;
   std::vector<QaCheck> checks;     // one per parameter with a min or max limit
+  QaVerdict verdict;               // every check (qa.h); checks == verdict.limits
   std::vector<std::string> notes;  // e.g. "plots missing: plots were not requested"
-  bool QaPassed() const;           // every check passes (true when there are none)
+  bool QaPassed() const;           // the verdict passes
 };
 
 Report RenderReport(const CalibrationResult& r, const ReportOptions& options);

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "abical/model.h"
+#include "abical/options.h"
 #include "abical/status.h"
 #include "abical/thermal_model.h"
 
@@ -66,6 +67,46 @@ struct PositionResidual {
   bool outlier = false;
 };
 
+// Where a result came from (docs/formats.md, provenance): written by the
+// command line (calibrate), absent (present = false) in a result made in code.
+struct InputFile {
+  std::string role;  // config, data, scheme
+  std::string path;
+  long long size = 0;  // bytes
+  std::string sha256;  // 64 hex digits
+};
+
+struct Provenance {
+  bool present = false;
+  std::string abical_version, git_hash;
+  std::string run_utc;       // ISO 8601, from SOURCE_DATE_EPOCH when set
+  std::string command_line;  // as typed (arguments joined by spaces, quoted when needed)
+  std::vector<InputFile> inputs;
+  std::string config_sha256;  // of the config file (also among inputs)
+  UnitInfo unit;              // the config's unit: section
+};
+
+// One row of the uncertainty budget (GUM; qa.h ComputeBudget): standard
+// uncertainties in file units, combined in quadrature, U = k u.
+struct BudgetEntry {
+  ParamId id = ParamId::kBiasX;
+  double type_a = 0.0;       // from the fit's covariance
+  double table = 0.0;        // type B: undeclared-observed turntable errors, through the alias
+  double gravity = 0.0;      // type B: local gravity (scales)
+  double temperature = 0.0;  // type B: temperature, through the thermal coefficients
+  double combined = 0.0;     // u_c
+  double expanded = 0.0;     // U = k u_c
+};
+
+struct UncertaintyBudget {
+  double coverage_factor = 2.0;
+  double table_angle_uncertainty_arcsec = 0.0;  // what the lab declared (inputs of the B parts)
+  double gravity_uncertainty_ppm = 0.0;
+  double temperature_uncertainty_c = 0.0;
+  std::vector<ParamId> table_errors;  // the unobserved turntable errors that carry `table`
+  std::vector<BudgetEntry> entries;   // one per estimated parameter; empty: no budget
+};
+
 struct CalibrationResult {
   std::string model = "linear";    // linear | full | thermal | gravity_norm
   Calibration calibration;         // all parameters (estimated and held)
@@ -80,8 +121,14 @@ struct CalibrationResult {
   SolverInfo solver;
   std::vector<PositionResidual> residuals;
   std::vector<std::string> warnings;
+  // Held because the positions cannot observe them (model.hold_unobservable),
+  // not at a value the config gave: the QA verdict fails on them.
+  std::vector<ParamId> held_unobservable;
   std::string output_unit = "g";
   double nominal_scale = 1.0;
+  std::string gravity_unit = "g";  // the config's gravity.unit (scales per that g)
+  Provenance provenance;
+  UncertaintyBudget budget;
   // model thermal: the coefficients p_tk and the joint covariance; empty
   // otherwise. `calibration` then holds the parameters at thermal.t_ref_c.
   ThermalCalibration thermal;

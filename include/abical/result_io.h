@@ -5,6 +5,8 @@
 #define ABICAL_RESULT_IO_H_
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "abical/result.h"
 #include "abical/status.h"
@@ -23,6 +25,19 @@ Status ValidateResult(const CalibrationResult& r, const std::string& source);
 std::string ResultToYaml(const CalibrationResult& r);
 Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::string& source);
 Expected<CalibrationResult> LoadResultFile(const std::string& path);
+
+// The provenance of a run (result.h): this abical's version and git hash, the
+// UTC time (SOURCE_DATE_EPOCH when set, so that two runs can be byte-identical),
+// `command_line`, each input (role, path) with its size and SHA-256, and the
+// unit: section. `config_path` (one of the inputs, or "") gives config_sha256.
+Expected<Provenance> RecordProvenance(
+    const std::string& command_line, const std::vector<std::pair<std::string, std::string>>& inputs,
+    const std::string& config_path, const UnitInfo& unit);
+// The file's size and SHA-256 (streamed; kIoError when it cannot be read).
+Expected<InputFile> HashFile(const std::string& path);
+// argv joined by spaces, each argument quoted ('...') when it holds anything
+// but [A-Za-z0-9_./=:,+-].
+std::string JoinCommandLine(const std::vector<std::string>& argv);
 
 }  // namespace abical
 

@@ -6,8 +6,10 @@
 #include "abical/calibrate.h"
 #include "abical/config.h"
 #include "abical/ingest.h"
+#include "abical/qa.h"
 #include "abical/report.h"
 #include "abical/result.h"
+#include "abical/result_io.h"
 #include "abical/split_check.h"
 #include "abical/static_detect.h"
 #include "abical/summary.h"
@@ -199,8 +201,17 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (!obs.ok()) return Fail("calibrate", obs.status());
   for (const auto& note : obs->data.notes) std::cerr << "note: " << note << "\n";
   PrintIntervals(*obs);
-  const Expected<CalibrationResult> result = Calibrate(*obs, c);
+  Expected<CalibrationResult> result = Calibrate(*obs, c);
   if (!result.ok()) return Fail("calibrate", result.status());
+  // Where the result came from: the inputs' digests as read now.
+  std::vector<std::pair<std::string, std::string>> roles = {{"config", config_path},
+                                                            {"data", data_path}};
+  if (inputs.size() > 2) roles.push_back({"scheme", inputs[2]});
+  std::vector<std::string> argv = {"abical", "calibrate"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  auto provenance = RecordProvenance(JoinCommandLine(argv), roles, config_path, c.unit);
+  if (!provenance.ok()) return Fail("calibrate", provenance.status());
+  result->provenance = *provenance;
   for (const auto& w : result->warnings) std::cerr << "warning: " << w << "\n";
   std::cout << FormatSummary(*result);
   std::optional<SplitCheck> split;
@@ -219,6 +230,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   }
   if (!report_path.empty()) {
     ReportOptions ro;
+    ro.qa = QaInputsFromConfig(c);
     ro.limits = c.qa;
     ro.limits_source = config_path;
     ro.result_source = out_path.empty() ? data_path : out_path;
@@ -229,9 +241,10 @@ int RunCalibrate(const std::vector<std::string>& args) {
     if (!out_path.empty()) report_inputs.push_back(out_path);
     Status s = WriteFileAtomic(report_path, rep.html, report_inputs);
     if (!s.ok()) return Fail("calibrate", s);
+    std::cout << FormatVerdict(rep.verdict);
     std::cout << "report written to " << report_path
-              << (rep.QaPassed() ? "" : " (QA limits FAILED: see the report)") << "\n";
-    // One rule with `abical report`: exit 1 when a QA limit fails.
+              << (rep.QaPassed() ? "" : " (QA FAILED: see the report)") << "\n";
+    // One rule with `abical report` and `compare`: exit 1 when a QA check fails.
     if (!rep.QaPassed()) return 1;
   }
   // A split check that does not pass is a failed check, like a QA limit.

@@ -25,12 +25,14 @@ const std::vector<FlagSpec> kFlags = {
 int RunCompare(const std::vector<std::string>& args) {
   for (const auto& a : args) {
     if (a == "--help" || a == "-h") {
-      std::cout << HelpText(kUsage,
-                            "Compares two calibrations parameter by parameter: the change, its "
-                            "sigma from both\ncovariances, the z-score, flags beyond Z sigma or "
-                            "beyond the configured drift limits.\nExit 0: no significant drift; "
-                            "1: drift.",
-                            kFlags);
+      std::cout << HelpText(
+          kUsage,
+          "Compares two calibrations parameter by parameter: the change, its "
+          "sigma from both\ncovariances, the z-score, flags beyond Z sigma or "
+          "beyond the configured drift limits, and each result's QA verdict.\nExit 0: no "
+          "significant drift and both pass; 1: drift or a QA check fails; 2: "
+          "results in different units.",
+          kFlags);
       return 0;
     }
   }
@@ -53,6 +55,7 @@ int RunCompare(const std::vector<std::string>& args) {
     auto config = LoadConfigFile(flags->Get("--config"));
     if (!config.ok()) return Fail("compare", config.status());
     o.limits = config->qa;
+    o.qa = QaInputsFromConfig(*config);
   }
   auto old_result = LoadResultFile(old_path);
   if (!old_result.ok()) return Fail("compare", old_result.status());
@@ -66,7 +69,8 @@ int RunCompare(const std::vector<std::string>& args) {
     Status s = WriteFileAtomic(out_path, DriftToYaml(d), inputs);
     if (!s.ok()) return Fail("compare", s);
   }
-  return d.Drift() ? 1 : 0;
+  // Exit 1 on drift or when either result fails its QA verdict (as report does).
+  return d.Failed() ? 1 : 0;
 }
 
 }  // namespace abical::cli

@@ -1,4 +1,10 @@
 // abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--no-plots]
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "abical/config.h"
@@ -13,26 +19,104 @@ namespace abical::cli {
 namespace {
 
 const char kUsage[] =
-    "abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--no-plots]";
+    "abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--no-plots] [--pdf "
+    "cert.pdf]";
 
 const std::vector<FlagSpec> kFlags = {
     {"-o", true, "the HTML page to write (atomically; never over an input)"},
     {"--config", true, "a config whose qa section gives the pass/fail limits"},
     {"--no-plots", false, "leave the plots out; the page says so"},
+    {"--pdf", true,
+     "also print the page to this PDF (A4) with headless Chromium, where it is installed"},
 };
+
+// The first of chromium, chromium-browser, google-chrome on PATH, or "".
+std::string FindChromium() {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return "";
+  for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
+    std::string dirs = path;
+    for (size_t b = 0, e; b <= dirs.size(); b = e + 1) {
+      e = dirs.find(':', b);
+      if (e == std::string::npos) e = dirs.size();
+      const std::string f = (e > b ? dirs.substr(b, e - b) : ".") + "/" + name;
+      if (access(f.c_str(), X_OK) == 0) return f;
+    }
+  }
+  return "";
+}
+
+// Prints `html_path` to `pdf_path` (through a temporary beside it, renamed
+// when Chromium wrote a non-empty file). No shell: argv as given.
+Status PrintPdf(const std::string& html_path, const std::string& pdf_path) {
+  const std::string chromium = FindChromium();
+  if (chromium.empty()) {
+    return IoError(
+        "--pdf needs headless Chromium (chromium, chromium-browser or google-chrome on "
+        "PATH; on Debian: apt-get install chromium); the HTML page was written to " +
+        html_path + ": print it from a browser instead");
+  }
+  char* abs = realpath(html_path.c_str(), nullptr);
+  if (abs == nullptr) return IoError(html_path + ": cannot resolve its path for Chromium");
+  const std::string url = std::string("file://") + abs;
+  std::free(abs);
+  const std::string tmp = pdf_path + ".partial";
+  // A profile of its own: two prints at once must not share one.
+  char profile[] = "/tmp/abical-chromium-XXXXXX";
+  if (mkdtemp(profile) == nullptr) return IoError("cannot make a temporary profile for Chromium");
+  std::vector<std::string> argv = {chromium,
+                                   "--headless",
+                                   "--no-sandbox",
+                                   "--disable-gpu",
+                                   "--no-pdf-header-footer",
+                                   std::string("--user-data-dir=") + profile,
+                                   "--print-to-pdf=" + tmp,
+                                   url};
+  const pid_t pid = fork();
+  if (pid < 0) return IoError("cannot start Chromium");
+  if (pid == 0) {
+    std::vector<char*> a;
+    for (auto& x : argv) a.push_back(x.data());
+    a.push_back(nullptr);
+    std::FILE* null = std::freopen("/dev/null", "w", stdout);
+    null = std::freopen("/dev/null", "w", stderr);
+    (void)null;
+    execv(a[0], a.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const std::string rm = std::string("rm -rf '") + profile + "'";
+  if (std::system(rm.c_str()) != 0) {
+    // A profile left in /tmp is harmless; the PDF is what counts.
+  }
+  struct stat st {};
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || stat(tmp.c_str(), &st) != 0 ||
+      st.st_size == 0) {
+    std::remove(tmp.c_str());
+    return IoError("Chromium (" + chromium + ") did not print " + html_path + " to a PDF");
+  }
+  if (std::rename(tmp.c_str(), pdf_path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    return IoError(pdf_path + ": cannot write it");
+  }
+  return Status::Ok();
+}
 
 }  // namespace
 
 int RunReport(const std::vector<std::string>& args) {
   for (const auto& a : args) {
     if (a == "--help" || a == "-h") {
-      std::cout << HelpText(kUsage,
-                            "Writes one self-contained HTML page of a result: parameters in "
-                            "people's units with\n1 sigma, K and K_inv, the correlation heat map, "
-                            "residuals per position, fit diagnostics,\nwarnings and pass/fail "
-                            "against the config's QA limits. The plots are SVG drawn by abical\n"
-                            "itself. Exit 1 when a QA limit fails.",
-                            kFlags);
+      std::cout << HelpText(
+          kUsage,
+          "Writes one self-contained HTML page of a result: parameters in "
+          "people's units with\n1 sigma, K and K_inv, the correlation heat map, "
+          "residuals per position, fit diagnostics,\nwarnings and pass/fail "
+          "against the config's QA limits. The plots are SVG drawn by abical\n"
+          "itself. Exit 1 when a QA check fails (qa.h: convergence, chi2, outliers, limits,\n"
+          "units, observability).",
+          kFlags);
       return 0;
     }
   }
@@ -58,10 +142,13 @@ int RunReport(const std::vector<std::string>& args) {
     inputs.push_back(flags->Get("--config"));
     auto config = LoadConfigFile(flags->Get("--config"));
     if (!config.ok()) return Fail("report", config.status());
+    o.qa = QaInputsFromConfig(*config);
     o.limits = config->qa;
     o.limits_source = flags->Get("--config");
   }
-  if (Status s = CheckOutputs({out_path}, {"-o"}, inputs); !s.ok()) return Fail("report", s);
+  const std::string pdf_path = flags->Get("--pdf");
+  if (Status s = CheckOutputs({out_path, pdf_path}, {"-o", "--pdf"}, inputs); !s.ok())
+    return Fail("report", s);
   auto result = LoadResultFile(result_path);
   if (!result.ok()) return Fail("report", result.status());
   // A result of `abical calibrate --split-check` carries its split check.
@@ -74,15 +161,16 @@ int RunReport(const std::vector<std::string>& args) {
   for (const auto& n : rep.notes) std::cerr << "note: " << n << "\n";
   Status s = WriteFileAtomic(out_path, rep.html, inputs);
   if (!s.ok()) return Fail("report", s);
-  int failed = 0;
-  for (const auto& c : rep.checks) failed += !c.pass;
-  std::cout << "report written to " << out_path << " (QA: "
-            << (rep.checks.empty() ? std::string("no limits")
-                : failed ? std::to_string(failed) + " of " + std::to_string(rep.checks.size()) +
-                               " limits failed"
-                         : std::string("pass"))
-            << ")\n";
-  return failed ? 1 : 0;
+  if (!pdf_path.empty()) {
+    if (Status p = PrintPdf(out_path, pdf_path); !p.ok()) return Fail("report", p);
+    std::cout << "certificate written to " << pdf_path << "\n";
+  }
+  std::cout << FormatVerdict(rep.verdict);
+  for (const auto& n : rep.verdict.notices) std::cout << n << "\n";
+  std::cout << "report written to " << out_path << " ("
+            << (rep.QaPassed() ? "QA pass" : "QA FAILED") << ")\n";
+  // One rule with `calibrate --report` and `compare`: exit 1 when a check fails.
+  return rep.QaPassed() ? 0 : 1;
 }
 
 }  // namespace abical::cli

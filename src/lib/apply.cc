@@ -111,7 +111,9 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
   const Eigen::Matrix3d v_cov = sigma.cwiseProduct(sigma).asDiagonal();
   CsvSpec spec;
   spec.required = {"vx", "vy", "vz"};
-  spec.optional = {"tilt_deg", "rotary_deg", "temp_c"};  // temp_c: thermal results
+  // temp_c: thermal results; time_s and temp_c are carried to the output so
+  // that its rows line up with the input log.
+  spec.optional = {"tilt_deg", "rotary_deg", "temp_c", "time_s"};
   spec.text_column = "position";
   CsvHeaderInfo header;
   // Row by row into pieces of about 1 MiB: constant memory for any file.
@@ -119,7 +121,7 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
   std::string out;
   out.reserve(kPiece + 1024);
   bool first = true;
-  bool with_angles = false;
+  bool with_angles = false, with_time = false, with_temp = false;
   CalibrationResult at;  // r at at_temp_c (thermal results only)
   double at_temp_c = NAN;
   Status s = ReadCsvFile(
@@ -127,11 +129,17 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
       [&](const CsvRow& row) -> Status {
         if (first) {
           with_angles = header.present[3] && header.present[4];
+          with_temp = header.present[5];
+          with_time = header.present[6];
           if (header.has_text_column) out += "position,";
           if (with_angles) out += "tilt_deg,rotary_deg,";
           out +=
               "fx_g,fy_g,fz_g,fx_sigma_g,fy_sigma_g,fz_sigma_g,inclination_deg,"
-              "inclination_sigma_deg,toolface_deg,toolface_sigma_deg\n";
+              "inclination_sigma_deg,toolface_deg,toolface_sigma_deg";
+          // The input's time and temperature, carried last (rows line up with the log).
+          if (with_time) out += ",time_s";
+          if (with_temp) out += ",temp_c";
+          out += "\n";
           first = false;
         }
         const Eigen::Vector3d v(row.values[0], row.values[1], row.values[2]);
@@ -160,7 +168,11 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
         for (int i = 0; i < 3; ++i) out += FormatDouble(a.f_sigma[i]) + ",";
         auto num = [](double x) { return std::isfinite(x) ? FormatDouble(x) : std::string("nan"); };
         out += num(a.inclination_deg) + "," + num(a.inclination_sigma_deg) + "," +
-               num(a.toolface_deg) + "," + num(a.toolface_sigma_deg) + "\n";
+               num(a.toolface_deg) + "," + num(a.toolface_sigma_deg);
+        auto cell = [](double x) { return std::isfinite(x) ? FormatDouble(x) : std::string(""); };
+        if (with_time) out += "," + cell(row.values[6]);
+        if (with_temp) out += "," + cell(row.values[5]);
+        out += "\n";
         if (out.size() >= kPiece) {
           sink(out);
           out.clear();

@@ -1,5 +1,6 @@
 #include "abical/calibrate.h"
 
+#include "abical/qa.h"
 #include "abical/result_io.h"
 #include "abical/static_detect.h"
 #include "internal/fit.h"
@@ -69,8 +70,9 @@ Expected<CalibrationResult> RefuseNoDof(Expected<CalibrationResult> r, const std
 
 }  // namespace
 
-Expected<CalibrationResult> Calibrate(const Observations& obs, const Config& c) {
-  if (Status s = c.Validate(); !s.ok()) return s;
+namespace {
+
+Expected<CalibrationResult> Dispatch(const Observations& obs, const Config& c) {
   if (obs.OrientationKnown()) return FitWithConfig(obs.data, c);
   if (c.model.nonlinearity || !c.model.turntable.empty() || c.thermal.orders.Any()) {
     return InvalidInput(obs.data.source +
@@ -79,6 +81,18 @@ Expected<CalibrationResult> Calibrate(const Observations& obs, const Config& c) 
   }
   return RefuseNoDof(FitGravityNorm(obs.data, GravityFitOptionsFromConfig(c)), obs.data.source,
                      "still interval");
+}
+
+}  // namespace
+
+Expected<CalibrationResult> Calibrate(const Observations& obs, const Config& c) {
+  if (Status s = c.Validate(); !s.ok()) return s;
+  auto r = Dispatch(obs, c);
+  if (!r.ok()) return r;
+  r->gravity_unit = c.gravity.unit;
+  // The uncertainty budget (qa.h) with what the config declares.
+  ComputeBudget(c.qa_policy, &*r);
+  return r;
 }
 
 // No Validate() here, as before Calibrate existed: montecarlo calls it per

@@ -18,12 +18,29 @@ bool DriftReport::Drift() const {
   return false;
 }
 
+bool DriftReport::Failed() const {
+  return Drift() || !old_verdict.Passed() || !new_verdict.Passed();
+}
+
 Expected<DriftReport> CompareResults(const CalibrationResult& a, const CalibrationResult& b,
                                      const DriftOptions& options) {
   if (Status s = ValidateResult(a, "old result"); !s.ok()) return s;
   if (Status s = ValidateResult(b, "new result"); !s.ok()) return s;
+  if (a.output_unit != b.output_unit || a.gravity_unit != b.gravity_unit) {
+    return InvalidInput("the two results are in different units of measure (old: output unit '" +
+                        a.output_unit + "', gravity unit '" + a.gravity_unit +
+                        "'; new: output unit '" + b.output_unit + "', gravity unit '" +
+                        b.gravity_unit + "'): refusing to compare them");
+  }
   DriftReport d;
   d.z_threshold = options.z_threshold;
+  d.old_verdict = EvaluateQa(a, options.qa);
+  d.new_verdict = EvaluateQa(b, options.qa);
+  const std::string sa = a.provenance.unit.serial, sb = b.provenance.unit.serial;
+  if (!sa.empty() && !sb.empty() && sa != sb) {
+    d.notes.push_back("WARNING: the serial numbers differ (old '" + sa + "', new '" + sb +
+                      "'): these may be two different units");
+  }
   if (a.model != b.model) {
     d.notes.push_back("the models differ (" + a.model + " then " + b.model +
                       "): parameters estimated in only one are compared with the other's "
@@ -44,12 +61,18 @@ Expected<DriftReport> CompareResults(const CalibrationResult& a, const Calibrati
     p.new_sigma = b.Sigma(id);
     p.sigma = std::hypot(p.old_sigma, p.new_sigma);
     p.z = p.sigma > 0.0 ? p.change / p.sigma : 0.0;
-    p.significant = std::abs(p.z) > options.z_threshold;
+    p.table_property = BlockOf(id) == Block::kTable && !(in_a && in_b);
+    p.significant = !p.table_property && std::abs(p.z) > options.z_threshold;
     if (auto it = options.limits.find(id); it != options.limits.end() && it->second.drift > 0.0) {
       p.limit = it->second.drift;
       p.beyond_limit = std::abs(p.change) > p.limit;
     }
     if (in_a && in_b) common.push_back(id);
+    if (p.table_property) {
+      d.notes.push_back(std::string(ParamName(id)) + " is estimated only in the " +
+                        (in_a ? "old" : "new") +
+                        " result: a property of the turntable, not sensor drift");
+    }
     d.params.push_back(p);
   }
   if (!common.empty()) {
@@ -93,6 +116,7 @@ std::string FormatDrift(const DriftReport& d, const CalibrationResult& r) {
     if (p.beyond_limit) flags += " >limit(" + FormatDouble(p.limit) + ")";
     if (!p.in_old) flags += " (held in old)";
     if (!p.in_new) flags += " (held in new)";
+    if (p.table_property) flags += " table property";
     const std::string people = FormatPeopleNumber(pv.value) + " " + pv.unit;
     std::snprintf(line, sizeof(line), "%-16s %14.8g %14.8g %11.3g %11.3g %8.2f  %-20s%s\n",
                   ParamName(p.id), p.old_value, p.new_value, p.change, p.sigma, p.z, people.c_str(),
@@ -105,6 +129,12 @@ std::string FormatDrift(const DriftReport& d, const CalibrationResult& r) {
     o += line;
   }
   for (const auto& n : d.notes) o += "note: " + n + "\n";
+  o += "old result: " + d.old_verdict.Summary() + "\n";
+  for (const auto& it : d.old_verdict.items)
+    if (it.state == QaState::kFail) o += "  FAIL " + it.name + ": " + it.detail + "\n";
+  o += "new result: " + d.new_verdict.Summary() + "\n";
+  for (const auto& it : d.new_verdict.items)
+    if (it.state == QaState::kFail) o += "  FAIL " + it.name + ": " + it.detail + "\n";
   o += d.Drift() ? "DRIFT: at least one parameter changed significantly or beyond its limit\n"
                  : "no significant drift\n";
   return o;
@@ -121,11 +151,14 @@ std::string DriftToYaml(const DriftReport& d) {
          ", sigma: " + FormatDouble(p.sigma) + ", z: " + FormatDouble(p.z) +
          ", limit: " + FormatDouble(p.limit) +
          ", significant: " + (p.significant ? "true" : "false") +
-         ", beyond_limit: " + (p.beyond_limit ? "true" : "false") + "}\n";
+         ", beyond_limit: " + (p.beyond_limit ? "true" : "false") +
+         ", table_property: " + (p.table_property ? "true" : "false") + "}\n";
   }
   o += "joint: {chi2: " + FormatDouble(d.chi2) + ", dof: " + std::to_string(d.chi2_dof) +
        ", p_value: " + FormatDouble(d.chi2_p_value) + "}\n";
   o += std::string("drift: ") + (d.Drift() ? "true" : "false") + "\n";
+  o += std::string("qa: {old: ") + (d.old_verdict.Passed() ? "pass" : "fail") +
+       ", new: " + (d.new_verdict.Passed() ? "pass" : "fail") + "}\n";
   return o;
 }
 

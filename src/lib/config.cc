@@ -179,16 +179,60 @@ Status ThermalOptions::Validate() const {
   return Problems(e);
 }
 
+Status QaLimit::Validate() const {
+  std::vector<std::string> e;
+  if (std::isnan(min) || std::isnan(max)) e.push_back("min and max must be numbers");
+  if (min > max) e.push_back("min " + FormatDouble(min) + " > max " + FormatDouble(max));
+  if (!(drift >= 0.0) || !std::isfinite(drift)) e.push_back("drift must be a finite number >= 0");
+  return Problems(e);
+}
+
+Status QaPolicy::Validate() const {
+  std::vector<std::string> e;
+  if (!(min_p >= 0.0 && min_p < 1.0)) e.push_back("qa.min_p must be in [0, 1)");
+  if (!(max_misfit >= 0.0) || !std::isfinite(max_misfit))
+    e.push_back("qa.max_misfit must be a finite number >= 0");
+  if (max_outliers < 0) e.push_back("qa.max_outliers must be >= 0");
+  if (!(coverage_factor > 0.0) || !std::isfinite(coverage_factor))
+    e.push_back("qa.coverage_factor must be a finite number > 0");
+  for (auto [key, v] : {std::pair{"table_angle_uncertainty_arcsec", table_angle_uncertainty_arcsec},
+                        std::pair{"gravity_uncertainty_ppm", gravity_uncertainty_ppm},
+                        std::pair{"temperature_uncertainty_c", temperature_uncertainty_c}}) {
+    if (!(v >= 0.0) || !std::isfinite(v))
+      e.push_back(std::string("qa.") + key + " must be a finite number >= 0");
+  }
+  return Problems(e);
+}
+
+bool UnitInfo::Empty() const {
+  return serial.empty() && model.empty() && operator_name.empty() && turntable_id.empty() &&
+         gravity_source.empty() && gravity_unit.empty() && std::isnan(local_gravity) &&
+         std::isnan(ambient_temp_c);
+}
+
+Status UnitInfo::Validate() const {
+  std::vector<std::string> e;
+  if (!std::isnan(local_gravity) && !(local_gravity > 0.0))
+    e.push_back("unit.local_gravity must be > 0");
+  if (!gravity_unit.empty() && gravity_unit != "g" && gravity_unit != "m/s2")
+    e.push_back("unit.gravity_unit must be 'g' or 'm/s2', not '" + gravity_unit + "'");
+  return Problems(e);
+}
+
 Status Config::Validate() const {
   std::vector<std::string> e;
   const std::string where = source.empty() ? "config" : source;
   // The parts' own rules, in file order; then the rules across parts.
-  for (const Status& s :
-       {plan.Validate(), noise.Validate(), model.Validate(), robust.Validate(), sensor.Validate(),
-        gravity.Validate(), thermal.Validate(), ingest.Validate()}) {
+  for (const Status& s : {plan.Validate(), noise.Validate(), model.Validate(), robust.Validate(),
+                          sensor.Validate(), gravity.Validate(), thermal.Validate(),
+                          ingest.Validate(), qa_policy.Validate(), unit.Validate()}) {
     if (s.ok()) continue;
     std::stringstream lines(s.message());
     for (std::string line; std::getline(lines, line);) e.push_back(where + ": " + line);
+  }
+  for (const auto& [id, lim] : qa) {
+    if (Status v = lim.Validate(); !v.ok())
+      e.push_back(where + ": qa." + ParamName(id) + ": " + v.message());
   }
   if (thermal.orders.Any() && model.type == "linear")
     e.push_back(where + ": thermal terms need the full model; use model.type: full");
@@ -351,16 +395,39 @@ void ParseStatic(const YAML::Node& n, Loader& L, StaticDetectOptions* o) {
   L.Get(n, "min_dwell_fraction", "static.min_dwell_fraction", &o->min_dwell_fraction);
 }
 
-void ParseQa(const YAML::Node& n, Loader& L, std::map<ParamId, QaLimit>* qa) {
+// qa: parameter names with {min, max, drift}, and the policy keys (QaPolicy).
+void ParseQa(const YAML::Node& n, Loader& L, std::map<ParamId, QaLimit>* qa, QaPolicy* policy) {
   if (!n.IsMap()) {
-    L.Error(n, "'qa' must be a map of parameter names to {min, max, drift}");
+    L.Error(n, "'qa' must be a map of parameter names to {min, max, drift} and policy keys");
     return;
   }
+  const std::pair<const char*, double*> kNumbers[] = {
+      {"min_p", &policy->min_p},
+      {"max_misfit", &policy->max_misfit},
+      {"coverage_factor", &policy->coverage_factor},
+      {"table_angle_uncertainty_arcsec", &policy->table_angle_uncertainty_arcsec},
+      {"gravity_uncertainty_ppm", &policy->gravity_uncertainty_ppm},
+      {"temperature_uncertainty_c", &policy->temperature_uncertainty_c}};
   for (const auto& kv : n) {
     const std::string name = kv.first.Scalar();
+    bool policy_key = false;
+    for (const auto& [key, field] : kNumbers) {
+      if (name != key) continue;
+      L.Get(n, key, std::string("qa.") + key, field);
+      policy_key = true;
+    }
+    if (name == "max_outliers") {
+      L.GetCount(n, "max_outliers", "qa.max_outliers", 0, limits::kMaxDatasetPositions,
+                 &policy->max_outliers);
+      policy_key = true;
+    }
+    if (policy_key) continue;
     auto id = ParamIdFromName(name);
     if (!id) {
-      L.Error(kv.first, "'qa': unknown parameter '" + name + "'");
+      L.Error(kv.first, "'qa': unknown parameter or key '" + name +
+                            "' (keys: min_p, max_misfit, max_outliers, coverage_factor, "
+                            "table_angle_uncertainty_arcsec, gravity_uncertainty_ppm, "
+                            "temperature_uncertainty_c, or a parameter name)");
       continue;
     }
     QaLimit lim;
@@ -370,8 +437,24 @@ void ParseQa(const YAML::Node& n, Loader& L, std::map<ParamId, QaLimit>* qa) {
       L.Get(kv.second, "max", "qa." + name + ".max", &lim.max);
       L.Get(kv.second, "drift", "qa." + name + ".drift", &lim.drift);
     }
+    if (Status v = lim.Validate(); !v.ok()) L.Error(kv.second, "'qa." + name + "': " + v.message());
     (*qa)[*id] = lim;
   }
+}
+
+void ParseUnit(const YAML::Node& n, Loader& L, UnitInfo* u) {
+  L.OnlyKeys(n, "unit",
+             {"serial", "model", "operator", "turntable_id", "local_gravity", "gravity_unit",
+              "gravity_source", "ambient_temp_c"});
+  if (!n.IsMap()) return;
+  L.Get(n, "serial", "unit.serial", &u->serial);
+  L.Get(n, "model", "unit.model", &u->model);
+  L.Get(n, "operator", "unit.operator", &u->operator_name);
+  L.Get(n, "turntable_id", "unit.turntable_id", &u->turntable_id);
+  L.Get(n, "local_gravity", "unit.local_gravity", &u->local_gravity);
+  L.Get(n, "gravity_unit", "unit.gravity_unit", &u->gravity_unit);
+  L.Get(n, "gravity_source", "unit.gravity_source", &u->gravity_source);
+  L.Get(n, "ambient_temp_c", "unit.ambient_temp_c", &u->ambient_temp_c);
 }
 
 }  // namespace
@@ -387,7 +470,7 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   if (!root.IsMap()) return InvalidInput(source + ": a config file is a YAML map");
   L.OnlyKeys(root, "",
              {"abical_config", "plan", "noise", "model", "robust", "sensor", "gravity", "thermal",
-              "ingest", "static", "qa"});
+              "ingest", "static", "qa", "unit"});
   if (const YAML::Node n = root["plan"]) ParsePlan(n, L, &c.plan);
   if (const YAML::Node n = root["noise"]) ParseNoise(n, L, &c.noise);
   if (const YAML::Node n = root["model"]) ParseModel(n, L, &c.model);
@@ -400,7 +483,8 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   c.ingest.scheme = c.plan.scheme;
   c.ingest.tilt_deg = c.plan.tilt_deg;
   if (const YAML::Node n = root["static"]) ParseStatic(n, L, &c.ingest.static_detect);
-  if (const YAML::Node n = root["qa"]) ParseQa(n, L, &c.qa);
+  if (const YAML::Node n = root["qa"]) ParseQa(n, L, &c.qa, &c.qa_policy);
+  if (const YAML::Node n = root["unit"]) ParseUnit(n, L, &c.unit);
   if (!L.errors_.empty()) return InvalidInput(JoinLines(L.errors_));
   Status v = c.Validate();
   if (!v.ok()) return v;

@@ -208,6 +208,7 @@ Status HoldOrRefuse(const ObservabilityCheck& check, bool hold_unobservable,
     for (size_t i = 0; i < check.unobservable.size(); ++i) {
       const ParamId id = check.unobservable[i];
       out->held.push_back(id);
+      out->held_unobservable.push_back(id);
       out->warnings.push_back(check.messages[i] + " -> held at " + FormatDouble(at.Get(id)));
     }
   }

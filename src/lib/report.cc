@@ -8,6 +8,7 @@
 #include "abical/units.h"
 #include "internal/covariance.h"
 #include "internal/io_util.h"
+#include "internal/report_sections.h"
 #include "internal/svg_plot.h"
 
 namespace abical {
@@ -23,9 +24,6 @@ std::string Num(const char* fmt, double v) {
   std::snprintf(b, sizeof(b), fmt, v);
   return b;
 }
-
-bool HasMin(const QaLimit& l) { return l.min > -1e299; }
-bool HasMax(const QaLimit& l) { return l.max < 1e299; }
 
 // Diverging blue - white - red for rho in [-1, 1].
 std::string HeatColor(double rho) {
@@ -66,8 +64,10 @@ svg::CategoryPlot ResidualPlot(const CalibrationResult& r, bool normalized, doub
     svg::Series s;
     s.name = kAxis[i];
     s.color = kColor[i];
+    // People's units: a residual over its axis' scale, in ug.
+    const double to_ug = 1e6 / std::abs(r.calibration.scale[i]);
     for (const auto& pr : r.residuals)
-      s.y.push_back(normalized ? pr.normalized[i] : pr.residual[i]);
+      s.y.push_back(normalized ? pr.normalized[i] : pr.residual[i] * to_ug);
     p.series.push_back(std::move(s));
   }
   for (const auto& pr : r.residuals) p.categories.push_back(pr.label);
@@ -83,24 +83,9 @@ svg::CategoryPlot ResidualPlot(const CalibrationResult& r, bool normalized, doub
     p.lines.push_back({threshold, "outlier if norm > " + FormatDouble(threshold), "#888888"});
   } else {
     p.title = "residuals per position (observed − model)";
-    p.y_title = "residual [" + r.output_unit + "]";
+    p.y_title = "residual [µg]";
   }
   return p;
-}
-
-// The QA checks of the limits given, in the order of options.limits.
-std::vector<QaCheck> QaChecks(const CalibrationResult& r, const ReportOptions& options) {
-  std::vector<QaCheck> checks;
-  for (const auto& [id, lim] : options.limits) {
-    if (!HasMin(lim) && !HasMax(lim)) continue;
-    QaCheck c;
-    c.id = id;
-    c.value = r.calibration.Get(id);
-    c.limit = lim;
-    c.pass = c.value >= lim.min && c.value <= lim.max;
-    checks.push_back(c);
-  }
-  return checks;
 }
 
 const QaCheck* CheckOf(const Report& rep, ParamId id) {
@@ -114,42 +99,67 @@ std::string HeaderHtml(const CalibrationResult& r, const ReportOptions& options,
                        const Report& rep) {
   std::string h;
   h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" +
-       Esc(options.title) + "</title>\n" + kStyle + "</head><body>\n";
+       Esc(options.title) + "</title>\n" + kStyle + report::PrintCss() + "</head><body>\n";
   h += "<h1>" + Esc(options.title) + "</h1>\n<div class=\"small\">";
   if (!options.result_source.empty()) h += "result: " + Esc(options.result_source) + " &middot; ";
   h += "model " + Esc(r.model) + " &middot; " + std::to_string(r.fit.positions) + " positions, " +
        std::to_string(r.fit.samples) + " samples &middot; output unit " + Esc(r.output_unit) +
        "</div>\n<div>";
+  h += "<span class=\"banner " + std::string(rep.QaPassed() ? "pass" : "fail") + "\">" +
+       Esc(rep.verdict.Summary()) + "</span>";
   if (rep.checks.empty()) {
     h += "<span class=\"banner warn\">no QA limits given" +
          std::string(options.limits_source.empty() ? " (pass --config)" : "") + "</span>";
-  } else {
-    int failed = 0;
-    for (const auto& c : rep.checks) failed += !c.pass;
-    h += rep.QaPassed()
-             ? "<span class=\"banner pass\">QA PASS: " + std::to_string(rep.checks.size()) +
-                   " limits met</span>"
-             : "<span class=\"banner fail\">QA FAIL: " + std::to_string(failed) + " of " +
-                   std::to_string(rep.checks.size()) + " limits violated</span>";
   }
   if (!r.warnings.empty()) {
     h += "<span class=\"banner warn\">" + std::to_string(r.warnings.size()) +
          " warning(s): see below</span>";
   }
   h += "</div>\n";
-  return h;
+  return h + report::ProvenanceHtml(r);
+}
+
+// A limit as configured, in people's units: "±4 mg", "±4 %", "≤ 120 ppm".
+std::string LimitText(const CalibrationResult& r, ParamId id, const QaLimit& l) {
+  const double axis = AxisScaleOf(id, r.calibration);
+  const double zero = PeopleZeroOf(id, axis, r.nominal_scale);
+  const double f = std::abs(PeopleFactorOf(id, axis, r.nominal_scale));
+  std::string unit = PeopleUnitOf(id);
+  auto people = [&](double v) { return (v - zero) * f; };
+  double scale = 1.0;
+  auto pick = [&](double mag) {
+    if (unit == "ug" && mag >= 1000.0) {
+      unit = "mg";
+      scale = 1e-3;
+    } else if (unit == "ppm" && mag >= 10000.0) {
+      unit = "%";
+      scale = 1e-4;
+    }
+  };
+  if (l.HasMin() && l.HasMax()) {
+    const double lo = people(l.min), hi = people(l.max);
+    pick(std::max(std::abs(lo), std::abs(hi)));
+    if (std::abs(lo + hi) <= 1e-9 * std::max(std::abs(lo), std::abs(hi)))
+      return "&plusmn;" + Num("%.4g", hi * scale) + " " + Esc(report::PrettyUnit(unit));
+    return Num("%.4g", lo * scale) + " &hellip; " + Num("%.4g", hi * scale) + " " +
+           Esc(report::PrettyUnit(unit));
+  }
+  const double v = people(l.HasMin() ? l.min : l.max);
+  pick(std::abs(v));
+  return std::string(l.HasMin() ? "&ge; " : "&le; ") + Num("%.4g", v * scale) + " " +
+         Esc(report::PrettyUnit(unit));
 }
 
 // One row of the parameter table: file units, people's units, QA.
 std::string ParamRowHtml(const CalibrationResult& r, const Report& rep, ParamId id, bool held) {
   const PeopleValue pv = ToPeopleUnits(r, id);
   const double sigma = held ? 0.0 : r.Sigma(id);
-  std::string limit = "&ndash;", verdict = "&ndash;", cls;
+  std::string limit = "&ndash;", margin = "&ndash;", verdict = "&ndash;", cls;
   if (const QaCheck* c = CheckOf(rep, id)) {
-    const PeopleValue lo = ToPeopleUnitsAt(r, id, c->limit.min);
-    const PeopleValue hi = ToPeopleUnitsAt(r, id, c->limit.max);
-    limit = (HasMin(c->limit) ? Num("%.4g", lo.value) : "&minus;&infin;") + " &hellip; " +
-            (HasMax(c->limit) ? Num("%.4g", hi.value) : "&infin;") + " " + pv.unit;
+    limit = LimitText(r, id, c->limit);
+    margin = (std::isfinite(c->margin_sigma) ? Num("%+.1f", c->margin_sigma) + "&sigma;"
+                                             : std::string("&ndash;")) +
+             " / " + Num("%+.0f", c->margin_percent) + " %";
     verdict = c->pass ? "pass" : "FAIL";
     cls = c->pass ? " class=\"pass\"" : " class=\"fail\"";
   }
@@ -161,20 +171,22 @@ std::string ParamRowHtml(const CalibrationResult& r, const Report& rep, ParamId 
          (held ? "held" : Num("%.3g", sigma)) + "</td><td class=\"l\">" +
          Esc(FileUnit(id, r.output_unit)) + "</td><td>" + people(pv.value, FormatPeopleNumber) +
          "</td><td>" + (held ? "&ndash;" : people(pv.sigma, FormatPeopleSigma)) +
-         "</td><td class=\"l\">" + Esc(pv.unit) + "</td><td>" +
-         (held || pv.sigma <= 0 ? "&ndash;" : Num("%.1f", std::abs(pv.value) / pv.sigma)) +
-         "</td><td>" + limit + "</td><td" + cls + ">" + verdict + "</td></tr>\n";
+         "</td><td class=\"l\">" + Esc(report::PrettyUnit(pv.unit)) + "</td><td>" + limit +
+         "</td><td>" + margin + "</td><td" + cls + ">" + verdict + "</td></tr>\n";
 }
 
 std::string ParametersHtml(const CalibrationResult& r, const Report& rep) {
   std::string h =
       "<h2>Parameters</h2>\n<table><tr><th class=\"l\">parameter</th><th>value</th>"
       "<th>1&sigma;</th><th class=\"l\">unit</th><th>for people</th><th>1&sigma;</th>"
-      "<th class=\"l\">unit</th><th>|for people|/&sigma;</th><th>QA limit</th><th>QA</th></tr>\n";
+      "<th class=\"l\">unit</th><th>QA limit</th><th>margin (&sigma; / % of limit)</th>"
+      "<th>QA</th></tr>\n";
   for (ParamId id : r.estimated) h += ParamRowHtml(r, rep, id, false);
   for (ParamId id : r.held) h += ParamRowHtml(r, rep, id, true);
-  h += "</table>\n<div class=\"small\">" + Esc(PeopleUnitsLegend(r.output_unit, r.nominal_scale)) +
-       "</div>\n";
+  std::string legend = PeopleUnitsLegend(r.output_unit, r.nominal_scale);
+  for (size_t at = legend.find(" ug"); at != std::string::npos; at = legend.find(" ug", at + 1))
+    legend.replace(at, 3, " µg");
+  h += "</table>\n<div class=\"small\">" + Esc(legend) + "</div>\n";
   // QA limits on parameters not in the table.
   for (const auto& c : rep.checks) {
     if (r.IndexOf(c.id) < 0 && std::find(r.held.begin(), r.held.end(), c.id) == r.held.end()) {
@@ -191,19 +203,25 @@ std::string LinearModelHtml(const CalibrationResult& r) {
   const KUncertainty ku = PropagateToK(r.calibration, r.estimated, r.cov_estimated);
   std::string h = "<h2>Linear model: v = K f + V0</h2>\n";
   auto matrix_table = [&](const std::string& name, const Eigen::Matrix3d& m,
-                          const Eigen::Matrix3d& s, const std::string& unit) {
-    h += "<table style=\"display:inline-table;margin-right:24px\"><tr><th colspan=\"3\">" + name +
-         " [" + Esc(unit) + "] &plusmn; 1&sigma;</th></tr>\n";
+                          const Eigen::Matrix3d& s, const std::string& unit, const char* rows,
+                          const char* cols) {
+    h += "<table style=\"display:inline-table;margin-right:24px\"><tr><th colspan=\"4\">" + name +
+         " [" + Esc(unit) + "] &plusmn; 1&sigma;</th></tr>\n<tr><th></th>";
+    for (int j = 0; j < 3; ++j)
+      h += std::string("<th>") + cols + "<sub>" + "xyz"[j] + "</sub></th>";
+    h += "</tr>\n";
     for (int i = 0; i < 3; ++i) {
-      h += "<tr>";
+      h += std::string("<tr><th>") + rows + "<sub>" + "xyz"[i] + "</sub></th>";
       for (int j = 0; j < 3; ++j)
         h += "<td>" + Num("%.9f", m(i, j)) + " &plusmn; " + Num("%.2g", s(i, j)) + "</td>";
       h += "</tr>\n";
     }
     h += "</table>\n";
   };
-  matrix_table("K", r.K, ku.K_sigma, r.output_unit + "/g");
-  matrix_table("K<sup>&minus;1</sup>", r.K_inv, ku.K_inv_sigma, "g/" + r.output_unit);
+  matrix_table("K", r.K, ku.K_sigma, r.output_unit + "/g", "v", "f");
+  matrix_table("K<sup>&minus;1</sup>", r.K_inv, ku.K_inv_sigma, "g/" + r.output_unit, "f", "v");
+  h += "<div class=\"small\">rows: the output (v, " + Esc(r.output_unit) +
+       ") of K and the specific force (f, g) of K<sup>&minus;1</sup>; columns: the other.</div>\n";
   return h;
 }
 
@@ -318,6 +336,24 @@ std::string WarningsHtml(const CalibrationResult& r, const ReportOptions& option
   return h;
 }
 
+// Every check of the verdict (qa.h), and the notices on what the positions cannot see.
+std::string VerdictHtml(const QaVerdict& v) {
+  std::string h =
+      "<h2>QA verdict</h2>\n<table><tr><th class=\"l\">check</th>"
+      "<th class=\"l\">result</th><th class=\"l\">detail</th></tr>\n";
+  for (const QaItem& it : v.items) {
+    const bool na = it.state == QaState::kNotApplicable;
+    h += "<tr><td class=\"l\">" + Esc(it.name) + "</td><td class=\"l" +
+         (na                           ? "\">n/a"
+          : it.state == QaState::kPass ? " pass\">pass"
+                                       : " fail\">FAIL") +
+         "</td><td class=\"l\">" + Esc(it.detail) + "</td></tr>\n";
+  }
+  h += "</table>\n";
+  for (const auto& n : v.notices) h += "<p class=\"warn\">" + Esc(n) + "</p>\n";
+  return h;
+}
+
 // The split check's section (split_check.h): one row per split, the verdict.
 std::string SplitCheckHtml(const SplitCheck& c) {
   const std::string v = c.Verdict();
@@ -351,18 +387,32 @@ std::string SplitCheckHtml(const SplitCheck& c) {
   return h;
 }
 
+// The result's budget; for a result without one, the budget with the policy given.
+UncertaintyBudget BudgetOf(const CalibrationResult& r, const QaPolicy& policy) {
+  if (!r.budget.entries.empty()) return r.budget;
+  CalibrationResult copy = r;
+  ComputeBudget(policy, &copy);
+  return copy.budget;
+}
+
 }  // namespace
 
-bool Report::QaPassed() const {
-  for (const auto& c : checks)
-    if (!c.pass) return false;
-  return true;
-}
+bool Report::QaPassed() const { return verdict.Passed(); }
 
 Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
   Report rep;
   // QA checks first: the verdict goes at the top.
-  rep.checks = QaChecks(r, options);
+  QaInputs qa = options.qa;
+  qa.limits = options.limits;
+  if (!options.limits_source.empty()) qa.limits_source = options.limits_source;
+  rep.verdict = EvaluateQa(r, qa);
+  if (options.split_check != nullptr) {
+    const std::string v = options.split_check->Verdict();
+    rep.verdict.items.push_back({"split check",
+                                 options.split_check->Passed() ? QaState::kPass : QaState::kFail,
+                                 "the two halves of the log: " + v});
+  }
+  rep.checks = rep.verdict.limits;
   // Plots, drawn here as SVG (no other program runs).
   std::vector<std::string> svgs;
   std::string plot_problem;
@@ -380,10 +430,14 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
   if (!plot_problem.empty()) rep.notes.push_back("plots missing: " + plot_problem);
 
   rep.html =
-      HeaderHtml(r, options, rep) + ParametersHtml(r, rep) + LinearModelHtml(r) +
-      CorrelationHtml(r) + ResidualsHtml(r, svgs, plot_problem) + DiagnosticsHtml(r) +
+      HeaderHtml(r, options, rep) + VerdictHtml(rep.verdict) + ParametersHtml(r, rep) +
+      report::BudgetHtml(r, BudgetOf(r, qa.policy)) + LinearModelHtml(r) +
+      report::ThermalHtml(r, options.plots) + CorrelationHtml(r) +
+      ResidualsHtml(r, svgs, plot_problem) + DiagnosticsHtml(r) +
+      report::IndependentChecksHtml(r, options.split_check != nullptr, options.plots) +
       (options.split_check != nullptr ? SplitCheckHtml(*options.split_check) : std::string()) +
-      WarningsHtml(r, options) + "<p class=\"small\">written by abical</p>\n</body></html>\n";
+      WarningsHtml(r, options) + report::SignOffHtml(r) +
+      "<p class=\"small\">written by abical</p>\n</body></html>\n";
   return rep;
 }
 

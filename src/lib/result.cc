@@ -1,5 +1,6 @@
 #include "abical/result_io.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <sstream>
@@ -11,6 +12,7 @@
 #include "internal/covariance.h"
 #include "internal/io_util.h"
 #include "internal/noise.h"
+#include "internal/result_qa_yaml.h"
 #include "internal/thermal_yaml.h"
 #include "internal/yaml_util.h"
 
@@ -200,6 +202,8 @@ std::string ResultToYaml(const CalibrationResult& r) {
   o << "model: " << r.model << "\n";
   o << "output_unit: " << Quote(r.output_unit) << "\n";
   o << "nominal_scale: " << F(r.nominal_scale) << "\n";
+  o << "gravity_unit: " << Quote(r.gravity_unit) << "\n";
+  o << ProvenanceToYaml(r.provenance);
   o << "parameters:   # estimated; angles in rad, bias in output units, scale in output units/g\n";
   for (size_t i = 0; i < r.estimated.size(); ++i) {
     const ParamId id = r.estimated[i];
@@ -210,6 +214,12 @@ std::string ResultToYaml(const CalibrationResult& r) {
   if (r.held.empty()) o << " {}";
   o << "\n";
   for (ParamId id : r.held) o << "  " << ParamName(id) << ": " << F(r.calibration.Get(id)) << "\n";
+  if (!r.held_unobservable.empty()) {
+    o << "held_unobservable: [";  // held because the positions cannot observe them
+    for (size_t i = 0; i < r.held_unobservable.size(); ++i)
+      o << (i ? ", " : "") << ParamName(r.held_unobservable[i]);
+    o << "]\n";
+  }
   o << "K:";
   WriteMatrix(o, r.K, "  ");
   o << "K_inv:";
@@ -232,6 +242,7 @@ std::string ResultToYaml(const CalibrationResult& r) {
   WriteMatrix(o, CorrelationFromCovariance(r.cov_estimated), "    ");
   o << "  max_sigma_rel_diff: " << F(r.sigma_rel_diff) << "   # max |sigma_est/sigma_pred - 1|\n";
   o << ThermalToYaml(r.thermal, r.estimated);
+  o << BudgetToYaml(r.budget);
   o << "fit:\n";
   o << "  positions: " << r.fit.positions << "\n";
   o << "  samples: " << r.fit.samples << "\n";
@@ -501,12 +512,55 @@ Status ReadResiduals(const YAML::Node& res, const std::string& source,
   return Status::Ok();
 }
 
+// held_unobservable: names among `held`. An older file without the key: the
+// warnings the fit wrote for each ("... -> held at V").
+Status ReadHeldUnobservable(const YAML::Node& root, const std::string& source,
+                            CalibrationResult* r) {
+  auto is_held = [&](ParamId id) {
+    return std::find(r->held.begin(), r->held.end(), id) != r->held.end();
+  };
+  if (const YAML::Node h = root["held_unobservable"]) {
+    if (!h.IsSequence()) return InvalidInput(source + ": 'held_unobservable' must be a list");
+    for (const YAML::Node& n : h) {
+      auto id = ParamIdFromName(n.as<std::string>());
+      if (!id || !is_held(*id)) {
+        return InvalidInput(source + ":" + std::to_string(n.Mark().line + 1) +
+                            ": held_unobservable: '" + n.as<std::string>() +
+                            "' is not a held parameter");
+      }
+      r->held_unobservable.push_back(*id);
+    }
+    return Status::Ok();
+  }
+  if (const YAML::Node w = root["warnings"]; w && w.IsSequence()) {
+    for (const auto& item : w) {
+      const std::string text = item.as<std::string>();
+      if (text.find(" -> held at ") == std::string::npos) continue;
+      for (ParamId id : r->held) {
+        if (text.rfind(std::string(ParamName(id)) + " ", 0) == 0) {
+          if (std::find(r->held_unobservable.begin(), r->held_unobservable.end(), id) ==
+              r->held_unobservable.end())
+            r->held_unobservable.push_back(id);
+        }
+      }
+    }
+  }
+  return Status::Ok();
+}
+
 // Every section in file order; the first problem wins.
 Status ReadResultSections(const YAML::Node& root, const std::string& source, CalibrationResult* r) {
   if (Status s = ReadWord(root["model"], "model", source, &r->model); !s.ok()) return s;
   if (root["output_unit"]) r->output_unit = root["output_unit"].as<std::string>();
   if (root["nominal_scale"]) r->nominal_scale = root["nominal_scale"].as<double>();
+  if (root["gravity_unit"]) r->gravity_unit = root["gravity_unit"].as<std::string>();
+  if (r->gravity_unit != "g" && r->gravity_unit != "m/s2") {
+    return InvalidInput(source + ": gravity_unit must be g or m/s2, not '" + r->gravity_unit + "'");
+  }
+  if (Status s = ReadProvenance(root, source, &r->provenance); !s.ok()) return s;
   if (Status s = ReadParameters(root, source, r); !s.ok()) return s;
+  if (Status s = ReadHeldUnobservable(root, source, r); !s.ok()) return s;
+  if (Status s = ReadBudget(root, source, r->estimated, &r->budget); !s.ok()) return s;
   if (Status t = ParseThermalNode(root, source, r->estimated, &r->thermal); !t.ok()) return t;
   if (Status s = ReadCovariance(root, source, r); !s.ok()) return s;
   if (Status s = CheckCalibration(source, r); !s.ok()) return s;

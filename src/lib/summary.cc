@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "abical/qa.h"
+
 namespace abical {
 
 PeopleValue ToPeopleUnits(const CalibrationResult& r, ParamId id) {
@@ -66,6 +68,32 @@ std::string DirectionTable(const CalibrationResult& r) {
   return o;
 }
 
+// The thermal coefficients with sigma (the order-0 values above are at t_ref_c).
+std::string ThermalTable(const CalibrationResult& r) {
+  if (r.thermal.Empty()) return "";
+  std::string o;
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "thermal coefficients (p(T) = p0 + sum p_k (T - t_ref)^k, t_ref_c = %.3f degC; "
+                "the values above are at t_ref_c):\n",
+                r.thermal.t_ref_c);
+  o += line;
+  const int n0 = static_cast<int>(r.estimated.size());
+  for (size_t k = 0; k < r.thermal.terms.size(); ++k) {
+    const ThermalTerm& t = r.thermal.terms[k];
+    const int i = n0 + static_cast<int>(k);
+    const double sigma = i < r.thermal.cov_estimated.rows()
+                             ? std::sqrt(std::max(0.0, r.thermal.cov_estimated(i, i)))
+                             : 0.0;
+    const std::string unit =
+        FileUnit(t.param_id, r.output_unit) + "/degC^" + std::to_string(t.power);
+    std::snprintf(line, sizeof(line), "  %-16s %16.9g %12.3g %s\n",
+                  ThermalTermName(t.param_id, t.power).c_str(), t.value, sigma, unit.c_str());
+    o += line;
+  }
+  return o;
+}
+
 }  // namespace
 
 std::string FormatSummary(const CalibrationResult& r) {
@@ -76,6 +104,7 @@ std::string FormatSummary(const CalibrationResult& r) {
                 r.model.c_str(), r.fit.positions, r.fit.samples, r.fit.sigma_source.c_str());
   o += line;
   o += ParameterTable(r);
+  o += ThermalTable(r);
   std::snprintf(line, sizeof(line),
                 "residual rms [%s]: %.3g %.3g %.3g   per-sample sigma: %.3g %.3g %.3g\n",
                 r.output_unit.c_str(), r.fit.rms[0], r.fit.rms[1], r.fit.rms[2],
@@ -99,6 +128,7 @@ std::string FormatSummary(const CalibrationResult& r) {
       if (p.outlier) o += " " + p.label;
     o += "\n";
   }
+  o += FormatTableNotices(UnobservedTableErrors(r), r);
   if (!r.warnings.empty()) {
     o += std::to_string(r.warnings.size()) + " warning(s), listed on stderr and in the result\n";
   }

@@ -1,0 +1,28 @@
+// Private to the library: the report's QA sections (report.cc calls each
+// once): provenance, the uncertainty budget, the sign-off block, the
+// independent checks (sigma estimated against predicted, both tails of chi2,
+// the QQ plot of the studentised residuals), the thermal coefficients and the
+// print stylesheet.
+#ifndef ABICAL_SRC_LIB_REPORT_SECTIONS_H_
+#define ABICAL_SRC_LIB_REPORT_SECTIONS_H_
+
+#include <string>
+
+#include "abical/qa.h"
+#include "abical/result.h"
+
+namespace abical::report {
+
+// "ug" -> "µg", "ug/g^2" -> "µg/g²": one spelling on the page.
+std::string PrettyUnit(const std::string& unit);
+
+std::string PrintCss();  // a <style> element: A4, no cut rows or plots
+std::string ProvenanceHtml(const CalibrationResult& r);
+std::string BudgetHtml(const CalibrationResult& r, const UncertaintyBudget& b);
+std::string SignOffHtml(const CalibrationResult& r);
+std::string IndependentChecksHtml(const CalibrationResult& r, bool split_check, bool plots);
+std::string ThermalHtml(const CalibrationResult& r, bool plots);
+
+}  // namespace abical::report
+
+#endif  // ABICAL_SRC_LIB_REPORT_SECTIONS_H_
