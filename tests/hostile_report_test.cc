@@ -109,6 +109,8 @@ class HostileReport : public ::testing::Test {
     auto r = FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), so), c);
     ASSERT_TRUE(r.ok()) << r.status().message();
     r->output_unit = payload_;
+    // The config's units (the QA verdict refuses limits of other units).
+    r->nominal_scale = 1.25;
     test::WriteText(dir_.File("result.yaml"), ResultToYaml(*r));
     for (const char* f : {"config.yaml", "data.csv", "result.yaml"})
       inputs_[f] = test::ReadText(dir_.File(f));
@@ -133,16 +135,18 @@ class HostileReport : public ::testing::Test {
     EXPECT_EQ(have, outputs);
   }
   // The payload is in the page literally (escaped), in the header and in the
-  // residual plot's axis title; both plots are well-formed SVG.
+  // K table's unit; the three plots (residuals in ug, studentised, normal
+  // probability) are well-formed SVG.
   void ExpectPayloadLiteral(const std::string& html) const {
     EXPECT_NE(html.find("output unit " + svg::EscapeXml(payload_)), std::string::npos);
+    EXPECT_NE(html.find("K [" + svg::EscapeXml(payload_ + "/g") + "]"), std::string::npos);
     EXPECT_NE(html.find("system(&quot;touch "), std::string::npos);
     EXPECT_EQ(html.find("system(\"touch"), std::string::npos);
     EXPECT_EQ(html.find("<b>"), std::string::npos);
     const auto svgs = Svgs(html);
-    ASSERT_EQ(svgs.size(), 2u);
+    ASSERT_EQ(svgs.size(), 3u);
     for (const auto& s : svgs) EXPECT_EQ(fuzz::CheckSvg(s), "");
-    EXPECT_NE(svgs[0].find(">residual [mA\nsystem(&quot;touch "), std::string::npos);
+    EXPECT_NE(svgs[0].find(">residual [µg]</text>"), std::string::npos);
   }
 
   test::TempDir dir_;
@@ -233,8 +237,9 @@ TEST(HostileReportLabels, RenderLiterallyInTheSvg) {
   r->output_unit = "m/s^2 <&> x_{p}";
   const Report rep = RenderReport(*r, ReportOptions());
   const auto svgs = Svgs(rep.html);
-  ASSERT_EQ(svgs.size(), 2u);
-  for (const auto& s : svgs) {
+  ASSERT_EQ(svgs.size(), 3u);  // the two residual plots, then the normal probability plot
+  EXPECT_EQ(fuzz::CheckSvg(svgs[2]), "");
+  for (const auto& s : {svgs[0], svgs[1]}) {
     EXPECT_EQ(fuzz::CheckSvg(s), "");
     for (const char* want :
          {">&lt;b&gt;</text>", ">a&amp;b</text>", ">]]&gt;</text>", ">x_p</text>", ">{}</text>",
@@ -244,7 +249,8 @@ TEST(HostileReportLabels, RenderLiterallyInTheSvg) {
     EXPECT_EQ(s.find("<tspan"), std::string::npos);
     EXPECT_EQ(s.find("]]>"), std::string::npos);
   }
-  EXPECT_NE(svgs[0].find(">residual [m/s^2 &lt;&amp;&gt; x_{p}]</text>"), std::string::npos);
+  EXPECT_NE(svgs[0].find(">residual [µg]</text>"), std::string::npos);
+  EXPECT_NE(rep.html.find("K [m/s^2 &lt;&amp;&gt; x_{p}/g]"), std::string::npos);
   EXPECT_EQ(rep.html.find("<b>"), std::string::npos);
   EXPECT_NE(rep.html.find("<td class=\"l\">&lt;b&gt;</td>"), std::string::npos);  // the table
 }

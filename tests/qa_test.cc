@@ -10,6 +10,7 @@
 
 #include "abical/apply.h"
 #include "abical/calibrate.h"
+#include "abical/compare.h"
 #include "abical/config.h"
 #include "abical/report.h"
 #include "abical/result_io.h"
@@ -552,6 +553,57 @@ TEST(Certificate, ReportPrintsAPdfWithChromium) {
   for (size_t i = pgm.size() / 2; i < pgm.size(); ++i)
     dark += static_cast<unsigned char>(pgm[i]) < 128;
   EXPECT_GT(dark, 50u);
+}
+
+// The thermal coefficients with sigma, t_ref_c stated, in the summary and the
+// report, and each parameter against temperature with its 1 sigma band.
+TEST(ThermalInReport, CoefficientsWithSigmaAndTRefAndAPlot) {
+  CalibrationResult r =
+      FitOf(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), Sim(4)));
+  const int n0 = static_cast<int>(r.estimated.size());
+  r.model = "thermal";
+  r.thermal.t_ref_c = 25.0;
+  r.thermal.terms = {{pid::kScaleX, 1, 3e-5}};
+  r.thermal.cov_estimated = Eigen::MatrixXd::Zero(n0 + 1, n0 + 1);
+  r.thermal.cov_estimated.topLeftCorner(n0, n0) = r.cov_estimated;
+  r.thermal.cov_estimated(n0, n0) = 4e-12;  // sigma 2e-6 per degC
+  r.thermal.plateaus = {{20.0, 8, 0.1}, {40.0, 8, 0.1}};
+  const std::string summary = FormatSummary(r);
+  EXPECT_NE(summary.find("t_ref_c = 25.000"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("scale_x_t1"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("2e-06"), std::string::npos) << summary;
+  const std::string html = RenderReport(r, ReportOptions()).html;
+  EXPECT_NE(html.find("t_ref_c = 25.000"), std::string::npos);
+  EXPECT_NE(html.find("scale_x_t1"), std::string::npos);
+  EXPECT_NE(html.find("scale_x against temperature"), std::string::npos);
+  EXPECT_NE(html.find("+1σ"), std::string::npos);
+}
+
+// A turntable error estimated in only one of two results is a table
+// property, never sensor drift.
+TEST(CompareTable, ATableErrorInOnlyOneResultIsATableProperty) {
+  const Dataset d =
+      SimulateDataset(test::QuartzFlexTruth(), *ResolveScheme("twelve", kOptimalTiltDeg), Sim(7));
+  const CalibrationResult plain = FitOf(d);
+  Config c;
+  c.model.turntable = {pid::kTiltAxisLevel};
+  CalibrationResult with = FitOf(d, c);
+  ASSERT_GE(with.IndexOf(pid::kTiltAxisLevel), 0);
+  // Make the table error large against its sigma: it must still not count as drift.
+  with.calibration.Set(pid::kTiltAxisLevel, 50.0 * with.Sigma(pid::kTiltAxisLevel));
+  auto rep = CompareResults(plain, with, DriftOptions());
+  ASSERT_TRUE(rep.ok()) << rep.status().message();
+  bool seen = false;
+  for (const ParamDrift& p : rep->params) {
+    if (p.id != pid::kTiltAxisLevel) continue;
+    seen = true;
+    EXPECT_TRUE(p.table_property);
+    EXPECT_FALSE(p.significant);
+    EXPECT_GT(std::abs(p.z), 10.0);
+  }
+  EXPECT_TRUE(seen);
+  EXPECT_NE(FormatDrift(*rep, with).find("a property of the turntable, not sensor drift"),
+            std::string::npos);
 }
 
 TEST(ApplyColumns, TimeAndTemperatureAreCarriedThrough) {

@@ -150,13 +150,31 @@ std::string LimitText(const CalibrationResult& r, ParamId id, const QaLimit& l) 
          Esc(report::PrettyUnit(unit));
 }
 
+// A limit as configured (file units), then in people's units.
+std::string ConfiguredLimitText(const CalibrationResult& r, ParamId id, const QaLimit& l) {
+  const double zero = PeopleZeroOf(id, AxisScaleOf(id, r.calibration), r.nominal_scale);
+  const std::string unit = Esc(FileUnit(id, r.output_unit));
+  std::string file;
+  if (l.HasMin() && l.HasMax()) {
+    const double mid = 0.5 * (l.min + l.max), half = 0.5 * (l.max - l.min);
+    file = std::abs(mid - zero) <= 1e-12 * std::max(std::abs(zero), half)
+               ? (zero != 0.0 ? Num("%.6g", zero) + " " : std::string()) + "&plusmn;" +
+                     Num("%.6g", half) + " " + unit
+               : Num("%.6g", l.min) + " &hellip; " + Num("%.6g", l.max) + " " + unit;
+  } else {
+    file = std::string(l.HasMin() ? "&ge; " : "&le; ") + Num("%.6g", l.HasMin() ? l.min : l.max) +
+           " " + unit;
+  }
+  return file + " (" + LimitText(r, id, l) + ")";
+}
+
 // One row of the parameter table: file units, people's units, QA.
 std::string ParamRowHtml(const CalibrationResult& r, const Report& rep, ParamId id, bool held) {
   const PeopleValue pv = ToPeopleUnits(r, id);
   const double sigma = held ? 0.0 : r.Sigma(id);
   std::string limit = "&ndash;", margin = "&ndash;", verdict = "&ndash;", cls;
   if (const QaCheck* c = CheckOf(rep, id)) {
-    limit = LimitText(r, id, c->limit);
+    limit = ConfiguredLimitText(r, id, c->limit);
     margin = (std::isfinite(c->margin_sigma) ? Num("%+.1f", c->margin_sigma) + "&sigma;"
                                              : std::string("&ndash;")) +
              " / " + Num("%+.0f", c->margin_percent) + " %";
@@ -350,7 +368,11 @@ std::string VerdictHtml(const QaVerdict& v) {
          "</td><td class=\"l\">" + Esc(it.detail) + "</td></tr>\n";
   }
   h += "</table>\n";
-  for (const auto& n : v.notices) h += "<p class=\"warn\">" + Esc(n) + "</p>\n";
+  for (std::string n : v.notices) {
+    for (size_t at = n.find(" ug"); at != std::string::npos; at = n.find(" ug", at + 1))
+      n.replace(at, 3, " µg");
+    h += "<p class=\"warn\">" + Esc(n) + "</p>\n";
+  }
   return h;
 }
 

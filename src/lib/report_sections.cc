@@ -75,8 +75,8 @@ std::string RenderXY(const std::string& title, const std::string& x_title,
   for (double v : ty.at) {
     h += "<text class=\"tick\" x=\"" + Num("%.1f", L - 6) + "\" y=\"" + Num("%.1f", Y(v) + 4) +
          "\" text-anchor=\"end\">" + Esc(svg::TickLabel(v, ty.step)) + "</text>\n";
-    h += "<line x1=\"" + Num("%.1f", L) + "\" x2=\"" + Num("%.1f", W - R) + "\" y1=\"" +
-         Num("%.1f", Y(v)) + "\" y2=\"" + Num("%.1f", Y(v)) + "\" stroke=\"#eee\"/>\n";
+    h += "<path d=\"M" + Num("%.1f", L) + " " + Num("%.1f", Y(v)) + " L" + Num("%.1f", W - R) +
+         " " + Num("%.1f", Y(v)) + "\" stroke=\"#eee\"/>\n";
   }
   h += "<text x=\"" + Num("%.1f", (L + W - R) / 2) + "\" y=\"" + Num("%.1f", H - 12) +
        "\" text-anchor=\"middle\">" + Esc(x_title) + "</text>\n";
@@ -84,20 +84,21 @@ std::string RenderXY(const std::string& title, const std::string& x_title,
        ") rotate(-90)\" text-anchor=\"middle\">" + Esc(y_title) + "</text>\n";
   double ly = T + 14;
   for (const auto& s : series) {
-    if (s.line) {
-      std::string pts;
-      for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-        if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
-          pts += Num("%.1f", X(s.x[i])) + "," + Num("%.1f", Y(s.y[i])) + " ";
+    // Paths only (as the other plots): a polyline, or a small circle per point.
+    std::string d;
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      const std::string x = Num("%.1f", X(s.x[i])), y = Num("%.1f", Y(s.y[i]));
+      if (s.line) {
+        d += (d.empty() ? "M" : " L") + x + " " + y;
+      } else {
+        d += " M" + Num("%.1f", X(s.x[i]) - 3) + " " + y + " a3 3 0 1 0 6 0 a3 3 0 1 0 -6 0";
       }
-      h += "<polyline class=\"series\" fill=\"none\" stroke=\"" + Esc(s.color) + "\" points=\"" +
-           pts + "\"/>\n";
-    } else {
-      for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-        h += "<circle cx=\"" + Num("%.1f", X(s.x[i])) + "\" cy=\"" + Num("%.1f", Y(s.y[i])) +
-             "\" r=\"3\" fill=\"" + Esc(s.color) + "\"/>\n";
-      }
+    }
+    if (!d.empty()) {
+      h += "<path class=\"series\" d=\"" + d + "\" " +
+           (s.line ? "fill=\"none\" stroke=\"" : "stroke=\"none\" fill=\"") + Esc(s.color) +
+           "\"/>\n";
     }
     h += "<text x=\"" + Num("%.1f", L + 8) + "\" y=\"" + Num("%.1f", ly) + "\" fill=\"" +
          Esc(s.color) + "\">" + Esc(s.name) + "</text>\n";
