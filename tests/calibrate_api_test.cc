@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "abical/calibrate.h"
 #include "abical/config.h"
 #include "abical/ingest.h"
@@ -64,11 +66,33 @@ std::string LibraryResultText(const std::string& config_path, const std::string&
   return ResultFileText(*result, *obs);
 }
 
+// `text` without its provenance: section (the command line, the time and the
+// inputs' digests, which only the command line records).
+std::string WithoutProvenance(const std::string& text) {
+  std::istringstream in(text);
+  std::string out;
+  bool inside = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("provenance:", 0) == 0) {
+      inside = true;
+      continue;
+    }
+    if (inside && line.rfind("  ", 0) == 0) continue;
+    inside = false;
+    out += line + "\n";
+  }
+  return out;
+}
+
+// The CLI's result file, less its provenance (checked to be there).
 std::string CliResultText(const Files& f, const std::string& flags = "") {
   auto run =
       test::RunCli("calibrate '" + f.config + "' '" + f.data + "' -o '" + f.result + "' " + flags);
   EXPECT_EQ(run.exit_code, 0) << run.err;
-  return test::FileExists(f.result) ? test::ReadText(f.result) : "";
+  if (!test::FileExists(f.result)) return "";
+  const std::string text = test::ReadText(f.result);
+  EXPECT_NE(text.find("\nprovenance:"), std::string::npos);
+  return WithoutProvenance(text);
 }
 
 ContinuousSimulationOptions TurntableLog() {

@@ -259,8 +259,10 @@ TEST(SplitCheckCli, ExitCodesOutputFileAndCalibrateSection) {
   EXPECT_NE(result_text.find("\nsplit_check:"), std::string::npos);
   EXPECT_TRUE(LoadResultFile(dir.File("r.yaml")).ok());
   EXPECT_NE(test::ReadText(dir.File("r.html")).find("<h2>Split check</h2>"), std::string::npos);
+  // The same verdict as calibrate's (qa.h): the split check is one of its checks.
   auto rep = test::RunCli("report " + dir.File("r.yaml") + " -o " + dir.File("r2.html"));
-  EXPECT_EQ(rep.exit_code, 0) << rep.err;
+  EXPECT_EQ(rep.exit_code, 1) << rep.err;
+  EXPECT_EQ(rep.exit_code, cal.exit_code);
   EXPECT_NE(test::ReadText(dir.File("r2.html")).find("INCONSISTENT"), std::string::npos);
 
   auto clean_cal = test::RunCli("calibrate " + dir.File("c.yaml") + " " + dir.File("clean.csv") +

@@ -61,9 +61,15 @@ std::string RenderXY(const std::string& title, const std::string& x_title,
   if (x1 - x0 < 1e-300) x1 = x0 + 1.0, x0 -= 1.0;
   if (y1 - y0 < 1e-300) y1 = y0 + 1.0, y0 -= 1.0;
   const svg::Ticks tx = svg::NiceTicks(x0, x1, 6), ty = svg::NiceTicks(y0, y1, 6);
-  auto X = [&](double v) { return L + (v - tx.lo_axis) / (tx.hi_axis - tx.lo_axis) * (W - L - R); };
+  // Clamped to the frame: every coordinate written is finite and on the plot.
+  auto clamp = [](double v, double lo, double hi) {
+    return std::isfinite(v) ? std::min(hi, std::max(lo, v)) : lo;
+  };
+  auto X = [&](double v) {
+    return clamp(L + (v - tx.lo_axis) / (tx.hi_axis - tx.lo_axis) * (W - L - R), L, W - R);
+  };
   auto Y = [&](double v) {
-    return H - B - (v - ty.lo_axis) / (ty.hi_axis - ty.lo_axis) * (H - T - B);
+    return clamp(H - B - (v - ty.lo_axis) / (ty.hi_axis - ty.lo_axis) * (H - T - B), T, H - B);
   };
   h += "<rect x=\"" + Num("%.1f", L) + "\" y=\"" + Num("%.1f", T) + "\" width=\"" +
        Num("%.1f", W - L - R) + "\" height=\"" + Num("%.1f", H - T - B) +

@@ -310,7 +310,13 @@ inline std::string CheckSvgPlot(const std::string& bytes) {
       return "report plot: " + problem;
     ++plots;
   }
-  return plots == (r.residuals.empty() ? 0u : 2u) ? "" : "report: not two plots";
+  // The two residual plots, and the normal probability plot when there are
+  // three finite studentised values or more.
+  size_t finite = 0;
+  for (const auto& pr : r.residuals)
+    for (int i = 0; i < 3; ++i) finite += std::isfinite(pr.normalized[i]);
+  const size_t want = r.residuals.empty() ? 0u : finite >= 3 ? 3u : 2u;
+  return plots == want ? "" : "report: not " + std::to_string(want) + " plots";
 }
 
 }  // namespace abical::fuzz
