@@ -606,6 +606,36 @@ TEST(CompareTable, ATableErrorInOnlyOneResultIsATableProperty) {
             std::string::npos);
 }
 
+// gravity_norm: |a| - g per still interval before and after calibration. A
+// calibration with scale_x 1.001 (else identity) and zero residuals: along x
+// the reading over the nominal scale is 1000 ug long, the calibrated one 0.
+TEST(GravityNormInReport, NormBeforeAndAfterPerInterval) {
+  CalibrationResult r =
+      FitOf(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), Sim(4)));
+  r.model = "gravity_norm";
+  r.calibration = Calibration();
+  r.calibration.scale = {1.001, 1.0, 1.0};
+  r.residuals.resize(3);
+  const Eigen::Vector3d dirs[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, -1}};
+  for (int k = 0; k < 3; ++k) {
+    r.residuals[k] = PositionResidual();
+    r.residuals[k].label = "s" + std::to_string(k + 1);
+    r.residuals[k].gravity_direction = dirs[k];
+    r.residuals[k].count = 100;
+  }
+  ReportOptions o;
+  o.gravity_local = 1.0;
+  const std::string html = RenderReport(r, o).html;
+  EXPECT_NE(html.find("|a| − g per still interval, before and after calibration"),
+            std::string::npos);
+  EXPECT_NE(html.find("<td class=\"l\">s1</td><td>+1000.0</td><td>+0.0</td>"), std::string::npos)
+      << html.substr(html.find("Gravity norm"), 800);
+  EXPECT_NE(html.find("<td class=\"l\">s2</td><td>+0.0</td><td>+0.0</td>"), std::string::npos);
+  EXPECT_EQ(html.find("assumed: pass --config"), std::string::npos);
+  EXPECT_NE(RenderReport(r, ReportOptions()).html.find("assumed: pass --config"),
+            std::string::npos);
+}
+
 TEST(ApplyColumns, TimeAndTemperatureAreCarriedThrough) {
   test::TempDir dir;
   const CalibrationResult r =

@@ -12,6 +12,7 @@
 #ifndef ABICAL_REPORT_H_
 #define ABICAL_REPORT_H_
 
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@ struct ReportOptions {
   bool plots = true;          // false: no plots (the page says so)
   std::string title = "abical calibration report";
   const SplitCheck* split_check = nullptr;  // a split check of the same log: its own section
+  // gravity_norm results: the local gravity the fit used (gravity.local, in
+  // the result's gravity unit), for |a| - g per still interval; NaN: assumed 1.
+  double gravity_local = NAN;
 };
 
 struct Report {

@@ -231,6 +231,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (!report_path.empty()) {
     ReportOptions ro;
     ro.qa = QaInputsFromConfig(c);
+    ro.gravity_local = c.gravity.local;
     ro.limits = c.qa;
     ro.limits_source = config_path;
     ro.result_source = out_path.empty() ? data_path : out_path;

@@ -143,6 +143,7 @@ int RunReport(const std::vector<std::string>& args) {
     auto config = LoadConfigFile(flags->Get("--config"));
     if (!config.ok()) return Fail("report", config.status());
     o.qa = QaInputsFromConfig(*config);
+    o.gravity_local = config->gravity.local;
     o.limits = config->qa;
     o.limits_source = flags->Get("--config");
   }

@@ -455,7 +455,8 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
       HeaderHtml(r, options, rep) + VerdictHtml(rep.verdict) + ParametersHtml(r, rep) +
       report::BudgetHtml(r, BudgetOf(r, qa.policy)) + LinearModelHtml(r) +
       report::ThermalHtml(r, options.plots) + CorrelationHtml(r) +
-      ResidualsHtml(r, svgs, plot_problem) + DiagnosticsHtml(r) +
+      ResidualsHtml(r, svgs, plot_problem) +
+      report::GravityNormHtml(r, options.gravity_local, !svgs.empty()) + DiagnosticsHtml(r) +
       report::IndependentChecksHtml(r, options.split_check != nullptr, options.plots) +
       (options.split_check != nullptr ? SplitCheckHtml(*options.split_check) : std::string()) +
       WarningsHtml(r, options) + report::SignOffHtml(r) +

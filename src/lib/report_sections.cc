@@ -343,4 +343,47 @@ std::string ThermalHtml(const CalibrationResult& r, bool plots) {
   return h;
 }
 
+std::string GravityNormHtml(const CalibrationResult& r, double gravity_local, bool plots) {
+  bool any = false;
+  for (const auto& p : r.residuals) any |= p.gravity_direction.has_value();
+  if (!any) return "";
+  const bool assumed = !(gravity_local > 0.0) || !std::isfinite(gravity_local);
+  const double g = assumed ? 1.0 : gravity_local;
+  const Calibration& c = r.calibration;
+  std::string h =
+      "<h2>Gravity norm per still interval</h2>\n<p class=\"small\">|a| &minus; g in "
+      "&micro;g of the local g = " +
+      Esc(FormatDouble(g)) + " " + Esc(r.gravity_unit) +
+      (assumed ? " (assumed: pass --config for gravity.local)" : "") +
+      ": before calibration the reading over the nominal scale " +
+      Esc(FormatDouble(r.nominal_scale)) +
+      ", after it the calibrated specific force. The mean reading of each interval "
+      "is the fitted model plus its residual.</p>\n";
+  svg::CategoryPlot plot;
+  plot.title = "|a| − g per still interval, before and after calibration";
+  plot.x_title = "still interval";
+  plot.y_title = "|a| − g [µg]";
+  svg::Series before{"before", "#d62728", svg::Mark::kBar, {}};
+  svg::Series after{"after", "#1f77b4", svg::Mark::kBar, {}};
+  h += "<table><tr><th class=\"l\">interval</th><th>before [&micro;g]</th><th>after "
+       "[&micro;g]</th></tr>\n";
+  for (const auto& p : r.residuals) {
+    if (!p.gravity_direction) continue;
+    const Eigen::Vector3d f = g * *p.gravity_direction;
+    const Eigen::Vector3d v =
+        TriadOutput(c.bias.data(), c.scale.data(), c.mis.data(), c.k2.data(), f) + p.residual;
+    const double b = (v.norm() / std::abs(r.nominal_scale) - g) / g * 1e6;
+    const double a = (CorrectReading(c, v).norm() - g) / g * 1e6;
+    plot.categories.push_back(p.label);
+    before.y.push_back(b);
+    after.y.push_back(a);
+    h += "<tr><td class=\"l\">" + Esc(p.label) + "</td><td>" + Num("%+.1f", b) + "</td><td>" +
+         Num("%+.1f", a) + "</td></tr>\n";
+  }
+  h += "</table>\n";
+  plot.series = {before, after};
+  if (plots) h += "<div class=\"plot\">" + svg::RenderCategoryPlot(plot) + "</div>\n";
+  return h;
+}
+
 }  // namespace abical::report

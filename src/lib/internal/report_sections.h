@@ -22,6 +22,9 @@ std::string BudgetHtml(const CalibrationResult& r, const UncertaintyBudget& b);
 std::string SignOffHtml(const CalibrationResult& r);
 std::string IndependentChecksHtml(const CalibrationResult& r, bool split_check, bool plots);
 std::string ThermalHtml(const CalibrationResult& r, bool plots);
+// gravity_norm results: |a| - g per still interval before calibration (the
+// reading over the nominal scale) and after, in ug of the local g; "" otherwise.
+std::string GravityNormHtml(const CalibrationResult& r, double gravity_local, bool plots);
 
 }  // namespace abical::report
 
