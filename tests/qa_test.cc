@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <map>
 #include <sstream>
 
 #include "abical/apply.h"
@@ -236,23 +238,43 @@ TEST(TableNotices, EightPositionsCannotSeeTiltZeroAndTheAliasIsTheFitsShift) {
 TEST(UncertaintyBudget, TypeBPartsFollowTheHandCalculation) {
   SimulationOptions so = Sim(4);
   so.sigma = 1e-9;
-  Calibration truth = test::QuartzFlexTruth();
+  // One averaged row per position: equal weights, as the design's alias has
+  // them (the errors chi2 can see leave residuals, and the fit's shift then
+  // depends on the weights; each position's own scatter would vary them by
+  // ~10%).
+  so.samples_per_position = 1;
+  // An ideal sensor at its nominal scale: the budget's alias is the design's
+  // first-order one (design.h), taken there; at a real sensor's tens of
+  // arcsec of misalignment the fit's shift has cross terms of ~5% of it.
+  Calibration truth;
+  for (ParamId id : AllParams()) truth.Set(id, BlockOf(id) == Block::kScale ? 1.0 : 0.0);
   CalibrationResult r = FitOf(SimulateDataset(truth, EightPositionScheme(), so));
-  truth.table[0] = 1.0 * kArcsecToRad;  // 1 arcsec of tilt_zero, by hand: the fit's shift
-  const CalibrationResult tz1 = FitOf(SimulateDataset(truth, EightPositionScheme(), so));
-  truth.table[0] = 0.0;
-  truth.table[2] = 1.0 * kArcsecToRad;  // rotary_nonorth
-  const CalibrationResult rn1 = FitOf(SimulateDataset(truth, EightPositionScheme(), so));
   QaPolicy p;
   p.table_angle_uncertainty_arcsec = 5.0;
+  p.table_step_uncertainty_ppm = 3.0;
   p.gravity_uncertainty_ppm = 10.0;
   p.coverage_factor = 2.0;
+  // By hand: the fit's shift under 1 arcsec (1 ppm of a step size) of each
+  // table error the fit does not estimate, times what the lab declared.
+  std::map<ParamId, double> table_sq;
+  for (ParamId t : TableParams()) {
+    if (r.IndexOf(t) >= 0) continue;
+    Calibration shifted = truth;
+    shifted.Set(t, IsStepSize(t) ? 1e-6 : kArcsecToRad);
+    // Those chi2 can see would make the fit estimate a misfit component
+    // (noise.misfit estimate), which reweighs the positions: the alias is
+    // the shift of the plain weighted fit.
+    Config plain;
+    plain.noise.misfit = "none";
+    const CalibrationResult s = FitOf(SimulateDataset(shifted, EightPositionScheme(), so), plain);
+    const double declared = IsStepSize(t) ? 3.0 : 5.0;
+    for (ParamId id : r.estimated)
+      table_sq[id] += std::pow(declared * (s.calibration.Get(id) - r.calibration.Get(id)), 2);
+  }
   ComputeBudget(p, &r);
   ASSERT_EQ(r.budget.entries.size(), r.estimated.size());
   for (const BudgetEntry& e : r.budget.entries) {
-    const double a = tz1.calibration.Get(e.id) - r.calibration.Get(e.id);
-    const double b = rn1.calibration.Get(e.id) - r.calibration.Get(e.id);
-    const double table = 5.0 * std::hypot(a, b);  // tilt_axis_level: observed or not, see below
+    const double table = std::sqrt(table_sq[e.id]);
     EXPECT_EQ(e.type_a, r.Sigma(e.id));
     if (BlockOf(e.id) == Block::kScale) {
       EXPECT_NEAR(e.gravity, std::abs(r.calibration.Get(e.id)) * 10e-6, 1e-15);
@@ -260,6 +282,7 @@ TEST(UncertaintyBudget, TypeBPartsFollowTheHandCalculation) {
       EXPECT_GT(e.table, 0.0);
     } else {
       EXPECT_EQ(e.gravity, 0.0);
+      EXPECT_NEAR(e.table, table, 0.03 * table + 1e-12) << ParamName(e.id);
     }
     EXPECT_NEAR(e.combined,
                 std::sqrt(e.type_a * e.type_a + e.table * e.table + e.gravity * e.gravity +

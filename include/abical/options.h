@@ -117,8 +117,12 @@ struct QaPolicy {
   int max_outliers = 0;     // qa.max_outliers
   double coverage_factor = 2.0;                 // qa.coverage_factor: U = k u
   double table_angle_uncertainty_arcsec = 0.0;  // qa.table_angle_uncertainty_arcsec, 1 sigma
-  double gravity_uncertainty_ppm = 0.0;         // qa.gravity_uncertainty_ppm, 1 sigma
-  double temperature_uncertainty_c = 0.0;       // qa.temperature_uncertainty_c, 1 sigma
+  // qa.table_step_uncertainty_ppm, 1 sigma: the encoders' step-size accuracy
+  // (tilt_scale, rotary_scale), where table_angle_uncertainty_arcsec bounds
+  // the angle errors (zero, level, non-orthogonality, harmonics).
+  double table_step_uncertainty_ppm = 0.0;
+  double gravity_uncertainty_ppm = 0.0;    // qa.gravity_uncertainty_ppm, 1 sigma
+  double temperature_uncertainty_c = 0.0;  // qa.temperature_uncertainty_c, 1 sigma
   Status Validate() const;
 };
 

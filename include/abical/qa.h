@@ -49,7 +49,8 @@ struct QaItem {
 // An unobserved turntable error and its alias per arcsec.
 struct TableAlias {
   ParamId error = ParamId::kTiltZero;
-  std::vector<std::pair<ParamId, double>> per_arcsec;  // estimated parameter, file units / arcsec
+  std::vector<std::pair<ParamId, double>> per_arcsec;  // estimated parameter, file units per arcsec
+                                                       // (per ppm of a step size: IsStepSize)
   bool invisible = false;                              // leaves no residual: chi2 cannot show it
   double residual_chi_per_arcsec = 0.0;
 };

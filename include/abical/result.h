@@ -102,6 +102,7 @@ struct BudgetEntry {
 struct UncertaintyBudget {
   double coverage_factor = 2.0;
   double table_angle_uncertainty_arcsec = 0.0;  // what the lab declared (inputs of the B parts)
+  double table_step_uncertainty_ppm = 0.0;
   double gravity_uncertainty_ppm = 0.0;
   double temperature_uncertainty_c = 0.0;
   std::vector<ParamId> table_errors;  // the unobserved turntable errors that carry `table`

@@ -210,6 +210,7 @@ Status QaPolicy::Validate() const {
   if (!(coverage_factor > 0.0) || !std::isfinite(coverage_factor))
     e.push_back("qa.coverage_factor must be a finite number > 0");
   for (auto [key, v] : {std::pair{"table_angle_uncertainty_arcsec", table_angle_uncertainty_arcsec},
+                        std::pair{"table_step_uncertainty_ppm", table_step_uncertainty_ppm},
                         std::pair{"gravity_uncertainty_ppm", gravity_uncertainty_ppm},
                         std::pair{"temperature_uncertainty_c", temperature_uncertainty_c}}) {
     if (!(v >= 0.0) || !std::isfinite(v))
@@ -424,6 +425,7 @@ void ParseQa(const YAML::Node& n, Loader& L, std::map<ParamId, QaLimit>* qa, QaP
       {"max_misfit", &policy->max_misfit},
       {"coverage_factor", &policy->coverage_factor},
       {"table_angle_uncertainty_arcsec", &policy->table_angle_uncertainty_arcsec},
+      {"table_step_uncertainty_ppm", &policy->table_step_uncertainty_ppm},
       {"gravity_uncertainty_ppm", &policy->gravity_uncertainty_ppm},
       {"temperature_uncertainty_c", &policy->temperature_uncertainty_c}};
   for (const auto& kv : n) {
@@ -444,7 +446,8 @@ void ParseQa(const YAML::Node& n, Loader& L, std::map<ParamId, QaLimit>* qa, QaP
     if (!id) {
       L.Error(kv.first, "'qa': unknown parameter or key '" + name +
                             "' (keys: min_p, max_misfit, max_outliers, coverage_factor, "
-                            "table_angle_uncertainty_arcsec, gravity_uncertainty_ppm, "
+                            "table_angle_uncertainty_arcsec, table_step_uncertainty_ppm, "
+                            "gravity_uncertainty_ppm, "
                             "temperature_uncertainty_c, or a parameter name)");
       continue;
     }

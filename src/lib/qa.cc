@@ -291,8 +291,8 @@ std::string FormatTableNotices(const std::vector<TableAlias>& aliases, const Cal
   for (const TableAlias& t : aliases) {
     if (!t.invisible) continue;
     o += std::string("note: the positions cannot see turntable error ") + ParamName(t.error) +
-         " (not estimated, not held at a measured value; chi2 cannot show it): 1 arcsec of it "
-         "moves";
+         " (not estimated, not held at a measured value; chi2 cannot show it): 1 " +
+         (IsStepSize(t.error) ? "ppm" : "arcsec") + " of it moves";
     bool first = true;
     for (const auto& [id, a] : t.per_arcsec) {
       const PeopleValue pv =
@@ -301,8 +301,9 @@ std::string FormatTableNotices(const std::vector<TableAlias>& aliases, const Cal
            pv.unit;
       first = false;
     }
-    o += "; measure it (model.held) or declare the table's accuracy (qa.table_angle_uncertainty_"
-         "arcsec)\n";
+    o += std::string("; measure it (model.held) or declare the table's accuracy (qa.") +
+         (IsStepSize(t.error) ? "table_step_uncertainty_ppm" : "table_angle_uncertainty_arcsec") +
+         ")\n";
   }
   return o;
 }
@@ -323,6 +324,7 @@ void ComputeBudget(const QaPolicy& policy, CalibrationResult* r) {
   UncertaintyBudget b;
   b.coverage_factor = policy.coverage_factor;
   b.table_angle_uncertainty_arcsec = policy.table_angle_uncertainty_arcsec;
+  b.table_step_uncertainty_ppm = policy.table_step_uncertainty_ppm;
   b.gravity_uncertainty_ppm = policy.gravity_uncertainty_ppm;
   b.temperature_uncertainty_c = policy.temperature_uncertainty_c;
   const std::vector<TableAlias> aliases = UnobservedTableErrors(*r);
@@ -333,8 +335,11 @@ void ComputeBudget(const QaPolicy& policy, CalibrationResult* r) {
     e.type_a = r->Sigma(id);
     double table_sq = 0.0;
     for (const TableAlias& t : aliases) {
+      // per_arcsec is per people's unit of the error: 1 ppm of a step size.
+      const double declared = IsStepSize(t.error) ? policy.table_step_uncertainty_ppm
+                                                  : policy.table_angle_uncertainty_arcsec;
       for (const auto& [pid, a] : t.per_arcsec)
-        if (pid == id) table_sq += std::pow(a * policy.table_angle_uncertainty_arcsec, 2);
+        if (pid == id) table_sq += std::pow(a * declared, 2);
     }
     e.table = std::sqrt(table_sq);
     if (BlockOf(id) == Block::kScale)

@@ -185,7 +185,9 @@ std::string BudgetHtml(const CalibrationResult& r, const UncertaintyBudget& b) {
   h += "<p class=\"small\">Standard uncertainties in people's units (GUM): type A from the fit's "
        "covariance; type B from what the lab declares (qa.table_angle_uncertainty_arcsec " +
        Esc(FormatDouble(b.table_angle_uncertainty_arcsec)) +
-       "&Prime; through the alias of the turntable errors the positions do not estimate";
+       "&Prime; and qa.table_step_uncertainty_ppm " +
+       Esc(FormatDouble(b.table_step_uncertainty_ppm)) +
+       " ppm through the alias of the turntable errors the positions do not estimate";
   std::string tables;
   for (ParamId id : b.table_errors)
     tables += (tables.empty() ? "" : ", ") + std::string(ParamName(id));

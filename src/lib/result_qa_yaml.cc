@@ -71,6 +71,7 @@ std::string BudgetToYaml(const UncertaintyBudget& b) {
   o << "uncertainty_budget:   # standard uncertainties, file units; U = k u_c (GUM)\n";
   o << "  coverage_factor: " << F(b.coverage_factor) << "\n";
   o << "  declared: {table_angle_uncertainty_arcsec: " << F(b.table_angle_uncertainty_arcsec)
+    << ", table_step_uncertainty_ppm: " << F(b.table_step_uncertainty_ppm)
     << ", gravity_uncertainty_ppm: " << F(b.gravity_uncertainty_ppm)
     << ", temperature_uncertainty_c: " << F(b.temperature_uncertainty_c) << "}\n";
   o << "  table_errors: [";
@@ -151,6 +152,8 @@ Status ReadBudget(const YAML::Node& root, const std::string& source,
   if (const YAML::Node d = b["declared"]; d && d.IsMap()) {
     if (d["table_angle_uncertainty_arcsec"])
       r.table_angle_uncertainty_arcsec = d["table_angle_uncertainty_arcsec"].as<double>();
+    if (d["table_step_uncertainty_ppm"])
+      r.table_step_uncertainty_ppm = d["table_step_uncertainty_ppm"].as<double>();
     if (d["gravity_uncertainty_ppm"])
       r.gravity_uncertainty_ppm = d["gravity_uncertainty_ppm"].as<double>();
     if (d["temperature_uncertainty_c"])
