@@ -94,6 +94,8 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/abicalConfigVersion.cmake
 install(FILES ${PROJECT_BINARY_DIR}/abicalConfig.cmake ${PROJECT_BINARY_DIR}/abicalConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/abical)
 
+include(cmake/packaging.cmake)
+
 if(ABICAL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

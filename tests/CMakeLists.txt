@@ -29,3 +29,7 @@ add_test(NAME calibrate_example
 add_test(NAME public_headers
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -P ${PROJECT_SOURCE_DIR}/cmake/check_public_headers.cmake)
+
+# cmake --install into a temporary prefix: LICENSE, share/abical/ examples, man pages,
+# bash completion, and a calibration by the installed executable.
+add_test(NAME install_layout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})

@@ -66,6 +66,8 @@ int main(int argc, char** argv) {
     PrintHelp(std::cerr);
     return 2;
   }
+  // "abical help CMD" is "abical CMD --help".
+  if (args[0] == "help" && args.size() > 1) args = {args[1], "--help"};
   if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     PrintHelp(std::cout);
     return 0;
@@ -76,6 +78,11 @@ int main(int argc, char** argv) {
   }
   for (const auto& c : kCommands) {
     if (args[0] == c.name) {
+      // Every command answers --version (as the first flag after its name).
+      if (args.size() > 1 && args[1] == "--version") {
+        std::cout << "abical " << abical::VersionString() << "\n";
+        return 0;
+      }
       try {
         return c.run(std::vector<std::string>(args.begin() + 1, args.end()));
       } catch (const std::exception& e) {
