@@ -20,6 +20,7 @@ option(ABICAL_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.0 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # --format json (header-only; Debian's nlohmann-json3-dev)
 find_package(Threads REQUIRED)
 
 if(ABICAL_SANITIZE)
@@ -62,7 +63,7 @@ target_include_directories(abical PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(abical
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE Ceres::ceres yaml-cpp)
+  PRIVATE Ceres::ceres yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(abical PRIVATE -Wall -Wextra)
 set_target_properties(abical PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

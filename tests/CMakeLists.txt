@@ -14,6 +14,9 @@ foreach(src ${ABICAL_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE abical_test_support GTest::gtest_main)
+  if(name STREQUAL "json_output_test")  # reads the YAML and the JSON it compares
+    target_link_libraries(${name} PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+  endif()
   add_dependencies(${name} abical_cli)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
@@ -33,3 +36,11 @@ add_test(NAME public_headers
 # cmake --install into a temporary prefix: LICENSE, share/abical/ examples, man pages,
 # bash completion, and a calibration by the installed executable.
 add_test(NAME install_layout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
+
+# The JSON results validate against docs/result.schema.json (python3-jsonschema).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME result_schema
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/validate_results.py
+            $<TARGET_FILE:abical_cli> ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared)
+endif()

@@ -21,6 +21,7 @@
 #include "abical/design.h"               // what a set of positions can estimate, and how well
 #include "abical/design_optimize.h"      // optimal positions
 #include "abical/ingest.h"               // any input to Observations
+#include "abical/json.h"                 // every file as JSON
 #include "abical/limits.h"               // the bounds every input is held to
 #include "abical/model.h"                // parameters (ParamId), the measurement model
 #include "abical/montecarlo.h"           // Monte Carlo check of the reported sigma

@@ -40,10 +40,11 @@ const char kUsage[] =
     "[--angle-sigma-arcsec A|auto] [--sigma-floor S] [--hold-unobservable] [--scheme "
     "eight|twelve|FILE] [--min-dwell S] [--settle S] [--rate HZ] [--report FILE.html] "
     "[--orientation known|unknown] [--gravity G] [--gravity-unit g|m/s2] [--format "
-    "auto|csv|imu_tk] [--row-sigma mean|sample] [--split-check]";
+    "auto|csv|imu_tk] [--row-sigma mean|sample] [--split-check] [--out-format yaml|json]";
 
 const std::vector<FlagSpec> kFlags = {
     {"-o", true, "write the result YAML here (atomically; never over an input)"},
+    OutFormatFlag(),
     {"--model", true, "full (default) or linear: overrides model.type"},
     {"--turntable", true,
      "comma list of turntable errors to estimate (tilt_zero,tilt_axis_level,rotary_nonorth) "
@@ -184,6 +185,8 @@ int RunCalibrate(const std::vector<std::string>& args) {
   }
   auto flags = Flags::Parse(args, kFlags);
   if (!flags.ok()) return UsageError("calibrate", flags.status().message(), kUsage);
+  if (Status s = CheckOutFormat(*flags); !s.ok())
+    return UsageError("calibrate", s.message(), kUsage);
   if (flags->positional().size() != 2) {
     return UsageError("calibrate", "expected CONFIG.yaml and DATA.csv", kUsage);
   }
@@ -220,9 +223,10 @@ int RunCalibrate(const std::vector<std::string>& args) {
     std::cout << FormatSplitCheck(*split);
   }
   if (!out_path.empty()) {
-    const std::string text =
-        ResultFileText(*result, *obs) + (split ? SplitCheckToYaml(*split) : std::string());
-    Status s = WriteFileAtomic(out_path, text, inputs);
+    const Expected<std::string> text = OutputText(
+        *flags, ResultFileText(*result, *obs) + (split ? SplitCheckToYaml(*split) : std::string()));
+    if (!text.ok()) return Fail("calibrate", text.status());
+    Status s = WriteFileAtomic(out_path, *text, inputs);
     if (!s.ok()) return Fail("calibrate", s);
     std::cout << "result written to " << out_path << "\n";
   }

@@ -10,10 +10,13 @@
 namespace abical::cli {
 namespace {
 
-const char kUsage[] = "abical check-split CONFIG.yaml DATA.csv [-o SPLIT.yaml] [--z Z] [--p P]";
+const char kUsage[] =
+    "abical check-split CONFIG.yaml DATA.csv [-o SPLIT.yaml] [--z Z] [--p P] [--out-format "
+    "yaml|json]";
 
 const std::vector<FlagSpec> kFlags = {
     {"-o", true, "write the split check as YAML (atomically; never over an input)"},
+    OutFormatFlag(),
     {"--z", true, "a split disagrees when any |z| exceeds this (default 4)"},
     {"--p", true, "a split disagrees when the joint p-value is below this (default 0.001)"},
 };
@@ -36,6 +39,8 @@ int RunCheckSplit(const std::vector<std::string>& args) {
   }
   auto flags = Flags::Parse(args, kFlags);
   if (!flags.ok()) return UsageError("check-split", flags.status().message(), kUsage);
+  if (Status s = CheckOutFormat(*flags); !s.ok())
+    return UsageError("check-split", s.message(), kUsage);
   if (flags->positional().size() != 2) {
     return UsageError("check-split", "expected CONFIG.yaml and DATA.csv", kUsage);
   }
@@ -64,8 +69,10 @@ int RunCheckSplit(const std::vector<std::string>& args) {
   if (!check.ok()) return Fail("check-split", check.status());
   std::cout << FormatSplitCheck(*check);
   if (!out_path.empty()) {
-    Status s =
-        WriteFileAtomic(out_path, "abical_split_check: 1\n" + SplitCheckToYaml(*check), inputs);
+    const Expected<std::string> text =
+        OutputText(*flags, "abical_split_check: 1\n" + SplitCheckToYaml(*check));
+    if (!text.ok()) return Fail("check-split", text.status());
+    Status s = WriteFileAtomic(out_path, *text, inputs);
     if (!s.ok()) return Fail("check-split", s);
     std::cout << "split check written to " << out_path << "\n";
   }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <iostream>
 
+#include "abical/json.h"
+
 namespace abical::cli {
 
 Expected<Flags> Flags::Parse(const std::vector<std::string>& args,
@@ -138,6 +140,25 @@ std::string HelpText(const std::string& usage, const std::string& about,
   }
   s += "  --help                     show this text\n";
   return s;
+}
+
+Status CheckOutFormat(const Flags& f) {
+  const std::string v = f.Get("--out-format", "yaml");
+  if (v != "yaml" && v != "json") {
+    return InvalidInput("flag '--out-format': expected yaml or json, found '" + v + "'");
+  }
+  return Status::Ok();
+}
+
+bool WantsJson(const Flags& f) {
+  const std::string out = f.Get("-o");
+  const bool json_name = out.size() >= 5 && out.compare(out.size() - 5, 5, ".json") == 0;
+  return f.Get("--out-format") == "json" || (!f.Has("--out-format") && json_name);
+}
+
+Expected<std::string> OutputText(const Flags& f, const std::string& yaml_text) {
+  if (!WantsJson(f)) return yaml_text;
+  return YamlToJson(yaml_text, f.Get("-o"));
 }
 
 int Fail(const std::string& command, const Status& s) {

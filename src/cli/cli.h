@@ -48,6 +48,24 @@ std::string HelpText(const std::string& usage, const std::string& about,
 int Fail(const std::string& command, const Status& s);
 int UsageError(const std::string& command, const std::string& message, const std::string& usage);
 
+// --out-format yaml|json: the format of the file -o writes (a -o path ending
+// in .json is JSON too). The same flag in every command that writes a result,
+// design, Monte Carlo or split-check file.
+// (A function, not a global: the commands' flag tables are globals of other
+// files, initialised in no fixed order.)
+inline FlagSpec OutFormatFlag() {
+  return {"--out-format", true,
+          "yaml (default) or json: the format of the file -o writes (json also when -o ends in "
+          ".json)"};
+}
+// "flag '--out-format': expected yaml or json, found 'x'" for a bad value:
+// checked right after parsing, before any work.
+Status CheckOutFormat(const Flags& f);
+// What -o gets: `yaml_text` itself, or the same content as JSON
+// (abical/json.h) when --out-format json or -o ends in .json.
+Expected<std::string> OutputText(const Flags& f, const std::string& yaml_text);
+bool WantsJson(const Flags& f);
+
 int RunCalibrate(const std::vector<std::string>& args);
 int RunDesign(const std::vector<std::string>& args);
 int RunSimulate(const std::vector<std::string>& args);

@@ -12,12 +12,14 @@ namespace abical::cli {
 namespace {
 
 const char kUsage[] =
-    "abical compare OLD.yaml NEW.yaml [--config CONFIG.yaml] [--z Z] [-o DRIFT.yaml]";
+    "abical compare OLD.yaml NEW.yaml [--config CONFIG.yaml] [--z Z] [-o DRIFT.yaml] [--out-format "
+    "yaml|json]";
 
 const std::vector<FlagSpec> kFlags = {
     {"--config", true, "a config whose qa.NAME.drift entries limit the allowed change"},
     {"--z", true, "significance threshold in sigma of the change (default 3)"},
     {"-o", true, "write the comparison as YAML (atomically)"},
+    OutFormatFlag(),
 };
 
 }  // namespace
@@ -36,6 +38,7 @@ int RunCompare(const std::vector<std::string>& args) {
   }
   auto flags = Flags::Parse(args, kFlags);
   if (!flags.ok()) return UsageError("compare", flags.status().message(), kUsage);
+  if (Status s = CheckOutFormat(*flags); !s.ok()) return UsageError("compare", s.message(), kUsage);
   if (flags->positional().size() != 2) {
     return UsageError("compare", "expected OLD.yaml and NEW.yaml", kUsage);
   }
@@ -63,7 +66,9 @@ int RunCompare(const std::vector<std::string>& args) {
   const DriftReport& d = *compared;
   std::cout << FormatDrift(d, *new_result);
   if (!out_path.empty()) {
-    Status s = WriteFileAtomic(out_path, DriftToYaml(d), inputs);
+    const Expected<std::string> text = OutputText(*flags, DriftToYaml(d));
+    if (!text.ok()) return Fail("compare", text.status());
+    Status s = WriteFileAtomic(out_path, *text, inputs);
     if (!s.ok()) return Fail("compare", s);
   }
   return d.Drift() ? 1 : 0;

@@ -8,6 +8,7 @@
 #include "abical/config.h"
 #include "abical/design.h"
 #include "abical/design_optimize.h"
+#include "abical/json.h"
 #include "abical/limits.h"
 #include "abical/scheme.h"
 #include "cli.h"
@@ -22,7 +23,7 @@ const char kUsage[] =
     "[--samples N] [--angle-sigma-arcsec A] [--optimize (--positions N | --smallest) "
     "[--criterion D|A|E] [--structure free|eight] [--tilt-range FROM:TO] "
     "[--rotary-range FROM:TO] [--grid-step DEG] [--starts K] [--seed S]] "
-    "[--format text|yaml] [-o FILE.yaml]";
+    "[--format text|yaml|json] [-o FILE.yaml] [--out-format yaml|json]";
 
 const std::vector<FlagSpec> kFlags = {
     {"--scheme", true, "eight, twelve or a scheme YAML (default: the config's plan.scheme)"},
@@ -52,7 +53,10 @@ const std::vector<FlagSpec> kFlags = {
     {"--grid-step", true, "candidate grid spacing in degrees (default 15)"},
     {"--starts", true, "random starts of the exchange (default 8)"},
     {"--seed", true, "random seed of the starts (default 1; same seed, same design)"},
-    {"--format", true, "text (default: the tables for people) or yaml (the design YAML)"},
+    {"--format", true,
+     "text (default: the tables for people), yaml or json (the design file, to stdout; json "
+     "also makes -o JSON)"},
+    OutFormatFlag(),
     {"-o", true, "write the design YAML (a scheme simulate and calibrate read) to this file"},
 };
 
@@ -165,11 +169,15 @@ std::string RangeText(const AngleRange& r) {
 int Emit(const Flags& f, const std::vector<std::string>& inputs, const std::string& table,
          const std::string& yaml) {
   const std::string format = f.Get("--format", "text");
+  Expected<std::string> json = std::string();
+  if (format == "json" || WantsJson(f)) json = YamlToJson(yaml, "design");
+  if (!json.ok()) return Fail("design", json.status());
   if (f.Has("-o")) {
-    Status s = WriteFileAtomic(f.Get("-o"), yaml, inputs);
+    const bool file_json = WantsJson(f) || (format == "json" && !f.Has("--out-format"));
+    Status s = WriteFileAtomic(f.Get("-o"), file_json ? *json : yaml, inputs);
     if (!s.ok()) return Fail("design", s);
   }
-  std::cout << (format == "yaml" ? yaml : table);
+  std::cout << (format == "yaml" ? yaml : format == "json" ? *json : table);
   return 0;
 }
 
@@ -300,9 +308,11 @@ int RunDesign(const std::vector<std::string>& args) {
   auto flags = Flags::Parse(args, kFlags);
   if (!flags.ok()) return UsageError("design", flags.status().message(), kUsage);
   const std::string format = flags->Get("--format", "text");
-  if (format != "text" && format != "yaml") {
-    return UsageError("design", "--format: expected text or yaml, found '" + format + "'", kUsage);
+  if (format != "text" && format != "yaml" && format != "json") {
+    return UsageError("design", "--format: expected text, yaml or json, found '" + format + "'",
+                      kUsage);
   }
+  if (Status s = CheckOutFormat(*flags); !s.ok()) return UsageError("design", s.message(), kUsage);
   Config c;
   if (flags->positional().size() == 1) {
     auto loaded = LoadConfigFile(flags->positional()[0]);

@@ -15,13 +15,15 @@ namespace abical::cli {
 namespace {
 
 const char kUsage[] =
-    "abical montecarlo CONFIG.yaml TRUTH.yaml --trials N --seed S [-o MC.yaml] [--threads T]";
+    "abical montecarlo CONFIG.yaml TRUTH.yaml --trials N --seed S [-o MC.yaml] [--threads T] "
+    "[--out-format yaml|json]";
 
 const std::vector<FlagSpec> kFlags = {
     {"--trials", true, "number of simulated runs (>= 2)"},
     {"--seed", true, "random seed; trial i uses a seed derived from S and i (default 1)"},
     {"--threads", true, "worker threads (default: every core); results do not depend on it"},
     {"-o", true, "write the per-parameter statistics as YAML (atomically)"},
+    OutFormatFlag(),
 };
 
 }  // namespace
@@ -41,6 +43,8 @@ int RunMonteCarlo(const std::vector<std::string>& args) {
   }
   auto flags = Flags::Parse(args, kFlags);
   if (!flags.ok()) return UsageError("montecarlo", flags.status().message(), kUsage);
+  if (Status s = CheckOutFormat(*flags); !s.ok())
+    return UsageError("montecarlo", s.message(), kUsage);
   if (flags->positional().size() != 2) {
     return UsageError("montecarlo", "expected CONFIG.yaml and TRUTH.yaml", kUsage);
   }
@@ -81,7 +85,9 @@ int RunMonteCarlo(const std::vector<std::string>& args) {
   if (!summary.ok()) return Fail("montecarlo", summary.status());
   std::cout << FormatMonteCarlo(*summary);
   if (!out_path.empty()) {
-    Status s = WriteFileAtomic(out_path, MonteCarloToYaml(*summary), inputs);
+    const Expected<std::string> text = OutputText(*flags, MonteCarloToYaml(*summary));
+    if (!text.ok()) return Fail("montecarlo", text.status());
+    Status s = WriteFileAtomic(out_path, *text, inputs);
     if (!s.ok()) return Fail("montecarlo", s);
     std::cout << "statistics written to " << out_path << "\n";
   }
