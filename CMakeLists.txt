@@ -96,6 +96,7 @@ install(FILES ${PROJECT_BINARY_DIR}/abicalConfig.cmake ${PROJECT_BINARY_DIR}/abi
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/abical)
 
 include(cmake/packaging.cmake)
+add_subdirectory(python)
 
 if(ABICAL_BUILD_TESTS)
   enable_testing()

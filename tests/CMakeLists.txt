@@ -38,9 +38,20 @@ add_test(NAME public_headers
 add_test(NAME install_layout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
 
 # The JSON results validate against docs/result.schema.json (python3-jsonschema).
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)  # Debian's, where python3-jsonschema is
+endif()
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME result_schema
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/validate_results.py
             $<TARGET_FILE:abical_cli> ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared)
+endif()
+
+# The Python module (python/): its unittest suite against the CLI's numbers.
+if(ABICAL_PYTHON AND Python3_Interpreter_FOUND)
+  add_test(NAME python_module
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_abical.py)
+  set_tests_properties(python_module PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${ABICAL_PYTHON_PATH};ABICAL_CLI=$<TARGET_FILE:abical_cli>;ABICAL_SOURCE_DIR=${PROJECT_SOURCE_DIR};ABICAL_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
 endif()

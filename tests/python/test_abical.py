@@ -1,0 +1,162 @@
+"""The Python module against the CLI: the same numbers to the last digit.
+
+Run by ctest (python_module) with PYTHONPATH=build/python and ABICAL_CLI,
+ABICAL_SOURCE_DIR, ABICAL_SHARED_DIR set.
+"""
+import json
+import os
+import subprocess
+import tempfile
+import unittest
+
+import numpy as np
+
+import abical
+
+CLI = os.environ.get("ABICAL_CLI", "abical")
+SRC = os.environ.get("ABICAL_SOURCE_DIR", ".")
+SHARED = os.environ.get("ABICAL_SHARED_DIR", "../shared")
+EIGHT = os.path.join(SRC, "configs", "eight_position.yaml")
+D8 = os.path.join(SRC, "datasets", "abi_eight.csv")
+TRUTH = os.path.join(SRC, "datasets", "abi_truth.yaml")
+
+
+def cli(*args, cwd=None):
+    r = subprocess.run([CLI, *args], capture_output=True, text=True, cwd=cwd)
+    if r.returncode != 0:
+        raise AssertionError(f"abical {' '.join(args)}: {r.returncode}\n{r.stderr}")
+    return r
+
+
+def cli_result(config, data, tmp, name="r.yaml"):
+    cli("calibrate", config, data, "-o", os.path.join(tmp, name))
+    with open(os.path.join(tmp, name)) as f:
+        return f.read()
+
+
+class Calibrate(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = self.tmp.name
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def assert_same_as_cli(self, r, cli_yaml):
+        # The result file text, byte for byte, and so every number to the last digit.
+        self.assertEqual(r.to_yaml(), cli_yaml)
+        with open(os.path.join(self.dir, "cli.json"), "w") as f:
+            f.write(abical._abical.yaml_to_json(cli_yaml, "cli"))
+        with open(os.path.join(self.dir, "cli.json")) as f:
+            d = json.load(f)
+        np.testing.assert_array_equal(r.K, np.array(d["K"]))
+        np.testing.assert_array_equal(r.K_inv, np.array(d["K_inv"]))
+        np.testing.assert_array_equal(r.bias, np.array(d["bias"]))
+        np.testing.assert_array_equal(r.covariance, np.array(d["covariance"]["estimated"]))
+        for k, v in d["parameters"].items():
+            self.assertEqual(r.parameters[k], (v["value"], v["sigma"]), k)
+
+    def test_bundled_example_equals_the_cli_result_file(self):
+        r = abical.calibrate(EIGHT, D8)
+        self.assert_same_as_cli(r, cli_result(EIGHT, D8, self.dir))
+        self.assertEqual(r.K.shape, (3, 3))
+        self.assertEqual(r.covariance.shape, (12, 12))
+        self.assertEqual(r.to_dict()["abical_result"], 1)
+        self.assertEqual(json.loads(r.to_json()), r.to_dict())
+
+    def test_simulated_arrays_recover_the_truth_and_equal_the_cli(self):
+        truth = {"bias_x": 4.1e-3, "bias_y": -3.7e-3, "bias_z": 3.2e-3, "scale_x": 1.2504,
+                 "scale_y": 1.2487, "scale_z": 1.2519, "mis_xy": 1.2e-4, "mis_zx": -1.3e-4}
+        csv = os.path.join(self.dir, "sim.csv")
+        cols = abical.simulate(truth, EIGHT, seed=7, samples=200, path=csv)
+        self.assertEqual(sorted(cols), sorted(["position", "tilt_deg", "rotary_deg", "time_s",
+                                               "vx", "vy", "vz"]))
+        config = {"sensor": {"output_unit": "mA", "nominal_scale": 1.25}}
+        cfg_path = os.path.join(self.dir, "c.yaml")
+        with open(cfg_path, "w") as f:
+            f.write("sensor:\n  output_unit: mA\n  nominal_scale: 1.25\n")
+        r = abical.calibrate(config, cols)
+        # Against the CLI on the CSV simulate wrote: the same numbers (the
+        # result text differs only in the data's file name, if at all).
+        c = abical.read_result(self._write(cli_result(cfg_path, csv, self.dir)))
+        np.testing.assert_array_equal(r.K, c.K)
+        np.testing.assert_array_equal(r.bias, c.bias)
+        np.testing.assert_array_equal(r.covariance, c.covariance)
+        # Against the truth, within 4 reported sigma.
+        for name, (value, sigma) in r.parameters.items():
+            want = truth.get(name, 0.0 if not name.startswith("scale") else 1.0)
+            self.assertLess(abs(value - want), 4 * sigma, name)
+
+    def _write(self, text):
+        path = os.path.join(self.dir, "cli_result.yaml")
+        with open(path, "w") as f:
+            f.write(text)
+        return path
+
+    def test_dataframe_input(self):
+        try:
+            import pandas as pd
+        except ImportError:
+            self.skipTest("pandas is absent")
+        r = abical.calibrate(EIGHT, pd.read_csv(D8, dtype={"position": str}))
+        c = abical.calibrate(EIGHT, D8)
+        np.testing.assert_array_equal(r.K, c.K)
+
+    def test_peer_log_equals_the_cli_result_file(self):
+        log = os.path.join(SHARED, "peers", "ck-explorer", "acc_log.csv")
+        if not os.path.exists(log):
+            self.skipTest(log + " is absent")
+        cfg = os.path.join(self.dir, "ck.yaml")
+        with open(cfg, "w") as f:
+            f.write("ingest:\n  orientation: unknown\nsensor:\n  rate_hz: 100\n")
+        r = abical.calibrate(cfg, log)
+        self.assertEqual(r.model, "gravity_norm")
+        self.assert_same_as_cli(r, cli_result(cfg, log, self.dir))
+
+    def test_read_result_apply_compare_design(self):
+        path = os.path.join(self.dir, "r.yaml")
+        cli("calibrate", EIGHT, D8, "-o", path)
+        r = abical.read_result(path)
+        np.testing.assert_array_equal(r.K, abical.calibrate(EIGHT, D8).K)
+        # A reading of K f + bias is f again (the linear model: exact); f = (0, 0, -1) g
+        # is the tool pointing straight down: inclination 0 (include/abical/apply.h).
+        f = np.array([0.0, 0.0, -1.0])
+        out = abical.apply(r, (r.K @ f + r.bias)[None, :])
+        np.testing.assert_allclose(out["f_g"][0], f, atol=1e-12)
+        self.assertAlmostEqual(out["inclination_deg"][0], 0.0, places=6)
+        self.assertGreater(out["f_sigma_g"][0][0], 0.0)
+        d = abical.compare(r, path)
+        self.assertEqual(d["abical_compare"], 1)
+        self.assertEqual(d["joint"]["chi2"], 0)
+        des = abical.design(EIGHT)
+        self.assertIn("design", des)
+        self.assertEqual(len(des["positions"]), 8)
+
+
+class Errors(unittest.TestCase):
+    def test_bad_config_raises_with_the_file_and_line(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            cfg = os.path.join(tmp, "bad.yaml")
+            with open(cfg, "w") as f:
+                f.write("model:\n  type: full\n  wobble: 3\n")
+            with self.assertRaises(abical.Error) as e:
+                abical.calibrate(cfg, D8)
+            self.assertIn(cfg + ":3", str(e.exception))
+            self.assertIn("wobble", str(e.exception))
+
+    def test_bad_data_and_bad_types_raise(self):
+        with self.assertRaises(abical.Error) as e:
+            abical.calibrate(EIGHT, "/nonexistent/data.csv")
+        self.assertIn("/nonexistent/data.csv", str(e.exception))
+        with self.assertRaises(abical.Error):
+            abical.calibrate(EIGHT, {"vx": np.zeros(3), "vy": np.zeros(2)})
+        with self.assertRaises(TypeError):
+            abical.calibrate(42, D8)
+        with self.assertRaises(abical.Error) as e:
+            abical.calibrate({"robust": {"loss": "foo"}}, D8)
+        self.assertIn("foo", str(e.exception))
+        self.assertTrue(issubclass(abical.Error, ValueError))
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
