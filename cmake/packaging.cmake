@@ -22,6 +22,7 @@ if(HELP2MAN)
     "report|write a self-contained HTML report of a result"
     "compare|compare two calibrations for drift"
     "apply|correct readings: specific force, inclination, toolface"
+    "export|write a calibration as imu_tk's .calib or imucal's JSON"
     "check-split|calibrate two halves of one log and check that they agree")
   set(ABICAL_MAN_PAGES)
   foreach(entry ${ABICAL_MAN_COMMANDS})

@@ -14,7 +14,7 @@ foreach(src ${ABICAL_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE abical_test_support GTest::gtest_main)
-  if(name STREQUAL "json_output_test")  # reads the YAML and the JSON it compares
+  if(name STREQUAL "json_output_test" OR name STREQUAL "export_test")  # read JSON (and YAML)
     target_link_libraries(${name} PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
   endif()
   add_dependencies(${name} abical_cli)

@@ -73,6 +73,7 @@ int RunMonteCarlo(const std::vector<std::string>& args);
 int RunReport(const std::vector<std::string>& args);
 int RunCompare(const std::vector<std::string>& args);
 int RunApply(const std::vector<std::string>& args);
+int RunExport(const std::vector<std::string>& args);
 int RunCheckSplit(const std::vector<std::string>& args);
 
 }  // namespace abical::cli

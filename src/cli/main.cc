@@ -24,6 +24,7 @@ const Command kCommands[] = {
     {"report", abical::cli::RunReport, "write a self-contained HTML report of a result"},
     {"compare", abical::cli::RunCompare, "compare two calibrations for drift"},
     {"apply", abical::cli::RunApply, "correct readings: specific force, inclination, toolface"},
+    {"export", abical::cli::RunExport, "write a calibration as imu_tk's .calib or imucal's JSON"},
     {"check-split", abical::cli::RunCheckSplit,
      "calibrate two halves of one log and check that they agree"},
 };
