@@ -14,6 +14,9 @@ foreach(src ${ABICAL_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE abical_test_support GTest::gtest_main)
+  if(name STREQUAL "json_output_test" OR name STREQUAL "export_test")  # read JSON (and YAML)
+    target_link_libraries(${name} PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+  endif()
   add_dependencies(${name} abical_cli)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
@@ -29,3 +32,26 @@ add_test(NAME calibrate_example
 add_test(NAME public_headers
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -P ${PROJECT_SOURCE_DIR}/cmake/check_public_headers.cmake)
+
+# cmake --install into a temporary prefix: LICENSE, share/abical/ examples, man pages,
+# bash completion, and a calibration by the installed executable.
+add_test(NAME install_layout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
+
+# The JSON results validate against docs/result.schema.json (python3-jsonschema).
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)  # Debian's, where python3-jsonschema is
+endif()
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME result_schema
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/validate_results.py
+            $<TARGET_FILE:abical_cli> ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared)
+endif()
+
+# The Python module (python/): its unittest suite against the CLI's numbers.
+if(ABICAL_PYTHON AND Python3_Interpreter_FOUND)
+  add_test(NAME python_module
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_abical.py)
+  set_tests_properties(python_module PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${ABICAL_PYTHON_PATH};ABICAL_CLI=$<TARGET_FILE:abical_cli>;ABICAL_SOURCE_DIR=${PROJECT_SOURCE_DIR};ABICAL_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
+endif()
