@@ -8,6 +8,7 @@
 
 #include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "abical/json.h"
@@ -90,8 +91,25 @@ TEST(JsonOutput, BadYamlIsRefusedWithTheSource) {
 
 // The guard: one calibration written as YAML and as JSON carries the same
 // keys and numbers, whatever keys the result file gains.
+// The provenance's command line names the output file, so it differs
+// between the runs; everything else (run_utc fixed by SOURCE_DATE_EPOCH) is
+// compared.
+std::string WithoutCommandLine(const std::string& text, bool json) {
+  if (json) {
+    Json j = Json::parse(text);
+    if (j.contains("provenance")) j["provenance"].erase("command_line");
+    return j.dump(2);
+  }
+  std::string out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("  command_line:", 0) != 0) out += line + "\n";
+  return out;
+}
+
 TEST(JsonOutput, CalibrateResultJsonHasTheYamlsKeysAndNumbers) {
   test::TempDir dir;
+  setenv("SOURCE_DATE_EPOCH", "1765000000", 1);
   const std::string cfg = Src("configs/eight_position.yaml");
   const std::string csv = Src("datasets/abi_eight.csv");
   ASSERT_EQ(test::RunCli("calibrate " + cfg + " " + csv + " -o " + dir.File("r.yaml")).exit_code,
@@ -102,10 +120,12 @@ TEST(JsonOutput, CalibrateResultJsonHasTheYamlsKeysAndNumbers) {
       test::RunCli("calibrate " + cfg + " " + csv + " --out-format json -o " + dir.File("r2.out"))
           .exit_code,
       0);
-  const std::string yaml = test::ReadText(dir.File("r.yaml"));
-  const std::string json = test::ReadText(dir.File("r.json"));
-  ASSERT_EQ(json.front(), '{');
-  EXPECT_EQ(json, test::ReadText(dir.File("r2.out")));
+  unsetenv("SOURCE_DATE_EPOCH");
+  const std::string yaml = WithoutCommandLine(test::ReadText(dir.File("r.yaml")), false);
+  const std::string json_file = test::ReadText(dir.File("r.json"));
+  ASSERT_EQ(json_file.front(), '{');
+  const std::string json = WithoutCommandLine(json_file, true);
+  EXPECT_EQ(json, WithoutCommandLine(test::ReadText(dir.File("r2.out")), true));
   const auto errors = Compare(yaml, json);
   EXPECT_TRUE(errors.empty()) << errors.front();
   const Json j = Json::parse(json);

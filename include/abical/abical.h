@@ -18,9 +18,9 @@
 #include "abical/config.h"               // a run's config file
 #include "abical/csv.h"                  // the CSV reader the inputs share
 #include "abical/dataset.h"              // per-position statistics of a positions CSV
-#include "abical/export.h"               // a calibration in imu_tk's and imucal's formats
 #include "abical/design.h"               // what a set of positions can estimate, and how well
 #include "abical/design_optimize.h"      // optimal positions
+#include "abical/export.h"               // a calibration in imu_tk's and imucal's formats
 #include "abical/ingest.h"               // any input to Observations
 #include "abical/json.h"                 // every file as JSON
 #include "abical/limits.h"               // the bounds every input is held to

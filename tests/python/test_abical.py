@@ -34,6 +34,22 @@ def cli_result(config, data, tmp, name="r.yaml"):
         return f.read()
 
 
+def without_provenance(yaml_text):
+    """The result file without its provenance section, which only the CLI
+    records (the command line, the input files and their SHA-256): the rest
+    is the library's result, byte for byte."""
+    out, skipping = [], False
+    for line in yaml_text.splitlines(keepends=True):
+        if line.startswith("provenance:"):
+            skipping = True
+            continue
+        if skipping and (line.startswith(" ") or line.startswith("#")):
+            continue
+        skipping = False
+        out.append(line)
+    return "".join(out)
+
+
 class Calibrate(unittest.TestCase):
     def setUp(self):
         self.tmp = tempfile.TemporaryDirectory()
@@ -43,8 +59,10 @@ class Calibrate(unittest.TestCase):
         self.tmp.cleanup()
 
     def assert_same_as_cli(self, r, cli_yaml):
-        # The result file text, byte for byte, and so every number to the last digit.
-        self.assertEqual(r.to_yaml(), cli_yaml)
+        # The result file text, byte for byte, and so every number to the last
+        # digit; the CLI's file also says where it came from.
+        self.assertIn("\nprovenance:", cli_yaml)
+        self.assertEqual(r.to_yaml(), without_provenance(cli_yaml))
         with open(os.path.join(self.dir, "cli.json"), "w") as f:
             f.write(abical._abical.yaml_to_json(cli_yaml, "cli"))
         with open(os.path.join(self.dir, "cli.json")) as f:
