@@ -315,13 +315,23 @@ TEST(FullFit, GrossErrorIsFlaggedAndRobustLossKeepsTheRest) {
   }
 }
 
-TEST(FullFit, GrossErrorWithoutRobustLossStandsOut) {
-  std::string bad_label;
-  const Dataset d = WithGrossRotaryError(
-      SimulateDataset(TruthWithTable(), Grid45(), Sim(11, 1e-5, 2.0)), &bad_label);
+// One seed of the gross-error data and the plain fit's options (2 arcsec of
+// declared angle noise, the three table errors estimated).
+Dataset GrossErrorRun(std::string* bad_label) {
+  return WithGrossRotaryError(SimulateDataset(TruthWithTable(), Grid45(), Sim(11, 1e-5, 2.0)),
+                              bad_label);
+}
+FullFitOptions GrossErrorOptions() {
   FullFitOptions o;
   o.turntable = kAllTable;
   o.noise.angle_sigma_arcsec = 2.0;
+  return o;
+}
+
+TEST(FullFit, GrossErrorWithoutRobustLossStandsOut) {
+  std::string bad_label;
+  const Dataset d = GrossErrorRun(&bad_label);
+  const FullFitOptions o = GrossErrorOptions();
   auto r = FitFull(d, o);
   ASSERT_TRUE(r.ok()) << r.status().message();
   const PositionResidual* worst = &r->residuals.front();
@@ -336,11 +346,8 @@ TEST(FullFit, GrossErrorWithoutRobustLossStandsOut) {
 // chi2 / dof rather than left where chi2 rejects them.
 TEST(FullFit, MisfitBeyondTheComponentFallsBackToChi2Scaling) {
   std::string bad_label;
-  const Dataset d = WithGrossRotaryError(
-      SimulateDataset(TruthWithTable(), Grid45(), Sim(11, 1e-5, 2.0)), &bad_label);
-  FullFitOptions o;
-  o.turntable = kAllTable;
-  o.noise.angle_sigma_arcsec = 2.0;
+  const Dataset d = GrossErrorRun(&bad_label);
+  const FullFitOptions o = GrossErrorOptions();
   FullFitOptions none = o;
   none.noise.misfit = "none";
   auto r = FitFull(d, o);

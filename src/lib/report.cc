@@ -15,16 +15,8 @@
 namespace abical {
 namespace {
 
-// Every string from a file goes through the SVG module's escaping: entities
-// for & < > " ', invalid UTF-8 and control characters as U+FFFD.
-std::string Esc(const std::string& s) { return svg::EscapeXml(s); }
-
-std::string Num(const char* fmt, double v) {
-  if (!std::isfinite(v)) return "&ndash;";
-  char b[64];
-  std::snprintf(b, sizeof(b), fmt, v);
-  return b;
-}
+using report::Esc;  // report_sections.h: one escaping and number format for the page
+using report::Num;
 
 // Diverging blue - white - red for rho in [-1, 1].
 std::string HeatColor(double rho) {

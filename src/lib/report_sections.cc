@@ -11,7 +11,6 @@
 #include "internal/svg_plot.h"
 
 namespace abical::report {
-namespace {
 
 std::string Esc(const std::string& s) { return svg::EscapeXml(s); }
 
@@ -21,6 +20,8 @@ std::string Num(const char* fmt, double v) {
   std::snprintf(b, sizeof(b), fmt, v);
   return b;
 }
+
+namespace {
 
 // The standard normal quantile by bisection on erfc (enough for a plot).
 double NormalQuantile(double p) {

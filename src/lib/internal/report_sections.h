@@ -13,6 +13,12 @@
 
 namespace abical::report {
 
+// Every string from a file goes through the SVG module's escaping: entities
+// for & < > " ', invalid UTF-8 and control characters as U+FFFD.
+std::string Esc(const std::string& s);
+// `v` by printf format `fmt`; "&ndash;" when it is not finite.
+std::string Num(const char* fmt, double v);
+
 // "ug" -> "µg", "ug/g^2" -> "µg/g²": one spelling on the page.
 std::string PrettyUnit(const std::string& unit);
 
