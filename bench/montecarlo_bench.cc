@@ -59,6 +59,7 @@ void BM_MonteCarloFitsPerSecond(benchmark::State& state) {
   const Scheme scheme = Grid(16);
   FullFitOptions fo;
   fo.turntable = kTable;
+  fo.diagnostics = false;  // as RunMonteCarlo's trials
   long fits = 0;
   double wall = 0.0;
   std::atomic<int> failed{0};
@@ -77,7 +78,7 @@ void BM_MonteCarloFitsPerSecond(benchmark::State& state) {
         for (int i = 0; i < per_thread; ++i) {
           SimulationOptions so;
           so.seed = 1000003ull * static_cast<uint64_t>(t) + static_cast<uint64_t>(i) + 1;
-          auto r = FitFull(SimulateDataset(Truth(), scheme, so), fo);
+          auto r = FitFull(SimulateDatasetStatistics(Truth(), scheme, so), fo);
           if (!r.ok()) ++failed;
         }
       });

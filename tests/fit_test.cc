@@ -443,5 +443,40 @@ TEST(FullFit, SingleRowPositionsTakeTheirSigmaFromTheResiduals) {
   }
 }
 
+// FullFitOptions::diagnostics false (the Monte Carlo's trials) leaves out
+// the predicted covariance and the residuals, and gives the same estimates
+// and the same Ceres covariance to the bit, and chi2 to its summation order:
+// with table errors and angle noise, and with a misfit that the REML
+// component absorbs.
+TEST(FullFit, WithoutDiagnosticsTheSameEstimatesCovarianceAndChi2) {
+  Calibration truth = test::QuartzFlexTruth();
+  truth.table[0] = 20 * kAs;
+  for (double angle_sigma : {0.0, 3.0, 30.0}) {
+    SCOPED_TRACE("angle sigma in the data " + std::to_string(angle_sigma));
+    SimulationOptions so;
+    so.seed = 17;
+    so.angle_sigma_arcsec = angle_sigma;
+    const Dataset d = SimulateDatasetStatistics(truth, Grid45(), so);
+    FullFitOptions o;
+    o.turntable = {pid::kTiltZero, pid::kTiltAxisLevel};
+    o.noise.angle_sigma_arcsec = angle_sigma == 3.0 ? 3.0 : 0.0;  // 30: a misfit
+    auto full = FitFull(d, o);
+    o.diagnostics = false;
+    auto lean = FitFull(d, o);
+    ASSERT_TRUE(full.ok()) << full.status().message();
+    ASSERT_TRUE(lean.ok()) << lean.status().message();
+    EXPECT_EQ(lean->estimated, full->estimated);
+    EXPECT_EQ(lean->calibration.ToArray(), full->calibration.ToArray());
+    EXPECT_EQ(lean->cov_estimated, full->cov_estimated);
+    EXPECT_NEAR(lean->fit.chi2, full->fit.chi2, 1e-13 * full->fit.chi2);
+    EXPECT_EQ(lean->fit.p_value > 0.01, full->fit.p_value > 0.01);
+    EXPECT_EQ(lean->fit.misfit_scale, full->fit.misfit_scale);
+    EXPECT_EQ(lean->fit.rms, full->fit.rms);
+    EXPECT_TRUE(lean->residuals.empty());
+    EXPECT_EQ(lean->cov_predicted.size(), 0);
+    EXPECT_FALSE(full->residuals.empty());
+  }
+}
+
 }  // namespace
 }  // namespace abical

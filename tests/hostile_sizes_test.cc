@@ -149,12 +149,15 @@ TEST(HostileSizes, GridsSearchesAndGeneratedSizesAreBounded) {
   test::WriteText(dir.File("wide.yaml"), scheme);
   ExpectRefused(dir, sim + " --scheme " + Q(dir.File("wide.yaml")) + " --samples 10000000" + out,
                 {"--samples 10000000 x 200 positions", "the limit is 1000000000"});
-  // Monte Carlo: trials x positions x samples bounded as a whole.
+  // Monte Carlo: a trial draws each position's statistics, not its samples
+  // (SimulateDatasetStatistics), so 1e7 samples per position (the plan's
+  // limit) cost what 100 do: the run is bounded by its trial count alone and
+  // no longer refused as trials x positions x samples.
   test::WriteText(in.config, "plan:\n  samples_per_position: 10000000\n");
-  ExpectRefused(dir,
-                "montecarlo " + Q(in.config) + " " + Q(in.truth) + " --trials 1000 -o " +
-                    Q(dir.File("mc.yaml")),
-                {"1000 trials x 8 positions x 10000000 samples", "the limit is 10000000000"});
+  const test::CliRun big = test::RunCli("montecarlo " + Q(in.config) + " " + Q(in.truth) +
+                                        " --trials 50 -o " + Q(dir.File("mc.yaml")));
+  EXPECT_EQ(big.exit_code, 0) << big.err;
+  EXPECT_NE(big.out.find("50/50 trials fitted"), std::string::npos) << big.out;
 }
 
 // Class 3: the distinct-position count and the header's duplicate check are

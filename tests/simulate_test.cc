@@ -65,6 +65,83 @@ TEST(Simulate, NoiselessOutputIsTheForwardModel) {
   }
 }
 
+// SimulateDatasetStatistics draws each position's mean and scatter from
+// their sampling distribution. Both simulators, over 3,000 seeds of the eight
+// positions (72,000 values per statistic), against the theory for white
+// Gaussian noise: z = (mean - clean) / (sigma / sqrt(n)) is N(0, 1); q = s^2 /
+// sigma^2 is chi-square(n - 1) / (n - 1), mean 1, variance 2 / (n - 1),
+// independent of z. Each check at 4.5 standard errors of its estimate; n = 2
+// exercises the shape-below-one branch of the chi-square draw.
+void ExpectWhiteNoiseStatistics(bool from_samples, int n) {
+  SCOPED_TRACE(std::string(from_samples ? "SimulateDataset" : "SimulateDatasetStatistics") +
+               ", n = " + std::to_string(n));
+  const Calibration truth = test::QuartzFlexTruth();
+  const Scheme scheme = EightPositionScheme();
+  SimulationOptions o;
+  o.samples_per_position = n;
+  o.sigma = 3e-5;
+  std::vector<Eigen::Vector3d> clean;
+  for (const Position& p : scheme.positions)
+    clean.push_back(PredictOutput(truth, p.tilt_deg, p.rotary_deg));
+  double sz = 0, szz = 0, sq = 0, sqq = 0, szq = 0;
+  long count = 0;
+  for (uint64_t seed = 1; seed <= 3000; ++seed) {
+    o.seed = seed;
+    const Dataset d = from_samples ? SimulateDataset(truth, scheme, o)
+                                   : SimulateDatasetStatistics(truth, scheme, o);
+    ASSERT_EQ(d.positions.size(), scheme.positions.size());
+    for (size_t k = 0; k < d.positions.size(); ++k) {
+      ASSERT_EQ(d.positions[k].count, n);
+      for (int i = 0; i < 3; ++i) {
+        const double z = (d.positions[k].mean[i] - clean[k][i]) / (o.sigma / std::sqrt(n));
+        const double q = std::pow(d.positions[k].stddev[i] / o.sigma, 2);
+        sz += z, szz += z * z, sq += q, sqq += q * q, szq += z * q;
+        ++count;
+      }
+    }
+  }
+  const double m = static_cast<double>(count);
+  const double k = n - 1;
+  const double mean_z = sz / m, var_z = szz / m - mean_z * mean_z;
+  const double mean_q = sq / m, var_q = sqq / m - mean_q * mean_q;
+  const double cov_zq = szq / m - mean_z * mean_q;
+  EXPECT_NEAR(mean_z, 0.0, 4.5 / std::sqrt(m));
+  EXPECT_NEAR(var_z, 1.0, 4.5 * std::sqrt(2.0 / m));
+  EXPECT_NEAR(mean_q, 1.0, 4.5 * std::sqrt(2.0 / k / m));
+  // The fourth central moment of chi-square(k) / k is 12 (k + 4) / k^3.
+  const double mu4 = 12.0 * (k + 4.0) / (k * k * k);
+  EXPECT_NEAR(var_q, 2.0 / k, 4.5 * std::sqrt((mu4 - 4.0 / (k * k)) / m));
+  EXPECT_NEAR(cov_zq, 0.0, 4.5 * std::sqrt(2.0 / k / m));
+}
+
+TEST(Simulate, StatisticsDrawHasTheDistributionOfTheSamples) {
+  for (int n : {2, 10, 100}) {
+    ExpectWhiteNoiseStatistics(true, n);
+    ExpectWhiteNoiseStatistics(false, n);
+  }
+}
+
+TEST(Simulate, StatisticsDrawIsReproducibleAndExactWithoutNoise) {
+  const Calibration truth = test::QuartzFlexTruth();
+  SimulationOptions o;
+  o.seed = 9;
+  const Dataset a = SimulateDatasetStatistics(truth, TwelvePositionScheme(), o);
+  const Dataset b = SimulateDatasetStatistics(truth, TwelvePositionScheme(), o);
+  ASSERT_EQ(a.positions.size(), 12u);
+  for (size_t k = 0; k < 12; ++k) {
+    EXPECT_EQ(a.positions[k].mean, b.positions[k].mean);
+    EXPECT_EQ(a.positions[k].stddev, b.positions[k].stddev);
+  }
+  o.sigma = 0.0;
+  const Dataset exact = SimulateDatasetStatistics(truth, TwelvePositionScheme(), o);
+  const Dataset samples = SimulateDataset(truth, TwelvePositionScheme(), o);
+  for (size_t k = 0; k < 12; ++k) {
+    EXPECT_LT((exact.positions[k].mean - samples.positions[k].mean).norm(), 1e-15);
+    EXPECT_EQ(exact.positions[k].stddev, Eigen::Vector3d::Zero());
+    EXPECT_EQ(exact.total_samples, samples.total_samples);
+  }
+}
+
 TEST(SimulateTruth, MissingNamesDefaultAndBadOnesAreRefused) {
   auto t = ParseTruthYaml("bias_x: 0.002\nscale_y: 1.3\nmis_xz: 1e-4\ntilt_axis_level: 2e-5\n",
                           "t.yaml");

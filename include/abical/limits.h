@@ -18,9 +18,6 @@ constexpr int kMaxTemperaturePlateaus = 1'000;
 // Monte Carlo trials: each is a full fit (milliseconds) and keeps its
 // estimate (a few hundred bytes) for the statistics.
 constexpr int kMaxTrials = 1'000'000;
-// Simulated samples of a whole Monte Carlo run (trials x positions x
-// samples per position): about ten minutes of a core's random draws.
-constexpr double kMaxMonteCarloSamples = 1e10;
 // Worker threads of montecarlo --threads.
 constexpr int kMaxThreads = 1'024;
 

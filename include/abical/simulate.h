@@ -42,6 +42,17 @@ std::string SimulateCsv(const Calibration& truth, const Scheme& scheme,
 Dataset SimulateDataset(const Calibration& truth, const Scheme& scheme,
                         const SimulationOptions& options);
 
+// The same run's per-position statistics drawn from their sampling
+// distribution instead of from the samples: with white Gaussian noise of
+// sigma per sample and n samples, a position's mean is N(clean, sigma^2 / n)
+// per axis and (n - 1) s^2 / sigma^2 is chi-square with n - 1 degrees of
+// freedom, independent of the mean (Cochran's theorem). Equal in distribution
+// to SimulateDataset (which the fits see only through count, mean and
+// stddev), not equal in numbers: what the Monte Carlo uses, at a cost that
+// does not grow with the samples per position (docs/performance.md).
+Dataset SimulateDatasetStatistics(const Calibration& truth, const Scheme& scheme,
+                                  const SimulationOptions& options);
+
 }  // namespace abical
 
 #endif  // ABICAL_SIMULATE_H_

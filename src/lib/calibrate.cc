@@ -98,6 +98,10 @@ Expected<CalibrationResult> Calibrate(const Observations& obs, const Config& c) 
 // No Validate() here, as before Calibrate existed: montecarlo calls it per
 // trial with a config validated once.
 Expected<CalibrationResult> FitWithConfig(const Dataset& data, const Config& c) {
+  return FitWithConfig(data, c, /*diagnostics=*/true);
+}
+
+Expected<CalibrationResult> FitWithConfig(const Dataset& data, const Config& c, bool diagnostics) {
   if (c.thermal.orders.Any()) {
     return RefuseNoDof(FitThermal(data, ThermalFitOptionsFromConfig(c)), data.source, "position");
   }
@@ -116,7 +120,9 @@ Expected<CalibrationResult> FitWithConfig(const Dataset& data, const Config& c) 
     }
     return r;
   }
-  return RefuseNoDof(FitFull(data, FullFitOptionsFromConfig(c)), data.source, "position");
+  FullFitOptions o = FullFitOptionsFromConfig(c);
+  o.diagnostics = diagnostics;
+  return RefuseNoDof(FitFull(data, o), data.source, "position");
 }
 
 std::string ResultFileText(const CalibrationResult& result, const Observations& obs) {

@@ -542,6 +542,39 @@ std::string MisfitWarning(const FitInfo& f) {
 // the linear start already divided by it; `unit` only for messages), without
 // the conditioning warning and the final diagnostics, which FitFull adds in
 // output units.
+// The result's parts that do not depend on the covariances.
+void FillSolution(const FullFitOptions& options, const FullSetup& s,
+                  const estimation::Problem& problem, CalibrationResult* out) {
+  out->model = "full";
+  out->output_unit = options.output_unit;
+  out->nominal_scale = options.nominal_scale;
+  out->calibration = s.cal;
+  out->estimated = s.obs.free;
+  out->K = KFromCalibration(s.cal);
+  out->K_inv = out->K.inverse();
+  out->solver = problem.Info();
+}
+
+// FullFitOptions::diagnostics false: the estimates, Ceres' covariance and
+// chi2, nothing else (no predicted covariance, no studentised residuals).
+Expected<CalibrationResult> EstimatesOnly(const Dataset& data, const FullSetup& s,
+                                          const std::vector<Eigen::Vector3d>& resid,
+                                          const Eigen::VectorXd& whitened_sq,
+                                          const CalibrationResult& linear,
+                                          const estimation::Problem& problem,
+                                          CalibrationResult* out) {
+  auto estimated = problem.Covariance();
+  if (!estimated.ok()) return estimated.status();
+  out->cov_estimated = *estimated * out->fit.misfit_scale;
+  Eigen::Vector3d ss = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& r : resid) ss += r.cwiseProduct(r);
+  const int n = static_cast<int>(data.positions.size());
+  estimation::SetFitStatistics(n, data.total_samples, s.dof, ss, whitened_sq.sum(), s.sigma_source,
+                               s.from_residuals ? s.residual_sigma : linear.fit.noise_sigma,
+                               &out->fit);
+  return std::move(*out);
+}
+
 Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFitOptions& options,
                                               const CalibrationResult& linear, double unit,
                                               RankAnalysis* analysis) {
@@ -576,7 +609,6 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   // `predicted` from the design and the noise model alone; `estimated` is
   // Ceres' own covariance of the free parameters at the solution.
   w = SqrtInformations(s.cov);
-  const Eigen::MatrixXd jw = Columns(WhitenedModelJacobian(s.positions, w, cal), free);
   std::vector<Eigen::Vector3d> resid(n);
   Eigen::VectorXd whitened_sq(n);
   for (int k = 0; k < n; ++k) {
@@ -584,6 +616,12 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
     resid[k] = d.mean - PredictOutput(cal, d.tilt_deg, d.rotary_deg);
     whitened_sq[k] = (w[k] * resid[k]).squaredNorm();
   }
+  FillSolution(options, s, problem, &out);
+  if (!options.diagnostics && options.robust.loss == "none") {
+    *analysis = s.obs.analysis;
+    return EstimatesOnly(data, s, resid, whitened_sq, linear, problem, &out);
+  }
+  const Eigen::MatrixXd jw = Columns(WhitenedModelJacobian(s.positions, w, cal), free);
   auto info = estimation::InformationAt(jw, 3, whitened_sq, problem.options(), data.source);
   if (!info.ok()) return info.status();
   auto estimated = problem.Covariance();
@@ -602,15 +640,6 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
     out.cov_estimated *= out.fit.misfit_scale;
     out.cov_predicted *= out.fit.misfit_scale;
   }
-
-  out.model = "full";
-  out.output_unit = options.output_unit;
-  out.nominal_scale = options.nominal_scale;
-  out.calibration = cal;
-  out.estimated = free;
-  out.K = KFromCalibration(cal);
-  out.K_inv = out.K.inverse();
-  out.solver = problem.Info();
 
   // Residuals, studentised by their own covariance.
   Eigen::Vector3d ss;

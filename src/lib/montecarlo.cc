@@ -14,6 +14,7 @@
 #include "abical/ingest.h"
 #include "abical/limits.h"
 #include "abical/simulate.h"
+#include "internal/fit.h"
 #include "internal/io_util.h"
 #include "internal/jacobian.h"
 #include "internal/noise.h"
@@ -50,8 +51,10 @@ Trial RunTrial(const Config& config, const NoiseOptions& sim_noise, const Scheme
   so.seed = seed;
   // Fitted exactly as `abical calibrate` fits a positions file (Calibrate's
   // dispatch for known orientations), without validating the config again at
-  // every trial: RunMonteCarlo validated it once.
-  auto r = FitWithConfig(SimulateDataset(truth, scheme, so), config);
+  // every trial (RunMonteCarlo validated it once) and without the
+  // diagnostics a trial does not read (the same estimates and covariance).
+  auto r = FitWithConfig(SimulateDatasetStatistics(truth, scheme, so), config,
+                         /*diagnostics=*/false);
   if (!r.ok()) {
     t.error = r.status().message();
     return t;
@@ -116,19 +119,9 @@ Expected<MonteCarloSummary> RunMonteCarlo(const Config& config, const Calibratio
   if (Status s = config.Validate(); !s.ok()) return s;
   auto scheme = ResolveScheme(config.plan.scheme, config.plan.tilt_deg);
   if (!scheme.ok()) return scheme.status();
-  // Every trial draws positions x samples readings: bound the whole run.
-  const double draws = static_cast<double>(options.trials) *
-                       static_cast<double>(scheme->positions.size()) *
-                       config.plan.samples_per_position;
-  if (draws > limits::kMaxMonteCarloSamples) {
-    return InvalidInput("montecarlo: " + std::to_string(options.trials) + " trials x " +
-                        std::to_string(scheme->positions.size()) + " positions x " +
-                        std::to_string(config.plan.samples_per_position) +
-                        " samples (plan.samples_per_position) is " + FormatDouble(draws) +
-                        " simulated samples; the limit is " +
-                        std::to_string(static_cast<long long>(limits::kMaxMonteCarloSamples)));
-  }
-
+  // A trial's cost does not grow with the samples per position (it draws
+  // each position's statistics, SimulateDatasetStatistics): the trial count
+  // alone bounds the run.
   const NoiseOptions sim_noise = options.simulation_noise.value_or(config.noise);
   const int n = options.trials;
   std::vector<Trial> trials(n);

@@ -1,5 +1,6 @@
 #include "abical/simulate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -125,6 +126,40 @@ Dataset SimulateDataset(const Calibration& truth, const Scheme& scheme,
     p.count = stats[k].count;
     p.mean = stats[k].mean;
     p.stddev = stats[k].Stddev();
+    p.temp_mean_c = p.temp_min_c = p.temp_max_c = NAN;
+    p.time_first_s = p.time_last_s = NAN;
+    d.positions.push_back(p);
+    d.total_samples += p.count;
+  }
+  return d;
+}
+
+Dataset SimulateDatasetStatistics(const Calibration& truth, const Scheme& scheme,
+                                  const SimulationOptions& o) {
+  Dataset d;
+  d.source = "simulated";
+  NormalRng rng(o.seed);
+  const double sa = o.angle_sigma_arcsec * kArcsecToRad;
+  const long n = std::max(o.samples_per_position, 1);
+  const double sigma_mean = o.sigma / std::sqrt(static_cast<double>(n));
+  for (size_t k = 0; k < scheme.positions.size(); ++k) {
+    const Position& pos = scheme.positions[k];
+    const double dt = sa * rng.Normal();
+    const double dr = sa * rng.Normal();
+    const Eigen::Vector3d clean = PredictOutput<double>(
+        truth.bias.data(), truth.scale.data(), truth.mis.data(), truth.k2.data(),
+        truth.table.data(), pos.tilt_deg * kDegToRad + dt, pos.rotary_deg * kDegToRad + dr);
+    PositionData p;
+    p.label = std::to_string(k + 1);
+    p.tilt_deg = pos.tilt_deg;
+    p.rotary_deg = pos.rotary_deg;
+    p.count = n;
+    for (int i = 0; i < 3; ++i) {
+      p.mean[i] = clean[i] + sigma_mean * rng.Normal();
+      p.stddev[i] = n < 2 ? 0.0
+                          : o.sigma * std::sqrt(Chi2Draw(rng, static_cast<double>(n - 1)) /
+                                                static_cast<double>(n - 1));
+    }
     p.temp_mean_c = p.temp_min_c = p.temp_max_c = NAN;
     p.time_first_s = p.time_last_s = NAN;
     d.positions.push_back(p);

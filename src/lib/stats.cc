@@ -73,4 +73,31 @@ NormalRng::NormalRng(uint64_t seed) {
   }
 }
 
+double Chi2Draw(NormalRng& rng, double dof) {
+  double shape = 0.5 * dof;
+  double boost = 1.0;  // shapes below 1: Gamma(a) = Gamma(a + 1) U^(1/a)
+  if (shape < 1.0) {
+    double u = rng.Uniform();
+    while (u == 0.0) u = rng.Uniform();
+    boost = std::pow(u, 1.0 / shape);
+    shape += 1.0;
+  }
+  const double d = shape - 1.0 / 3.0;
+  const double c = 1.0 / std::sqrt(9.0 * d);
+  while (true) {
+    double x, v;
+    do {
+      x = rng.Normal();
+      v = 1.0 + c * x;
+    } while (v <= 0.0);
+    v = v * v * v;
+    const double u = rng.Uniform();
+    const double x2 = x * x;
+    if (u < 1.0 - 0.0331 * x2 * x2 ||
+        (u > 0.0 && std::log(u) < 0.5 * x2 + d * (1.0 - v + std::log(v)))) {
+      return 2.0 * d * v * boost;
+    }
+  }
+}
+
 }  // namespace abical

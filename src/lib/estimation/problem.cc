@@ -56,9 +56,12 @@ bool NearlySingular(const Eigen::MatrixXd& cov) {
   return !(lo > kMinReciprocalCondition * hi) || !std::isfinite(hi);
 }
 
-// Levenberg-Marquardt to tight tolerances (the fits must reproduce the
-// linear solution to ~1e-12 where the models coincide; the problems are
-// small, so the last iterations are cheap), silent, on ONE thread.
+// Levenberg-Marquardt to tight tolerances, silent, on ONE thread. A relative
+// step of 1e-12 ends the solve: the convergence is quadratic there, so the
+// solution is good to far below that (the fits reproduce the linear solution
+// to ~1e-12 where the models coincide), while the tolerances of 1e-15 / 1e-16
+// used before spent three rejected steps of seven at the rounding floor
+// (estimates moved by < 1.4e-8 sigma; docs/performance.md, 2026-12-17).
 ceres::Solver::Options Options(int max_iterations) {
   ceres::Solver::Options so;
   // The normal equations (Cholesky of J'J): at most ~25 columns, and the
@@ -69,9 +72,9 @@ ceres::Solver::Options Options(int max_iterations) {
   // by the observability check and after it by the covariance.
   so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   so.max_num_iterations = max_iterations;
-  so.function_tolerance = 1e-16;
+  so.function_tolerance = 1e-14;
   so.gradient_tolerance = 1e-16;
-  so.parameter_tolerance = 1e-15;
+  so.parameter_tolerance = 1e-12;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;

@@ -20,6 +20,8 @@
 
 namespace abical {
 
+struct Config;  // config.h
+
 struct FullFitOptions {
   NoiseOptions noise;              // floor and angle-setting noise
   std::vector<ParamId> turntable;  // turntable errors to estimate (ids)
@@ -32,7 +34,19 @@ struct FullFitOptions {
   double nominal_scale = 1.0;
   int num_threads = 1;  // ignored: the solve runs on one thread so that results
                         // are byte-identical whatever the count (see fit.cc)
+  // false: the estimates, their covariance (Ceres') and chi2 only, without
+  // the predicted covariance and the studentised residuals: what a Monte
+  // Carlo trial reads (montecarlo.cc). The estimates and cov_estimated are
+  // the same numbers either way. Without a robust loss only (a robust fit
+  // needs the whitened Jacobian for its sandwich anyway).
+  bool diagnostics = true;
 };
+
+// calibrate.h's FitWithConfig with FullFitOptions::diagnostics chosen: false
+// (the Monte Carlo's trials) leaves out what only people read, in the full
+// fit; the other fits ignore it.
+Expected<CalibrationResult> FitWithConfig(const Dataset& data, const Config& config,
+                                          bool diagnostics);
 
 // Which of the requested parameters the positions can separate.
 struct ObservabilityCheck {

@@ -63,6 +63,12 @@ inline double NormalRng::Normal() {
   return u * m;
 }
 
+// A chi-square draw with `dof` > 0 degrees of freedom from `rng`: twice a
+// Gamma(dof / 2) draw by Marsaglia and Tsang's method (ACM TOMS 26:363, 2000;
+// shapes below 1 through Gamma(a) = Gamma(a + 1) U^(1/a)). About one normal
+// and one uniform per draw for the dof of a calibration's positions.
+double Chi2Draw(NormalRng& rng, double dof);
+
 }  // namespace abical
 
 #endif  // ABICAL_STATS_H_
