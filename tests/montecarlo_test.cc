@@ -112,6 +112,28 @@ TEST(MonteCarlo, SameNumbersForAnyThreadCount) {
   EXPECT_NE(TrialSeed(7, 0), TrialSeed(8, 0));
 }
 
+// The file MonteCarloToYaml writes reads back (report --montecarlo) to the
+// same summary: written again, the same bytes.
+TEST(MonteCarlo, FileReadsBackToTheSameSummary) {
+  MonteCarloOptions o;
+  o.trials = 20;
+  o.seed = 2;
+  auto run = RunMonteCarlo(BaseConfig(), test::QuartzFlexTruth(), o);
+  ASSERT_TRUE(run.ok()) << run.status().message();
+  const std::string text = MonteCarloToYaml(*run);
+  auto back = ParseMonteCarloYaml(text, "mc.yaml");
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(MonteCarloToYaml(*back), text);
+  EXPECT_EQ(back->AllOk(), run->AllOk());
+  auto bad = ParseMonteCarloYaml("abical_result: 1\n", "r.yaml");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("r.yaml: not an abical montecarlo file"),
+            std::string::npos);
+  bad = ParseMonteCarloYaml(text + "extra: [\n", "broken.yaml");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("broken.yaml:"), std::string::npos);
+}
+
 TEST(MonteCarlo, CatchesAFitThatIgnoresAngleNoise) {
   // Simulated with 10 arcsec of angle-setting noise, fitted as if there were
   // none: the reported sigmas are too small and the check must say so.

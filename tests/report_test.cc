@@ -140,5 +140,66 @@ TEST(ReportCli, WritesThePageAndExitCodeFollowsQa) {
   EXPECT_FALSE(test::FileExists(dir.File("c.html")));
 }
 
+// report --montecarlo: a Monte Carlo of the same plan is an independent
+// check with its own section and a verdict item; a failed one fails QA
+// (exit 1), one of another plan or a broken file is refused (exit 2) with
+// the file named, and no page is written then.
+TEST(ReportCli, MonteCarloIsShownJudgedAndMustBeOfTheSamePlan) {
+  test::TempDir dir;
+  const std::string src = test::SourceDir();
+  const std::string config = src + "/configs/eight_position.yaml";
+  test::WriteText(dir.File("truth.yaml"), TruthToYaml(test::QuartzFlexTruth()));
+  auto run = test::RunCli("montecarlo '" + config + "' '" + dir.File("truth.yaml") +
+                          "' --trials 200 --seed 3 -o '" + dir.File("mc.yaml") + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  test::WriteText(dir.File("r.yaml"), ResultToYaml(Fitted()));
+  const std::string report = "report '" + dir.File("r.yaml") + "' --no-plots";
+  run = test::RunCli(report + " -o '" + dir.File("plain.html") + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(test::ReadText(dir.File("plain.html")).find("not given: abical montecarlo"),
+            std::string::npos);
+
+  run = test::RunCli(report + " --montecarlo '" + dir.File("mc.yaml") + "' -o '" +
+                     dir.File("mc.html") + "'");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  const std::string page = test::ReadText(dir.File("mc.html"));
+  const size_t section = page.find("<h2>Monte Carlo of the plan</h2>");
+  ASSERT_NE(section, std::string::npos);
+  EXPECT_NE(page.find("scale_x</td><td>", section), std::string::npos);
+  EXPECT_NE(page.find("mean NEES", section), std::string::npos);
+  EXPECT_NE(page.find("Monte Carlo of the plan (in this report)"), std::string::npos);
+  EXPECT_NE(run.out.find("Monte Carlo"), std::string::npos) << run.out;
+
+  // The same file with one parameter's sigma check failed: QA fails.
+  std::string text = test::ReadText(dir.File("mc.yaml"));
+  const size_t at = text.find("sigma_ok: true", text.find("scale_y:"));
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 14, "sigma_ok: false");
+  test::WriteText(dir.File("mc_fail.yaml"), text);
+  run = test::RunCli(report + " --montecarlo '" + dir.File("mc_fail.yaml") + "' -o '" +
+                     dir.File("fail.html") + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_NE(test::ReadText(dir.File("fail.html")).find("FAILED: the reported"), std::string::npos);
+
+  // Another plan (a parameter missing) and a broken file: refused, no page.
+  text = test::ReadText(dir.File("mc.yaml"));
+  const size_t line = text.find("  mis_zy:");
+  ASSERT_NE(line, std::string::npos);
+  text.erase(line, text.find('\n', line) + 1 - line);
+  test::WriteText(dir.File("mc_other.yaml"), text);
+  run = test::RunCli(report + " --montecarlo '" + dir.File("mc_other.yaml") + "' -o '" +
+                     dir.File("other.html") + "'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("mc_other.yaml: the Monte Carlo"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("not the same plan"), std::string::npos) << run.err;
+  EXPECT_FALSE(test::FileExists(dir.File("other.html")));
+  test::WriteText(dir.File("mc_bad.yaml"), "abical_montecarlo: 1\ntrials: many\n");
+  run = test::RunCli(report + " --montecarlo '" + dir.File("mc_bad.yaml") + "' -o '" +
+                     dir.File("bad.html") + "'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("mc_bad.yaml"), std::string::npos) << run.err;
+  EXPECT_FALSE(test::FileExists(dir.File("bad.html")));
+}
+
 }  // namespace
 }  // namespace abical

@@ -79,6 +79,11 @@ std::string MonteCarloToYaml(const MonteCarloSummary& s);
 // A table for people (values in file units).
 std::string FormatMonteCarlo(const MonteCarloSummary& s);
 
+// Reads MonteCarloToYaml's file back (for the report's independent checks:
+// `abical report RESULT --montecarlo MC.yaml`). Errors name the file and line.
+Expected<MonteCarloSummary> ParseMonteCarloYaml(const std::string& text, const std::string& source);
+Expected<MonteCarloSummary> LoadMonteCarloFile(const std::string& path);
+
 }  // namespace abical
 
 #endif  // ABICAL_MONTECARLO_H_

@@ -25,6 +25,8 @@
 
 namespace abical {
 
+struct MonteCarloSummary;  // montecarlo.h
+
 struct ReportOptions {
   std::map<ParamId, QaLimit> limits;  // a config's qa section; empty: no limit checks
   std::string limits_source;          // where the limits came from (for the page)
@@ -39,7 +41,16 @@ struct ReportOptions {
   // gravity_norm results: the local gravity the fit used (gravity.local, in
   // the result's gravity unit), for |a| - g per still interval; NaN: assumed 1.
   double gravity_local = NAN;
+  // A Monte Carlo of the same plan (abical montecarlo ... -o MC.yaml): its
+  // own section and a verdict item, as the split check. It must have
+  // estimated the result's parameters (CheckMonteCarloFor).
+  const MonteCarloSummary* monte_carlo = nullptr;
 };
+
+// OK when `mc` estimated the same parameters with the same model as `r`;
+// otherwise "MC_SOURCE: the Monte Carlo estimated ..., the result ...".
+Status CheckMonteCarloFor(const CalibrationResult& r, const MonteCarloSummary& mc,
+                          const std::string& mc_source);
 
 struct Report {
   std::string html;

@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 
 #include "abical/config.h"
+#include "abical/montecarlo.h"
 #include "abical/report.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
@@ -20,7 +22,7 @@ namespace {
 
 const char kUsage[] =
     "abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--no-plots] [--pdf "
-    "cert.pdf]";
+    "cert.pdf] [--montecarlo MC.yaml]";
 
 const std::vector<FlagSpec> kFlags = {
     {"-o", true, "the HTML page to write (atomically; never over an input)"},
@@ -28,6 +30,9 @@ const std::vector<FlagSpec> kFlags = {
     {"--no-plots", false, "leave the plots out; the page says so"},
     {"--pdf", true,
      "also print the page to this PDF (A4) with headless Chromium, where it is installed"},
+    {"--montecarlo", true,
+     "MC.yaml of abical montecarlo for the same plan: shown as an independent check, and a "
+     "verdict item"},
 };
 
 // The first of chromium, chromium-browser, google-chrome on PATH, or "".
@@ -147,6 +152,7 @@ int RunReport(const std::vector<std::string>& args) {
     o.limits = config->qa;
     o.limits_source = flags->Get("--config");
   }
+  if (flags->Has("--montecarlo")) inputs.push_back(flags->Get("--montecarlo"));
   const std::string pdf_path = flags->Get("--pdf");
   if (Status s = CheckOutputs({out_path, pdf_path}, {"-o", "--pdf"}, inputs); !s.ok())
     return Fail("report", s);
@@ -158,6 +164,16 @@ int RunReport(const std::vector<std::string>& args) {
   auto split = ParseSplitCheckYaml(*text, result_path);
   if (!split.ok()) return Fail("report", split.status());
   if (*split) o.split_check = &**split;
+  // A Monte Carlo of the same plan, shown as an independent check.
+  std::optional<MonteCarloSummary> mc;
+  if (flags->Has("--montecarlo")) {
+    auto loaded = LoadMonteCarloFile(flags->Get("--montecarlo"));
+    if (!loaded.ok()) return Fail("report", loaded.status());
+    if (Status same = CheckMonteCarloFor(*result, *loaded, flags->Get("--montecarlo")); !same.ok())
+      return Fail("report", same);
+    mc = std::move(*loaded);
+    o.monte_carlo = &*mc;
+  }
   const Report rep = RenderReport(*result, o);
   for (const auto& n : rep.notes) std::cerr << "note: " << n << "\n";
   Status s = WriteFileAtomic(out_path, rep.html, inputs);

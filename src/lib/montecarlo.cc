@@ -19,6 +19,7 @@
 #include "internal/jacobian.h"
 #include "internal/noise.h"
 #include "internal/stats.h"
+#include "internal/yaml_util.h"
 
 namespace abical {
 namespace {
@@ -281,6 +282,105 @@ std::string FormatMonteCarlo(const MonteCarloSummary& s) {
   o += s.AllOk() ? "the reported covariance agrees with the Monte Carlo\n"
                  : "CHECK FAILED: the reported covariance disagrees with the Monte Carlo\n";
   return o;
+}
+
+namespace {
+
+// One parameter's map of MonteCarloToYaml.
+Status ReadMonteCarloParam(const std::string& name, const YAML::Node& n, const std::string& source,
+                           MonteCarloParam* q) {
+  auto id = ParamIdFromName(name);
+  if (!id) {
+    return InvalidInput(yaml::Where(source, n) + ": unknown parameter '" + name +
+                        "' (the names of docs/model.md)");
+  }
+  if (!n.IsMap()) return InvalidInput(yaml::Where(source, n) + ": " + name + " must be a map");
+  q->id = *id;
+  struct Field {
+    const char* key;
+    double* value;
+  };
+  const Field fields[] = {{"truth", &q->truth},
+                          {"mean_error", &q->mean_error},
+                          {"mean_error_z", &q->mean_error_z},
+                          {"empirical_sigma", &q->empirical_sigma},
+                          {"reported_sigma", &q->reported_sigma},
+                          {"predicted_sigma", &q->predicted_sigma},
+                          {"empirical_over_reported", &q->ratio_empirical_reported},
+                          {"reported_over_predicted", &q->ratio_reported_predicted}};
+  for (const Field& f : fields) {
+    if (!n[f.key]) {
+      return InvalidInput(yaml::Where(source, n) + ": " + name + " has no '" + f.key + "'");
+    }
+    *f.value = n[f.key].as<double>();
+  }
+  q->sigma_ok = n["sigma_ok"].as<bool>();
+  q->bias_ok = n["bias_ok"].as<bool>();
+  return Status::Ok();
+}
+
+}  // namespace
+
+Expected<MonteCarloSummary> ParseMonteCarloYaml(const std::string& text,
+                                                const std::string& source) {
+  auto doc = yaml::Load(text, source);
+  if (!doc.ok()) return doc.status();
+  if (!doc->IsMap() || !(*doc)["abical_montecarlo"]) {
+    return InvalidInput(source +
+                        ": not an abical montecarlo file (no 'abical_montecarlo' key; write one "
+                        "with abical montecarlo CONFIG TRUTH -o MC.yaml)");
+  }
+  const YAML::Node& d = *doc;
+  MonteCarloSummary s;
+  try {
+    for (const char* key : {"trials", "succeeded", "parameters", "nees"}) {
+      if (!d[key]) return InvalidInput(source + ": the montecarlo file has no '" + key + "'");
+    }
+    s.trials = d["trials"].as<int>();
+    s.succeeded = d["succeeded"].as<int>();
+    if (d["seed"]) s.seed = d["seed"].as<uint64_t>();
+    if (d["scheme"]) s.scheme = d["scheme"].as<std::string>();
+    if (d["model"]) s.model = d["model"].as<std::string>();
+    if (d["sigma_ratio_tolerance"])
+      s.sigma_ratio_tolerance = d["sigma_ratio_tolerance"].as<double>();
+    if (d["failures"] && d["failures"].IsSequence())
+      for (const auto& f : d["failures"]) s.failures.push_back(f.as<std::string>());
+    if (!d["parameters"].IsMap()) {
+      return InvalidInput(yaml::Where(source, d["parameters"]) + ": parameters must be a map");
+    }
+    for (const auto& kv : d["parameters"]) {
+      MonteCarloParam q;
+      if (Status st = ReadMonteCarloParam(kv.first.as<std::string>(), kv.second, source, &q);
+          !st.ok())
+        return st;
+      s.params.push_back(q);
+    }
+    const YAML::Node nees = d["nees"];
+    s.mean_nees = nees["mean"].as<double>();
+    s.nees_dof = nees["dof"].as<int>();
+    if (!nees["interval"].IsSequence() || nees["interval"].size() != 2) {
+      return InvalidInput(yaml::Where(source, nees) + ": nees.interval must be [low, high]");
+    }
+    s.nees_low = nees["interval"][0].as<double>();
+    s.nees_high = nees["interval"][1].as<double>();
+    s.nees_ok = nees["ok"].as<bool>();
+  } catch (const YAML::Exception& e) {
+    return InvalidInput(source + ":" + std::to_string(e.mark.line + 1) +
+                        ": montecarlo file: a value of the wrong type or shape: " + e.msg);
+  }
+  if (s.trials < 2 || s.succeeded < 0 || s.succeeded > s.trials) {
+    return InvalidInput(source + ": trials " + std::to_string(s.trials) + ", succeeded " +
+                        std::to_string(s.succeeded) + ": not a Monte Carlo run");
+  }
+  std::sort(s.params.begin(), s.params.end(),
+            [](const MonteCarloParam& a, const MonteCarloParam& b) { return a.id < b.id; });
+  return s;
+}
+
+Expected<MonteCarloSummary> LoadMonteCarloFile(const std::string& path) {
+  auto text = ReadWholeFile(path);
+  if (!text.ok()) return text.status();
+  return ParseMonteCarloYaml(*text, path);
 }
 
 }  // namespace abical

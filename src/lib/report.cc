@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "abical/montecarlo.h"
 #include "abical/summary.h"
 #include "abical/units.h"
 #include "internal/covariance.h"
@@ -402,6 +403,44 @@ std::string SplitCheckHtml(const SplitCheck& c) {
   return h;
 }
 
+std::string ParamList(const std::vector<ParamId>& ids) {
+  std::string s;
+  for (ParamId id : ids) s += (s.empty() ? "" : ", ") + std::string(ParamName(id));
+  return s.empty() ? "nothing" : s;
+}
+
+// The Monte Carlo's section: per parameter the spread of the estimates
+// against the sigma the fits reported, the bias, and the NEES.
+std::string MonteCarloHtml(const MonteCarloSummary& mc) {
+  const bool ok = mc.AllOk();
+  std::string h = "<h2>Monte Carlo of the plan</h2>\n<div><span class=\"banner " +
+                  std::string(ok ? "pass" : "fail") + "\">Monte Carlo: " +
+                  (ok ? "the reported &sigma; match the spread of the estimates"
+                      : "FAILED: the reported &sigma; or the estimates do not hold up") +
+                  "</span></div>\n<p class=\"small\">" + std::to_string(mc.succeeded) + " of " +
+                  std::to_string(mc.trials) + " simulated runs fitted (scheme " + Esc(mc.scheme) +
+                  ", model " + Esc(mc.model) + ", seed " + std::to_string(mc.seed) +
+                  "); a ratio passes within &plusmn;" + Num("%.3g", mc.sigma_ratio_tolerance) +
+                  " of 1.</p>\n<table><tr><th class=\"l\">parameter</th><th>spread / reported "
+                  "&sigma;</th><th>reported / predicted &sigma;</th><th>mean error / its SE</th>"
+                  "<th class=\"l\">check</th></tr>\n";
+  for (const MonteCarloParam& q : mc.params) {
+    const bool pass = q.sigma_ok && q.bias_ok;
+    h += "<tr><td class=\"l\">" + std::string(ParamName(q.id)) + "</td><td>" +
+         Num("%.3f", q.ratio_empirical_reported) + "</td><td>" +
+         Num("%.3f", q.ratio_reported_predicted) + "</td><td>" + Num("%.2f", q.mean_error_z) +
+         "</td><td class=\"l " + (pass ? "pass\">ok" : "fail\">FAIL") + "</td></tr>\n";
+  }
+  h += "</table>\n<div class=\"small\">mean NEES " + Num("%.4g", mc.mean_nees) + " for " +
+       std::to_string(mc.nees_dof) + " parameters, acceptance interval [" +
+       Num("%.4g", mc.nees_low) + ", " + Num("%.4g", mc.nees_high) +
+       "]: " + (mc.nees_ok ? "ok" : "FAIL") +
+       ". The Monte Carlo checks the fit's &sigma; in the model's own world (its noise "
+       "model, its truth): it does not see a model error of the real data, which the "
+       "&chi;&sup2; and the split check do.</div>\n";
+  return h;
+}
+
 // The result's budget; for a result without one, the budget with the policy given.
 UncertaintyBudget BudgetOf(const CalibrationResult& r, const QaPolicy& policy) {
   if (!r.budget.entries.empty()) return r.budget;
@@ -413,6 +452,20 @@ UncertaintyBudget BudgetOf(const CalibrationResult& r, const QaPolicy& policy) {
 }  // namespace
 
 bool Report::QaPassed() const { return verdict.Passed(); }
+
+Status CheckMonteCarloFor(const CalibrationResult& r, const MonteCarloSummary& mc,
+                          const std::string& mc_source) {
+  std::vector<ParamId> ids;
+  for (const MonteCarloParam& q : mc.params) ids.push_back(q.id);
+  std::vector<ParamId> est = r.estimated;
+  std::sort(est.begin(), est.end());
+  if (ids != est || (!mc.model.empty() && mc.model != r.model)) {
+    return InvalidInput(mc_source + ": the Monte Carlo (model " + mc.model + ") estimated " +
+                        ParamList(ids) + "; the result (model " + r.model + ") estimated " +
+                        ParamList(est) + ": not the same plan");
+  }
+  return Status::Ok();
+}
 
 Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
   Report rep;
@@ -426,6 +479,18 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
     rep.verdict.items.push_back({"split check",
                                  options.split_check->Passed() ? QaState::kPass : QaState::kFail,
                                  "the two halves of the log: " + v});
+  }
+  if (options.monte_carlo != nullptr) {
+    const MonteCarloSummary& mc = *options.monte_carlo;
+    const Status same = CheckMonteCarloFor(r, mc, "the Monte Carlo");
+    rep.verdict.items.push_back(
+        {"Monte Carlo", same.ok() && mc.AllOk() ? QaState::kPass : QaState::kFail,
+         same.ok() ? std::to_string(mc.succeeded) + "/" + std::to_string(mc.trials) +
+                         " trials, mean NEES " + FormatDouble(mc.mean_nees) + " for " +
+                         std::to_string(mc.nees_dof) +
+                         (mc.AllOk() ? ": sigma and bias checks pass"
+                                     : ": a sigma, bias or NEES check fails")
+                   : same.message()});
   }
   rep.checks = rep.verdict.limits;
   // Plots, drawn here as SVG (no other program runs).
@@ -451,8 +516,10 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
       ResidualsHtml(r, svgs, plot_problem) +
       TableCharacterisationHtml(r, options.plots && !r.residuals.empty()) +
       report::GravityNormHtml(r, options.gravity_local, !svgs.empty()) + DiagnosticsHtml(r) +
-      report::IndependentChecksHtml(r, options.split_check != nullptr, options.plots) +
+      report::IndependentChecksHtml(r, options.split_check != nullptr,
+                                    options.monte_carlo != nullptr, options.plots) +
       (options.split_check != nullptr ? SplitCheckHtml(*options.split_check) : std::string()) +
+      (options.monte_carlo != nullptr ? MonteCarloHtml(*options.monte_carlo) : std::string()) +
       WarningsHtml(r, options) + report::SignOffHtml(r) +
       "<p class=\"small\">written by abical</p>\n</body></html>\n";
   return rep;

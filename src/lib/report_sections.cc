@@ -225,7 +225,8 @@ std::string SignOffHtml(const CalibrationResult& r) {
          Esc(date) + "</td><th class=\"l\"></th><td></td></tr>\n</table>\n";
 }
 
-std::string IndependentChecksHtml(const CalibrationResult& r, bool split_check, bool plots) {
+std::string IndependentChecksHtml(const CalibrationResult& r, bool split_check, bool monte_carlo,
+                                  bool plots) {
   std::string h =
       "<h2>Which checks are independent</h2>\n<p class=\"small\">In a fit without a "
       "robust loss the estimated covariance <em>is</em> (J&#7488;&Sigma;&#8315;&sup1;J)"
@@ -234,7 +235,11 @@ std::string IndependentChecksHtml(const CalibrationResult& r, bool split_check, 
       "there. The independent checks are: &chi;&sup2; in both tails (below), the split "
       "check (" +
       std::string(split_check ? "in this report" : "not run: abical calibrate --split-check") +
-      ") and a Monte Carlo of the plan (abical montecarlo CONFIG TRUTH).</p>\n<table>\n";
+      ") and a Monte Carlo of the plan (" +
+      std::string(monte_carlo ? "in this report"
+                              : "not given: abical montecarlo CONFIG TRUTH -o MC.yaml, then "
+                                "abical report RESULT --montecarlo MC.yaml") +
+      ").</p>\n<table>\n";
   if (r.fit.sigma_source != "residuals" && r.fit.dof > 0) {
     const double chi2 = r.fit.chi2_given > 0.0 ? r.fit.chi2_given : r.fit.chi2;
     const double p = Chi2SurvivalFunction(chi2, r.fit.dof);

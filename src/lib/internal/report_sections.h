@@ -26,7 +26,8 @@ std::string PrintCss();  // a <style> element: A4, no cut rows or plots
 std::string ProvenanceHtml(const CalibrationResult& r);
 std::string BudgetHtml(const CalibrationResult& r, const UncertaintyBudget& b);
 std::string SignOffHtml(const CalibrationResult& r);
-std::string IndependentChecksHtml(const CalibrationResult& r, bool split_check, bool plots);
+std::string IndependentChecksHtml(const CalibrationResult& r, bool split_check, bool monte_carlo,
+                                  bool plots);
 std::string ThermalHtml(const CalibrationResult& r, bool plots);
 // gravity_norm results: |a| - g per still interval before calibration (the
 // reading over the nominal scale) and after, in ug of the local g; "" otherwise.
