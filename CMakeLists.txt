@@ -22,6 +22,18 @@ find_package(Ceres 2.0 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # --format json (header-only; Debian's nlohmann-json3-dev)
 find_package(Threads REQUIRED)
+# The calibration registry (docs/registry.md): SQLite always (libsqlite3-dev),
+# PostgreSQL when libpq (libpq-dev) is found.
+find_package(SQLite3 REQUIRED)
+find_path(ABICAL_LIBPQ_INCLUDE_DIR libpq-fe.h PATH_SUFFIXES postgresql)
+find_library(ABICAL_LIBPQ_LIBRARY pq)
+if(ABICAL_LIBPQ_INCLUDE_DIR AND ABICAL_LIBPQ_LIBRARY)
+  set(ABICAL_HAVE_POSTGRES ON)
+  message(STATUS "libpq: ${ABICAL_LIBPQ_LIBRARY} (the registry speaks PostgreSQL)")
+else()
+  set(ABICAL_HAVE_POSTGRES OFF)
+  message(STATUS "libpq not found: the registry is built without PostgreSQL")
+endif()
 
 if(ABICAL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -49,7 +61,7 @@ add_custom_target(abical_version
 
 # The library: every .cc under src/lib and src/lib/estimation (the estimation core).
 file(GLOB ABICAL_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/*.cc
-  ${PROJECT_SOURCE_DIR}/src/lib/estimation/*.cc)
+  ${PROJECT_SOURCE_DIR}/src/lib/estimation/*.cc ${PROJECT_SOURCE_DIR}/src/lib/registry/*.cc)
 add_library(abical ${ABICAL_LIB_SOURCES})
 add_library(abical::abical ALIAS abical)
 add_dependencies(abical abical_version)
@@ -65,6 +77,14 @@ target_link_libraries(abical
   PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE Ceres::ceres yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(abical PRIVATE -Wall -Wextra)
+target_link_libraries(abical PRIVATE SQLite::SQLite3)
+if(ABICAL_HAVE_POSTGRES)
+  # Only the PostgreSQL backend sees libpq (the other sources' flags stay as they are).
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/lib/registry/postgres_backend.cc
+    PROPERTIES COMPILE_DEFINITIONS ABICAL_HAVE_POSTGRES=1
+               INCLUDE_DIRECTORIES ${ABICAL_LIBPQ_INCLUDE_DIR})
+  target_link_libraries(abical PRIVATE ${ABICAL_LIBPQ_LIBRARY})
+endif()
 set_target_properties(abical PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The command-line tool: every .cc under src/cli.

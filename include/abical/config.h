@@ -27,6 +27,8 @@ struct Config {
   std::map<ParamId, QaLimit> qa;  // per parameter id
   QaPolicy qa_policy;             // qa.min_p, qa.max_outliers, ... (the keys that are no parameter)
   UnitInfo unit;                  // unit: serial, model, operator, ...
+  std::string registry_path;      // registry.path: the calibration registry (registry.h); ""
+                                  // for the default
 
   // Every part's rules (ingest.Validate() among them) and the rules across
   // parts; one line per problem, each prefixed with `source`.

@@ -478,6 +478,13 @@ void ParseUnit(const YAML::Node& n, Loader& L, UnitInfo* u) {
   L.Get(n, "ambient_temp_c", "unit.ambient_temp_c", &u->ambient_temp_c);
 }
 
+// registry.path: the calibration registry's path or URL (registry.h).
+void ParseRegistry(const YAML::Node& n, Loader& L, std::string* path) {
+  L.OnlyKeys(n, "registry", {"path"});
+  if (!n.IsMap()) return;
+  L.Get(n, "path", "registry.path", path);
+}
+
 }  // namespace
 
 Expected<Config> ParseConfigYaml(const std::string& text, const std::string& source) {
@@ -491,7 +498,7 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   if (!root.IsMap()) return InvalidInput(source + ": a config file is a YAML map");
   L.OnlyKeys(root, "",
              {"abical_config", "plan", "noise", "model", "robust", "sensor", "gravity", "thermal",
-              "ingest", "static", "qa", "unit"});
+              "ingest", "static", "qa", "unit", "registry"});
   if (const YAML::Node n = root["plan"]) ParsePlan(n, L, &c.plan);
   if (const YAML::Node n = root["noise"]) ParseNoise(n, L, &c.noise);
   if (const YAML::Node n = root["model"]) ParseModel(n, L, &c.model);
@@ -506,6 +513,7 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   if (const YAML::Node n = root["static"]) ParseStatic(n, L, &c.ingest.static_detect);
   if (const YAML::Node n = root["qa"]) ParseQa(n, L, &c.qa, &c.qa_policy);
   if (const YAML::Node n = root["unit"]) ParseUnit(n, L, &c.unit);
+  if (const YAML::Node n = root["registry"]) ParseRegistry(n, L, &c.registry_path);
   if (!L.errors_.empty()) return InvalidInput(JoinLines(L.errors_));
   Status v = c.Validate();
   if (!v.ok()) return v;
