@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "abical/compare.h"
 #include "abical/options.h"
 #include "abical/qa.h"
 #include "abical/result.h"
@@ -39,6 +40,10 @@ struct ReportOptions {
   // gravity_norm results: the local gravity the fit used (gravity.local, in
   // the result's gravity unit), for |a| - g per still interval; NaN: assumed 1.
   double gravity_local = NAN;
+  // The change since the previous calibration of the same unit (report
+  // --against-registry): its own section; nullptr for none.
+  const DriftReport* previous = nullptr;
+  std::string previous_source;  // which calibration it was (for the page)
 };
 
 struct Report {

@@ -10,6 +10,10 @@
 
 #include "abical/status.h"
 
+namespace abical {
+struct CalibrationResult;
+}
+
 namespace abical::cli {
 
 struct FlagSpec {
@@ -75,6 +79,16 @@ int RunCompare(const std::vector<std::string>& args);
 int RunApply(const std::vector<std::string>& args);
 int RunExport(const std::vector<std::string>& args);
 int RunCheckSplit(const std::vector<std::string>& args);
+int RunRegistry(const std::vector<std::string>& args);
+
+// The registry a command uses (registry.h): --registry, else the registry.path
+// of --config's file, else abical-registry.sqlite in the working folder.
+Expected<std::string> RegistryUrl(const Flags& f);
+// compare and report --against-registry: the latest calibration in the
+// registry of NEW's serial (--serial, else its provenance.unit.serial) that
+// ran before NEW and is not NEW itself; `old_name` names the entry.
+Expected<CalibrationResult> PreviousFromRegistry(const Flags& f, const std::string& new_path,
+                                                 std::string* old_name);
 
 }  // namespace abical::cli
 

@@ -13,13 +13,20 @@ namespace {
 
 const char kUsage[] =
     "abical compare OLD.yaml NEW.yaml [--config CONFIG.yaml] [--z Z] [-o DRIFT.yaml] [--out-format "
-    "yaml|json]";
+    "yaml|json]\n"
+    "       abical compare NEW.yaml --against-registry [--registry URL] [--serial S] [...]";
 
 const std::vector<FlagSpec> kFlags = {
     {"--config", true, "a config whose qa.NAME.drift entries limit the allowed change"},
     {"--z", true, "significance threshold in sigma of the change (default 3)"},
     {"-o", true, "write the comparison as YAML (atomically)"},
     OutFormatFlag(),
+    {"--against-registry", false,
+     "compare NEW.yaml with the previous calibration of its serial in the registry"},
+    {"--registry", true,
+     "PATH or URL of the registry (default: the config's registry.path, else "
+     "abical-registry.sqlite)"},
+    {"--serial", true, "S: the serial to look up (default NEW's provenance.unit.serial)"},
 };
 
 }  // namespace
@@ -41,15 +48,21 @@ int RunCompare(const std::vector<std::string>& args) {
   auto flags = Flags::Parse(args, kFlags);
   if (!flags.ok()) return UsageError("compare", flags.status().message(), kUsage);
   if (Status s = CheckOutFormat(*flags); !s.ok()) return UsageError("compare", s.message(), kUsage);
-  if (flags->positional().size() != 2) {
-    return UsageError("compare", "expected OLD.yaml and NEW.yaml", kUsage);
+  const bool against = flags->Has("--against-registry");
+  if (flags->positional().size() != (against ? 1u : 2u)) {
+    return UsageError(
+        "compare",
+        against ? "expected NEW.yaml with --against-registry" : "expected OLD.yaml and NEW.yaml",
+        kUsage);
   }
   auto z = flags->GetDouble("--z", 3.0);
   if (!z.ok()) return UsageError("compare", z.status().message(), kUsage);
   if (!(*z > 0.0)) return UsageError("compare", "--z must be > 0", kUsage);
-  const std::string old_path = flags->positional()[0], new_path = flags->positional()[1];
+  const std::string new_path = flags->positional()[against ? 0 : 1];
+  const std::string old_path = against ? std::string() : flags->positional()[0];
   const std::string out_path = flags->Get("-o");
-  std::vector<std::string> inputs = {old_path, new_path};
+  std::vector<std::string> inputs = {new_path};
+  if (!against) inputs.push_back(old_path);
   if (flags->Has("--config")) inputs.push_back(flags->Get("--config"));
   if (Status s = CheckOutputs({out_path}, {"-o"}, inputs); !s.ok()) return Fail("compare", s);
   DriftOptions o;
@@ -60,13 +73,16 @@ int RunCompare(const std::vector<std::string>& args) {
     o.limits = config->qa;
     o.qa = QaInputsFromConfig(*config);
   }
-  auto old_result = LoadResultFile(old_path);
+  std::string old_name;
+  auto old_result =
+      against ? PreviousFromRegistry(*flags, new_path, &old_name) : LoadResultFile(old_path);
   if (!old_result.ok()) return Fail("compare", old_result.status());
   auto new_result = LoadResultFile(new_path);
   if (!new_result.ok()) return Fail("compare", new_result.status());
   auto compared = CompareResults(*old_result, *new_result, o);
   if (!compared.ok()) return Fail("compare", compared.status());
   const DriftReport& d = *compared;
+  if (against) std::cout << "previous calibration: " << old_name << "\n";
   std::cout << FormatDrift(d, *new_result);
   if (!out_path.empty()) {
     const Expected<std::string> text = OutputText(*flags, DriftToYaml(d));

@@ -27,6 +27,8 @@ const Command kCommands[] = {
     {"export", abical::cli::RunExport, "write a calibration as imu_tk's .calib or imucal's JSON"},
     {"check-split", abical::cli::RunCheckSplit,
      "calibrate two halves of one log and check that they agree"},
+    {"registry", abical::cli::RunRegistry,
+     "store calibrations in a database; a unit's history and drift trend"},
 };
 
 void PrintHelp(std::ostream& o) {

@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 
+#include "abical/compare.h"
 #include "abical/config.h"
 #include "abical/report.h"
 #include "abical/result.h"
@@ -20,7 +22,7 @@ namespace {
 
 const char kUsage[] =
     "abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--no-plots] [--pdf "
-    "cert.pdf]";
+    "cert.pdf] [--against-registry [--registry URL] [--serial S]]";
 
 const std::vector<FlagSpec> kFlags = {
     {"-o", true, "the HTML page to write (atomically; never over an input)"},
@@ -28,6 +30,12 @@ const std::vector<FlagSpec> kFlags = {
     {"--no-plots", false, "leave the plots out; the page says so"},
     {"--pdf", true,
      "also print the page to this PDF (A4) with headless Chromium, where it is installed"},
+    {"--against-registry", false,
+     "add the change since the previous calibration of the result's serial in the registry"},
+    {"--registry", true,
+     "PATH or URL of the registry (default: the config's registry.path, else "
+     "abical-registry.sqlite)"},
+    {"--serial", true, "S: the serial to look up (default the result's provenance.unit.serial)"},
 };
 
 // The first of chromium, chromium-browser, google-chrome on PATH, or "".
@@ -158,6 +166,20 @@ int RunReport(const std::vector<std::string>& args) {
   auto split = ParseSplitCheckYaml(*text, result_path);
   if (!split.ok()) return Fail("report", split.status());
   if (*split) o.split_check = &**split;
+  // --against-registry: the change since the unit's previous calibration.
+  std::optional<DriftReport> previous;
+  if (flags->Has("--against-registry")) {
+    auto old = PreviousFromRegistry(*flags, result_path, &o.previous_source);
+    if (!old.ok()) return Fail("report", old.status());
+    DriftOptions d;
+    d.limits = o.limits;
+    d.qa = o.qa;
+    auto drift = CompareResults(*old, *result, d);
+    if (!drift.ok()) return Fail("report", drift.status());
+    previous = std::move(*drift);
+    o.previous = &*previous;
+    std::cout << "previous calibration: " << o.previous_source << "\n";
+  }
   const Report rep = RenderReport(*result, o);
   for (const auto& n : rep.notes) std::cerr << "note: " << n << "\n";
   Status s = WriteFileAtomic(out_path, rep.html, inputs);

@@ -446,6 +446,9 @@ Report RenderReport(const CalibrationResult& r, const ReportOptions& options) {
 
   rep.html =
       HeaderHtml(r, options, rep) + VerdictHtml(rep.verdict) + ParametersHtml(r, rep) +
+      (options.previous != nullptr
+           ? report::PreviousHtml(r, *options.previous, options.previous_source)
+           : std::string()) +
       report::BudgetHtml(r, BudgetOf(r, qa.policy)) + LinearModelHtml(r) +
       report::ThermalHtml(r, options.plots) + CorrelationHtml(r) +
       ResidualsHtml(r, svgs, plot_problem) +

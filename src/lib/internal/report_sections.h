@@ -8,6 +8,7 @@
 
 #include <string>
 
+#include "abical/compare.h"
 #include "abical/qa.h"
 #include "abical/result.h"
 
@@ -30,6 +31,10 @@ std::string IndependentChecksHtml(const CalibrationResult& r, bool split_check, 
 std::string ThermalHtml(const CalibrationResult& r, bool plots);
 // gravity_norm results: |a| - g per still interval before calibration (the
 // reading over the nominal scale) and after, in ug of the local g; "" otherwise.
+// The change of each parameter since the previous calibration of the unit
+// (report --against-registry; report_previous.cc), in people's units.
+std::string PreviousHtml(const CalibrationResult& r, const DriftReport& d,
+                         const std::string& previous_source);
 std::string GravityNormHtml(const CalibrationResult& r, double gravity_local, bool plots);
 
 }  // namespace abical::report
