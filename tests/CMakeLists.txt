@@ -10,6 +10,17 @@ target_compile_definitions(abical_test_support PUBLIC
   ABICAL_CLI="$<TARGET_FILE:abical_cli>"
   ABICAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ABICAL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+# The registry's PostgreSQL tests run against a throw-away cluster: a ctest
+# fixture starts it (initdb into this build folder, unix socket only) and
+# stops it; without Debian's postgresql package they skip with the reason.
+set(ABICAL_PG_DIR ${CMAKE_CURRENT_BINARY_DIR}/pg_cluster)
+add_test(NAME pg_cluster_start
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pg_cluster.sh start ${ABICAL_PG_DIR})
+add_test(NAME pg_cluster_stop
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pg_cluster.sh stop ${ABICAL_PG_DIR})
+set_tests_properties(pg_cluster_start PROPERTIES FIXTURES_SETUP pg_cluster)
+set_tests_properties(pg_cluster_stop PROPERTIES FIXTURES_CLEANUP pg_cluster)
+
 foreach(src ${ABICAL_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -18,7 +29,12 @@ foreach(src ${ABICAL_TEST_SOURCES})
     target_link_libraries(${name} PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
   endif()
   add_dependencies(${name} abical_cli)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(name MATCHES "^registry")  # the calibration registry: SQLite and the PostgreSQL fixture
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
+      FIXTURES_REQUIRED pg_cluster ENVIRONMENT "ABICAL_TEST_PG_DIR=${ABICAL_PG_DIR}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
 endforeach()
 
 # The README's library example, built and run with the tests so that it keeps compiling.
