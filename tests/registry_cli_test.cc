@@ -75,6 +75,17 @@ TEST(RegistryCliTest, AddListShowTrendExportOnSqlite) {
             std::string::npos)
       << r.out << r.err;
   EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.err;
+  // report --against-registry: the same previous calibration, in a section of the page.
+  const std::string rep = d.File("report.html");
+  r = test::RunCli("report " + Q(files[3]) + " -o " + Q(rep) + " --against-registry --registry " +
+                   db);
+  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.err;
+  EXPECT_NE(r.out.find("previous calibration: sqlite://"), std::string::npos) << r.out;
+  EXPECT_NE(test::ReadText(rep).find("Change since the previous calibration"), std::string::npos);
+  // The oldest calibration has no previous one: refused, exit 2.
+  r = test::RunCli("compare " + Q(files[0]) + " --against-registry --registry " + db);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no calibration of serial 'SN-1' before"), std::string::npos) << r.err;
 
   const std::string html = d.File("trend.html"), csv = d.File("history.csv");
   r = test::RunCli("registry trend SN-1 --registry " + db + " --config " + cfg + " --report " +

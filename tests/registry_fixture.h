@@ -73,7 +73,11 @@ inline std::string PgSocketDir(std::string* why) {
            (status.empty() ? "no " + std::string(dir) + "/status" : status);
     return "";
   }
-  return std::string(dir) + "/sock";
+  std::ifstream sock(std::string(dir) + "/socket");
+  std::string path;
+  std::getline(sock, path);
+  if (path.empty()) *why = "no " + std::string(dir) + "/socket";
+  return path;
 }
 
 // A fresh, empty database `name` on the test server; its URL, or "" with why not.
