@@ -24,7 +24,7 @@ if(HELP2MAN)
     "apply|correct readings: specific force, inclination, toolface"
     "export|write a calibration as imu_tk's .calib or imucal's JSON"
     "check-split|calibrate two halves of one log and check that they agree"
-    "registry|store calibrations in a database; a unit's history and drift trend")
+    "registry|keep calibrations in a database: the history and drift of each unit")
   set(ABICAL_MAN_PAGES)
   foreach(entry ${ABICAL_MAN_COMMANDS})
     string(FIND "${entry}" "|" bar)

@@ -148,6 +148,26 @@ TEST(RegistryTest, RefusesBadUrlsAndTimes) {
   EXPECT_EQ(FormatUtc(*ParseUtc("2026-12-17T04:30:00Z", "t")), "2026-12-17T04:30:00Z");
 }
 
+// The schema's version is recorded; a registry written by a newer abical is refused.
+TEST(RegistryTest, SchemaVersionIsRecordedAndANewerOneRefused) {
+  test::TempDir d;
+  const std::string path = d.File("reg.sqlite");
+  ASSERT_TRUE(Registry::Open(path).ok());
+  {
+    auto db = registry::OpenSqlite(path);
+    ASSERT_TRUE(db.ok());
+    auto v = (*db)->Query("SELECT version FROM schema_version", {});
+    ASSERT_TRUE(v.ok());
+    ASSERT_EQ(v->size(), 1u);
+    EXPECT_EQ((*v)[0].Int(0), registry::SchemaVersion());
+    ASSERT_TRUE((*db)->Query("UPDATE schema_version SET version = ?", {int64_t{99}}).ok());
+  }
+  auto reg = Registry::Open(path);
+  ASSERT_FALSE(reg.ok());
+  EXPECT_NE(reg.status().message().find("newer than this abical knows"), std::string::npos)
+      << reg.status().message();
+}
+
 // A child adds a result and is killed (SIGKILL) inside the transaction, its
 // rows written but not committed: the registry stays consistent and usable,
 // and the same result can then be added (nothing of it was kept).

@@ -28,7 +28,7 @@ const Command kCommands[] = {
     {"check-split", abical::cli::RunCheckSplit,
      "calibrate two halves of one log and check that they agree"},
     {"registry", abical::cli::RunRegistry,
-     "store calibrations in a database; a unit's history and drift trend"},
+     "keep calibrations in a database: the history and drift of each unit"},
 };
 
 void PrintHelp(std::ostream& o) {
