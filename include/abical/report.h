@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "abical/compare.h"
 #include "abical/options.h"
 #include "abical/qa.h"
 #include "abical/result.h"
@@ -45,6 +46,10 @@ struct ReportOptions {
   // own section and a verdict item, as the split check. It must have
   // estimated the result's parameters (CheckMonteCarloFor).
   const MonteCarloSummary* monte_carlo = nullptr;
+  // The change since the previous calibration of the same unit (report
+  // --against-registry): its own section; nullptr for none.
+  const DriftReport* previous = nullptr;
+  std::string previous_source;  // which calibration it was (for the page)
 };
 
 // OK when `mc` estimated the same parameters with the same model as `r`;

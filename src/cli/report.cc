@@ -8,6 +8,7 @@
 #include <iostream>
 #include <optional>
 
+#include "abical/compare.h"
 #include "abical/config.h"
 #include "abical/montecarlo.h"
 #include "abical/report.h"
@@ -22,7 +23,7 @@ namespace {
 
 const char kUsage[] =
     "abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--no-plots] [--pdf "
-    "cert.pdf] [--montecarlo MC.yaml]";
+    "cert.pdf] [--montecarlo MC.yaml] [--against-registry [--registry URL] [--serial S]]";
 
 const std::vector<FlagSpec> kFlags = {
     {"-o", true, "the HTML page to write (atomically; never over an input)"},
@@ -33,6 +34,12 @@ const std::vector<FlagSpec> kFlags = {
     {"--montecarlo", true,
      "MC.yaml of abical montecarlo for the same plan: shown as an independent check, and a "
      "verdict item"},
+    {"--against-registry", false,
+     "add the change since the previous calibration of the result's serial in the registry"},
+    {"--registry", true,
+     "PATH or URL of the registry (default: the config's registry.path, else "
+     "abical-registry.sqlite)"},
+    {"--serial", true, "S: the serial to look up (default the result's provenance.unit.serial)"},
 };
 
 // The first of chromium, chromium-browser, google-chrome on PATH, or "".
@@ -173,6 +180,20 @@ int RunReport(const std::vector<std::string>& args) {
       return Fail("report", same);
     mc = std::move(*loaded);
     o.monte_carlo = &*mc;
+  }
+  // --against-registry: the change since the unit's previous calibration.
+  std::optional<DriftReport> previous;
+  if (flags->Has("--against-registry")) {
+    auto old = PreviousFromRegistry(*flags, result_path, &o.previous_source);
+    if (!old.ok()) return Fail("report", old.status());
+    DriftOptions d;
+    d.limits = o.limits;
+    d.qa = o.qa;
+    auto drift = CompareResults(*old, *result, d);
+    if (!drift.ok()) return Fail("report", drift.status());
+    previous = std::move(*drift);
+    o.previous = &*previous;
+    std::cout << "previous calibration: " << o.previous_source << "\n";
   }
   const Report rep = RenderReport(*result, o);
   for (const auto& n : rep.notes) std::cerr << "note: " << n << "\n";
