@@ -427,6 +427,39 @@ void ThermalMisfit(const FullFitOptions& fo, bool from_residuals, int dof, doubl
     fit->misfit_scale = chi2 / dof;
 }
 
+// The observation covariance depends on the solution: with single-row
+// positions through the residuals, with angle noise through the parameters
+// at each position's temperature. Evaluated there, and solved once more.
+template <typename ResidualOf>
+Status RefineThermalNoise(const Dataset& data, const FullFitOptions& fo, const ThermalSetup& s,
+                          const ResidualOf& residual_of, estimation::Problem* problem,
+                          std::vector<Eigen::Matrix3d>* cov) {
+  const int n = static_cast<int>(data.positions.size());
+  if (s.from_residuals) {
+    // Single-row positions: per-axis sigma from the residuals, then again.
+    Eigen::Vector3d ss = Eigen::Vector3d::Zero();
+    for (int k = 0; k < n; ++k) ss += residual_of(k).cwiseAbs2();
+    const Eigen::Vector3d var = ss / (static_cast<double>(s.dof) / 3.0);
+    for (int k = 0; k < n; ++k) (*cov)[k] = var.asDiagonal();
+    return problem->Refine();
+  }
+  if (fo.noise.angle_sigma_arcsec > 0.0) {
+    // The angle part of Sigma_k depends on the parameters at T_k.
+    const ThermalCalibration th = s.blocks.Thermal(s.t_ref);
+    for (int k = 0; k < n; ++k) {
+      Dataset one;
+      one.source = data.source;
+      one.positions = {data.positions[k]};
+      auto again =
+          ComputeObservationNoise(one, th.At(s.blocks.base, s.obs[k].dt_c + s.t_ref), fo.noise);
+      if (!again.ok()) return again.status();
+      (*cov)[k] = again->cov[0];
+    }
+    return problem->Refine();
+  }
+  return Status::Ok();
+}
+
 Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOptions& options,
                                          ThermalSetup* s) {
   const FullFitOptions& fo = options.base;
@@ -469,26 +502,8 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
   };
 
   if (Status st = problem.SolveFromStart(); !st.ok()) return st;
-  if (from_residuals) {
-    // Single-row positions: per-axis sigma from the residuals, then again.
-    Eigen::Vector3d ss = Eigen::Vector3d::Zero();
-    for (int k = 0; k < n; ++k) ss += residual_of(k).cwiseAbs2();
-    const Eigen::Vector3d var = ss / (static_cast<double>(dof) / 3.0);
-    for (int k = 0; k < n; ++k) cov[k] = var.asDiagonal();
-    if (Status st = problem.Refine(); !st.ok()) return st;
-  } else if (fo.noise.angle_sigma_arcsec > 0.0) {
-    // The angle part of Sigma_k depends on the parameters at T_k.
-    const ThermalCalibration th = blocks.Thermal(t_ref);
-    for (int k = 0; k < n; ++k) {
-      Dataset one;
-      one.source = data.source;
-      one.positions = {data.positions[k]};
-      auto again = ComputeObservationNoise(one, th.At(blocks.base, obs[k].dt_c + t_ref), fo.noise);
-      if (!again.ok()) return again.status();
-      cov[k] = again->cov[0];
-    }
-    if (Status st = problem.Refine(); !st.ok()) return st;
-  }
+  if (Status st = RefineThermalNoise(data, fo, *s, residual_of, &problem, &cov); !st.ok())
+    return st;
 
   // Joint covariances: Ceres' at the solution, and the predicted one.
   auto estimated = problem.Covariance();
