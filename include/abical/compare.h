@@ -50,6 +50,8 @@ struct DriftReport {
   // Any sensor parameter significant or beyond its limit. The turntable
   // errors (Block::kTable) are properties of the table, not of the sensor:
   // they are listed, flagged "(table)", and counted by TableChanged, not here.
+  // The in-run bias drift rates (Block::kDrift, bias_x_dt..) are the run's
+  // warm-up: listed, flagged "(run: in-run drift)", never counted.
   bool Drift() const;
   bool TableChanged() const;  // any turntable error significant or beyond its limit
   bool Failed() const;        // drift, or either result fails its QA verdict (exit 1)

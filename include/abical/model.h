@@ -7,6 +7,7 @@
 //             psi_t   = psi + rotary_scale psi
 //                       + rotary_h1c cos(psi) + rotary_h1s sin(psi)
 // Triad:      v_i = bias_i + scale_i (u_i . f_b) + k2_i (u_i . f_b)^2
+//                   + bias_i_dt (t - t_ref)     (linear bias drift, optional)
 // Input axes: u_x = ( cos(mis_xy) cos(mis_xz), sin(mis_xy) cos(mis_xz), sin(mis_xz) )
 //             u_y = ( sin(mis_yx) cos(mis_yz), cos(mis_yx) cos(mis_yz), sin(mis_yz) )
 //             u_z = ( sin(mis_zx) cos(mis_zy), sin(mis_zy), cos(mis_zx) cos(mis_zy) )
@@ -27,15 +28,20 @@
 namespace abical {
 
 // Parameter blocks, by meaning.
-enum class Block { kBias = 0, kScale, kMis, kK2, kTable };
-constexpr int kNumBlocks = 5;
+enum class Block { kBias = 0, kScale, kMis, kK2, kTable, kDrift };
+constexpr int kNumBlocks = 6;
+// The blocks of the static model (no time): what the thermal and gravity-norm
+// fits take; the drift block follows them.
+constexpr int kNumStaticBlocks = 5;
 constexpr int BlockSize(Block b) { return b == Block::kMis ? 6 : b == Block::kTable ? 9 : 3; }
 
 // Every parameter of docs/model.md in its canonical order (the order of result
 // files and covariance matrices).
-constexpr int kNumParams = 24;
-constexpr int kNumTable = 9;         // the turntable errors: three constants, six angle-dependent
-constexpr int kNumTriadLinear = 12;  // bias, scale, mis: the paper's 12
+constexpr int kNumParams = 27;
+constexpr int kNumStaticParams = 24;  // all but the drift: bias .. rotary_h1s
+constexpr int kNumTable = 9;          // the turntable errors: three constants, six angle-dependent
+constexpr int kNumDrift = 3;          // bias_x_dt, bias_y_dt, bias_z_dt
+constexpr int kNumTriadLinear = 12;   // bias, scale, mis: the paper's 12
 
 // A parameter's identity. A type of its own, so that a column index of some
 // matrix cannot be passed where a parameter is meant: the conversions are
@@ -65,6 +71,9 @@ enum class ParamId : int {
   kTiltH1s,
   kRotaryH1c,
   kRotaryH1s,
+  kBiasXDt,  // linear bias drift in time, output units per second, about t_ref
+  kBiasYDt,
+  kBiasZDt,
 };
 // Position of the parameter in the canonical order (0 .. kNumParams-1).
 constexpr int Index(ParamId id) { return static_cast<int>(id); }
@@ -91,6 +100,8 @@ bool IsAngle(ParamId id);
 bool IsStepSize(ParamId id);
 // The nine turntable errors in canonical order.
 const std::array<ParamId, kNumTable>& TableParams();
+// The three drift parameters bias_x_dt, bias_y_dt, bias_z_dt.
+const std::array<ParamId, kNumDrift>& DriftParams();
 // Convenience ids (the enumerators under their historical short names).
 namespace pid {
 constexpr ParamId kBiasX = ParamId::kBiasX, kBiasY = ParamId::kBiasY, kBiasZ = ParamId::kBiasZ;
@@ -104,6 +115,8 @@ constexpr ParamId kTiltZero = ParamId::kTiltZero, kTiltAxisLevel = ParamId::kTil
 constexpr ParamId kTiltScale = ParamId::kTiltScale, kRotaryScale = ParamId::kRotaryScale;
 constexpr ParamId kTiltH1c = ParamId::kTiltH1c, kTiltH1s = ParamId::kTiltH1s,
                   kRotaryH1c = ParamId::kRotaryH1c, kRotaryH1s = ParamId::kRotaryH1s;
+constexpr ParamId kBiasXDt = ParamId::kBiasXDt, kBiasYDt = ParamId::kBiasYDt,
+                  kBiasZDt = ParamId::kBiasZDt;
 }  // namespace pid
 
 // A full set of model parameters, stored by block. Default = ideal sensor on
@@ -119,6 +132,7 @@ struct Calibration {
                                                // rotary_scale (rad/rad),
                                                // tilt_h1c, tilt_h1s,
                                                // rotary_h1c, rotary_h1s
+  std::array<double, 3> drift{0.0, 0.0, 0.0};  // output units per second: bias_i_dt
   double* BlockData(Block b);
   const double* BlockData(Block b) const;
   double Get(ParamId id) const { return BlockData(BlockOf(id))[IndexInBlock(id)]; }
@@ -227,9 +241,13 @@ Vec3<T> PredictOutput(const T* bias, const T* scale, const T* mis, const T* k2, 
   return TriadOutput(bias, scale, mis, k2, SpecificForceBody(tilt_rad, rotary_rad, table));
 }
 
-// Double-precision conveniences over a Calibration.
+// Double-precision conveniences over a Calibration. Without a time the drift
+// block does not enter (t = t_ref).
 Eigen::Vector3d SpecificForceBody(const Calibration& c, double tilt_deg, double rotary_deg);
 Eigen::Vector3d PredictOutput(const Calibration& c, double tilt_deg, double rotary_deg);
+// With the drift: + bias_i_dt * dt_s, dt_s = t - t_ref in seconds.
+Eigen::Vector3d PredictOutput(const Calibration& c, double tilt_deg, double rotary_deg,
+                              double dt_s);
 
 // The linear model of the paper: v = K f_b + V0, K = diag(scale) U.
 Eigen::Matrix3d KFromCalibration(const Calibration& c);

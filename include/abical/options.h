@@ -58,6 +58,10 @@ struct ModelOptions {
   std::string type = "full";       // full | linear
   std::vector<ParamId> turntable;  // turntable errors to estimate (model.h ids)
   bool nonlinearity = false;       // estimate k2_x, k2_y, k2_z
+  // none | bias: estimate a linear bias drift in time, bias_x_dt.. (output
+  // units per second about the mean time of the positions; the positions need
+  // their times). The full fit only (DriftCompatibility).
+  std::string drift = "none";
   bool hold_unobservable = false;  // hold, rather than refuse, what cannot be estimated
   std::map<ParamId, double> held;  // values of parameters not estimated (default 0)
   Status Validate() const;         // one line per bad key; Config::Validate adds the source
@@ -96,6 +100,11 @@ struct ThermalOptions {
   double max_drift_c = 1.0;  // a position whose temp_c spans more during its dwell is flagged
   Status Validate() const;   // one line per bad key; Config::Validate adds the source
 };
+
+// model.drift bias with what cannot fit it: the linear model, a thermal
+// model, a tumble log (orientation unknown). One line, without the file.
+Status DriftCompatibility(const ModelOptions& model, const ThermalOptions& thermal,
+                          const std::string& orientation);
 
 struct QaLimit {
   double min = -1e300;  // allowed range of the value, file units

@@ -134,6 +134,10 @@ struct CalibrationResult {
   // model thermal: the coefficients p_tk and the joint covariance; empty
   // otherwise. `calibration` then holds the parameters at thermal.t_ref_c.
   ThermalCalibration thermal;
+  // model.drift bias: the reference time of bias_x_dt, bias_y_dt, bias_z_dt
+  // (the mean of the positions' mean times, in the time_s column's seconds):
+  // the bias at time t is bias + bias_dt (t - drift_t_ref_s). NaN otherwise.
+  double drift_t_ref_s = NAN;
 
   // 1 sigma of a parameter (0 when held or absent).
   double Sigma(ParamId id) const;

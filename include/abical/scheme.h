@@ -15,6 +15,10 @@ constexpr double kOptimalTiltDeg = 35.264389682754654;
 struct Position {
   double tilt_deg = 0.0;    // commanded tilt (outer axis, about x_w)
   double rotary_deg = 0.0;  // commanded rotary (inner axis, about z_b)
+  // Seconds from the run's reference time t_ref (the mean time of the
+  // positions) to this position's mean time: where the linear bias drift
+  // (bias_i_dt) enters. 0 when the positions carry no time.
+  double dt_s = 0.0;
 };
 
 struct Scheme {

@@ -37,7 +37,8 @@ std::string DescribeStillInterval(const StaticInterval& iv, size_t k) {
 
 const char kUsage[] =
     "abical calibrate CONFIG.yaml DATA.csv [-o RESULT.yaml] [--model full|linear] "
-    "[--turntable LIST] [--nonlinearity] [--thermal bias:2,scale:2,mis:1] [--loss "
+    "[--turntable LIST] [--nonlinearity] [--drift none|bias] [--thermal bias:2,scale:2,mis:1] "
+    "[--loss "
     "none|huber|cauchy] [--loss-scale S] "
     "[--angle-sigma-arcsec A|auto] [--sigma-floor S] [--hold-unobservable] [--scheme "
     "eight|twelve|FILE] [--min-dwell S] [--settle S] [--rate HZ] [--report FILE.html] "
@@ -53,6 +54,9 @@ const std::vector<FlagSpec> kFlags = {
      "tilt_scale, rotary_scale, tilt_h1c, tilt_h1s, rotary_h1c, rotary_h1s), 'all' (the nine) "
      "or 'none': overrides model.turntable"},
     {"--nonlinearity", false, "estimate k2_x, k2_y, k2_z: sets model.nonlinearity"},
+    {"--drift", true,
+     "bias: estimate a linear bias drift in time (bias_x_dt, bias_y_dt, bias_z_dt, output units "
+     "per s about the positions' mean time; needs time_s); none: not: overrides model.drift"},
     {"--thermal", true,
      "polynomial orders in temperature, e.g. bias:2,scale:2,mis:1 (groups left out: 0; "
      "'none': isothermal): overrides the config's thermal orders; needs temp_c"},
@@ -106,6 +110,7 @@ std::optional<int> ApplyFlags(const Flags& flags, Config* c) {
     c->model.turntable = *t;
   }
   if (flags.Has("--nonlinearity")) c->model.nonlinearity = true;
+  if (flags.Has("--drift")) c->model.drift = flags.Get("--drift");
   if (flags.Has("--thermal")) {
     auto t = ParseThermalOrders(flags.Get("--thermal"));
     if (!t.ok()) return UsageError("calibrate", t.status().message(), kUsage);

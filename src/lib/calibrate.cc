@@ -28,6 +28,7 @@ FullFitOptions FullFitOptionsFromConfig(const Config& c) {
   o.noise = c.noise;
   o.turntable = c.model.turntable;
   o.nonlinearity = c.model.nonlinearity;
+  o.drift = c.model.drift == "bias";
   o.hold_unobservable = c.model.hold_unobservable;
   o.held = c.model.held;
   o.robust = c.robust;
@@ -74,6 +75,11 @@ namespace {
 
 Expected<CalibrationResult> Dispatch(const Observations& obs, const Config& c) {
   if (obs.OrientationKnown()) return FitWithConfig(obs.data, c);
+  if (c.model.drift == "bias") {
+    return InvalidInput(obs.data.source +
+                        ": a tumble log (model gravity_norm) fits no bias drift (--drift bias): "
+                        "it needs a turntable run with known positions");
+  }
   if (c.model.nonlinearity || !c.model.turntable.empty() || c.thermal.orders.Any()) {
     return InvalidInput(obs.data.source +
                         ": a tumble log (model gravity_norm) estimates no k2, no turntable "

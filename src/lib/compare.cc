@@ -11,10 +11,19 @@
 #include "internal/stats.h"
 
 namespace abical {
+namespace {
+
+// The turntable errors are the table's, the linear bias drift in time
+// (bias_x_dt..) the run's (its warm-up): neither is the sensor's calibration.
+bool IsSensorParam(ParamId id) {
+  return BlockOf(id) != Block::kTable && BlockOf(id) != Block::kDrift;
+}
+
+}  // namespace
 
 bool DriftReport::Drift() const {
   for (const auto& p : params)
-    if (BlockOf(p.id) != Block::kTable && (p.significant || p.beyond_limit)) return true;
+    if (IsSensorParam(p.id) && (p.significant || p.beyond_limit)) return true;
   return false;
 }
 
@@ -73,7 +82,7 @@ Expected<DriftReport> CompareResults(const CalibrationResult& a, const Calibrati
       p.limit = it->second.drift;
       p.beyond_limit = std::abs(p.change) > p.limit;
     }
-    if (in_a && in_b && BlockOf(id) != Block::kTable) common.push_back(id);
+    if (in_a && in_b && IsSensorParam(id)) common.push_back(id);
     if (p.table_property) {
       d.notes.push_back(std::string(ParamName(id)) + " is estimated only in the " +
                         (in_a ? "old" : "new") +
@@ -126,6 +135,8 @@ std::string FormatDrift(const DriftReport& d, const CalibrationResult& r) {
       flags += " table property";
     } else if (BlockOf(p.id) == Block::kTable) {
       flags += " (table)";
+    } else if (BlockOf(p.id) == Block::kDrift) {
+      flags += " (run: in-run drift)";
     }
     const std::string people = FormatPeopleNumber(pv.value) + " " + pv.unit;
     std::snprintf(line, sizeof(line), "%-16s %14.8g %14.8g %11.3g %11.3g %8.2f  %-20s%s\n",

@@ -153,6 +153,23 @@ Status NoiseOptions::Validate() const {
 Status ModelOptions::Validate() const {
   if (type != "full" && type != "linear")
     return InvalidInput("model.type must be 'full' or 'linear', not '" + type + "'");
+  if (drift != "none" && drift != "bias")
+    return InvalidInput("model.drift must be 'none' or 'bias', not '" + drift + "'");
+  return Status::Ok();
+}
+
+Status DriftCompatibility(const ModelOptions& model, const ThermalOptions& thermal,
+                          const std::string& orientation) {
+  if (model.drift != "bias") return Status::Ok();
+  if (model.type == "linear")
+    return InvalidInput(
+        "model.drift: bias (--drift bias) needs the full model; use model.type: full");
+  if (thermal.orders.Any())
+    return InvalidInput("model.drift: bias (--drift bias) is not fitted with a thermal model");
+  if (orientation == "unknown")
+    return InvalidInput(
+        "model.drift: bias (--drift bias) is not fitted by the gravity-norm fit "
+        "(ingest.orientation unknown): it needs a turntable run");
   return Status::Ok();
 }
 
@@ -255,6 +272,8 @@ Status Config::Validate() const {
     e.push_back(where + ": thermal.k2 > 0 needs model.nonlinearity: true (k2 estimated)");
   if (model.type == "linear" && (!model.turntable.empty() || model.nonlinearity))
     e.push_back(where + ": the linear model has no turntable errors or k2; use model.type: full");
+  if (Status d = DriftCompatibility(model, thermal, ingest.orientation); !d.ok())
+    e.push_back(where + ": " + d.message());
   if (ingest.orientation == "unknown" &&
       (model.nonlinearity || !model.turntable.empty() || thermal.orders.Any()))
     e.push_back(where +
@@ -339,9 +358,11 @@ void ParseHeld(const YAML::Node& h, Loader& L, std::map<ParamId, double>* held) 
 }
 
 void ParseModel(const YAML::Node& n, Loader& L, ModelOptions* o) {
-  L.OnlyKeys(n, "model", {"type", "turntable", "nonlinearity", "hold_unobservable", "held"});
+  L.OnlyKeys(n, "model",
+             {"type", "turntable", "nonlinearity", "hold_unobservable", "held", "drift"});
   if (!n.IsMap()) return;
   L.Get(n, "type", "model.type", &o->type);
+  L.Get(n, "drift", "model.drift", &o->drift);
   L.Get(n, "nonlinearity", "model.nonlinearity", &o->nonlinearity);
   L.Get(n, "hold_unobservable", "model.hold_unobservable", &o->hold_unobservable);
   if (const YAML::Node t = n["turntable"]) ParseTurntable(t, L, &o->turntable);

@@ -30,12 +30,15 @@ namespace {
 // The sines and cosines of the angle parameters come from the problem's
 // `memo` (computed once per parameter vector, not once per position), those of
 // the commanded rotary angle once, here.
-class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, kNumTable> {
+// The sixth block is the linear bias drift, at the position's dt_s (seconds
+// from t_ref; 0 and the block held when no drift is fitted).
+class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, kNumTable, kNumDrift> {
  public:
-  PositionCost(double tilt_rad, double rotary_rad, const Eigen::Vector3d& mean,
+  PositionCost(double tilt_rad, double rotary_rad, double dt_s, const Eigen::Vector3d& mean,
                const Eigen::Matrix3d& sqrt_info, AngleTrigMemo* memo)
       : tilt_rad_(tilt_rad),
         rotary_rad_(rotary_rad),
+        dt_s_(dt_s),
         sin_rotary_(std::sin(rotary_rad)),
         cos_rotary_(std::cos(rotary_rad)),
         mean_(mean),
@@ -46,6 +49,7 @@ class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, kNumTa
     ModelJacobian mj;
     EvaluateModelJacobian(x[0], x[1], x[3], x[4], memo_->Of(x[2], x[4]), tilt_rad_, rotary_rad_,
                           sin_rotary_, cos_rotary_, &mj);
+    AddDriftJacobian(x[5], dt_s_, &mj);
     const double d[3] = {mj.value[0] - mean_[0], mj.value[1] - mean_[1], mj.value[2] - mean_[2]};
     const Eigen::Matrix3d& w = sqrt_info_;
     residual[0] = w(0, 0) * d[0];
@@ -53,7 +57,7 @@ class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, kNumTa
     residual[2] = w(2, 0) * d[0] + w(2, 1) * d[1] + w(2, 2) * d[2];
     if (jacobians == nullptr) return true;
     // W lower triangular: row i of W J is sum_{j <= i} W_ij J_j.
-    static constexpr int kOffset[kNumBlocks] = {0, 3, 6, 12, 15};
+    static constexpr int kOffset[kNumBlocks] = {0, 3, 6, 12, 15, 24};
     for (int b = 0; b < kNumBlocks; ++b) {
       double* out = jacobians[b];
       if (out == nullptr) continue;
@@ -69,15 +73,16 @@ class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, kNumTa
     return true;
   }
 
-  static ceres::CostFunction* Create(double tilt_rad, double rotary_rad,
+  static ceres::CostFunction* Create(double tilt_rad, double rotary_rad, double dt_s,
                                      const Eigen::Vector3d& mean, const Eigen::Matrix3d& sqrt_info,
                                      AngleTrigMemo* memo) {
-    return new PositionCost(tilt_rad, rotary_rad, mean, sqrt_info, memo);
+    return new PositionCost(tilt_rad, rotary_rad, dt_s, mean, sqrt_info, memo);
   }
 
  private:
   const double tilt_rad_;
   const double rotary_rad_;
+  const double dt_s_;
   const double sin_rotary_, cos_rotary_;
   const Eigen::Vector3d mean_;
   const Eigen::Matrix3d sqrt_info_;
@@ -118,6 +123,11 @@ std::string Hint(ParamId id) {
     case pid::kRotaryH1c:
     case pid::kRotaryH1s:
       return "add positions at more rotary angles (45 deg steps around the circle)";
+    case pid::kBiasXDt:
+    case pid::kBiasYDt:
+    case pid::kBiasZDt:
+      return "spread the positions in time (not all at one time) in an order whose times do not "
+             "follow an axis' readings (abical design --order-for-drift)";
     default:
       return "add positions that load this axis at more than two levels";
   }
@@ -256,7 +266,12 @@ double NormalisingUnit(const Calibration& linear_start) {
 
 bool InOutputUnits(ParamId id) {
   const Block b = BlockOf(id);
-  return b == Block::kBias || b == Block::kScale || b == Block::kK2;
+  return b == Block::kBias || b == Block::kScale || b == Block::kK2 || b == Block::kDrift;
+}
+
+// The model at a position with its time (the drift at dt_s).
+Eigen::Vector3d Predict(const Calibration& c, const Position& p) {
+  return PredictOutput(c, p.tilt_deg, p.rotary_deg, p.dt_s);
 }
 
 // Multiplies everything in output units by `f` (a power of two: exact).
@@ -314,7 +329,30 @@ struct FullSetup {
   int dof = 0;
   std::vector<std::string> noise_warnings;
   Eigen::Vector3d correlation_ratio = Eigen::Vector3d::Zero();
+  double t_ref_s = NAN;  // the drift's reference time (options.drift), NaN otherwise
 };
+
+// options.drift: each position's mean time (the middle of its first and last
+// sample) about their mean t_ref, into positions[k].dt_s. Refused, naming the
+// file, when a position has no time (no time_s column).
+Status AssignPositionTimes(const Dataset& data, std::vector<Position>* positions, double* t_ref_s) {
+  double sum = 0.0;
+  std::vector<double> mid;
+  for (const PositionData& p : data.positions) {
+    const double t = 0.5 * (p.time_first_s + p.time_last_s);
+    if (!std::isfinite(t)) {
+      return InvalidInput(data.source + ":" + std::to_string(p.first_line) + ": position '" +
+                          p.label +
+                          "' has no time: a linear bias drift (--drift bias, model.drift: bias) "
+                          "needs the time of every position (a time_s column)");
+    }
+    mid.push_back(t);
+    sum += t;
+  }
+  *t_ref_s = mid.empty() ? 0.0 : sum / static_cast<double>(mid.size());
+  for (size_t k = 0; k < mid.size(); ++k) (*positions)[k].dt_s = mid[k] - *t_ref_s;
+  return Status::Ok();
+}
 
 // Single-row positions: every position's covariance from the per-axis sigma
 // of the residuals.
@@ -337,6 +375,10 @@ Status SetUpFull(const Dataset& data, const FullFitOptions& options,
 
   const int n = static_cast<int>(data.positions.size());
   for (const auto& p : data.positions) s->positions.push_back({p.tilt_deg, p.rotary_deg});
+  if (options.drift) {
+    if (Status st = AssignPositionTimes(data, &s->positions, &s->t_ref_s); !st.ok()) return st;
+    for (ParamId id : DriftParams()) requested.push_back(id);
+  }
   auto noise = ComputeObservationNoise(data, s->cal, options.noise);
   if (!noise.ok()) return noise.status();
   s->cov = noise->cov;
@@ -398,8 +440,7 @@ Status SolveFull(const Dataset& data, const FullFitOptions& options, FullSetup* 
   if (s->from_residuals) {
     Eigen::Vector3d rss = Eigen::Vector3d::Zero();
     for (int k = 0; k < n; ++k) {
-      const PositionData& d = data.positions[k];
-      const Eigen::Vector3d r = d.mean - PredictOutput(s->cal, d.tilt_deg, d.rotary_deg);
+      const Eigen::Vector3d r = data.positions[k].mean - Predict(s->cal, s->positions[k]);
       rss += r.cwiseProduct(r);
     }
     // Each axis carries a third of the parameters' degrees of freedom.
@@ -425,8 +466,7 @@ constexpr double kMaxMisfitAngleArcsec = 360.0;
 double Chi2At(const Dataset& data, const FullSetup& s) {
   double chi2 = 0.0;
   for (size_t k = 0; k < data.positions.size(); ++k) {
-    const PositionData& d = data.positions[k];
-    const Eigen::Vector3d r = d.mean - PredictOutput(s.cal, d.tilt_deg, d.rotary_deg);
+    const Eigen::Vector3d r = data.positions[k].mean - Predict(s.cal, s.positions[k]);
     Eigen::Matrix3d w;
     if (SqrtInformation(s.cov[k], &w)) chi2 += (w * r).squaredNorm();
   }
@@ -474,7 +514,7 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
       const Eigen::Matrix3d shape = kArcsecToRad * kArcsecToRad * g * g.transpose();
       m.shape.push_back(shape);
       m.base.push_back(s->cov[k] - v * shape);
-      m.residual.push_back(d.mean - PredictOutput(s->cal, d.tilt_deg, d.rotary_deg));
+      m.residual.push_back(d.mean - Predict(s->cal, s->positions[k]));
     }
     return m;
   };
@@ -560,8 +600,8 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
       data.source, "nonlinear fit", layout, n,
       [&](int k) {
         const PositionData& d = data.positions[k];
-        return PositionCost::Create(d.tilt_deg * kDegToRad, d.rotary_deg * kDegToRad, d.mean, w[k],
-                                    &memo);
+        return PositionCost::Create(d.tilt_deg * kDegToRad, d.rotary_deg * kDegToRad,
+                                    s.positions[k].dt_s, d.mean, w[k], &memo);
       },
       {options.robust.loss, options.robust.loss_scale, options.max_iterations});
   if (Status st = SolveFull(data, options, &s, &problem, &w); !st.ok()) return st;
@@ -580,8 +620,7 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   std::vector<Eigen::Vector3d> resid(n);
   Eigen::VectorXd whitened_sq(n);
   for (int k = 0; k < n; ++k) {
-    const PositionData& d = data.positions[k];
-    resid[k] = d.mean - PredictOutput(cal, d.tilt_deg, d.rotary_deg);
+    resid[k] = data.positions[k].mean - Predict(cal, s.positions[k]);
     whitened_sq[k] = (w[k] * resid[k]).squaredNorm();
   }
   auto info = estimation::InformationAt(jw, 3, whitened_sq, problem.options(), data.source);
@@ -604,6 +643,7 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   }
 
   out.model = "full";
+  out.drift_t_ref_s = s.t_ref_s;
   out.output_unit = options.output_unit;
   out.nominal_scale = options.nominal_scale;
   out.calibration = cal;

@@ -154,6 +154,19 @@ ModelJacobian EvaluateModelJacobian(const Calibration& c, double tilt_deg, doubl
   return out;
 }
 
+void AddDriftJacobian(const double* drift, double dt_s, ModelJacobian* out) {
+  for (int i = 0; i < 3; ++i) {
+    out->value[i] += drift[i] * dt_s;
+    out->params(i, Index(pid::kBiasXDt) + i) = dt_s;
+  }
+}
+
+ModelJacobian EvaluateModelJacobian(const Calibration& c, const Position& p) {
+  ModelJacobian out = EvaluateModelJacobian(c, p.tilt_deg, p.rotary_deg);
+  AddDriftJacobian(c.drift.data(), p.dt_s, &out);
+  return out;
+}
+
 Eigen::Matrix<double, 12, 12> LinearUnknownsJacobian(const Calibration& c) {
   // K_i = scale_i u_i: dK_i/dscale_i = u_i, dK_i/dmis = scale_i du_i/dmis.
   const double* m = c.mis.data();

@@ -39,6 +39,9 @@ constexpr ParamInfo kParams[kNumParams] = {
     {"tilt_h1s", Block::kTable, 6},
     {"rotary_h1c", Block::kTable, 7},
     {"rotary_h1s", Block::kTable, 8},
+    {"bias_x_dt", Block::kDrift, 0},
+    {"bias_y_dt", Block::kDrift, 1},
+    {"bias_z_dt", Block::kDrift, 2},
 };
 
 }  // namespace
@@ -96,6 +99,11 @@ const std::array<ParamId, kNumTable>& TableParams() {
   return nine;
 }
 
+const std::array<ParamId, kNumDrift>& DriftParams() {
+  static const std::array<ParamId, kNumDrift> three = {pid::kBiasXDt, pid::kBiasYDt, pid::kBiasZDt};
+  return three;
+}
+
 double* Calibration::BlockData(Block b) {
   return const_cast<double*>(static_cast<const Calibration*>(this)->BlockData(b));
 }
@@ -112,6 +120,8 @@ const double* Calibration::BlockData(Block b) const {
       return k2.data();
     case Block::kTable:
       return table.data();
+    case Block::kDrift:
+      return drift.data();
   }
   return nullptr;
 }
@@ -129,6 +139,12 @@ Eigen::Vector3d SpecificForceBody(const Calibration& c, double tilt_deg, double 
 Eigen::Vector3d PredictOutput(const Calibration& c, double tilt_deg, double rotary_deg) {
   return PredictOutput<double>(c.bias.data(), c.scale.data(), c.mis.data(), c.k2.data(),
                                c.table.data(), tilt_deg * kDegToRad, rotary_deg * kDegToRad);
+}
+
+Eigen::Vector3d PredictOutput(const Calibration& c, double tilt_deg, double rotary_deg,
+                              double dt_s) {
+  return PredictOutput(c, tilt_deg, rotary_deg) +
+         dt_s * Eigen::Vector3d(c.drift[0], c.drift[1], c.drift[2]);
 }
 
 Eigen::Matrix3d KFromCalibration(const Calibration& c) {

@@ -216,8 +216,7 @@ Eigen::MatrixXd WhitenedModelJacobian(const std::vector<Position>& positions,
                                       const Calibration& at) {
   Eigen::MatrixXd j(3 * positions.size(), kNumParams);
   for (size_t k = 0; k < positions.size(); ++k) {
-    const ModelJacobian mj =
-        EvaluateModelJacobian(at, positions[k].tilt_deg, positions[k].rotary_deg);
+    const ModelJacobian mj = EvaluateModelJacobian(at, positions[k]);
     j.middleRows<3>(3 * k) = sqrt_info[k] * mj.params;
   }
   return j;

@@ -242,6 +242,10 @@ std::string ResultToYaml(const CalibrationResult& r) {
   WriteMatrix(o, CorrelationFromCovariance(r.cov_estimated), "    ");
   o << "  max_sigma_rel_diff: " << F(r.sigma_rel_diff) << "   # max |sigma_est/sigma_pred - 1|\n";
   o << ThermalToYaml(r.thermal, r.estimated);
+  if (std::isfinite(r.drift_t_ref_s)) {
+    // bias(t) = bias + bias_dt (t - t_ref_s), t in the time_s column's seconds
+    o << "drift: {model: bias, t_ref_s: " << F(r.drift_t_ref_s) << "}\n";
+  }
   o << BudgetToYaml(r.budget);
   o << "fit:\n";
   o << "  positions: " << r.fit.positions << "\n";
@@ -548,6 +552,22 @@ Status ReadHeldUnobservable(const YAML::Node& root, const std::string& source,
   return Status::Ok();
 }
 
+// drift: {model: bias, t_ref_s: T}: the reference time of the estimated
+// bias_x_dt.. (a finite number of seconds).
+Status ReadDrift(const YAML::Node& root, const std::string& source, CalibrationResult* r) {
+  const YAML::Node d = root["drift"];
+  if (!d) return Status::Ok();
+  const YAML::Node t = d.IsMap() ? d["t_ref_s"] : YAML::Node();
+  double v = NAN;
+  if (t && t.IsScalar()) v = t.as<double>();
+  if (!std::isfinite(v)) {
+    return InvalidInput(source + ":" + std::to_string(d.Mark().line + 1) +
+                        ": 'drift' must be a map with a finite t_ref_s (seconds)");
+  }
+  r->drift_t_ref_s = v;
+  return Status::Ok();
+}
+
 // Every section in file order; the first problem wins.
 Status ReadResultSections(const YAML::Node& root, const std::string& source, CalibrationResult* r) {
   if (Status s = ReadWord(root["model"], "model", source, &r->model); !s.ok()) return s;
@@ -562,6 +582,7 @@ Status ReadResultSections(const YAML::Node& root, const std::string& source, Cal
   if (Status s = ReadHeldUnobservable(root, source, r); !s.ok()) return s;
   if (Status s = ReadBudget(root, source, r->estimated, &r->budget); !s.ok()) return s;
   if (Status t = ParseThermalNode(root, source, r->estimated, &r->thermal); !t.ok()) return t;
+  if (Status s = ReadDrift(root, source, r); !s.ok()) return s;
   if (Status s = ReadCovariance(root, source, r); !s.ok()) return s;
   if (Status s = CheckCalibration(source, r); !s.ok()) return s;
   if (const YAML::Node fit = root["fit"]; fit && fit.IsMap()) {

@@ -43,6 +43,8 @@ Expected<Calibration> LoadTruthFile(const std::string& path) {
 std::string TruthToYaml(const Calibration& truth) {
   std::string s;
   for (ParamId id : AllParams()) {
+    // The drift (bias_x_dt..) only when there is one: a truth without keeps its old text.
+    if (BlockOf(id) == Block::kDrift && truth.Get(id) == 0.0) continue;
     s += std::string(ParamName(id)) + ": " + FormatDouble(truth.Get(id)) + "\n";
   }
   return s;
@@ -56,6 +58,11 @@ void Generate(const Calibration& truth, const Scheme& scheme, const SimulationOp
               Fn&& on_sample) {
   NormalRng rng(o.seed);
   const double sa = o.angle_sigma_arcsec * kArcsecToRad;
+  // A linear bias drift about t_ref, the mean of the positions' mean times
+  // (what the fit's --drift bias takes as its reference).
+  const bool drifts = truth.drift[0] != 0.0 || truth.drift[1] != 0.0 || truth.drift[2] != 0.0;
+  const double total = static_cast<double>(scheme.positions.size()) * o.samples_per_position;
+  const double t_ref = 0.5 * (total - 1.0) / o.sample_rate_hz;
   for (size_t k = 0; k < scheme.positions.size(); ++k) {
     const Position& p = scheme.positions[k];
     const double dt = sa * rng.Normal();
@@ -66,6 +73,11 @@ void Generate(const Calibration& truth, const Scheme& scheme, const SimulationOp
     for (int s = 0; s < o.samples_per_position; ++s) {
       Eigen::Vector3d v;
       for (int i = 0; i < 3; ++i) v[i] = clean[i] + o.sigma * rng.Normal();
+      if (drifts) {
+        // bias_i_dt (t - t_ref) at this sample's time_s (sample / rate).
+        const double t = static_cast<double>(k * o.samples_per_position + s) / o.sample_rate_hz;
+        for (int i = 0; i < 3; ++i) v[i] += truth.drift[i] * (t - t_ref);
+      }
       on_sample(k, s, v);
     }
   }
@@ -126,7 +138,10 @@ Dataset SimulateDataset(const Calibration& truth, const Scheme& scheme,
     p.mean = stats[k].mean;
     p.stddev = stats[k].Stddev();
     p.temp_mean_c = p.temp_min_c = p.temp_max_c = NAN;
-    p.time_first_s = p.time_last_s = NAN;
+    // The times of the CSV's time_s column: sample / rate.
+    const double first = static_cast<double>(k) * o.samples_per_position;
+    p.time_first_s = first / o.sample_rate_hz;
+    p.time_last_s = (first + p.count - 1) / o.sample_rate_hz;
     d.positions.push_back(p);
     d.total_samples += p.count;
   }

@@ -44,14 +44,14 @@ struct ThermalBlocks {
   // In the cost function's order.
   std::vector<double*> Pointers() {
     std::vector<double*> p;
-    for (int b = 0; b < kNumBlocks; ++b) p.push_back(base.BlockData(static_cast<Block>(b)));
+    for (int b = 0; b < kNumStaticBlocks; ++b) p.push_back(base.BlockData(static_cast<Block>(b)));
     for (auto& c : coeffs)
       if (!c.empty()) p.push_back(c.data());
     return p;
   }
   std::vector<int> Sizes() const {
     std::vector<int> s;
-    for (int b = 0; b < kNumBlocks; ++b) s.push_back(BlockSize(static_cast<Block>(b)));
+    for (int b = 0; b < kNumStaticBlocks; ++b) s.push_back(BlockSize(static_cast<Block>(b)));
     for (const auto& c : coeffs)
       if (!c.empty()) s.push_back(static_cast<int>(c.size()));
     return s;
@@ -59,7 +59,7 @@ struct ThermalBlocks {
   // Block number and index of a coefficient.
   std::pair<int, int> Locate(const ThermalTerm& t) const {
     const int g = static_cast<int>(BlockOf(t.param_id));
-    int block = kNumBlocks;
+    int block = kNumStaticBlocks;
     for (int h = 0; h < g; ++h) block += coeffs[h].empty() ? 0 : 1;
     return {block, (t.power - 1) * BlockSize(BlockOf(t.param_id)) + IndexInBlock(t.param_id)};
   }
@@ -95,7 +95,7 @@ struct ThermalPositionCost {
     std::array<T, 6> mis;
     T* at[kNumThermalGroups] = {bias.data(), scale.data(), mis.data(), k2.data()};
     const T dt(dt_c);
-    int next = kNumBlocks;
+    int next = kNumStaticBlocks;
     for (int g = 0; g < kNumThermalGroups; ++g) {
       const Block b = static_cast<Block>(g);
       const int n = orders.Of(b);
@@ -446,11 +446,11 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
   // The layout: the five model.h blocks (what is not estimated held), then
   // one free block per group of order > 0; columns as `cols`.
   estimation::Layout layout;
-  estimation::AddCalibrationBlocks(&blocks.base, kNumBlocks, free, &layout);
+  estimation::AddCalibrationBlocks(&blocks.base, kNumStaticBlocks, free, &layout);
   {
     const std::vector<double*> ptrs = blocks.Pointers();
     const std::vector<int> sizes = blocks.Sizes();
-    for (size_t b = kNumBlocks; b < ptrs.size(); ++b)
+    for (size_t b = kNumStaticBlocks; b < ptrs.size(); ++b)
       layout.blocks.push_back({ptrs[b], sizes[b], {}});
     for (size_t c = free.size(); c < cols.size(); ++c)
       layout.free.push_back({cols[c].block, cols[c].index});
@@ -564,6 +564,10 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
 }  // namespace
 
 Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOptions& options) {
+  if (options.base.drift) {
+    return InvalidInput(data.source +
+                        ": the thermal fit fits no linear bias drift (model.drift: bias)");
+  }
   ThermalSetup setup;
   if (Status s = SetUpThermal(data, options, &setup); !s.ok()) return s;
   return SolveThermal(data, options, &setup);

@@ -86,7 +86,7 @@ std::optional<ThermalTerm> ThermalTermFromName(const std::string& name) {
   const char k = name[cut + 2];
   if (k < '1' || k > '0' + kMaxThermalOrder) return std::nullopt;
   auto id = ParamIdFromName(name.substr(0, cut));
-  if (!id || BlockOf(*id) == Block::kTable) return std::nullopt;
+  if (!id || BlockOf(*id) == Block::kTable || BlockOf(*id) == Block::kDrift) return std::nullopt;
   ThermalTerm t;
   t.param_id = *id;
   t.power = k - '0';

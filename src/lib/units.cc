@@ -33,6 +33,8 @@ std::string FileUnit(ParamId id, const std::string& output_unit) {
       return output_unit + "/g";
     case Block::kK2:
       return output_unit + "/g^2";
+    case Block::kDrift:
+      return output_unit + "/s";
     case Block::kMis:
     case Block::kTable:
       break;
@@ -48,6 +50,8 @@ const char* PeopleUnitOf(ParamId id) {
       return "ppm";
     case Block::kK2:
       return "ug/g^2";
+    case Block::kDrift:
+      return "ug/s";
     case Block::kMis:
     case Block::kTable:
       break;
@@ -59,6 +63,7 @@ double AxisScaleOf(ParamId id, const Calibration& c) {
   switch (BlockOf(id)) {
     case Block::kBias:
     case Block::kK2:
+    case Block::kDrift:
       return c.scale[IndexInBlock(id)];
     case Block::kScale:
       return c.Get(id);
@@ -73,6 +78,7 @@ double PeopleFactorOf(ParamId id, double axis_scale, double nominal_scale) {
   switch (BlockOf(id)) {
     case Block::kBias:
     case Block::kK2:
+    case Block::kDrift:
       return kMicro / axis_scale;
     case Block::kScale:
       return kMicro / std::copysign(std::abs(nominal_scale), axis_scale);

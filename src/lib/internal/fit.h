@@ -24,6 +24,7 @@ struct FullFitOptions {
   NoiseOptions noise;              // floor and angle-setting noise
   std::vector<ParamId> turntable;  // turntable errors to estimate (ids)
   bool nonlinearity = false;       // estimate k2
+  bool drift = false;              // estimate bias_x_dt.. (the positions need their times)
   bool hold_unobservable = false;  // hold what cannot be estimated instead of refusing
   std::map<ParamId, double> held;  // values of the parameters not estimated (default 0)
   RobustOptions robust;            // loss and outlier threshold

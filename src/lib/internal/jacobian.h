@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "abical/model.h"
+#include "abical/scheme.h"
 
 namespace abical {
 
@@ -19,7 +20,13 @@ struct ModelJacobian {
   Eigen::Matrix<double, 3, 2> angles;           // dv / d(commanded tilt_rad, rotary_rad)
 };
 
+// Without a time: the drift columns are 0 and the value has no drift term.
 ModelJacobian EvaluateModelJacobian(const Calibration& c, double tilt_deg, double rotary_deg);
+// At a position with its time: + bias_i_dt * dt_s in the value, dt_s in the
+// drift columns (dv_i / d bias_i_dt).
+ModelJacobian EvaluateModelJacobian(const Calibration& c, const Position& p);
+// Adds the drift of `drift` (bias_x_dt..bias_z_dt) at dt_s to `out`.
+void AddDriftJacobian(const double* drift, double dt_s, ModelJacobian* out);
 // The same over raw parameter blocks (the layout of Calibration's blocks) and
 // angles in rad: what the full fit's cost function calls.
 void EvaluateModelJacobian(const double* bias, const double* scale, const double* mis,
