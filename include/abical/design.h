@@ -65,6 +65,7 @@ double OptimalEightTiltDeg();
 struct DesignModel {
   std::vector<ParamId> turntable;   // turntable errors estimated (model.h ids)
   bool nonlinearity = false;        // estimate k2_x, k2_y, k2_z
+  bool drift = false;               // estimate bias_x_dt.. (positions timed: design_drift.h)
   double sigma = 1e-5;              // per-sample output noise, output units
   int samples = 100;                // samples averaged at each position
   double angle_sigma_arcsec = 0.0;  // table angle-setting error per position, 1 sigma
@@ -74,7 +75,7 @@ struct DesignModel {
   // The errors the model does not estimate (turntable errors held at 0, k2
   // left out): the columns of the alias analysis.
   std::vector<ParamId> UnmodelledErrors() const;
-  bool IsLinear12() const { return turntable.empty() && !nonlinearity; }
+  bool IsLinear12() const { return turntable.empty() && !nonlinearity && !drift; }
   Status Validate() const;
 };
 

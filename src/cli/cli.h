@@ -4,11 +4,17 @@
 #define ABICAL_CLI_CLI_H_
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "abical/status.h"
+
+namespace abical {
+struct DesignModel;
+struct Scheme;
+}  // namespace abical
 
 namespace abical::cli {
 
@@ -75,6 +81,13 @@ int RunCompare(const std::vector<std::string>& args);
 int RunApply(const std::vector<std::string>& args);
 int RunExport(const std::vector<std::string>& args);
 int RunCheckSplit(const std::vector<std::string>& args);
+
+// design's drift part (design_drift.cc): --dwell-s, --move-s, --drift,
+// --order-for-drift. `emit` prints the table or writes the YAML as design does.
+using DesignEmit = std::function<int(const std::string& table, const std::string& yaml)>;
+bool DriftDesignRequested(const Flags& f);
+int RunDesignDrift(const Flags& f, const DesignModel& model, const Scheme& scheme,
+                   const std::string& head, const DesignEmit& emit);
 
 }  // namespace abical::cli
 

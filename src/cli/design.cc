@@ -23,6 +23,7 @@ const char kUsage[] =
     "[--samples N] [--angle-sigma-arcsec A] [--optimize (--positions N | --smallest) "
     "[--criterion D|A|E] [--structure free|eight] [--tilt-range FROM:TO] "
     "[--rotary-range FROM:TO] [--grid-step DEG] [--starts K] [--seed S]] "
+    "[--dwell-s S [--move-s S] [--drift none|bias] [--order-for-drift]] "
     "[--format text|yaml|json] [-o FILE.yaml] [--out-format yaml|json]";
 
 const std::vector<FlagSpec> kFlags = {
@@ -54,6 +55,15 @@ const std::vector<FlagSpec> kFlags = {
     {"--grid-step", true, "candidate grid spacing in degrees (default 15)"},
     {"--starts", true, "random starts of the exchange (default 8)"},
     {"--seed", true, "random seed of the starts (default 1; same seed, same design)"},
+    {"--dwell-s", true,
+     "seconds the table holds each position: times the positions in the scheme's order and "
+     "reports the alias of a linear bias drift (per 1 ug/s)"},
+    {"--move-s", true, "seconds the table takes between positions (default 0)"},
+    {"--drift", true,
+     "none (default) or bias: also the sigma with bias_x_dt.. estimated (needs --dwell-s)"},
+    {"--order-for-drift", false,
+     "find the order of the scheme's positions whose drift alias is smallest (every order up "
+     "to 9 positions, else pairwise swaps); -o writes the scheme in that order"},
     {"--format", true,
      "text (default: the tables for people), yaml or json (the design file, to stdout; json "
      "also makes -o JSON)"},
@@ -348,6 +358,12 @@ int RunDesign(const std::vector<std::string>& args) {
       return UsageError("design", "--optimize finds the positions: give no --scheme or --tilt",
                         kUsage);
     }
+    if (DriftDesignRequested(*flags)) {
+      return UsageError("design",
+                        "--dwell-s, --move-s, --drift and --order-for-drift analyse a given "
+                        "scheme: not with --optimize",
+                        kUsage);
+    }
     return RunOptimize(*flags, c, inputs);
   }
   for (const char* only :
@@ -373,6 +389,14 @@ int RunDesign(const std::vector<std::string>& args) {
   legacy << buf;
   std::snprintf(buf, sizeof(buf), "D-efficiency = %.6f\n", LinearDEfficiency(pos));
   legacy << buf;
+  if (DriftDesignRequested(*flags)) {
+    auto model = ModelFromFlags(*flags, c);
+    if (!model.ok()) return Fail("design", model.status());
+    return RunDesignDrift(*flags, *model, *scheme, legacy.str(),
+                          [&](const std::string& table, const std::string& yaml) {
+                            return Emit(*flags, inputs, table, yaml);
+                          });
+  }
   return RunAnalysis(*flags, c, *scheme, inputs, legacy.str());
 }
 

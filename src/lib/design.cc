@@ -119,8 +119,7 @@ StackedJacobian Stack(const std::vector<Position>& positions, const DesignModel&
   out.raw.resize(3 * n, ids.size());
   out.white.resize(3 * n, ids.size());
   for (int k = 0; k < n; ++k) {
-    const ModelJacobian mj =
-        EvaluateModelJacobian(at, positions[k].tilt_deg, positions[k].rotary_deg);
+    const ModelJacobian mj = EvaluateModelJacobian(at, positions[k]);
     const Eigen::Matrix3d l = cov[k].llt().matrixL();
     for (size_t c = 0; c < ids.size(); ++c) {
       out.raw.block<3, 1>(3 * k, c) = mj.params.col(Index(ids[c]));
@@ -163,6 +162,8 @@ std::vector<ParamId> DesignModel::FreeParams() const {
   std::sort(table.begin(), table.end());
   table.erase(std::unique(table.begin(), table.end()), table.end());
   ids.insert(ids.end(), table.begin(), table.end());
+  if (drift)
+    for (ParamId id : DriftParams()) ids.push_back(id);
   return ids;
 }
 
