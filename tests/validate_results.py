@@ -59,6 +59,12 @@ class ResultSchema(unittest.TestCase):
                 r = self.calibrate_and_validate(eight, d8, ["--model", model])
                 self.assertEqual(len(r["covariance"]["names"]), len(r["parameters"]))
         self.calibrate_and_validate(twelve, d12)
+        # The linear bias drift: three more parameters and the drift section.
+        r = self.calibrate_and_validate(eight, d8, ["--drift", "bias"])
+        self.assertIn("bias_z_dt", r["parameters"])
+        self.assertEqual(r["drift"]["model"], "bias")
+        broken = dict(r, drift={"model": "bias"})
+        self.assertFalse(self.validator.is_valid(broken))
 
     def test_peer_logs(self):
         ran = 0
