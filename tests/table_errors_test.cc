@@ -150,7 +150,7 @@ TEST(TableErrors, RecoveryOfAllNineOverTwentySeeds) {
   const double lo = std::sqrt(Chi2Quantile(kSpreadFalseAlarm / 2, kSeeds) / kSeeds);
   const double hi = std::sqrt(Chi2Quantile(1.0 - kSpreadFalseAlarm / 2, kSeeds) / kSeeds);
   for (ParamId id : AllParams()) {
-    if (BlockOf(id) == Block::kK2) continue;
+    if (BlockOf(id) == Block::kK2 || BlockOf(id) == Block::kDrift) continue;  // not estimated
     const double rms_z = std::sqrt(sum_z2[Index(id)] / kSeeds);
     EXPECT_GT(rms_z, lo) << ParamName(id);
     EXPECT_LT(rms_z, hi) << ParamName(id);
