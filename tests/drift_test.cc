@@ -279,5 +279,29 @@ TEST(Drift, Cli) {
   EXPECT_NE(c.err.find("time_s"), std::string::npos) << c.err;
 }
 
+// A continuous log (static detection; the intervals' times): the drift the
+// simulator puts in is recovered within its sigma.
+TEST(Drift, ContinuousLogThroughStaticDetection) {
+  test::TempDir dir;
+  test::WriteText(dir.File("truth.yaml"), TruthToYaml(DriftingTruth()));
+  test::WriteText(dir.File("c.yaml"), "sensor:\n  output_unit: mA\n  nominal_scale: 1.25\n");
+  auto s = test::RunCli("simulate --truth " + dir.File("truth.yaml") +
+                        " --scheme eight --samples 100 --rate 10 --sigma 1e-5 --seed 2 "
+                        "--continuous --dwell 30 -o " +
+                        dir.File("log.csv"));
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  auto c = test::RunCli("calibrate " + dir.File("c.yaml") + " " + dir.File("log.csv") +
+                        " --scheme eight --drift bias -o " + dir.File("r.yaml"));
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  auto r = LoadResultFile(dir.File("r.yaml"));
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  const Calibration truth = DriftingTruth();
+  for (ParamId id : DriftParams()) {
+    const double z = (r->calibration.Get(id) - truth.Get(id)) / r->Sigma(id);
+    EXPECT_LT(std::abs(z), kWithinSigmas) << ParamName(id);
+  }
+  EXPECT_GT(r->calibration.Get(pid::kBiasXDt) / r->Sigma(pid::kBiasXDt), 5.0);  // seen
+}
+
 }  // namespace
 }  // namespace abical

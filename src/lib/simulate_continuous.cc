@@ -90,6 +90,11 @@ std::vector<SimulatedDwell> SimulateContinuous(const Calibration& truth, const S
     rotary = to_rotary;
   }
   const double end_s = t;
+  // A linear bias drift about the mean of the dwells' mid-times (near the
+  // fit's t_ref, the mean of the detected intervals' mid-times).
+  const bool drifts = truth.drift[0] != 0.0 || truth.drift[1] != 0.0 || truth.drift[2] != 0.0;
+  double t_ref = 0.0;
+  for (const SimulatedDwell& d : dwells) t_ref += 0.5 * (d.start_s + d.end_s) / dwells.size();
 
   TextOut out(sink);
   out.Str(o.labelled ? "position,tilt_deg,rotary_deg," : "");
@@ -137,6 +142,8 @@ std::vector<SimulatedDwell> SimulateContinuous(const Calibration& truth, const S
     const double f = static_cast<size_t>(s.position) < o.sigma_factors.size()
                          ? o.sigma_factors[s.position]
                          : 1.0;
+    if (drifts)
+      for (int a = 0; a < 3; ++a) v[a] += truth.drift[a] * (ts - t_ref);
     for (int a = 0; a < 3; ++a) {
       // AR(1) with stationary variance 1 (white when ar1 = 0).
       ar[a] = o.ar1 * ar[a] + std::sqrt(1.0 - o.ar1 * o.ar1) * rng.Normal();
