@@ -83,9 +83,14 @@ Eigen::VectorXd PredictedSigma(const Config& config, const Scheme& scheme, const
                               config.plan.samples_per_position, config.noise.angle_sigma_arcsec);
   const int p = static_cast<int>(ids.size());
   Eigen::MatrixXd m = Eigen::MatrixXd::Zero(p, p);
+  // The simulated times (SimulationOptions' sample rate): position k's mean
+  // time about their mean, where a drift (bias_x_dt..) enters.
+  const double n = static_cast<double>(scheme.positions.size());
+  const double period = config.plan.samples_per_position / SimulationOptions().sample_rate_hz;
   for (size_t k = 0; k < scheme.positions.size(); ++k) {
-    const ModelJacobian mj =
-        EvaluateModelJacobian(truth, scheme.positions[k].tilt_deg, scheme.positions[k].rotary_deg);
+    Position timed = scheme.positions[k];
+    timed.dt_s = (static_cast<double>(k) - 0.5 * (n - 1.0)) * period;
+    const ModelJacobian mj = EvaluateModelJacobian(truth, timed);
     Eigen::MatrixXd jk(3, p);
     for (int a = 0; a < p; ++a) jk.col(a) = mj.params.col(Index(ids[a]));
     m += jk.transpose() * cov[k].inverse() * jk;
