@@ -69,20 +69,30 @@ TEST(Simulate, NoiselessOutputIsTheForwardModel) {
 // their sampling distribution. Both simulators, over 3,000 seeds of the eight
 // positions (72,000 values per statistic), against the theory for white
 // Gaussian noise: z = (mean - clean) / (sigma / sqrt(n)) is N(0, 1); q = s^2 /
-// sigma^2 is chi-square(n - 1) / (n - 1), mean 1, variance 2 / (n - 1),
-// independent of z. Each check at 4.5 standard errors of its estimate; n = 2
-// exercises the shape-below-one branch of the chi-square draw.
-void ExpectWhiteNoiseStatistics(bool from_samples, int n) {
+// sigma^2 is chi-square(k) / k with k = n - 1, noncentral with lambda =
+// drift^2 sum (t_j - t_mid)^2 / sigma^2 when the bias drifts within the dwell
+// (mean 1 + lambda / k, variance 2 (k + 2 lambda) / k^2), independent of z.
+// Each check at 4.5 standard errors of its estimate; n = 2 exercises the
+// shape-below-one branch of the chi-square draw.
+void ExpectWhiteNoiseStatistics(bool from_samples, int n, double drift) {
   SCOPED_TRACE(std::string(from_samples ? "SimulateDataset" : "SimulateDatasetStatistics") +
-               ", n = " + std::to_string(n));
-  const Calibration truth = test::QuartzFlexTruth();
+               ", n = " + std::to_string(n) + ", drift " + std::to_string(drift));
+  Calibration truth = test::QuartzFlexTruth();
+  truth.drift = {drift, -drift, drift};
   const Scheme scheme = EightPositionScheme();
   SimulationOptions o;
   o.samples_per_position = n;
   o.sigma = 3e-5;
+  const double rate = o.sample_rate_hz;
+  const double t_ref = 0.5 * (8.0 * n - 1.0) / rate;
   std::vector<Eigen::Vector3d> clean;
-  for (const Position& p : scheme.positions)
-    clean.push_back(PredictOutput(truth, p.tilt_deg, p.rotary_deg));
+  for (size_t k = 0; k < scheme.positions.size(); ++k) {
+    const Position& p = scheme.positions[k];
+    const double t_mid = (static_cast<double>(k) * n + 0.5 * (n - 1)) / rate;
+    clean.push_back(PredictOutput(truth, p.tilt_deg, p.rotary_deg) +
+                    Eigen::Vector3d(truth.drift[0], truth.drift[1], truth.drift[2]) *
+                        (t_mid - t_ref));
+  }
   double sz = 0, szz = 0, sq = 0, sqq = 0, szq = 0;
   long count = 0;
   for (uint64_t seed = 1; seed <= 3000; ++seed) {
@@ -92,6 +102,7 @@ void ExpectWhiteNoiseStatistics(bool from_samples, int n) {
     ASSERT_EQ(d.positions.size(), scheme.positions.size());
     for (size_t k = 0; k < d.positions.size(); ++k) {
       ASSERT_EQ(d.positions[k].count, n);
+      ASSERT_NEAR(d.positions[k].time_first_s, static_cast<double>(k) * n / rate, 1e-12);
       for (int i = 0; i < 3; ++i) {
         const double z = (d.positions[k].mean[i] - clean[k][i]) / (o.sigma / std::sqrt(n));
         const double q = std::pow(d.positions[k].stddev[i] / o.sigma, 2);
@@ -102,22 +113,27 @@ void ExpectWhiteNoiseStatistics(bool from_samples, int n) {
   }
   const double m = static_cast<double>(count);
   const double k = n - 1;
+  const double lambda =
+      drift * drift * (std::pow(n, 3) - n) / 12.0 / (rate * rate) / (o.sigma * o.sigma);
   const double mean_z = sz / m, var_z = szz / m - mean_z * mean_z;
   const double mean_q = sq / m, var_q = sqq / m - mean_q * mean_q;
   const double cov_zq = szq / m - mean_z * mean_q;
+  // Cumulants of noncentral chi-square(k, lambda), scaled by 1 / k.
+  const double k2 = 2.0 * (k + 2.0 * lambda) / (k * k);
+  const double k4 = 48.0 * (k + 4.0 * lambda) / std::pow(k, 4);
   EXPECT_NEAR(mean_z, 0.0, 4.5 / std::sqrt(m));
   EXPECT_NEAR(var_z, 1.0, 4.5 * std::sqrt(2.0 / m));
-  EXPECT_NEAR(mean_q, 1.0, 4.5 * std::sqrt(2.0 / k / m));
-  // The fourth central moment of chi-square(k) / k is 12 (k + 4) / k^3.
-  const double mu4 = 12.0 * (k + 4.0) / (k * k * k);
-  EXPECT_NEAR(var_q, 2.0 / k, 4.5 * std::sqrt((mu4 - 4.0 / (k * k)) / m));
-  EXPECT_NEAR(cov_zq, 0.0, 4.5 * std::sqrt(2.0 / k / m));
+  EXPECT_NEAR(mean_q, 1.0 + lambda / k, 4.5 * std::sqrt(k2 / m));
+  EXPECT_NEAR(var_q, k2, 4.5 * std::sqrt((k4 + 2.0 * k2 * k2) / m));
+  EXPECT_NEAR(cov_zq, 0.0, 4.5 * std::sqrt(k2 / m));
 }
 
 TEST(Simulate, StatisticsDrawHasTheDistributionOfTheSamples) {
   for (int n : {2, 10, 100}) {
-    ExpectWhiteNoiseStatistics(true, n);
-    ExpectWhiteNoiseStatistics(false, n);
+    for (double drift : {0.0, 4.7e-4}) {
+      ExpectWhiteNoiseStatistics(true, n, drift);
+      ExpectWhiteNoiseStatistics(false, n, drift);
+    }
   }
 }
 

@@ -4,6 +4,7 @@
 #define ABICAL_CLI_CLI_H_
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -12,7 +13,9 @@
 
 namespace abical {
 struct CalibrationResult;
-}
+struct DesignModel;
+struct Scheme;
+}  // namespace abical
 
 namespace abical::cli {
 
@@ -89,6 +92,13 @@ Expected<std::string> RegistryUrl(const Flags& f);
 // ran before NEW and is not NEW itself; `old_name` names the entry.
 Expected<CalibrationResult> PreviousFromRegistry(const Flags& f, const std::string& new_path,
                                                  std::string* old_name);
+
+// design's drift part (design_drift.cc): --dwell-s, --move-s, --drift,
+// --order-for-drift. `emit` prints the table or writes the YAML as design does.
+using DesignEmit = std::function<int(const std::string& table, const std::string& yaml)>;
+bool DriftDesignRequested(const Flags& f);
+int RunDesignDrift(const Flags& f, const DesignModel& model, const Scheme& scheme,
+                   const std::string& head, const DesignEmit& emit);
 
 }  // namespace abical::cli
 

@@ -44,6 +44,8 @@ Expected<Calibration> LoadTruthFile(const std::string& path) {
 std::string TruthToYaml(const Calibration& truth) {
   std::string s;
   for (ParamId id : AllParams()) {
+    // The drift (bias_x_dt..) only when there is one: a truth without keeps its old text.
+    if (BlockOf(id) == Block::kDrift && truth.Get(id) == 0.0) continue;
     s += std::string(ParamName(id)) + ": " + FormatDouble(truth.Get(id)) + "\n";
   }
   return s;
@@ -57,6 +59,11 @@ void Generate(const Calibration& truth, const Scheme& scheme, const SimulationOp
               Fn&& on_sample) {
   NormalRng rng(o.seed);
   const double sa = o.angle_sigma_arcsec * kArcsecToRad;
+  // A linear bias drift about t_ref, the mean of the positions' mean times
+  // (what the fit's --drift bias takes as its reference).
+  const bool drifts = truth.drift[0] != 0.0 || truth.drift[1] != 0.0 || truth.drift[2] != 0.0;
+  const double total = static_cast<double>(scheme.positions.size()) * o.samples_per_position;
+  const double t_ref = 0.5 * (total - 1.0) / o.sample_rate_hz;
   for (size_t k = 0; k < scheme.positions.size(); ++k) {
     const Position& p = scheme.positions[k];
     const double dt = sa * rng.Normal();
@@ -67,6 +74,11 @@ void Generate(const Calibration& truth, const Scheme& scheme, const SimulationOp
     for (int s = 0; s < o.samples_per_position; ++s) {
       Eigen::Vector3d v;
       for (int i = 0; i < 3; ++i) v[i] = clean[i] + o.sigma * rng.Normal();
+      if (drifts) {
+        // bias_i_dt (t - t_ref) at this sample's time_s (sample / rate).
+        const double t = static_cast<double>(k * o.samples_per_position + s) / o.sample_rate_hz;
+        for (int i = 0; i < 3; ++i) v[i] += truth.drift[i] * (t - t_ref);
+      }
       on_sample(k, s, v);
     }
   }
@@ -127,7 +139,10 @@ Dataset SimulateDataset(const Calibration& truth, const Scheme& scheme,
     p.mean = stats[k].mean;
     p.stddev = stats[k].Stddev();
     p.temp_mean_c = p.temp_min_c = p.temp_max_c = NAN;
-    p.time_first_s = p.time_last_s = NAN;
+    // The times of the CSV's time_s column: sample / rate.
+    const double first = static_cast<double>(k) * o.samples_per_position;
+    p.time_first_s = first / o.sample_rate_hz;
+    p.time_last_s = (first + p.count - 1) / o.sample_rate_hz;
     d.positions.push_back(p);
     d.total_samples += p.count;
   }
@@ -141,7 +156,14 @@ Dataset SimulateDatasetStatistics(const Calibration& truth, const Scheme& scheme
   NormalRng rng(o.seed);
   const double sa = o.angle_sigma_arcsec * kArcsecToRad;
   const long n = std::max(o.samples_per_position, 1);
-  const double sigma_mean = o.sigma / std::sqrt(static_cast<double>(n));
+  const double nd = static_cast<double>(n);
+  const double sigma_mean = o.sigma / std::sqrt(nd);
+  // The times and the drift as Generate has them: sample j of position k at
+  // (k n + j) / rate, a drift bias_i_dt (t - t_ref) about the mean time.
+  const double t_ref =
+      0.5 * (static_cast<double>(scheme.positions.size()) * nd - 1.0) / o.sample_rate_hz;
+  // Sum over a position's samples of (t_j - t_mid)^2 = (n^3 - n) / 12 / rate^2.
+  const double ramp_ss = (nd * nd * nd - nd) / 12.0 / (o.sample_rate_hz * o.sample_rate_hz);
   for (size_t k = 0; k < scheme.positions.size(); ++k) {
     const Position& pos = scheme.positions[k];
     const double dt = sa * rng.Normal();
@@ -154,14 +176,31 @@ Dataset SimulateDatasetStatistics(const Calibration& truth, const Scheme& scheme
     p.tilt_deg = pos.tilt_deg;
     p.rotary_deg = pos.rotary_deg;
     p.count = n;
+    const double first = static_cast<double>(k) * nd;
+    p.time_first_s = first / o.sample_rate_hz;
+    p.time_last_s = (first + nd - 1.0) / o.sample_rate_hz;
+    const double t_mid = 0.5 * (p.time_first_s + p.time_last_s);
     for (int i = 0; i < 3; ++i) {
-      p.mean[i] = clean[i] + sigma_mean * rng.Normal();
-      p.stddev[i] = n < 2 ? 0.0
-                          : o.sigma * std::sqrt(Chi2Draw(rng, static_cast<double>(n - 1)) /
-                                                static_cast<double>(n - 1));
+      p.mean[i] = clean[i] + truth.drift[i] * (t_mid - t_ref) + sigma_mean * rng.Normal();
+      if (n < 2) {
+        p.stddev[i] = 0.0;
+        continue;
+      }
+      // (n - 1) s^2 / sigma^2: chi-square(n - 1), noncentral with a drift
+      // inside the dwell (lambda = drift^2 ramp_ss / sigma^2), drawn as
+      // chi-square(n - 2) + (Z + sqrt(lambda))^2.
+      const double ramp = truth.drift[i] * truth.drift[i] * ramp_ss;
+      double q;
+      if (ramp == 0.0) {
+        q = o.sigma * o.sigma * Chi2Draw(rng, nd - 1.0);
+      } else {
+        const double central = n > 2 ? Chi2Draw(rng, nd - 2.0) : 0.0;
+        const double z = rng.Normal() * o.sigma + std::sqrt(ramp);
+        q = o.sigma * o.sigma * central + z * z;
+      }
+      p.stddev[i] = std::sqrt(q / (nd - 1.0));
     }
     p.temp_mean_c = p.temp_min_c = p.temp_max_c = NAN;
-    p.time_first_s = p.time_last_s = NAN;
     d.positions.push_back(p);
     d.total_samples += p.count;
   }
