@@ -452,3 +452,143 @@ std::string RenderCategoryPlot(const CategoryPlot& p) {
 }
 
 }  // namespace abical::svg
+
+namespace abical::svg {
+namespace {
+
+struct LogFrame {
+  double x0 = 80, x1 = 820, y0 = 34, y1 = 372;
+  double lx0 = 0, lx1 = 1, ly0 = 0, ly1 = 1;  // decades shown
+  double px(double v) const {
+    const double f = (std::log10(v) - lx0) / (lx1 - lx0);
+    return x0 + std::max(-0.01, std::min(1.01, std::isfinite(f) ? f : 0.0)) * (x1 - x0);
+  }
+  double py(double v) const {
+    const double f = (std::log10(v) - ly0) / (ly1 - ly0);
+    return y1 - std::max(-0.01, std::min(1.01, std::isfinite(f) ? f : 0.0)) * (y1 - y0);
+  }
+};
+
+bool Drawable(double v) { return std::isfinite(v) && v > 1e-300 && v < 1e300; }
+
+// The decades covering every drawable value (x and y separately).
+bool LogRange(const LogLogPlot& p, LogFrame* f) {
+  double xlo = 0, xhi = 0, ylo = 0, yhi = 0;
+  bool any = false;
+  for (const auto& s : p.series) {
+    for (size_t k = 0; k < s.x.size() && k < s.y.size(); ++k) {
+      if (!Drawable(s.x[k]) || !Drawable(s.y[k])) continue;
+      double lo = s.y[k], hi = s.y[k];
+      if (k < s.lo.size() && Drawable(s.lo[k])) lo = std::min(lo, s.lo[k]);
+      if (k < s.hi.size() && Drawable(s.hi[k])) hi = std::max(hi, s.hi[k]);
+      xlo = any ? std::min(xlo, s.x[k]) : s.x[k];
+      xhi = any ? std::max(xhi, s.x[k]) : s.x[k];
+      ylo = any ? std::min(ylo, lo) : lo;
+      yhi = any ? std::max(yhi, hi) : hi;
+      any = true;
+    }
+  }
+  if (!any) return false;
+  f->lx0 = std::floor(std::log10(xlo));
+  f->lx1 = std::max(f->lx0 + 1, std::ceil(std::log10(xhi)));
+  f->ly0 = std::floor(std::log10(ylo));
+  f->ly1 = std::max(f->ly0 + 1, std::ceil(std::log10(yhi)));
+  return true;
+}
+
+std::string DecadeLabel(int e) { return "10" + Superscript(e); }
+
+void LogAxesSvg(const LogFrame& f, std::string* o) {
+  std::string grid, ticks;
+  for (int e = static_cast<int>(f.lx0); e <= static_cast<int>(f.lx1); ++e) {
+    const double x = f.px(std::pow(10.0, e));
+    grid += "M" + C(x) + "," + C(f.y0) + "V" + C(f.y1);
+    ticks += "M" + C(x) + "," + C(f.y1) + "V" + C(f.y1 + 5);
+    Put({x, f.y1 + 18, "middle", "tick", DecadeLabel(e), ""}, o);
+  }
+  for (int e = static_cast<int>(f.ly0); e <= static_cast<int>(f.ly1); ++e) {
+    const double y = f.py(std::pow(10.0, e));
+    grid += "M" + C(f.x0) + "," + C(y) + "H" + C(f.x1);
+    ticks += "M" + C(f.x0 - 5) + "," + C(y) + "H" + C(f.x0);
+    Put({f.x0 - 8, y + 4, "end", "tick", DecadeLabel(e), ""}, o);
+  }
+  *o +=
+      "<path d=\"" + grid + "\" stroke=\"#dddddd\" stroke-width=\"1\" stroke-dasharray=\"2,3\"/>\n";
+  *o += "<path d=\"" + ticks + "\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
+}
+
+void LogSeriesSvg(const XySeries& s, const LogFrame& f, std::string* o) {
+  std::string d, bars;
+  bool pen = false;
+  for (size_t k = 0; k < s.x.size() && k < s.y.size(); ++k) {
+    if (!Drawable(s.x[k]) || !Drawable(s.y[k])) {
+      pen = false;
+      continue;
+    }
+    const double x = f.px(s.x[k]), y = f.py(s.y[k]);
+    if (s.points) {
+      d += "M" + C(x - 3) + "," + C(y) + "a3,3 0 1,0 6,0a3,3 0 1,0 -6,0Z";
+      if (k < s.lo.size() && k < s.hi.size() && Drawable(s.lo[k]) && Drawable(s.hi[k]))
+        bars += "M" + C(x) + "," + C(f.py(s.lo[k])) + "V" + C(f.py(s.hi[k])) + "M" + C(x - 3) +
+                "," + C(f.py(s.lo[k])) + "H" + C(x + 3) + "M" + C(x - 3) + "," + C(f.py(s.hi[k])) +
+                "H" + C(x + 3);
+    } else {
+      d += (pen ? "L" : "M") + C(x) + "," + C(y);
+      pen = true;
+    }
+  }
+  const std::string c = Color(s.color);
+  if (!d.empty()) {
+    *o += s.points ? "<path d=\"" + d + "\" fill=\"" + c + "\" stroke=\"none\"/>\n"
+                   : "<path d=\"" + d + "\" fill=\"none\" stroke=\"" + c +
+                         "\" stroke-width=\"1.5\" stroke-dasharray=\"6,3\"/>\n";
+  }
+  if (!bars.empty())
+    *o += "<path d=\"" + bars + "\" stroke=\"" + c + "\" stroke-width=\"1\" fill=\"none\"/>\n";
+}
+
+}  // namespace
+
+std::string RenderLogLogPlot(const LogLogPlot& p) {
+  CategoryPlot shell;  // the same opening and titles as the category plots
+  shell.title = p.title;
+  shell.x_title = p.x_title;
+  shell.y_title = p.y_title;
+  shell.width = p.width;
+  shell.height = p.height;
+  const Frame cf = MakeFrame(shell);
+  LogFrame f;
+  f.x0 = cf.x0, f.x1 = cf.x1, f.y0 = cf.y0, f.y1 = cf.y1;
+  std::string o;
+  OpenSvg(shell, cf, &o);
+  const std::string frame = "<path d=\"M" + C(f.x0) + "," + C(f.y0) + "H" + C(f.x1) + "V" +
+                            C(f.y1) + "H" + C(f.x0) +
+                            "Z\" fill=\"none\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
+  if (!LogRange(p, &f)) {
+    o += frame;
+    Put({(f.x0 + f.x1) / 2, (f.y0 + f.y1) / 2, "middle", "nodata", "no data",
+         " font-size=\"14\" fill=\"#888888\""},
+        &o);
+    return o + "</svg>";
+  }
+  LogAxesSvg(f, &o);
+  for (const auto& s : p.series) LogSeriesSvg(s, f, &o);
+  o += frame;
+  double ly = f.y0 + 10;
+  for (const auto& s : p.series) {
+    if (ly > f.y1) break;
+    const std::string c = Color(s.color);
+    if (s.points) {
+      o += "<path d=\"M" + C(f.x1 + 19.5) + "," + C(ly - 1) +
+           "a3,3 0 1,0 6,0a3,3 0 1,0 -6,0Z\" fill=\"" + c + "\"/>\n";
+    } else {
+      o += "<path d=\"M" + C(f.x1 + 14) + "," + C(ly - 1) + "H" + C(f.x1 + 32) + "\" stroke=\"" +
+           c + "\" stroke-width=\"1.5\" stroke-dasharray=\"6,3\"/>\n";
+    }
+    Put({f.x1 + 38, ly + 3, "start", "legend", EscapeXml(s.name, 22), ""}, &o);
+    ly += 18;
+  }
+  return o + "</svg>";
+}
+
+}  // namespace abical::svg

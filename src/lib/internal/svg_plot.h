@@ -68,6 +68,23 @@ struct CategoryPlot {
 // with "no data". Titles and labels longer than their room are cut ("…").
 std::string RenderCategoryPlot(const CategoryPlot& plot);
 
+// A log-log plot of x-y series (e.g. an Allan deviation against tau): points
+// with optional bars [lo, hi] and/or a polyline through them. Decade ticks
+// on both axes (labels 10^k); only positive finite values are drawn.
+struct XySeries {
+  std::string name;    // legend text
+  std::string color;   // "#rgb" or "#rrggbb"
+  bool points = true;  // dots at (x, y); false: a line through them
+  std::vector<double> x, y;
+  std::vector<double> lo, hi;  // optional bars from lo to hi (empty: none)
+};
+struct LogLogPlot {
+  std::string title, x_title, y_title;
+  std::vector<XySeries> series;
+  int width = 1000, height = 420;
+};
+std::string RenderLogLogPlot(const LogLogPlot& plot);
+
 }  // namespace abical::svg
 
 #endif  // ABICAL_SRC_LIB_SVG_PLOT_H_

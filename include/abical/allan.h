@@ -1,0 +1,168 @@
+// Noise characterisation of a static log: the overlapping Allan deviation per
+// axis (IEEE Std 952 / 1293) and the fitted noise terms, streamed in constant
+// memory. docs/noise.md has the model, the estimator and the checks.
+//
+// Estimator. With S_i = sum_{j<i} (y_j - y_0) (one axis, y_0 its first sample,
+// so that the sums stay small), the overlapping Allan variance at tau = m tau0 is
+//   AVAR(m) = sum_i (S_{i+2m} - 2 S_{i+m} + S_i)^2 / (2 m^2 M),  M terms.
+// Averaging factors m = 1, 2, 4, ... (octaves), m <= samples / 4. Up to
+// m = overlap_points every start i is used (fully overlapping); above, starts at
+// stride s = m / overlap_points: the fully overlapping estimator of the log
+// block-averaged by s (exactly: a block mean of m samples starting at a multiple
+// of s is the mean of m/s consecutive s-block means), which keeps each tau's
+// ring buffer of S at 2 overlap_points + 1 entries. Memory: at most
+// 3 x (2 overlap_points + 1) doubles per octave, log2(samples) octaves (2.4 MB
+// for a 10^12-row log at the default 1024), whatever the log's length.
+//
+// Degrees of freedom (Howe, Allan and Barnes 1981; NIST SP 1065 Table 5, the
+// overlapping estimator) for the noise type dominating the fitted model at
+// that tau, with N = samples / s + 1 phase points and m / s; the interval is
+// the chi-square one, 68.3 % (1 sigma) by default.
+//
+// Noise terms (file units, IEEE 952/1293 conventions):
+//   AVAR(tau) = 3 Q^2 / tau^2 + N^2 / tau + (2 ln 2 / pi) B^2 + K^2 tau / 3
+// Q quantisation (output units x s), N white noise / velocity random walk
+// (output units / sqrt(Hz)), B bias instability (output units; the flicker
+// floor sigma_A = 0.664 B), K rate random walk (output units x sqrt(Hz)).
+#ifndef ABICAL_ALLAN_H_
+#define ABICAL_ALLAN_H_
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "abical/status.h"
+
+namespace abical {
+
+struct AllanOptions {
+  double rate_hz = 0.0;   // a log without a time column: its sample rate (0: none given)
+  double from_s = -std::numeric_limits<double>::infinity();  // time range used (log's time)
+  double to_s = std::numeric_limits<double>::infinity();
+  bool longest_still = false;  // use only the log's longest still interval (static detection)
+  int overlap_points = 1024;   // fully overlapping up to this m; strided above (see top)
+  double confidence = 0.683;   // of the interval on each sigma_A
+  std::string format = "auto";  // auto | csv | imu_tk (the log's format)
+  Status Validate() const;      // one line per bad field, named by its flag
+};
+
+// Streams samples (three axes) into the Allan sums of every octave.
+class AllanAccumulator {
+ public:
+  explicit AllanAccumulator(int overlap_points = 1024);
+  ~AllanAccumulator();
+  AllanAccumulator(AllanAccumulator&&) noexcept;
+  AllanAccumulator& operator=(AllanAccumulator&&) noexcept;
+  void Add(const double y[3]);
+  long samples() const { return samples_; }
+
+  struct Octave {
+    long m = 0;       // averaging factor (samples)
+    long stride = 1;  // starts every `stride` samples
+    long terms = 0;   // second differences summed
+    Eigen::Vector3d avar = Eigen::Vector3d::Zero();  // file units^2 (tau0 = 1: no time)
+  };
+  // Every octave with m <= samples / 4 and at least one term.
+  std::vector<Octave> Octaves() const;
+
+ private:
+  struct Level;
+  void Grow();
+  std::vector<std::unique_ptr<Level>> levels_;
+  int overlap_points_;
+  long samples_ = 0;
+  double ref_[3] = {0, 0, 0};
+  double sum_[3] = {0, 0, 0};
+};
+
+struct AllanPoint {
+  double tau_s = 0.0;
+  long m = 0, stride = 1, terms = 0;
+  Eigen::Vector3d adev = Eigen::Vector3d::Zero();  // output units
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero();    // the interval on adev
+  Eigen::Vector3d hi = Eigen::Vector3d::Zero();
+  Eigen::Vector3d edf = Eigen::Vector3d::Zero();   // equivalent degrees of freedom
+};
+
+struct NoiseTerm {
+  bool present = false;  // false: not supported by the data (fitted below twice its sigma)
+  double value = 0.0;    // file units (see the top)
+  double sigma = 0.0;
+};
+
+struct AxisNoise {
+  NoiseTerm quantization, white, bias_instability, random_walk;
+  double bias_instability_tau_s = 0.0;  // where the fitted sigma_A is smallest (floor)
+  double chi2 = 0.0;                    // of the fit, against the EDF weights
+  int dof = 0;                          // points - terms
+  bool any() const {
+    return quantization.present || white.present || bias_instability.present ||
+           random_walk.present;
+  }
+  // The model's Allan variance at tau (file units^2).
+  double Avar(double tau_s) const;
+};
+
+struct AllanAnalysis {
+  std::string source;
+  long samples = 0;
+  double sample_interval_s = 0.0;
+  double start_s = 0.0, end_s = 0.0;  // of the samples used
+  std::vector<AllanPoint> points;
+  AxisNoise axis[3];
+  std::vector<std::string> warnings;
+};
+
+// From the octaves of an accumulator (tau0 the sample interval): the
+// deviations, the fit, the EDF and the intervals.
+AllanAnalysis AnalyzeAllan(const AllanAccumulator& acc, double sample_interval_s,
+                           const AllanOptions& options);
+// Reads a log (continuous CSV columns of static_detect.h, or imu_tk text) in one
+// pass (two with longest_still) and analyses it. Refuses fewer than 16 samples,
+// a log with no time column and no rate, and a time that is not increasing.
+Expected<AllanAnalysis> AnalyzeAllanLog(const std::string& path, const AllanOptions& options);
+
+// The weighted least-squares fit of the terms to the points of one axis (the
+// EDF of each point from the model, iterated); terms that are not supported
+// are dropped and the rest refitted.
+AxisNoise FitNoiseTerms(const std::vector<AllanPoint>& points, int axis);
+
+// The `noise:` block (keys of the top, as docs/noise.md), then `allan:`: the
+// table of tau, sigma_A, interval and EDF per axis. A file of its own:
+// `abical_noise: 1` first.
+std::string AllanToYaml(const AllanAnalysis& a);
+// The summary for people: each term in file units and in ug units
+// (`nominal_scale` output units per g), and the table.
+std::string FormatAllan(const AllanAnalysis& a, double nominal_scale);
+// A self-contained HTML page: the log-log plot per axis with the intervals and
+// the fitted terms' lines, and the tables. Everything from the file escaped.
+std::string AllanReportHtml(const AllanAnalysis& a, double nominal_scale);
+
+// A simulated static log of one axis with the model's noise, n samples at
+// tau0 (docs/noise.md): white N / sqrt(tau0) per sample; flicker by Kasdin's
+// 1/f filter (h_0 = 1, h_k = h_{k-1} (k - 1/2) / k, over the whole log, by FFT)
+// on white innovations of sigma B, so that its Allan floor is 0.664 B; a random
+// walk of increments K sqrt(tau0); quantisation as the difference of white
+// phase of sigma Q over tau0. Reproducible for a seed (stats.h's generator).
+std::vector<double> SimulateNoise(const AxisNoise& model, double tau0_s, long n, uint64_t seed);
+
+// A noise model read back (abical noise's file, or the `noise:` block alone):
+// what calibrate and design use.
+struct NoiseModel {
+  AxisNoise axis[3];
+  std::string source;
+  // Variance of the mean of a dwell of `dwell_s` seconds on `axis`: the
+  // model's Allan variance at tau = dwell (docs/noise.md: half the variance of
+  // the difference of two adjacent dwell means; N^2 / T for white noise).
+  double MeanVariance(int axis, double dwell_s) const { return this->axis[axis].Avar(dwell_s); }
+};
+Expected<NoiseModel> ParseNoiseModelYaml(const std::string& text, const std::string& source);
+Expected<NoiseModel> LoadNoiseModelFile(const std::string& path);
+
+}  // namespace abical
+
+#endif  // ABICAL_ALLAN_H_

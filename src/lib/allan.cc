@@ -1,0 +1,429 @@
+// The streaming overlapping Allan deviation and the noise-term fit (allan.h).
+#include "abical/allan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <Eigen/Dense>
+
+#include "abical/csv.h"
+#include "abical/static_detect.h"
+#include "internal/gravity_fit.h"
+#include "internal/stats.h"
+
+namespace abical {
+
+// One octave: S at every `stride`-th index, in a ring of the last 2 m/stride + 1.
+struct AllanAccumulator::Level {
+  long m = 1, stride = 1, mq = 1;
+  size_t mask = 0;
+  std::vector<double> ring;  // 3 per entry, interleaved
+  long pushes = 0, terms = 0;
+  double sum[3] = {0, 0, 0};
+
+  Level(long m_in, long stride_in) : m(m_in), stride(stride_in), mq(m_in / stride_in) {
+    size_t size = 1;
+    while (size < static_cast<size_t>(2 * mq + 1)) size <<= 1;
+    mask = size - 1;
+    ring.assign(3 * size, 0.0);
+  }
+  void Push(const double s[3]) {
+    const size_t p = static_cast<size_t>(pushes);
+    double* at = &ring[3 * (p & mask)];
+    at[0] = s[0], at[1] = s[1], at[2] = s[2];
+    ++pushes;
+    if (pushes <= 2 * mq) return;
+    const double* a = &ring[3 * ((p - mq) & mask)];
+    const double* b = &ring[3 * ((p - 2 * mq) & mask)];
+    for (int k = 0; k < 3; ++k) {
+      const double d = s[k] - 2.0 * a[k] + b[k];
+      sum[k] += d * d;
+    }
+    ++terms;
+  }
+  const double* Entry(long p) const { return &ring[3 * (static_cast<size_t>(p) & mask)]; }
+};
+
+AllanAccumulator::AllanAccumulator(int overlap_points)
+    : overlap_points_(std::max(1, overlap_points)) {
+  levels_.push_back(std::make_unique<Level>(1, 1));
+  const double zero[3] = {0, 0, 0};
+  levels_[0]->Push(zero);  // S_0
+}
+AllanAccumulator::~AllanAccumulator() = default;
+AllanAccumulator::AllanAccumulator(AllanAccumulator&&) noexcept = default;
+AllanAccumulator& AllanAccumulator::operator=(AllanAccumulator&&) noexcept = default;
+
+// The next octave starts when the last one holds S_0 .. S_2m: its entries at
+// the new stride are the new level's history.
+void AllanAccumulator::Grow() {
+  const Level& last = *levels_.back();
+  const long m = 2 * last.m;
+  const long stride = std::max(1L, m / overlap_points_);
+  auto next = std::make_unique<Level>(m, stride);
+  const long step = stride / last.stride;
+  for (long p = 0; p < last.pushes; p += step) next->Push(last.Entry(p));
+  levels_.push_back(std::move(next));
+}
+
+void AllanAccumulator::Add(const double y[3]) {
+  if (samples_ == 0) ref_[0] = y[0], ref_[1] = y[1], ref_[2] = y[2];
+  for (int k = 0; k < 3; ++k) sum_[k] += y[k] - ref_[k];
+  ++samples_;
+  for (auto& level : levels_) {
+    if ((samples_ & (level->stride - 1)) == 0) level->Push(sum_);
+  }
+  const Level& last = *levels_.back();
+  if (last.pushes == 2 * last.mq + 1) Grow();
+}
+
+std::vector<AllanAccumulator::Octave> AllanAccumulator::Octaves() const {
+  std::vector<Octave> out;
+  for (const auto& level : levels_) {
+    if (level->terms < 1 || level->m > samples_ / 4) continue;
+    Octave o;
+    o.m = level->m;
+    o.stride = level->stride;
+    o.terms = level->terms;
+    const double norm = 2.0 * double(level->m) * double(level->m) * double(level->terms);
+    for (int k = 0; k < 3; ++k) o.avar[k] = level->sum[k] / norm;
+    out.push_back(o);
+  }
+  return out;
+}
+
+namespace {
+
+constexpr double kFlickerFactor = 2.0 * 0.69314718055994530942 / 3.14159265358979323846;
+constexpr int kTerms = 4;  // Q, N, B, K
+// The spread of each fitted term over 30 simulated logs against the sigma of
+// the weighted fit that takes the octave points as independent: 1.1-1.3 for
+// white, flicker and quantisation, 1.8 for the random walk (its long-tau
+// points share most of their samples). The sigmas are widened by the largest
+// (tests/allan_test.cc checks the spread; docs/noise.md has the table).
+constexpr double kOctaveCorrelation = 1.8;
+enum Term { kQuant = 0, kWhite = 1, kFlicker = 2, kWalk = 3 };
+
+// Regressors of AVAR in the squared terms (Q^2, N^2, B^2, K^2).
+Eigen::Vector4d Regressors(double tau) {
+  return {3.0 / (tau * tau), 1.0 / tau, kFlickerFactor, tau / 3.0};
+}
+
+// NIST SP 1065 Table 5 (Howe, Allan, Barnes 1981): the EDF of the overlapping
+// Allan variance, N phase points, averaging factor m, for the noise type of
+// `term` (quantisation taken as white PM).
+double OverlappingEdf(int term, double n, double m) {
+  double edf = 1.0;
+  switch (term) {
+    case kQuant:
+      edf = (n + 1.0) * (n - 2.0 * m) / (2.0 * (n - m));
+      break;
+    case kWhite:
+      edf = (3.0 * (n - 1.0) / (2.0 * m) - 2.0 * (n - 2.0) / n) * 4.0 * m * m / (4.0 * m * m + 5.0);
+      break;
+    case kFlicker:
+      edf = m == 1.0 ? 2.0 * (n - 2.0) * (n - 2.0) / (2.3 * n - 4.9)
+                     : 5.0 * n * n / (4.0 * m * (n + 3.0 * m));
+      break;
+    default:
+      edf = (n - 2.0) / m * ((n - 1.0) * (n - 1.0) - 3.0 * m * (n - 1.0) + 4.0 * m * m) /
+            ((n - 3.0) * (n - 3.0));
+      break;
+  }
+  return std::isfinite(edf) ? std::max(1.0, edf) : 1.0;
+}
+
+double TermValue(const AxisNoise& a, int t) {
+  const NoiseTerm* terms[kTerms] = {&a.quantization, &a.white, &a.bias_instability, &a.random_walk};
+  return terms[t]->present ? terms[t]->value : 0.0;
+}
+
+// The term with the largest share of the model's AVAR at tau (white when none).
+int DominantTerm(const AxisNoise& a, double tau) {
+  const Eigen::Vector4d g = Regressors(tau);
+  int best = kWhite;
+  double most = 0.0;
+  for (int t = 0; t < kTerms; ++t) {
+    const double v = TermValue(a, t);
+    if (g[t] * v * v > most) most = g[t] * v * v, best = t;
+  }
+  return best;
+}
+
+struct WlsFit {
+  Eigen::Vector4d c = Eigen::Vector4d::Zero();
+  Eigen::Matrix4d cov = Eigen::Matrix4d::Zero();
+  double chi2 = 0.0;
+  int dof = 0;
+};
+
+// Weighted least squares of the points' AVAR on the active terms; the
+// weights edf / (2 model^2) are re-evaluated at the fitted model (IRLS).
+WlsFit FitActive(const std::vector<AllanPoint>& pts, int axis, const std::vector<bool>& active) {
+  std::vector<int> cols;
+  for (int t = 0; t < kTerms; ++t)
+    if (active[t]) cols.push_back(t);
+  const int p = static_cast<int>(cols.size()), n = static_cast<int>(pts.size());
+  WlsFit fit;
+  Eigen::VectorXd model(n);
+  for (int j = 0; j < n; ++j) model[j] = pts[j].adev[axis] * pts[j].adev[axis];
+  for (int iter = 0; iter < 6; ++iter) {
+    Eigen::MatrixXd a(n, p);
+    Eigen::VectorXd b(n);
+    for (int j = 0; j < n; ++j) {
+      const double v = std::max(model[j], 1e-300);
+      const double w = std::sqrt(pts[j].edf[axis] / 2.0) / v;
+      const Eigen::Vector4d g = Regressors(pts[j].tau_s);
+      for (int k = 0; k < p; ++k) a(j, k) = w * g[cols[k]];
+      b[j] = w * pts[j].adev[axis] * pts[j].adev[axis];
+    }
+    // Columns scaled to unit norm: the regressors span many decades.
+    Eigen::VectorXd scale = a.colwise().norm().transpose();
+    for (int k = 0; k < p; ++k) scale[k] = scale[k] > 0 ? scale[k] : 1.0;
+    const Eigen::MatrixXd as = a * scale.cwiseInverse().asDiagonal();
+    const Eigen::MatrixXd info = as.transpose() * as;
+    const Eigen::VectorXd cs = info.ldlt().solve(as.transpose() * b);
+    const Eigen::MatrixXd covs = info.ldlt().solve(Eigen::MatrixXd::Identity(p, p));
+    fit.c.setZero();
+    fit.cov.setZero();
+    for (int k = 0; k < p; ++k) {
+      fit.c[cols[k]] = cs[k] / scale[k];
+      for (int l = 0; l < p; ++l) fit.cov(cols[k], cols[l]) = covs(k, l) / (scale[k] * scale[l]);
+    }
+    fit.chi2 = (as * cs - b).squaredNorm();
+    for (int j = 0; j < n; ++j) {
+      const double next = Regressors(pts[j].tau_s).dot(fit.c);
+      model[j] = next > 0 ? next : model[j];
+    }
+  }
+  fit.dof = n - p;
+  return fit;
+}
+
+}  // namespace
+
+double AxisNoise::Avar(double tau_s) const {
+  const Eigen::Vector4d g = Regressors(tau_s);
+  double v = 0.0;
+  for (int t = 0; t < kTerms; ++t) v += g[t] * TermValue(*this, t) * TermValue(*this, t);
+  return v;
+}
+
+AxisNoise FitNoiseTerms(const std::vector<AllanPoint>& points, int axis) {
+  AxisNoise out;
+  std::vector<AllanPoint> pts;
+  for (const auto& p : points)
+    if (p.adev[axis] > 0 && std::isfinite(p.adev[axis])) pts.push_back(p);
+  std::vector<bool> active(kTerms, true);
+  // Fewer points than terms: keep white and flicker, the terms of short logs.
+  if (pts.size() < 5) active[kQuant] = active[kWalk] = false;
+  if (pts.size() < 3) return out;
+  WlsFit fit;
+  for (;;) {
+    fit = FitActive(pts, axis, active);
+    // Birge ratio: a fit worse than its weights say widens the sigmas; and the
+    // octave points are not independent (they share the samples), which the
+    // weights ignore: kOctaveCorrelation widens for that (docs/noise.md).
+    const double inflate = (fit.dof > 0 ? std::max(1.0, fit.chi2 / fit.dof) : 1.0) *
+                           kOctaveCorrelation * kOctaveCorrelation;
+    int worst = -1;
+    // A term whose square is below its own sigma (the term below twice its
+    // sigma) is not supported by the data.
+    double worst_z = 1.0;
+    for (int t = 0; t < kTerms; ++t) {
+      if (!active[t]) continue;
+      const double z = fit.c[t] / std::sqrt(std::max(fit.cov(t, t) * inflate, 1e-300));
+      if (z < worst_z) worst_z = z, worst = t;
+    }
+    if (worst < 0) {
+      fit.cov *= inflate;
+      break;
+    }
+    active[worst] = false;
+    if (std::count(active.begin(), active.end(), true) == 0) return out;
+  }
+  NoiseTerm* terms[kTerms] = {&out.quantization, &out.white, &out.bias_instability,
+                              &out.random_walk};
+  for (int t = 0; t < kTerms; ++t) {
+    if (!active[t]) continue;
+    terms[t]->present = true;
+    terms[t]->value = std::sqrt(fit.c[t]);
+    terms[t]->sigma = std::sqrt(fit.cov(t, t)) / (2.0 * terms[t]->value);
+  }
+  out.chi2 = fit.chi2;
+  out.dof = fit.dof;
+  if (out.bias_instability.present) {
+    // The floor: the smallest fitted sigma_A over the points' tau range.
+    const double lo = std::log(pts.front().tau_s), hi = std::log(pts.back().tau_s);
+    double best = out.Avar(pts.front().tau_s);
+    out.bias_instability_tau_s = pts.front().tau_s;
+    for (int i = 0; i <= 400; ++i) {
+      const double tau = std::exp(lo + (hi - lo) * i / 400.0);
+      if (out.Avar(tau) < best) best = out.Avar(tau), out.bias_instability_tau_s = tau;
+    }
+  }
+  return out;
+}
+
+AllanAnalysis AnalyzeAllan(const AllanAccumulator& acc, double sample_interval_s,
+                           const AllanOptions& options) {
+  AllanAnalysis a;
+  a.samples = acc.samples();
+  a.sample_interval_s = sample_interval_s;
+  for (const auto& o : acc.Octaves()) {
+    AllanPoint p;
+    p.tau_s = double(o.m) * sample_interval_s;
+    p.m = o.m;
+    p.stride = o.stride;
+    p.terms = o.terms;
+    p.adev = o.avar.cwiseSqrt();
+    a.points.push_back(p);
+  }
+  const double n_base = double(a.samples);
+  for (int axis = 0; axis < 3; ++axis) {
+    AxisNoise model;  // none yet: white FM EDF first
+    for (int iter = 0; iter < 3; ++iter) {
+      for (auto& p : a.points) {
+        const double n = std::floor(n_base / double(p.stride)) + 1.0;
+        const double m = double(p.m / p.stride);
+        p.edf[axis] = OverlappingEdf(DominantTerm(model, p.tau_s), n, m);
+      }
+      model = FitNoiseTerms(a.points, axis);
+    }
+    a.axis[axis] = model;
+    const double lo_p = 0.5 * (1.0 + options.confidence), hi_p = 0.5 * (1.0 - options.confidence);
+    for (auto& p : a.points) {
+      const double edf = p.edf[axis];
+      p.lo[axis] = p.adev[axis] * std::sqrt(edf / Chi2Quantile(lo_p, edf));
+      p.hi[axis] = p.adev[axis] * std::sqrt(edf / Chi2Quantile(hi_p, edf));
+    }
+  }
+  if (a.points.size() < 3) a.warnings.push_back("fewer than 3 averaging times: no noise terms");
+  return a;
+}
+
+Status AllanOptions::Validate() const {
+  std::vector<std::string> bad;
+  if (!(rate_hz >= 0.0 && std::isfinite(rate_hz))) bad.push_back("--rate must be >= 0 and finite");
+  if (std::isnan(from_s) || std::isnan(to_s) || !(from_s < to_s))
+    bad.push_back("--from-s must be below --to-s");
+  if (overlap_points < 1 || overlap_points > (1 << 20) ||
+      (overlap_points & (overlap_points - 1)) != 0)
+    bad.push_back("overlap_points must be a power of two in 1..2^20");
+  if (!(confidence > 0.0 && confidence < 1.0)) bad.push_back("--confidence must be in (0, 1)");
+  if (format != "auto" && format != "csv" && format != "imu_tk")
+    bad.push_back("--format must be auto, csv or imu_tk, found '" + format + "'");
+  if (bad.empty()) return Status::Ok();
+  std::string msg;
+  for (const auto& b : bad) msg += (msg.empty() ? "" : "\n") + b;
+  return InvalidInput(msg);
+}
+
+namespace {
+
+// The rows of the log (time_s or NaN, vx, vy, vz, ...) from its format.
+Expected<ContinuousReadFn> LogReader(const std::string& path, const std::string& format) {
+  std::string f = format;
+  if (f == "auto") {
+    auto sniffed = SniffLogFormat(path);
+    if (!sniffed.ok()) return sniffed.status();
+    f = *sniffed;
+  }
+  if (f == "csv") return ContinuousCsvReader(path);
+  return ContinuousReadFn([path](const CsvRowFn& fn, CsvHeaderInfo*) {
+    return ReadImuTkText(path, fn);
+  });
+}
+
+// The time range of the longest still interval (static_detect.h on the log).
+Status LongestStill(const std::string& path, const AllanOptions& o, const ContinuousReadFn& read,
+                    double* from_s, double* to_s) {
+  StaticDetectOptions so;
+  so.rate_hz = o.rate_hz;
+  Scheme scheme;
+  auto det = DetectStaticIntervals(path, so, read, &scheme);
+  if (!det.ok()) return det.status();
+  double longest = -1.0;
+  for (const auto& iv : det->intervals) {
+    if (!iv.rejected.empty()) continue;
+    if (iv.used_end_s - iv.used_start_s > longest) {
+      longest = iv.used_end_s - iv.used_start_s;
+      *from_s = iv.used_start_s, *to_s = iv.used_end_s;
+    }
+  }
+  if (longest < 0) return InvalidInput(path + ": no still interval found (--longest-still)");
+  return Status::Ok();
+}
+
+}  // namespace
+
+Expected<AllanAnalysis> AnalyzeAllanLog(const std::string& path, const AllanOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  auto read = LogReader(path, options.format);
+  if (!read.ok()) return read.status();
+  double from_s = options.from_s, to_s = options.to_s;
+  if (options.longest_still) {
+    if (Status s = LongestStill(path, options, *read, &from_s, &to_s); !s.ok()) return s;
+  }
+  AllanAccumulator acc(options.overlap_points);
+  long index = 0, used_lines = 0, repeated = 0;
+  double first_t = NAN, last_t = NAN, max_step = 0.0;
+  bool has_time = false;
+  long first_line = 0;
+  CsvHeaderInfo header;
+  Status s = (*read)(
+      [&](const CsvRow& r) -> Status {
+        double t = r.values[0];
+        if (index == 0) {
+          has_time = !std::isnan(t);
+          first_line = r.line;
+          if (!has_time && !(options.rate_hz > 0))
+            return InvalidInput(path + ": no time_s column: give the sample rate (--rate HZ)");
+        }
+        if (!has_time) t = double(index) / options.rate_hz;
+        ++index;
+        if (std::isnan(t)) return InvalidInput(path + ":" + std::to_string(r.line) + ": no time");
+        if (t < from_s || t > to_s) return Status::Ok();
+        if (used_lines > 0) {
+          if (t < last_t)
+            return InvalidInput(path + ":" + std::to_string(r.line) +
+                                   ": time goes backwards (" + std::to_string(t) + " s after " +
+                                   std::to_string(last_t) + " s)");
+          if (t == last_t) ++repeated;
+          max_step = std::max(max_step, t - last_t);
+        } else {
+          first_t = t;
+        }
+        last_t = t;
+        ++used_lines;
+        acc.Add(r.values + 1);
+        return Status::Ok();
+      },
+      &header);
+  if (!s.ok()) return s;
+  (void)first_line;
+  if (acc.samples() < 16)
+    return InvalidInput(path + ": " + std::to_string(acc.samples()) +
+                           " samples in the range used: at least 16 needed for an Allan deviation");
+  const double tau0 = (last_t - first_t) / double(acc.samples() - 1);
+  if (!(tau0 > 0))
+    return InvalidInput(path + ": the samples used span no time: no sample interval");
+  AllanAnalysis a = AnalyzeAllan(acc, tau0, options);
+  a.source = path;
+  a.start_s = first_t;
+  a.end_s = last_t;
+  if (max_step > 2.0 * tau0) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "the longest time step (%.6g s) is over twice the mean (%.6g s): the Allan "
+                  "deviation assumes a uniform rate",
+                  max_step, tau0);
+    a.warnings.push_back(buf);
+  }
+  if (repeated > 0)
+    a.warnings.push_back(std::to_string(repeated) + " repeated time stamps (coarse clock)");
+  return a;
+}
+
+}  // namespace abical

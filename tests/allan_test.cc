@@ -1,0 +1,201 @@
+// The streaming Allan deviation and the noise-term fit (allan.h) against
+// brute force and against simulated logs of known noise.
+#include "abical/allan.h"
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "internal/stats.h"
+#include "test_support.h"
+
+namespace abical {
+namespace {
+
+// The overlapping Allan variance of y at averaging factor m, from its definition.
+double BruteAvar(const std::vector<double>& y, long m) {
+  const long n = static_cast<long>(y.size());
+  double sum = 0.0;
+  long terms = 0;
+  for (long i = 0; i + 2 * m <= n; ++i) {
+    double a = 0, b = 0;
+    for (long j = 0; j < m; ++j) a += y[i + j], b += y[i + m + j];
+    sum += (b / m - a / m) * (b / m - a / m);
+    ++terms;
+  }
+  return sum / (2.0 * terms);
+}
+
+AllanAccumulator Accumulate(const std::vector<double>& x, const std::vector<double>& y,
+                            const std::vector<double>& z, int overlap) {
+  AllanAccumulator acc(overlap);
+  for (size_t k = 0; k < x.size(); ++k) {
+    const double v[3] = {x[k], y[k], z[k]};
+    acc.Add(v);
+  }
+  return acc;
+}
+
+NoiseTerm Term(double v) { return {true, v, 0.0}; }
+
+// The expected Allan variance of SimulateNoise's discrete log at factor m
+// (tau0 = 1 sample): white N^2 / (m tau0); the random walk exactly
+// K^2 tau0 (2 m^2 + 1) / (6 m) (the block sums' triangular weights); flicker
+// from its PSD sigma^2 / (2 sin(pi nu)) (two-sided, cycles per sample) through
+// the Allan transfer function:
+//   AVAR = 2 B^2 / m^2 integral_0^1/2 sin^4(pi nu m) / sin^3(pi nu) d nu,
+// 1.44 x the floor at m = 1 (the floor (2 ln 2 / pi) B^2 is its limit).
+double ExpectedAvar(const AxisNoise& t, double tau0, long m) {
+  const double pi = 3.14159265358979323846;
+  const double n2 = t.white.value * t.white.value, b2 = t.bias_instability.value *
+                                                        t.bias_instability.value;
+  const double k2 = t.random_walk.value * t.random_walk.value;
+  double flicker = 0.0;
+  if (m <= 512) {
+    const long steps = 4000 * m;  // midpoint rule, ~4000 points per oscillation
+    for (long i = 0; i < steps; ++i) {
+      const double nu = 0.5 * (i + 0.5) / steps;
+      const double s = std::sin(pi * nu * m);
+      flicker += s * s * s * s / std::pow(std::sin(pi * nu), 3);
+    }
+    flicker *= 2.0 * b2 / (double(m) * m) * 0.5 / steps;
+  } else {
+    flicker = 2.0 * std::log(2.0) / pi * b2;  // within 1e-3 of it above m = 512
+  }
+  return n2 / (m * tau0) + flicker + k2 * tau0 * (2.0 * m * m + 1.0) / (6.0 * m);
+}
+
+TEST(Allan, FullyOverlappingEqualsTheDefinition) {
+  const long n = 3000;
+  NormalRng rng(7);
+  std::vector<double> x(n), y(n), z(n);
+  double walk = 0.0;
+  for (long k = 0; k < n; ++k) {
+    walk += 0.1 * rng.Normal();
+    x[k] = 5.0 + rng.Normal();  // an offset: the sums are taken about the first sample
+    y[k] = walk;
+    z[k] = -2.0 + 1e-3 * rng.Normal() + walk;
+  }
+  const auto octaves = Accumulate(x, y, z, 1024).Octaves();
+  ASSERT_EQ(octaves.size(), 10u);  // m = 1 .. 512 <= 3000 / 4
+  for (const auto& o : octaves) {
+    EXPECT_EQ(o.stride, 1);
+    EXPECT_EQ(o.terms, n - 2 * o.m + 1);
+    EXPECT_NEAR(o.avar[0], BruteAvar(x, o.m), 1e-10 * BruteAvar(x, o.m)) << o.m;
+    EXPECT_NEAR(o.avar[1], BruteAvar(y, o.m), 1e-10 * BruteAvar(y, o.m)) << o.m;
+    EXPECT_NEAR(o.avar[2], BruteAvar(z, o.m), 1e-10 * BruteAvar(z, o.m)) << o.m;
+  }
+}
+
+// Above overlap_points the starts are strided: the estimator is then the fully
+// overlapping one of the log block-averaged by the stride.
+TEST(Allan, StridedOctavesEqualTheDecimatedLogs) {
+  const long n = 5000;
+  NormalRng rng(11);
+  std::vector<double> x(n);
+  for (auto& v : x) v = rng.Normal();
+  const auto octaves = Accumulate(x, x, x, 4).Octaves();
+  ASSERT_FALSE(octaves.empty());
+  int strided = 0;
+  for (const auto& o : octaves) {
+    EXPECT_EQ(o.stride, std::max(1L, o.m / 4));
+    std::vector<double> dec;
+    for (long i = 0; i + o.stride <= n; i += o.stride) {
+      double s = 0;
+      for (long j = 0; j < o.stride; ++j) s += x[i + j];
+      dec.push_back(s / o.stride);
+    }
+    const double want = BruteAvar(dec, o.m / o.stride);
+    EXPECT_NEAR(o.avar[0], want, 1e-10 * want) << o.m;
+    strided += o.stride > 1;
+  }
+  EXPECT_GE(strided, 5);
+}
+
+// White noise alone: sigma_A = N / sqrt(tau) and N recovered within its sigma.
+TEST(Allan, WhiteNoiseDensity) {
+  AxisNoise truth;
+  truth.white = Term(2e-5);
+  const double tau0 = 0.01;
+  const long n = 1 << 17;
+  const auto x = SimulateNoise(truth, tau0, n, 1);
+  AllanAccumulator acc = Accumulate(x, x, x, 1024);
+  const AllanAnalysis a = AnalyzeAllan(acc, tau0, AllanOptions{});
+  const AxisNoise& f = a.axis[0];
+  ASSERT_TRUE(f.white.present);
+  EXPECT_FALSE(f.random_walk.present);
+  EXPECT_LT(std::abs(f.white.value - 2e-5), 3 * f.white.sigma);
+  EXPECT_LT(f.white.sigma, 0.02 * 2e-5);
+  for (const auto& p : a.points) {
+    // Every point's interval is sane around the truth (68 %: most, not all).
+    EXPECT_LT(p.lo[0], p.adev[0]);
+    EXPECT_GT(p.hi[0], p.adev[0]);
+  }
+}
+
+// The quartz-flex case of issue 17: white, flicker and random walk together,
+// over 20 seeds: each fitted term within 3 of its stated sigma, and the
+// z-scores' RMS in [0.5, 1.25]: the sigmas are conservative (allan.cc's
+// kOctaveCorrelation), not by more than 2x, never optimistic beyond the 20
+// draws' sampling error (RMS of 20 standard normals: 1 +- 0.16).
+TEST(Allan, ThreeTermsWithinTheirSigmaOver20Seeds) {
+  AxisNoise truth;
+  // White meets the flicker floor (1.33e-6) near 1.3 s, the random walk near 33 s:
+  // each term rules over two decades of the 0.01-655 s range.
+  truth.white = Term(1.5e-6);           // output units / sqrt(Hz)
+  truth.bias_instability = Term(2e-6);  // output units
+  truth.random_walk = Term(4e-7);       // output units sqrt(Hz)
+  const double tau0 = 0.01;
+  const long n = 1 << 18;
+  // What the fit converges to on this discrete log: the model fitted to the
+  // exact expected curve (the flicker's excess at small m reads as a little
+  // white noise, the random walk's K^2 tau0 / (6 m) too).
+  double sq[3] = {0, 0, 0};
+  AxisNoise projected;
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    const auto x = SimulateNoise(truth, tau0, n, 1000 + seed);
+    AllanAccumulator acc;
+    for (double v : x) {
+      const double s[3] = {v, v, v};
+      acc.Add(s);
+    }
+    const AllanAnalysis a = AnalyzeAllan(acc, tau0, AllanOptions{});
+    const AxisNoise& f = a.axis[0];
+    if (seed == 1) {
+      std::vector<AllanPoint> expected = a.points;
+      for (auto& p : expected) p.adev[0] = std::sqrt(ExpectedAvar(truth, tau0, p.m));
+      projected = FitNoiseTerms(expected, 0);
+      std::printf("projected truth: N %.5g  B %.5g  K %.5g\n", projected.white.value,
+                  projected.bias_instability.value, projected.random_walk.value);
+      // The projection moves the terms by little: the model is the right one.
+      EXPECT_NEAR(projected.white.value, 1.5e-6, 0.01 * 1.5e-6);
+      EXPECT_NEAR(projected.bias_instability.value, 2e-6, 0.02 * 2e-6);
+      EXPECT_NEAR(projected.random_walk.value, 4e-7, 0.02 * 4e-7);
+    }
+    const double z[3] = {
+        (f.white.value - projected.white.value) / f.white.sigma,
+        (f.bias_instability.value - projected.bias_instability.value) / f.bias_instability.sigma,
+        (f.random_walk.value - projected.random_walk.value) / f.random_walk.sigma};
+    std::printf("seed %2d  N %.4g+-%.2g  B %.4g+-%.2g  K %.4g+-%.2g  z %+.2f %+.2f %+.2f\n",
+                int(seed), f.white.value, f.white.sigma, f.bias_instability.value,
+                f.bias_instability.sigma, f.random_walk.value, f.random_walk.sigma, z[0], z[1],
+                z[2]);
+    ASSERT_TRUE(f.white.present && f.bias_instability.present && f.random_walk.present)
+        << "seed " << seed;
+    for (int t = 0; t < 3; ++t) {
+      EXPECT_LT(std::abs(z[t]), 3.0) << "seed " << seed << " term " << t;
+      sq[t] += z[t] * z[t];
+    }
+  }
+  for (int t = 0; t < 3; ++t) {
+    const double rms = std::sqrt(sq[t] / 20);
+    std::printf("term %d: z RMS %.2f\n", t, rms);
+    EXPECT_GT(rms, 0.5) << t;
+    EXPECT_LT(rms, 1.25) << t;
+  }
+}
+
+}  // namespace
+}  // namespace abical
