@@ -23,7 +23,8 @@ if(HELP2MAN)
     "compare|compare two calibrations for drift"
     "apply|correct readings: specific force, inclination, toolface"
     "export|write a calibration as imu_tk's .calib or imucal's JSON"
-    "check-split|calibrate two halves of one log and check that they agree")
+    "check-split|calibrate two halves of one log and check that they agree"
+    "noise|Allan deviation and noise terms of a static log")
   set(ABICAL_MAN_PAGES)
   foreach(entry ${ABICAL_MAN_COMMANDS})
     string(FIND "${entry}" "|" bar)

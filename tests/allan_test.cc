@@ -49,8 +49,8 @@ NoiseTerm Term(double v) { return {true, v, 0.0}; }
 // 1.44 x the floor at m = 1 (the floor (2 ln 2 / pi) B^2 is its limit).
 double ExpectedAvar(const AxisNoise& t, double tau0, long m) {
   const double pi = 3.14159265358979323846;
-  const double n2 = t.white.value * t.white.value, b2 = t.bias_instability.value *
-                                                        t.bias_instability.value;
+  const double n2 = t.white.value * t.white.value,
+               b2 = t.bias_instability.value * t.bias_instability.value;
   const double k2 = t.random_walk.value * t.random_walk.value;
   double flicker = 0.0;
   if (m <= 512) {

@@ -12,6 +12,7 @@
 
 #include "abical/version.h"  // ABICAL_VERSION, the git hash it was built from
 
+#include "abical/allan.h"                // Allan deviation and noise terms of a static log
 #include "abical/apply.h"                // readings to specific force, inclination, toolface
 #include "abical/calibrate.h"            // Calibrate(observations, config)
 #include "abical/compare.h"              // two calibrations: drift
@@ -19,6 +20,7 @@
 #include "abical/csv.h"                  // the CSV reader the inputs share
 #include "abical/dataset.h"              // per-position statistics of a positions CSV
 #include "abical/design.h"               // what a set of positions can estimate, and how well
+#include "abical/design_dwell.h"         // how long to hold each position, from a noise model
 #include "abical/design_optimize.h"      // optimal positions
 #include "abical/export.h"               // a calibration in imu_tk's and imucal's formats
 #include "abical/ingest.h"               // any input to Observations

@@ -40,12 +40,12 @@
 namespace abical {
 
 struct AllanOptions {
-  double rate_hz = 0.0;   // a log without a time column: its sample rate (0: none given)
+  double rate_hz = 0.0;  // a log without a time column: its sample rate (0: none given)
   double from_s = -std::numeric_limits<double>::infinity();  // time range used (log's time)
   double to_s = std::numeric_limits<double>::infinity();
-  bool longest_still = false;  // use only the log's longest still interval (static detection)
-  int overlap_points = 1024;   // fully overlapping up to this m; strided above (see top)
-  double confidence = 0.683;   // of the interval on each sigma_A
+  bool longest_still = false;   // use only the log's longest still interval (static detection)
+  int overlap_points = 1024;    // fully overlapping up to this m; strided above (see top)
+  double confidence = 0.683;    // of the interval on each sigma_A
   std::string format = "auto";  // auto | csv | imu_tk (the log's format)
   Status Validate() const;      // one line per bad field, named by its flag
 };
@@ -61,9 +61,9 @@ class AllanAccumulator {
   long samples() const { return samples_; }
 
   struct Octave {
-    long m = 0;       // averaging factor (samples)
-    long stride = 1;  // starts every `stride` samples
-    long terms = 0;   // second differences summed
+    long m = 0;                                      // averaging factor (samples)
+    long stride = 1;                                 // starts every `stride` samples
+    long terms = 0;                                  // second differences summed
     Eigen::Vector3d avar = Eigen::Vector3d::Zero();  // file units^2 (tau0 = 1: no time)
   };
   // Every octave with m <= samples / 4 and at least one term.
@@ -85,7 +85,7 @@ struct AllanPoint {
   Eigen::Vector3d adev = Eigen::Vector3d::Zero();  // output units
   Eigen::Vector3d lo = Eigen::Vector3d::Zero();    // the interval on adev
   Eigen::Vector3d hi = Eigen::Vector3d::Zero();
-  Eigen::Vector3d edf = Eigen::Vector3d::Zero();   // equivalent degrees of freedom
+  Eigen::Vector3d edf = Eigen::Vector3d::Zero();  // equivalent degrees of freedom
 };
 
 struct NoiseTerm {
@@ -100,8 +100,7 @@ struct AxisNoise {
   double chi2 = 0.0;                    // of the fit, against the EDF weights
   int dof = 0;                          // points - terms
   bool any() const {
-    return quantization.present || white.present || bias_instability.present ||
-           random_walk.present;
+    return quantization.present || white.present || bias_instability.present || random_walk.present;
   }
   // The model's Allan variance at tau (file units^2).
   double Avar(double tau_s) const;

@@ -75,6 +75,7 @@ int RunCompare(const std::vector<std::string>& args);
 int RunApply(const std::vector<std::string>& args);
 int RunExport(const std::vector<std::string>& args);
 int RunCheckSplit(const std::vector<std::string>& args);
+int RunNoise(const std::vector<std::string>& args);
 
 }  // namespace abical::cli
 

@@ -7,6 +7,7 @@
 
 #include "abical/config.h"
 #include "abical/design.h"
+#include "abical/design_dwell.h"
 #include "abical/design_optimize.h"
 #include "abical/json.h"
 #include "abical/limits.h"
@@ -23,6 +24,7 @@ const char kUsage[] =
     "[--samples N] [--angle-sigma-arcsec A] [--optimize (--positions N | --smallest) "
     "[--criterion D|A|E] [--structure free|eight] [--tilt-range FROM:TO] "
     "[--rotary-range FROM:TO] [--grid-step DEG] [--starts K] [--seed S]] "
+    "[--noise NOISE.yaml --target bias:5ug,mis:2arcsec[,scale:10ppm] [--move-s S]] "
     "[--format text|yaml|json] [-o FILE.yaml] [--out-format yaml|json]";
 
 const std::vector<FlagSpec> kFlags = {
@@ -59,6 +61,13 @@ const std::vector<FlagSpec> kFlags = {
      "also makes -o JSON)"},
     OutFormatFlag(),
     {"-o", true, "write the design YAML (a scheme simulate and calibrate read) to this file"},
+    {"--noise", true,
+     "NOISE.yaml (abical noise -o): the dwell per position that meets --target, from the "
+     "noise model's Allan variance at the dwell (docs/noise.md)"},
+    {"--target", true,
+     "with --noise: the largest sigma per parameter group or parameter, e.g. "
+     "bias:5ug,mis:2arcsec,scale:10ppm"},
+    {"--move-s", true, "with --noise: the table's time to move between positions (default 0)"},
 };
 
 Expected<AngleRange> ParseAngleRange(const std::string& flag, const std::string& s) {
@@ -265,6 +274,33 @@ int RunAnalysis(const Flags& f, const Config& c, const Scheme& scheme,
               SchemeToYaml(named, "design:\n" + DesignAnalysisYaml(*a, *model, 2)));
 }
 
+// --noise: the shortest dwell per position meeting --target (design_dwell.h).
+int RunDwell(const Flags& f, const Config& c, const Scheme& scheme,
+             std::vector<std::string> inputs) {
+  if (!f.Has("--target")) return UsageError("design", "--noise needs --target", kUsage);
+  auto model = ModelFromFlags(f, c);
+  if (!model.ok()) return Fail("design", model.status());
+  auto targets = ParseSigmaTargets(f.Get("--target"));
+  if (!targets.ok()) return UsageError("design", targets.status().message(), kUsage);
+  auto move = f.GetDouble("--move-s", 0.0);
+  if (!move.ok()) return UsageError("design", move.status().message(), kUsage);
+  inputs.push_back(f.Get("--noise"));
+  if (Status s = CheckOutputs({f.Get("-o")}, {"-o"}, inputs); !s.ok()) return Fail("design", s);
+  auto noise = LoadNoiseModelFile(f.Get("--noise"));
+  if (!noise.ok()) return Fail("design", noise.status());
+  auto d = DesignDwell(scheme.positions, *model, *noise, *targets, *move);
+  if (!d.ok()) return Fail("design", d.status());
+  const int n = static_cast<int>(scheme.positions.size());
+  const std::string table = "scheme " + scheme.name + ": " + std::to_string(n) +
+                            " positions, noise model " + f.Get("--noise") + "\n" +
+                            FormatDwellDesign(*d, *model, *targets, n, *move);
+  const std::string yaml =
+      SchemeToYaml(scheme, "design:\n" + DesignAnalysisYaml(d->analysis, *model, 2) +
+                               DwellDesignYaml(*d, *targets, *move, 2));
+  const int rc = Emit(f, inputs, table, yaml);
+  return rc != 0 ? rc : d->reached ? 0 : 1;
+}
+
 Expected<std::vector<double>> ParseRange(const std::string& s) {
   std::vector<double> v;
   std::stringstream ss(s);
@@ -360,6 +396,10 @@ int RunDesign(const std::vector<std::string>& args) {
   if (!tilt.ok()) return UsageError("design", tilt.status().message(), kUsage);
   auto scheme = ResolveScheme(flags->Get("--scheme", c.plan.scheme), *tilt);
   if (!scheme.ok()) return Fail("design", scheme.status());
+  if (flags->Has("--noise")) return RunDwell(*flags, c, *scheme, inputs);
+  for (const char* only : {"--target", "--move-s"}) {
+    if (flags->Has(only)) return UsageError("design", std::string(only) + " needs --noise", kUsage);
+  }
   const auto& pos = scheme->positions;
   std::ostringstream legacy;
   char buf[256];

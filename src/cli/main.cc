@@ -27,6 +27,7 @@ const Command kCommands[] = {
     {"export", abical::cli::RunExport, "write a calibration as imu_tk's .calib or imucal's JSON"},
     {"check-split", abical::cli::RunCheckSplit,
      "calibrate two halves of one log and check that they agree"},
+    {"noise", abical::cli::RunNoise, "Allan deviation and noise terms of a static log"},
 };
 
 void PrintHelp(std::ostream& o) {

@@ -331,9 +331,8 @@ Expected<ContinuousReadFn> LogReader(const std::string& path, const std::string&
     f = *sniffed;
   }
   if (f == "csv") return ContinuousCsvReader(path);
-  return ContinuousReadFn([path](const CsvRowFn& fn, CsvHeaderInfo*) {
-    return ReadImuTkText(path, fn);
-  });
+  return ContinuousReadFn(
+      [path](const CsvRowFn& fn, CsvHeaderInfo*) { return ReadImuTkText(path, fn); });
 }
 
 // The time range of the longest still interval (static_detect.h on the log).
@@ -387,9 +386,8 @@ Expected<AllanAnalysis> AnalyzeAllanLog(const std::string& path, const AllanOpti
         if (t < from_s || t > to_s) return Status::Ok();
         if (used_lines > 0) {
           if (t < last_t)
-            return InvalidInput(path + ":" + std::to_string(r.line) +
-                                   ": time goes backwards (" + std::to_string(t) + " s after " +
-                                   std::to_string(last_t) + " s)");
+            return InvalidInput(path + ":" + std::to_string(r.line) + ": time goes backwards (" +
+                                std::to_string(t) + " s after " + std::to_string(last_t) + " s)");
           if (t == last_t) ++repeated;
           max_step = std::max(max_step, t - last_t);
         } else {
@@ -405,7 +403,7 @@ Expected<AllanAnalysis> AnalyzeAllanLog(const std::string& path, const AllanOpti
   (void)first_line;
   if (acc.samples() < 16)
     return InvalidInput(path + ": " + std::to_string(acc.samples()) +
-                           " samples in the range used: at least 16 needed for an Allan deviation");
+                        " samples in the range used: at least 16 needed for an Allan deviation");
   const double tau0 = (last_t - first_t) / double(acc.samples() - 1);
   if (!(tau0 > 0))
     return InvalidInput(path + ": the samples used span no time: no sample interval");

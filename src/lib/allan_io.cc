@@ -96,13 +96,13 @@ std::string FormatAllan(const AllanAnalysis& a, double nominal_scale) {
     std::snprintf(b, sizeof b, "%11.5g", p.tau_s);
     o << b;
     for (int k = 0; k < 3; ++k) {
-      std::snprintf(b, sizeof b, "  %.4g (%.3g..%.3g)", p.adev[k] * ug, p.lo[k] * ug,
-                    p.hi[k] * ug);
+      std::snprintf(b, sizeof b, "  %.4g (%.3g..%.3g)", p.adev[k] * ug, p.lo[k] * ug, p.hi[k] * ug);
       o << b;
     }
     o << "\n";
   }
-  o << "(adev in ug at nominal scale " << G(nominal_scale) << " output units per g; 68.3 % interval)\n";
+  o << "(adev in ug at nominal scale " << G(nominal_scale)
+    << " output units per g; 68.3 % interval)\n";
   for (const auto& w : a.warnings) o << "warning: " << w << "\n";
   return o.str();
 }
