@@ -199,3 +199,66 @@ TEST(Allan, ThreeTermsWithinTheirSigmaOver20Seeds) {
 
 }  // namespace
 }  // namespace abical
+
+namespace abical {
+namespace {
+
+// The imu_tk Xsens log's longest still interval (its first ~52 s), through the
+// command line: the terms docs/noise.md quotes.
+TEST(AllanPeers, XsensLongestStill) {
+  const std::string log = test::SharedDir() + "/peers/imu_tk/xsens_acc.mat";
+  if (!test::FileExists(log)) GTEST_SKIP() << log << " is absent";
+  AllanOptions o;
+  o.longest_still = true;
+  auto a = AnalyzeAllanLog(log, o);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  EXPECT_NEAR(a->sample_interval_s, 0.01, 1e-4);
+  EXPECT_GT(a->end_s - a->start_s, 40.0);
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_TRUE(a->axis[k].white.present) << k;
+    // Raw counts: N = 0.32-0.36 counts/sqrt(Hz) (sigma_A 3.0-3.6 counts at 10 ms).
+    EXPECT_GT(a->axis[k].white.value, 0.25) << k;
+    EXPECT_LT(a->axis[k].white.value, 0.45) << k;
+    EXPECT_LT(a->axis[k].white.sigma, 0.1 * a->axis[k].white.value) << k;
+  }
+}
+
+TEST(AllanCli, WritesTheNoiseFileAndReport) {
+  test::TempDir dir;
+  AxisNoise n;
+  n.white = {true, 1e-4, 0.0};
+  const auto y = SimulateNoise(n, 0.01, 20000, 5);
+  std::string csv = "vx,vy,vz\n";
+  char b[96];
+  for (double v : y) {
+    std::snprintf(b, sizeof b, "%.9f,%.9f,%.9f\n", v, -v, 1.0 + 0.5 * v);
+    csv += b;
+  }
+  test::WriteText(dir.File("log.csv"), csv);
+  auto r = test::RunCli("noise " + dir.File("log.csv") + " --rate 100 -o " + dir.File("n.yaml") +
+                        " --report " + dir.File("n.html"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("white (VRW)"), std::string::npos);
+  auto model = LoadNoiseModelFile(dir.File("n.yaml"));
+  ASSERT_TRUE(model.ok()) << model.status().message();
+  EXPECT_NEAR(model->axis[0].white.value, 1e-4, 4 * model->axis[0].white.sigma);
+  EXPECT_NEAR(model->axis[2].white.value, 0.5e-4, 4 * model->axis[2].white.sigma);
+  const std::string html = test::ReadText(dir.File("n.html"));
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  // No rate and no time column: refused, exit 2.
+  EXPECT_EQ(test::RunCli("noise " + dir.File("log.csv")).exit_code, 2);
+  // Hostile name in the report: escaped.
+  test::WriteText(dir.File("<b>x.csv"), csv);
+  r = test::RunCli("noise '" + dir.File("<b>x.csv") + "' --rate 100 --report " +
+                   dir.File("h.html"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::ReadText(dir.File("h.html")).find("<b>x"), std::string::npos);
+  // JSON through --out-format.
+  r = test::RunCli("noise " + dir.File("log.csv") + " --rate 100 --out-format json -o " +
+                   dir.File("n.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::ReadText(dir.File("n.json")).substr(0, 1), "{");
+}
+
+}  // namespace
+}  // namespace abical

@@ -23,9 +23,11 @@
 
 #include <cmath>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "abical/allan.h"
 #include "abical/model.h"
 #include "abical/scheme.h"
 #include "abical/status.h"
@@ -51,6 +53,11 @@ struct NoiseOptions {
   double correlation_ratio = 1.5;
   std::string misfit = "estimate";  // estimate | scale | none, when chi2 rejects at misfit_p
   double misfit_p = 0.01;
+  // A noise model (abical noise -o; allan.h), from noise.model (a path relative
+  // to the config) or calibrate --noise: a position mean's variance is at least
+  // the model's Allan variance at its dwell (docs/estimators.md). Null: none.
+  std::string model_path;
+  std::shared_ptr<const NoiseModel> model;
   Status Validate() const;  // one line per bad key; Config::Validate adds the source
 };
 

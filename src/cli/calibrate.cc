@@ -3,6 +3,7 @@
 #include <iostream>
 #include <optional>
 
+#include "abical/allan.h"
 #include "abical/calibrate.h"
 #include "abical/config.h"
 #include "abical/ingest.h"
@@ -91,6 +92,9 @@ const std::vector<FlagSpec> kFlags = {
      "also calibrate two halves of the log (by time, and alternating positions) and check that "
      "they agree (abical check-split): a split_check section in the result and the report; "
      "exit 1 when they do not"},
+    {"--noise", true,
+     "NOISE.yaml (abical noise -o): each position mean's variance at least the model's Allan "
+     "variance at its dwell (needs time_s): overrides noise.model"},
     {"--report", true,
      "also write the HTML report (abical report), QA limits from the config's qa section"},
 };
@@ -112,6 +116,12 @@ std::optional<int> ApplyFlags(const Flags& flags, Config* c) {
     c->thermal.orders = *t;
   }
   if (flags.Has("--hold-unobservable")) c->model.hold_unobservable = true;
+  if (flags.Has("--noise")) {
+    auto model = LoadNoiseModelFile(flags.Get("--noise"));
+    if (!model.ok()) return Fail("calibrate", model.status());
+    c->noise.model_path = flags.Get("--noise");
+    c->noise.model = std::make_shared<const NoiseModel>(*model);
+  }
   if (flags.Has("--loss")) c->robust.loss = flags.Get("--loss");
   // --angle-sigma-arcsec auto: estimated (REML) instead of given.
   const bool angle_auto =
@@ -206,6 +216,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   // outputs are checked against them and each other before any work.
   std::vector<std::string> inputs = {config_path, data_path};
   if (c.ingest.scheme != "eight" && c.ingest.scheme != "twelve") inputs.push_back(c.ingest.scheme);
+  if (!c.noise.model_path.empty()) inputs.push_back(c.noise.model_path);
   if (Status s = CheckOutputs({out_path, report_path}, {"-o", "--report"}, inputs); !s.ok()) {
     return Fail("calibrate", s);
   }
@@ -219,7 +230,9 @@ int RunCalibrate(const std::vector<std::string>& args) {
   // Where the result came from: the inputs' digests as read now.
   std::vector<std::pair<std::string, std::string>> roles = {{"config", config_path},
                                                             {"data", data_path}};
-  if (inputs.size() > 2) roles.push_back({"scheme", inputs[2]});
+  if (c.ingest.scheme != "eight" && c.ingest.scheme != "twelve")
+    roles.push_back({"scheme", c.ingest.scheme});
+  if (!c.noise.model_path.empty()) roles.push_back({"noise_model", c.noise.model_path});
   std::vector<std::string> argv = {"abical", "calibrate"};
   argv.insert(argv.end(), args.begin(), args.end());
   auto provenance = RecordProvenance(JoinCommandLine(argv), roles, config_path, c.unit);

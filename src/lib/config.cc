@@ -275,9 +275,9 @@ void ParsePlan(const YAML::Node& n, Loader& L, PlanOptions* o) {
 }
 
 void ParseNoise(const YAML::Node& n, Loader& L, NoiseOptions* o) {
-  L.OnlyKeys(
-      n, "noise",
-      {"sigma", "sigma_floor", "angle_sigma_arcsec", "correlation_ratio", "misfit", "misfit_p"});
+  L.OnlyKeys(n, "noise",
+             {"sigma", "sigma_floor", "angle_sigma_arcsec", "correlation_ratio", "misfit",
+              "misfit_p", "model"});
   if (!n.IsMap()) return;
   L.Get(n, "sigma", "noise.sigma", &o->sigma);
   L.Get(n, "sigma_floor", "noise.sigma_floor", &o->sigma_floor);
@@ -290,6 +290,20 @@ void ParseNoise(const YAML::Node& n, Loader& L, NoiseOptions* o) {
   L.Get(n, "correlation_ratio", "noise.correlation_ratio", &o->correlation_ratio);
   L.Get(n, "misfit", "noise.misfit", &o->misfit);
   L.Get(n, "misfit_p", "noise.misfit_p", &o->misfit_p);
+  L.Get(n, "model", "noise.model", &o->model_path);
+}
+
+// noise.model: the noise file, relative to the config's folder, read now.
+Status LoadNoiseModelOption(const std::string& source, NoiseOptions* o) {
+  if (o->model_path.empty()) return Status::Ok();
+  std::string path = o->model_path;
+  const size_t slash = source.rfind('/');
+  if (path[0] != '/' && slash != std::string::npos) path = source.substr(0, slash + 1) + path;
+  auto model = LoadNoiseModelFile(path);
+  if (!model.ok()) return InvalidInput(source + ": noise.model: " + model.status().message());
+  o->model_path = path;
+  o->model = std::make_shared<const NoiseModel>(*model);
+  return Status::Ok();
 }
 
 void ParseTurntable(const YAML::Node& t, Loader& L, std::vector<ParamId>* ids) {
@@ -507,6 +521,7 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   if (const YAML::Node n = root["qa"]) ParseQa(n, L, &c.qa, &c.qa_policy);
   if (const YAML::Node n = root["unit"]) ParseUnit(n, L, &c.unit);
   if (!L.errors_.empty()) return InvalidInput(JoinLines(L.errors_));
+  if (Status s = LoadNoiseModelOption(source, &c.noise); !s.ok()) return s;
   Status v = c.Validate();
   if (!v.ok()) return v;
   return c;

@@ -126,10 +126,54 @@ Expected<ObservationNoise> GivenNoise(const Dataset& data, const Calibration& at
   return out;
 }
 
+// The noise model's variance of a position mean at its dwell T = n x the
+// sample interval (from the position's time span): the larger of it and the
+// samples' own (s^2 / n with the batch-means ratio) per axis. The model sees
+// what a position's scatter cannot (flicker and random walk move the whole
+// mean); the samples may show more than the model (another unit, vibration):
+// the data are never weighted above what they show.
+Status ApplyNoiseModel(const Dataset& data, const PositionData& p, const NoiseModel& model,
+                       Eigen::Vector3d* var, ObservationNoise* out) {
+  const double span = p.time_last_s - p.time_first_s;
+  if (!(std::isfinite(span) && span > 0.0 && p.count >= 2)) {
+    return InvalidInput(data.source + ":" + std::to_string(p.first_line) + ": position '" +
+                        p.label +
+                        "' has no time span (time_s): noise.model needs each position's dwell");
+  }
+  const double dwell = span * double(p.count) / double(p.count - 1);
+  for (int i = 0; i < 3; ++i) {
+    const double v = model.MeanVariance(i, dwell);
+    if (v > (*var)[i]) {
+      (*var)[i] = v;
+      ++out->model_wins[i];
+    } else {
+      ++out->data_wins[i];
+    }
+  }
+  return Status::Ok();
+}
+
+void NoiseModelWarnings(const Dataset& data, const NoiseOptions& noise, ObservationNoise* out) {
+  out->noise_model = true;
+  if (out->from_residuals) {
+    out->warnings.push_back(data.source + ": noise.model " + noise.model_path +
+                            " not used: the positions are single rows (no dwell)");
+    return;
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (out->data_wins[i] == 0) continue;
+    out->warnings.push_back(data.source + ": axis " + "xyz"[i] + ": at " +
+                            std::to_string(out->data_wins[i]) + " of " +
+                            std::to_string(data.positions.size()) +
+                            " positions the samples' own scatter exceeds the noise model (" +
+                            noise.model_path + ") at the dwell: the scatter is used there");
+  }
+}
+
 }  // namespace
 
 const char* ObservationNoise::SigmaSource() const {
-  return from_residuals ? "residuals" : given ? "given" : "scatter";
+  return from_residuals ? "residuals" : given ? "given" : noise_model ? "noise_model" : "scatter";
 }
 
 Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Calibration& at,
@@ -140,6 +184,8 @@ Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Ca
                         ": columns sx, sy, sz were read but not declared the sigma of the mean "
                         "or of a sample (ApplyRowSigma; ingest.row_sigma)");
   }
+  // Sigmas the file gives for each mean win over a noise model: they are the
+  // lab's own statement about these very means.
   if (data.row_sigma == "mean") return GivenNoise(data, at, noise);
   out.from_residuals = data.SingleSamplePositions();
   if (!out.from_residuals) CorrelationRatios(data, noise, &out);
@@ -182,10 +228,14 @@ Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Ca
         pooled_dof += p.count - 1;
       }
     }
+    if (noise.model && !out.from_residuals) {
+      if (Status s = ApplyNoiseModel(data, p, *noise.model, &var, &out); !s.ok()) return s;
+    }
     Eigen::Matrix3d cov = var.asDiagonal();
     cov += AngleCovariance(at, p.tilt_deg, p.rotary_deg, noise.angle_sigma_arcsec);
     out.cov.push_back(cov);
   }
+  if (noise.model) NoiseModelWarnings(data, noise, &out);
   if (pooled_dof > 0) out.sample_sigma = (pooled_ss / static_cast<double>(pooled_dof)).cwiseSqrt();
   return out;
 }

@@ -43,6 +43,10 @@ struct ObservationNoise {
   // whether it was applied (c_i above).
   Eigen::Vector3d correlation_ratio = Eigen::Vector3d::Zero();
   bool correlation_applied = false;
+  // noise.model: applied, and per axis at how many positions it (or the
+  // samples' own scatter) gave the larger variance.
+  bool noise_model = false;
+  Eigen::Vector3i model_wins = Eigen::Vector3i::Zero(), data_wins = Eigen::Vector3i::Zero();
   std::vector<std::string> warnings;
 };
 
