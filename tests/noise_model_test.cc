@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -227,6 +229,69 @@ TEST(NoiseModel, ParseRefusesBadFiles) {
   EXPECT_FALSE(ok->axis[0].random_walk.present);
   EXPECT_NEAR(ok->MeanVariance(0, 4.0), 1e-10 / 4.0, 1e-22);
   EXPECT_NEAR(ok->axis[2].bias_instability_tau_s, 10.0, 0);
+}
+
+}  // namespace
+}  // namespace abical
+
+namespace abical {
+namespace {
+
+// calibrate --noise and noise.model (relative to the config): the model's
+// variance at each dwell, sigma_source noise_model, the file recorded in the
+// provenance; a log without time_s is refused.
+TEST(NoiseModelCli, CalibrateTakesTheNoiseModel) {
+  test::TempDir dir;
+  test::WriteText(dir.File("n.yaml"),
+                  "noise:\n  x: {white: {value: 4e-7}, bias_instability: {value: 2e-7}}\n"
+                  "  y: {white: {value: 4e-7}}\n  z: {white: {value: 4e-7}}\n");
+  test::WriteText(dir.File("c.yaml"), "noise:\n  model: n.yaml\n");
+  const std::string data = test::SourceDir() + "/datasets/abi_eight.csv";
+  auto r =
+      test::RunCli("calibrate " + dir.File("c.yaml") + " " + data + " -o " + dir.File("r.yaml"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string text = test::ReadText(dir.File("r.yaml"));
+  EXPECT_NE(text.find("sigma_source: noise_model"), std::string::npos);
+  EXPECT_NE(text.find("role: \"noise_model\""), std::string::npos);
+  r = test::RunCli("calibrate " + dir.File("c.yaml") + " " + data + " --noise " +
+                   dir.File("missing.yaml"));
+  EXPECT_EQ(r.exit_code, 2);
+  // The same log without its time_s column: no dwell, refused naming time_s.
+  std::string no_time;
+  std::istringstream in(test::ReadText(data));
+  for (std::string line; std::getline(in, line);) {
+    size_t a = 0;
+    for (int k = 0; k < 3; ++k) a = line.find(',', a) + 1;
+    no_time += line.substr(0, a) + line.substr(line.find(',', a) + 1) + "\n";
+  }
+  test::WriteText(dir.File("nt.csv"), no_time);
+  test::WriteText(dir.File("e.yaml"), "");
+  r = test::RunCli("calibrate " + dir.File("e.yaml") + " " + dir.File("nt.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;  // the log itself is fine
+  r = test::RunCli("calibrate " + dir.File("e.yaml") + " " + dir.File("nt.csv") + " --noise " +
+                   dir.File("n.yaml"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("time_s"), std::string::npos) << r.err;
+}
+
+TEST(NoiseModelCli, DesignDwell) {
+  test::TempDir dir;
+  test::WriteText(dir.File("n.yaml"),
+                  "noise:\n  x: {white: {value: 2e-5}, bias_instability: {value: 1e-6}}\n"
+                  "  y: {white: {value: 2e-5}, bias_instability: {value: 1e-6}}\n"
+                  "  z: {white: {value: 2e-5}, bias_instability: {value: 1e-6}}\n");
+  auto r = test::RunCli("design --scheme eight --noise " + dir.File("n.yaml") +
+                        " --target bias:5ug,mis:2arcsec --move-s 30 -o " + dir.File("d.yaml"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("dwell per position: 2.0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("floor: beyond"), std::string::npos) << r.out;
+  EXPECT_NE(test::ReadText(dir.File("d.yaml")).find("dwell_s:"), std::string::npos);
+  // Unreachable: exit 1. Bad target unit: exit 2. --target without --noise: exit 2.
+  EXPECT_EQ(
+      test::RunCli("design --noise " + dir.File("n.yaml") + " --target bias:0.01ug").exit_code, 1);
+  EXPECT_EQ(test::RunCli("design --noise " + dir.File("n.yaml") + " --target bias:5ppm").exit_code,
+            2);
+  EXPECT_EQ(test::RunCli("design --target bias:5ug").exit_code, 2);
 }
 
 }  // namespace
