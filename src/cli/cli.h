@@ -99,6 +99,7 @@ using DesignEmit = std::function<int(const std::string& table, const std::string
 bool DriftDesignRequested(const Flags& f);
 int RunDesignDrift(const Flags& f, const DesignModel& model, const Scheme& scheme,
                    const std::string& head, const DesignEmit& emit);
+int RunNoise(const std::vector<std::string>& args);
 
 }  // namespace abical::cli
 

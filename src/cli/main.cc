@@ -29,6 +29,7 @@ const Command kCommands[] = {
      "calibrate two halves of one log and check that they agree"},
     {"registry", abical::cli::RunRegistry,
      "keep calibrations in a database: the history and drift of each unit"},
+    {"noise", abical::cli::RunNoise, "Allan deviation and noise terms of a static log"},
 };
 
 void PrintHelp(std::ostream& o) {
