@@ -481,8 +481,8 @@ TEST(HostileFiles, AliasBombIsRefusedAtOnce) {
                 {"bomb.yaml:3", "aliases"});
 }
 
-// CSV files that are not comma-separated UTF-8 with LF/CRLF ends: the
-// message says what the file looks like.
+// CSV files that are not UTF-8 with LF/CRLF ends: the message says what the
+// file looks like.
 TEST(HostileFiles, CsvShapeIsNamedWhenTheHeaderDoesNotMatch) {
   test::TempDir dir;
   test::WriteText(dir.File("config.yaml"), kConfig);
@@ -498,8 +498,6 @@ TEST(HostileFiles, CsvShapeIsNamedWhenTheHeaderDoesNotMatch) {
     utf16 += '\0';
   }
   const std::vector<std::pair<std::string, std::pair<std::string, std::string>>> cases = {
-      {"tabs", {replace_all(good, ',', "\t"), "separated by tabs"}},
-      {"semicolons", {replace_all(good, ',', ";"), "separated by semicolons"}},
       {"utf16", {utf16, "UTF-16"}},
       {"cr_only", {replace_all(good, '\n', "\r"), "CR alone"}},
   };
@@ -513,6 +511,14 @@ TEST(HostileFiles, CsvShapeIsNamedWhenTheHeaderDoesNotMatch) {
                   2, {name + ".csv:1", c.second});
     std::remove(f.c_str());
   }
+  // A ';' file is read (the separator is sniffed), but a decimal comma in it
+  // is refused, never guessed (docs/formats.md).
+  const std::string f = dir.File("decimal_comma.csv");
+  test::WriteText(f, replace_all(replace_all(good, ',', ";"), '.', ","));
+  ExpectRefused(dir,
+                "calibrate " + Q(dir.File("config.yaml")) + " " + Q(f) + " --model linear -o " +
+                    Q(dir.File("r.yaml")),
+                2, {"decimal_comma.csv:2:", "(a decimal comma? write 1.5, not 1,5)"});
 }
 
 }  // namespace

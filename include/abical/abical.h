@@ -14,6 +14,7 @@
 
 #include "abical/apply.h"                // readings to specific force, inclination, toolface
 #include "abical/calibrate.h"            // Calibrate(observations, config)
+#include "abical/choices.h"              // the words each enumerated option accepts
 #include "abical/compare.h"              // two calibrations: drift
 #include "abical/config.h"               // a run's config file
 #include "abical/csv.h"                  // the CSV reader the inputs share
@@ -27,6 +28,7 @@
 #include "abical/model.h"                // parameters (ParamId), the measurement model
 #include "abical/montecarlo.h"           // Monte Carlo check of the reported sigma
 #include "abical/options.h"              // the options of each part, with their defaults
+#include "abical/progress.h"             // ProgressFn: how far a long computation is
 #include "abical/qa.h"                   // the QA verdict, table-error notices, uncertainty budget
 #include "abical/report.h"               // the HTML report and its QA verdict
 #include "abical/result.h"               // CalibrationResult

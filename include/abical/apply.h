@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 
+#include "abical/csv.h"
 #include "abical/result.h"
 #include "abical/status.h"
 
@@ -52,6 +53,8 @@ struct ApplyOptions {
   // Per-axis noise of one input row, output units; a negative entry means
   // "the calibration's per-sample sigma" (fit.noise_sigma of the result).
   Eigen::Vector3d row_sigma = Eigen::Vector3d::Constant(-1.0);
+  // The user's names for the input's columns (--columns; csv.h).
+  CsvColumns columns;
 };
 
 // Reads a CSV with columns vx, vy, vz (required) and position, tilt_deg,

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "abical/csv.h"
 #include "abical/status.h"
 
 namespace abical {
@@ -75,7 +76,7 @@ struct Dataset {
   bool SingleSamplePositions() const;
 };
 
-Expected<Dataset> ReadDatasetCsv(const std::string& path);
+Expected<Dataset> ReadDatasetCsv(const std::string& path, const CsvColumns& columns = {});
 Expected<Dataset> ParseDatasetCsv(const std::string& text, const std::string& source);
 
 // Reads the sx, sy, sz (and n) columns as `kind` says: "mean" (the sigma of

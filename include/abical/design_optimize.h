@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "abical/design.h"
+#include "abical/progress.h"
 #include "abical/scheme.h"
 #include "abical/status.h"
 
@@ -48,6 +49,8 @@ struct DesignSearchOptions {
   int starts = 8;               // random starts of the exchange
   uint64_t seed = 1;            // the same seed gives the same design
   bool refine = true;           // continuous refinement after the exchange
+  // Starts done of `starts` (SmallestObservableDesign: of every N it tries).
+  ProgressFn progress;
 
   // Also the sizes (limits.h): positions, candidates, starts, ranges.
   Status Validate() const;

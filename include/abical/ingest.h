@@ -37,6 +37,9 @@ struct IngestOptions {
   // ("mean") or of one of its n samples ("sample", column n); "" refuses
   // such a file until it is said (dataset.h, ApplyRowSigma).
   std::string row_sigma;
+  // The user's names for the CSV columns (config columns:, --columns) and
+  // the output unit a header's "[unit]" is checked against (csv.h).
+  CsvColumns columns;
 
   // Every bad field, one line each, named by its config key.
   Status Validate() const;

@@ -23,6 +23,7 @@
 #include "abical/compare.h"
 #include "abical/config.h"
 #include "abical/ingest.h"
+#include "abical/progress.h"
 #include "abical/status.h"
 
 namespace abical {
@@ -30,6 +31,7 @@ namespace abical {
 struct SplitCheckOptions {
   double min_p_value = 1e-3;  // joint p below this: the halves disagree
   double max_abs_z = 4.0;     // any |z| above this: the halves disagree
+  ProgressFn progress;        // fits done of the four (two halves, two splits)
 };
 
 struct SplitHalves {

@@ -99,8 +99,10 @@ struct StaticDetection {
 // Reads a continuous log and returns the positions of `scheme`. Refuses, with
 // the number of intervals found, their times and the positions missing or
 // out of order, when the log does not fit the scheme.
+// `columns`: the user's column names and output unit (csv.h).
 Expected<StaticDetection> DetectStaticCsv(const std::string& path, const Scheme& scheme,
-                                          const StaticDetectOptions& options);
+                                          const StaticDetectOptions& options,
+                                          const CsvColumns& columns = {});
 Expected<StaticDetection> DetectStaticText(const std::string& text, const std::string& source,
                                            const Scheme& scheme,
                                            const StaticDetectOptions& options);
@@ -116,14 +118,14 @@ Expected<StaticDetection> DetectStaticIntervals(const std::string& source,
                                                 const ContinuousReadFn& read, Scheme* scheme);
 // The continuous CSV columns (vx, vy, vz or their aliases, optional time_s and
 // temp_c) as a ContinuousReadFn; time NaN in a row when there is no time_s.
-ContinuousReadFn ContinuousCsvReader(const std::string& path);
+ContinuousReadFn ContinuousCsvReader(const std::string& path, const CsvColumns& columns = {});
 // The CSV spec of those columns (vx, vy, vz required, aliases ax, ay, az and
 // acc_x, acc_y, acc_z; time_s and temp_c optional, in that order).
 CsvSpec ContinuousCsvSpec();
 
-// Whether the CSV's header row names a `position` column (reads only up to
-// the header).
-Expected<bool> CsvHasPositionColumn(const std::string& path);
+// Whether the CSV's header row names a `position` column, by that name or
+// the one `columns` maps to it (reads only up to the header).
+Expected<bool> CsvHasPositionColumn(const std::string& path, const CsvColumns& columns = {});
 
 // "position 3 (tilt 35.26, rotary 180): 41.20-59.80 s, 18600 samples" for people.
 std::string DescribeInterval(const StaticInterval& interval, const Scheme& scheme);

@@ -115,6 +115,7 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
   // that its rows line up with the input log.
   spec.optional = {"tilt_deg", "rotary_deg", "temp_c", "time_s"};
   spec.text_column = "position";
+  spec.columns = options.columns;
   CsvHeaderInfo header;
   // Row by row into pieces of about 1 MiB: constant memory for any file.
   constexpr size_t kPiece = 1 << 20;

@@ -1,5 +1,7 @@
 #include "abical/config.h"
 
+#include "abical/choices.h"
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -144,22 +146,24 @@ Status NoiseOptions::Validate() const {
   if (!(sigma_floor >= 0.0)) e.push_back("noise.sigma_floor must be >= 0");
   if (!(angle_sigma_arcsec >= 0.0)) e.push_back("noise.angle_sigma_arcsec must be >= 0");
   if (!(correlation_ratio >= 1.0)) e.push_back("noise.correlation_ratio must be >= 1");
-  if (misfit != "estimate" && misfit != "scale" && misfit != "none")
-    e.push_back("noise.misfit must be estimate, scale or none, not '" + misfit + "'");
+  if (!choices::IsOneOf(misfit, choices::kMisfit))
+    e.push_back("noise.misfit must be " + choices::OrList(choices::kMisfit) + ", not '" + misfit +
+                "'");
   if (!(misfit_p > 0.0 && misfit_p < 1.0)) e.push_back("noise.misfit_p must be in (0, 1)");
   return Problems(e);
 }
 
 Status ModelOptions::Validate() const {
-  if (type != "full" && type != "linear")
-    return InvalidInput("model.type must be 'full' or 'linear', not '" + type + "'");
+  if (!choices::IsOneOf(type, choices::kModelType))
+    return InvalidInput("model.type must be " + choices::OrList(choices::kModelType) + ", not '" +
+                        type + "'");
   return Status::Ok();
 }
 
 Status RobustOptions::Validate() const {
   std::vector<std::string> e;
-  if (loss != "none" && loss != "huber" && loss != "cauchy")
-    e.push_back("robust.loss must be none, huber or cauchy, not '" + loss + "'");
+  if (!choices::IsOneOf(loss, choices::kLoss))
+    e.push_back("robust.loss must be " + choices::OrList(choices::kLoss) + ", not '" + loss + "'");
   if (!(loss_scale > 0.0)) e.push_back("robust.loss_scale must be > 0");
   if (!(outlier_threshold > 0.0)) e.push_back("robust.outlier_threshold must be > 0");
   return Problems(e);
@@ -175,8 +179,9 @@ Status GravityOptions::Validate() const {
   std::vector<std::string> e;
   if (!(local > 0.0) || !std::isfinite(local))
     e.push_back("gravity.local must be a finite number > 0");
-  if (unit != "g" && unit != "m/s2")
-    e.push_back("gravity.unit must be 'g' or 'm/s2', not '" + unit + "'");
+  if (!choices::IsOneOf(unit, choices::kGravityUnit))
+    e.push_back("gravity.unit must be " + choices::OrList(choices::kGravityUnit) + ", not '" +
+                unit + "'");
   return Problems(e);
 }
 
@@ -393,6 +398,26 @@ void ParseIngest(const YAML::Node& n, Loader& L, IngestOptions* o) {
   L.Get(n, "row_sigma", "ingest.row_sigma", &o->row_sigma);
 }
 
+// columns: {vx: acc_x, ...}: the header's names of the columns (csv.h).
+void ParseColumns(const YAML::Node& n, Loader& L, const std::string& source, CsvColumns* o) {
+  if (!n.IsMap()) {
+    L.Error(n, "'columns' must be a map of column: header name (e.g. vx: acc_x)");
+    return;
+  }
+  for (const auto& kv : n) {
+    const std::string target = kv.first.Scalar();
+    if (!kv.second.IsScalar()) {
+      L.Error(kv.second, "'columns." + target + "' must be a header name");
+      continue;
+    }
+    o->map.push_back({target, kv.second.Scalar()});
+  }
+  o->origin = source + ": columns";
+  if (Status s = ValidateColumnMap(o->map, L.Where(n) + ": columns"); !s.ok()) {
+    L.errors_.push_back(s.message());
+  }
+}
+
 void ParseStatic(const YAML::Node& n, Loader& L, StaticDetectOptions* o) {
   L.OnlyKeys(n, "static",
              {"window_s", "min_window_samples", "noise_quantile", "threshold_factor", "jump_factor",
@@ -491,7 +516,7 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   if (!root.IsMap()) return InvalidInput(source + ": a config file is a YAML map");
   L.OnlyKeys(root, "",
              {"abical_config", "plan", "noise", "model", "robust", "sensor", "gravity", "thermal",
-              "ingest", "static", "qa", "unit"});
+              "ingest", "static", "qa", "unit", "columns"});
   if (const YAML::Node n = root["plan"]) ParsePlan(n, L, &c.plan);
   if (const YAML::Node n = root["noise"]) ParseNoise(n, L, &c.noise);
   if (const YAML::Node n = root["model"]) ParseModel(n, L, &c.model);
@@ -504,6 +529,10 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   c.ingest.scheme = c.plan.scheme;
   c.ingest.tilt_deg = c.plan.tilt_deg;
   if (const YAML::Node n = root["static"]) ParseStatic(n, L, &c.ingest.static_detect);
+  if (const YAML::Node n = root["columns"]) ParseColumns(n, L, source, &c.ingest.columns);
+  // A unit the config states is the one a header's "vx [unit]" must say.
+  if (root["sensor"] && root["sensor"].IsMap() && root["sensor"]["output_unit"])
+    c.ingest.columns.output_unit = c.sensor.output_unit;
   if (const YAML::Node n = root["qa"]) ParseQa(n, L, &c.qa, &c.qa_policy);
   if (const YAML::Node n = root["unit"]) ParseUnit(n, L, &c.unit);
   if (!L.errors_.empty()) return InvalidInput(JoinLines(L.errors_));

@@ -1,5 +1,7 @@
 #include "abical/csv.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -7,6 +9,8 @@
 #include <cstring>
 #include <memory>
 #include <unordered_set>
+
+#include <sys/stat.h>
 
 #include "abical/limits.h"
 
@@ -26,17 +30,14 @@ std::string_view Trim(std::string_view s) {
 }
 
 // What a header that names none of the required columns looks like, when it
-// is a common near-miss: UTF-16, binary data, CR-only line ends, another
-// separator. Empty when it looks like an ordinary comma-separated header.
+// is a common near-miss: UTF-16, binary data, CR-only line ends. Empty when
+// it looks like an ordinary header.
 std::string DescribeHeaderShape(std::string_view line) {
-  size_t nul = 0, control = 0, cr = 0, commas = 0, tabs = 0, semis = 0;
+  size_t nul = 0, control = 0, cr = 0;
   for (char x : line) {
     const unsigned char u = static_cast<unsigned char>(x);
     nul += u == 0;
     cr += x == '\r';
-    commas += x == ',';
-    tabs += x == '\t';
-    semis += x == ';';
     control += (u < 0x20 && x != '\t' && x != '\r') || u == 0x7f;
   }
   const bool bom16 = line.size() >= 2 && ((static_cast<unsigned char>(line[0]) == 0xFF &&
@@ -54,14 +55,7 @@ std::string DescribeHeaderShape(std::string_view line) {
     return "; the file's lines end in CR alone (classic Mac line ends): convert them to LF "
            "or CRLF";
   }
-  if (tabs > commas && tabs >= semis) {
-    return "; the header is separated by tabs: abical reads comma-separated files";
-  }
-  if (semis > commas) {
-    return "; the header is separated by semicolons: abical reads comma-separated files "
-           "(with '.' as the decimal point)";
-  }
-  return "";
+  return "";  // (the separator is sniffed: a ';' or tab header is read, not hinted at)
 }
 
 std::string Printable(std::string_view s) {
@@ -79,17 +73,37 @@ std::string Printable(std::string_view s) {
   return out;
 }
 
-// The comma ending the field that starts at `start`, or npos. A field that
-// starts with '"' runs to its closing quote, so "1,5" stays one field (and is
-// then refused as a number with a decimal-comma hint, not miscounted).
-size_t FieldEnd(std::string_view line, size_t start) {
+// The separator ending the field that starts at `start`, or npos. A field
+// that starts with '"' runs to its closing quote, so "1,5" stays one field
+// (and is then refused as a number with a decimal-comma hint, not miscounted).
+size_t FieldEnd(std::string_view line, size_t start, char sep = ',') {
   size_t p = start;
-  while (p < line.size() && (line[p] == ' ' || line[p] == '\t')) ++p;
+  while (p < line.size() && (line[p] == ' ' || (line[p] == '\t' && sep != '\t'))) ++p;
   if (p < line.size() && line[p] == '"') {
     const size_t close = line.find('"', p + 1);
     if (close != std::string_view::npos) p = close + 1;
   }
-  return line.find(',', p);
+  return line.find(sep, p);
+}
+
+std::string Lower(std::string_view s) {
+  std::string o(s);
+  for (char& c : o) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return o;
+}
+
+// A unit as compared: lower case, without blanks and '^' ("m/s^2" = "m/s2").
+std::string UnitKey(std::string_view u) {
+  std::string o;
+  for (char c : Lower(u))
+    if (c != ' ' && c != '^') o += c;
+  return o;
+}
+
+// The output-unit columns: a "[unit]" on them is checked against the config.
+bool IsOutputUnitColumn(const std::string& name) {
+  return name == "vx" || name == "vy" || name == "vz" || name == "sx" || name == "sy" ||
+         name == "sz";
 }
 
 // Parses the lines of a CSV; fed one complete line at a time.
@@ -151,6 +165,56 @@ class LineParser {
                : spec_.optional[target - spec_.required.size()];
   }
 
+  // The spec's index of column `t`: -1 the text column, -2 not read here.
+  int TargetIndex(const std::string& t) const {
+    if (!spec_.text_column.empty() && t == spec_.text_column) return -1;
+    for (size_t i = 0; i < spec_.required.size(); ++i)
+      if (t == spec_.required[i]) return static_cast<int>(i);
+    for (size_t i = 0; i < spec_.optional.size(); ++i)
+      if (t == spec_.optional[i]) return static_cast<int>(spec_.required.size() + i);
+    return -2;
+  }
+
+  bool Mapped(const std::string& t) const {
+    for (const auto& m : spec_.columns.map)
+      if (m.target == t) return true;
+    return false;
+  }
+
+  // What a header name (normalised) is read as: the user's mapping first,
+  // then the spec's names and aliases of the columns the mapping leaves.
+  int Target(const std::string& name) const {
+    for (const auto& m : spec_.columns.map)
+      if (NormalizeCsvHeaderName(m.source) == name) return TargetIndex(m.target);
+    const int own = TargetIndex(name);
+    if (own != -2 && !Mapped(name)) return own;
+    for (size_t i = 0; i < spec_.aliases.size() && i < ncols_; ++i)
+      for (const auto& alias : spec_.aliases[i])
+        if (name == alias && !Mapped(ColumnName(static_cast<int>(i)))) return static_cast<int>(i);
+    return -2;
+  }
+
+  // A "[unit]" on an output column against the config's sensor.output_unit.
+  Status CheckUnit(int col, std::string_view raw, const std::string& column,
+                   const std::string& unit) {
+    if (!IsOutputUnitColumn(column)) return Status::Ok();
+    const std::string& want = spec_.columns.output_unit;
+    if (want.empty()) {
+      if (!unit_noted_) {
+        header_->notes.push_back(source_ + ": column '" + Printable(raw) + "' says its unit is '" +
+                                 unit + "'; the config gives no sensor.output_unit to check it");
+      }
+      unit_noted_ = true;
+      return Status::Ok();
+    }
+    if (UnitKey(unit) == UnitKey(want)) return Status::Ok();
+    return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" + std::to_string(col) +
+                        ": column '" + Printable(raw) + "' is in " + unit +
+                        ", but the config's sensor.output_unit is " + want +
+                        " (the scales and biases would be in the wrong unit): fix the one that "
+                        "is wrong");
+  }
+
   Status Header(std::string_view line) {
     have_header_ = true;
     // UTF-16, binary data and CR-only line ends are never a header: say so
@@ -165,15 +229,17 @@ class LineParser {
                           DescribeHeaderShape(line));
     }
     header_line_ = line_no_;
+    sep_ = SniffCsvSeparator(line);
+    header_->separator = sep_;
     header_->present.assign(ncols_, false);
     field_map_.clear();
     // Names seen so far, hashed: a wide header is checked in linear time.
-    std::unordered_set<std::string_view> seen;
+    std::unordered_set<std::string> seen;
     size_t start = 0;
     int col = 0;
     while (true) {
-      size_t comma = FieldEnd(line, start);
-      std::string_view f = Trim(line.substr(
+      size_t comma = FieldEnd(line, start, sep_);
+      std::string_view raw = Trim(line.substr(
           start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
       ++col;
       if (col > limits::kMaxCsvColumns) {
@@ -181,36 +247,38 @@ class LineParser {
                             ": the header has more than " + std::to_string(limits::kMaxCsvColumns) +
                             " columns (the limit)");
       }
-      std::string name(f);
-      if (!seen.insert(f).second) {
+      std::string unit;
+      const std::string name = NormalizeCsvHeaderName(raw, &unit);
+      if (!seen.insert(name).second) {
         return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" + std::to_string(col) +
-                            ": duplicate column '" + name + "'");
+                            ": duplicate column '" + std::string(raw) + "'");
       }
-      int target = -2;  // -2 ignored, -1 text column, >= 0 value index
-      if (!spec_.text_column.empty() && name == spec_.text_column) {
-        target = -1;
-        header_->has_text_column = true;
-      }
-      for (size_t i = 0; i < spec_.required.size(); ++i)
-        if (name == spec_.required[i]) target = static_cast<int>(i);
-      for (size_t i = 0; i < spec_.optional.size(); ++i)
-        if (name == spec_.optional[i]) target = static_cast<int>(spec_.required.size() + i);
-      for (size_t i = 0; i < spec_.aliases.size() && i < ncols_ && target == -2; ++i)
-        for (const auto& alias : spec_.aliases[i])
-          if (name == alias) target = static_cast<int>(i);
+      const int target = Target(name);  // -2 ignored, -1 text column, >= 0 value index
+      if (target == -1) header_->has_text_column = true;
       if (target >= 0 && header_->present[target]) {
         return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" + std::to_string(col) +
-                            ": column '" + name + "' names column '" + ColumnName(target) +
-                            "' a second time");
+                            ": column '" + std::string(raw) + "' names column '" +
+                            ColumnName(target) + "' a second time");
       }
       if (target >= 0) header_->present[target] = true;
+      if (target >= 0 && !unit.empty()) {
+        Status u = CheckUnit(col, raw, ColumnName(target), unit);
+        if (!u.ok()) return u;
+      }
       if (target == -2) {
-        header_->notes.push_back(source_ + ": column '" + Printable(name) +
+        header_->notes.push_back(source_ + ": column '" + Printable(raw) +
                                  "' is not used and was ignored");
       }
       field_map_.push_back(target);
       if (comma == std::string_view::npos) break;
       start = comma + 1;
+    }
+    // Every mapped source this file is read for must be in the header.
+    for (const CsvColumnMap& m : spec_.columns.map) {
+      if (TargetIndex(m.target) == -2 || seen.count(NormalizeCsvHeaderName(m.source))) continue;
+      return InvalidInput(source_ + ":" + std::to_string(line_no_) + ": column '" + m.source +
+                          "' (" + spec_.columns.origin + ": read as '" + m.target +
+                          "') is not in the header");
     }
     std::vector<std::string> missing;
     if (spec_.text_required && !header_->has_text_column) missing.push_back(spec_.text_column);
@@ -236,31 +304,33 @@ class LineParser {
     std::string_view text;
     for (size_t i = spec_.required.size(); i < ncols_; ++i) values_[i] = NAN;
     const size_t nfields = field_map_.size();
+    const char sep = sep_;
     while (true) {
       if (col >= nfields) {
-        return InvalidInput(
-            source_ + ":" + std::to_string(line_no_) + ": " + std::to_string(CountFields(line)) +
-            " fields where the header (line " + std::to_string(header_line_) + ") has " +
-            std::to_string(nfields) +
-            (line.find('"') == std::string_view::npos ? " (a decimal comma such as '1,5'?)" : ""));
+        return InvalidInput(source_ + ":" + std::to_string(line_no_) + ": " +
+                            std::to_string(CountFields(line)) + " fields where the header (line " +
+                            std::to_string(header_line_) + ") has " + std::to_string(nfields) +
+                            (sep == ',' && line.find('"') == std::string_view::npos
+                                 ? " (a decimal comma such as '1,5'?)"
+                                 : ""));
       }
       const int target = field_map_[col];
       const char* next = nullptr;  // the field's comma, or end
       if (target >= 0) {
         const char* b = p;
-        while (b < end && (*b == ' ' || *b == '\t')) ++b;
+        while (b < end && (*b == ' ' || (*b == '\t' && sep != '\t'))) ++b;
         if (b < end && *b == '+') ++b;
         double v = 0.0;
         const auto r = std::from_chars(b, end, v);
         const char* q = r.ptr;
-        while (q < end && (*q == ' ' || *q == '\t')) ++q;
-        if (r.ec == std::errc() && q > b && (q == end || *q == ',') && std::isfinite(v)) {
+        while (q < end && (*q == ' ' || (*q == '\t' && sep != '\t'))) ++q;
+        if (r.ec == std::errc() && q > b && (q == end || *q == sep) && std::isfinite(v)) {
           values_[target] = v;
           next = q;
         }
       }
       if (next == nullptr) {
-        const size_t comma = FieldEnd(line, static_cast<size_t>(p - line.data()));
+        const size_t comma = FieldEnd(line, static_cast<size_t>(p - line.data()), sep);
         next = comma == std::string_view::npos ? end : line.data() + comma;
         Status s = Field(col, std::string_view(p, static_cast<size_t>(next - p)), &text);
         if (!s.ok()) return s;
@@ -306,9 +376,11 @@ class LineParser {
     return Status::Ok();
   }
 
-  static size_t CountFields(std::string_view line) {
+  size_t CountFields(std::string_view line) const {
     size_t n = 1;
-    for (size_t c = FieldEnd(line, 0); c != std::string_view::npos; c = FieldEnd(line, c + 1)) ++n;
+    for (size_t c = FieldEnd(line, 0, sep_); c != std::string_view::npos;
+         c = FieldEnd(line, c + 1, sep_))
+      ++n;
     return n;
   }
 
@@ -335,9 +407,108 @@ class LineParser {
   long header_line_ = 0;
   long rows_ = 0;
   bool have_header_ = false;
+  bool unit_noted_ = false;
+  char sep_ = ',';
 };
 
 }  // namespace
+
+const std::vector<std::string>& KnownCsvColumns() {
+  static const auto* names =
+      new std::vector<std::string>{"position", "tilt_deg", "rotary_deg", "vx", "vy", "vz",
+                                   "time_s",   "temp_c",   "sx",         "sy", "sz", "n"};
+  return *names;
+}
+
+std::string NormalizeCsvHeaderName(std::string_view field, std::string* unit) {
+  std::string_view f = Trim(field);
+  if (unit != nullptr) unit->clear();
+  if (!f.empty() && f.back() == ']') {
+    const size_t open = f.rfind('[');
+    if (open != std::string_view::npos) {
+      if (unit != nullptr) *unit = std::string(Trim(f.substr(open + 1, f.size() - open - 2)));
+      f = Trim(f.substr(0, open));
+    }
+  }
+  return Lower(f);
+}
+
+char SniffCsvSeparator(std::string_view line) {
+  size_t n[3] = {0, 0, 0};  // ',', ';', tab, outside quotes
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"') quoted = !quoted;
+    if (quoted) continue;
+    n[0] += c == ',';
+    n[1] += c == ';';
+    n[2] += c == '\t';
+  }
+  if (n[1] > n[0] && n[1] >= n[2]) return ';';
+  if (n[2] > n[0] && n[2] > n[1]) return '\t';
+  return ',';
+}
+
+std::vector<std::string> CsvHeaderNames(std::string_view line) {
+  const char sep = SniffCsvSeparator(line);
+  std::vector<std::string> names;
+  size_t start = 0;
+  while (true) {
+    const size_t end = FieldEnd(line, start, sep);
+    names.push_back(NormalizeCsvHeaderName(
+        line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start)));
+    if (end == std::string_view::npos) break;
+    start = end + 1;
+  }
+  return names;
+}
+
+Status ValidateColumnMap(const std::vector<CsvColumnMap>& map, const std::string& origin) {
+  const auto& known = KnownCsvColumns();
+  for (size_t i = 0; i < map.size(); ++i) {
+    const CsvColumnMap& m = map[i];
+    if (std::find(known.begin(), known.end(), m.target) == known.end()) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      return InvalidInput(origin + ": unknown column '" + m.target + "' (expected one of " + list +
+                          ")");
+    }
+    if (NormalizeCsvHeaderName(m.source).empty()) {
+      return InvalidInput(origin + ": column '" + m.target + "' is mapped to an empty name");
+    }
+    for (size_t j = 0; j < i; ++j) {
+      if (map[j].target == m.target) {
+        return InvalidInput(origin + ": column '" + m.target + "' is mapped twice");
+      }
+      if (NormalizeCsvHeaderName(map[j].source) == NormalizeCsvHeaderName(m.source)) {
+        return InvalidInput(origin + ": header column '" + m.source + "' is mapped to both '" +
+                            map[j].target + "' and '" + m.target + "'");
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+Expected<std::vector<CsvColumnMap>> ParseColumnMap(const std::string& text,
+                                                   const std::string& origin) {
+  std::vector<CsvColumnMap> map;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t comma = text.find(',', start);
+    if (comma == std::string::npos) comma = text.size();
+    const std::string item(Trim(std::string_view(text).substr(start, comma - start)));
+    start = comma + 1;
+    if (item.empty()) continue;
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos) {
+      return InvalidInput(origin + ": expected TARGET=SOURCE (e.g. vx=acc_x), found '" + item +
+                          "'");
+    }
+    map.push_back({Lower(Trim(std::string_view(item).substr(0, eq))),
+                   std::string(Trim(std::string_view(item).substr(eq + 1)))});
+  }
+  if (Status s = ValidateColumnMap(map, origin); !s.ok()) return s;
+  return map;
+}
 
 Status ParseCsvText(std::string_view text, const std::string& source, const CsvSpec& spec,
                     const CsvRowFn& on_row, CsvHeaderInfo* header) {
@@ -362,9 +533,16 @@ Status ReadCsvFile(const std::string& path, const CsvSpec& spec, const CsvRowFn&
   constexpr size_t kChunk = 1 << 20;
   std::vector<char> buf(kChunk);
   std::string carry;  // a line split across two chunks
+  int64_t size = 0, read = 0;
+  if (struct stat st;
+      spec.columns.progress && fstat(fileno(f.get()), &st) == 0 && S_ISREG(st.st_mode)) {
+    size = static_cast<int64_t>(st.st_size);
+  }
   while (true) {
     const size_t n = std::fread(buf.data(), 1, kChunk, f.get());
     if (n == 0) break;
+    read += static_cast<int64_t>(n);
+    if (size > 0) spec.columns.progress(std::min(read, size), size);
     std::string_view chunk(buf.data(), n);
     size_t start = 0;
     while (true) {

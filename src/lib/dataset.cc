@@ -215,11 +215,14 @@ bool Dataset::SingleSamplePositions() const {
   return true;
 }
 
-Expected<Dataset> ReadPositionsCsv(const std::string& path, PositionAngles angles) {
+Expected<Dataset> ReadPositionsCsv(const std::string& path, PositionAngles angles,
+                                   const CsvColumns& columns) {
   Accumulator acc(path, angles);
   CsvHeaderInfo header;
+  CsvSpec spec = Spec(angles);
+  spec.columns = columns;
   Status s = ReadCsvFile(
-      path, Spec(angles), [&](const CsvRow& r) { return acc.Row(r); }, &header);
+      path, spec, [&](const CsvRow& r) { return acc.Row(r); }, &header);
   if (!s.ok()) return s;
   Dataset d = acc.Finish(header);
   if (Status c = CheckRowSigmaColumns(d, 1); !c.ok()) return c;
@@ -238,8 +241,8 @@ Expected<Dataset> ParsePositionsCsv(const std::string& text, const std::string& 
   return d;
 }
 
-Expected<Dataset> ReadDatasetCsv(const std::string& path) {
-  return ReadPositionsCsv(path, PositionAngles::kRequired);
+Expected<Dataset> ReadDatasetCsv(const std::string& path, const CsvColumns& columns) {
+  return ReadPositionsCsv(path, PositionAngles::kRequired, columns);
 }
 
 Expected<Dataset> ParseDatasetCsv(const std::string& text, const std::string& source) {

@@ -408,6 +408,7 @@ Expected<DesignSearchResult> OptimizeDesign(const DesignModel& model,
     for (const Position& q : positions) m += info.At(q.tilt_deg, q.rotary_deg);
     const double v = crit(m);
     ++best.starts_run;
+    if (o.progress) o.progress(s + 1, o.starts);
     auto a = AnalyzeDesign(positions, model);
     if (!a.ok()) return a.status();
     if (!a->FullRank()) continue;
@@ -448,9 +449,17 @@ Expected<DesignSearchResult> SmallestObservableDesign(const DesignModel& model,
                         ")");
   }
   std::string last;
-  for (int n = (p + 2) / 3; n <= max_positions; ++n) {
+  const int first = (p + 2) / 3;
+  for (int n = first; n <= max_positions; ++n) {
     DesignSearchOptions o = options;
     o.num_positions = n;
+    if (options.progress) {  // the starts of every N tried (the search may end early)
+      const int64_t before = static_cast<int64_t>(n - first) * options.starts;
+      const int64_t total = static_cast<int64_t>(max_positions - first + 1) * options.starts;
+      o.progress = [&options, before, total](int64_t done, int64_t) {
+        options.progress(before + done, total);
+      };
+    }
     auto r = OptimizeDesign(model, o);
     if (r.ok()) return r;
     if (r.status().code() != StatusCode::kUnobservable) return r.status();

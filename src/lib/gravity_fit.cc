@@ -573,11 +573,12 @@ Expected<std::string> SniffLogFormat(const std::string& path) {
     if (b != std::string::npos && line[b] != '#') break;
     line.clear();
   }
-  return std::string(line.find(',') != std::string::npos ? "csv" : "imu_tk");
+  // A CSV (',' or ';' separated; an imu_tk log is `t x y z`, blank separated).
+  return std::string(line.find_first_of(",;") != std::string::npos ? "csv" : "imu_tk");
 }
 
 Expected<TumbleLog> DetectTumbleLog(const std::string& path, const std::string& format,
-                                    const StaticDetectOptions& options) {
+                                    const StaticDetectOptions& options, const CsvColumns& columns) {
   TumbleLog out;
   out.format = format;
   if (format == "auto") {
@@ -587,7 +588,7 @@ Expected<TumbleLog> DetectTumbleLog(const std::string& path, const std::string& 
   }
   ContinuousReadFn read;
   if (out.format == "csv") {
-    read = ContinuousCsvReader(path);
+    read = ContinuousCsvReader(path, columns);
   } else if (out.format == "imu_tk") {
     read = [path](const CsvRowFn& fn, CsvHeaderInfo*) { return ReadImuTkText(path, fn); };
   } else {

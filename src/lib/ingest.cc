@@ -5,6 +5,7 @@
 #include <map>
 #include <utility>
 
+#include "abical/choices.h"
 #include "abical/csv.h"
 #include "abical/model.h"
 #include "internal/dataset_read.h"
@@ -17,8 +18,9 @@ namespace {
 // A CSV with a position column and no known orientations: each position is
 // one still interval of unknown orientation (gravity-norm fit). tilt_deg and
 // rotary_deg, when present, are ignored.
-Expected<Observations> LoadSegmentedLog(const std::string& path, const std::string& row_sigma) {
-  auto data = ReadPositionsCsv(path, PositionAngles::kIgnored);
+Expected<Observations> LoadSegmentedLog(const std::string& path, const std::string& row_sigma,
+                                        const CsvColumns& columns) {
+  auto data = ReadPositionsCsv(path, PositionAngles::kIgnored, columns);
   if (!data.ok()) return data.status();
   if (Status s = ApplyRowSigma(row_sigma, &*data); !s.ok()) return s;
   Observations obs;
@@ -56,13 +58,17 @@ Expected<Observations> LoadSegmentedLog(const std::string& path, const std::stri
 
 Status IngestOptions::Validate() const {
   std::vector<std::string> e;
-  if (orientation != "known" && orientation != "unknown")
-    e.push_back("ingest.orientation must be known or unknown, not '" + orientation + "'");
-  if (format != "auto" && format != "csv" && format != "imu_tk")
-    e.push_back("ingest.format must be auto, csv or imu_tk, not '" + format + "'");
-  if (!row_sigma.empty() && row_sigma != "mean" && row_sigma != "sample")
-    e.push_back("ingest.row_sigma must be mean or sample, not '" + row_sigma + "'");
+  if (!choices::IsOneOf(orientation, choices::kOrientation))
+    e.push_back("ingest.orientation must be " + choices::OrList(choices::kOrientation) + ", not '" +
+                orientation + "'");
+  if (!choices::IsOneOf(format, choices::kLogFormat))
+    e.push_back("ingest.format must be " + choices::OrList(choices::kLogFormat) + ", not '" +
+                format + "'");
+  if (!row_sigma.empty() && !choices::IsOneOf(row_sigma, choices::kRowSigma))
+    e.push_back("ingest.row_sigma must be " + choices::OrList(choices::kRowSigma) + ", not '" +
+                row_sigma + "'");
   if (Status s = static_detect.Validate(); !s.ok()) e.push_back(s.message());
+  if (Status s = ValidateColumnMap(columns.map, columns.origin); !s.ok()) e.push_back(s.message());
   if (!e.empty()) return InvalidInput(JoinLines(e));
   return Status::Ok();
 }
@@ -71,13 +77,13 @@ Expected<Observations> LoadObservations(const std::string& path, const IngestOpt
   if (Status s = options.Validate(); !s.ok()) return s;
   // Read before the kind is chosen, so that a missing file is one message
   // whatever the options.
-  auto has_position = CsvHasPositionColumn(path);
+  auto has_position = CsvHasPositionColumn(path, options.columns);
   if (!has_position.ok()) return has_position.status();
   Observations obs;
   if (options.orientation == "unknown" && *has_position)
-    return LoadSegmentedLog(path, options.row_sigma);
+    return LoadSegmentedLog(path, options.row_sigma, options.columns);
   if (options.orientation == "unknown") {
-    auto log = DetectTumbleLog(path, options.format, options.static_detect);
+    auto log = DetectTumbleLog(path, options.format, options.static_detect, options.columns);
     if (!log.ok()) return log.status();
     obs.kind = InputKind::kTumbleLog;
     obs.scheme = std::move(log->scheme);
@@ -87,7 +93,7 @@ Expected<Observations> LoadObservations(const std::string& path, const IngestOpt
     return obs;
   }
   if (*has_position) {
-    auto data = ReadDatasetCsv(path);
+    auto data = ReadDatasetCsv(path, options.columns);
     if (!data.ok()) return data.status();
     if (Status s = ApplyRowSigma(options.row_sigma, &*data); !s.ok()) return s;
     obs.kind = InputKind::kPositions;
@@ -96,7 +102,7 @@ Expected<Observations> LoadObservations(const std::string& path, const IngestOpt
   }
   auto scheme = ResolveScheme(options.scheme, options.tilt_deg);
   if (!scheme.ok()) return scheme.status();
-  auto detected = DetectStaticCsv(path, *scheme, options.static_detect);
+  auto detected = DetectStaticCsv(path, *scheme, options.static_detect, options.columns);
   if (!detected.ok()) return detected.status();
   obs.kind = InputKind::kContinuousLog;
   obs.scheme = std::move(*scheme);

@@ -50,8 +50,11 @@ std::string Ordinal(int k) { return std::to_string(k + 1); }
 SplitHalves RunSplit(const Observations& obs, const Config& config,
                      const SplitCheckOptions& options, const std::string& kind,
                      const std::vector<int>& a, const std::vector<int>& b,
-                     const std::string& description) {
+                     const std::string& description, int fits_before) {
   SplitHalves s;
+  auto fitted = [&](int k) {
+    if (options.progress) options.progress(fits_before + k, 4);
+  };
   s.kind = kind;
   s.description = description;
   s.positions_a = static_cast<int>(a.size());
@@ -59,11 +62,14 @@ SplitHalves RunSplit(const Observations& obs, const Config& config,
   const std::string name_a = kind == "time" ? "first half by time" : "odd positions";
   const std::string name_b = kind == "time" ? "second half by time" : "even positions";
   auto ra = Calibrate(Half(obs, a, name_a), config);
+  fitted(1);
   if (!ra.ok()) {
+    fitted(2);
     s.problem = "the " + name_a + " could not be calibrated: " + ra.status().message();
     return s;
   }
   auto rb = Calibrate(Half(obs, b, name_b), config);
+  fitted(2);
   if (!rb.ok()) {
     s.problem = "the " + name_b + " could not be calibrated: " + rb.status().message();
     return s;
@@ -125,8 +131,8 @@ Expected<SplitCheck> CheckSplit(const Observations& obs, const Config& config,
   std::vector<int> odd, even;
   for (int i = 0; i < n; ++i) (i % 2 == 0 ? odd : even).push_back(order[i]);
   const std::string alt_desc = "positions 1, 3, 5, ... against 2, 4, 6, ... in time order";
-  check.splits.push_back(RunSplit(obs, config, options, "time", early, late, time_desc));
-  check.splits.push_back(RunSplit(obs, config, options, "alternate", odd, even, alt_desc));
+  check.splits.push_back(RunSplit(obs, config, options, "time", early, late, time_desc, 0));
+  check.splits.push_back(RunSplit(obs, config, options, "alternate", odd, even, alt_desc, 2));
   return check;
 }
 

@@ -915,8 +915,9 @@ Status StaticDetectOptions::Validate() const {
 }
 
 Expected<StaticDetection> DetectStaticCsv(const std::string& path, const Scheme& scheme,
-                                          const StaticDetectOptions& options) {
-  return Detect(path, scheme, options, ContinuousCsvReader(path));
+                                          const StaticDetectOptions& options,
+                                          const CsvColumns& columns) {
+  return Detect(path, scheme, options, ContinuousCsvReader(path, columns));
 }
 
 Expected<StaticDetection> DetectStaticText(const std::string& text, const std::string& source,
@@ -985,13 +986,15 @@ CsvSpec ContinuousCsvSpec() {
   return s;
 }
 
-ContinuousReadFn ContinuousCsvReader(const std::string& path) {
-  return [path](const CsvRowFn& fn, CsvHeaderInfo* h) {
-    return ReadCsvFile(path, ContinuousCsvSpec(), InContinuousOrder(fn), h);
+ContinuousReadFn ContinuousCsvReader(const std::string& path, const CsvColumns& columns) {
+  return [path, columns](const CsvRowFn& fn, CsvHeaderInfo* h) {
+    CsvSpec spec = ContinuousCsvSpec();
+    spec.columns = columns;
+    return ReadCsvFile(path, spec, InContinuousOrder(fn), h);
   };
 }
 
-Expected<bool> CsvHasPositionColumn(const std::string& path) {
+Expected<bool> CsvHasPositionColumn(const std::string& path, const CsvColumns& columns) {
   auto opened = OpenInputFile(path);
   if (!opened.ok()) return opened.status();
   FilePtr f = std::move(*opened);
@@ -1012,16 +1015,12 @@ Expected<bool> CsvHasPositionColumn(const std::string& path) {
     }
     break;
   }
-  size_t start = 0;
-  while (start <= line.size()) {
-    size_t comma = line.find(',', start);
-    if (comma == std::string::npos) comma = line.size();
-    std::string field = line.substr(start, comma - start);
-    const size_t b = field.find_first_not_of(" \t\r\"");
-    const size_t e = field.find_last_not_of(" \t\r\"");
-    if (b != std::string::npos && field.substr(b, e - b + 1) == "position") return true;
-    start = comma + 1;
-  }
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  std::string name = "position";
+  for (const CsvColumnMap& m : columns.map)
+    if (m.target == "position") name = NormalizeCsvHeaderName(m.source);
+  for (const std::string& field : CsvHeaderNames(line))
+    if (field == name) return true;
   return false;
 }
 

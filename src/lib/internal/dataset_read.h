@@ -15,7 +15,8 @@ enum class PositionAngles {
   kIgnored,   // a pre-segmented tumble: each position's orientation is unknown
 };
 
-Expected<Dataset> ReadPositionsCsv(const std::string& path, PositionAngles angles);
+Expected<Dataset> ReadPositionsCsv(const std::string& path, PositionAngles angles,
+                                   const CsvColumns& columns = {});
 Expected<Dataset> ParsePositionsCsv(const std::string& text, const std::string& source,
                                     PositionAngles angles);
 

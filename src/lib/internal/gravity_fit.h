@@ -118,7 +118,8 @@ struct TumbleLog {
   std::string format;         // csv | imu_tk, as read
 };
 Expected<TumbleLog> DetectTumbleLog(const std::string& path, const std::string& format,
-                                    const StaticDetectOptions& options);
+                                    const StaticDetectOptions& options,
+                                    const CsvColumns& columns = {});
 
 }  // namespace abical
 
