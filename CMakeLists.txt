@@ -75,6 +75,18 @@ target_link_libraries(abical_cli PRIVATE abical::abical)
 # main.cc silences glog (Ceres' logger) once; glog::glog comes with Ceres' config.
 target_link_libraries(abical_cli PRIVATE glog::glog)
 target_compile_options(abical_cli PRIVATE -Wall -Wextra)
+# CLI11 (libcli11-dev, header-only) parses the flags behind src/cli/cli.h.
+find_package(CLI11 CONFIG QUIET)
+if(CLI11_FOUND)
+  target_link_libraries(abical_cli PRIVATE CLI11::CLI11)
+elseif(NOT EXISTS /usr/include/CLI/CLI.hpp)
+  message(FATAL_ERROR "CLI11 not found (Debian: libcli11-dev)")
+endif()
+# BUILD_SHARED_LIBS=ON: the installed executable finds the installed libabical.so.
+include(GNUInstallDirs)
+if(BUILD_SHARED_LIBS)
+  set_target_properties(abical_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+endif()
 
 # Install with an exported config so that find_package(abical) works.
 include(GNUInstallDirs)
@@ -95,8 +107,8 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/abicalConfigVersion.cmake
 install(FILES ${PROJECT_BINARY_DIR}/abicalConfig.cmake ${PROJECT_BINARY_DIR}/abicalConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/abical)
 
-include(cmake/packaging.cmake)
 add_subdirectory(python)
+include(cmake/packaging.cmake)  # after python/: the package depends on what is built
 
 if(ABICAL_BUILD_TESTS)
   enable_testing()

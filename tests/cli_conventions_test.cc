@@ -4,6 +4,7 @@
 // examples in --help, and the messages of the old parser kept.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -12,9 +13,9 @@
 namespace abical {
 namespace {
 
-const std::vector<std::string> kCommands = {"calibrate", "design",  "simulate", "montecarlo",
-                                            "report",    "compare", "apply",    "export",
-                                            "check-split"};
+const std::vector<std::string> kCommands = {"calibrate",  "design", "simulate",
+                                            "montecarlo", "report", "compare",
+                                            "apply",      "export", "check-split"};
 
 std::string Src(const std::string& rel) { return test::SourceDir() + "/" + rel; }
 
@@ -108,8 +109,8 @@ TEST(CliConventions, FlagsAndPositionalsInAnyOrder) {
   const test::CliRun a =
       test::RunCli("calibrate --model=linear " + cfg + " -o " + dir.File("a.yaml") + " " + data);
   ASSERT_EQ(a.exit_code, 0) << a.err;
-  const test::CliRun b = test::RunCli("calibrate " + cfg + " " + data + " --model full --model linear -o " +
-                                      dir.File("b.yaml"));
+  const test::CliRun b = test::RunCli("calibrate " + cfg + " " + data +
+                                      " --model full --model linear -o " + dir.File("b.yaml"));
   ASSERT_EQ(b.exit_code, 0) << b.err;
   EXPECT_EQ(test::ReadText(dir.File("a.yaml")).find("model: linear") != std::string::npos,
             test::ReadText(dir.File("b.yaml")).find("model: linear") != std::string::npos);
@@ -131,6 +132,30 @@ TEST(CliConventions, TurntableAllInCalibrateAsInDesign) {
       test::RunCli("calibrate " + cfg + " " + Src("datasets/abi_twelve.csv") + " --turntable al");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("unknown turntable error 'al'"), std::string::npos) << bad.err;
+}
+
+// Progress with an ETA on a terminal only: under a pseudo-terminal (util-linux
+// `script`) the optimiser's line shows and is erased before the result; with
+// stderr captured (a pipe, as in every other test) there is none.
+TEST(CliConventions, ProgressOnATerminalOnly) {
+  const std::string design =
+      std::string(ABICAL_CLI) + " design --optimize --positions 14 --turntable all --starts 20";
+  const test::CliRun piped =
+      test::RunCli("design --optimize --positions 14 --turntable all --starts 20");
+  ASSERT_EQ(piped.exit_code, 0) << piped.err;
+  EXPECT_EQ(piped.err.find("starts)"), std::string::npos) << piped.err;
+  EXPECT_EQ(piped.err.find('\r'), std::string::npos);
+  if (!test::FileExists("/usr/bin/script")) GTEST_SKIP() << "no /usr/bin/script for a terminal";
+  test::TempDir dir;
+  const std::string cmd =
+      "/usr/bin/script -qec '" + design + "' /dev/null > " + dir.File("tty.txt");
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string tty = test::ReadText(dir.File("tty.txt"));
+  EXPECT_NE(tty.find("design: "), std::string::npos) << tty;
+  EXPECT_NE(tty.find("/20 starts), about "), std::string::npos) << tty;
+  EXPECT_NE(tty.find(" s left"), std::string::npos) << tty;
+  // Erased ("\r" + erase-line) before the result is printed.
+  EXPECT_NE(tty.find("\r\033[Koptimal design"), std::string::npos) << tty;
 }
 
 }  // namespace

@@ -36,7 +36,9 @@ grep -q '^K:' "$prefix/result.yaml" || grep -q 'K' "$prefix/result.yaml" ||
 # The completion script loads and completes a command name and a flag.
 out=$(bash -c "PATH=$prefix/bin:\$PATH; source share/bash-completion/completions/abical;
   COMP_WORDS=(abical cal); COMP_CWORD=1; _abical; echo \${COMPREPLY[*]};
-  COMP_WORDS=(abical calibrate --turn); COMP_CWORD=2; _abical; echo \${COMPREPLY[*]}")
+  COMP_WORDS=(abical calibrate --turn); COMP_CWORD=2; _abical; echo \${COMPREPLY[*]};
+  COMP_WORDS=(abical calibrate --loss h); COMP_CWORD=3; _abical; echo \${COMPREPLY[*]}")
 echo "$out" | grep -q '^calibrate$' || { echo "completion of 'cal': $out"; exit 1; }
 echo "$out" | grep -q -- '--turntable' || { echo "completion of '--turn': $out"; exit 1; }
+echo "$out" | grep -q '^huber$' || { echo "completion of '--loss h': $out"; exit 1; }
 echo "install_test: ok"

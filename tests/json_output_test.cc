@@ -170,7 +170,9 @@ TEST(JsonOutput, ABadOutFormatIsBlamedOnTheFlag) {
   EXPECT_FALSE(test::FileExists(dir.File("r.yaml")));
   r = test::RunCli("design --format csv");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("expected text, yaml or json"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("flag '--format': expected one of text, yaml or json; found"),
+            std::string::npos)
+      << r.err;
 }
 
 }  // namespace

@@ -10,13 +10,16 @@
 namespace abical::cli {
 namespace {
 
-const char kUsage[] = "abical apply RESULT.yaml DATA.csv -o OUT.csv [--row-sigma S]";
+const char kUsage[] =
+    "abical apply RESULT.yaml DATA.csv -o OUT.csv [--row-sigma S] [--columns TARGET=SOURCE,...]";
 
 const std::vector<FlagSpec> kFlags = {
-    {"-o", true, "the CSV to write (atomically; never over an input)"},
+    ColumnsFlag(),
+    {"-o", true, "the CSV to write (atomically; never over an input)", "FILE.csv"},
     {"--row-sigma", true,
      "noise of one input row, 1 sigma, output units, all axes (default: the result's "
-     "per-sample sigma fit.noise_sigma; 0 for the calibration's share alone)"},
+     "per-sample sigma fit.noise_sigma; 0 for the calibration's share alone)",
+     "S"},
 };
 
 }  // namespace
@@ -48,6 +51,9 @@ int RunApply(const std::vector<std::string>& args) {
     if (!s.ok()) return UsageError("apply", s.status().message(), kUsage);
     if (*s < 0.0) return UsageError("apply", "--row-sigma must be >= 0", kUsage);
     o.row_sigma.setConstant(*s);
+  }
+  if (Status s = ApplyColumnsFlag(*flags, &o.columns); !s.ok()) {
+    return UsageError("apply", s.message(), kUsage);
   }
   if (Status s = CheckOutputs({out_path}, {"-o"}, {result_path, data_path}); !s.ok()) {
     return Fail("apply", s);

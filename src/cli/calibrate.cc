@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "abical/calibrate.h"
+#include "abical/choices.h"
 #include "abical/config.h"
 #include "abical/ingest.h"
 #include "abical/qa.h"
@@ -15,6 +16,7 @@
 #include "abical/summary.h"
 #include "cli.h"
 #include "internal/io_util.h"
+#include "progress.h"
 
 namespace abical::cli {
 namespace {
@@ -42,57 +44,73 @@ const char kUsage[] =
     "[--angle-sigma-arcsec A|auto] [--sigma-floor S] [--hold-unobservable] [--scheme "
     "eight|twelve|FILE] [--min-dwell S] [--settle S] [--rate HZ] [--report FILE.html] "
     "[--orientation known|unknown] [--gravity G] [--gravity-unit g|m/s2] [--format "
-    "auto|csv|imu_tk] [--row-sigma mean|sample] [--split-check] [--out-format yaml|json]";
+    "auto|csv|imu_tk] [--row-sigma mean|sample] [--split-check] [--out-format yaml|json] "
+    "[--columns TARGET=SOURCE,...]";
 
 const std::vector<FlagSpec> kFlags = {
-    {"-o", true, "write the result YAML here (atomically; never over an input)"},
+    {"-o", true, "write the result YAML here (atomically; never over an input)", "FILE"},
     OutFormatFlag(),
-    {"--model", true, "full (default) or linear: overrides model.type"},
+    ColumnsFlag(),
+    {"--model", true, "full (default) or linear: overrides model.type", "", "full",
+     choices::ToVector(choices::kModelType)},
     {"--turntable", true,
      "comma list of turntable errors to estimate (tilt_zero, tilt_axis_level, rotary_nonorth, "
      "tilt_scale, rotary_scale, tilt_h1c, tilt_h1s, rotary_h1c, rotary_h1s), 'all' (the nine) "
-     "or 'none': overrides model.turntable"},
+     "or 'none': overrides model.turntable",
+     "LIST"},
     {"--nonlinearity", false, "estimate k2_x, k2_y, k2_z: sets model.nonlinearity"},
     {"--thermal", true,
      "polynomial orders in temperature, e.g. bias:2,scale:2,mis:1 (groups left out: 0; "
-     "'none': isothermal): overrides the config's thermal orders; needs temp_c"},
-    {"--loss", true, "none, huber or cauchy: overrides robust.loss"},
-    {"--loss-scale", true, "robust loss scale in sigma: overrides robust.loss_scale"},
+     "'none': isothermal): overrides the config's thermal orders; needs temp_c",
+     "ORDERS"},
+    {"--loss", true, "none, huber or cauchy: overrides robust.loss", "", "none",
+     choices::ToVector(choices::kLoss)},
+    {"--loss-scale", true, "robust loss scale in sigma: overrides robust.loss_scale", "S"},
     {"--angle-sigma-arcsec", true,
      "table angle-setting noise, 1 sigma, or auto (estimated): overrides "
-     "noise.angle_sigma_arcsec"},
-    {"--sigma-floor", true, "lower bound on per-sample sigma: overrides noise.sigma_floor"},
+     "noise.angle_sigma_arcsec",
+     "A|auto"},
+    {"--sigma-floor", true, "lower bound on per-sample sigma: overrides noise.sigma_floor", "S"},
     {"--hold-unobservable", false,
      "hold parameters the positions cannot separate instead of refusing"},
     {"--scheme", true,
      "a continuous log (no position column): the positions its static intervals are, in "
-     "order (default: plan.scheme)"},
+     "order (default: plan.scheme)",
+     "eight|twelve|FILE"},
     {"--min-dwell", true,
-     "continuous log: shortest static interval in s (default 0.3): overrides static.min_dwell_s"},
+     "continuous log: shortest static interval in s (default 0.3): overrides static.min_dwell_s",
+     "S"},
     {"--settle", true,
      "continuous log: extra cut at each end of a static interval in s (default 0: the "
-     "detection's own): overrides static.settle_s"},
+     "detection's own): overrides static.settle_s",
+     "S"},
     {"--rate", true,
      "continuous or tumble log without a time_s column: its sample rate in Hz: overrides "
-     "sensor.rate_hz"},
+     "sensor.rate_hz",
+     "HZ"},
     {"--orientation", true,
      "known (default: a turntable log) or unknown: a handheld tumble, calibrated from the "
-     "magnitude of gravity alone (model gravity_norm): overrides ingest.orientation"},
+     "magnitude of gravity alone (model gravity_norm): overrides ingest.orientation",
+     "", "known", choices::ToVector(choices::kOrientation)},
     {"--gravity", true,
-     "--orientation unknown: local gravity, in --gravity-unit: overrides gravity.local"},
-    {"--gravity-unit", true, "g or m/s2: overrides gravity.unit"},
+     "--orientation unknown: local gravity, in --gravity-unit: overrides gravity.local", "G"},
+    {"--gravity-unit", true, "g or m/s2: overrides gravity.unit", "", "g",
+     choices::ToVector(choices::kGravityUnit)},
     {"--format", true,
      "--orientation unknown: the log's format, auto (default), csv or imu_tk (t x y z text): "
-     "overrides ingest.format"},
+     "overrides ingest.format",
+     "", "auto", choices::ToVector(choices::kLogFormat)},
     {"--row-sigma", true,
      "averaged rows with columns sx, sy, sz: mean (the sigma of each row's mean) or sample (of "
-     "one of the n samples it averages, column n): overrides ingest.row_sigma"},
+     "one of the n samples it averages, column n): overrides ingest.row_sigma",
+     "", "", choices::ToVector(choices::kRowSigma)},
     {"--split-check", false,
      "also calibrate two halves of the log (by time, and alternating positions) and check that "
      "they agree (abical check-split): a split_check section in the result and the report; "
      "exit 1 when they do not"},
     {"--report", true,
-     "also write the HTML report (abical report), QA limits from the config's qa section"},
+     "also write the HTML report (abical report), QA limits from the config's qa section",
+     "FILE.html"},
 };
 
 }  // namespace
@@ -150,6 +168,8 @@ std::optional<int> ApplyFlags(const Flags& flags, Config* c) {
   if (flags.Has("--format")) c->ingest.format = flags.Get("--format");
   if (flags.Has("--row-sigma")) c->ingest.row_sigma = flags.Get("--row-sigma");
   if (flags.Has("--scheme")) c->ingest.scheme = flags.Get("--scheme");
+  if (Status s = ApplyColumnsFlag(flags, &c->ingest.columns); !s.ok())
+    return UsageError("calibrate", s.message(), kUsage);
   for (auto [flag, field] : {std::pair{"--min-dwell", &c->ingest.static_detect.min_dwell_s},
                              std::pair{"--settle", &c->ingest.static_detect.settle_s},
                              std::pair{"--rate", &c->ingest.static_detect.rate_hz}}) {
@@ -190,6 +210,9 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (!flags.ok()) return UsageError("calibrate", flags.status().message(), kUsage);
   if (Status s = CheckOutFormat(*flags); !s.ok())
     return UsageError("calibrate", s.message(), kUsage);
+  // A bad --columns is a usage error, found before any file is read.
+  if (CsvColumns probe; !ApplyColumnsFlag(*flags, &probe).ok())
+    return UsageError("calibrate", ApplyColumnsFlag(*flags, &probe).message(), kUsage);
   if (flags->positional().size() != 2) {
     return UsageError("calibrate", "expected CONFIG.yaml and DATA.csv", kUsage);
   }
@@ -210,7 +233,10 @@ int RunCalibrate(const std::vector<std::string>& args) {
     return Fail("calibrate", s);
   }
 
+  ProgressLine reading("reading " + data_path, "MB");  // a terminal only
+  c.ingest.columns.progress = reading.Callback();
   auto obs = LoadObservations(data_path, c.ingest);
+  reading.Done();
   if (!obs.ok()) return Fail("calibrate", obs.status());
   for (const auto& note : obs->data.notes) std::cerr << "note: " << note << "\n";
   PrintIntervals(*obs);
@@ -229,7 +255,11 @@ int RunCalibrate(const std::vector<std::string>& args) {
   std::cout << FormatSummary(*result);
   std::optional<SplitCheck> split;
   if (flags->Has("--split-check")) {
-    auto check = CheckSplit(*obs, c);
+    ProgressLine progress("split check", "fits");
+    SplitCheckOptions so;
+    so.progress = progress.Callback();
+    auto check = CheckSplit(*obs, c, so);
+    progress.Done();
     if (!check.ok()) return Fail("calibrate", check.status());
     split = std::move(*check);
     std::cout << FormatSplitCheck(*split);

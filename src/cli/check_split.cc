@@ -6,19 +6,22 @@
 #include "abical/split_check.h"
 #include "cli.h"
 #include "internal/io_util.h"
+#include "progress.h"
 
 namespace abical::cli {
 namespace {
 
 const char kUsage[] =
     "abical check-split CONFIG.yaml DATA.csv [-o SPLIT.yaml] [--z Z] [--p P] [--out-format "
-    "yaml|json]";
+    "yaml|json] [--columns TARGET=SOURCE,...]";
 
 const std::vector<FlagSpec> kFlags = {
-    {"-o", true, "write the split check as YAML (atomically; never over an input)"},
+    {"-o", true, "write the split check as YAML (atomically; never over an input)", "FILE"},
     OutFormatFlag(),
-    {"--z", true, "a split disagrees when any |z| exceeds this (default 4)"},
-    {"--p", true, "a split disagrees when the joint p-value is below this (default 0.001)"},
+    ColumnsFlag(),
+    {"--z", true, "a split disagrees when any |z| exceeds this (default 4)", "Z", "4"},
+    {"--p", true, "a split disagrees when the joint p-value is below this (default 0.001)", "P",
+     "0.001"},
 };
 
 }  // namespace
@@ -41,6 +44,8 @@ int RunCheckSplit(const std::vector<std::string>& args) {
   if (!flags.ok()) return UsageError("check-split", flags.status().message(), kUsage);
   if (Status s = CheckOutFormat(*flags); !s.ok())
     return UsageError("check-split", s.message(), kUsage);
+  if (CsvColumns probe; !ApplyColumnsFlag(*flags, &probe).ok())
+    return UsageError("check-split", ApplyColumnsFlag(*flags, &probe).message(), kUsage);
   if (flags->positional().size() != 2) {
     return UsageError("check-split", "expected CONFIG.yaml and DATA.csv", kUsage);
   }
@@ -58,14 +63,22 @@ int RunCheckSplit(const std::vector<std::string>& args) {
   const std::string out_path = flags->Get("-o");
   auto config = LoadConfigFile(config_path);
   if (!config.ok()) return Fail("check-split", config.status());
+  if (Status s = ApplyColumnsFlag(*flags, &config->ingest.columns); !s.ok())
+    return UsageError("check-split", s.message(), kUsage);
   std::vector<std::string> inputs = {config_path, data_path};
   const std::string& scheme = config->ingest.scheme;
   if (scheme != "eight" && scheme != "twelve") inputs.push_back(scheme);
   if (Status s = CheckOutputs({out_path}, {"-o"}, inputs); !s.ok()) return Fail("check-split", s);
+  ProgressLine reading("reading " + data_path, "MB");
+  config->ingest.columns.progress = reading.Callback();
   auto obs = LoadObservations(data_path, config->ingest);
+  reading.Done();
   if (!obs.ok()) return Fail("check-split", obs.status());
   for (const auto& note : obs->data.notes) std::cerr << "note: " << note << "\n";
+  ProgressLine progress("check-split", "fits");  // a terminal only
+  so.progress = progress.Callback();
   auto check = CheckSplit(*obs, *config, so);
+  progress.Done();
   if (!check.ok()) return Fail("check-split", check.status());
   std::cout << FormatSplitCheck(*check);
   if (!out_path.empty()) {

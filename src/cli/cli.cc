@@ -1,5 +1,8 @@
 #include "cli.h"
 
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <iostream>
@@ -8,37 +11,105 @@
 
 namespace abical::cli {
 
+namespace {
+
+// The value's name in --help: the choices, the placeholder, or VALUE.
+std::string TypeName(const FlagSpec& f) {
+  if (!f.choices.empty()) {
+    std::string s;
+    for (const auto& c : f.choices) s += (s.empty() ? "" : "|") + c;
+    return s;
+  }
+  return f.placeholder.empty() ? "VALUE" : f.placeholder;
+}
+
+// The specs as a CLI11 app: options write into `values[i]`, flags are
+// counted, positionals go to `positional`. No help flag: each command answers
+// --help itself (with its usage and examples).
+void BuildApp(const std::vector<FlagSpec>& specs, CLI::App* app, std::vector<std::string>* values,
+              std::vector<CLI::Option*>* options, std::vector<std::string>* positional) {
+  app->set_help_flag();
+  app->allow_extras();  // unknown flags are reported below, in our words
+  values->assign(specs.size(), std::string());
+  options->assign(specs.size(), nullptr);
+  for (size_t i = 0; i < specs.size(); ++i) {
+    const FlagSpec& f = specs[i];
+    CLI::Option* o = nullptr;
+    if (f.takes_value) {
+      o = app->add_option(f.name, (*values)[i], f.help);
+      o->type_name(TypeName(f))->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+      if (!f.default_value.empty()) o->default_str(f.default_value);
+    } else {
+      o = app->add_flag(f.name, f.help)->disable_flag_override();
+    }
+    (*options)[i] = o;
+  }
+  if (positional != nullptr) app->add_option("args", *positional)->expected(0, -1);
+}
+
+// CLI11's message for a flag it refused, in the words the tests and the
+// users know: "flag '--model' needs a value", "flag '--x' takes no value".
+std::string ParseErrorText(const CLI::ParseError& e) {
+  const std::string what = e.what();
+  const size_t colon = what.find(": ");
+  if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) != nullptr) {
+    if (const size_t p = what.find(" was given a disallowed flag override");
+        p != std::string::npos) {
+      std::string name = what.substr(0, p);  // CLI11 names it without its dashes
+      if (name.rfind("-", 0) != 0) name = (name.size() > 1 ? "--" : "-") + name;
+      return "flag '" + name + "' takes no value";
+    }
+    if (colon != std::string::npos && what.find(" required ") != std::string::npos)
+      return "flag '" + what.substr(0, colon) + "' needs a value";
+  }
+  return what;
+}
+
+}  // namespace
+
 Expected<Flags> Flags::Parse(const std::vector<std::string>& args,
                              const std::vector<FlagSpec>& specs) {
   Flags f;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(a[1]) || a[1] == '.'))) {
-      std::string name = a, value;
-      bool inline_value = false;
-      if (const size_t eq = a.find('='); eq != std::string::npos && a.rfind("--", 0) == 0) {
-        name = a.substr(0, eq);
-        value = a.substr(eq + 1);
-        inline_value = true;
-      }
-      const FlagSpec* spec = nullptr;
-      for (const auto& s : specs)
-        if (s.name == name) spec = &s;
-      if (spec == nullptr) return InvalidInput("unknown flag '" + name + "'");
-      if (spec->takes_value) {
-        if (!inline_value) {
-          if (i + 1 >= args.size()) return InvalidInput("flag '" + name + "' needs a value");
-          value = args[++i];
-        }
-      } else if (inline_value) {
-        return InvalidInput("flag '" + name + "' takes no value");
-      }
-      f.values_[name] = value;
-    } else {
-      f.positional_.push_back(a);
+  CLI::App app;
+  std::vector<std::string> values;
+  std::vector<CLI::Option*> options;
+  BuildApp(specs, &app, &values, &options, &f.positional_);
+  try {
+    std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11's order
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    return InvalidInput(ParseErrorText(e));
+  }
+  for (const std::string& extra : app.remaining()) {
+    if (extra.size() > 1 && extra[0] == '-') {
+      const std::string name = extra.substr(0, extra.find('='));
+      return InvalidInput("unknown flag '" + name + "'");
     }
+    f.positional_.push_back(extra);
+  }
+  for (size_t i = 0; i < specs.size(); ++i) {
+    if (options[i]->count() == 0) continue;
+    const FlagSpec& spec = specs[i];
+    const std::string& v = values[i];
+    if (!spec.choices.empty() &&
+        std::find(spec.choices.begin(), spec.choices.end(), v) == spec.choices.end()) {
+      return InvalidInput(ChoiceError(spec.name, spec.choices, v));
+    }
+    f.values_[spec.name] = spec.takes_value ? v : std::string();
   }
   return f;
+}
+
+std::string ChoiceError(const std::string& flag, const std::vector<std::string>& choices,
+                        const std::string& found) {
+  std::string list;
+  for (size_t i = 0; i < choices.size(); ++i) {
+    if (i > 0) list += i + 1 == choices.size() ? " or " : ", ";
+    list += choices[i];
+  }
+  if (choices.size() <= 2)
+    return "flag '" + flag + "': expected " + list + ", found '" + found + "'";
+  return "flag '" + flag + "': expected one of " + list + "; found '" + found + "'";
 }
 
 std::string Flags::Get(const std::string& name, const std::string& fallback) const {
@@ -130,23 +201,78 @@ Expected<uint64_t> Flags::GetSeed(const std::string& name, uint64_t fallback) co
   return v;
 }
 
+namespace {
+
+// The examples at the end of each command's --help, by command name.
+const std::map<std::string, std::vector<std::string>>& Examples() {
+  static const auto* examples = new std::map<std::string, std::vector<std::string>>{
+      {"calibrate",
+       {"abical calibrate configs/eight_position.yaml datasets/abi_eight.csv -o result.yaml",
+        "abical calibrate cfg.yaml log.csv --turntable all --loss huber --report report.html",
+        "abical calibrate cfg.yaml imucal.csv --columns vx=acc_x,vy=acc_y,vz=acc_z"}},
+      {"design",
+       {"abical design configs/eight_position.yaml", "abical design --sweep-tilt 20:60:5",
+        "abical design --optimize --positions 12 --turntable all -o design.yaml"}},
+      {"simulate",
+       {"abical simulate configs/eight_position.yaml --truth datasets/abi_truth.yaml --samples "
+        "100 --sigma 1e-4 --seed 7 -o sim.csv",
+        "abical simulate --truth datasets/abi_truth.yaml --samples 500 --sigma 1e-4 --seed 7 "
+        "--continuous -o log.csv"}},
+      {"montecarlo",
+       {"abical montecarlo configs/eight_position.yaml datasets/abi_truth.yaml --trials 200 "
+        "--seed 1 -o mc.yaml"}},
+      {"report", {"abical report result.yaml -o report.html --config cfg.yaml"}},
+      {"compare", {"abical compare old.yaml new.yaml --z 3"}},
+      {"apply", {"abical apply result.yaml readings.csv -o corrected.csv"}},
+      {"export",
+       {"abical export result.yaml --to imu_tk -o acc.calib",
+        "abical export result.yaml --to imucal -o acc_cal.json"}},
+      {"check-split", {"abical check-split cfg.yaml log.csv -o split.yaml"}},
+  };
+  return *examples;
+}
+
+}  // namespace
+
 std::string HelpText(const std::string& usage, const std::string& about,
                      const std::vector<FlagSpec>& specs) {
-  std::string s = "usage: " + usage + "\n\n" + about + "\n\nflags:\n";
-  for (const auto& f : specs) {
-    std::string left = "  " + f.name + (f.takes_value ? " VALUE" : "");
-    if (left.size() < 28) left += std::string(28 - left.size(), ' ');
-    s += left + " " + f.help + "\n";
+  CLI::App app;
+  std::vector<std::string> values;
+  std::vector<CLI::Option*> options;
+  BuildApp(specs, &app, &values, &options, nullptr);
+  app.add_flag("--help", "show this text");
+  app.add_flag("--version", "print the version and the git commit it was built from");
+  CLI::Formatter formatter;
+  formatter.column_width(30);
+  std::string flags = formatter.make_groups(&app, CLI::AppFormatMode::Normal);
+  // CLI11's group title is "Options:"; the pages (and the completion) say "flags:".
+  if (const size_t p = flags.find("Options:"); p != std::string::npos)
+    flags.replace(p, 8, "flags:");
+  while (!flags.empty() && flags.front() == '\n') flags.erase(flags.begin());
+  std::string s = "usage: " + usage + "\n\n" + about + "\n\n" + flags;
+  // "abical NAME ...": the command's examples.
+  const size_t b = usage.find(' ') + 1, e = usage.find(' ', b);
+  const auto it = Examples().find(usage.substr(b, e == std::string::npos ? e : e - b));
+  if (it != Examples().end()) {
+    s += "\nexamples:\n";
+    for (const auto& x : it->second) s += "  " + x + "\n";
   }
-  s += "  --help                     show this text\n";
   return s;
 }
 
 Status CheckOutFormat(const Flags& f) {
   const std::string v = f.Get("--out-format", "yaml");
-  if (v != "yaml" && v != "json") {
-    return InvalidInput("flag '--out-format': expected yaml or json, found '" + v + "'");
-  }
+  if (v != "yaml" && v != "json")
+    return InvalidInput(ChoiceError("--out-format", {"yaml", "json"}, v));
+  return Status::Ok();
+}
+
+Status ApplyColumnsFlag(const Flags& f, CsvColumns* columns) {
+  if (!f.Has("--columns")) return Status::Ok();
+  auto map = ParseColumnMap(f.Get("--columns"), "flag '--columns'");
+  if (!map.ok()) return map.status();
+  columns->map = *map;
+  columns->origin = "--columns";
   return Status::Ok();
 }
 

@@ -8,14 +8,28 @@
 #include <string>
 #include <vector>
 
+#include "abical/csv.h"
 #include "abical/status.h"
 
 namespace abical::cli {
 
+// One flag of a command. The first three fields are all a flag needs; the
+// others (optional, in this order) make --help and the parser say more.
+// Parsing is CLI11's (libcli11-dev), behind this interface.
 struct FlagSpec {
   std::string name;  // "--model" or "-o"
   bool takes_value;
   std::string help;  // one line; "VALUE: what it does"
+  // --help's name for the value: "N", "FILE", "S" ("VALUE" when empty; the
+  // choices joined by '|' when there are choices).
+  std::string placeholder = {};
+  // The value used when the flag is absent, shown in --help as "=default"
+  // (shown only: the command still passes its fallback to Get*).
+  std::string default_value = {};
+  // The words the value may be (e.g. choices::ToVector(choices::kLoss)):
+  // any other word is refused by Parse as "flag '--loss': expected one of
+  // none, huber or cauchy; found 'foo'". Empty: any value.
+  std::vector<std::string> choices = {};
 };
 
 class Flags {
@@ -40,8 +54,16 @@ class Flags {
   std::vector<std::string> positional_;
 };
 
+// The command's --help: usage, about, the flags (typed placeholders,
+// defaults, choices) and the command's examples (kept in cli.cc, by the
+// command named in `usage`, "abical NAME ...").
 std::string HelpText(const std::string& usage, const std::string& about,
                      const std::vector<FlagSpec>& specs);
+
+// "flag '--to': expected imu_tk or imucal, found 'x'" (two words) or "flag
+// '--loss': expected one of none, huber or cauchy; found 'x'".
+std::string ChoiceError(const std::string& flag, const std::vector<std::string>& choices,
+                        const std::string& found);
 
 // Prints a failed status to stderr as "abical COMMAND: message" and returns
 // its exit code.
@@ -54,10 +76,25 @@ int UsageError(const std::string& command, const std::string& message, const std
 // (A function, not a global: the commands' flag tables are globals of other
 // files, initialised in no fixed order.)
 inline FlagSpec OutFormatFlag() {
-  return {"--out-format", true,
-          "yaml (default) or json: the format of the file -o writes (json also when -o ends in "
-          ".json)"};
+  return {"--out-format",
+          true,
+          "the format of the file -o writes (json also when -o ends in .json)",
+          "",
+          "yaml",
+          {"yaml", "json"}};
 }
+// --columns vx=acc_x,vy=acc_y,vz=acc_z: the header's names of the columns,
+// in every command that reads a log (over the config's columns: section).
+inline FlagSpec ColumnsFlag() {
+  return {"--columns", true,
+          "read the header column SOURCE as TARGET (vx, vy, vz, time_s, temp_c, position, "
+          "tilt_deg, rotary_deg, sx, sy, sz, n), e.g. vx=acc_x,vy=acc_y,vz=acc_z: overrides the "
+          "config's columns section",
+          "TARGET=SOURCE,..."};
+}
+// --columns into `columns` (when given); a bad map names the entry.
+Status ApplyColumnsFlag(const Flags& f, CsvColumns* columns);
+
 // "flag '--out-format': expected yaml or json, found 'x'" for a bad value:
 // checked right after parsing, before any work.
 Status CheckOutFormat(const Flags& f);

@@ -16,9 +16,9 @@ const char kUsage[] =
     "yaml|json]";
 
 const std::vector<FlagSpec> kFlags = {
-    {"--config", true, "a config whose qa.NAME.drift entries limit the allowed change"},
-    {"--z", true, "significance threshold in sigma of the change (default 3)"},
-    {"-o", true, "write the comparison as YAML (atomically)"},
+    {"--config", true, "a config whose qa.NAME.drift entries limit the allowed change", "FILE"},
+    {"--z", true, "significance threshold in sigma of the change (default 3)", "Z", "3"},
+    {"-o", true, "write the comparison as YAML (atomically)", "FILE"},
     OutFormatFlag(),
 };
 

@@ -13,6 +13,7 @@
 #include "abical/scheme.h"
 #include "cli.h"
 #include "internal/io_util.h"
+#include "progress.h"
 
 namespace abical::cli {
 namespace {
@@ -26,39 +27,54 @@ const char kUsage[] =
     "[--format text|yaml|json] [-o FILE.yaml] [--out-format yaml|json]";
 
 const std::vector<FlagSpec> kFlags = {
-    {"--scheme", true, "eight, twelve or a scheme YAML (default: the config's plan.scheme)"},
-    {"--tilt", true, "theta1 of the eight scheme in degrees (default 35.264)"},
+    {"--scheme", true, "eight, twelve or a scheme YAML (default: the config's plan.scheme)",
+     "eight|twelve|FILE"},
+    {"--tilt", true, "theta1 of the eight scheme in degrees (default 35.264)", "DEG", "35.264"},
     {"--sweep-tilt", true,
-     "FROM:TO:STEP in degrees: the eight scheme's |M| against theta1 (the paper's Table 1)"},
+     "FROM:TO:STEP in degrees: the eight scheme's |M| against theta1 (the paper's Table 1)",
+     "FROM:TO:STEP"},
     {"--turntable", true,
      "turntable errors estimated: a comma list of tilt_zero, tilt_axis_level, rotary_nonorth, "
      "tilt_scale, rotary_scale, tilt_h1c, tilt_h1s, rotary_h1c, rotary_h1s; all (the nine) or "
-     "none (default: model.turntable); the others are aliased"},
+     "none (default: model.turntable); the others are aliased",
+     "LIST"},
     {"--nonlinearity", false, "estimate k2_x, k2_y, k2_z (default: model.nonlinearity)"},
-    {"--sigma", true, "per-sample output noise, 1 sigma, output units (default: noise.sigma)"},
-    {"--samples", true, "samples averaged per position (default: plan.samples_per_position)"},
-    {"--angle-sigma-arcsec", true, "angle-setting noise per position, 1 sigma (default: config)"},
+    {"--sigma", true, "per-sample output noise, 1 sigma, output units (default: noise.sigma)", "S"},
+    {"--samples", true, "samples averaged per position (default: plan.samples_per_position)", "N"},
+    {"--angle-sigma-arcsec", true, "angle-setting noise per position, 1 sigma (default: config)",
+     "A"},
     {"--optimize", false, "search for the best design instead of analysing one"},
-    {"--positions", true, "N: the number of positions of the design to find"},
+    {"--positions", true, "N: the number of positions of the design to find", "N"},
     {"--smallest", false,
      "find the smallest N whose best design makes every free parameter "
      "observable, and that design"},
-    {"--max-positions", true, "largest N tried by --smallest (default 24)"},
-    {"--criterion", true, "D (default), A or E"},
-    {"--structure", true,
-     "free (default) or eight: (t1, psi), (t1 + 180, psi), psi quarter turns; t1 searched"},
+    {"--max-positions", true, "largest N tried by --smallest (default 24)", "N", "24"},
+    {"--criterion", true, "D (default), A or E", "D|A|E", "D"},
+    {"--structure",
+     true,
+     "free (default) or eight: (t1, psi), (t1 + 180, psi), psi quarter turns; t1 searched",
+     "",
+     "free",
+     {"free", "eight"}},
     {"--tilt-range", true,
      "FROM:TO in degrees, the tilt axis' limits (default 0:360, the whole "
-     "circle; 0:90 for t1 of --structure eight)"},
-    {"--rotary-range", true, "FROM:TO in degrees, the rotary axis' limits (default 0:360)"},
-    {"--grid-step", true, "candidate grid spacing in degrees (default 15)"},
-    {"--starts", true, "random starts of the exchange (default 8)"},
-    {"--seed", true, "random seed of the starts (default 1; same seed, same design)"},
-    {"--format", true,
+     "circle; 0:90 for t1 of --structure eight)",
+     "FROM:TO", "0:360"},
+    {"--rotary-range", true, "FROM:TO in degrees, the rotary axis' limits (default 0:360)",
+     "FROM:TO", "0:360"},
+    {"--grid-step", true, "candidate grid spacing in degrees (default 15)", "DEG", "15"},
+    {"--starts", true, "random starts of the exchange (default 8)", "K", "8"},
+    {"--seed", true, "random seed of the starts (default 1; same seed, same design)", "S", "1"},
+    {"--format",
+     true,
      "text (default: the tables for people), yaml or json (the design file, to stdout; json "
-     "also makes -o JSON)"},
+     "also makes -o JSON)",
+     "",
+     "text",
+     {"text", "yaml", "json"}},
     OutFormatFlag(),
-    {"-o", true, "write the design YAML (a scheme simulate and calibrate read) to this file"},
+    {"-o", true, "write the design YAML (a scheme simulate and calibrate read) to this file",
+     "FILE"},
 };
 
 Expected<AngleRange> ParseAngleRange(const std::string& flag, const std::string& s) {
@@ -191,8 +207,11 @@ int RunOptimize(const Flags& f, const Config& c, const std::vector<std::string>&
   }
   auto max_n = f.GetCount("--max-positions", 24, 1, limits::kMaxDesignPositions);
   if (!max_n.ok()) return UsageError("design", max_n.status().message(), kUsage);
+  ProgressLine progress("design", "starts");  // a terminal only
+  search->progress = progress.Callback();
   auto found = f.Has("--smallest") ? SmallestObservableDesign(*model, *search, *max_n)
                                    : OptimizeDesign(*model, *search);
+  progress.Done();
   if (!found.ok()) return Fail("design", found.status());
   auto a = AnalyzeDesign(found->scheme.positions, *model, found->log_det);
   if (!a.ok()) return Fail("design", a.status());
@@ -246,6 +265,8 @@ int RunAnalysis(const Flags& f, const Config& c, const Scheme& scheme,
         "limit of " + std::to_string(limits::kMaxDesignPositions));
     if (scheme.positions.size() <= static_cast<size_t>(limits::kMaxDesignPositions)) {
       search->num_positions = static_cast<int>(scheme.positions.size());
+      ProgressLine progress("design reference", "starts");  // a terminal only
+      search->progress = progress.Callback();
       best = OptimizeDesign(*model, *search);
     }
     if (best.ok()) {

@@ -12,9 +12,19 @@ namespace {
 const char kUsage[] = "abical export RESULT.yaml --to imu_tk|imucal -o FILE [--accel-unit m/s2|g]";
 
 const std::vector<FlagSpec> kFlags = {
-    {"--to", true, "imu_tk (its .calib text: misalignment, scale, bias) or imucal (its JSON)"},
-    {"-o", true, "the file to write (atomically; never over an input)"},
-    {"--accel-unit", true, "m/s2 (default: the peers' unit, 9.80665 m/s2 per g) or g"},
+    {"--to",
+     true,
+     "imu_tk (its .calib text: misalignment, scale, bias) or imucal (its JSON)",
+     "",
+     "",
+     {"imu_tk", "imucal"}},
+    {"-o", true, "the file to write (atomically; never over an input)", "FILE"},
+    {"--accel-unit",
+     true,
+     "the peers' unit (m/s2: 9.80665 m/s2 per g) or g",
+     "",
+     "m/s2",
+     {"m/s2", "g"}},
 };
 
 }  // namespace
@@ -25,9 +35,7 @@ int RunExport(const std::vector<std::string>& args) {
       std::cout << HelpText(kUsage,
                             "Writes a calibration in the format imu_tk or imucal reads (the "
                             "linear part, v = K f + bias;\nthe conventions are in "
-                            "include/abical/export.h). Examples:\n"
-                            "  abical export result.yaml --to imu_tk -o acc.calib\n"
-                            "  abical export result.yaml --to imucal -o acc_cal.json",
+                            "include/abical/export.h).",
                             kFlags);
       return 0;
     }

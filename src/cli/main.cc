@@ -1,4 +1,5 @@
 // abical: calibration of accelerometer triads on two-axis turntables.
+#include <algorithm>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -79,8 +80,8 @@ int main(int argc, char** argv) {
   }
   for (const auto& c : kCommands) {
     if (args[0] == c.name) {
-      // Every command answers --version (as the first flag after its name).
-      if (args.size() > 1 && args[1] == "--version") {
+      // Every command answers --version (anywhere among its flags).
+      if (std::find(args.begin() + 1, args.end(), "--version") != args.end()) {
         std::cout << "abical " << abical::VersionString() << "\n";
         return 0;
       }

@@ -10,6 +10,7 @@
 #include "abical/simulate.h"
 #include "cli.h"
 #include "internal/io_util.h"
+#include "progress.h"
 
 namespace abical::cli {
 namespace {
@@ -19,10 +20,10 @@ const char kUsage[] =
     "[--out-format yaml|json]";
 
 const std::vector<FlagSpec> kFlags = {
-    {"--trials", true, "number of simulated runs (>= 2)"},
-    {"--seed", true, "random seed; trial i uses a seed derived from S and i (default 1)"},
-    {"--threads", true, "worker threads (default: every core); results do not depend on it"},
-    {"-o", true, "write the per-parameter statistics as YAML (atomically)"},
+    {"--trials", true, "number of simulated runs (>= 2)", "N"},
+    {"--seed", true, "random seed; trial i uses a seed derived from S and i (default 1)", "S", "1"},
+    {"--threads", true, "worker threads (default: every core); results do not depend on it", "T"},
+    {"-o", true, "write the per-parameter statistics as YAML (atomically)", "FILE"},
     OutFormatFlag(),
 };
 
@@ -71,17 +72,11 @@ int RunMonteCarlo(const std::vector<std::string>& args) {
   o.trials = *trials;
   o.seed = *seed;
   o.threads = *threads;
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  if (tty) {
-    o.progress = [](int done, int total) {
-      // At most one update per percent.
-      if (done != total && (100L * done) / total == (100L * (done - 1)) / total) return;
-      std::fprintf(stderr, "\rmontecarlo: %d/%d trials", done, total);
-      if (done == total) std::fprintf(stderr, "\n");
-      std::fflush(stderr);
-    };
-  }
+  ProgressLine progress("montecarlo", "trials");  // a terminal only
+  if (ProgressFn cb = progress.Callback())
+    o.progress = [cb](int done, int total) { cb(done, total); };
   auto summary = RunMonteCarlo(*config, *truth, o);
+  progress.Done();
   if (!summary.ok()) return Fail("montecarlo", summary.status());
   std::cout << FormatMonteCarlo(*summary);
   if (!out_path.empty()) {

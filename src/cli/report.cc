@@ -23,11 +23,12 @@ const char kUsage[] =
     "cert.pdf]";
 
 const std::vector<FlagSpec> kFlags = {
-    {"-o", true, "the HTML page to write (atomically; never over an input)"},
-    {"--config", true, "a config whose qa section gives the pass/fail limits"},
+    {"-o", true, "the HTML page to write (atomically; never over an input)", "FILE.html"},
+    {"--config", true, "a config whose qa section gives the pass/fail limits", "FILE"},
     {"--no-plots", false, "leave the plots out; the page says so"},
     {"--pdf", true,
-     "also print the page to this PDF (A4) with headless Chromium, where it is installed"},
+     "also print the page to this PDF (A4) with headless Chromium, where it is installed",
+     "FILE.pdf"},
 };
 
 // The first of chromium, chromium-browser, google-chrome on PATH, or "".
