@@ -7,6 +7,8 @@ import json
 import os
 import subprocess
 import tempfile
+import threading
+import time
 import unittest
 
 import numpy as np
@@ -174,6 +176,46 @@ class Errors(unittest.TestCase):
             abical.calibrate({"robust": {"loss": "foo"}}, D8)
         self.assertIn("foo", str(e.exception))
         self.assertTrue(issubclass(abical.Error, ValueError))
+
+
+class GilReleased(unittest.TestCase):
+    """The fit runs with the GIL released: Python code on the main thread keeps
+    running while another thread calibrates."""
+
+    def test_main_thread_runs_python_during_a_fit(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            csv = os.path.join(tmp, "big.csv")
+            # 8 positions x 40000 samples: a read and fit of a few tenths of a second.
+            text = abical._abical.simulate_text(EIGHT, True, TRUTH, True, 3, 40000, -1.0)
+            with open(csv, "w") as f:
+                f.write(text)
+            window = {}
+
+            def fit():
+                # The compiled call itself (no Python around it inside the window).
+                window["start"] = time.perf_counter()
+                window["text"] = abical._abical.calibrate_text(EIGHT, True, csv)
+                window["end"] = time.perf_counter()
+
+            ticks = []
+            worker = threading.Thread(target=fit)
+            worker.start()
+            while worker.is_alive():
+                ticks.append(time.perf_counter())
+                sum(range(200))  # pure Python: needs the GIL
+            worker.join()
+        start, end = window["start"], window["end"]
+        self.assertIn("abical_result", window["text"])
+        self.assertGreater(end - start, 0.05, "the fit is too short to tell")
+        # The middle 80 % of the call: with the GIL held for the whole call the
+        # main thread could not run there at all.
+        lo, hi = start + 0.1 * (end - start), end - 0.1 * (end - start)
+        inside = [t for t in ticks if lo < t < hi]
+        self.assertGreater(len(inside), 20, f"{len(inside)} main-thread steps during a "
+                           f"{end - start:.3f} s fit")
+        # Spread over the call, not a burst at one end.
+        self.assertLess(max(b - a for a, b in zip([lo] + inside, inside + [hi])),
+                        0.5 * (hi - lo))
 
 
 if __name__ == "__main__":
