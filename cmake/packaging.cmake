@@ -60,5 +60,15 @@ set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
 set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # dpkg-shlibdeps: the shared libraries' packages
+# What dpkg-shlibdeps cannot see: the Python module's interpreter and numpy
+# (it is installed to /usr/lib/python3/dist-packages, on Debian's sys.path),
+# and man-db is only recommended (the pages are installed without it).
+if(ABICAL_PYTHON)
+  find_package(Python3 COMPONENTS Interpreter QUIET)  # the one python/ built for
+  math(EXPR next_minor "${Python3_VERSION_MINOR} + 1")
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3 (>= ${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}), \
+python3 (<< ${Python3_VERSION_MAJOR}.${next_minor}), python3-numpy")
+endif()
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "man-db, bash-completion")
 include(CPack)

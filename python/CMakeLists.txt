@@ -35,6 +35,10 @@ add_custom_command(OUTPUT ${pkg}/__init__.py
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/abical/__init__.py)
 add_custom_target(abical_python_files ALL DEPENDS ${pkg}/__init__.py)
 add_dependencies(abical_python abical_python_files)
+if(BUILD_SHARED_LIBS)  # the installed module finds the installed libabical.so
+  file(RELATIVE_PATH to_lib /p/${ABICAL_PYTHON_INSTALL_DIR}/abical /p/${CMAKE_INSTALL_LIBDIR})
+  set_target_properties(abical_python PROPERTIES INSTALL_RPATH "$ORIGIN/${to_lib}")
+endif()
 install(TARGETS abical_python LIBRARY DESTINATION ${ABICAL_PYTHON_INSTALL_DIR}/abical)
 install(FILES abical/__init__.py DESTINATION ${ABICAL_PYTHON_INSTALL_DIR}/abical)
 set(ABICAL_PYTHON_PATH ${PROJECT_BINARY_DIR}/python PARENT_SCOPE)
