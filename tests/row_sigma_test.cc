@@ -231,8 +231,18 @@ TEST(RowSigma, CommandLineFlagAndConfigKey) {
   }
   const test::CliRun bad = test::RunCli("calibrate '" + dir.File("empty.yaml") + "' '" +
                                         dir.File("avg.csv") + "' --row-sigma typo");
-  EXPECT_NE(bad.exit_code, 0);
-  EXPECT_NE(bad.err.find("ingest.row_sigma must be mean or sample"), std::string::npos) << bad.err;
+  // A bad word on the command line is blamed on the flag (at parse time), in
+  // the config on its key.
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("flag '--row-sigma': expected mean or sample, found 'typo'"),
+            std::string::npos)
+      << bad.err;
+  test::WriteText(dir.File("typo.yaml"), "ingest:\n  row_sigma: typo\n");
+  const test::CliRun bad_key =
+      test::RunCli("calibrate '" + dir.File("typo.yaml") + "' '" + dir.File("avg.csv") + "'");
+  EXPECT_EQ(bad_key.exit_code, 2);
+  EXPECT_NE(bad_key.err.find("ingest.row_sigma must be mean or sample"), std::string::npos)
+      << bad_key.err;
 }
 
 }  // namespace
