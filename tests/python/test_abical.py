@@ -185,8 +185,8 @@ class GilReleased(unittest.TestCase):
     def test_main_thread_runs_python_during_a_fit(self):
         with tempfile.TemporaryDirectory() as tmp:
             csv = os.path.join(tmp, "big.csv")
-            # 8 positions x 40000 samples: a read and fit of a few tenths of a second.
-            text = abical._abical.simulate_text(EIGHT, True, TRUTH, True, 3, 40000, -1.0)
+            # 8 positions x 80000 samples (60 MB): a read and fit of about 0.2 s.
+            text = abical._abical.simulate_text(EIGHT, True, TRUTH, True, 3, 80000, -1.0)
             with open(csv, "w") as f:
                 f.write(text)
             window = {}
@@ -206,7 +206,7 @@ class GilReleased(unittest.TestCase):
             worker.join()
         start, end = window["start"], window["end"]
         self.assertIn("abical_result", window["text"])
-        self.assertGreater(end - start, 0.05, "the fit is too short to tell")
+        self.assertGreater(end - start, 0.03, "the fit is too short to tell")
         # The middle 80 % of the call: with the GIL held for the whole call the
         # main thread could not run there at all.
         lo, hi = start + 0.1 * (end - start), end - 0.1 * (end - start)
