@@ -17,9 +17,9 @@ const char kUsage[] =
     "       abical compare NEW.yaml --against-registry [--registry URL] [--serial S] [...]";
 
 const std::vector<FlagSpec> kFlags = {
-    {"--config", true, "a config whose qa.NAME.drift entries limit the allowed change"},
-    {"--z", true, "significance threshold in sigma of the change (default 3)"},
-    {"-o", true, "write the comparison as YAML (atomically)"},
+    {"--config", true, "a config whose qa.NAME.drift entries limit the allowed change", "FILE"},
+    {"--z", true, "significance threshold in sigma of the change (default 3)", "Z", "3"},
+    {"-o", true, "write the comparison as YAML (atomically)", "FILE"},
     OutFormatFlag(),
     {"--against-registry", false,
      "compare NEW.yaml with the previous calibration of its serial in the registry"},

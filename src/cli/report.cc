@@ -26,11 +26,12 @@ const char kUsage[] =
     "cert.pdf] [--montecarlo MC.yaml] [--against-registry [--registry URL] [--serial S]]";
 
 const std::vector<FlagSpec> kFlags = {
-    {"-o", true, "the HTML page to write (atomically; never over an input)"},
-    {"--config", true, "a config whose qa section gives the pass/fail limits"},
+    {"-o", true, "the HTML page to write (atomically; never over an input)", "FILE.html"},
+    {"--config", true, "a config whose qa section gives the pass/fail limits", "FILE"},
     {"--no-plots", false, "leave the plots out; the page says so"},
     {"--pdf", true,
-     "also print the page to this PDF (A4) with headless Chromium, where it is installed"},
+     "also print the page to this PDF (A4) with headless Chromium, where it is installed",
+     "FILE.pdf"},
     {"--montecarlo", true,
      "MC.yaml of abical montecarlo for the same plan: shown as an independent check, and a "
      "verdict item"},
