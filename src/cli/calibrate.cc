@@ -61,10 +61,13 @@ const std::vector<FlagSpec> kFlags = {
      "or 'none': overrides model.turntable",
      "LIST"},
     {"--nonlinearity", false, "estimate k2_x, k2_y, k2_z: sets model.nonlinearity"},
-    {"--drift", true,
+    {"--drift",
+     true,
      "bias: estimate a linear bias drift in time (bias_x_dt, bias_y_dt, bias_z_dt, output units "
      "per s about the positions' mean time; needs time_s); none: not: overrides model.drift",
-     "none|bias", "", {"none", "bias"}},
+     "none|bias",
+     "",
+     {"none", "bias"}},
     {"--thermal", true,
      "polynomial orders in temperature, e.g. bias:2,scale:2,mis:1 (groups left out: 0; "
      "'none': isothermal): overrides the config's thermal orders; needs temp_c",

@@ -230,7 +230,8 @@ const std::map<std::string, std::vector<std::string>>& Examples() {
       {"check-split", {"abical check-split cfg.yaml log.csv -o split.yaml"}},
       {"noise",
        {"abical noise static.csv --rate 100 -o noise.yaml --report noise.html",
-        "abical design --scheme eight --noise noise.yaml --target bias:5ug,mis:2arcsec --move-s 20"}},
+        "abical design --scheme eight --noise noise.yaml --target bias:5ug,mis:2arcsec --move-s "
+        "20"}},
       {"registry",
        {"abical registry add result.yaml --registry lab.sqlite",
         "abical registry trend SN1234 --config cfg.yaml --report trend.html",

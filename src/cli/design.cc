@@ -74,9 +74,12 @@ const std::vector<FlagSpec> kFlags = {
     {"--move-s", true,
      "seconds the table takes between positions (default 0): with --dwell-s for the drift "
      "alias, with --noise for the total run time"},
-    {"--drift", true,
+    {"--drift",
+     true,
      "none (default) or bias: also the sigma with bias_x_dt.. estimated (needs --dwell-s)",
-     "none|bias", "none", {"none", "bias"}},
+     "none|bias",
+     "none",
+     {"none", "bias"}},
     {"--order-for-drift", false,
      "find the order of the scheme's positions whose drift alias is smallest (every order up "
      "to 9 positions, else pairwise swaps); -o writes the scheme in that order"},
