@@ -53,6 +53,41 @@ std::string TruthToYaml(const Calibration& truth) {
 
 namespace {
 
+// The drift's reference time of a simulated run: the mean of its samples'
+// times (sample j of position k at (k n + j) / rate), which is also the mean
+// of the positions' mean times that the fit's --drift bias takes.
+double RunTimeReference(size_t positions, double samples_per_position, double rate_hz) {
+  return 0.5 * (static_cast<double>(positions) * samples_per_position - 1.0) / rate_hz;
+}
+
+// Position p's noiseless output, its tilt and rotary each off by one draw of
+// the angle-setting noise (sa, rad): two normals from `rng`, in that order.
+Eigen::Vector3d DrawCleanOutput(const Calibration& truth, const Position& p, double sa,
+                                NormalRng& rng) {
+  const double dt = sa * rng.Normal();
+  const double dr = sa * rng.Normal();
+  return PredictOutput<double>(truth.bias.data(), truth.scale.data(), truth.mis.data(),
+                               truth.k2.data(), truth.table.data(), p.tilt_deg * kDegToRad + dt,
+                               p.rotary_deg * kDegToRad + dr);
+}
+
+// Position k's record without its statistics: label, commanded angles, its
+// `count` samples per position and their time span as the CSV's time_s
+// column has them.
+PositionData SimulatedPosition(const Scheme& scheme, size_t k, long count,
+                               const SimulationOptions& o) {
+  PositionData p;
+  p.label = std::to_string(k + 1);
+  p.tilt_deg = scheme.positions[k].tilt_deg;
+  p.rotary_deg = scheme.positions[k].rotary_deg;
+  p.count = count;
+  p.temp_mean_c = p.temp_min_c = p.temp_max_c = NAN;
+  const double first = static_cast<double>(k) * static_cast<double>(count);
+  p.time_first_s = first / o.sample_rate_hz;
+  p.time_last_s = (first + static_cast<double>(count) - 1.0) / o.sample_rate_hz;
+  return p;
+}
+
 // Calls on_sample(position index, sample index, v) in file order.
 template <typename Fn>
 void Generate(const Calibration& truth, const Scheme& scheme, const SimulationOptions& o,
@@ -62,15 +97,10 @@ void Generate(const Calibration& truth, const Scheme& scheme, const SimulationOp
   // A linear bias drift about t_ref, the mean of the positions' mean times
   // (what the fit's --drift bias takes as its reference).
   const bool drifts = truth.drift[0] != 0.0 || truth.drift[1] != 0.0 || truth.drift[2] != 0.0;
-  const double total = static_cast<double>(scheme.positions.size()) * o.samples_per_position;
-  const double t_ref = 0.5 * (total - 1.0) / o.sample_rate_hz;
+  const double t_ref =
+      RunTimeReference(scheme.positions.size(), o.samples_per_position, o.sample_rate_hz);
   for (size_t k = 0; k < scheme.positions.size(); ++k) {
-    const Position& p = scheme.positions[k];
-    const double dt = sa * rng.Normal();
-    const double dr = sa * rng.Normal();
-    const Eigen::Vector3d clean = PredictOutput<double>(
-        truth.bias.data(), truth.scale.data(), truth.mis.data(), truth.k2.data(),
-        truth.table.data(), p.tilt_deg * kDegToRad + dt, p.rotary_deg * kDegToRad + dr);
+    const Eigen::Vector3d clean = DrawCleanOutput(truth, scheme.positions[k], sa, rng);
     for (int s = 0; s < o.samples_per_position; ++s) {
       Eigen::Vector3d v;
       for (int i = 0; i < 3; ++i) v[i] = clean[i] + o.sigma * rng.Normal();
@@ -131,18 +161,9 @@ Dataset SimulateDataset(const Calibration& truth, const Scheme& scheme,
   std::vector<RunningStats> stats(scheme.positions.size());
   Generate(truth, scheme, o, [&](size_t k, int, const Eigen::Vector3d& v) { stats[k].Add(v); });
   for (size_t k = 0; k < scheme.positions.size(); ++k) {
-    PositionData p;
-    p.label = std::to_string(k + 1);
-    p.tilt_deg = scheme.positions[k].tilt_deg;
-    p.rotary_deg = scheme.positions[k].rotary_deg;
-    p.count = stats[k].count;
+    PositionData p = SimulatedPosition(scheme, k, stats[k].count, o);
     p.mean = stats[k].mean;
     p.stddev = stats[k].Stddev();
-    p.temp_mean_c = p.temp_min_c = p.temp_max_c = NAN;
-    // The times of the CSV's time_s column: sample / rate.
-    const double first = static_cast<double>(k) * o.samples_per_position;
-    p.time_first_s = first / o.sample_rate_hz;
-    p.time_last_s = (first + p.count - 1) / o.sample_rate_hz;
     d.positions.push_back(p);
     d.total_samples += p.count;
   }
@@ -160,25 +181,12 @@ Dataset SimulateDatasetStatistics(const Calibration& truth, const Scheme& scheme
   const double sigma_mean = o.sigma / std::sqrt(nd);
   // The times and the drift as Generate has them: sample j of position k at
   // (k n + j) / rate, a drift bias_i_dt (t - t_ref) about the mean time.
-  const double t_ref =
-      0.5 * (static_cast<double>(scheme.positions.size()) * nd - 1.0) / o.sample_rate_hz;
+  const double t_ref = RunTimeReference(scheme.positions.size(), nd, o.sample_rate_hz);
   // Sum over a position's samples of (t_j - t_mid)^2 = (n^3 - n) / 12 / rate^2.
   const double ramp_ss = (nd * nd * nd - nd) / 12.0 / (o.sample_rate_hz * o.sample_rate_hz);
   for (size_t k = 0; k < scheme.positions.size(); ++k) {
-    const Position& pos = scheme.positions[k];
-    const double dt = sa * rng.Normal();
-    const double dr = sa * rng.Normal();
-    const Eigen::Vector3d clean = PredictOutput<double>(
-        truth.bias.data(), truth.scale.data(), truth.mis.data(), truth.k2.data(),
-        truth.table.data(), pos.tilt_deg * kDegToRad + dt, pos.rotary_deg * kDegToRad + dr);
-    PositionData p;
-    p.label = std::to_string(k + 1);
-    p.tilt_deg = pos.tilt_deg;
-    p.rotary_deg = pos.rotary_deg;
-    p.count = n;
-    const double first = static_cast<double>(k) * nd;
-    p.time_first_s = first / o.sample_rate_hz;
-    p.time_last_s = (first + nd - 1.0) / o.sample_rate_hz;
+    const Eigen::Vector3d clean = DrawCleanOutput(truth, scheme.positions[k], sa, rng);
+    PositionData p = SimulatedPosition(scheme, k, n, o);
     const double t_mid = 0.5 * (p.time_first_s + p.time_last_s);
     for (int i = 0; i < 3; ++i) {
       p.mean[i] = clean[i] + truth.drift[i] * (t_mid - t_ref) + sigma_mean * rng.Normal();
@@ -200,7 +208,6 @@ Dataset SimulateDatasetStatistics(const Calibration& truth, const Scheme& scheme
       }
       p.stddev[i] = std::sqrt(q / (nd - 1.0));
     }
-    p.temp_mean_c = p.temp_min_c = p.temp_max_c = NAN;
     d.positions.push_back(p);
     d.total_samples += p.count;
   }
