@@ -680,5 +680,41 @@ TEST(ApplyColumns, TimeAndTemperatureAreCarriedThrough) {
   EXPECT_EQ(row.substr(row.size() - 10), ",13.5,23.5") << row;
 }
 
+// Every other input column reaches the output, in the input's order and text,
+// so that each output row can be joined to its input row: quoted fields, a
+// ';' file's commas, units in the names, a name the output uses itself.
+TEST(ApplyColumns, EveryOtherInputColumnIsCarriedThroughAsWritten) {
+  test::TempDir dir;
+  const CalibrationResult r =
+      FitOf(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), Sim(4)));
+  test::WriteText(dir.File("d.csv"),
+                  "sample;vx;note;vy;vz;Depth [m];fx_g\n"
+                  "17;0.0021;\"ok; \"\"steady\"\"\";1.2473;0.0008;1520,5;x\n"
+                  "18;-1.2483;a,b;-0.0014;0.0008;1521;y\n");
+  auto out = ApplyCalibrationCsv(r, dir.File("d.csv"), ApplyOptions());
+  ASSERT_TRUE(out.ok()) << out.status().message();
+  std::istringstream in(*out);
+  std::string header, row1, row2;
+  std::getline(in, header);
+  std::getline(in, row1);
+  std::getline(in, row2);
+  EXPECT_EQ(header.rfind("fx_g,fy_g,fz_g,", 0), 0u) << header;
+  const std::string carried = ",sample,note,Depth [m],input_fx_g";
+  ASSERT_GE(header.size(), carried.size());
+  EXPECT_EQ(header.substr(header.size() - carried.size()), carried) << header;
+  const std::string c1 = ",17,\"ok; \"\"steady\"\"\",\"1520,5\",x";
+  ASSERT_GE(row1.size(), c1.size());
+  EXPECT_EQ(row1.substr(row1.size() - c1.size()), c1) << row1;
+  const std::string c2 = ",18,\"a,b\",1521,y";
+  ASSERT_GE(row2.size(), c2.size());
+  EXPECT_EQ(row2.substr(row2.size() - c2.size()), c2) << row2;
+  // The corrected values are those of the same readings without the extras.
+  test::WriteText(dir.File("plain.csv"), "vx,vy,vz\n0.0021,1.2473,0.0008\n");
+  auto plain = ApplyCalibrationCsv(r, dir.File("plain.csv"), ApplyOptions());
+  ASSERT_TRUE(plain.ok()) << plain.status().message();
+  const std::string plain_row = plain->substr(plain->find('\n') + 1);
+  EXPECT_EQ(row1.substr(0, row1.size() - c1.size()) + "\n", plain_row);
+}
+
 }  // namespace
 }  // namespace abical

@@ -59,8 +59,10 @@ struct ApplyOptions {
 
 // Reads a CSV with columns vx, vy, vz (required) and position, tilt_deg,
 // rotary_deg (optional, copied through), and returns the output CSV text:
-//   [position,][tilt_deg,rotary_deg,]fx_g,fy_g,fz_g,fx_sigma_g,fy_sigma_g,fz_sigma_g,
+//   [position,][tilt_deg,][rotary_deg,]fx_g,fy_g,fz_g,fx_sigma_g,fy_sigma_g,fz_sigma_g,
 //   inclination_deg,inclination_sigma_deg,toolface_deg,toolface_sigma_deg
+//   [,time_s][,temp_c][,every other input column as written, in input order]
+// (an other column named like an output column is carried as input_NAME).
 Expected<std::string> ApplyCalibrationCsv(const CalibrationResult& r, const std::string& csv_path,
                                           const ApplyOptions& options);
 // The same text streamed: each row is written to `sink` (in pieces of about

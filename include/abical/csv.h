@@ -72,12 +72,18 @@ struct CsvSpec {
   std::vector<std::vector<std::string>> aliases;
   // The user's names and the output unit (see CsvColumns).
   CsvColumns columns;
+  // Hand the header's other columns to the caller (CsvHeaderInfo::extra_names,
+  // CsvRow::extra) instead of ignoring them: `apply` carries them through.
+  bool pass_extra = false;
 };
 
 struct CsvRow {
   long line = 0;                   // 1-based line number in the file
   std::string_view text;           // the text column's field ("" when absent)
   const double* values = nullptr;  // required then optional, in spec order
+  // With CsvSpec::pass_extra: the other columns' fields as written (trimmed,
+  // still quoted when quoted), in header order; valid during the call only.
+  const std::string_view* extra = nullptr;
 };
 
 struct CsvHeaderInfo {
@@ -85,6 +91,9 @@ struct CsvHeaderInfo {
   bool has_text_column = false;
   std::vector<std::string> notes;  // e.g. ignored extra columns
   char separator = ',';            // as sniffed from the header
+  // With CsvSpec::pass_extra: the other columns' header names as written
+  // (trimmed, unit brackets kept), in header order.
+  std::vector<std::string> extra_names;
 };
 
 // Reads `path` (or, with ParseCsvText, an in-memory text) and calls `on_row`

@@ -28,10 +28,11 @@ int RunApply(const std::vector<std::string>& args) {
   for (const auto& a : args) {
     if (a == "--help" || a == "-h") {
       std::cout << HelpText(kUsage,
-                            "Corrects each row's readings (columns vx, vy, vz; position, "
-                            "tilt_deg, rotary_deg\nare copied when present) to the specific "
-                            "force in g, the inclination and the gravity\ntoolface, each with "
-                            "its 1 sigma from the calibration covariance and the row's noise.",
+                            "Corrects each row's readings (columns vx, vy, vz) to the specific "
+                            "force in g, the\ninclination and the gravity toolface, each with "
+                            "its 1 sigma from the calibration\ncovariance and the row's noise. "
+                            "Every other input column (position, angles,\ntime_s, temp_c, "
+                            "anything else) is carried to the output row as written.",
                             kFlags);
       return 0;
     }

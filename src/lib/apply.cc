@@ -1,5 +1,6 @@
 #include "abical/apply.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -34,6 +35,41 @@ std::string CsvField(std::string_view text) {
   std::string q = "\"";
   for (char ch : text) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
   return q + "\"";
+}
+
+// A passed-through field as written in the input (maybe quoted, maybe from a
+// ';' or tab file): its text, quoted again for the comma-separated output.
+std::string CarriedField(std::string_view raw) {
+  if (raw.size() >= 2 && raw.front() == '"' && raw.back() == '"') {
+    std::string text;
+    for (size_t i = 1; i + 1 < raw.size(); ++i) {
+      text += raw[i];
+      if (raw[i] == '"' && raw[i + 1] == '"') ++i;
+    }
+    return CsvField(text);
+  }
+  return CsvField(raw);
+}
+
+// The output's names of the input's other columns: as written, unless the
+// name is one of the output's own, then "input_" before it (until unique).
+std::vector<std::string> CarriedNames(const std::vector<std::string>& extra,
+                                      const std::string& own_header) {
+  std::vector<std::string> taken;
+  std::string_view rest = own_header;
+  while (!rest.empty()) {
+    const size_t comma = rest.find(',');
+    taken.emplace_back(rest.substr(0, comma));
+    rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
+  }
+  std::vector<std::string> out;
+  for (const std::string& name : extra) {
+    std::string n = name;
+    while (std::find(taken.begin(), taken.end(), n) != taken.end()) n = "input_" + n;
+    taken.push_back(n);
+    out.push_back(n);
+  }
+  return out;
 }
 
 double Degrees0To360(double rad) {
@@ -116,30 +152,38 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
   spec.optional = {"tilt_deg", "rotary_deg", "temp_c", "time_s"};
   spec.text_column = "position";
   spec.columns = options.columns;
+  spec.pass_extra = true;  // every other input column goes to the output too
   CsvHeaderInfo header;
   // Row by row into pieces of about 1 MiB: constant memory for any file.
   constexpr size_t kPiece = 1 << 20;
   std::string out;
   out.reserve(kPiece + 1024);
   bool first = true;
-  bool with_angles = false, with_time = false, with_temp = false;
+  bool with_tilt = false, with_rotary = false, with_time = false, with_temp = false;
   CalibrationResult at;  // r at at_temp_c (thermal results only)
   double at_temp_c = NAN;
   Status s = ReadCsvFile(
       csv_path, spec,
       [&](const CsvRow& row) -> Status {
         if (first) {
-          with_angles = header.present[3] && header.present[4];
+          with_tilt = header.present[3];
+          with_rotary = header.present[4];
           with_temp = header.present[5];
           with_time = header.present[6];
-          if (header.has_text_column) out += "position,";
-          if (with_angles) out += "tilt_deg,rotary_deg,";
-          out +=
+          std::string own;
+          if (header.has_text_column) own += "position,";
+          if (with_tilt) own += "tilt_deg,";
+          if (with_rotary) own += "rotary_deg,";
+          own +=
               "fx_g,fy_g,fz_g,fx_sigma_g,fy_sigma_g,fz_sigma_g,inclination_deg,"
               "inclination_sigma_deg,toolface_deg,toolface_sigma_deg";
-          // The input's time and temperature, carried last (rows line up with the log).
-          if (with_time) out += ",time_s";
-          if (with_temp) out += ",temp_c";
+          // The input's time, temperature and other columns, carried last (rows
+          // line up with the log).
+          if (with_time) own += ",time_s";
+          if (with_temp) own += ",temp_c";
+          out += own;
+          for (const std::string& n : CarriedNames(header.extra_names, own))
+            out += "," + CsvField(n);
           out += "\n";
           first = false;
         }
@@ -163,16 +207,18 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
                               "real inverse there)");
         }
         if (header.has_text_column) out += CsvField(row.text) + ",";
-        if (with_angles)
-          out += FormatDouble(row.values[3]) + "," + FormatDouble(row.values[4]) + ",";
+        auto cell = [](double x) { return std::isfinite(x) ? FormatDouble(x) : std::string(""); };
+        if (with_tilt) out += cell(row.values[3]) + ",";
+        if (with_rotary) out += cell(row.values[4]) + ",";
         for (int i = 0; i < 3; ++i) out += FormatDouble(a.f_g[i]) + ",";
         for (int i = 0; i < 3; ++i) out += FormatDouble(a.f_sigma[i]) + ",";
         auto num = [](double x) { return std::isfinite(x) ? FormatDouble(x) : std::string("nan"); };
         out += num(a.inclination_deg) + "," + num(a.inclination_sigma_deg) + "," +
                num(a.toolface_deg) + "," + num(a.toolface_sigma_deg);
-        auto cell = [](double x) { return std::isfinite(x) ? FormatDouble(x) : std::string(""); };
         if (with_time) out += "," + cell(row.values[6]);
         if (with_temp) out += "," + cell(row.values[5]);
+        for (size_t k = 0; k < header.extra_names.size(); ++k)
+          out += "," + CarriedField(row.extra[k]);
         out += "\n";
         if (out.size() >= kPiece) {
           sink(out);

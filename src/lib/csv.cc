@@ -19,6 +19,14 @@
 namespace abical {
 namespace {
 
+// Blanks off both ends (and a CR): a field as written, quotes kept.
+std::string_view TrimBlanks(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
+  return s;
+}
+
 std::string_view Trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
@@ -232,6 +240,7 @@ class LineParser {
     sep_ = SniffCsvSeparator(line);
     header_->separator = sep_;
     header_->present.assign(ncols_, false);
+    header_->extra_names.clear();
     field_map_.clear();
     // Names seen so far, hashed: a wide header is checked in linear time.
     std::unordered_set<std::string> seen;
@@ -253,7 +262,16 @@ class LineParser {
         return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" + std::to_string(col) +
                             ": duplicate column '" + std::string(raw) + "'");
       }
-      const int target = Target(name);  // -2 ignored, -1 text column, >= 0 value index
+      // -2 ignored, -1 text column, >= 0 value index, <= -3 passed through (extra -3 - k).
+      int target = Target(name);
+      if (target == -2 && spec_.pass_extra) {
+        target = -3 - static_cast<int>(header_->extra_names.size());
+        std::string name_as_written(raw);  // a quoted name's "" is one quote
+        for (size_t q = name_as_written.find("\"\""); q != std::string::npos;
+             q = name_as_written.find("\"\"", q + 1))
+          name_as_written.erase(q, 1);
+        header_->extra_names.push_back(std::move(name_as_written));
+      }
       if (target == -1) header_->has_text_column = true;
       if (target >= 0 && header_->present[target]) {
         return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" + std::to_string(col) +
@@ -291,6 +309,7 @@ class LineParser {
                           (missing.size() > 1 ? "s " : " ") + m + " (the header must name " +
                           ExpectedColumns() + ")" + DescribeHeaderShape(line));
     }
+    extra_.assign(header_->extra_names.size(), std::string_view());
     return Status::Ok();
   }
 
@@ -349,6 +368,7 @@ class LineParser {
     row.line = line_no_;
     row.text = text;
     row.values = values_.data();
+    row.extra = extra_.data();
     return on_row_(row);
   }
 
@@ -372,6 +392,8 @@ class LineParser {
         return FieldError(col, f, "a finite number (NaN, Inf and overflow are refused)");
       }
       values_[target] = v;
+    } else if (target <= -3) {
+      extra_[static_cast<size_t>(-3 - target)] = TrimBlanks(raw);
     }
     return Status::Ok();
   }
@@ -402,6 +424,7 @@ class LineParser {
   CsvHeaderInfo* header_;
   size_t ncols_ = 0;
   std::vector<double> values_;
+  std::vector<std::string_view> extra_;  // pass_extra: this row's other fields
   std::vector<int> field_map_;
   long line_no_ = 0;
   long header_line_ = 0;
