@@ -35,6 +35,7 @@
 
 #include <Eigen/Core>
 
+#include "abical/csv.h"
 #include "abical/status.h"
 
 namespace abical {
@@ -47,6 +48,7 @@ struct AllanOptions {
   int overlap_points = 1024;    // fully overlapping up to this m; strided above (see top)
   double confidence = 0.683;    // of the interval on each sigma_A
   std::string format = "auto";  // auto | csv | imu_tk (the log's format)
+  CsvColumns columns;           // a csv log's column names (--columns; csv.h)
   Status Validate() const;      // one line per bad field, named by its flag
 };
 

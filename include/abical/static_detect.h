@@ -62,6 +62,10 @@ struct StaticDetectOptions {
   double rate_hz = 0.0;             // sample rate for a log with no time column (0: none given)
   double max_direction_error_deg = 15.0;  // interval output vs its position's gravity direction
   int max_intervals = 100000;             // more candidate intervals: not a calibration log
+  // DetectStaticIntervals (a tumble log, no commanded angles) refuses fewer
+  // distinct orientations: the gravity-norm fit needs 9. One for a log that
+  // is only searched for its still stretches (abical noise --longest-still).
+  int min_orientations = 9;
 
   // Every bad field, one line each, named by its config key (`static.min_dwell_s`...).
   Status Validate() const;

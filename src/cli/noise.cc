@@ -11,9 +11,12 @@ namespace {
 
 const char kUsage[] =
     "abical noise LOG [-o NOISE.yaml] [--report noise.html] [--rate HZ] [--from-s T] [--to-s T] "
-    "[--longest-still] [--format auto|csv|imu_tk] [--nominal-scale S] [--out-format yaml|json]";
+    "[--longest-still] [--format auto|csv|imu_tk] [--columns TARGET=SOURCE,...] [--nominal-scale "
+    "S] "
+    "[--out-format yaml|json]";
 
 const std::vector<FlagSpec> kFlags = {
+    ColumnsFlag(),
     {"-o", true, "write the noise model and the Allan table as YAML (atomically)"},
     OutFormatFlag(),
     {"--report", true, "write a self-contained HTML page with the log-log Allan plots"},
@@ -41,6 +44,7 @@ Status ReadOptions(const Flags& f, AllanOptions* o, double* nominal) {
   o->rate_hz = *rate, o->from_s = *from, o->to_s = *to;
   o->longest_still = f.Has("--longest-still");
   o->format = f.Get("--format", "auto");
+  if (Status s = ApplyColumnsFlag(f, &o->columns); !s.ok()) return s;
   *nominal = *scale;
   return o->Validate();
 }

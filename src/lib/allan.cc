@@ -323,14 +323,15 @@ Status AllanOptions::Validate() const {
 namespace {
 
 // The rows of the log (time_s or NaN, vx, vy, vz, ...) from its format.
-Expected<ContinuousReadFn> LogReader(const std::string& path, const std::string& format) {
+Expected<ContinuousReadFn> LogReader(const std::string& path, const std::string& format,
+                                     const CsvColumns& columns) {
   std::string f = format;
   if (f == "auto") {
     auto sniffed = SniffLogFormat(path);
     if (!sniffed.ok()) return sniffed.status();
     f = *sniffed;
   }
-  if (f == "csv") return ContinuousCsvReader(path);
+  if (f == "csv") return ContinuousCsvReader(path, columns);
   return ContinuousReadFn(
       [path](const CsvRowFn& fn, CsvHeaderInfo*) { return ReadImuTkText(path, fn); });
 }
@@ -340,6 +341,7 @@ Status LongestStill(const std::string& path, const AllanOptions& o, const Contin
                     double* from_s, double* to_s) {
   StaticDetectOptions so;
   so.rate_hz = o.rate_hz;
+  so.min_orientations = 1;  // a static log holds one orientation: any still stretch will do
   Scheme scheme;
   auto det = DetectStaticIntervals(path, so, read, &scheme);
   if (!det.ok()) return det.status();
@@ -359,7 +361,7 @@ Status LongestStill(const std::string& path, const AllanOptions& o, const Contin
 
 Expected<AllanAnalysis> AnalyzeAllanLog(const std::string& path, const AllanOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
-  auto read = LogReader(path, options.format);
+  auto read = LogReader(path, options.format, options.columns);
   if (!read.ok()) return read.status();
   double from_s = options.from_s, to_s = options.to_s;
   if (options.longest_still) {

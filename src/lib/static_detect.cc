@@ -603,7 +603,6 @@ std::string ListCandidates(const std::vector<Candidate>& cs) {
 constexpr double kDistinctDeg = 10.0;
 // The gravity-norm fit's 9 parameters need as many orientations
 // (kGravityMinIntervals in gravity_fit.h).
-constexpr int kMinDistinctOrientations = 9;
 
 // Distinct directions among interval means, seen from the centre of their
 // bounding box (raw outputs have large offsets): greedy, kDistinctDeg apart.
@@ -910,6 +909,8 @@ Status StaticDetectOptions::Validate() const {
   if (min_dwell_s > 0.0 && settle_s >= 0.0 && !(min_dwell_s > 2 * settle_s))
     e.push_back("static.min_dwell_s (" + Num(min_dwell_s, 2) +
                 " s) must exceed twice static.settle_s (" + Num(settle_s, 2) + " s)");
+  if (min_orientations < 1)
+    e.push_back("min_orientations must be >= 1, not " + std::to_string(min_orientations));
   if (!e.empty()) return InvalidInput(JoinLines(e));
   return Status::Ok();
 }
@@ -961,13 +962,13 @@ Expected<StaticDetection> DetectStaticIntervals(const std::string& source,
   std::vector<Eigen::Vector3d> means;
   for (const Candidate& c : cs) means.push_back(c.used.mean);
   const int distinct = CountDistinctOrientations(means);
-  if (distinct < kMinDistinctOrientations) {
+  if (distinct < options.min_orientations) {
     return InvalidInput(
         source + ": " + std::to_string(cs.size()) + " still interval" +
         (cs.size() == 1 ? "" : "s") + " at " + std::to_string(distinct) + " distinct orientation" +
         (distinct == 1 ? "" : "s") + " (" + Num(kDistinctDeg, 0) +
         " deg apart), but the gravity-norm fit needs at least " +
-        std::to_string(kMinDistinctOrientations) + " (12 or more, every axis up and down): " +
+        std::to_string(options.min_orientations) + " (12 or more, every axis up and down): " +
         "hold the unit still in more orientations; if the log has shorter holds, lower "
         "static.min_dwell_s (--min-dwell); if holds were split or dropped, raise "
         "static.jump_factor or static.threshold_factor (now " +
