@@ -10,6 +10,7 @@
 #include "abical/csv.h"
 #include "abical/static_detect.h"
 #include "internal/gravity_fit.h"
+#include "internal/io_util.h"
 #include "internal/stats.h"
 
 namespace abical {
@@ -410,6 +411,13 @@ Expected<AllanAnalysis> AnalyzeAllanLog(const std::string& path, const AllanOpti
   if (!(tau0 > 0))
     return InvalidInput(path + ": the samples used span no time: no sample interval");
   AllanAnalysis a = AnalyzeAllan(acc, tau0, options);
+  for (const AllanPoint& p : a.points) {
+    if (!p.adev.allFinite()) {
+      return InvalidInput(path + ": the Allan sums overflow at tau " + FormatDouble(p.tau_s) +
+                          " s: the values are too large for double precision; give them in a "
+                          "smaller unit");
+    }
+  }
   a.source = path;
   a.start_s = first_t;
   a.end_s = last_t;

@@ -66,21 +66,6 @@ std::string DescribeHeaderShape(std::string_view line) {
   return "";  // (the separator is sniffed: a ';' or tab header is read, not hinted at)
 }
 
-std::string Printable(std::string_view s) {
-  std::string out;
-  for (unsigned char c : s.substr(0, 40)) {
-    if (c >= 32 && c < 127) {
-      out += static_cast<char>(c);
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof(buf), "\\x%02x", c);
-      out += buf;
-    }
-  }
-  if (s.size() > 40) out += "...";
-  return out;
-}
-
 // The separator ending the field that starts at `start`, or npos. A field
 // that starts with '"' runs to its closing quote, so "1,5" stays one field
 // (and is then refused as a number with a decimal-comma hint, not miscounted).

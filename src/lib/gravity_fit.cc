@@ -540,7 +540,7 @@ Status ReadImuTkText(const std::string& path, const CsvRowFn& on_row) {
       const double v = std::strtod(token.c_str(), &end);
       if (end != token.c_str() + token.size() || errno == ERANGE || !std::isfinite(v)) {
         return InvalidInput(where + "field " + std::to_string(field + 1) + " ('" + "txyz"[field] +
-                            "') is '" + token + "', not a finite number");
+                            "') is '" + Printable(token) + "', not a finite number");
       }
       values[field++] = v;
       while (pos < line.size() && is_space(line[pos])) ++pos;

@@ -33,6 +33,10 @@ Status CheckRegularInput(const std::string& path);
 
 Expected<std::string> ReadWholeFile(const std::string& path);
 
+// A piece of a file for a message: printable ASCII as is, other bytes as
+// \xNN, at most 40 characters (then "..."): binary junk never reaches a terminal raw.
+std::string Printable(std::string_view s);
+
 // A FILE* for streaming a regular input file ("rb"), or the refusal.
 using FilePtr = std::unique_ptr<FILE, int (*)(FILE*)>;
 Expected<FilePtr> OpenInputFile(const std::string& path);
