@@ -36,6 +36,11 @@ struct FitInfo {
   double p_value = 1.0;                                   // P(chi2_dof > chi2)
   std::string sigma_source;  // "scatter" (from the samples), "given" (sx, sy, sz of each mean) or
                              // "residuals"
+  // With a noise model (sigma_source noise_model): "full" when the
+  // covariance carries the model's correlation of the position means across
+  // positions (flicker, random walk; docs/estimators.md), "diagonal" when the
+  // estimator treats them as independent; empty (not written) otherwise.
+  std::string noise_correlation;
   // noise.misfit (docs/formats.md, fit.misfit): what was done about chi2.
   std::string misfit = "none";  // estimate | scale | none | auto (angle_sigma_arcsec: auto)
   bool misfit_applied = false;  // estimate/auto: the component is in the noise model

@@ -311,6 +311,13 @@ Dataset ScaledDataset(const Dataset& data, double f) {
 FullFitOptions ScaledOptions(const FullFitOptions& options, double f) {
   FullFitOptions out = options;
   out.noise.sigma_floor *= f;
+  if (out.noise.model) {  // in output units too
+    auto m = std::make_shared<NoiseModel>(*out.noise.model);
+    for (AxisNoise& a : m->axis)
+      for (NoiseTerm* t : {&a.quantization, &a.white, &a.bias_instability, &a.random_walk})
+        t->value *= f, t->sigma *= f;
+    out.noise.model = m;
+  }
   for (auto& [id, v] : out.held)
     if (InOutputUnits(id)) v *= f;
   return out;
@@ -329,7 +336,8 @@ struct FullSetup {
   int dof = 0;
   std::vector<std::string> noise_warnings;
   Eigen::Vector3d correlation_ratio = Eigen::Vector3d::Zero();
-  double t_ref_s = NAN;  // the drift's reference time (options.drift), NaN otherwise
+  double t_ref_s = NAN;    // the drift's reference time (options.drift), NaN otherwise
+  ObservationNoise noise;  // as computed at the start: noise.model's correlation across positions
 };
 
 // options.drift: each position's mean time (the middle of its first and last
@@ -382,6 +390,7 @@ Status SetUpFull(const Dataset& data, const FullFitOptions& options,
   auto noise = ComputeObservationNoise(data, s->cal, options.noise);
   if (!noise.ok()) return noise.status();
   s->cov = noise->cov;
+  s->noise = *noise;
   s->from_residuals = noise->from_residuals;
   s->sigma_source = noise->SigmaSource();
   s->noise_warnings = noise->warnings;
@@ -616,6 +625,31 @@ Expected<CalibrationResult> EstimatesOnly(const Dataset& data, const FullSetup& 
   return std::move(*out);
 }
 
+// noise.model: both covariances with the position means' errors correlated
+// across positions (flicker, random walk; noise.h's StackedCovariance), the
+// fit weighted as before: the estimation core's sandwich. A robust loss keeps
+// its own sandwich, the means taken as independent (fit.noise_correlation:
+// diagonal, warned).
+Status CorrelatedNoiseCovariance(const Dataset& data, const FullFitOptions& options,
+                                 const FullSetup& s, const std::vector<Eigen::Matrix3d>& w,
+                                 const Eigen::MatrixXd& jw, CalibrationResult* out) {
+  if (!s.noise.Correlated()) return Status::Ok();
+  if (options.robust.loss != "none") {
+    out->fit.noise_correlation = "diagonal";
+    out->warnings.push_back(data.source + ": with robust.loss " + options.robust.loss +
+                            " the sigma treat the position means as independent: the noise "
+                            "model's correlation across positions is not in them");
+    return Status::Ok();
+  }
+  auto c = estimation::CorrelatedSandwich(jw, WhitenStacked(w, StackedCovariance(s.cov, s.noise)),
+                                          data.source);
+  if (!c.ok()) return c.status();
+  out->cov_estimated = *c;
+  out->cov_predicted = *c;
+  out->fit.noise_correlation = "full";
+  return Status::Ok();
+}
+
 Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFitOptions& options,
                                               const CalibrationResult& linear, double unit,
                                               RankAnalysis* analysis) {
@@ -657,7 +691,7 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
     whitened_sq[k] = (w[k] * resid[k]).squaredNorm();
   }
   FillSolution(options, s, problem, &out);
-  if (!options.diagnostics && options.robust.loss == "none") {
+  if (!options.diagnostics && options.robust.loss == "none" && !s.noise.Correlated()) {
     *analysis = s.obs.analysis;
     return EstimatesOnly(data, s, resid, whitened_sq, linear, problem, &out);
   }
@@ -676,6 +710,7 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
     if (!sandwich.ok()) return sandwich.status();
     out.cov_estimated = *sandwich;
   }
+  if (Status st = CorrelatedNoiseCovariance(data, options, s, w, jw, &out); !st.ok()) return st;
   if (out.fit.misfit_scale != 1.0) {
     out.cov_estimated *= out.fit.misfit_scale;
     out.cov_predicted *= out.fit.misfit_scale;

@@ -200,6 +200,7 @@ struct AxisFits {
   Eigen::Matrix<double, 4, 3> x;
   std::array<Eigen::Matrix4d, 3> info;               // Hw' Hw per axis
   std::array<Eigen::Matrix4d, 3> cov;                // of x per axis (residual-scaled when asked)
+  std::array<Eigen::Matrix4d, 3> hat_cov;            // (Hw' Hw)^-1 (scaled): the residuals' hat
   Eigen::Vector3d scale2 = Eigen::Vector3d::Ones();  // residual variance factor per axis
   Eigen::MatrixXd w, resid;                          // n x 3: 1 / variance, observed - model
   Eigen::Vector3d rms, noise_sigma;
@@ -227,6 +228,7 @@ void FitAxes(const LinearDesign& d, const ObservationNoise& noise, const NoiseOp
       f->scale2[i] = wrss / (n - kUnknownsPerAxis);
       f->cov[i] *= f->scale2[i];
     }
+    f->hat_cov[i] = f->cov[i];
     f->chi2 += wrss / f->scale2[i];
     f->rms[i] = std::sqrt(f->resid.col(i).squaredNorm() / n);
     f->noise_sigma[i] =
@@ -249,7 +251,7 @@ void StudentiseResiduals(const Dataset& data, const LinearDesign& d, const AxisF
   Eigen::VectorXd r(1);
   Eigen::MatrixXd sigma(1, 1), sqrt_info(1, 1), jrow(1, kUnknownsPerAxis);
   std::array<Eigen::MatrixXd, 3> irls;
-  for (int i = 0; i < 3; ++i) irls[i] = f.cov[i];
+  for (int i = 0; i < 3; ++i) irls[i] = f.hat_cov[i];
   for (int k = 0; k < n; ++k) {
     const PositionData& p = data.positions[k];
     PositionResidual pr;
@@ -274,6 +276,27 @@ void StudentiseResiduals(const Dataset& data, const LinearDesign& d, const AxisF
     pr.outlier = pr.norm > outlier_threshold;
     out->push_back(pr);
   }
+}
+
+// noise.model: the covariance of each axis' unknowns with the position
+// means' errors correlated across positions (flicker, random walk;
+// noise.h's StackedCovariance), the fit weighted as before: the sandwich
+// H^-1 Hw' S Hw H^-1 of the estimation core, S = W^1/2 Sigma_i W^1/2.
+Status CorrelatedAxisCovariance(const Dataset& data, const LinearDesign& d,
+                                const ObservationNoise& noise, AxisFits* f) {
+  const int n = static_cast<int>(d.h.rows());
+  const Eigen::MatrixXd stacked = StackedCovariance(noise.cov, noise);
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::VectorXd sw = f->w.col(i).cwiseSqrt();
+    Eigen::MatrixXd s(n, n);
+    for (int p = 0; p < n; ++p)
+      for (int q = 0; q < n; ++q) s(p, q) = sw[p] * stacked(3 * p + i, 3 * q + i) * sw[q];
+    const Eigen::MatrixXd hw = sw.asDiagonal() * d.h;
+    auto c = estimation::CorrelatedSandwich(hw, s, data.source);
+    if (!c.ok()) return c.status();
+    f->cov[i] = *c;
+  }
+  return Status::Ok();
 }
 
 // The covariance of the 12 exact parameters from those of the unknowns
@@ -366,6 +389,10 @@ Expected<CalibrationResult> FitLinear(const Dataset& data, const LinearFitOption
   out.fit.p_value = out.fit.dof > 0 ? Chi2SurvivalFunction(f.chi2, out.fit.dof) : 1.0;
   out.fit.sigma_source = noise->SigmaSource();
   if (options.start_only) return out;
+  if (noise->Correlated()) {
+    if (Status s = CorrelatedAxisCovariance(data, d, *noise, &f); !s.ok()) return s;
+    out.fit.noise_correlation = "full";
+  }
   std::array<Eigen::Matrix4d, 3> dxdp_axis;
   out.cov_estimated = ParameterCovariance(cal, f, &dxdp_axis);
   out.cov_predicted = out.cov_estimated;

@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 
 #include "internal/jacobian.h"
+#include "internal/mean_covariance.h"
 
 namespace abical {
 namespace {
@@ -153,6 +154,29 @@ Status ApplyNoiseModel(const Dataset& data, const PositionData& p, const NoiseMo
   return Status::Ok();
 }
 
+// noise.model: the covariance of the position means' errors across
+// positions (mean_covariance.h), per axis, from the positions' time spans;
+// its diagonal raised to the samples' own variance where that is larger (the
+// data are never weighted above what they show: the same rule as the
+// weights). `data_var`: the samples' variance of each mean, `used_var`: what
+// `cov` carries (both without the angle noise).
+void CorrelatedModelCovariance(const Dataset& data, const NoiseModel& model,
+                               const std::vector<Eigen::Vector3d>& data_var,
+                               const std::vector<Eigen::Vector3d>& used_var,
+                               ObservationNoise* out) {
+  const int n = static_cast<int>(data.positions.size());
+  std::vector<TimeSpan> spans;
+  for (const PositionData& p : data.positions)
+    spans.push_back(SampleSpan(p.time_first_s, p.time_last_s, p.count));
+  out->mean_var.resize(n, 3);
+  for (int k = 0; k < n; ++k) out->mean_var.row(k) = used_var[k].transpose();
+  for (int i = 0; i < 3; ++i) {
+    Eigen::MatrixXd s = MeanErrorCovariance(model.axis[i], spans);
+    for (int k = 0; k < n; ++k) s(k, k) = std::max(s(k, k), data_var[k][i]);
+    out->mean_cov[i] = s;
+  }
+}
+
 void NoiseModelWarnings(const Dataset& data, const NoiseOptions& noise, ObservationNoise* out) {
   out->noise_model = true;
   if (out->from_residuals) {
@@ -195,6 +219,7 @@ Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Ca
   Eigen::Vector3d pooled_ss = Eigen::Vector3d::Zero();
   long pooled_dof = 0;
   const Pooled pooled = PoolScatter(data);
+  std::vector<Eigen::Vector3d> data_var, used_var;  // noise.model: before and after it
   for (const PositionData& p : data.positions) {
     Eigen::Vector3d var;
     if (out.from_residuals) {
@@ -229,12 +254,16 @@ Expected<ObservationNoise> ComputeObservationNoise(const Dataset& data, const Ca
       }
     }
     if (noise.model && !out.from_residuals) {
+      data_var.push_back(var);
       if (Status s = ApplyNoiseModel(data, p, *noise.model, &var, &out); !s.ok()) return s;
+      used_var.push_back(var);
     }
     Eigen::Matrix3d cov = var.asDiagonal();
     cov += AngleCovariance(at, p.tilt_deg, p.rotary_deg, noise.angle_sigma_arcsec);
     out.cov.push_back(cov);
   }
+  if (noise.model && !out.from_residuals)
+    CorrelatedModelCovariance(data, *noise.model, data_var, used_var, &out);
   if (noise.model) NoiseModelWarnings(data, noise, &out);
   if (pooled_dof > 0) out.sample_sigma = (pooled_ss / static_cast<double>(pooled_dof)).cwiseSqrt();
   return out;
@@ -250,6 +279,30 @@ std::vector<Eigen::Matrix3d> PlannedObservationNoise(const std::vector<Position>
     cov += AngleCovariance(at, p.tilt_deg, p.rotary_deg, angle_sigma_arcsec);
     out.push_back(cov);
   }
+  return out;
+}
+
+Eigen::MatrixXd StackedCovariance(const std::vector<Eigen::Matrix3d>& cov,
+                                  const ObservationNoise& noise) {
+  const int n = static_cast<int>(cov.size());
+  Eigen::MatrixXd s = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+  for (int k = 0; k < n; ++k) s.block<3, 3>(3 * k, 3 * k) = cov[k];
+  if (!noise.Correlated() || noise.mean_cov[0].rows() != n) return s;
+  for (int i = 0; i < 3; ++i) {
+    for (int p = 0; p < n; ++p) {
+      for (int q = 0; q < n; ++q) s(3 * p + i, 3 * q + i) += noise.mean_cov[i](p, q);
+      s(3 * p + i, 3 * p + i) -= noise.mean_var(p, i);
+    }
+  }
+  return s;
+}
+
+Eigen::MatrixXd WhitenStacked(const std::vector<Eigen::Matrix3d>& w, const Eigen::MatrixXd& sigma) {
+  const int n = static_cast<int>(w.size());
+  Eigen::MatrixXd out(3 * n, 3 * n);
+  for (int p = 0; p < n; ++p)
+    for (int q = 0; q < n; ++q)
+      out.block<3, 3>(3 * p, 3 * q) = w[p] * sigma.block<3, 3>(3 * p, 3 * q) * w[q].transpose();
   return out;
 }
 

@@ -256,6 +256,8 @@ std::string ResultToYaml(const CalibrationResult& r) {
   o << "  chi2: " << F(r.fit.chi2) << "\n";
   o << "  p_value: " << F(r.fit.p_value) << "\n";
   o << "  sigma_source: " << r.fit.sigma_source << "\n";
+  if (!r.fit.noise_correlation.empty())
+    o << "  noise_correlation: " << r.fit.noise_correlation << "\n";
   o << "  misfit: {mode: " << r.fit.misfit
     << ", applied: " << (r.fit.misfit_applied ? "true" : "false")
     << ", component: " << (r.fit.misfit_component.empty() ? "none" : r.fit.misfit_component)
@@ -484,6 +486,13 @@ Status ReadFit(const YAML::Node& fit, const std::string& source, CalibrationResu
   if (Status w = ReadWord(fit["sigma_source"], "fit.sigma_source", source, &r->fit.sigma_source);
       !w.ok()) {
     return w;
+  }
+  if (fit["noise_correlation"]) {
+    if (Status w = ReadWord(fit["noise_correlation"], "fit.noise_correlation", source,
+                            &r->fit.noise_correlation);
+        !w.ok()) {
+      return w;
+    }
   }
   if (r->fit.positions < 0 || r->fit.samples < 0) {
     return InvalidInput(source + ":" + std::to_string(fit.Mark().line + 1) +

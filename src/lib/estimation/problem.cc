@@ -366,6 +366,10 @@ void SetFitStatistics(int observations, long samples, int dof, const Eigen::Vect
   fit->chi2 = chi2;
   fit->p_value = dof > 0 ? Chi2SurvivalFunction(chi2, dof) : 1.0;
   fit->sigma_source = sigma_source;
+  // An estimator that did not say it carried the noise model's correlation
+  // across positions treated the position means as independent.
+  if (fit->sigma_source == "noise_model" && fit->noise_correlation.empty())
+    fit->noise_correlation = "diagonal";
 }
 
 Expected<Eigen::MatrixXd> SandwichCovariance(const Eigen::MatrixXd& jw, int rows_per_observation,
@@ -396,6 +400,25 @@ Expected<Eigen::MatrixXd> SandwichCovariance(const Eigen::MatrixXd& jw, int rows
                         "at the solution: its sandwich covariance is undefined");
   }
   return Eigen::MatrixXd(c * info_inv);
+}
+
+Expected<Eigen::MatrixXd> CorrelatedSandwich(const Eigen::MatrixXd& jw,
+                                             const Eigen::MatrixXd& whitened_cov,
+                                             const std::string& source) {
+  Eigen::MatrixXd h_inv;
+  if (jw.rows() != whitened_cov.rows() || !InverseSpd(jw.transpose() * jw, &h_inv)) {
+    return Unobservable(source +
+                        ": the information matrix is singular at the solution: the "
+                        "covariance with the correlated noise is undefined");
+  }
+  const Eigen::MatrixXd a = jw * h_inv;  // rows x p
+  Eigen::MatrixXd c = a.transpose() * whitened_cov * a;
+  c = 0.5 * (c + c.transpose());
+  if (Eigen::LLT<Eigen::MatrixXd>(c).info() != Eigen::Success) {
+    return Unobservable(source +
+                        ": the covariance with the correlated noise is not positive definite");
+  }
+  return c;
 }
 
 namespace {

@@ -169,6 +169,8 @@ double StudentisePositions(const std::vector<PositionData>& positions,
                            std::vector<PositionResidual>* out, Eigen::Vector3d* sum_sq);
 
 // The fit statistics every estimator reports: chi2 and its p-value for `dof`.
+// With sigma_source noise_model and no fit->noise_correlation set by the
+// estimator: "diagonal".
 void SetFitStatistics(int observations, long samples, int dof, const Eigen::Vector3d& sum_sq,
                       double chi2, const char* sigma_source, const Eigen::Vector3d& noise_sigma,
                       FitInfo* fit);
@@ -190,6 +192,17 @@ void SetFitStatistics(int observations, long samples, int dof, const Eigen::Vect
 Expected<Eigen::MatrixXd> SandwichCovariance(const Eigen::MatrixXd& jw, int rows_per_observation,
                                              const Eigen::VectorXd& whitened_sq,
                                              const SolveOptions& loss, const std::string& source);
+
+// The sandwich covariance of a weighted least-squares fit whose whitened
+// residuals are correlated (the weights W are the observations' own
+// variances, the covariance Sigma across observations is known in full, e.g.
+// a noise model's flicker across positions):
+//   C = H^-1 Jw' S Jw H^-1,  H = Jw' Jw,  S = W Sigma W'
+// (`whitened_cov` is S, one row per row of `jw`; S = I gives H^-1). H or C
+// not positive definite: kUnobservable.
+Expected<Eigen::MatrixXd> CorrelatedSandwich(const Eigen::MatrixXd& jw,
+                                             const Eigen::MatrixXd& whitened_cov,
+                                             const std::string& source);
 
 // A variance component of the observation noise (a per-observation
 // placement or angle-setting error): Sigma_k(v) = base_k + v shape_k, v >= 0.

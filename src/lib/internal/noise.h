@@ -8,6 +8,7 @@
 #ifndef ABICAL_NOISE_H_
 #define ABICAL_NOISE_H_
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -47,8 +48,29 @@ struct ObservationNoise {
   // samples' own scatter) gave the larger variance.
   bool noise_model = false;
   Eigen::Vector3i model_wins = Eigen::Vector3i::Zero(), data_wins = Eigen::Vector3i::Zero();
+  // noise.model: per axis the covariance of the position means' errors
+  // across positions from their time spans (mean_covariance.h: flicker and
+  // random walk correlate them; n x n, output units^2), its diagonal the
+  // larger of the model's and the samples' own variance; and `mean_var`
+  // (n x 3) the per-axis variance `cov` carries (without the angle noise).
+  // Empty without a noise model.
+  std::array<Eigen::MatrixXd, 3> mean_cov;
+  Eigen::MatrixXd mean_var;
+  bool Correlated() const { return mean_cov[0].size() > 0; }
   std::vector<std::string> warnings;
 };
+
+// The covariance of the stacked position means (3n x 3n, row 3k + i for
+// axis i of position k): blockdiag(cov) with, per axis, the noise model's
+// covariance across positions (noise.mean_cov) in place of its diagonal part
+// (noise.mean_var). blockdiag(cov) when !noise.Correlated(). `cov` may differ
+// from noise.cov by what was added since (angle noise re-evaluated, the
+// misfit component).
+Eigen::MatrixXd StackedCovariance(const std::vector<Eigen::Matrix3d>& cov,
+                                  const ObservationNoise& noise);
+// W Sigma W' for the stacked covariance `sigma` (3n x 3n) and the positions'
+// square-root informations W_k: the whitened residuals' covariance.
+Eigen::MatrixXd WhitenStacked(const std::vector<Eigen::Matrix3d>& w, const Eigen::MatrixXd& sigma);
 
 // Fails with a message naming the position when a position's scatter is
 // unknown (one sample, or zero scatter) and no floor is configured.
