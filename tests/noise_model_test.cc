@@ -35,13 +35,16 @@ constexpr double kMoveS = 10.0;  // the table's move between positions
 
 // One simulated run of the eight scheme: every axis' noise continuous over the
 // whole run (moves too), each position the mean of its dwell.
-// `run_mean`: the noise's mean over the whole run, per axis: the part of the
-// bias that the bias instability moved during the run (the bias a calibration
-// measures is the bias of its run).
+// `run_mean`: the coloured noise's (flicker, random walk) mean over the run,
+// from the first position's start to the last one's end, per axis: the part
+// of the bias that the bias instability moved during the run (the bias a
+// calibration measures is the bias of its run: docs/noise.md).
 Dataset SimulateRun(const Calibration& truth, const Scheme& scheme, const NoiseModel& noise,
                     double dwell_s, double tau0, uint64_t seed, Eigen::Vector3d* run_mean) {
   const long per_dwell = std::lround(dwell_s / tau0), per_move = std::lround(kMoveS / tau0);
-  const long n = static_cast<long>(scheme.positions.size()) * (per_dwell + per_move);
+  const long np = static_cast<long>(scheme.positions.size());
+  const long n = np * (per_dwell + per_move);
+  const long run_first = per_move, run_last = n;  // [first position's start, last one's end)
   std::vector<double> y[3];
   for (int i = 0; i < 3; ++i) {
     // The white part and the coloured part drawn apart: the run mean is the coloured one's.
@@ -51,8 +54,9 @@ Dataset SimulateRun(const Calibration& truth, const Scheme& scheme, const NoiseM
     y[i] = SimulateNoise(white, tau0, n, seed * 6 + i);
     const std::vector<double> c = SimulateNoise(coloured, tau0, n, seed * 6 + 3 + i);
     double sum = 0.0;
-    for (long j = 0; j < n; ++j) y[i][j] += c[j], sum += c[j];
-    (*run_mean)[i] = sum / double(n);
+    for (long j = 0; j < n; ++j) y[i][j] += c[j];
+    for (long j = run_first; j < run_last; ++j) sum += c[j];
+    (*run_mean)[i] = sum / double(run_last - run_first);
   }
   Dataset d;
   d.source = "mc";
@@ -82,9 +86,13 @@ Dataset SimulateRun(const Calibration& truth, const Scheme& scheme, const NoiseM
   return d;
 }
 
+// Per parameter (the 12 of the linear model, canonical order): the spread of
+// the estimates about the truth (the bias about the run's own) and the mean
+// reported sigma.
 struct Spread {
-  double sd_bias = 0, sd_scale = 0, sd_mis = 0;     // spread of the estimates
-  double rep_bias = 0, rep_scale = 0, rep_mis = 0;  // mean reported sigma
+  std::vector<ParamId> ids;
+  std::vector<double> sd, reported;
+  std::string noise_correlation;
 };
 
 Spread MonteCarlo(const Calibration& truth, const Scheme& scheme, const NoiseModel& noise,
@@ -94,25 +102,27 @@ Spread MonteCarlo(const Calibration& truth, const Scheme& scheme, const NoiseMod
   if (use_model) c.noise.model = std::make_shared<const NoiseModel>(noise);
   c.noise.model_path = use_model ? "model" : "";
   Spread s;
-  double sum[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
-  const ParamId ids[3] = {pid::kBiasX, pid::kScaleX, pid::kMisXY};
+  for (ParamId id : TriadLinearParams()) s.ids.push_back(id);
+  const size_t p = s.ids.size();
+  std::vector<double> sum(p, 0.0), sq(p, 0.0);
+  s.reported.assign(p, 0.0);
   for (int t = 0; t < trials; ++t) {
     Eigen::Vector3d run_mean;
     auto r = FitWithConfig(SimulateRun(truth, scheme, noise, dwell_s, tau0, 100 + t, &run_mean), c);
     EXPECT_TRUE(r.ok()) << r.status().message();
     if (!r.ok()) return s;
-    for (int k = 0; k < 3; ++k) {
+    s.noise_correlation = r->fit.noise_correlation;
+    for (size_t k = 0; k < p; ++k) {
+      const ParamId id = s.ids[k];
       // The bias against the run's own (scale 1: output units are g).
-      const double e =
-          r->calibration.Get(ids[k]) - truth.Get(ids[k]) - (k == 0 ? run_mean[0] : 0.0);
+      const bool bias = BlockOf(id) == Block::kBias;
+      const double e = r->calibration.Get(id) - truth.Get(id) - (bias ? run_mean[k] : 0.0);
       sum[k] += e, sq[k] += e * e;
+      s.reported[k] += r->Sigma(id) / trials;
     }
-    s.rep_bias += r->Sigma(pid::kBiasX) / trials;
-    s.rep_scale += r->Sigma(pid::kScaleX) / trials;
-    s.rep_mis += r->Sigma(pid::kMisXY) / trials;
   }
-  auto sd = [&](int k) { return std::sqrt((sq[k] - sum[k] * sum[k] / trials) / (trials - 1)); };
-  s.sd_bias = sd(0), s.sd_scale = sd(1), s.sd_mis = sd(2);
+  for (size_t k = 0; k < p; ++k)
+    s.sd.push_back(std::sqrt((sq[k] - sum[k] * sum[k] / trials) / (trials - 1)));
   return s;
 }
 
@@ -125,11 +135,15 @@ Calibration Truth() {
 }
 
 struct Regime {
-  double sd_predicted = 0;  // the design's bias_x sigma at the dwell
-  double dwell = 0, floor = 0;
+  std::vector<double> predicted;  // the design's sigma at the dwell, per parameter
+  double dwell = 0;
+  bool has_floor = false;
   Spread with, without;  // calibrate with the noise model, and with sigma^2 / n
 };
 
+// The design's advice for `target` (eight scheme, 10 s moves), then Monte
+// Carlo runs at that dwell fitted by calibrate's path, with the noise model
+// and without it (sigma^2 / n). Prints one line per parameter.
 Regime RunRegime(const std::string& target, double tau0, int trials) {
   Regime g;
   const Scheme scheme = EightPositionScheme(kOptimalTiltDeg);
@@ -139,50 +153,66 @@ Regime RunRegime(const std::string& target, double tau0, int trials) {
   EXPECT_TRUE(targets.ok());
   const NoiseModel noise = QuartzFlexNoise();
   auto d = DesignDwell(scheme.positions, base, noise, *targets, kMoveS);
-  EXPECT_TRUE(d.ok() && d->reached && d->has_floor);
+  EXPECT_TRUE(d.ok() && d->reached);
   if (!d.ok()) return g;
   g.dwell = std::ceil(d->dwell_s / tau0) * tau0;  // whole samples
-  g.floor = d->floor_dwell_s;
-  g.sd_predicted = d->analysis.sigma[0].sigma;  // bias_x, file units
+  g.has_floor = d->has_floor;
+  // (the prediction at the advised dwell: the simulated one is at most tau0 longer)
+  for (const ParamSigma& ps : d->analysis.sigma) g.predicted.push_back(ps.sigma);
   g.with = MonteCarlo(Truth(), scheme, noise, g.dwell, tau0, true, trials);
   g.without = MonteCarlo(Truth(), scheme, noise, g.dwell, tau0, false, trials);
-  std::printf(
-      "%s: dwell %.1f s (floor %.0f s). bias: design %.3g MC %.3g reported %.3g "
-      "(s^2/n %.3g); scale: MC %.3g reported %.3g (s^2/n %.3g); mis: MC %.3g reported "
-      "%.3g (s^2/n %.3g)\n",
-      target.c_str(), g.dwell, g.floor, g.sd_predicted, g.with.sd_bias, g.with.rep_bias,
-      g.without.rep_bias, g.with.sd_scale, g.with.rep_scale, g.without.rep_scale, g.with.sd_mis,
-      g.with.rep_mis, g.without.rep_mis);
+  std::printf("%s: dwell %.1f s (advised %.2f s, floor %s %.0f s), %d runs\n", target.c_str(),
+              g.dwell, d->dwell_s, g.has_floor ? "at" : "none", d->floor_dwell_s, trials);
+  for (size_t k = 0; k < g.with.ids.size() && k < g.predicted.size(); ++k) {
+    std::printf(
+        "  %-7s design %.3g  MC %.3g  reported %.3g  (s^2/n %.3g): MC/design %.3f "
+        "reported/MC %.3f\n",
+        ParamName(g.with.ids[k]), g.predicted[k], g.with.sd[k], g.with.reported[k],
+        g.without.reported[k], g.with.sd[k] / g.predicted[k], g.with.reported[k] / g.with.sd[k]);
+  }
   return g;
 }
 
-// Below the white/flicker crossover (dwell 41 s of 230 s): the advised
+// Below the white/flicker crossover (230 s; dwell 35 s): the advised
 // dwell's predicted sigma and calibrate's reported sigma (noise model) against
 // the spread of 150 simulated runs at that dwell (a standard deviation from
 // 150 runs: 5.8 % sampling error; 3 of it allowed). The bias is compared with
 // the run's own bias (what a calibration measures: the instability moves it).
+// A bias target alone has no floor: the bias of the run keeps improving with
+// the dwell (the flicker's share of it is the run's own bias).
 TEST(NoiseModel, DwellAdviceAndCalibrateSigmaAgainstMonteCarlo) {
   const int trials = 150;
   const double tol = 3.0 / std::sqrt(2.0 * (trials - 1));
   const Regime g = RunRegime("bias:1.2ug", 0.1, trials);
-  EXPECT_NEAR(g.with.sd_bias / g.sd_predicted, 1.0, tol);
-  EXPECT_NEAR(g.with.rep_bias / g.with.sd_bias, 1.0, tol);
-  EXPECT_NEAR(g.with.rep_scale / g.with.sd_scale, 1.0, tol);
-  EXPECT_NEAR(g.with.rep_mis / g.with.sd_mis, 1.0, tol);
+  EXPECT_FALSE(g.has_floor);
+  ASSERT_EQ(g.predicted.size(), 12u);
+  const int bias_x = 0, scale_x = 3, mis_xy = 6;
+  EXPECT_NEAR(g.with.sd[bias_x] / g.predicted[bias_x], 1.0, tol);
+  EXPECT_NEAR(g.with.reported[bias_x] / g.with.sd[bias_x], 1.0, tol);
+  EXPECT_NEAR(g.with.reported[scale_x] / g.with.sd[scale_x], 1.0, tol);
+  EXPECT_NEAR(g.with.reported[mis_xy] / g.with.sd[mis_xy], 1.0, tol);
 }
 
-// Past the crossover (dwell 359 s, flicker-dominated): what the model does
-// NOT capture, measured (docs/noise.md): the position means' errors are
-// correlated between positions, so the bias (common mode) is 1.6x better than
-// predicted and the contrasts (scale, mis) up to ~20 % worse; sigma^2 / n is
-// optimistic for them by ~2x. Checked as bounds with 60 runs (9 % sampling error).
-TEST(NoiseModel, FlickerRegimeLimitsOfTheModel) {
-  const Regime g = RunRegime("bias:0.6ug", 0.5, 60);
-  EXPECT_LT(g.with.sd_bias / g.sd_predicted, 0.85);    // conservative on the bias
-  EXPECT_GT(g.with.rep_scale / g.with.sd_scale, 0.7);  // model: at most ~30 % optimistic
-  EXPECT_GT(g.with.rep_mis / g.with.sd_mis, 0.7);
-  EXPECT_LT(g.without.rep_scale / g.with.sd_scale, 0.7);  // sigma^2 / n: far more
-  EXPECT_LT(g.without.rep_mis / g.with.sd_mis, 0.7);
+// Past the crossover (the advice 383 s, flicker-dominated), the position
+// means' errors correlated across positions: the design's predicted sigma and
+// calibrate's reported sigma of every one of the 12 parameters against the
+// spread of 200 simulated runs at the advised dwell (5 % sampling error on a
+// standard deviation; 0.15 allowed), the bias against the run's own. The
+// means taken as independent (sigma^2 / n, no model) are far optimistic for
+// the contrasts (scale, misalignment).
+TEST(NoiseModel, FlickerRegimeAgainstMonteCarlo) {
+  const int trials = 200;
+  const Regime g = RunRegime("bias:0.45ug,scale:1.75ppm,mis:0.36arcsec", 0.5, trials);
+  EXPECT_GT(g.dwell, 230.0);  // past the crossover
+  EXPECT_TRUE(g.has_floor);
+  EXPECT_EQ(g.with.noise_correlation, "full");
+  ASSERT_EQ(g.predicted.size(), 12u);
+  for (size_t k = 0; k < 12; ++k) {
+    EXPECT_NEAR(g.with.sd[k] / g.predicted[k], 1.0, 0.15) << ParamName(g.with.ids[k]);
+    EXPECT_NEAR(g.with.reported[k] / g.with.sd[k], 1.0, 0.15) << ParamName(g.with.ids[k]);
+  }
+  for (size_t k = 3; k < 12; ++k)
+    EXPECT_LT(g.without.reported[k] / g.with.sd[k], 0.75) << ParamName(g.with.ids[k]);
 }
 
 TEST(NoiseModel, TargetsParse) {
@@ -214,6 +244,47 @@ TEST(NoiseModel, WhiteNoiseHasNoFloor) {
   // sigma_bias = sigma_mean / sqrt(8) for the eight scheme: N^2 / T = 8 x 25 ug^2.
   EXPECT_NEAR(d->dwell_s, 2e-5 * 2e-5 / (8 * 25e-12), 1e-6 * d->dwell_s);
   EXPECT_NEAR(d->total_s, 8 * d->dwell_s, 1e-9);
+}
+
+// Each axis its own noise: white noise twice as large on x gives x's
+// parameters twice the sigma of y's (the closed form of the eight scheme).
+TEST(NoiseModel, DesignUsesEachAxisOwnNoise) {
+  NoiseModel m;
+  for (auto& a : m.axis) a.white = {true, 2e-5, 0.0};
+  m.axis[0].white.value = 4e-5;
+  DesignModel base;
+  auto targets = ParseSigmaTargets("bias_y:5ug");
+  ASSERT_TRUE(targets.ok());
+  auto d = DesignDwell(EightPositionScheme(kOptimalTiltDeg).positions, base, m, *targets, 10.0);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  EXPECT_NEAR(d->dwell_s, 2e-5 * 2e-5 / (8 * 25e-12), 1e-6 * d->dwell_s);
+  EXPECT_NEAR(std::abs(d->analysis.sigma[0].sigma_people), 10.0, 1e-6);  // bias_x
+  EXPECT_NEAR(std::abs(d->analysis.sigma[1].sigma_people), 5.0, 1e-6);
+  EXPECT_NEAR(std::abs(d->analysis.sigma[2].sigma_people), 5.0, 1e-6);
+}
+
+// The floor dwell is where the worst sigma / target comes within 5 % of its
+// smallest over the dwell (white + flicker: the contrasts' floor).
+TEST(NoiseModel, FloorDwellIsWithinFivePercentOfTheBestRatio) {
+  DesignModel base;
+  auto targets = ParseSigmaTargets("mis:1arcsec");
+  ASSERT_TRUE(targets.ok());
+  const auto positions = EightPositionScheme(kOptimalTiltDeg).positions;
+  auto d = DesignDwell(positions, base, QuartzFlexNoise(), *targets, 10.0);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  ASSERT_TRUE(d->has_floor);
+  double best = INFINITY;
+  for (const auto& c : d->curve) best = std::min(best, c.second);
+  EXPECT_NEAR(d->floor_ratio, best, 0.0);
+  // Below the floor dwell the ratio is above 1.05 x the best, beyond it below.
+  for (const auto& c : d->curve) {
+    if (c.first < d->floor_dwell_s * 0.999) EXPECT_GT(c.second, 1.05 * best) << c.first;
+    if (c.first > d->floor_dwell_s * 1.001 && c.first < 1e4) {
+      EXPECT_LE(c.second, 1.05 * best) << c.first;
+    }
+  }
+  EXPECT_GT(d->floor_dwell_s, 100.0);
+  EXPECT_NEAR(d->bias_instability_sigma, 0.664 * 2e-6, 0.001 * 2e-6);
 }
 
 TEST(NoiseModel, ParseRefusesBadFiles) {
@@ -252,6 +323,7 @@ TEST(NoiseModelCli, CalibrateTakesTheNoiseModel) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string text = test::ReadText(dir.File("r.yaml"));
   EXPECT_NE(text.find("sigma_source: noise_model"), std::string::npos);
+  EXPECT_NE(text.find("noise_correlation: full"), std::string::npos) << text;
   EXPECT_NE(text.find("role: \"noise_model\""), std::string::npos);
   r = test::RunCli("calibrate " + dir.File("c.yaml") + " " + data + " --noise " +
                    dir.File("missing.yaml"));
@@ -287,8 +359,11 @@ TEST(NoiseModelCli, DesignDwell) {
   EXPECT_NE(r.out.find("floor: beyond"), std::string::npos) << r.out;
   EXPECT_NE(test::ReadText(dir.File("d.yaml")).find("dwell_s:"), std::string::npos);
   // Unreachable: exit 1. Bad target unit: exit 2. --target without --noise: exit 2.
+  // (a bias target alone can always be met: the bias of the run has no
+  // floor; the flicker floors the contrasts)
   EXPECT_EQ(
-      test::RunCli("design --noise " + dir.File("n.yaml") + " --target bias:0.01ug").exit_code, 1);
+      test::RunCli("design --noise " + dir.File("n.yaml") + " --target mis:0.01arcsec").exit_code,
+      1);
   EXPECT_EQ(test::RunCli("design --noise " + dir.File("n.yaml") + " --target bias:5ppm").exit_code,
             2);
   EXPECT_EQ(test::RunCli("design --target bias:5ug").exit_code, 2);

@@ -2,17 +2,21 @@
 // variance of a position mean from a noise model (allan.h) instead of
 // sigma^2 / samples, against dwell time. docs/noise.md.
 //
-// At a dwell T each position mean has the variance sigma_A^2(T) of the model
-// (the Allan variance at tau = T; N^2 / T for white noise), the noisiest axis'
-// (DesignModel has one sigma for the three axes: the bound is conservative for
-// the others); with it the design's predicted sigma of every free parameter
-// is AnalyzeDesign's with sigma = sigma_A(T), samples = 1.
+// At a dwell T, the positions held in the scheme's order for T each with
+// moves of M between them (position k over [k (T + M), k (T + M) + T], the
+// times of design_drift.h), the predicted sigma of every free parameter is
+// that of the estimator calibrate uses with the noise model: weighted by each
+// axis' own sigma_A^2(T) (the Allan variance at tau = T, as calibrate
+// weights), its covariance the sandwich with the position means' errors
+// correlated across positions as the noise model says (mean_covariance.h:
+// flicker and random walk; the bias is the bias averaged over the run). The
+// rest of the analysis (rank, criteria, aliases) is AnalyzeDesign's with the
+// noisiest axis' sigma_A(T).
 //
-// The floor dwell: the shortest T at which sigma_A(T) of the noisiest axis is
-// within 5 % of its smallest value over T (the bias-instability floor, or the
-// minimum where the random walk takes over): a longer dwell buys at most 5 %
-// in every parameter's sigma, or loses. None when sigma_A still falls by more
-// than that at 10^6 s (white noise alone).
+// The floor dwell: the shortest T at which the worst sigma / target is
+// within 5 % of its smallest value over T: a longer dwell buys at most 5 % in
+// every target, or loses. None when the ratio still falls by more than that
+// over the last decade up to 10^6 s (white noise alone).
 #ifndef ABICAL_DESIGN_DWELL_H_
 #define ABICAL_DESIGN_DWELL_H_
 
@@ -44,7 +48,12 @@ struct DwellDesign {
   DesignAnalysis analysis;  // at that dwell
   bool has_floor = false;
   double floor_dwell_s = 0.0;  // see the top
-  double floor_sigma = 0.0;    // min over T of sigma_A(T)
+  double floor_ratio = 0.0;    // the smallest worst sigma / target over T
+  double floor_sigma = 0.0;    // min over T of sigma_A(T), noisiest axis (for information)
+  // The calibrated bias is the bias averaged over the run; after it the bias
+  // wanders by the bias instability: its Allan floor 0.664 B (noisiest axis;
+  // 0 without one), reported apart, not in the parameters' sigma.
+  double bias_instability_sigma = 0.0;
   // The predicted sigma of each target against dwell (docs/noise.md's table):
   // dwell, then the worst ratio sigma / target over the targets.
   std::vector<std::pair<double, double>> curve;

@@ -6,6 +6,14 @@
 #include <cstdio>
 #include <sstream>
 
+#include <Eigen/Dense>
+
+#include "abical/design_drift.h"
+#include "estimation/problem.h"
+#include "internal/jacobian.h"
+#include "internal/mean_covariance.h"
+#include "internal/noise.h"
+
 namespace abical {
 namespace {
 
@@ -24,11 +32,65 @@ double MeanSigma(const NoiseModel& noise, double dwell_s) {
   return std::sqrt(v);
 }
 
+// The predicted covariance of the free parameters for the estimator
+// calibrate uses with a noise model: weighted by each axis' own sigma_A^2(T)
+// (plus the angle noise), the position means' errors correlated across
+// positions as the noise model says for the planned times (position k held
+// over [k (T + M), k (T + M) + T]: design_drift.h's times), the sandwich of
+// the estimation core.
+Expected<Eigen::MatrixXd> CorrelatedCovariance(const std::vector<Position>& timed,
+                                               const DesignModel& m, const NoiseModel& noise,
+                                               double dwell_s, double move_s) {
+  const int n = static_cast<int>(timed.size());
+  const std::vector<ParamId> free = m.FreeParams();
+  Calibration at;
+  at.scale = {m.nominal_scale, m.nominal_scale, m.nominal_scale};
+  Eigen::Vector3d var;
+  for (int i = 0; i < 3; ++i) var[i] = noise.MeanVariance(i, dwell_s);
+  std::vector<TimeSpan> spans;
+  for (int k = 0; k < n; ++k)
+    spans.push_back({k * (dwell_s + move_s), k * (dwell_s + move_s) + dwell_s});
+  ObservationNoise on;
+  on.mean_var.resize(n, 3);
+  for (int k = 0; k < n; ++k) {
+    // The angle noise of PlannedObservationNoise, with each axis' own variance.
+    Eigen::Matrix3d c = PlannedObservationNoise({timed[k]}, at, 0.0, 1, m.angle_sigma_arcsec)[0];
+    c += var.asDiagonal();
+    on.cov.push_back(c);
+    on.mean_var.row(k) = var.transpose();
+  }
+  for (int i = 0; i < 3; ++i) on.mean_cov[i] = MeanErrorCovariance(noise.axis[i], spans);
+  std::vector<Eigen::Matrix3d> w(n);
+  for (int k = 0; k < n; ++k)
+    if (!SqrtInformation(on.cov[k], &w[k]))
+      return Unobservable("the planned noise of a position is not positive definite");
+  Eigen::MatrixXd jw(3 * n, free.size());
+  for (int k = 0; k < n; ++k) {
+    const ModelJacobian mj = EvaluateModelJacobian(at, timed[k]);
+    for (size_t c = 0; c < free.size(); ++c)
+      jw.block<3, 1>(3 * k, c) = w[k] * mj.params.col(Index(free[c]));
+  }
+  return estimation::CorrelatedSandwich(jw, WhitenStacked(w, StackedCovariance(on.cov, on)),
+                                        "design");
+}
+
+// AnalyzeDesign at the dwell (rank, criteria and aliases with the noisiest
+// axis' sigma_A(T)), its sigma those of CorrelatedCovariance.
 Expected<DesignAnalysis> AnalyzeAt(const std::vector<Position>& positions, DesignModel m,
-                                   const NoiseModel& noise, double dwell_s) {
+                                   const NoiseModel& noise, double dwell_s, double move_s) {
+  const std::vector<Position> timed = TimedPositions(positions, {dwell_s, move_s});
   m.sigma = MeanSigma(noise, dwell_s);
   m.samples = 1;
-  return AnalyzeDesign(positions, m);
+  auto a = AnalyzeDesign(timed, m);
+  if (!a.ok() || !a->FullRank()) return a;
+  auto c = CorrelatedCovariance(timed, m, noise, dwell_s, move_s);
+  if (!c.ok()) return c.status();
+  for (size_t k = 0; k < a->sigma.size(); ++k) {
+    ParamSigma& ps = a->sigma[k];
+    ps.sigma = std::sqrt((*c)(k, k));
+    ps.sigma_people = ps.sigma * PeopleFactor(ps.id, m.nominal_scale);
+  }
+  return a;
 }
 
 // The worst sigma / target over the targets (inf when a target's parameter is
@@ -91,6 +153,37 @@ Expected<std::vector<SigmaTarget>> ParseSigmaTargets(const std::string& spec) {
   return out;
 }
 
+// The floor: the smallest worst sigma / target over the grid, and the first
+// dwell at which it is within 5 % of that (bisected). None when the ratio is
+// smallest at the longest dwell and still falls by more than the margin over
+// the last decade (white noise alone).
+Status FloorDwell(const std::vector<Position>& positions, const DesignModel& base,
+                  const NoiseModel& noise, const std::vector<SigmaTarget>& targets, double move_s,
+                  DwellDesign* d) {
+  double floor = INFINITY;
+  for (const auto& c : d->curve) floor = std::min(floor, c.second);
+  d->floor_ratio = floor;
+  const double at_max = d->curve.back().second;
+  auto before = AnalyzeAt(positions, base, noise, kMaxDwellS / 10, move_s);
+  if (!before.ok()) return before.status();
+  const double decade_before = WorstRatio(*before, targets);
+  d->has_floor = at_max > floor || decade_before <= kFloorMargin * at_max;
+  if (!d->has_floor) return Status::Ok();
+  for (int i = 0; i < kGrid; ++i) {
+    if (d->curve[i].second > kFloorMargin * floor) continue;
+    double lo = std::log(GridDwell(std::max(0, i - 1))), hi = std::log(GridDwell(i));
+    for (int it = 0; i > 0 && it < 50; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      auto a = AnalyzeAt(positions, base, noise, std::exp(mid), move_s);
+      if (!a.ok()) return a.status();
+      (WorstRatio(*a, targets) <= kFloorMargin * floor ? hi : lo) = mid;
+    }
+    d->floor_dwell_s = std::exp(hi);
+    break;
+  }
+  return Status::Ok();
+}
+
 Expected<DwellDesign> DesignDwell(const std::vector<Position>& positions, const DesignModel& base,
                                   const NoiseModel& noise, const std::vector<SigmaTarget>& targets,
                                   double move_s) {
@@ -100,7 +193,7 @@ Expected<DwellDesign> DesignDwell(const std::vector<Position>& positions, const 
   double best_ratio = INFINITY, best_dwell = kMinDwellS;
   int first_ok = -1;
   for (int i = 0; i < kGrid; ++i) {
-    auto a = AnalyzeAt(positions, base, noise, GridDwell(i));
+    auto a = AnalyzeAt(positions, base, noise, GridDwell(i), move_s);
     if (!a.ok()) return a.status();
     const double r = WorstRatio(*a, targets);
     if (!std::isfinite(r))
@@ -119,40 +212,27 @@ Expected<DwellDesign> DesignDwell(const std::vector<Position>& positions, const 
       double lo = std::log(GridDwell(first_ok - 1)), hi = std::log(GridDwell(first_ok));
       for (int it = 0; it < 50; ++it) {
         const double mid = 0.5 * (lo + hi);
-        auto a = AnalyzeAt(positions, base, noise, std::exp(mid));
+        auto a = AnalyzeAt(positions, base, noise, std::exp(mid), move_s);
         if (!a.ok()) return a.status();
         (WorstRatio(*a, targets) <= 1.0 ? hi : lo) = mid;
       }
       dwell = std::exp(hi);
     }
   }
-  auto a = AnalyzeAt(positions, base, noise, dwell);
+  auto a = AnalyzeAt(positions, base, noise, dwell, move_s);
   if (!a.ok()) return a.status();
   d.analysis = *a;
   d.dwell_s = dwell;
   d.total_s = double(positions.size()) * (dwell + move_s);
   d.mean_sigma = MeanSigma(noise, dwell);
-  // The floor: the smallest sigma_A over the grid, and the first dwell within 5 % of it.
   double floor = INFINITY;
   for (int i = 0; i < kGrid; ++i) floor = std::min(floor, MeanSigma(noise, GridDwell(i)));
   d.floor_sigma = floor;
-  // No floor when sigma_A is smallest at the longest dwell and still falls by
-  // more than the margin over the last decade.
-  const double at_max = MeanSigma(noise, kMaxDwellS);
-  d.has_floor = at_max > floor || MeanSigma(noise, kMaxDwellS / 10) <= kFloorMargin * at_max;
-  if (d.has_floor) {
-    for (int i = 0; i < kGrid; ++i) {
-      if (MeanSigma(noise, GridDwell(i)) <= kFloorMargin * floor) {
-        double lo = std::log(GridDwell(std::max(0, i - 1))), hi = std::log(GridDwell(i));
-        for (int it = 0; it < 50; ++it) {
-          const double mid = 0.5 * (lo + hi);
-          (MeanSigma(noise, std::exp(mid)) <= kFloorMargin * floor ? hi : lo) = mid;
-        }
-        d.floor_dwell_s = std::exp(hi);
-        break;
-      }
-    }
-  }
+  for (const AxisNoise& a : noise.axis)
+    if (a.bias_instability.present)
+      d.bias_instability_sigma = std::max(
+          d.bias_instability_sigma, std::sqrt(2 * std::log(2.0) / kPi) * a.bias_instability.value);
+  if (Status st = FloorDwell(positions, base, noise, targets, move_s, &d); !st.ok()) return st;
   return d;
 }
 
@@ -186,13 +266,21 @@ std::string FormatDwellDesign(const DwellDesign& d, const DesignModel& base,
   o << b;
   if (d.has_floor) {
     std::snprintf(b, sizeof b,
-                  "floor: beyond %.4g s of dwell sigma_A is within 5 %% of its minimum (%.4g ug): "
-                  "more time is useless\n",
-                  d.floor_dwell_s, d.floor_sigma * 1e6 / base.nominal_scale);
+                  "floor: beyond %.4g s of dwell every target's sigma is within 5 %% of its "
+                  "smallest (worst sigma/target %.3g): more time is useless\n",
+                  d.floor_dwell_s, d.floor_ratio);
   } else {
-    std::snprintf(b, sizeof b, "floor: none (sigma_A still falls at 1e6 s: white noise)\n");
+    std::snprintf(b, sizeof b,
+                  "floor: none (the sigma still fall at 1e6 s of dwell: white noise)\n");
   }
   o << b;
+  if (d.bias_instability_sigma > 0.0) {
+    std::snprintf(b, sizeof b,
+                  "bias: the bias of the run (averaged over it); later it wanders by the bias "
+                  "instability, sigma_A %.4g ug at its floor (noisiest axis)\n",
+                  d.bias_instability_sigma * 1e6 / base.nominal_scale);
+    o << b;
+  }
   o << "targets:\n";
   for (const auto& t : targets) {
     for (ParamId id : t.params) {
@@ -225,6 +313,8 @@ std::string DwellDesignYaml(const DwellDesign& d, const std::vector<SigmaTarget>
   o << i1 << "mean_sigma: " << g(d.mean_sigma) << "\n";
   o << i1 << "floor_dwell_s: " << (d.has_floor ? g(d.floor_dwell_s) : std::string("null")) << "\n";
   o << i1 << "floor_sigma: " << g(d.floor_sigma) << "\n";
+  o << i1 << "floor_ratio: " << g(d.floor_ratio) << "\n";
+  o << i1 << "bias_instability_sigma: " << g(d.bias_instability_sigma) << "\n";
   o << i1 << "sigma_people:\n";
   for (const auto& t : targets) {
     for (ParamId id : t.params) {
