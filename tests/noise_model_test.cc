@@ -93,6 +93,8 @@ struct Spread {
   std::vector<ParamId> ids;
   std::vector<double> sd, reported;
   std::string noise_correlation;
+  double mean_chi2 = 0.0;  // over the runs, for fit.dof
+  int dof = 0;
 };
 
 Spread MonteCarlo(const Calibration& truth, const Scheme& scheme, const NoiseModel& noise,
@@ -112,6 +114,8 @@ Spread MonteCarlo(const Calibration& truth, const Scheme& scheme, const NoiseMod
     EXPECT_TRUE(r.ok()) << r.status().message();
     if (!r.ok()) return s;
     s.noise_correlation = r->fit.noise_correlation;
+    s.mean_chi2 += r->fit.chi2 / trials;
+    s.dof = r->fit.dof;
     for (size_t k = 0; k < p; ++k) {
       const ParamId id = s.ids[k];
       // The bias against the run's own (scale 1: output units are g).
@@ -161,8 +165,10 @@ Regime RunRegime(const std::string& target, double tau0, int trials) {
   for (const ParamSigma& ps : d->analysis.sigma) g.predicted.push_back(ps.sigma);
   g.with = MonteCarlo(Truth(), scheme, noise, g.dwell, tau0, true, trials);
   g.without = MonteCarlo(Truth(), scheme, noise, g.dwell, tau0, false, trials);
-  std::printf("%s: dwell %.1f s (advised %.2f s, floor %s %.0f s), %d runs\n", target.c_str(),
-              g.dwell, d->dwell_s, g.has_floor ? "at" : "none", d->floor_dwell_s, trials);
+  std::printf(
+      "%s: dwell %.1f s (advised %.2f s, floor %s %.0f s), %d runs; mean chi2 %.2f for %d dof\n",
+      target.c_str(), g.dwell, d->dwell_s, g.has_floor ? "at" : "none", d->floor_dwell_s, trials,
+      g.with.mean_chi2, g.with.dof);
   for (size_t k = 0; k < g.with.ids.size() && k < g.predicted.size(); ++k) {
     std::printf(
         "  %-7s design %.3g  MC %.3g  reported %.3g  (s^2/n %.3g): MC/design %.3f "
@@ -213,6 +219,39 @@ TEST(NoiseModel, FlickerRegimeAgainstMonteCarlo) {
   }
   for (size_t k = 3; k < 12; ++k)
     EXPECT_LT(g.without.reported[k] / g.with.sd[k], 0.75) << ParamName(g.with.ids[k]);
+}
+
+// The full (Ceres) fit, calibrate's default, carries the same covariance as
+// the linear fit with the noise model's correlation, also when its output
+// unit is normalised (scale 2.5 output units per g: the noise model in
+// output units is scaled with the data).
+TEST(NoiseModel, FullFitCarriesTheCorrelationAsTheLinearFit) {
+  NoiseModel noise = QuartzFlexNoise();
+  for (AxisNoise& a : noise.axis) a.white.value *= 2.5, a.bias_instability.value *= 2.5;
+  Calibration truth = Truth();
+  for (int i = 0; i < 3; ++i) truth.scale[i] = 2.5, truth.bias[i] *= 2.5;
+  Eigen::Vector3d run_mean;
+  const Dataset data =
+      SimulateRun(truth, EightPositionScheme(kOptimalTiltDeg), noise, 383.5, 0.5, 9, &run_mean);
+  Config c;
+  c.noise.model = std::make_shared<const NoiseModel>(noise);
+  c.noise.model_path = "model";
+  c.model.type = "linear";
+  auto linear = FitWithConfig(data, c);
+  c.model.type = "full";
+  auto full = FitWithConfig(data, c);
+  ASSERT_TRUE(linear.ok() && full.ok());
+  EXPECT_EQ(linear->fit.noise_correlation, "full");
+  EXPECT_EQ(full->fit.noise_correlation, "full");
+  for (ParamId id : TriadLinearParams())
+    EXPECT_NEAR(full->Sigma(id) / linear->Sigma(id), 1.0, 2e-3) << ParamName(id);
+  // Not the independent means' sigma (the linear fit's, which has no misfit
+  // step): the scale's is ~2x that (docs/noise.md).
+  c.noise.model = nullptr;
+  c.model.type = "linear";
+  auto plain = FitWithConfig(data, c);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_GT(full->Sigma(pid::kScaleX) / plain->Sigma(pid::kScaleX), 1.5);
 }
 
 TEST(NoiseModel, TargetsParse) {
