@@ -95,7 +95,8 @@ const std::vector<FlagSpec> kFlags = {
      "FILE"},
     {"--noise", true,
      "NOISE.yaml (abical noise -o): the dwell per position that meets --target, from the "
-     "noise model's Allan variance at the dwell (docs/noise.md)"},
+     "noise model at the dwell, each axis its own, the position means correlated across "
+     "positions by flicker and random walk (docs/noise.md)"},
     {"--target", true,
      "with --noise: the largest sigma per parameter group or parameter, e.g. "
      "bias:5ug,mis:2arcsec,scale:10ppm"},

@@ -18,7 +18,7 @@ namespace abical {
 namespace {
 
 constexpr double kMinDwellS = 1e-3, kMaxDwellS = 1e6;
-constexpr int kGrid = 241;             // 25 points a decade over 1e-3..1e6 s
+constexpr int kGrid = 241;             // 26.7 points a decade over 1e-3..1e6 s
 constexpr double kFloorMargin = 1.05;  // "within 5 % of the smallest sigma_A"
 
 double GridDwell(int i) {
