@@ -14,6 +14,7 @@
 #include "abical/calibrate.h"
 #include "abical/config.h"
 #include "abical/design_dwell.h"
+#include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "test_support.h"
 
@@ -363,6 +364,12 @@ TEST(NoiseModelCli, CalibrateTakesTheNoiseModel) {
   const std::string text = test::ReadText(dir.File("r.yaml"));
   EXPECT_NE(text.find("sigma_source: noise_model"), std::string::npos);
   EXPECT_NE(text.find("noise_correlation: full"), std::string::npos) << text;
+  auto back = LoadResultFile(dir.File("r.yaml"));
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->fit.noise_correlation, "full");
+  std::string bad = text;
+  bad.replace(bad.find("noise_correlation: full"), 23, "noise_correlation: some");
+  EXPECT_FALSE(ParseResultYaml(bad, "bad.yaml").ok());
   EXPECT_NE(text.find("role: \"noise_model\""), std::string::npos);
   r = test::RunCli("calibrate " + dir.File("c.yaml") + " " + data + " --noise " +
                    dir.File("missing.yaml"));

@@ -487,12 +487,15 @@ Status ReadFit(const YAML::Node& fit, const std::string& source, CalibrationResu
       !w.ok()) {
     return w;
   }
-  if (fit["noise_correlation"]) {
-    if (Status w = ReadWord(fit["noise_correlation"], "fit.noise_correlation", source,
-                            &r->fit.noise_correlation);
-        !w.ok()) {
-      return w;
-    }
+  if (Status w = ReadWord(fit["noise_correlation"], "fit.noise_correlation", source,
+                          &r->fit.noise_correlation);
+      !w.ok()) {
+    return w;
+  }
+  if (!r->fit.noise_correlation.empty() && r->fit.noise_correlation != "full" &&
+      r->fit.noise_correlation != "diagonal") {
+    return InvalidInput(source + ":" + std::to_string(fit["noise_correlation"].Mark().line + 1) +
+                        ": fit.noise_correlation must be full or diagonal");
   }
   if (r->fit.positions < 0 || r->fit.samples < 0) {
     return InvalidInput(source + ":" + std::to_string(fit.Mark().line + 1) +
