@@ -149,14 +149,14 @@ struct Regime {
 // The design's advice for `target` (eight scheme, 10 s moves), then Monte
 // Carlo runs at that dwell fitted by calibrate's path, with the noise model
 // and without it (sigma^2 / n). Prints one line per parameter.
-Regime RunRegime(const std::string& target, double tau0, int trials) {
+Regime RunRegime(const std::string& target, double tau0, int trials,
+                 const NoiseModel& noise = QuartzFlexNoise(), bool plain = true) {
   Regime g;
   const Scheme scheme = EightPositionScheme(kOptimalTiltDeg);
   DesignModel base;
   base.nominal_scale = 1.0;
   auto targets = ParseSigmaTargets(target);
   EXPECT_TRUE(targets.ok());
-  const NoiseModel noise = QuartzFlexNoise();
   auto d = DesignDwell(scheme.positions, base, noise, *targets, kMoveS);
   EXPECT_TRUE(d.ok() && d->reached);
   if (!d.ok()) return g;
@@ -165,7 +165,7 @@ Regime RunRegime(const std::string& target, double tau0, int trials) {
   // (the prediction at the advised dwell: the simulated one is at most tau0 longer)
   for (const ParamSigma& ps : d->analysis.sigma) g.predicted.push_back(ps.sigma);
   g.with = MonteCarlo(Truth(), scheme, noise, g.dwell, tau0, true, trials);
-  g.without = MonteCarlo(Truth(), scheme, noise, g.dwell, tau0, false, trials);
+  g.without = plain ? MonteCarlo(Truth(), scheme, noise, g.dwell, tau0, false, trials) : g.with;
   std::printf(
       "%s: dwell %.1f s (advised %.2f s, floor %s %.0f s), %d runs; mean chi2 %.2f for %d dof\n",
       target.c_str(), g.dwell, d->dwell_s, g.has_floor ? "at" : "none", d->floor_dwell_s, trials,
@@ -175,7 +175,8 @@ Regime RunRegime(const std::string& target, double tau0, int trials) {
         "  %-7s design %.3g  MC %.3g  reported %.3g  (s^2/n %.3g): MC/design %.3f "
         "reported/MC %.3f\n",
         ParamName(g.with.ids[k]), g.predicted[k], g.with.sd[k], g.with.reported[k],
-        g.without.reported[k], g.with.sd[k] / g.predicted[k], g.with.reported[k] / g.with.sd[k]);
+        plain ? g.without.reported[k] : NAN, g.with.sd[k] / g.predicted[k],
+        g.with.reported[k] / g.with.sd[k]);
   }
   return g;
 }
@@ -220,6 +221,24 @@ TEST(NoiseModel, FlickerRegimeAgainstMonteCarlo) {
   }
   for (size_t k = 3; k < 12; ++k)
     EXPECT_LT(g.without.reported[k] / g.with.sd[k], 0.75) << ParamName(g.with.ids[k]);
+}
+
+// White noise, flicker and a random walk (K = 3e-8 g sqrt(Hz): its Allan
+// deviation meets the flicker floor at 2200 s, and its share of the contrasts
+// grows with the run), the advice past the white/flicker crossover (284 s):
+// the same check as above, 200 runs, every parameter within 0.15.
+TEST(NoiseModel, RandomWalkRegimeAgainstMonteCarlo) {
+  NoiseModel noise = QuartzFlexNoise();
+  for (AxisNoise& a : noise.axis) a.random_walk = {true, 3e-8, 0.0};
+  const int trials = 200;
+  const Regime g =
+      RunRegime("bias:0.42ug,scale:2.5ppm,mis:0.5arcsec", 0.5, trials, noise, /*plain=*/false);
+  EXPECT_GT(g.dwell, 230.0);
+  ASSERT_EQ(g.predicted.size(), 12u);
+  for (size_t k = 0; k < 12; ++k) {
+    EXPECT_NEAR(g.with.sd[k] / g.predicted[k], 1.0, 0.15) << ParamName(g.with.ids[k]);
+    EXPECT_NEAR(g.with.reported[k] / g.with.sd[k], 1.0, 0.15) << ParamName(g.with.ids[k]);
+  }
 }
 
 // The full (Ceres) fit, calibrate's default, carries the same covariance as
