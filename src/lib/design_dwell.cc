@@ -271,7 +271,8 @@ std::string FormatDwellDesign(const DwellDesign& d, const DesignModel& base,
                   d.floor_dwell_s, d.floor_ratio);
   } else {
     std::snprintf(b, sizeof b,
-                  "floor: none (the sigma still fall at 1e6 s of dwell: white noise)\n");
+                  "floor: none (the targets' sigma still fall at 1e6 s of dwell: white noise, or "
+                  "bias alone, whose bias of the run has no floor)\n");
   }
   o << b;
   if (d.bias_instability_sigma > 0.0) {
