@@ -19,7 +19,7 @@ namespace {
 
 constexpr double kMinDwellS = 1e-3, kMaxDwellS = 1e6;
 constexpr int kGrid = 241;             // 26.7 points a decade over 1e-3..1e6 s
-constexpr double kFloorMargin = 1.05;  // "within 5 % of the smallest sigma_A"
+constexpr double kFloorMargin = 1.05;  // "within 5 % of the smallest worst sigma / target"
 
 double GridDwell(int i) {
   return kMinDwellS * std::pow(kMaxDwellS / kMinDwellS, double(i) / (kGrid - 1));
@@ -46,7 +46,12 @@ Expected<Eigen::MatrixXd> CorrelatedCovariance(const std::vector<Position>& time
   Calibration at;
   at.scale = {m.nominal_scale, m.nominal_scale, m.nominal_scale};
   Eigen::Vector3d var;
-  for (int i = 0; i < 3; ++i) var[i] = noise.MeanVariance(i, dwell_s);
+  for (int i = 0; i < 3; ++i) {
+    var[i] = noise.MeanVariance(i, dwell_s);
+    if (!(var[i] > 0.0))
+      return InvalidInput("--noise: axis " + std::string(1, "xyz"[i]) +
+                          " has no noise term: its position means would be exact");
+  }
   std::vector<TimeSpan> spans;
   for (int k = 0; k < n; ++k)
     spans.push_back({k * (dwell_s + move_s), k * (dwell_s + move_s) + dwell_s});
