@@ -9,8 +9,12 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "abical/allan.h"
+#include "abical/design_drift.h"
+#include "abical/scheme.h"
+#include "internal/jacobian.h"
 
 namespace abical {
 namespace {
@@ -117,6 +121,46 @@ TEST(MeanCovariance, FlickerAgainstSimulatedNoise) {
 
 TEST(MeanCovariance, RandomWalkAgainstSimulatedNoise) {
   CheckAgainstSimulation(RandomWalk(3e-8), "random walk");
+}
+
+// Why calibrate keeps its weighted fit (with the correlated sandwich) rather
+// than a GLS fit whitened by the full covariance: on the eight scheme with
+// white 20 ug/sqrt(Hz), B = 2 ug and 10 s moves, GLS would lower no sigma by
+// more than 7 % up to 3000 s of dwell (the scale's by 2.5-4.6 % at 383 s,
+// docs/noise.md), each axis' four parameters of the linear model.
+TEST(MeanCovariance, GlsWouldGainLittleOverTheWeightedFit) {
+  AxisNoise a;
+  a.white = {true, 2e-5, 0.0};
+  a.bias_instability = {true, 2e-6, 0.0};
+  const auto positions = EightPositionScheme(kOptimalTiltDeg).positions;
+  const int n = static_cast<int>(positions.size());
+  double worst = 1.0;
+  for (double dwell : {35.0, 383.1, 3000.0}) {
+    std::vector<TimeSpan> spans;
+    for (int k = 0; k < n; ++k) spans.push_back({k * (dwell + 10), k * (dwell + 10) + dwell});
+    const Eigen::MatrixXd s = MeanErrorCovariance(a, spans);
+    const double w = 1.0 / a.Avar(dwell);
+    for (int i = 0; i < 3; ++i) {
+      Eigen::MatrixXd h(n, 4);
+      const ParamId ids[4] = {pid::kBiasX + i, pid::kScaleX + i, pid::kMisXY + 2 * i,
+                              pid::kMisXY + 2 * i + 1};
+      for (int k = 0; k < n; ++k) {
+        const ModelJacobian mj = EvaluateModelJacobian(Calibration(), positions[k]);
+        for (int c = 0; c < 4; ++c) h(k, c) = mj.params(i, Index(ids[c]));
+      }
+      const Eigen::MatrixXd hinv = (w * h.transpose() * h).inverse();
+      const Eigen::MatrixXd wls = hinv * (w * h.transpose()) * s * (w * h) * hinv;
+      const Eigen::MatrixXd gls = (h.transpose() * s.inverse() * h).inverse();
+      for (int c = 0; c < 4; ++c) {
+        const double r = std::sqrt(gls(c, c) / wls(c, c));
+        EXPECT_LE(r, 1.0 + 1e-9);  // GLS is never worse
+        worst = std::min(worst, r);
+        if (dwell == 383.1 && c == 1) std::printf("axis %d at 383.1 s: scale GLS/WLS %.4f\n", i, r);
+      }
+    }
+  }
+  std::printf("smallest sigma GLS / weighted over the dwells and parameters: %.4f\n", worst);
+  EXPECT_GT(worst, 0.92);
 }
 
 }  // namespace
