@@ -7,6 +7,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -74,6 +75,27 @@ void BM_AllanAccumulate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
 }
 BENCHMARK(BM_AllanAccumulate)->Unit(benchmark::kMillisecond);
+
+// The covariance basis of the octave estimates (AllanCovariance: every pair of
+// octaves, each noise type) for a 10^7-sample log: 22 octaves, m = 1 .. 2^21.
+void BM_AllanCovariance(benchmark::State& state) {
+  const long n = 10000000;
+  std::vector<AllanPoint> points;
+  for (long m = 1; m <= n / 4; m *= 2) {
+    AllanPoint p;
+    p.m = m;
+    p.stride = std::max(1L, m / 1024);
+    p.terms = (n - 2 * m) / p.stride + 1;
+    p.tau_s = double(m) * kTau0;
+    points.push_back(p);
+  }
+  for (auto _ : state) {
+    AllanCovariance c(points);
+    benchmark::DoNotOptimize(c);
+  }
+  state.counters["octaves"] = static_cast<double>(points.size());
+}
+BENCHMARK(BM_AllanCovariance)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace abical

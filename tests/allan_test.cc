@@ -2,6 +2,7 @@
 // brute force and against simulated logs of known noise.
 #include "abical/allan.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -136,10 +137,10 @@ TEST(Allan, WhiteNoiseDensity) {
 }
 
 // The quartz-flex case of issue 17: white, flicker and random walk together,
-// over 20 seeds: each fitted term within 3 of its stated sigma, and the
-// z-scores' RMS in [0.5, 1.25]: the sigmas are conservative (allan.cc's
-// kOctaveCorrelation), not by more than 2x, never optimistic beyond the 20
-// draws' sampling error (RMS of 20 standard normals: 1 +- 0.16).
+// over 20 seeds: each fitted term within 3 of its stated sigma, the z-scores'
+// RMS in [0.5, 1.25] (the RMS of 20 standard normals is 1 +- 0.16) and their
+// spread (sd) in [0.6, 1.4]: the GLS sigmas are honest, neither optimistic nor
+// the old fit's up to 1.8x too wide.
 TEST(Allan, ThreeTermsWithinTheirSigmaOver20Seeds) {
   AxisNoise truth;
   // White meets the flicker floor (1.33e-6) near 1.3 s, the random walk near 33 s:
@@ -152,7 +153,7 @@ TEST(Allan, ThreeTermsWithinTheirSigmaOver20Seeds) {
   // What the fit converges to on this discrete log: the model fitted to the
   // exact expected curve (the flicker's excess at small m reads as a little
   // white noise, the random walk's K^2 tau0 / (6 m) too).
-  double sq[3] = {0, 0, 0};
+  double sq[3] = {0, 0, 0}, sum[3] = {0, 0, 0};
   AxisNoise projected;
   for (uint64_t seed = 1; seed <= 20; ++seed) {
     const auto x = SimulateNoise(truth, tau0, n, 1000 + seed);
@@ -187,14 +188,201 @@ TEST(Allan, ThreeTermsWithinTheirSigmaOver20Seeds) {
     for (int t = 0; t < 3; ++t) {
       EXPECT_LT(std::abs(z[t]), 3.0) << "seed " << seed << " term " << t;
       sq[t] += z[t] * z[t];
+      sum[t] += z[t];
     }
   }
   for (int t = 0; t < 3; ++t) {
     const double rms = std::sqrt(sq[t] / 20);
-    std::printf("term %d: z RMS %.2f\n", t, rms);
+    const double sd = std::sqrt((sq[t] - sum[t] * sum[t] / 20) / 19);
+    std::printf("term %d: z RMS %.2f sd %.2f\n", t, rms, sd);
     EXPECT_GT(rms, 0.5) << t;
     EXPECT_LT(rms, 1.25) << t;
+    EXPECT_GT(sd, 0.6) << t;
+    EXPECT_LT(sd, 1.4) << t;
   }
+}
+
+// The generalised covariance of S (sample units) per unit squared term, naive
+// (small lags only): the definitions of allan_cov.cc written again.
+double NaiveK(int type, double t, double tau0) {
+  const double pi = 3.14159265358979323846;
+  switch (type) {
+    case 0:
+      return t == 0.0 ? 1.0 / (tau0 * tau0) : 0.0;
+    case 1:
+      return -std::abs(t) / (2.0 * tau0);
+    case 2:
+      return t == 0.0 ? 0.0 : t * t * std::log(std::abs(t)) / (2.0 * pi);
+    default:
+      return tau0 * std::pow(std::abs(t), 3) / 12.0;
+  }
+}
+
+// Cov(AVAR_a, AVAR_b) by the double sum over every pair of second differences.
+double NaiveCov(int type, const AllanPoint& a, const AllanPoint& b, double tau0) {
+  const double c[3] = {1, -2, 1};
+  double sum = 0.0;
+  for (long k = 0; k < a.terms; ++k) {
+    for (long l = 0; l < b.terms; ++l) {
+      const double lag = double(k * a.stride - l * b.stride);
+      double f = 0.0;
+      for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q) f += c[p] * c[q] * NaiveK(type, lag + p * a.m - q * b.m, tau0);
+      sum += f * f;
+    }
+  }
+  const double na = 2.0 * a.m * a.m * a.terms, nb = 2.0 * b.m * b.m * b.terms;
+  return 2.0 * sum / (na * nb);
+}
+
+// AllanCovariance's lag sums (exact near the break points, quadrature between)
+// against the plain double sum, every noise type, strided octaves included.
+TEST(Allan, CovarianceEqualsTheExactDoubleSum) {
+  const long n = 2048;
+  const double tau0 = 0.01;
+  AllanAccumulator acc(16);  // strides from m = 32 on
+  NormalRng rng(3);
+  for (long k = 0; k < n; ++k) {
+    const double v[3] = {rng.Normal(), rng.Normal(), rng.Normal()};
+    acc.Add(v);
+  }
+  const AllanAnalysis a = AnalyzeAllan(acc, tau0, AllanOptions{});
+  const AllanCovariance cov(a.points);
+  ASSERT_EQ(cov.size(), static_cast<int>(a.points.size()));
+  const std::vector<long> ms = {1, 64, 128, 512};
+  for (int type = 0; type < 4; ++type) {
+    Eigen::Vector4d unit = Eigen::Vector4d::Zero();
+    unit[type] = 1.0;
+    const Eigen::MatrixXd c = cov.At(unit);
+    for (size_t i = 0; i < a.points.size(); ++i) {
+      for (size_t j = i; j < a.points.size(); ++j) {
+        const AllanPoint &pi = a.points[i], &pj = a.points[j];
+        if (std::find(ms.begin(), ms.end(), pi.m) == ms.end() ||
+            std::find(ms.begin(), ms.end(), pj.m) == ms.end())
+          continue;
+        const double want = NaiveCov(type, pi, pj, tau0);
+        EXPECT_NEAR(c(i, j), want, 1e-5 * std::sqrt(c(i, i) * c(j, j)))
+            << "type " << type << " m " << pi.m << " x " << pj.m;
+      }
+    }
+  }
+}
+
+// The covariance of the estimates against a Monte Carlo of simulated logs,
+// each noise type alone: the variance of one octave's AVAR and the correlation
+// of adjacent octaves, within 3.5 standard errors of the 1200 draws.
+TEST(Allan, CovarianceMatchesMonteCarloPerNoiseType) {
+  const long n = 8192;
+  const double tau0 = 0.01;
+  const int runs = 400;  // x 3 axes
+  for (int type = 0; type < 4; ++type) {
+    AxisNoise model;
+    NoiseTerm* t[4] = {&model.quantization, &model.white, &model.bias_instability,
+                       &model.random_walk};
+    *t[type] = Term(1.0);
+    std::vector<std::vector<double>> avar;  // per octave, the draws
+    std::vector<AllanPoint> points;
+    for (int run = 0; run < runs; ++run) {
+      std::vector<double> y[3];
+      for (int k = 0; k < 3; ++k) y[k] = SimulateNoise(model, tau0, n, 7000 + 3 * run + k);
+      const AllanAccumulator acc = Accumulate(y[0], y[1], y[2], 16);
+      if (run == 0) {
+        points = AnalyzeAllan(acc, tau0, AllanOptions{}).points;
+        avar.resize(points.size());
+      }
+      const auto oct = acc.Octaves();
+      for (size_t j = 0; j < oct.size(); ++j)
+        for (int k = 0; k < 3; ++k) avar[j].push_back(oct[j].avar[k]);
+    }
+    const Eigen::MatrixXd c = AllanCovariance(points).At(model);
+    // m = 64 and 128 (strides 4 and 8): the discrete flicker's excess over the
+    // model (1.44 x at m = 1) is gone there.
+    for (size_t j = 0; j < points.size(); ++j) {
+      if (points[j].m != 64) continue;
+      const std::vector<double>&u = avar[j], &v = avar[j + 1];
+      const double r = double(u.size());
+      double mu = 0, mv = 0;
+      for (size_t i = 0; i < u.size(); ++i) mu += u[i] / r, mv += v[i] / r;
+      double suu = 0, svv = 0, suv = 0, m4 = 0;
+      for (size_t i = 0; i < u.size(); ++i) {
+        suu += (u[i] - mu) * (u[i] - mu) / (r - 1);
+        svv += (v[i] - mv) * (v[i] - mv) / (r - 1);
+        suv += (u[i] - mu) * (v[i] - mv) / (r - 1);
+        m4 += std::pow(u[i] - mu, 4) / r;
+      }
+      const double var_se = std::sqrt((m4 - suu * suu) / r);
+      const double rho = suv / std::sqrt(suu * svv);
+      const double rho_model = c(j, j + 1) / std::sqrt(c(j, j) * c(j + 1, j + 1));
+      const double rho_se = (1 - rho * rho) / std::sqrt(r);
+      std::printf(
+          "type %d m %ld: var MC %.4g +- %.2g model %.4g; corr MC %.3f +- %.3f model %.3f\n", type,
+          points[j].m, suu, var_se, c(j, j), rho, rho_se, rho_model);
+      EXPECT_NEAR(suu, c(j, j), 3.5 * var_se) << "type " << type;
+      EXPECT_NEAR(rho, rho_model, 3.5 * rho_se) << "type " << type;
+    }
+  }
+}
+
+// The fitted terms over 24 seeds against the projection of the truth (the
+// model fitted to the exact expected Allan variance of the discrete log):
+// |z| below `z_max` on every seed and the spread (sd) of z in [0.6, 1.4] for
+// every present term: the sigmas are neither optimistic nor too wide.
+void CheckFitOverSeeds(const AxisNoise& truth, long n, uint64_t seed0, double z_max) {
+  const double tau0 = 0.01;
+  const int seeds = 24;
+  AxisNoise projected;
+  std::vector<double> z[4];
+  for (int seed = 0; seed < seeds; ++seed) {
+    const auto x = SimulateNoise(truth, tau0, n, seed0 + seed);
+    const AllanAnalysis a = AnalyzeAllan(Accumulate(x, x, x, 1024), tau0, AllanOptions{});
+    if (seed == 0) {
+      std::vector<AllanPoint> expected = a.points;
+      for (auto& p : expected) p.adev[0] = std::sqrt(ExpectedAvar(truth, tau0, p.m));
+      projected = FitNoiseTerms(expected, 0);
+    }
+    const AxisNoise& f = a.axis[0];
+    const NoiseTerm* got[4] = {&f.quantization, &f.white, &f.bias_instability, &f.random_walk};
+    const NoiseTerm* want[4] = {&truth.quantization, &truth.white, &truth.bias_instability,
+                                &truth.random_walk};
+    const NoiseTerm* proj[4] = {&projected.quantization, &projected.white,
+                                &projected.bias_instability, &projected.random_walk};
+    for (int t = 0; t < 4; ++t) {
+      if (!want[t]->present) continue;
+      ASSERT_TRUE(got[t]->present && proj[t]->present) << "seed " << seed << " term " << t;
+      z[t].push_back((got[t]->value - proj[t]->value) / got[t]->sigma);
+      EXPECT_LT(std::abs(z[t].back()), z_max) << "seed " << seed << " term " << t;
+    }
+  }
+  for (int t = 0; t < 4; ++t) {
+    if (z[t].empty()) continue;
+    double mean = 0, sd = 0;
+    for (double v : z[t]) mean += v / z[t].size();
+    for (double v : z[t]) sd += (v - mean) * (v - mean) / (z[t].size() - 1);
+    sd = std::sqrt(sd);
+    std::printf("term %d: z mean %+.2f sd %.2f\n", t, mean, sd);
+    EXPECT_GT(sd, 0.6) << "term " << t;
+    EXPECT_LT(sd, 1.4) << "term " << t;
+  }
+}
+
+TEST(Allan, GlsSigmasHonestWhiteAlone) {
+  AxisNoise truth;
+  truth.white = Term(2e-5);
+  CheckFitOverSeeds(truth, 1 << 16, 100, 3.5);
+}
+
+TEST(Allan, GlsSigmasHonestWhiteAndFlicker) {
+  AxisNoise truth;
+  truth.white = Term(1.5e-6);
+  truth.bias_instability = Term(2e-6);
+  CheckFitOverSeeds(truth, 1 << 16, 200, 3.5);
+}
+
+TEST(Allan, GlsSigmasHonestWhiteAndRandomWalk) {
+  AxisNoise truth;
+  truth.white = Term(1.5e-6);
+  truth.random_walk = Term(4e-7);
+  CheckFitOverSeeds(truth, 1 << 16, 300, 3.5);
 }
 
 }  // namespace
@@ -243,6 +431,11 @@ TEST(AllanCli, WritesTheNoiseFileAndReport) {
   ASSERT_TRUE(model.ok()) << model.status().message();
   EXPECT_NEAR(model->axis[0].white.value, 1e-4, 4 * model->axis[0].white.sigma);
   EXPECT_NEAR(model->axis[2].white.value, 0.5e-4, 4 * model->axis[2].white.sigma);
+  // The fit's note: generalised least squares, its widening and the terms' correlation.
+  const std::string yaml = test::ReadText(dir.File("n.yaml"));
+  EXPECT_NE(yaml.find("fit: {method: gls, chi2: "), std::string::npos);
+  EXPECT_NE(yaml.find(", widened: "), std::string::npos);
+  EXPECT_NE(yaml.find(", correlation: [[0, 0, 0, 0], [0, 1, 0, 0], "), std::string::npos);
   const std::string html = test::ReadText(dir.File("n.html"));
   EXPECT_NE(html.find("<svg"), std::string::npos);
   // No rate and no time column: refused, exit 2.

@@ -14,10 +14,14 @@
 // 3 x (2 overlap_points + 1) doubles per octave, log2(samples) octaves (2.4 MB
 // for a 10^12-row log at the default 1024), whatever the log's length.
 //
-// Degrees of freedom (Howe, Allan and Barnes 1981; NIST SP 1065 Table 5, the
-// overlapping estimator) for the noise type dominating the fitted model at
-// that tau, with N = samples / s + 1 phase points and m / s; the interval is
-// the chi-square one, 68.3 % (1 sigma) by default.
+// Covariance of the estimates (docs/noise.md): for Gaussian noise of the
+// model, Cov(AVAR_a, AVAR_b) = 2 / (n_a n_b) sum_{k,l} Cov(d^a_k, d^b_l)^2 over
+// the second differences d of the two octaves, from the generalised covariance
+// of the phase of each noise type (AllanCovariance). The terms are fitted to
+// the points by generalised least squares with it (FitNoiseTerms). Degrees of
+// freedom of each point: 2 AVAR^2 / Var(AVAR) of the fitted model (the NIST SP
+// 1065 Table 5 white FM value when no term was fitted); the interval is the
+// chi-square one, 68.3 % (1 sigma) by default.
 //
 // Noise terms (file units, IEEE 952/1293 conventions):
 //   AVAR(tau) = 3 Q^2 / tau^2 + N^2 / tau + (2 ln 2 / pi) B^2 + K^2 tau / 3
@@ -97,8 +101,11 @@ struct NoiseTerm {
 struct AxisNoise {
   NoiseTerm quantization, white, bias_instability, random_walk;
   double bias_instability_tau_s = 0.0;  // where the fitted sigma_A is smallest (floor)
-  double chi2 = 0.0;                    // of the fit, against the EDF weights
+  double chi2 = 0.0;                    // r^T C^-1 r of the GLS fit (C: the points' covariance)
   int dof = 0;                          // points - terms
+  double widened = 1.0;  // the sigmas' Birge widening sqrt(chi2 / dof) (1: chi2 not too large)
+  // Correlation of the squared terms' estimates (Q^2, N^2, B^2, K^2; 0 for an absent term).
+  Eigen::Matrix4d correlation = Eigen::Matrix4d::Zero();
   bool any() const {
     return quantization.present || white.present || bias_instability.present || random_walk.present;
   }
@@ -125,10 +132,31 @@ AllanAnalysis AnalyzeAllan(const AllanAccumulator& acc, double sample_interval_s
 // a log with no time column and no rate, and a time that is not increasing.
 Expected<AllanAnalysis> AnalyzeAllanLog(const std::string& path, const AllanOptions& options);
 
-// The weighted least-squares fit of the terms to the points of one axis (the
-// EDF of each point from the model, iterated); terms that are not supported
-// are dropped and the rest refitted.
+// The covariance of the points' Allan variance estimates (file units^4) for
+// Gaussian noise of a model: a quadratic form in the squared terms
+// (Q^2, N^2, B^2, K^2) whose coefficients depend only on the points' m,
+// stride, terms and tau (computed once; ~0.1 s for 20 octaves of any length,
+// bench/allan_bench.cc). docs/noise.md has the derivation.
+class AllanCovariance {
+ public:
+  AllanCovariance() = default;
+  explicit AllanCovariance(const std::vector<AllanPoint>& points);
+  Eigen::MatrixXd At(const Eigen::Vector4d& squared_terms) const;
+  Eigen::MatrixXd At(const AxisNoise& model) const;
+  int size() const { return n_; }
+
+ private:
+  int n_ = 0;
+  std::vector<Eigen::Matrix4d> blocks_;  // n x n, row-major: C_ij = c^T blocks_(i, j) c
+};
+
+// The generalised least-squares fit of the terms to the points of one axis:
+// the points' covariance at the current model (AllanCovariance), iterated;
+// terms that are not supported (below twice their sigma) are dropped and the
+// rest refitted. The second form reuses a covariance of these points.
 AxisNoise FitNoiseTerms(const std::vector<AllanPoint>& points, int axis);
+AxisNoise FitNoiseTerms(const std::vector<AllanPoint>& points, int axis,
+                        const AllanCovariance& covariance);
 
 // The `noise:` block (keys of the top, as docs/noise.md), then `allan:`: the
 // table of tau, sigma_A, interval and EDF per axis. A file of its own:

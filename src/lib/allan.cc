@@ -97,13 +97,12 @@ namespace {
 
 constexpr double kFlickerFactor = 2.0 * 0.69314718055994530942 / 3.14159265358979323846;
 constexpr int kTerms = 4;  // Q, N, B, K
-// The spread of each fitted term over 30 simulated logs against the sigma of
-// the weighted fit that takes the octave points as independent: 1.1-1.3 for
-// white, flicker and quantisation, 1.8 for the random walk (its long-tau
-// points share most of their samples). The sigmas are widened by the largest
-// (tests/allan_test.cc checks the spread; docs/noise.md has the table).
-constexpr double kOctaveCorrelation = 1.8;
 enum Term { kQuant = 0, kWhite = 1, kFlicker = 2, kWalk = 3 };
+// chi2 above this quantile of chi-square(dof) (p < 5 % for a right model):
+// the model does not describe the points within their covariance, and the
+// sigmas are widened by the Birge ratio sqrt(chi2 / dof).
+constexpr double kBirgeQuantile = 0.95;
+constexpr int kGlsIterations = 10;
 
 // Regressors of AVAR in the squared terms (Q^2, N^2, B^2, K^2).
 Eigen::Vector4d Regressors(double tau) {
@@ -111,26 +110,11 @@ Eigen::Vector4d Regressors(double tau) {
 }
 
 // NIST SP 1065 Table 5 (Howe, Allan, Barnes 1981): the EDF of the overlapping
-// Allan variance, N phase points, averaging factor m, for the noise type of
-// `term` (quantisation taken as white PM).
-double OverlappingEdf(int term, double n, double m) {
-  double edf = 1.0;
-  switch (term) {
-    case kQuant:
-      edf = (n + 1.0) * (n - 2.0 * m) / (2.0 * (n - m));
-      break;
-    case kWhite:
-      edf = (3.0 * (n - 1.0) / (2.0 * m) - 2.0 * (n - 2.0) / n) * 4.0 * m * m / (4.0 * m * m + 5.0);
-      break;
-    case kFlicker:
-      edf = m == 1.0 ? 2.0 * (n - 2.0) * (n - 2.0) / (2.3 * n - 4.9)
-                     : 5.0 * n * n / (4.0 * m * (n + 3.0 * m));
-      break;
-    default:
-      edf = (n - 2.0) / m * ((n - 1.0) * (n - 1.0) - 3.0 * m * (n - 1.0) + 4.0 * m * m) /
-            ((n - 3.0) * (n - 3.0));
-      break;
-  }
+// Allan variance for white FM, N phase points, averaging factor m: the points'
+// EDF when no term could be fitted.
+double WhiteFmEdf(double n, double m) {
+  const double edf =
+      (3.0 * (n - 1.0) / (2.0 * m) - 2.0 * (n - 2.0) / n) * 4.0 * m * m / (4.0 * m * m + 5.0);
   return std::isfinite(edf) ? std::max(1.0, edf) : 1.0;
 }
 
@@ -139,65 +123,72 @@ double TermValue(const AxisNoise& a, int t) {
   return terms[t]->present ? terms[t]->value : 0.0;
 }
 
-// The term with the largest share of the model's AVAR at tau (white when none).
-int DominantTerm(const AxisNoise& a, double tau) {
-  const Eigen::Vector4d g = Regressors(tau);
-  int best = kWhite;
-  double most = 0.0;
-  for (int t = 0; t < kTerms; ++t) {
-    const double v = TermValue(a, t);
-    if (g[t] * v * v > most) most = g[t] * v * v, best = t;
-  }
-  return best;
-}
-
-struct WlsFit {
+struct GlsFit {
   Eigen::Vector4d c = Eigen::Vector4d::Zero();
   Eigen::Matrix4d cov = Eigen::Matrix4d::Zero();
   double chi2 = 0.0;
   int dof = 0;
 };
 
-// Weighted least squares of the points' AVAR on the active terms; the
-// weights edf / (2 model^2) are re-evaluated at the fitted model (IRLS).
-WlsFit FitActive(const std::vector<AllanPoint>& pts, int axis, const std::vector<bool>& active) {
+// One least-squares solve of y = X c with the residuals whitened by `white`
+// (the inverse Cholesky factor applied to rows), columns scaled to unit norm:
+// the regressors span many decades.
+void SolveWhitened(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, const std::vector<int>& cols,
+                   GlsFit* fit) {
+  const int p = static_cast<int>(cols.size());
+  Eigen::VectorXd scale = a.colwise().norm().transpose();
+  for (int k = 0; k < p; ++k) scale[k] = scale[k] > 0 ? scale[k] : 1.0;
+  const Eigen::MatrixXd as = a * scale.cwiseInverse().asDiagonal();
+  const Eigen::MatrixXd info = as.transpose() * as;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(info);
+  const Eigen::VectorXd cs = ldlt.solve(as.transpose() * b);
+  const Eigen::MatrixXd covs = ldlt.solve(Eigen::MatrixXd::Identity(p, p));
+  fit->c.setZero();
+  fit->cov.setZero();
+  for (int k = 0; k < p; ++k) {
+    fit->c[cols[k]] = cs[k] / scale[k];
+    for (int l = 0; l < p; ++l) fit->cov(cols[k], cols[l]) = covs(k, l) / (scale[k] * scale[l]);
+  }
+  fit->chi2 = (as * cs - b).squaredNorm();
+}
+
+// Generalised least squares of the points' AVAR on the active terms, with the
+// points' covariance C at the current model (negative squares taken as 0),
+// iterated from a fit of the relative residuals; chi2 = r^T C^-1 r.
+GlsFit FitActive(const std::vector<AllanPoint>& pts, int axis, const std::vector<bool>& active,
+                 const AllanCovariance& covariance) {
   std::vector<int> cols;
   for (int t = 0; t < kTerms; ++t)
     if (active[t]) cols.push_back(t);
   const int p = static_cast<int>(cols.size()), n = static_cast<int>(pts.size());
-  WlsFit fit;
-  Eigen::VectorXd model(n);
-  for (int j = 0; j < n; ++j) model[j] = pts[j].adev[axis] * pts[j].adev[axis];
-  for (int iter = 0; iter < 6; ++iter) {
-    Eigen::MatrixXd a(n, p);
-    Eigen::VectorXd b(n);
-    for (int j = 0; j < n; ++j) {
-      const double v = std::max(model[j], 1e-300);
-      const double w = std::sqrt(pts[j].edf[axis] / 2.0) / v;
-      const Eigen::Vector4d g = Regressors(pts[j].tau_s);
-      for (int k = 0; k < p; ++k) a(j, k) = w * g[cols[k]];
-      b[j] = w * pts[j].adev[axis] * pts[j].adev[axis];
-    }
-    // Columns scaled to unit norm: the regressors span many decades.
-    Eigen::VectorXd scale = a.colwise().norm().transpose();
-    for (int k = 0; k < p; ++k) scale[k] = scale[k] > 0 ? scale[k] : 1.0;
-    const Eigen::MatrixXd as = a * scale.cwiseInverse().asDiagonal();
-    const Eigen::MatrixXd info = as.transpose() * as;
-    const Eigen::VectorXd cs = info.ldlt().solve(as.transpose() * b);
-    const Eigen::MatrixXd covs = info.ldlt().solve(Eigen::MatrixXd::Identity(p, p));
-    fit.c.setZero();
-    fit.cov.setZero();
-    for (int k = 0; k < p; ++k) {
-      fit.c[cols[k]] = cs[k] / scale[k];
-      for (int l = 0; l < p; ++l) fit.cov(cols[k], cols[l]) = covs(k, l) / (scale[k] * scale[l]);
-    }
-    fit.chi2 = (as * cs - b).squaredNorm();
-    for (int j = 0; j < n; ++j) {
-      const double next = Regressors(pts[j].tau_s).dot(fit.c);
-      model[j] = next > 0 ? next : model[j];
-    }
+  Eigen::MatrixXd x(n, p);
+  Eigen::VectorXd y(n);
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Vector4d g = Regressors(pts[j].tau_s);
+    for (int k = 0; k < p; ++k) x(j, k) = g[cols[k]];
+    y[j] = pts[j].adev[axis] * pts[j].adev[axis];
   }
+  GlsFit fit;
   fit.dof = n - p;
+  const Eigen::VectorXd w0 = y.cwiseInverse();
+  SolveWhitened(w0.asDiagonal() * x, w0.cwiseProduct(y), cols, &fit);
+  for (int iter = 0; iter < kGlsIterations; ++iter) {
+    const Eigen::Vector4d model = fit.c.cwiseMax(0.0);
+    if (model.isZero()) return fit;
+    const Eigen::MatrixXd c = covariance.At(model);
+    // Scaled to a correlation matrix before the factorisation (the diagonal
+    // spans many decades).
+    Eigen::VectorXd d(n);
+    for (int j = 0; j < n; ++j) d[j] = 1.0 / std::sqrt(std::max(c(j, j), 1e-300));
+    const Eigen::MatrixXd r = d.asDiagonal() * c * d.asDiagonal();
+    const Eigen::LLT<Eigen::MatrixXd> llt(r);
+    if (llt.info() != Eigen::Success) return fit;
+    const Eigen::MatrixXd a = llt.matrixL().solve(d.asDiagonal() * x);
+    const Eigen::VectorXd b = llt.matrixL().solve(d.cwiseProduct(y));
+    const Eigen::Vector4d before = fit.c;
+    SolveWhitened(a, b, cols, &fit);
+    if ((fit.c - before).cwiseAbs().maxCoeff() <= 1e-12 * fit.c.cwiseAbs().maxCoeff()) break;
+  }
   return fit;
 }
 
@@ -211,48 +202,30 @@ double AxisNoise::Avar(double tau_s) const {
 }
 
 AxisNoise FitNoiseTerms(const std::vector<AllanPoint>& points, int axis) {
+  return FitNoiseTerms(points, axis, AllanCovariance(points));
+}
+
+namespace {
+
+// The fitted terms from the fit: values, sigmas (widened), the correlation and
+// the floor's tau.
+AxisNoise TermsFromFit(const GlsFit& fit, const std::vector<bool>& active, double widen,
+                       const std::vector<AllanPoint>& pts) {
   AxisNoise out;
-  std::vector<AllanPoint> pts;
-  for (const auto& p : points)
-    if (p.adev[axis] > 0 && std::isfinite(p.adev[axis])) pts.push_back(p);
-  std::vector<bool> active(kTerms, true);
-  // Fewer points than terms: keep white and flicker, the terms of short logs.
-  if (pts.size() < 5) active[kQuant] = active[kWalk] = false;
-  if (pts.size() < 3) return out;
-  WlsFit fit;
-  for (;;) {
-    fit = FitActive(pts, axis, active);
-    // Birge ratio: a fit worse than its weights say widens the sigmas; and the
-    // octave points are not independent (they share the samples), which the
-    // weights ignore: kOctaveCorrelation widens for that (docs/noise.md).
-    const double inflate = (fit.dof > 0 ? std::max(1.0, fit.chi2 / fit.dof) : 1.0) *
-                           kOctaveCorrelation * kOctaveCorrelation;
-    int worst = -1;
-    // A term whose square is below its own sigma (the term below twice its
-    // sigma) is not supported by the data.
-    double worst_z = 1.0;
-    for (int t = 0; t < kTerms; ++t) {
-      if (!active[t]) continue;
-      const double z = fit.c[t] / std::sqrt(std::max(fit.cov(t, t) * inflate, 1e-300));
-      if (z < worst_z) worst_z = z, worst = t;
-    }
-    if (worst < 0) {
-      fit.cov *= inflate;
-      break;
-    }
-    active[worst] = false;
-    if (std::count(active.begin(), active.end(), true) == 0) return out;
-  }
   NoiseTerm* terms[kTerms] = {&out.quantization, &out.white, &out.bias_instability,
                               &out.random_walk};
   for (int t = 0; t < kTerms; ++t) {
     if (!active[t]) continue;
     terms[t]->present = true;
     terms[t]->value = std::sqrt(fit.c[t]);
-    terms[t]->sigma = std::sqrt(fit.cov(t, t)) / (2.0 * terms[t]->value);
+    terms[t]->sigma = widen * std::sqrt(fit.cov(t, t)) / (2.0 * terms[t]->value);
+    for (int u = 0; u < kTerms; ++u)
+      if (active[u])
+        out.correlation(t, u) = fit.cov(t, u) / std::sqrt(fit.cov(t, t) * fit.cov(u, u));
   }
   out.chi2 = fit.chi2;
   out.dof = fit.dof;
+  out.widened = widen;
   if (out.bias_instability.present) {
     // The floor: the smallest fitted sigma_A over the points' tau range.
     const double lo = std::log(pts.front().tau_s), hi = std::log(pts.back().tau_s);
@@ -264,6 +237,46 @@ AxisNoise FitNoiseTerms(const std::vector<AllanPoint>& points, int axis) {
     }
   }
   return out;
+}
+
+}  // namespace
+
+AxisNoise FitNoiseTerms(const std::vector<AllanPoint>& points, int axis,
+                        const AllanCovariance& covariance) {
+  std::vector<AllanPoint> pts;
+  std::vector<int> keep;
+  for (size_t i = 0; i < points.size(); ++i)
+    if (points[i].adev[axis] > 0 && std::isfinite(points[i].adev[axis]))
+      pts.push_back(points[i]), keep.push_back(static_cast<int>(i));
+  std::vector<bool> active(kTerms, true);
+  // Fewer points than terms: keep white and flicker, the terms of short logs.
+  if (pts.size() < 5) active[kQuant] = active[kWalk] = false;
+  if (pts.size() < 3) return AxisNoise();
+  // The covariance of the points kept (all of them, usually: no copy).
+  const AllanCovariance* cov = &covariance;
+  AllanCovariance subset;
+  if (static_cast<int>(keep.size()) != covariance.size()) {
+    subset = AllanCovariance(pts);
+    cov = &subset;
+  }
+  for (;;) {
+    const GlsFit fit = FitActive(pts, axis, active, *cov);
+    const bool significant =
+        fit.dof > 0 && fit.chi2 > Chi2Quantile(kBirgeQuantile, static_cast<double>(fit.dof));
+    const double widen = significant ? std::sqrt(fit.chi2 / fit.dof) : 1.0;
+    // A term whose square is below its own sigma (the term below twice its
+    // sigma) is not supported by the data.
+    int worst = -1;
+    double worst_z = 1.0;
+    for (int t = 0; t < kTerms; ++t) {
+      if (!active[t]) continue;
+      const double z = fit.c[t] / (widen * std::sqrt(std::max(fit.cov(t, t), 1e-300)));
+      if (z < worst_z) worst_z = z, worst = t;
+    }
+    if (worst < 0) return TermsFromFit(fit, active, widen, pts);
+    active[worst] = false;
+    if (std::count(active.begin(), active.end(), true) == 0) return AxisNoise();
+  }
 }
 
 AllanAnalysis AnalyzeAllan(const AllanAccumulator& acc, double sample_interval_s,
@@ -280,21 +293,24 @@ AllanAnalysis AnalyzeAllan(const AllanAccumulator& acc, double sample_interval_s
     p.adev = o.avar.cwiseSqrt();
     a.points.push_back(p);
   }
+  // One covariance basis for the three axes (it depends on the octaves only).
+  const AllanCovariance covariance(a.points);
   const double n_base = double(a.samples);
   for (int axis = 0; axis < 3; ++axis) {
-    AxisNoise model;  // none yet: white FM EDF first
-    for (int iter = 0; iter < 3; ++iter) {
-      for (auto& p : a.points) {
-        const double n = std::floor(n_base / double(p.stride)) + 1.0;
-        const double m = double(p.m / p.stride);
-        p.edf[axis] = OverlappingEdf(DominantTerm(model, p.tau_s), n, m);
-      }
-      model = FitNoiseTerms(a.points, axis);
-    }
+    const AxisNoise model = FitNoiseTerms(a.points, axis, covariance);
     a.axis[axis] = model;
+    // EDF: 2 AVAR^2 / Var(AVAR) of the model (the covariance's diagonal).
+    const Eigen::MatrixXd c = covariance.At(model);
     const double lo_p = 0.5 * (1.0 + options.confidence), hi_p = 0.5 * (1.0 - options.confidence);
-    for (auto& p : a.points) {
-      const double edf = p.edf[axis];
+    for (size_t j = 0; j < a.points.size(); ++j) {
+      AllanPoint& p = a.points[j];
+      const double v = model.Avar(p.tau_s);
+      double edf = model.any() && c(j, j) > 0 ? 2.0 * v * v / c(j, j) : 0.0;
+      if (!(edf >= 1.0) || !std::isfinite(edf))
+        edf = model.any()
+                  ? 1.0
+                  : WhiteFmEdf(std::floor(n_base / double(p.stride)) + 1.0, double(p.m / p.stride));
+      p.edf[axis] = edf;
       p.lo[axis] = p.adev[axis] * std::sqrt(edf / Chi2Quantile(lo_p, edf));
       p.hi[axis] = p.adev[axis] * std::sqrt(edf / Chi2Quantile(hi_p, edf));
     }

@@ -57,7 +57,14 @@ std::string AllanToYaml(const AllanAnalysis& a) {
       << TermYaml(n.bias_instability, ", tau_s: " + G(n.bias_instability_tau_s)) << "\n";
     o << "    random_walk: " << TermYaml(n.random_walk) << "\n";
     o << "    quantization: " << TermYaml(n.quantization) << "\n";
-    o << "    fit: {chi2: " << G(n.chi2) << ", dof: " << n.dof << "}\n";
+    o << "    fit: {method: gls, chi2: " << G(n.chi2) << ", dof: " << n.dof
+      << ", widened: " << G(n.widened) << ", correlation: [";
+    for (int t = 0; t < 4; ++t) {
+      o << (t ? ", [" : "[");
+      for (int u = 0; u < 4; ++u) o << (u ? ", " : "") << G(n.correlation(t, u));
+      o << "]";
+    }
+    o << "]}\n";
   }
   o << "allan:\n";
   for (int k = 0; k < 3; ++k) {
