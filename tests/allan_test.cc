@@ -404,7 +404,7 @@ TEST(AllanPeers, XsensLongestStill) {
   EXPECT_GT(a->end_s - a->start_s, 40.0);
   for (int k = 0; k < 3; ++k) {
     ASSERT_TRUE(a->axis[k].white.present) << k;
-    // Raw counts: N = 0.32-0.36 counts/sqrt(Hz) (sigma_A 3.0-3.6 counts at 10 ms).
+    // Raw counts: N = 0.31-0.36 counts/sqrt(Hz) (sigma_A 2.9-3.6 counts at 10 ms).
     EXPECT_GT(a->axis[k].white.value, 0.25) << k;
     EXPECT_LT(a->axis[k].white.value, 0.45) << k;
     EXPECT_LT(a->axis[k].white.sigma, 0.1 * a->axis[k].white.value) << k;
