@@ -90,6 +90,85 @@ TEST(Allan, FullyOverlappingEqualsTheDefinition) {
   }
 }
 
+// The accumulator as first written (one ring per octave, every octave visited
+// per sample): the faster one must give the same octaves to the bit.
+std::vector<AllanAccumulator::Octave> ReferenceOctaves(const std::vector<double>& x, int overlap) {
+  struct Level {
+    long m, stride, mq, pushes = 0, terms = 0;
+    size_t mask;
+    std::vector<double> ring;
+    double sum[3] = {0, 0, 0};
+    Level(long m_in, long s_in) : m(m_in), stride(s_in), mq(m_in / s_in) {
+      size_t size = 1;
+      while (size < static_cast<size_t>(2 * mq + 1)) size <<= 1;
+      mask = size - 1;
+      ring.assign(3 * size, 0.0);
+    }
+    void Push(const double s[3]) {
+      const size_t p = static_cast<size_t>(pushes);
+      for (int k = 0; k < 3; ++k) ring[3 * (p & mask) + k] = s[k];
+      if (++pushes <= 2 * mq) return;
+      for (int k = 0; k < 3; ++k) {
+        const double d =
+            s[k] - 2.0 * ring[3 * ((p - mq) & mask) + k] + ring[3 * ((p - 2 * mq) & mask) + k];
+        sum[k] += d * d;
+      }
+      ++terms;
+    }
+  };
+  std::vector<Level> levels{Level(1, 1)};
+  const double zero[3] = {0, 0, 0};
+  levels[0].Push(zero);
+  double sum[3] = {0, 0, 0};
+  const long n = static_cast<long>(x.size());
+  for (long i = 0; i < n; ++i) {
+    const double y[3] = {x[i], -0.5 * x[i] + 1e-3 * i, 2.0 * x[(i * 7) % n]};
+    for (int k = 0; k < 3; ++k)
+      sum[k] += y[k] - (k == 0 ? x[0] : k == 1 ? -0.5 * x[0] : 2.0 * x[0]);
+    for (auto& l : levels)
+      if (((i + 1) & (l.stride - 1)) == 0) l.Push(sum);
+    if (levels.back().pushes == 2 * levels.back().mq + 1) {
+      const Level last = levels.back();
+      Level next(2 * last.m, std::max(1L, 2 * last.m / overlap));
+      for (long p = 0; p < last.pushes; p += next.stride / last.stride)
+        next.Push(&last.ring[3 * (static_cast<size_t>(p) & last.mask)]);
+      levels.push_back(next);
+    }
+  }
+  std::vector<AllanAccumulator::Octave> out;
+  for (const auto& l : levels) {
+    if (l.terms < 1 || l.m > n / 4) continue;
+    AllanAccumulator::Octave o;
+    o.m = l.m, o.stride = l.stride, o.terms = l.terms;
+    const double norm = 2.0 * double(l.m) * double(l.m) * double(l.terms);
+    for (int k = 0; k < 3; ++k) o.avar[k] = l.sum[k] / norm;
+    out.push_back(o);
+  }
+  return out;
+}
+
+TEST(Allan, SharedRingAccumulatorEqualsTheReferenceToTheBit) {
+  NormalRng rng(21);
+  std::vector<double> x(200000);
+  for (auto& v : x) v = 0.3 + rng.Normal();
+  for (int overlap : {1, 4, 1024}) {
+    AllanAccumulator acc(overlap);
+    for (size_t i = 0; i < x.size(); ++i) {
+      const double y[3] = {x[i], -0.5 * x[i] + 1e-3 * double(i), 2.0 * x[(i * 7) % x.size()]};
+      acc.Add(y);
+    }
+    const auto got = acc.Octaves(), want = ReferenceOctaves(x, overlap);
+    ASSERT_EQ(got.size(), want.size()) << overlap;
+    for (size_t j = 0; j < got.size(); ++j) {
+      EXPECT_EQ(got[j].m, want[j].m);
+      EXPECT_EQ(got[j].stride, want[j].stride);
+      EXPECT_EQ(got[j].terms, want[j].terms);
+      for (int k = 0; k < 3; ++k)
+        EXPECT_EQ(got[j].avar[k], want[j].avar[k]) << "overlap " << overlap << " m " << got[j].m;
+    }
+  }
+}
+
 // Above overlap_points the starts are strided: the estimator is then the fully
 // overlapping one of the log block-averaged by the stride.
 TEST(Allan, StridedOctavesEqualTheDecimatedLogs) {

@@ -4,7 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
 
 #include "abical/dataset.h"
 
@@ -95,6 +101,66 @@ TEST(CsvFastPath, DatasetRunsOfOneLabelAndReturnsToAnEarlierOne) {
   EXPECT_EQ(d->positions[0].mean[0], 2.0);
   EXPECT_EQ(d->positions[0].last_line, 5);
   EXPECT_EQ(d->positions[1].count, 1);
+}
+
+// The reader's own decimal parser (a plain decimal of up to 19 digits and a
+// power of ten within 10^+-22, else std::from_chars) gives from_chars' value to
+// the bit: random numbers in the forms logs use (fixed, many digits, exponents,
+// negative zero, leading dot, the 2^53 edge), 3 per row.
+TEST(CsvFastPath, NumbersEqualFromCharsToTheBit) {
+  std::vector<std::string> fields = {"-0.0",
+                                     ".5",
+                                     "5.",
+                                     "9007199254740992",
+                                     "9007199254740993",
+                                     "1e22",
+                                     "1e23",
+                                     "4.9e-324",
+                                     "1.7976931348623157e308",
+                                     "0.1",
+                                     "-123456789012345678",
+                                     "1234567890123456789012",
+                                     "2.2250738585072014e-308",
+                                     "1E-5",
+                                     "1e+05",
+                                     "0.30000000000000004"};
+  uint64_t state = 12345;
+  auto next = [&]() {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return state >> 11;
+  };
+  char buf[64];
+  for (int i = 0; i < 6000; ++i) {
+    const double mant = static_cast<double>(next()) / 9007199254740992.0 - 0.5;
+    const int digits = 1 + static_cast<int>(next() % 18);
+    const int exp = static_cast<int>(next() % 60) - 30;
+    switch (i % 3) {
+      case 0:
+        std::snprintf(buf, sizeof buf, "%.*f", digits, mant * std::pow(10.0, exp % 8));
+        break;
+      case 1:
+        std::snprintf(buf, sizeof buf, "%.*e", digits, mant * std::pow(10.0, exp));
+        break;
+      default:
+        std::snprintf(buf, sizeof buf, "%.*g", digits + 1, mant * std::pow(10.0, exp));
+        break;
+    }
+    fields.push_back(buf);
+  }
+  while (fields.size() % 3 != 0) fields.push_back("1");
+  std::string text = "label,a,b,c\n";
+  for (size_t i = 0; i < fields.size(); i += 3)
+    text += "x," + fields[i] + "," + fields[i + 1] + "," + fields[i + 2] + "\n";
+  Parsed p = Parse(text);
+  ASSERT_TRUE(p.status.ok()) << p.status.message();
+  ASSERT_EQ(p.rows.size(), fields.size() / 3);
+  for (size_t i = 0; i < fields.size(); ++i) {
+    double want = 0.0;
+    const std::string& f = fields[i];
+    std::from_chars(f.data(), f.data() + f.size(), want);
+    const double got = p.rows[i / 3][i % 3];
+    EXPECT_EQ(std::memcmp(&got, &want, sizeof got), 0) << f << ": " << got << " vs " << want;
+  }
 }
 
 }  // namespace

@@ -79,6 +79,11 @@ class AllanAccumulator {
   struct Level;
   void Grow();
   std::vector<std::unique_ptr<Level>> levels_;
+  // The sums of the last 2 overlap_points + 1 samples, shared by the unstrided
+  // octaves (levels_[0 .. shared_ - 1]), which keep no ring of their own.
+  std::vector<double> base_;
+  size_t base_mask_ = 0;
+  size_t shared_ = 0;
   int overlap_points_;
   long samples_ = 0;
   double ref_[3] = {0, 0, 0};

@@ -14,7 +14,8 @@
 
 namespace abical {
 
-// One octave: S at every `stride`-th index, in a ring of the last 2 m/stride + 1.
+// One octave: S at every `stride`-th index, in a ring of the last 2 m/stride + 1
+// (the strided octaves; the unstrided ones read the accumulator's shared ring).
 struct AllanAccumulator::Level {
   long m = 1, stride = 1, mq = 1;
   size_t mask = 0;
@@ -22,7 +23,9 @@ struct AllanAccumulator::Level {
   long pushes = 0, terms = 0;
   double sum[3] = {0, 0, 0};
 
-  Level(long m_in, long stride_in) : m(m_in), stride(stride_in), mq(m_in / stride_in) {
+  Level(long m_in, long stride_in, bool own_ring)
+      : m(m_in), stride(stride_in), mq(m_in / stride_in) {
+    if (!own_ring) return;
     size_t size = 1;
     while (size < static_cast<size_t>(2 * mq + 1)) size <<= 1;
     mask = size - 1;
@@ -47,35 +50,67 @@ struct AllanAccumulator::Level {
 
 AllanAccumulator::AllanAccumulator(int overlap_points)
     : overlap_points_(std::max(1, overlap_points)) {
-  levels_.push_back(std::make_unique<Level>(1, 1));
-  const double zero[3] = {0, 0, 0};
-  levels_[0]->Push(zero);  // S_0
+  size_t size = 1;
+  while (size < static_cast<size_t>(2 * overlap_points_ + 1)) size <<= 1;
+  base_.assign(3 * size, 0.0);  // S_0 = 0
+  base_mask_ = size - 1;
+  levels_.push_back(std::make_unique<Level>(1, 1, false));
+  shared_ = 1;
 }
 AllanAccumulator::~AllanAccumulator() = default;
 AllanAccumulator::AllanAccumulator(AllanAccumulator&&) noexcept = default;
 AllanAccumulator& AllanAccumulator::operator=(AllanAccumulator&&) noexcept = default;
 
 // The next octave starts when the last one holds S_0 .. S_2m: its entries at
-// the new stride are the new level's history.
+// the new stride are the new level's history (an unstrided octave's history
+// is the shared ring's).
 void AllanAccumulator::Grow() {
   const Level& last = *levels_.back();
   const long m = 2 * last.m;
   const long stride = std::max(1L, m / overlap_points_);
-  auto next = std::make_unique<Level>(m, stride);
-  const long step = stride / last.stride;
-  for (long p = 0; p < last.pushes; p += step) next->Push(last.Entry(p));
+  const bool own = stride > 1;
+  auto next = std::make_unique<Level>(m, stride, own);
+  if (own) {
+    const bool last_shared = levels_.size() <= shared_;
+    const long pushes = last_shared ? samples_ + 1 : last.pushes;
+    const long step = stride / last.stride;
+    for (long p = 0; p < pushes; p += step)
+      next->Push(last_shared ? &base_[3 * (static_cast<size_t>(p) & base_mask_)] : last.Entry(p));
+  }
   levels_.push_back(std::move(next));
+  if (!own) ++shared_;
 }
 
+// Per sample: the shared ring's entry and a second difference for every
+// unstrided octave with 2 m <= n; then the strided octaves whose stride divides
+// n (strides grow with the octave: the first that does not ends the loop).
 void AllanAccumulator::Add(const double y[3]) {
   if (samples_ == 0) ref_[0] = y[0], ref_[1] = y[1], ref_[2] = y[2];
   for (int k = 0; k < 3; ++k) sum_[k] += y[k] - ref_[k];
   ++samples_;
-  for (auto& level : levels_) {
-    if ((samples_ & (level->stride - 1)) == 0) level->Push(sum_);
+  const size_t n = static_cast<size_t>(samples_);
+  double* at = &base_[3 * (n & base_mask_)];
+  at[0] = sum_[0], at[1] = sum_[1], at[2] = sum_[2];
+  for (size_t i = 0; i < shared_; ++i) {
+    Level& level = *levels_[i];
+    const size_t m = static_cast<size_t>(level.m);
+    if (n < 2 * m) break;
+    const double* a = &base_[3 * ((n - m) & base_mask_)];
+    const double* b = &base_[3 * ((n - 2 * m) & base_mask_)];
+    for (int k = 0; k < 3; ++k) {
+      const double d = sum_[k] - 2.0 * a[k] + b[k];
+      level.sum[k] += d * d;
+    }
+    ++level.terms;
+  }
+  for (size_t i = shared_; i < levels_.size(); ++i) {
+    Level& level = *levels_[i];
+    if ((n & static_cast<size_t>(level.stride - 1)) != 0) break;
+    level.Push(sum_);
   }
   const Level& last = *levels_.back();
-  if (last.pushes == 2 * last.mq + 1) Grow();
+  const long pushes = levels_.size() <= shared_ ? samples_ + 1 : last.pushes;
+  if (pushes == 2 * last.mq + 1) Grow();
 }
 
 std::vector<AllanAccumulator::Octave> AllanAccumulator::Octaves() const {

@@ -22,7 +22,9 @@
 // first Euler-Maclaurin correction. Accuracy against the exact double sum:
 // tests/allan_test.cc (Allan.CovarianceEqualsTheExactDoubleSum).
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "abical/allan.h"
 
@@ -46,16 +48,23 @@ double FlickerSecond(double v, double h) {
 }
 // R(v) = -4 h^2 sum_{n>=2} (h/v)^(2n-2) / (2n (2n-1) (2n-2)), |v| > 2 h.
 double FlickerRemainder(double v, double h) {
+  static constexpr std::array<double, 40> coef = [] {
+    std::array<double, 40> c{};
+    for (int n = 2; n < 40; ++n) c[n] = 1.0 / (2.0 * n * (2.0 * n - 1.0) * (2.0 * n - 2.0));
+    return c;
+  }();
   const double x2 = (h / v) * (h / v);
   double sum = 0.0, p = x2;
   for (int n = 2; n < 40; ++n) {
-    const double term = p / (2.0 * n * (2.0 * n - 1.0) * (2.0 * n - 2.0));
+    const double term = p * coef[n];
     sum += term;
     if (term < 1e-18 * sum) break;
     p *= x2;
   }
   return -4.0 * h * h * sum;
 }
+
+double Cube(double x) { return x * x * x; }  // of |x| where the caller wants it
 
 // f per unit squared term at the lag L (samples): Cov(d^a_u, d^b_{u-L}).
 void CovD(double lag, double ma, double mb, double tau0, double f[4]) {
@@ -73,9 +82,7 @@ void CovD(double lag, double ma, double mb, double tau0, double f[4]) {
     if (av < h) f[kN] += c[q] * (-(h - av)) / tau0;
     f[kK] += c[q] * tau0 *
              (av >= h ? av * h * h / 2.0
-                      : (std::pow(std::abs(v[q] - h), 3) - 2.0 * av * av * av +
-                         std::pow(std::abs(v[q] + h), 3)) /
-                            12.0);
+                      : (Cube(std::abs(v[q] - h)) - 2.0 * av * av * av + Cube(v[q] + h)) / 12.0);
     far = far && av > 2.0 * h;
   }
   f[kQ] /= tau0 * tau0;

@@ -53,6 +53,8 @@ double Chi2Quantile(double p, double dof) {
   while (1.0 - Chi2SurvivalFunction(hi, dof) < p) hi *= 2.0;
   for (int i = 0; i < 200; ++i) {
     const double mid = 0.5 * (lo + hi);
+    // lo and hi adjacent doubles: the remaining rounds would change nothing.
+    if (mid == lo || mid == hi) break;
     if (1.0 - Chi2SurvivalFunction(mid, dof) < p) {
       lo = mid;
     } else {
