@@ -21,7 +21,7 @@ struct AllanAccumulator::Level {
   size_t mask = 0;
   std::vector<double> ring;  // 3 per entry, interleaved
   long pushes = 0, terms = 0;
-  double sum[3] = {0, 0, 0};
+  double sum[4] = {0, 0, 0, 0};  // the 4th: the shared ring's padding lane (stays 0)
 
   Level(long m_in, long stride_in, bool own_ring)
       : m(m_in), stride(stride_in), mq(m_in / stride_in) {
@@ -52,7 +52,7 @@ AllanAccumulator::AllanAccumulator(int overlap_points)
     : overlap_points_(std::max(1, overlap_points)) {
   size_t size = 1;
   while (size < static_cast<size_t>(2 * overlap_points_ + 1)) size <<= 1;
-  base_.assign(3 * size, 0.0);  // S_0 = 0
+  base_.assign(4 * size, 0.0);  // S_0 = 0; 4 per entry (3 axes, a zero lane: SIMD pairs)
   base_mask_ = size - 1;
   levels_.push_back(std::make_unique<Level>(1, 1, false));
   shared_ = 1;
@@ -75,7 +75,7 @@ void AllanAccumulator::Grow() {
     const long pushes = last_shared ? samples_ + 1 : last.pushes;
     const long step = stride / last.stride;
     for (long p = 0; p < pushes; p += step)
-      next->Push(last_shared ? &base_[3 * (static_cast<size_t>(p) & base_mask_)] : last.Entry(p));
+      next->Push(last_shared ? &base_[4 * (static_cast<size_t>(p) & base_mask_)] : last.Entry(p));
   }
   levels_.push_back(std::move(next));
   if (!own) ++shared_;
@@ -89,18 +89,22 @@ void AllanAccumulator::Add(const double y[3]) {
   for (int k = 0; k < 3; ++k) sum_[k] += y[k] - ref_[k];
   ++samples_;
   const size_t n = static_cast<size_t>(samples_);
-  double* at = &base_[3 * (n & base_mask_)];
-  at[0] = sum_[0], at[1] = sum_[1], at[2] = sum_[2];
+  const double s[4] = {sum_[0], sum_[1], sum_[2], 0.0};
+  double* const base = base_.data();
+  const size_t mask = base_mask_;
+  std::copy(s, s + 4, base + 4 * (n & mask));
   for (size_t i = 0; i < shared_; ++i) {
     Level& level = *levels_[i];
     const size_t m = static_cast<size_t>(level.m);
     if (n < 2 * m) break;
-    const double* a = &base_[3 * ((n - m) & base_mask_)];
-    const double* b = &base_[3 * ((n - 2 * m) & base_mask_)];
-    for (int k = 0; k < 3; ++k) {
-      const double d = sum_[k] - 2.0 * a[k] + b[k];
-      level.sum[k] += d * d;
+    const double* a = base + 4 * ((n - m) & mask);
+    const double* b = base + 4 * ((n - 2 * m) & mask);
+    double sq[4];
+    for (int k = 0; k < 4; ++k) {
+      const double d = s[k] - 2.0 * a[k] + b[k];
+      sq[k] = d * d;
     }
+    for (int k = 0; k < 4; ++k) level.sum[k] += sq[k];
     ++level.terms;
   }
   for (size_t i = shared_; i < levels_.size(); ++i) {

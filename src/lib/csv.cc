@@ -34,14 +34,16 @@ std::from_chars_result ParseDouble(const char* b, const char* end, double& v) {
   const bool negative = p < end && *p == '-';
   if (negative) ++p;
   uint64_t w = 0;
-  int digits = 0, frac = 0;
-  while (p < end && static_cast<unsigned>(*p - '0') < 10u) w = 10 * w + (*p++ - '0'), ++digits;
+  const char* const int_start = p;
+  while (p < end && static_cast<unsigned>(*p - '0') < 10u) w = 10 * w + (*p++ - '0');
+  long digits = p - int_start, frac = 0;
   if (p < end && *p == '.') {
-    ++p;
-    while (p < end && static_cast<unsigned>(*p - '0') < 10u)
-      w = 10 * w + (*p++ - '0'), ++digits, ++frac;
+    const char* const frac_start = ++p;
+    while (p < end && static_cast<unsigned>(*p - '0') < 10u) w = 10 * w + (*p++ - '0');
+    frac = p - frac_start;
+    digits += frac;
   }
-  int exp10 = -frac;
+  long exp10 = -frac;
   if (p < end && (*p == 'e' || *p == 'E')) {
     const char* q = p + 1;
     const bool eneg = q < end && *q == '-';
