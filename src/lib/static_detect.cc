@@ -140,7 +140,10 @@ class QuantileHistogram {
   explicit QuantileHistogram(double p) : p_(p) {}
 
   void Add(double v) {
-    const int j = Bin(v);
+    // A log's time steps repeat: the last value's bin (and the quantile's
+    // value below) are kept instead of a log10 and a pow per sample.
+    if (!(v == last_v_)) last_v_ = v, last_bin_ = Bin(v);
+    const int j = last_bin_;
     ++counts_[j];
     ++total_;
     if (j <= b_) ++cum_;
@@ -151,7 +154,9 @@ class QuantileHistogram {
   double Value() const {
     if (total_ == 0) return kInf;
     if (b_ == 0) return 0.0;
-    return std::pow(10.0, kMinExp + (b_ - 0.5) / kPerDecade);
+    if (b_ != value_bin_)
+      value_bin_ = b_, value_ = std::pow(10.0, kMinExp + (b_ - 0.5) / kPerDecade);
+    return value_;
   }
 
  private:
@@ -167,6 +172,10 @@ class QuantileHistogram {
   long total_ = 0;
   int b_ = 0;     // the quantile's bin
   long cum_ = 0;  // values in bins 0..b_
+  double last_v_ = std::numeric_limits<double>::quiet_NaN();
+  int last_bin_ = 0;
+  mutable int value_bin_ = -1;  // Value()'s cache: the bin and its value
+  mutable double value_ = 0.0;
 };
 
 // A still run: the used part (after any settling cut), the whole run, the
