@@ -134,6 +134,15 @@ std::string CompareText(const std::string& old_text, const std::string& new_text
   return DriftToYaml(d);
 }
 
+// The noise file of `abical noise LOG [--rate HZ] [--longest-still]`: the
+// noise terms and the Allan table (docs/noise.md), with the GIL released.
+std::string NoiseText(const std::string& path, double rate_hz, bool longest_still) {
+  AllanOptions o;
+  o.rate_hz = rate_hz;
+  o.longest_still = longest_still;
+  return AllanToYaml(Value(AnalyzeAllanLog(path, o)));
+}
+
 }  // namespace
 }  // namespace abical
 
@@ -153,4 +162,6 @@ PYBIND11_MODULE(_abical, m) {
   m.def("simulate_text", &SimulateText, py::call_guard<py::gil_scoped_release>());
   m.def("apply", &Apply);
   m.def("compare_text", &CompareText);
+  m.def("noise_text", &NoiseText, py::arg("path"), py::arg("rate_hz"), py::arg("longest_still"),
+        py::call_guard<py::gil_scoped_release>());
 }

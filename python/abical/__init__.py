@@ -23,7 +23,7 @@ Error = _abical.Error
 __version__ = _abical.__version__
 
 __all__ = ["Error", "Result", "calibrate", "read_result", "design", "simulate", "apply",
-           "compare"]
+           "compare", "noise"]
 
 
 def _text_or_path(x, what):
@@ -173,3 +173,18 @@ def compare(old, new, z_threshold=3.0):
     new = new if isinstance(new, Result) else read_result(new)
     text = _abical.compare_text(old.to_yaml(), new.to_yaml(), float(z_threshold))
     return _json.loads(_abical.yaml_to_json(text, "<compare>"))
+
+
+def noise(path, rate_hz=0.0, longest_still=False):
+    """The noise analysis of a static log (as `abical noise LOG [--rate HZ]
+    [--longest-still]`, docs/noise.md): a dict with the file's keys; "noise" as in
+    the file (per axis: white, bias_instability, random_walk, quantization, fit),
+    "allan" per axis as numpy arrays (tau_s, m, adev, lo, hi, edf)."""
+    text = _abical.noise_text(str(path), float(rate_hz), bool(longest_still))
+    d = _json.loads(_abical.yaml_to_json(text, str(path)))
+    allan = {}
+    for axis, rows in d.get("allan", {}).items():
+        allan[axis] = {k: _np.array([r[k] for r in rows], dtype=int if k == "m" else float)
+                       for k in ("tau_s", "m", "adev", "lo", "hi", "edf")}
+    d["allan"] = allan
+    return d

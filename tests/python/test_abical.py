@@ -153,6 +153,37 @@ class Calibrate(unittest.TestCase):
         self.assertEqual(len(des["positions"]), 8)
 
 
+class Noise(unittest.TestCase):
+    def test_noise_equals_the_cli_file(self):
+        """abical.noise gives the terms and the Allan table of `abical noise -o`."""
+        t = np.arange(4000) * 0.01
+        rng = np.random.default_rng(3)
+        y = 1e-3 * rng.standard_normal((4000, 3))
+        with tempfile.TemporaryDirectory() as tmp:
+            log = os.path.join(tmp, "static.csv")
+            with open(log, "w") as f:
+                f.write("time_s,vx,vy,vz\n")
+                for k in range(4000):
+                    f.write(f"{t[k]:.2f},{y[k, 0]:.9f},{y[k, 1]:.9f},{1 + y[k, 2]:.9f}\n")
+            out = os.path.join(tmp, "n.json")
+            cli("noise", log, "-o", out, "--out-format", "json")
+            with open(out) as f:
+                want = json.load(f)
+            got = abical.noise(log)
+            self.assertEqual(got["noise"], want["noise"])
+            self.assertEqual(got["samples"], 4000)
+            for axis in "xyz":
+                a = got["allan"][axis]
+                self.assertIsInstance(a["adev"], np.ndarray)
+                self.assertEqual(list(a["m"]), [r["m"] for r in want["allan"][axis]])
+                self.assertEqual(list(a["adev"]), [r["adev"] for r in want["allan"][axis]])
+            # White noise of 1e-3 per sample at 100 Hz: N = 1e-4 / sqrt(Hz) within 4 sigma.
+            w = got["noise"]["x"]["white"]
+            self.assertLess(abs(w["value"] - 1e-4), 4 * w["sigma"])
+            with self.assertRaises(abical.Error):
+                abical.noise(os.path.join(tmp, "absent.csv"))
+
+
 class Errors(unittest.TestCase):
     def test_bad_config_raises_with_the_file_and_line(self):
         with tempfile.TemporaryDirectory() as tmp:
