@@ -27,8 +27,11 @@ std::string Rows(const std::string& header, int n, const std::string& row) {
 TEST(HostileNoise, BadLogsAreRefusedNamingTheFileWithNoOutput) {
   test::TempDir dir;
   std::string alternating = "vx,vy,vz\n";
-  for (int i = 0; i < 200; ++i) alternating += (i % 2 ? "1.7e308" : "-1.7e308") + std::string(",0.1,1\n");
-  std::string binary = "\x7f" "ELF\x02\x01\x01";
+  for (int i = 0; i < 200; ++i)
+    alternating += (i % 2 ? "1.7e308" : "-1.7e308") + std::string(",0.1,1\n");
+  std::string binary =
+      "\x7f"
+      "ELF\x02\x01\x01";
   for (int i = 0; i < 600; ++i) binary += static_cast<char>((i * 37 + 11) & 0xff);
   std::string backwards = "time_s,vx,vy,vz\n";
   for (int i = 0; i < 40; ++i)
@@ -104,8 +107,8 @@ TEST(HostileNoise, BadTargetsAreRefusedNamingTheFlag) {
   const std::string model = dir.File("n.yaml");
   const std::string term = "{white: {value: 1.0e-5, sigma: 0}}";
   test::WriteText(model, "noise: {x: " + term + ", y: " + term + ", z: " + term + "}\n");
-  for (const std::string t : {"bias", "bias:5", "bias:5ppm", "bias:-5ug", "bias:nanug",
-                              "bogus:5ug", "bias:1e999ug", "scale:5ug"}) {
+  for (const std::string t : {"bias", "bias:5", "bias:5ppm", "bias:-5ug", "bias:nanug", "bogus:5ug",
+                              "bias:1e999ug", "scale:5ug"}) {
     auto r = test::RunCli("design --scheme eight --noise " + model + " --target '" + t + "'");
     EXPECT_EQ(r.exit_code, 2) << t << ": " << r.out << r.err;
     EXPECT_NE(r.err.find("--target"), std::string::npos) << t << ": " << r.err;
