@@ -305,6 +305,27 @@ TEST(NoiseModel, WhiteNoiseHasNoFloor) {
   EXPECT_NEAR(d->total_s, 8 * d->dwell_s, 1e-9);
 }
 
+// Targets out of reach under flicker: the design reports the floor dwell
+// (within 5 % of the best ratio), not the grid's longest dwell.
+TEST(NoiseModel, UnreachableTargetsAreReportedAtTheFloorDwell) {
+  NoiseModel m = QuartzFlexNoise();
+  DesignModel base;
+  auto targets = ParseSigmaTargets("mis:0.01arcsec");
+  ASSERT_TRUE(targets.ok());
+  auto d = DesignDwell(EightPositionScheme(kOptimalTiltDeg).positions, base, m, *targets, kMoveS);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  EXPECT_FALSE(d->reached);
+  ASSERT_TRUE(d->has_floor);
+  EXPECT_EQ(d->dwell_s, d->floor_dwell_s);
+  EXPECT_LT(d->dwell_s, 1e5);
+  double worst = 0.0;
+  for (const auto& s : d->analysis.sigma)
+    if (s.id >= ParamId::kMisXY && s.id <= ParamId::kMisZY)
+      worst = std::max(worst, std::abs(s.sigma_people) / 0.01);
+  EXPECT_LE(worst, 1.05 * d->floor_ratio * (1 + 1e-9));
+  EXPECT_GE(worst, d->floor_ratio * (1 - 1e-9));
+}
+
 // Each axis its own noise: white noise twice as large on x gives x's
 // parameters twice the sigma of y's (the closed form of the eight scheme).
 TEST(NoiseModel, DesignUsesEachAxisOwnNoise) {

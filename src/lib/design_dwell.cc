@@ -224,6 +224,10 @@ Expected<DwellDesign> DesignDwell(const std::vector<Position>& positions, const 
       dwell = std::exp(hi);
     }
   }
+  if (Status st = FloorDwell(positions, base, noise, targets, move_s, &d); !st.ok()) return st;
+  // Targets out of reach: the shortest dwell within 5 % of the best the design
+  // can do (the floor), not the longest of the grid where the ratio creeps down.
+  if (!d.reached && d.has_floor) dwell = d.floor_dwell_s;
   auto a = AnalyzeAt(positions, base, noise, dwell, move_s);
   if (!a.ok()) return a.status();
   d.analysis = *a;
@@ -237,7 +241,6 @@ Expected<DwellDesign> DesignDwell(const std::vector<Position>& positions, const 
     if (a.bias_instability.present)
       d.bias_instability_sigma = std::max(
           d.bias_instability_sigma, std::sqrt(2 * std::log(2.0) / kPi) * a.bias_instability.value);
-  if (Status st = FloorDwell(positions, base, noise, targets, move_s, &d); !st.ok()) return st;
   return d;
 }
 
@@ -249,16 +252,17 @@ std::string FormatDwellDesign(const DwellDesign& d, const DesignModel& base,
   if (d.reached) {
     std::snprintf(b, sizeof b, "dwell per position: %.4g s (the shortest meeting every target)\n",
                   d.dwell_s);
+  } else if (d.has_floor) {
+    std::snprintf(b, sizeof b,
+                  "targets NOT reachable with this noise and design: from a dwell of %.4g s the "
+                  "worst sigma/target is within 5 %% of its best, %.3g (the sigmas below are at "
+                  "that dwell)\n",
+                  d.dwell_s, d.floor_ratio);
   } else {
-    std::snprintf(
-        b, sizeof b,
-        "targets NOT reachable with this noise and design: the best dwell is %.4g s "
-        "(worst sigma/target %.3g)\n",
-        d.dwell_s, d.curve.empty() ? NAN : [&] {
-          double m = INFINITY;
-          for (const auto& c : d.curve) m = std::min(m, c.second);
-          return m;
-        }());
+    std::snprintf(b, sizeof b,
+                  "targets NOT reachable with this noise and design: the best dwell is %.4g s "
+                  "(worst sigma/target %.3g)\n",
+                  d.dwell_s, d.floor_ratio);
   }
   o << b;
   std::snprintf(b, sizeof b,
