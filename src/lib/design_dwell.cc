@@ -252,17 +252,12 @@ std::string FormatDwellDesign(const DwellDesign& d, const DesignModel& base,
   if (d.reached) {
     std::snprintf(b, sizeof b, "dwell per position: %.4g s (the shortest meeting every target)\n",
                   d.dwell_s);
-  } else if (d.has_floor) {
-    std::snprintf(b, sizeof b,
-                  "targets NOT reachable with this noise and design: from a dwell of %.4g s the "
-                  "worst sigma/target is within 5 %% of its best, %.3g (the sigmas below are at "
-                  "that dwell)\n",
-                  d.dwell_s, d.floor_ratio);
   } else {
+    // The floor line below says where the best ratio is reached.
     std::snprintf(b, sizeof b,
-                  "targets NOT reachable with this noise and design: the best dwell is %.4g s "
-                  "(worst sigma/target %.3g)\n",
-                  d.dwell_s, d.floor_ratio);
+                  "targets NOT reachable with this noise and design: the sigmas below are at %s "
+                  "%.4g s (worst sigma/target %.3g)\n",
+                  d.has_floor ? "the floor dwell" : "the best dwell", d.dwell_s, d.floor_ratio);
   }
   o << b;
   std::snprintf(b, sizeof b,

@@ -141,7 +141,7 @@ Status ApplyNoiseModel(const Dataset& data, const PositionData& p, const NoiseMo
                         p.label +
                         "' has no time span (time_s): noise.model needs each position's dwell");
   }
-  const double dwell = span * double(p.count) / double(p.count - 1);
+  const double dwell = SampleSpan(p.time_first_s, p.time_last_s, p.count).Length();
   for (int i = 0; i < 3; ++i) {
     const double v = model.MeanVariance(i, dwell);
     if (v > (*var)[i]) {
