@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 
 #include "abical/csv.h"
+#include "internal/csv_text.h"
 #include "internal/io_util.h"
 #include "internal/thermal.h"
 
@@ -28,27 +29,6 @@ template <typename T>
 T Toolface(const Vec3<T>& f) {
   using std::atan2;
   return atan2(f[1], f[0]);
-}
-
-std::string CsvField(std::string_view text) {
-  if (text.find_first_of(",\"\n") == std::string_view::npos) return std::string(text);
-  std::string q = "\"";
-  for (char ch : text) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return q + "\"";
-}
-
-// A passed-through field as written in the input (maybe quoted, maybe from a
-// ';' or tab file): its text, quoted again for the comma-separated output.
-std::string CarriedField(std::string_view raw) {
-  if (raw.size() >= 2 && raw.front() == '"' && raw.back() == '"') {
-    std::string text;
-    for (size_t i = 1; i + 1 < raw.size(); ++i) {
-      text += raw[i];
-      if (raw[i] == '"' && raw[i + 1] == '"') ++i;
-    }
-    return CsvField(text);
-  }
-  return CsvField(raw);
 }
 
 // The output's names of the input's other columns: as written, unless the
@@ -183,7 +163,7 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
           if (with_temp) own += ",temp_c";
           out += own;
           for (const std::string& n : CarriedNames(header.extra_names, own))
-            out += "," + CsvField(n);
+            out += "," + CsvQuote(n);
           out += "\n";
           first = false;
         }
@@ -206,7 +186,7 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
                               ": the reading is outside the calibration's range (k2 has no "
                               "real inverse there)");
         }
-        if (header.has_text_column) out += CsvField(row.text) + ",";
+        if (header.has_text_column) out += CsvQuote(row.text) + ",";
         auto cell = [](double x) { return std::isfinite(x) ? FormatDouble(x) : std::string(""); };
         if (with_tilt) out += cell(row.values[3]) + ",";
         if (with_rotary) out += cell(row.values[4]) + ",";
@@ -218,7 +198,7 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
         if (with_time) out += "," + cell(row.values[6]);
         if (with_temp) out += "," + cell(row.values[5]);
         for (size_t k = 0; k < header.extra_names.size(); ++k)
-          out += "," + CarriedField(row.extra[k]);
+          out += "," + CsvQuote(CsvUnquote(row.extra[k]));
         out += "\n";
         if (out.size() >= kPiece) {
           sink(out);

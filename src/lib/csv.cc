@@ -15,6 +15,7 @@
 
 #include "abical/limits.h"
 
+#include "internal/csv_text.h"
 #include "internal/io_util.h"
 
 namespace abical {
@@ -277,8 +278,9 @@ class LineParser {
     int col = 0;
     while (true) {
       size_t comma = FieldEnd(line, start, sep_);
-      std::string_view raw = Trim(line.substr(
-          start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+      const std::string_view field = line.substr(
+          start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+      std::string_view raw = Trim(field);
       ++col;
       if (col > limits::kMaxCsvColumns) {
         return InvalidInput(source_ + ":" + std::to_string(line_no_) +
@@ -295,11 +297,7 @@ class LineParser {
       int target = Target(name);
       if (target == -2 && spec_.pass_extra) {
         target = -3 - static_cast<int>(header_->extra_names.size());
-        std::string name_as_written(raw);  // a quoted name's "" is one quote
-        for (size_t q = name_as_written.find("\"\""); q != std::string::npos;
-             q = name_as_written.find("\"\"", q + 1))
-          name_as_written.erase(q, 1);
-        header_->extra_names.push_back(std::move(name_as_written));
+        header_->extra_names.push_back(CsvUnquote(TrimBlanks(field)));
       }
       if (target == -1) header_->has_text_column = true;
       if (target >= 0 && header_->present[target]) {
@@ -624,6 +622,23 @@ Status ReadCsvFile(const std::string& path, const CsvSpec& spec, const CsvRowFn&
     if (!s.ok()) return s;
   }
   return p.Finish();
+}
+
+std::string CsvQuote(std::string_view text) {
+  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
+  std::string q = "\"";
+  for (char ch : text) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
+std::string CsvUnquote(std::string_view field) {
+  if (field.size() < 2 || field.front() != '"' || field.back() != '"') return std::string(field);
+  std::string text;
+  for (size_t i = 1; i + 1 < field.size(); ++i) {
+    text += field[i];
+    if (field[i] == '"' && field[i + 1] == '"') ++i;
+  }
+  return text;
 }
 
 }  // namespace abical

@@ -12,6 +12,7 @@
 
 #include "abical/result.h"
 #include "abical/result_io.h"
+#include "internal/csv_text.h"
 #include "internal/io_util.h"
 #include "internal/sha256.h"
 #include "registry/backend.h"
@@ -332,13 +333,12 @@ std::string FormatUtcDate(double epoch) {
 
 namespace {
 
+// A text cell for a spreadsheet: a leading = + - @ is neutralised (no formula
+// runs on opening the export), then quoted as CSV.
 std::string CsvField(const std::string& s) {
-  std::string v = s;
-  if (!v.empty() && (v[0] == '=' || v[0] == '+' || v[0] == '-' || v[0] == '@')) v = "'" + v;
-  if (v.find_first_of(",\"\r\n") == std::string::npos) return v;
-  std::string o = "\"";
-  for (char c : v) o += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return o + "\"";
+  if (!s.empty() && (s[0] == '=' || s[0] == '+' || s[0] == '-' || s[0] == '@'))
+    return CsvQuote("'" + s);
+  return CsvQuote(s);
 }
 
 }  // namespace
