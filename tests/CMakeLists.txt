@@ -70,4 +70,13 @@ if(ABICAL_PYTHON AND Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_abical.py)
   set_tests_properties(python_module PROPERTIES ENVIRONMENT
     "PYTHONPATH=${ABICAL_PYTHON_PATH};ABICAL_CLI=$<TARGET_FILE:abical_cli>;ABICAL_SOURCE_DIR=${PROJECT_SOURCE_DIR};ABICAL_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
+  # pyproject.toml: pip install --no-build-isolation . into a throw-away venv, import, one
+  # call (builds abical_python in this tree: no new configure). Skips without venv/pip.
+  add_test(NAME python_pip_install
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pip_install_test.sh ${PROJECT_BINARY_DIR}
+            ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
+  # The lock: the pip build may relink build/python's module while python_module imports it.
+  set_tests_properties(python_pip_install PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
+    RESOURCE_LOCK abical_python_module)
+  set_tests_properties(python_module PROPERTIES RESOURCE_LOCK abical_python_module)
 endif()
