@@ -2,7 +2,7 @@
 // searches with no end, work that grows faster than the input, and memory
 // that grows with the output. One test per class; each refused case exits 2,
 // names the flag (or file:line and key) and the limit, and leaves no output
-// and no temporary file. docs/reliability-sizes.md lists the classes.
+// and no temporary file. docs/reliability.md ("Numbers and sizes") lists the classes.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -208,7 +208,7 @@ TEST(HostileSizes, DistinctPositionsAndCsvHeaderChecksAreNotQuadratic) {
 }
 
 // Class 4: simulate and apply stream their output (constant memory; the
-// 1e8-sample figure is in docs/reliability-sizes.md), with the right rows.
+// 1e8-sample figure is in docs/reliability.md, "Measurements"), with the right rows.
 TEST(HostileSizes, SimulateAndApplyStreamTheRightRows) {
   test::TempDir dir;
   const Inputs in = WriteInputs(dir);

@@ -127,7 +127,7 @@ TEST(MeanCovariance, RandomWalkAgainstSimulatedNoise) {
 // than a GLS fit whitened by the full covariance: on the eight scheme with
 // white 20 ug/sqrt(Hz), B = 2 ug and 10 s moves, GLS would lower no sigma by
 // more than 7 % up to 3000 s of dwell (the scale's by 2.5-4.6 % at 383 s,
-// docs/noise.md), each axis' four parameters of the linear model.
+// docs/noise-model.md), each axis' four parameters of the linear model.
 TEST(MeanCovariance, GlsWouldGainLittleOverTheWeightedFit) {
   AxisNoise a;
   a.white = {true, 2e-5, 0.0};

@@ -39,7 +39,7 @@ constexpr double kMoveS = 10.0;  // the table's move between positions
 // `run_mean`: the coloured noise's (flicker, random walk) mean over the run,
 // from the first position's start to the last one's end, per axis: the part
 // of the bias that the bias instability moved during the run (the bias a
-// calibration measures is the bias of its run: docs/noise.md).
+// calibration measures is the bias of its run: docs/noise-model.md).
 Dataset SimulateRun(const Calibration& truth, const Scheme& scheme, const NoiseModel& noise,
                     double dwell_s, double tau0, uint64_t seed, Eigen::Vector3d* run_mean) {
   const long per_dwell = std::lround(dwell_s / tau0), per_move = std::lround(kMoveS / tau0);
@@ -266,7 +266,7 @@ TEST(NoiseModel, FullFitCarriesTheCorrelationAsTheLinearFit) {
   for (ParamId id : TriadLinearParams())
     EXPECT_NEAR(full->Sigma(id) / linear->Sigma(id), 1.0, 2e-3) << ParamName(id);
   // Not the independent means' sigma (the linear fit's, which has no misfit
-  // step): the scale's is ~2x that (docs/noise.md).
+  // step): the scale's is ~2x that (docs/noise-model.md).
   c.noise.model = nullptr;
   c.model.type = "linear";
   auto plain = FitWithConfig(data, c);

@@ -75,7 +75,7 @@ int RankOf(const Scheme& s, const DesignModel& m) {
 // do not separate the nine table errors from the 12; a 64-position grid of
 // 45 deg steps on both axes does. Each of the nine alone (12 + 1) is
 // observable on the grid of 32; tilt_zero and rotary_nonorth are not on the
-// eight (docs/design.md).
+// eight (docs/table-errors.md).
 TEST(TableErrors, WhichSchemesObserveTheNine) {
   const DesignModel nine = NineModel();
   const int all = kNumTriadLinear + kNumTable;
@@ -139,7 +139,7 @@ TEST(TableErrors, RecoveryOfAllNineOverTwentySeeds) {
       sigma[Index(id)] += f->Sigma(id) / kSeeds;
     }
   }
-  // The table of docs/design.md (the table errors; people's units).
+  // The table of docs/table-errors.md (the table errors; people's units).
   std::printf("| parameter | max abs(z) | RMS z | mean sigma |\n|---|---|---|---|\n");
   for (ParamId id : TableParams()) {
     const double u = IsStepSize(id) ? 1e6 : kRadToArcsec;
