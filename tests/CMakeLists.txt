@@ -52,6 +52,10 @@ add_test(NAME public_headers
 # cmake --install into a temporary prefix: LICENSE, share/abical/ examples, man pages,
 # bash completion, and a calibration by the installed executable.
 add_test(NAME install_layout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
+# scripts/check-docs finds planted problems (issue numbers, ../shared, sizes, links) by file:line.
+add_test(NAME check_docs_script
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_docs_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(check_docs_script PROPERTIES TIMEOUT 60)
 
 # The JSON results validate against docs/result.schema.json (python3-jsonschema).
 if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
