@@ -13,6 +13,7 @@
 
 #include "abical/model.h"
 #include "estimation/diagnostics.h"
+#include "estimation/misfit.h"
 #include "estimation/problem.h"
 #include "internal/io_util.h"
 #include "internal/jacobian.h"
@@ -482,26 +483,33 @@ double Chi2At(const Dataset& data, const FullSetup& s) {
   return chi2;
 }
 
-// noise.misfit (docs/estimators.md): when chi2 rejects the given noise model
-// at noise.misfit_p (or always with angle_sigma_arcsec: auto), `estimate`
-// adds an angle-setting error per position, Sigma_k + v G_k G_k' (v in
-// arcsec^2, G_k = dv/d(tilt, rotary)), its v by REML in the estimation core
-// around this fit's solve; `scale` multiplies the covariance by chi2 / dof
-// (applied by the caller); `none` only warns.
+// What the full fit's misfit component is: an angle-setting error per position.
+const estimation::MisfitKind& AngleMisfit() {
+  static const estimation::MisfitKind kind = [] {
+    estimation::MisfitKind k;
+    char b[160];
+    std::snprintf(b, sizeof(b), "%.0f", kMaxMisfitAngleArcsec);
+    k.component = "angle_sigma_arcsec";
+    k.beyond = "beyond_" + std::to_string(static_cast<int>(kMaxMisfitAngleArcsec)) + "_arcsec";
+    k.max_value = kMaxMisfitAngleArcsec * kMaxMisfitAngleArcsec;
+    k.not_this = std::string("an angle-setting error (it would need more than ") + b +
+                 " arcsec per position)";
+    k.beyond_advice = "; look at the outlier positions";
+    k.estimated_as = "an angle-setting error of %.3g +- %.2g arcsec per position";
+    k.say_exceeds = true;
+    return k;
+  }();
+  return kind;
+}
+
+// noise.misfit (docs/estimators.md; estimation/misfit.h): `estimate` adds an
+// angle-setting error per position, Sigma_k + v G_k G_k' (v in arcsec^2,
+// G_k = dv/d(tilt, rotary)), its v by REML around this fit's solve (always
+// with angle_sigma_arcsec: auto); `scale` multiplies the covariance by
+// chi2 / dof (applied by the tail); `none` only warns.
 Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup* s,
                    estimation::Problem* problem, std::vector<Eigen::Matrix3d>* w, FitInfo* fit) {
   const NoiseOptions& no = options.noise;
-  fit->misfit = no.angle_sigma_auto ? "auto" : no.misfit;
-  if (s->from_residuals || s->dof <= 0) return Status::Ok();
-  fit->chi2_given = Chi2At(data, *s);
-  const bool rejected = Chi2SurvivalFunction(fit->chi2_given, s->dof) < no.misfit_p;
-  if (no.misfit == "scale" && rejected && !no.angle_sigma_auto) {
-    fit->misfit_scale = fit->chi2_given / s->dof;
-  }
-  // A robust loss has down-weighted what does not fit; REML would count it
-  // into the component (and knows no loss): not estimated there.
-  if (options.robust.loss != "none") return Status::Ok();
-  if (!no.angle_sigma_auto && !(no.misfit == "estimate" && rejected)) return Status::Ok();
   const double given = no.angle_sigma_auto ? 0.0 : no.angle_sigma_arcsec;
   const int n = static_cast<int>(data.positions.size());
   const std::vector<ParamId>& free = s->obs.free;
@@ -529,62 +537,21 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
   };
   const Calibration before = s->cal;
   const std::vector<Eigen::Matrix3d> before_cov = s->cov;
-  const double max_v = kMaxMisfitAngleArcsec * kMaxMisfitAngleArcsec;
-  auto e = estimation::EstimateVarianceComponent(solve_at, 0.0, max_v, data.source);
-  if (!e.ok()) return e.status();
-  if (e->beyond_max) {
-    // Back to the fit with the given noise model; its sigma scaled by
-    // chi2 / dof (as noise.misfit: scale), since the misfit is real even
-    // when it is no angle-setting error: never sigma that chi2 rejects.
+  auto restore = [&]() -> Status {
     s->cal = before;
-    fit->misfit_component =
-        "beyond_" + std::to_string(static_cast<int>(kMaxMisfitAngleArcsec)) + "_arcsec";
-    if (rejected && fit->chi2_given > s->dof) fit->misfit_scale = fit->chi2_given / s->dof;
-    // `before` is that fit's solution: restored with its noise model, not
-    // solved again (a fit this far off has many nearby minima).
     s->cov = before_cov;
     if (Status st = Whiten(data, s->cov, w); !st.ok()) return st;
     problem->Rebuild();
     return Status::Ok();
-  }
-  // The table's angle-setting sigma in use: the given one and the estimate.
-  fit->misfit_applied = true;
-  fit->misfit_component = "angle_sigma_arcsec";
-  fit->misfit_value = std::sqrt(e->value);
-  // sigma of sqrt(v) by the delta method, sigma_v / (2 sqrt(v)); at v = 0
-  // (the bound) sqrt(sigma_v), the scale of what the data could resolve.
-  fit->misfit_value_sigma =
-      e->value > e->sigma ? e->sigma / (2.0 * std::sqrt(e->value)) : std::sqrt(e->sigma);
-  return Status::Ok();
-}
-
-// The warning that says what noise.misfit did.
-std::string MisfitWarning(const FitInfo& f) {
-  char b[600];
-  const double p = Chi2SurvivalFunction(f.chi2_given, f.dof);
-  if (f.misfit_component.rfind("beyond_", 0) == 0) {
-    std::snprintf(b, sizeof(b),
-                  "chi2 = %.1f for %d dof (p = %.3g): the misfit is not an angle-setting error "
-                  "(it would need more than %.0f arcsec per position): sigma multiplied by "
-                  "sqrt(chi2 / dof) = %.3g instead (as noise.misfit: scale); look at the "
-                  "outlier positions",
-                  f.chi2_given, f.dof, p, kMaxMisfitAngleArcsec, std::sqrt(f.misfit_scale));
-  } else if (f.misfit_applied) {
-    std::snprintf(b, sizeof(b),
-                  "chi2 = %.1f for %d dof (p = %.3g) with the given noise model%s: estimated "
-                  "an angle-setting error of %.3g +- %.2g arcsec per position (REML) and "
-                  "included it in the noise model and every sigma (noise.%s); chi2 = %.1f after "
-                  "(near dof by construction: no test of the model)",
-                  f.chi2_given, f.dof, p, p < 1e-3 ? ": the residuals exceed the noise model" : "",
-                  f.misfit_value, f.misfit_value_sigma,
-                  f.misfit == "auto" ? "angle_sigma_arcsec: auto" : "misfit: estimate", f.chi2);
-  } else if (f.misfit_scale != 1.0) {
-    std::snprintf(b, sizeof(b), "sigma multiplied by sqrt(chi2 / dof) = %.3g (noise.misfit: scale)",
-                  std::sqrt(f.misfit_scale));
-  } else {
-    return "";
-  }
-  return b;
+  };
+  estimation::MisfitInput in;
+  in.noise = &no;
+  in.angle_auto = no.angle_sigma_auto;
+  in.robust = estimation::IsRobust(options.robust.loss);
+  in.skip = s->from_residuals || s->dof <= 0;
+  in.dof = s->dof;
+  in.chi2_given = [&] { return Chi2At(data, *s); };
+  return estimation::ResolveMisfit(AngleMisfit(), in, solve_at, restore, data.source, fit);
 }
 
 // The full fit of `data` in units of `unit` output units (data, options and
@@ -634,7 +601,7 @@ Status CorrelatedNoiseCovariance(const Dataset& data, const FullFitOptions& opti
                                  const FullSetup& s, const std::vector<Eigen::Matrix3d>& w,
                                  const Eigen::MatrixXd& jw, CalibrationResult* out) {
   if (!s.noise.Correlated()) return Status::Ok();
-  if (options.robust.loss != "none") {
+  if (estimation::IsRobust(options.robust.loss)) {
     out->fit.noise_correlation = "diagonal";
     out->warnings.push_back(data.source + ": with robust.loss " + options.robust.loss +
                             " the sigma treat the position means as independent: the noise "
@@ -691,7 +658,7 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
     whitened_sq[k] = (w[k] * resid[k]).squaredNorm();
   }
   FillSolution(options, s, problem, &out);
-  if (!options.diagnostics && options.robust.loss == "none" && !s.noise.Correlated()) {
+  if (!options.diagnostics && !estimation::IsRobust(options.robust.loss) && !s.noise.Correlated()) {
     *analysis = s.obs.analysis;
     return EstimatesOnly(data, s, resid, whitened_sq, linear, problem, &out);
   }
@@ -702,7 +669,7 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   if (!estimated.ok()) return estimated.status();
   out.cov_predicted = info->predicted;
   out.cov_estimated = *estimated;
-  if (options.robust.loss != "none") {
+  if (estimation::IsRobust(options.robust.loss)) {
     // The M-estimator's sandwich (estimation/problem.h) instead of Ceres'
     // loss-corrected Hessian alone.
     auto sandwich =
@@ -727,7 +694,8 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   for (const auto& warning : DatasetWarnings(data)) out.warnings.push_back(warning);
   for (const auto& warning : s.noise_warnings) out.warnings.push_back(warning);
   out.fit.correlation_ratio = s.correlation_ratio;
-  if (std::string mw = MisfitWarning(out.fit); !mw.empty()) out.warnings.push_back(mw);
+  if (std::string mw = estimation::MisfitWarning(AngleMisfit(), out.fit); !mw.empty())
+    out.warnings.push_back(mw);
   *analysis = s.obs.analysis;
   return out;
 }

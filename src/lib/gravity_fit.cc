@@ -15,6 +15,7 @@
 
 #include "abical/units.h"
 #include "estimation/diagnostics.h"
+#include "estimation/misfit.h"
 #include "estimation/problem.h"
 #include "internal/io_util.h"
 #include "internal/noise.h"
@@ -245,24 +246,27 @@ Expected<Calibration> EllipsoidFit(const std::vector<Eigen::Vector3d>& readings,
 
 namespace {
 
-// noise.misfit for the gravity-norm fit (fit.cc's ModelMisfit on a
-// turntable): when chi2 rejects the noise model at noise.misfit_p, `estimate`
-// adds an error of each interval's |f| (in g, the same for every interval)
-// to sigma_k in variance, by REML in the estimation core around this fit's
-// solve; `scale` multiplies the covariance by chi2 / dof (by the caller).
+// What the gravity-norm fit's misfit component is: an error of each
+// interval's |f|, in g, the same for every interval (0.05 g per interval is
+// not a noise of |f| but a wrong model or interval).
+const estimation::MisfitKind& NormMisfitKind() {
+  static const estimation::MisfitKind kind = [] {
+    estimation::MisfitKind k;
+    k.component = "norm_sigma_g";
+    k.beyond = "beyond_0.05_g";
+    k.max_value = 0.05 * 0.05;
+    k.not_this = "an error of |f| of under 0.05 g per interval";
+    k.estimated_as = "an error of each interval's |f| of %.3g +- %.2g g";
+    return k;
+  }();
+  return kind;
+}
+
+// noise.misfit for the gravity-norm fit (estimation/misfit.h): the
+// component adds to sigma_k in variance, by REML around this fit's solve.
 Status NormMisfit(const Dataset& data, const GravityFitOptions& options, double g, int dof,
                   Calibration* cal, std::vector<double>* sigma, estimation::Problem* problem,
                   FitInfo* fit) {
-  const NoiseOptions& no = options.noise;
-  fit->misfit = no.misfit;
-  if (dof <= 0) return Status::Ok();
-  Eigen::VectorXd r0;
-  NormJacobian(data, *sigma, g, *cal, &r0);
-  fit->chi2_given = r0.squaredNorm();
-  const bool rejected = Chi2SurvivalFunction(fit->chi2_given, dof) < no.misfit_p;
-  if (no.misfit == "scale" && rejected) fit->misfit_scale = fit->chi2_given / dof;
-  if (options.robust.loss != "none") return Status::Ok();  // as in fit.cc's ModelMisfit
-  if (!(no.misfit == "estimate" && rejected)) return Status::Ok();
   const std::vector<double> given = *sigma;
   const int n = static_cast<int>(data.positions.size());
   auto solve_at = [&](double v) -> Expected<estimation::VarianceModel> {
@@ -281,53 +285,23 @@ Status NormMisfit(const Dataset& data, const GravityFitOptions& options, double 
     return m;
   };
   const Calibration before = *cal;
-  // 0.05 g per interval is not a noise of |f| but a wrong model or interval.
-  auto e = estimation::EstimateVarianceComponent(solve_at, 0.0, 0.05 * 0.05, data.source);
-  if (!e.ok()) return e.status();
-  if (e->beyond_max) {
-    // Back to the fit with the given noise model, its sigma scaled by
-    // chi2 / dof: never sigma that chi2 rejects.
+  auto restore = [&]() -> Status {
     *cal = before;
     *sigma = given;
-    fit->misfit_component = "beyond_0.05_g";
-    if (fit->chi2_given > dof) fit->misfit_scale = fit->chi2_given / dof;
-    problem->Rebuild();  // `before` is that fit's solution: not solved again
+    problem->Rebuild();
     return Status::Ok();
-  }
-  fit->misfit_applied = true;
-  fit->misfit_component = "norm_sigma_g";
-  fit->misfit_value = std::sqrt(e->value);
-  fit->misfit_value_sigma =
-      e->value > e->sigma ? e->sigma / (2.0 * std::sqrt(e->value)) : std::sqrt(e->sigma);
-  return Status::Ok();
-}
-
-// The warning that says what NormMisfit did ("" when nothing).
-std::string NormMisfitWarning(const FitInfo& f, int dof) {
-  char b[600];
-  const double p = Chi2SurvivalFunction(f.chi2_given, dof);
-  if (f.misfit_component.rfind("beyond_", 0) == 0) {
-    std::snprintf(b, sizeof(b),
-                  "chi2 = %.1f for %d dof (p = %.3g): the misfit is not an error of |f| of "
-                  "under 0.05 g per interval: sigma multiplied by sqrt(chi2 / dof) = %.3g "
-                  "instead (as noise.misfit: scale)",
-                  f.chi2_given, dof, p, std::sqrt(f.misfit_scale));
-  } else if (f.misfit_applied) {
-    std::snprintf(b, sizeof(b),
-                  "chi2 = %.1f for %d dof (p = %.3g) with the given noise model: estimated an "
-                  "error of each interval's |f| of %.3g +- %.2g g (REML) and included it in "
-                  "the noise model and every sigma (noise.misfit: estimate); chi2 = %.1f after "
-                  "(near dof by construction: no test of the model)",
-                  f.chi2_given, dof, p, f.misfit_value, f.misfit_value_sigma, f.chi2);
-  } else if (f.misfit_scale != 1.0) {
-    std::snprintf(b, sizeof(b),
-                  "sigma multiplied by sqrt(chi2 / dof) = %.3g (noise.misfit: "
-                  "scale)",
-                  std::sqrt(f.misfit_scale));
-  } else {
-    return "";
-  }
-  return b;
+  };
+  estimation::MisfitInput in;
+  in.noise = &options.noise;
+  in.robust = estimation::IsRobust(options.robust.loss);
+  in.skip = dof <= 0;
+  in.dof = dof;
+  in.chi2_given = [&] {
+    Eigen::VectorXd r0;
+    NormJacobian(data, *sigma, g, *cal, &r0);
+    return r0.squaredNorm();
+  };
+  return estimation::ResolveMisfit(NormMisfitKind(), in, solve_at, restore, data.source, fit);
 }
 
 }  // namespace
@@ -456,7 +430,8 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data, const GravityFit
   if (!info.ok()) return info.status();
   out.cov_estimated = *estimated;
   out.cov_predicted = info->predicted;
-  if (options.robust.loss != "none") {  // the M-estimator's sandwich (estimation/problem.h)
+  if (estimation::IsRobust(
+          options.robust.loss)) {  // the M-estimator's sandwich (estimation/problem.h)
     auto sandwich = estimation::SandwichCovariance(jw, 1, r.cwiseAbs2(), problem.options(), src);
     if (!sandwich.ok()) return sandwich.status();
     out.cov_estimated = *sandwich;
@@ -481,7 +456,8 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data, const GravityFit
   out.warnings.push_back(GaugeWarning(options));
   for (const std::string& w : noise->warnings) out.warnings.push_back(w);
   out.fit.correlation_ratio = noise->correlation_ratio;
-  if (std::string w = NormMisfitWarning(out.fit, dof); !w.empty()) out.warnings.push_back(w);
+  if (std::string w = estimation::MisfitWarning(NormMisfitKind(), out.fit); !w.empty())
+    out.warnings.push_back(w);
   FinishFitDiagnostics("still interval", "the model or the noise model does not fit the data",
                        &out);
   return out;

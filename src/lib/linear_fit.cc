@@ -110,45 +110,6 @@ bool ClearlyWellConditioned(const std::array<Eigen::Matrix4d, 3>& info,
 
 }  // namespace
 
-std::vector<std::string> DatasetWarnings(const Dataset& data) {
-  std::vector<std::string> w;
-  bool all_small = true, any_nonzero = false;
-  for (const auto& p : data.positions) {
-    all_small &= std::abs(p.tilt_deg) <= 2.0 * kPi && std::abs(p.rotary_deg) <= 2.0 * kPi;
-    any_nonzero |= p.tilt_deg != 0.0 || p.rotary_deg != 0.0;
-  }
-  if (all_small && any_nonzero && data.positions.size() >= 4) {
-    w.push_back(data.source +
-                ": every tilt_deg and rotary_deg is within +-2*pi: are the angles in radians? "
-                "They are read as degrees");
-  }
-  return w;
-}
-
-std::string ConditioningWarning(const RankAnalysis& whitened, const CalibrationResult& r) {
-  if (whitened.num_params == 0 || !(whitened.condition_number > kIllConditionedThreshold)) {
-    return "";
-  }
-  // The combination's main parameters only.
-  NullDirection main;
-  std::string sigmas;
-  for (const auto& [id, w] : whitened.weakest.components) {
-    if (std::abs(w) < 0.1) continue;
-    main.components.push_back({id, w});
-    char b[96];
-    const ParamId p = ParamFromIndex(id);
-    std::snprintf(b, sizeof(b), "%s%s %.3g%s", sigmas.empty() ? "" : ", ", ParamName(p), r.Sigma(p),
-                  IsAngle(p) ? " rad" : "");
-    sigmas += b;
-  }
-  char c[160];
-  std::snprintf(c, sizeof(c), "condition number %.3g of the whitened Jacobian exceeds %.3g",
-                whitened.condition_number, kIllConditionedThreshold);
-  return "the design is nearly singular: " + std::string(c) + "; weakest combination " +
-         DescribeDirection(main) + "; sigma " + sigmas +
-         " (file units): add positions that separate them";
-}
-
 namespace {
 
 // The design of the linear model: h_k = (f_k, 1) at the ideal table, and the

@@ -14,6 +14,7 @@
 
 #include "abical/model.h"
 #include "estimation/diagnostics.h"
+#include "estimation/misfit.h"
 #include "estimation/problem.h"
 #include "internal/io_util.h"
 #include "internal/linear_fit.h"
@@ -412,19 +413,29 @@ Status SetUpThermal(const Dataset& data, const ThermalFitOptions& options, Therm
   return Status::Ok();
 }
 
-// The thermal fit on the estimation core from `s`.
-// noise.misfit for the thermal fit: it estimates no variance component, so
-// when chi2 rejects the given noise model (at noise.misfit_p) both
-// `estimate` and `scale` multiply the covariance by chi2 / dof (never sigma
-// that chi2 rejects); `none` only warns. Single-row positions take their
-// sigma from the residuals: nothing to do.
+// noise.misfit for the thermal fit (estimation/misfit.h): it estimates no
+// variance component, so when chi2 rejects the given noise model (at
+// noise.misfit_p) both `estimate` and `scale` multiply the covariance by
+// chi2 / dof (never sigma that chi2 rejects); `none` only warns. Single-row
+// positions take their sigma from the residuals: nothing to do.
+const estimation::MisfitKind& ThermalMisfitKind() {
+  static const estimation::MisfitKind kind = [] {
+    estimation::MisfitKind k;
+    k.no_component = "the thermal fit estimates no misfit component";
+    return k;
+  }();
+  return kind;
+}
+
 void ThermalMisfit(const FullFitOptions& fo, bool from_residuals, int dof, double chi2,
                    FitInfo* fit) {
-  fit->misfit = fo.noise.misfit;
-  fit->chi2_given = chi2;
-  if (from_residuals || dof <= 0 || fo.noise.misfit == "none") return;
-  if (Chi2SurvivalFunction(chi2, dof) < fo.noise.misfit_p && chi2 > dof)
-    fit->misfit_scale = chi2 / dof;
+  estimation::MisfitInput in;
+  in.noise = &fo.noise;
+  in.skip = from_residuals || dof <= 0;
+  in.dof = dof;
+  in.chi2_given = [chi2] { return chi2; };
+  // Without a component nothing is solved again: ResolveMisfit cannot fail.
+  (void)estimation::ResolveMisfit(ThermalMisfitKind(), in, nullptr, nullptr, "", fit);
 }
 
 // The observation covariance depends on the solution: with single-row
@@ -521,7 +532,7 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
   auto info = estimation::InformationAt(jw, 3, whitened_sq, problem.options(), data.source);
   if (!info.ok()) return info.status();
   Eigen::MatrixXd predicted = info->predicted;
-  if (fo.robust.loss != "none") {
+  if (estimation::IsRobust(fo.robust.loss)) {
     // The M-estimator's sandwich, as in the full fit (estimation/problem.h).
     auto sandwich =
         estimation::SandwichCovariance(jw, 3, whitened_sq, problem.options(), data.source);
@@ -561,16 +572,8 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
       from_residuals ? Eigen::Vector3d(cov[0].diagonal().cwiseSqrt()) : s->sample_sigma, &out.fit);
 
   for (const auto& w : DatasetWarnings(data)) out.warnings.push_back(w);
-  if (out.fit.misfit_scale != 1.0) {
-    char b[400];
-    std::snprintf(b, sizeof(b),
-                  "chi2 = %.1f for %d dof (p = %.3g) with the given noise model: the thermal fit "
-                  "estimates no misfit component; sigma multiplied by sqrt(chi2 / dof) = %.3g "
-                  "(noise.misfit: %s)",
-                  out.fit.chi2_given, dof, Chi2SurvivalFunction(out.fit.chi2_given, dof),
-                  std::sqrt(out.fit.misfit_scale), out.fit.misfit.c_str());
-    out.warnings.push_back(b);
-  }
+  if (std::string mw = estimation::MisfitWarning(ThermalMisfitKind(), out.fit); !mw.empty())
+    out.warnings.push_back(mw);
   DriftWarnings(data, to, &out);
   FinishFitDiagnostics("position", "the thermal orders or the noise model do not fit the data",
                        &out);

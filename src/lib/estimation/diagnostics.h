@@ -1,5 +1,5 @@
-// The end of every fit, shared by the estimators (internal: not installed).
-// The body is in result.cc.
+// The end of every fit, shared by the estimators (internal: not installed);
+// defined in estimation/diagnostics.cc.
 #ifndef ABICAL_ESTIMATION_DIAGNOSTICS_H_
 #define ABICAL_ESTIMATION_DIAGNOSTICS_H_
 

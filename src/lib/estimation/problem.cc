@@ -151,6 +151,8 @@ void AddCalibrationBlocks(Calibration* cal, int num_blocks, const std::vector<Pa
     layout->free.push_back({first + static_cast<int>(BlockOf(id)), IndexInBlock(id)});
 }
 
+bool IsRobust(const std::string& loss) { return loss != "none"; }
+
 std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& loss, double scale) {
   if (loss == "huber") return std::make_unique<ceres::HuberLoss>(scale);
   if (loss == "cauchy") return std::make_unique<ceres::CauchyLoss>(scale);

@@ -66,6 +66,10 @@ struct SolveOptions {
   int max_iterations = 200;
 };
 
+// A robust loss (huber | cauchy), not none: the one place the loss is
+// compared with "none".
+bool IsRobust(const std::string& loss);
+
 // none | huber | cauchy with its scale; nullptr for none.
 std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& loss, double scale);
 
