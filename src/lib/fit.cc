@@ -12,6 +12,7 @@
 #include <Eigen/Dense>
 
 #include "abical/model.h"
+#include "estimation/conclude.h"
 #include "estimation/diagnostics.h"
 #include "estimation/misfit.h"
 #include "estimation/problem.h"
@@ -558,65 +559,6 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
 // the linear start already divided by it; `unit` only for messages), without
 // the conditioning warning and the final diagnostics, which FitFull adds in
 // output units.
-// The result's parts that do not depend on the covariances.
-void FillSolution(const FullFitOptions& options, const FullSetup& s,
-                  const estimation::Problem& problem, CalibrationResult* out) {
-  out->model = "full";
-  out->drift_t_ref_s = s.t_ref_s;
-  out->output_unit = options.output_unit;
-  out->nominal_scale = options.nominal_scale;
-  out->calibration = s.cal;
-  out->estimated = s.obs.free;
-  out->K = KFromCalibration(s.cal);
-  out->K_inv = out->K.inverse();
-  out->solver = problem.Info();
-}
-
-// FullFitOptions::diagnostics false: the estimates, Ceres' covariance and
-// chi2, nothing else (no predicted covariance, no studentised residuals).
-Expected<CalibrationResult> EstimatesOnly(const Dataset& data, const FullSetup& s,
-                                          const std::vector<Eigen::Vector3d>& resid,
-                                          const Eigen::VectorXd& whitened_sq,
-                                          const CalibrationResult& linear,
-                                          const estimation::Problem& problem,
-                                          CalibrationResult* out) {
-  auto estimated = problem.Covariance();
-  if (!estimated.ok()) return estimated.status();
-  out->cov_estimated = *estimated * out->fit.misfit_scale;
-  Eigen::Vector3d ss = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& r : resid) ss += r.cwiseProduct(r);
-  const int n = static_cast<int>(data.positions.size());
-  estimation::SetFitStatistics(n, data.total_samples, s.dof, ss, whitened_sq.sum(), s.sigma_source,
-                               s.from_residuals ? s.residual_sigma : linear.fit.noise_sigma,
-                               &out->fit);
-  return std::move(*out);
-}
-
-// noise.model: both covariances with the position means' errors correlated
-// across positions (flicker, random walk; noise.h's StackedCovariance), the
-// fit weighted as before: the estimation core's sandwich. A robust loss keeps
-// its own sandwich, the means taken as independent (fit.noise_correlation:
-// diagonal, warned).
-Status CorrelatedNoiseCovariance(const Dataset& data, const FullFitOptions& options,
-                                 const FullSetup& s, const std::vector<Eigen::Matrix3d>& w,
-                                 const Eigen::MatrixXd& jw, CalibrationResult* out) {
-  if (!s.noise.Correlated()) return Status::Ok();
-  if (estimation::IsRobust(options.robust.loss)) {
-    out->fit.noise_correlation = "diagonal";
-    out->warnings.push_back(data.source + ": with robust.loss " + options.robust.loss +
-                            " the sigma treat the position means as independent: the noise "
-                            "model's correlation across positions is not in them");
-    return Status::Ok();
-  }
-  auto c = estimation::CorrelatedSandwich(jw, WhitenStacked(w, StackedCovariance(s.cov, s.noise)),
-                                          data.source);
-  if (!c.ok()) return c.status();
-  out->cov_estimated = *c;
-  out->cov_predicted = *c;
-  out->fit.noise_correlation = "full";
-  return Status::Ok();
-}
-
 Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFitOptions& options,
                                               const CalibrationResult& linear, double unit,
                                               RankAnalysis* analysis) {
@@ -648,54 +590,51 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   CanonicalizeAxisSigns(&s.cal);
   const Calibration& cal = s.cal;
 
-  // `predicted` from the design and the noise model alone; `estimated` is
-  // Ceres' own covariance of the free parameters at the solution.
+  // The tail (estimation/conclude.h): `predicted` from the design and the
+  // noise model alone; `estimated` is Ceres' own covariance of the free
+  // parameters at the solution, or the robust or correlated-noise sandwich.
   w = SqrtInformations(s.cov);
-  std::vector<Eigen::Vector3d> resid(n);
-  Eigen::VectorXd whitened_sq(n);
+  estimation::Tail t;
+  t.problem = &problem;
+  t.source = data.source;
+  t.resid.resize(n);
+  t.whitened_sq.resize(n);
   for (int k = 0; k < n; ++k) {
-    resid[k] = data.positions[k].mean - Predict(cal, s.positions[k]);
-    whitened_sq[k] = (w[k] * resid[k]).squaredNorm();
+    t.resid[k] = data.positions[k].mean - Predict(cal, s.positions[k]);
+    t.whitened_sq[k] = (w[k] * t.resid[k]).squaredNorm();
   }
-  FillSolution(options, s, problem, &out);
-  if (!options.diagnostics && !estimation::IsRobust(options.robust.loss) && !s.noise.Correlated()) {
-    *analysis = s.obs.analysis;
-    return EstimatesOnly(data, s, resid, whitened_sq, linear, problem, &out);
+  out.drift_t_ref_s = s.t_ref_s;
+  out.output_unit = options.output_unit;
+  out.nominal_scale = options.nominal_scale;
+  t.model = "full";
+  t.calibration = &cal;
+  t.estimated = free;
+  // FullFitOptions::diagnostics false: the estimates, Ceres' covariance and
+  // chi2, nothing else (no predicted covariance, no studentised residuals).
+  t.diagnostics =
+      options.diagnostics || estimation::IsRobust(options.robust.loss) || s.noise.Correlated();
+  t.samples = data.total_samples;
+  t.dof = s.dof;
+  t.sigma_source = s.sigma_source;
+  t.noise_sigma = s.from_residuals ? s.residual_sigma : linear.fit.noise_sigma;
+  if (t.diagnostics) {
+    t.jw = Columns(WhitenedModelJacobian(s.positions, w, cal), free);
+    t.positions = &data.positions;
+    t.cov = &s.cov;
+    t.w = w;
+    t.outlier_threshold = options.robust.outlier_threshold;
+    // noise.model: the position means' errors correlated across positions
+    // (flicker, random walk; noise.h's StackedCovariance).
+    if (s.noise.Correlated())
+      t.correlated = [&] { return WhitenStacked(w, StackedCovariance(s.cov, s.noise)); };
+    t.before = DatasetWarnings(data);
+    t.noise_warnings = &s.noise_warnings;
+    t.correlation_ratio = s.correlation_ratio;
+    t.misfit = &AngleMisfit();
+    t.finish = false;  // FitFull's, in output units
   }
-  const Eigen::MatrixXd jw = Columns(WhitenedModelJacobian(s.positions, w, cal), free);
-  auto info = estimation::InformationAt(jw, 3, whitened_sq, problem.options(), data.source);
-  if (!info.ok()) return info.status();
-  auto estimated = problem.Covariance();
-  if (!estimated.ok()) return estimated.status();
-  out.cov_predicted = info->predicted;
-  out.cov_estimated = *estimated;
-  if (estimation::IsRobust(options.robust.loss)) {
-    // The M-estimator's sandwich (estimation/problem.h) instead of Ceres'
-    // loss-corrected Hessian alone.
-    auto sandwich =
-        estimation::SandwichCovariance(jw, 3, whitened_sq, problem.options(), data.source);
-    if (!sandwich.ok()) return sandwich.status();
-    out.cov_estimated = *sandwich;
-  }
-  if (Status st = CorrelatedNoiseCovariance(data, options, s, w, jw, &out); !st.ok()) return st;
-  if (out.fit.misfit_scale != 1.0) {
-    out.cov_estimated *= out.fit.misfit_scale;
-    out.cov_predicted *= out.fit.misfit_scale;
-  }
-
-  // Residuals, studentised by their own covariance.
-  Eigen::Vector3d ss;
-  const double chi2 =
-      estimation::StudentisePositions(data.positions, resid, s.cov, w, jw, *info,
-                                      options.robust.outlier_threshold, &out.residuals, &ss);
-  estimation::SetFitStatistics(n, data.total_samples, s.dof, ss, chi2, s.sigma_source,
-                               s.from_residuals ? s.residual_sigma : linear.fit.noise_sigma,
-                               &out.fit);
-  for (const auto& warning : DatasetWarnings(data)) out.warnings.push_back(warning);
-  for (const auto& warning : s.noise_warnings) out.warnings.push_back(warning);
-  out.fit.correlation_ratio = s.correlation_ratio;
-  if (std::string mw = estimation::MisfitWarning(AngleMisfit(), out.fit); !mw.empty())
-    out.warnings.push_back(mw);
+  auto joint = estimation::Conclude(std::move(t), &out);
+  if (!joint.ok()) return joint.status();
   *analysis = s.obs.analysis;
   return out;
 }

@@ -14,7 +14,7 @@
 #include <Eigen/Dense>
 
 #include "abical/units.h"
-#include "estimation/diagnostics.h"
+#include "estimation/conclude.h"
 #include "estimation/misfit.h"
 #include "estimation/problem.h"
 #include "internal/io_util.h"
@@ -422,44 +422,39 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data, const GravityFit
     if (Status s = NormMisfit(data, options, g, dof, &cal, &sigma, &problem, &out.fit); !s.ok())
       return s;
   }
-  auto estimated = problem.Covariance();
-  if (!estimated.ok()) return estimated.status();
+  // The tail (estimation/conclude.h).
   Eigen::VectorXd r;
-  const Eigen::MatrixXd jw = NormJacobian(data, sigma, g, cal, &r);
-  auto info = estimation::InformationAt(jw, 1, r.cwiseAbs2(), problem.options(), src);
-  if (!info.ok()) return info.status();
-  out.cov_estimated = *estimated;
-  out.cov_predicted = info->predicted;
-  if (estimation::IsRobust(
-          options.robust.loss)) {  // the M-estimator's sandwich (estimation/problem.h)
-    auto sandwich = estimation::SandwichCovariance(jw, 1, r.cwiseAbs2(), problem.options(), src);
-    if (!sandwich.ok()) return sandwich.status();
-    out.cov_estimated = *sandwich;
-  }
-  out.cov_estimated *= out.fit.misfit_scale;
-  out.cov_predicted *= out.fit.misfit_scale;
-
-  out.model = "gravity_norm";
+  estimation::Tail t;
+  t.problem = &problem;
+  t.source = src;
+  t.covariance_first = true;
+  t.evaluate = [&](estimation::Tail* at) {
+    at->jw = NormJacobian(data, sigma, g, cal, &r);
+    at->whitened_sq = r.cwiseAbs2();
+  };
+  t.rows_per_observation = 1;
   SetReadingUnits(options, &out);
-  out.calibration = cal;
-  out.estimated = free;
   out.held = GravityNormHeld();
-  out.K = KFromCalibration(cal);
-  out.K_inv = out.K.inverse();
-  out.solver = problem.Info();
-
-  const Eigen::Vector3d ss = NormResiduals(data, cal, g, *noise, r, jw, *info,
-                                           options.robust.outlier_threshold, &out.residuals);
-  estimation::SetFitStatistics(n, data.total_samples, dof, ss, r.squaredNorm(),
-                               noise->SigmaSource(), noise->sample_sigma, &out.fit);
-
-  out.warnings.push_back(GaugeWarning(options));
-  for (const std::string& w : noise->warnings) out.warnings.push_back(w);
-  out.fit.correlation_ratio = noise->correlation_ratio;
-  if (std::string w = estimation::MisfitWarning(NormMisfitKind(), out.fit); !w.empty())
-    out.warnings.push_back(w);
-  FinishFitDiagnostics("still interval", "the model or the noise model does not fit the data",
-                       &out);
+  t.model = "gravity_norm";
+  t.calibration = &cal;
+  t.estimated = free;
+  t.residuals = [&](const estimation::Tail& at, const estimation::Information& info,
+                    CalibrationResult* o, Eigen::Vector3d* ss) {
+    *ss = NormResiduals(data, cal, g, *noise, r, at.jw, info, options.robust.outlier_threshold,
+                        &o->residuals);
+    return r.squaredNorm();
+  };
+  t.samples = data.total_samples;
+  t.dof = dof;
+  t.sigma_source = noise->SigmaSource();
+  t.noise_sigma = noise->sample_sigma;
+  t.before = {GaugeWarning(options)};
+  t.noise_warnings = &noise->warnings;
+  t.correlation_ratio = noise->correlation_ratio;
+  t.misfit = &NormMisfitKind();
+  t.item = "still interval";
+  auto joint = estimation::Conclude(std::move(t), &out);
+  if (!joint.ok()) return joint.status();
   return out;
 }
 

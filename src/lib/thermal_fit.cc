@@ -13,7 +13,7 @@
 #include <Eigen/Dense>
 
 #include "abical/model.h"
-#include "estimation/diagnostics.h"
+#include "estimation/conclude.h"
 #include "estimation/misfit.h"
 #include "estimation/problem.h"
 #include "internal/io_util.h"
@@ -258,18 +258,19 @@ Status RefuseFewPlateaus(const Dataset& data, const ThermalOrders& orders,
 }
 
 // A warning for each position whose temperature drifted beyond the limit.
-void DriftWarnings(const Dataset& data, const ThermalOptions& to, CalibrationResult* out) {
+std::vector<std::string> DriftWarnings(const Dataset& data, const ThermalOptions& to) {
+  std::vector<std::string> out;
   for (const PositionData& d : data.positions) {
     const double drift = d.temp_max_c - d.temp_min_c;
     if (drift > to.max_drift_c) {
-      out->warnings.push_back(
-          data.source + ":" + std::to_string(d.first_line) + "-" + std::to_string(d.last_line) +
-          ": position '" + d.label + "': temperature drifted " +
-          FormatDouble(std::round(drift * 100) / 100) +
-          " degC during its dwell (limit thermal.max_drift_c = " + FormatDouble(to.max_drift_c) +
-          "); its mean is used");
+      out.push_back(data.source + ":" + std::to_string(d.first_line) + "-" +
+                    std::to_string(d.last_line) + ": position '" + d.label +
+                    "': temperature drifted " + FormatDouble(std::round(drift * 100) / 100) +
+                    " degC during its dwell (limit thermal.max_drift_c = " +
+                    FormatDouble(to.max_drift_c) + "); its mean is used");
     }
   }
+  return out;
 }
 
 }  // namespace
@@ -483,7 +484,6 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
   const double t_ref = s->t_ref;
   const bool from_residuals = s->from_residuals;
   const int n = static_cast<int>(data.positions.size());
-  const int p = static_cast<int>(cols.size());
   const int dof = s->dof;
   CalibrationResult out = s->out;
 
@@ -516,67 +516,47 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
   if (Status st = RefineThermalNoise(data, fo, *s, residual_of, &problem, &cov); !st.ok())
     return st;
 
-  // Joint covariances: Ceres' at the solution, and the predicted one.
-  auto estimated = problem.Covariance();
-  if (!estimated.ok()) return estimated.status();
-  Eigen::MatrixXd joint = *estimated;
-  const Eigen::MatrixXd jw = JointJacobian(obs, cov, blocks, cols);
-  std::vector<Eigen::Vector3d> resid(n);
-  std::vector<Eigen::Matrix3d> w(n);
-  Eigen::VectorXd whitened_sq(n);
-  for (int k = 0; k < n; ++k) {
-    resid[k] = residual_of(k);
-    w[k] = SqrtInformationOf(cov[k]);
-    whitened_sq[k] = (w[k] * resid[k]).squaredNorm();
-  }
-  auto info = estimation::InformationAt(jw, 3, whitened_sq, problem.options(), data.source);
-  if (!info.ok()) return info.status();
-  Eigen::MatrixXd predicted = info->predicted;
-  if (estimation::IsRobust(fo.robust.loss)) {
-    // The M-estimator's sandwich, as in the full fit (estimation/problem.h).
-    auto sandwich =
-        estimation::SandwichCovariance(jw, 3, whitened_sq, problem.options(), data.source);
-    if (!sandwich.ok()) return sandwich.status();
-    joint = *sandwich;
-  }
-  ThermalMisfit(fo, from_residuals, dof, whitened_sq.sum(), &out.fit);
-  joint *= out.fit.misfit_scale;
-  predicted *= out.fit.misfit_scale;
-  const int p0 = static_cast<int>(free.size());
-
-  out.model = "thermal";
+  // The tail (estimation/conclude.h): joint covariances over every column,
+  // the order-0 ones into the result, the joint ones into out.thermal.
+  estimation::Tail t;
+  t.problem = &problem;
+  t.source = data.source;
+  t.covariance_first = true;
+  t.evaluate = [&](estimation::Tail* at) {
+    at->jw = JointJacobian(obs, cov, blocks, cols);
+    at->resid.resize(n);
+    at->w.resize(n);
+    at->whitened_sq.resize(n);
+    for (int k = 0; k < n; ++k) {
+      at->resid[k] = residual_of(k);
+      at->w[k] = SqrtInformationOf(cov[k]);
+      at->whitened_sq[k] = (at->w[k] * at->resid[k]).squaredNorm();
+    }
+    ThermalMisfit(fo, from_residuals, dof, at->whitened_sq.sum(), &out.fit);
+  };
   out.output_unit = fo.output_unit;
   out.nominal_scale = fo.nominal_scale;
-  out.calibration = blocks.base;
-  out.estimated = free;
-  out.cov_estimated = joint.topLeftCorner(p0, p0);
-  out.cov_predicted = predicted.topLeftCorner(p0, p0);
+  t.model = "thermal";
+  t.calibration = &blocks.base;
+  t.estimated = free;
+  t.result_columns = static_cast<int>(free.size());
+  t.positions = &data.positions;
+  t.cov = &cov;
+  t.outlier_threshold = fo.robust.outlier_threshold;
+  t.samples = data.total_samples;
+  t.dof = dof;
+  t.sigma_source = s->sigma_source;
+  t.noise_sigma = from_residuals ? Eigen::Vector3d(cov[0].diagonal().cwiseSqrt()) : s->sample_sigma;
+  t.before = DatasetWarnings(data);
+  t.misfit = &ThermalMisfitKind();
+  t.after = DriftWarnings(data, to);
+  t.chi2_hint = "the thermal orders or the noise model do not fit the data";
+  auto joint = estimation::Conclude(std::move(t), &out);
+  if (!joint.ok()) return joint.status();
   out.thermal = blocks.Thermal(t_ref);
-  out.thermal.cov_estimated = joint;
-  out.thermal.cov_predicted = predicted;
+  out.thermal.cov_estimated = joint->estimated;
+  out.thermal.cov_predicted = joint->predicted;
   out.thermal.plateaus = s->plateaus;
-  for (int a = 0; a < p; ++a) {
-    const double se = std::sqrt(joint(a, a)), sp = std::sqrt(predicted(a, a));
-    if (sp > 0.0) out.sigma_rel_diff = std::max(out.sigma_rel_diff, std::abs(se / sp - 1.0));
-  }
-  out.K = KFromCalibration(out.calibration);
-  out.K_inv = out.K.inverse();
-  out.solver = problem.Info();
-
-  // Residuals, studentised by their own covariance.
-  Eigen::Vector3d ss;
-  const double chi2 = estimation::StudentisePositions(
-      data.positions, resid, cov, w, jw, *info, fo.robust.outlier_threshold, &out.residuals, &ss);
-  estimation::SetFitStatistics(
-      n, data.total_samples, dof, ss, chi2, s->sigma_source,
-      from_residuals ? Eigen::Vector3d(cov[0].diagonal().cwiseSqrt()) : s->sample_sigma, &out.fit);
-
-  for (const auto& w : DatasetWarnings(data)) out.warnings.push_back(w);
-  if (std::string mw = estimation::MisfitWarning(ThermalMisfitKind(), out.fit); !mw.empty())
-    out.warnings.push_back(mw);
-  DriftWarnings(data, to, &out);
-  FinishFitDiagnostics("position", "the thermal orders or the noise model do not fit the data",
-                       &out);
   return out;
 }
 }  // namespace

@@ -18,14 +18,14 @@ namespace abical::estimation {
 // noise.misfit estimate and scale multiply the covariance by chi2 / dof when chi2 rejects the
 // noise model (and exceeds its dof); none only warns.
 struct MisfitKind {
-  std::string component;     // "angle_sigma_arcsec": the name of v's square root
-  std::string beyond;        // "beyond_360_arcsec": REML asked for more than max_value
-  double max_value = 0.0;    // the largest v the component's linear model describes
-  std::string not_this;      // "an angle-setting error (it would need more than 360 arcsec ...)"
+  std::string component;      // "angle_sigma_arcsec": the name of v's square root
+  std::string beyond;         // "beyond_360_arcsec": REML asked for more than max_value
+  double max_value = 0.0;     // the largest v the component's linear model describes
+  std::string not_this;       // "an angle-setting error (it would need more than 360 arcsec ...)"
   std::string beyond_advice;  // appended to the beyond warning ("; look at the outliers")
-  std::string estimated_as;  // printf: "an angle-setting error of %.3g +- %.2g arcsec ..."
-  bool say_exceeds = false;  // applied: ": the residuals exceed the noise model" at p < 1e-3
-  std::string no_component;  // component empty: "the thermal fit estimates no misfit component"
+  std::string estimated_as;   // printf: "an angle-setting error of %.3g +- %.2g arcsec ..."
+  bool say_exceeds = false;   // applied: ": the residuals exceed the noise model" at p < 1e-3
+  std::string no_component;   // component empty: "the thermal fit estimates no misfit component"
 };
 
 // The fit's state for the decision. `chi2_given` is evaluated only where it is used.
