@@ -14,8 +14,8 @@ namespace {
 Status CovarianceAndInformation(Tail& t, Eigen::MatrixXd* estimated, Information* info) {
   auto information = [&]() -> Status {
     if (t.evaluate) t.evaluate(&t);
-    auto i = InformationAt(t.jw, t.rows_per_observation, t.whitened_sq, t.problem->options(),
-                           t.source);
+    auto i =
+        InformationAt(t.jw, t.rows_per_observation, t.whitened_sq, t.problem->options(), t.source);
     if (!i.ok()) return i.status();
     *info = std::move(*i);
     return Status::Ok();
@@ -32,16 +32,14 @@ Status CovarianceAndInformation(Tail& t, Eigen::MatrixXd* estimated, Information
 
 // The covariances with every statistical decision: the robust sandwich for a robust loss, the
 // correlated noise's sandwich without one, the misfit's chi2 / dof.
-Status Covariances(Tail& t, Information* info, JointCovariance* joint,
-                   CalibrationResult* out) {
+Status Covariances(Tail& t, Information* info, JointCovariance* joint, CalibrationResult* out) {
   if (Status s = CovarianceAndInformation(t, &joint->estimated, info); !s.ok()) return s;
   joint->predicted = info->predicted;
   const SolveOptions& loss = t.problem->options();
   const bool robust = IsRobust(loss.loss);
   if (robust) {
     // The M-estimator's sandwich (problem.h) instead of Ceres' loss-corrected Hessian alone.
-    auto sandwich =
-        SandwichCovariance(t.jw, t.rows_per_observation, t.whitened_sq, loss, t.source);
+    auto sandwich = SandwichCovariance(t.jw, t.rows_per_observation, t.whitened_sq, loss, t.source);
     if (!sandwich.ok()) return sandwich.status();
     joint->estimated = *sandwich;
   }
@@ -121,10 +119,10 @@ Expected<JointCovariance> Conclude(Tail t, CalibrationResult* out) {
 
   // Residuals, studentised by their own covariance.
   Eigen::Vector3d ss;
-  const double chi2 = t.positions ? StudentisePositions(*t.positions, t.resid, *t.cov, t.w, t.jw,
-                                                        info, t.outlier_threshold,
-                                                        &out->residuals, &ss)
-                                  : t.residuals(t, info, out, &ss);
+  const double chi2 = t.positions
+                          ? StudentisePositions(*t.positions, t.resid, *t.cov, t.w, t.jw, info,
+                                                t.outlier_threshold, &out->residuals, &ss)
+                          : t.residuals(t, info, out, &ss);
   SetFitStatistics(static_cast<int>(t.whitened_sq.size()), t.samples, t.dof, ss, chi2,
                    t.sigma_source, t.noise_sigma, &out->fit);
 
