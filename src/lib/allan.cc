@@ -9,9 +9,9 @@
 
 #include "abical/csv.h"
 #include "abical/static_detect.h"
-#include "internal/gravity_fit.h"
 #include "internal/io_util.h"
 #include "internal/stats.h"
+#include "internal/tumble_log.h"
 
 namespace abical {
 

@@ -9,8 +9,8 @@
 #include "abical/csv.h"
 #include "abical/model.h"
 #include "internal/dataset_read.h"
-#include "internal/gravity_fit.h"
 #include "internal/io_util.h"
+#include "internal/tumble_log.h"
 
 namespace abical {
 namespace {
