@@ -12,7 +12,10 @@
 #include <Eigen/Dense>
 
 #include "abical/model.h"
+#include "estimation/conclude.h"
 #include "estimation/diagnostics.h"
+#include "estimation/misfit.h"
+#include "estimation/observability_check.h"
 #include "estimation/problem.h"
 #include "internal/io_util.h"
 #include "internal/jacobian.h"
@@ -89,159 +92,7 @@ class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, kNumTa
   AngleTrigMemo* const memo_;
 };
 
-std::vector<Eigen::Matrix3d> SqrtInformations(const std::vector<Eigen::Matrix3d>& cov) {
-  std::vector<Eigen::Matrix3d> w(cov.size());
-  for (size_t k = 0; k < cov.size(); ++k) {
-    if (!SqrtInformation(cov[k], &w[k])) w[k].setZero();
-  }
-  return w;
-}
-
-Eigen::MatrixXd Columns(const Eigen::MatrixXd& j, const std::vector<ParamId>& ids) {
-  Eigen::MatrixXd out(j.rows(), ids.size());
-  for (size_t c = 0; c < ids.size(); ++c) out.col(c) = j.col(Index(ids[c]));
-  return out;
-}
-
-RankAnalysis RankOf(const Eigen::MatrixXd& j, const std::vector<ParamId>& ids) {
-  return AnalyzeRank(Columns(j, ids), ids);
-}
-
-std::string Hint(ParamId id) {
-  switch (id) {
-    case pid::kTiltZero:
-      return "add positions at tilt 90/270";
-    case pid::kRotaryNonorth:
-      return "add positions at more tilt angles, each at several rotary angles";
-    case pid::kTiltAxisLevel:
-      return "add positions at several rotary angles on each tilt";
-    case pid::kTiltScale:
-    case pid::kTiltH1c:
-    case pid::kTiltH1s:
-      return "add positions at more tilt angles (45 deg steps around the circle)";
-    case pid::kRotaryScale:
-    case pid::kRotaryH1c:
-    case pid::kRotaryH1s:
-      return "add positions at more rotary angles (45 deg steps around the circle)";
-    case pid::kBiasXDt:
-    case pid::kBiasYDt:
-    case pid::kBiasZDt:
-      return "spread the positions in time (not all at one time) in an order whose times do not "
-             "follow an axis' readings (abical design --order-for-drift)";
-    default:
-      return "add positions that load this axis at more than two levels";
-  }
-}
-
-// Components of a null direction below this fraction of its largest are not
-// named: near-identity misalignments make the scale directions lean on the
-// angles by ~1e-4, which would only clutter the message.
-constexpr double kNamedComponentFraction = 0.05;
-
-std::string Refusal(ParamId id, const NullDirection& d) {
-  std::vector<ParamId> others;
-  bool all_scales = true;
-  double top = 0.0;
-  for (const auto& [p, w] : d.components) top = std::max(top, std::abs(w));
-  for (const auto& [p, w] : d.components) {
-    if (p == Index(id) || std::abs(w) < kNamedComponentFraction * top) continue;
-    others.push_back(ParamFromIndex(p));
-    all_scales &= BlockOf(ParamFromIndex(p)) == Block::kScale;
-  }
-  std::sort(others.begin(), others.end());
-  std::string list;
-  for (ParamId p : others) list += (list.empty() ? "" : ", ") + std::string(ParamName(p));
-  std::string what = others.empty() ? "it has no effect on the readings"
-                     : all_scales   ? "it only rescales " + list
-                                    : "it is confounded with " + list;
-  return std::string(ParamName(id)) + " cannot be estimated from these positions: " + what + "; " +
-         Hint(id) + " or hold it (--hold-unobservable)";
-}
-
 }  // namespace
-
-ObservabilityCheck CheckObservability(const std::vector<Position>& positions,
-                                      const std::vector<Eigen::Matrix3d>& noise_cov,
-                                      const Calibration& at,
-                                      const std::vector<ParamId>& requested) {
-  ObservabilityCheck out;
-  // At the nominal geometry: misalignments of tens of arcseconds would make
-  // an exactly confounded pair (k2_z and bias_z on the eight scheme) look
-  // separable through a 1e-4 lever, with a sigma 1e4 times the signal.
-  Calibration nominal = at;
-  nominal.mis.fill(0.0);
-  nominal.table.fill(0.0);
-  const Eigen::MatrixXd j = WhitenedModelJacobian(positions, SqrtInformations(noise_cov), nominal);
-  std::vector<ParamId> core, optional;
-  for (ParamId id : requested) {
-    std::vector<ParamId>& list = Index(id) < kNumTriadLinear ? core : optional;
-    if (std::find(list.begin(), list.end(), id) == list.end()) list.push_back(id);
-  }
-  std::sort(core.begin(), core.end());
-
-  // The common case first: everything requested is separable.
-  std::vector<ParamId> all = core;
-  all.insert(all.end(), optional.begin(), optional.end());
-  std::sort(all.begin(), all.end());
-  RankAnalysis ra_all = RankOf(j, all);
-  if (ra_all.FullRank()) {
-    out.free = all;
-    out.analysis = ra_all;
-    return out;
-  }
-
-  // Otherwise add the optional parameters one at a time to the 12, so that
-  // each refusal names its parameter and what it is confounded with.
-  RankAnalysis base = RankOf(j, core);
-  if (!base.FullRank()) {
-    for (const NullDirection& d : base.null_directions) {
-      out.messages.push_back("these positions cannot separate " + DescribeDirection(d));
-    }
-    out.analysis = base;
-    out.unobservable = core;
-    return out;
-  }
-  out.free = core;
-  for (ParamId id : optional) {
-    std::vector<ParamId> trial = out.free;
-    trial.push_back(id);
-    RankAnalysis ra = RankOf(j, trial);
-    if (ra.FullRank()) {
-      out.free = trial;
-    } else {
-      out.unobservable.push_back(id);
-      out.messages.push_back(Refusal(id, ra.null_directions.front()));
-    }
-  }
-  std::sort(out.free.begin(), out.free.end());
-  out.analysis = RankOf(j, out.free);
-  return out;
-}
-
-Status HoldOrRefuse(const ObservabilityCheck& check, bool hold_unobservable,
-                    const std::map<ParamId, double>& configured_held, const Calibration& at,
-                    const std::string& source, CalibrationResult* out) {
-  if (!check.unobservable.empty()) {
-    if (!hold_unobservable || Index(check.unobservable[0]) < kNumTriadLinear) {
-      return Unobservable(source + ": " + JoinLines(check.messages));
-    }
-    for (size_t i = 0; i < check.unobservable.size(); ++i) {
-      const ParamId id = check.unobservable[i];
-      out->held.push_back(id);
-      out->held_unobservable.push_back(id);
-      out->warnings.push_back(check.messages[i] + " -> held at " + FormatDouble(at.Get(id)));
-    }
-  }
-  const std::vector<ParamId>& free = check.free;
-  for (const auto& [id, v] : configured_held) {
-    if (std::find(free.begin(), free.end(), id) == free.end() &&
-        std::find(out->held.begin(), out->held.end(), id) == out->held.end()) {
-      out->held.push_back(id);
-    }
-  }
-  std::sort(out->held.begin(), out->held.end());
-  return Status::Ok();
-}
 
 namespace {
 
@@ -482,26 +333,33 @@ double Chi2At(const Dataset& data, const FullSetup& s) {
   return chi2;
 }
 
-// noise.misfit (docs/estimators.md): when chi2 rejects the given noise model
-// at noise.misfit_p (or always with angle_sigma_arcsec: auto), `estimate`
-// adds an angle-setting error per position, Sigma_k + v G_k G_k' (v in
-// arcsec^2, G_k = dv/d(tilt, rotary)), its v by REML in the estimation core
-// around this fit's solve; `scale` multiplies the covariance by chi2 / dof
-// (applied by the caller); `none` only warns.
+// What the full fit's misfit component is: an angle-setting error per position.
+const estimation::MisfitKind& AngleMisfit() {
+  static const estimation::MisfitKind kind = [] {
+    estimation::MisfitKind k;
+    char b[160];
+    std::snprintf(b, sizeof(b), "%.0f", kMaxMisfitAngleArcsec);
+    k.component = "angle_sigma_arcsec";
+    k.beyond = "beyond_" + std::to_string(static_cast<int>(kMaxMisfitAngleArcsec)) + "_arcsec";
+    k.max_value = kMaxMisfitAngleArcsec * kMaxMisfitAngleArcsec;
+    k.not_this = std::string("an angle-setting error (it would need more than ") + b +
+                 " arcsec per position)";
+    k.beyond_advice = "; look at the outlier positions";
+    k.estimated_as = "an angle-setting error of %.3g +- %.2g arcsec per position";
+    k.say_exceeds = true;
+    return k;
+  }();
+  return kind;
+}
+
+// noise.misfit (docs/estimators.md; estimation/misfit.h): `estimate` adds an
+// angle-setting error per position, Sigma_k + v G_k G_k' (v in arcsec^2,
+// G_k = dv/d(tilt, rotary)), its v by REML around this fit's solve (always
+// with angle_sigma_arcsec: auto); `scale` multiplies the covariance by
+// chi2 / dof (applied by the tail); `none` only warns.
 Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup* s,
                    estimation::Problem* problem, std::vector<Eigen::Matrix3d>* w, FitInfo* fit) {
   const NoiseOptions& no = options.noise;
-  fit->misfit = no.angle_sigma_auto ? "auto" : no.misfit;
-  if (s->from_residuals || s->dof <= 0) return Status::Ok();
-  fit->chi2_given = Chi2At(data, *s);
-  const bool rejected = Chi2SurvivalFunction(fit->chi2_given, s->dof) < no.misfit_p;
-  if (no.misfit == "scale" && rejected && !no.angle_sigma_auto) {
-    fit->misfit_scale = fit->chi2_given / s->dof;
-  }
-  // A robust loss has down-weighted what does not fit; REML would count it
-  // into the component (and knows no loss): not estimated there.
-  if (options.robust.loss != "none") return Status::Ok();
-  if (!no.angle_sigma_auto && !(no.misfit == "estimate" && rejected)) return Status::Ok();
   const double given = no.angle_sigma_auto ? 0.0 : no.angle_sigma_arcsec;
   const int n = static_cast<int>(data.positions.size());
   const std::vector<ParamId>& free = s->obs.free;
@@ -515,7 +373,7 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
     if (Status st = problem->Refine(); !st.ok()) return st;
     estimation::VarianceModel m;
     const std::vector<Eigen::Matrix3d> unit(n, Eigen::Matrix3d::Identity());
-    m.jacobian = Columns(WhitenedModelJacobian(s->positions, unit, s->cal), free);
+    m.jacobian = estimation::Columns(WhitenedModelJacobian(s->positions, unit, s->cal), free);
     for (int k = 0; k < n; ++k) {
       const PositionData& d = data.positions[k];
       const Eigen::Matrix<double, 3, 2> g =
@@ -529,127 +387,27 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
   };
   const Calibration before = s->cal;
   const std::vector<Eigen::Matrix3d> before_cov = s->cov;
-  const double max_v = kMaxMisfitAngleArcsec * kMaxMisfitAngleArcsec;
-  auto e = estimation::EstimateVarianceComponent(solve_at, 0.0, max_v, data.source);
-  if (!e.ok()) return e.status();
-  if (e->beyond_max) {
-    // Back to the fit with the given noise model; its sigma scaled by
-    // chi2 / dof (as noise.misfit: scale), since the misfit is real even
-    // when it is no angle-setting error: never sigma that chi2 rejects.
+  auto restore = [&]() -> Status {
     s->cal = before;
-    fit->misfit_component =
-        "beyond_" + std::to_string(static_cast<int>(kMaxMisfitAngleArcsec)) + "_arcsec";
-    if (rejected && fit->chi2_given > s->dof) fit->misfit_scale = fit->chi2_given / s->dof;
-    // `before` is that fit's solution: restored with its noise model, not
-    // solved again (a fit this far off has many nearby minima).
     s->cov = before_cov;
     if (Status st = Whiten(data, s->cov, w); !st.ok()) return st;
     problem->Rebuild();
     return Status::Ok();
-  }
-  // The table's angle-setting sigma in use: the given one and the estimate.
-  fit->misfit_applied = true;
-  fit->misfit_component = "angle_sigma_arcsec";
-  fit->misfit_value = std::sqrt(e->value);
-  // sigma of sqrt(v) by the delta method, sigma_v / (2 sqrt(v)); at v = 0
-  // (the bound) sqrt(sigma_v), the scale of what the data could resolve.
-  fit->misfit_value_sigma =
-      e->value > e->sigma ? e->sigma / (2.0 * std::sqrt(e->value)) : std::sqrt(e->sigma);
-  return Status::Ok();
-}
-
-// The warning that says what noise.misfit did.
-std::string MisfitWarning(const FitInfo& f) {
-  char b[600];
-  const double p = Chi2SurvivalFunction(f.chi2_given, f.dof);
-  if (f.misfit_component.rfind("beyond_", 0) == 0) {
-    std::snprintf(b, sizeof(b),
-                  "chi2 = %.1f for %d dof (p = %.3g): the misfit is not an angle-setting error "
-                  "(it would need more than %.0f arcsec per position): sigma multiplied by "
-                  "sqrt(chi2 / dof) = %.3g instead (as noise.misfit: scale); look at the "
-                  "outlier positions",
-                  f.chi2_given, f.dof, p, kMaxMisfitAngleArcsec, std::sqrt(f.misfit_scale));
-  } else if (f.misfit_applied) {
-    std::snprintf(b, sizeof(b),
-                  "chi2 = %.1f for %d dof (p = %.3g) with the given noise model%s: estimated "
-                  "an angle-setting error of %.3g +- %.2g arcsec per position (REML) and "
-                  "included it in the noise model and every sigma (noise.%s); chi2 = %.1f after "
-                  "(near dof by construction: no test of the model)",
-                  f.chi2_given, f.dof, p, p < 1e-3 ? ": the residuals exceed the noise model" : "",
-                  f.misfit_value, f.misfit_value_sigma,
-                  f.misfit == "auto" ? "angle_sigma_arcsec: auto" : "misfit: estimate", f.chi2);
-  } else if (f.misfit_scale != 1.0) {
-    std::snprintf(b, sizeof(b), "sigma multiplied by sqrt(chi2 / dof) = %.3g (noise.misfit: scale)",
-                  std::sqrt(f.misfit_scale));
-  } else {
-    return "";
-  }
-  return b;
+  };
+  estimation::MisfitInput in;
+  in.noise = &no;
+  in.angle_auto = no.angle_sigma_auto;
+  in.robust = estimation::IsRobust(options.robust.loss);
+  in.skip = s->from_residuals || s->dof <= 0;
+  in.dof = s->dof;
+  in.chi2_given = [&] { return Chi2At(data, *s); };
+  return estimation::ResolveMisfit(AngleMisfit(), in, solve_at, restore, data.source, fit);
 }
 
 // The full fit of `data` in units of `unit` output units (data, options and
 // the linear start already divided by it; `unit` only for messages), without
 // the conditioning warning and the final diagnostics, which FitFull adds in
 // output units.
-// The result's parts that do not depend on the covariances.
-void FillSolution(const FullFitOptions& options, const FullSetup& s,
-                  const estimation::Problem& problem, CalibrationResult* out) {
-  out->model = "full";
-  out->drift_t_ref_s = s.t_ref_s;
-  out->output_unit = options.output_unit;
-  out->nominal_scale = options.nominal_scale;
-  out->calibration = s.cal;
-  out->estimated = s.obs.free;
-  out->K = KFromCalibration(s.cal);
-  out->K_inv = out->K.inverse();
-  out->solver = problem.Info();
-}
-
-// FullFitOptions::diagnostics false: the estimates, Ceres' covariance and
-// chi2, nothing else (no predicted covariance, no studentised residuals).
-Expected<CalibrationResult> EstimatesOnly(const Dataset& data, const FullSetup& s,
-                                          const std::vector<Eigen::Vector3d>& resid,
-                                          const Eigen::VectorXd& whitened_sq,
-                                          const CalibrationResult& linear,
-                                          const estimation::Problem& problem,
-                                          CalibrationResult* out) {
-  auto estimated = problem.Covariance();
-  if (!estimated.ok()) return estimated.status();
-  out->cov_estimated = *estimated * out->fit.misfit_scale;
-  Eigen::Vector3d ss = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& r : resid) ss += r.cwiseProduct(r);
-  const int n = static_cast<int>(data.positions.size());
-  estimation::SetFitStatistics(n, data.total_samples, s.dof, ss, whitened_sq.sum(), s.sigma_source,
-                               s.from_residuals ? s.residual_sigma : linear.fit.noise_sigma,
-                               &out->fit);
-  return std::move(*out);
-}
-
-// noise.model: both covariances with the position means' errors correlated
-// across positions (flicker, random walk; noise.h's StackedCovariance), the
-// fit weighted as before: the estimation core's sandwich. A robust loss keeps
-// its own sandwich, the means taken as independent (fit.noise_correlation:
-// diagonal, warned).
-Status CorrelatedNoiseCovariance(const Dataset& data, const FullFitOptions& options,
-                                 const FullSetup& s, const std::vector<Eigen::Matrix3d>& w,
-                                 const Eigen::MatrixXd& jw, CalibrationResult* out) {
-  if (!s.noise.Correlated()) return Status::Ok();
-  if (options.robust.loss != "none") {
-    out->fit.noise_correlation = "diagonal";
-    out->warnings.push_back(data.source + ": with robust.loss " + options.robust.loss +
-                            " the sigma treat the position means as independent: the noise "
-                            "model's correlation across positions is not in them");
-    return Status::Ok();
-  }
-  auto c = estimation::CorrelatedSandwich(jw, WhitenStacked(w, StackedCovariance(s.cov, s.noise)),
-                                          data.source);
-  if (!c.ok()) return c.status();
-  out->cov_estimated = *c;
-  out->cov_predicted = *c;
-  out->fit.noise_correlation = "full";
-  return Status::Ok();
-}
-
 Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFitOptions& options,
                                               const CalibrationResult& linear, double unit,
                                               RankAnalysis* analysis) {
@@ -681,53 +439,51 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
   CanonicalizeAxisSigns(&s.cal);
   const Calibration& cal = s.cal;
 
-  // `predicted` from the design and the noise model alone; `estimated` is
-  // Ceres' own covariance of the free parameters at the solution.
-  w = SqrtInformations(s.cov);
-  std::vector<Eigen::Vector3d> resid(n);
-  Eigen::VectorXd whitened_sq(n);
+  // The tail (estimation/conclude.h): `predicted` from the design and the
+  // noise model alone; `estimated` is Ceres' own covariance of the free
+  // parameters at the solution, or the robust or correlated-noise sandwich.
+  w = estimation::SqrtInformations(s.cov);
+  estimation::Tail t;
+  t.problem = &problem;
+  t.source = data.source;
+  t.resid.resize(n);
+  t.whitened_sq.resize(n);
   for (int k = 0; k < n; ++k) {
-    resid[k] = data.positions[k].mean - Predict(cal, s.positions[k]);
-    whitened_sq[k] = (w[k] * resid[k]).squaredNorm();
+    t.resid[k] = data.positions[k].mean - Predict(cal, s.positions[k]);
+    t.whitened_sq[k] = (w[k] * t.resid[k]).squaredNorm();
   }
-  FillSolution(options, s, problem, &out);
-  if (!options.diagnostics && options.robust.loss == "none" && !s.noise.Correlated()) {
-    *analysis = s.obs.analysis;
-    return EstimatesOnly(data, s, resid, whitened_sq, linear, problem, &out);
+  out.drift_t_ref_s = s.t_ref_s;
+  out.output_unit = options.output_unit;
+  out.nominal_scale = options.nominal_scale;
+  t.model = "full";
+  t.calibration = &cal;
+  t.estimated = free;
+  // FullFitOptions::diagnostics false: the estimates, Ceres' covariance and
+  // chi2, nothing else (no predicted covariance, no studentised residuals).
+  t.diagnostics =
+      options.diagnostics || estimation::IsRobust(options.robust.loss) || s.noise.Correlated();
+  t.samples = data.total_samples;
+  t.dof = s.dof;
+  t.sigma_source = s.sigma_source;
+  t.noise_sigma = s.from_residuals ? s.residual_sigma : linear.fit.noise_sigma;
+  if (t.diagnostics) {
+    t.jw = estimation::Columns(WhitenedModelJacobian(s.positions, w, cal), free);
+    t.positions = &data.positions;
+    t.cov = &s.cov;
+    t.w = w;
+    t.outlier_threshold = options.robust.outlier_threshold;
+    // noise.model: the position means' errors correlated across positions
+    // (flicker, random walk; noise.h's StackedCovariance).
+    if (s.noise.Correlated())
+      t.correlated = [&] { return WhitenStacked(w, StackedCovariance(s.cov, s.noise)); };
+    t.before = DatasetWarnings(data);
+    t.noise_warnings = &s.noise_warnings;
+    t.correlation_ratio = s.correlation_ratio;
+    t.misfit = &AngleMisfit();
+    t.finish = false;  // FitFull's, in output units
   }
-  const Eigen::MatrixXd jw = Columns(WhitenedModelJacobian(s.positions, w, cal), free);
-  auto info = estimation::InformationAt(jw, 3, whitened_sq, problem.options(), data.source);
-  if (!info.ok()) return info.status();
-  auto estimated = problem.Covariance();
-  if (!estimated.ok()) return estimated.status();
-  out.cov_predicted = info->predicted;
-  out.cov_estimated = *estimated;
-  if (options.robust.loss != "none") {
-    // The M-estimator's sandwich (estimation/problem.h) instead of Ceres'
-    // loss-corrected Hessian alone.
-    auto sandwich =
-        estimation::SandwichCovariance(jw, 3, whitened_sq, problem.options(), data.source);
-    if (!sandwich.ok()) return sandwich.status();
-    out.cov_estimated = *sandwich;
-  }
-  if (Status st = CorrelatedNoiseCovariance(data, options, s, w, jw, &out); !st.ok()) return st;
-  if (out.fit.misfit_scale != 1.0) {
-    out.cov_estimated *= out.fit.misfit_scale;
-    out.cov_predicted *= out.fit.misfit_scale;
-  }
-
-  // Residuals, studentised by their own covariance.
-  Eigen::Vector3d ss;
-  const double chi2 =
-      estimation::StudentisePositions(data.positions, resid, s.cov, w, jw, *info,
-                                      options.robust.outlier_threshold, &out.residuals, &ss);
-  estimation::SetFitStatistics(n, data.total_samples, s.dof, ss, chi2, s.sigma_source,
-                               s.from_residuals ? s.residual_sigma : linear.fit.noise_sigma,
-                               &out.fit);
-  for (const auto& warning : DatasetWarnings(data)) out.warnings.push_back(warning);
-  for (const auto& warning : s.noise_warnings) out.warnings.push_back(warning);
-  out.fit.correlation_ratio = s.correlation_ratio;
-  if (std::string mw = MisfitWarning(out.fit); !mw.empty()) out.warnings.push_back(mw);
+  auto joint = estimation::Conclude(std::move(t), &out);
+  if (!joint.ok()) return joint.status();
   *analysis = s.obs.analysis;
   return out;
 }

@@ -14,7 +14,8 @@
 #include <Eigen/Dense>
 
 #include "abical/units.h"
-#include "estimation/diagnostics.h"
+#include "estimation/conclude.h"
+#include "estimation/misfit.h"
 #include "estimation/problem.h"
 #include "internal/io_util.h"
 #include "internal/noise.h"
@@ -245,24 +246,27 @@ Expected<Calibration> EllipsoidFit(const std::vector<Eigen::Vector3d>& readings,
 
 namespace {
 
-// noise.misfit for the gravity-norm fit (fit.cc's ModelMisfit on a
-// turntable): when chi2 rejects the noise model at noise.misfit_p, `estimate`
-// adds an error of each interval's |f| (in g, the same for every interval)
-// to sigma_k in variance, by REML in the estimation core around this fit's
-// solve; `scale` multiplies the covariance by chi2 / dof (by the caller).
+// What the gravity-norm fit's misfit component is: an error of each
+// interval's |f|, in g, the same for every interval (0.05 g per interval is
+// not a noise of |f| but a wrong model or interval).
+const estimation::MisfitKind& NormMisfitKind() {
+  static const estimation::MisfitKind kind = [] {
+    estimation::MisfitKind k;
+    k.component = "norm_sigma_g";
+    k.beyond = "beyond_0.05_g";
+    k.max_value = 0.05 * 0.05;
+    k.not_this = "an error of |f| of under 0.05 g per interval";
+    k.estimated_as = "an error of each interval's |f| of %.3g +- %.2g g";
+    return k;
+  }();
+  return kind;
+}
+
+// noise.misfit for the gravity-norm fit (estimation/misfit.h): the
+// component adds to sigma_k in variance, by REML around this fit's solve.
 Status NormMisfit(const Dataset& data, const GravityFitOptions& options, double g, int dof,
                   Calibration* cal, std::vector<double>* sigma, estimation::Problem* problem,
                   FitInfo* fit) {
-  const NoiseOptions& no = options.noise;
-  fit->misfit = no.misfit;
-  if (dof <= 0) return Status::Ok();
-  Eigen::VectorXd r0;
-  NormJacobian(data, *sigma, g, *cal, &r0);
-  fit->chi2_given = r0.squaredNorm();
-  const bool rejected = Chi2SurvivalFunction(fit->chi2_given, dof) < no.misfit_p;
-  if (no.misfit == "scale" && rejected) fit->misfit_scale = fit->chi2_given / dof;
-  if (options.robust.loss != "none") return Status::Ok();  // as in fit.cc's ModelMisfit
-  if (!(no.misfit == "estimate" && rejected)) return Status::Ok();
   const std::vector<double> given = *sigma;
   const int n = static_cast<int>(data.positions.size());
   auto solve_at = [&](double v) -> Expected<estimation::VarianceModel> {
@@ -281,53 +285,23 @@ Status NormMisfit(const Dataset& data, const GravityFitOptions& options, double 
     return m;
   };
   const Calibration before = *cal;
-  // 0.05 g per interval is not a noise of |f| but a wrong model or interval.
-  auto e = estimation::EstimateVarianceComponent(solve_at, 0.0, 0.05 * 0.05, data.source);
-  if (!e.ok()) return e.status();
-  if (e->beyond_max) {
-    // Back to the fit with the given noise model, its sigma scaled by
-    // chi2 / dof: never sigma that chi2 rejects.
+  auto restore = [&]() -> Status {
     *cal = before;
     *sigma = given;
-    fit->misfit_component = "beyond_0.05_g";
-    if (fit->chi2_given > dof) fit->misfit_scale = fit->chi2_given / dof;
-    problem->Rebuild();  // `before` is that fit's solution: not solved again
+    problem->Rebuild();
     return Status::Ok();
-  }
-  fit->misfit_applied = true;
-  fit->misfit_component = "norm_sigma_g";
-  fit->misfit_value = std::sqrt(e->value);
-  fit->misfit_value_sigma =
-      e->value > e->sigma ? e->sigma / (2.0 * std::sqrt(e->value)) : std::sqrt(e->sigma);
-  return Status::Ok();
-}
-
-// The warning that says what NormMisfit did ("" when nothing).
-std::string NormMisfitWarning(const FitInfo& f, int dof) {
-  char b[600];
-  const double p = Chi2SurvivalFunction(f.chi2_given, dof);
-  if (f.misfit_component.rfind("beyond_", 0) == 0) {
-    std::snprintf(b, sizeof(b),
-                  "chi2 = %.1f for %d dof (p = %.3g): the misfit is not an error of |f| of "
-                  "under 0.05 g per interval: sigma multiplied by sqrt(chi2 / dof) = %.3g "
-                  "instead (as noise.misfit: scale)",
-                  f.chi2_given, dof, p, std::sqrt(f.misfit_scale));
-  } else if (f.misfit_applied) {
-    std::snprintf(b, sizeof(b),
-                  "chi2 = %.1f for %d dof (p = %.3g) with the given noise model: estimated an "
-                  "error of each interval's |f| of %.3g +- %.2g g (REML) and included it in "
-                  "the noise model and every sigma (noise.misfit: estimate); chi2 = %.1f after "
-                  "(near dof by construction: no test of the model)",
-                  f.chi2_given, dof, p, f.misfit_value, f.misfit_value_sigma, f.chi2);
-  } else if (f.misfit_scale != 1.0) {
-    std::snprintf(b, sizeof(b),
-                  "sigma multiplied by sqrt(chi2 / dof) = %.3g (noise.misfit: "
-                  "scale)",
-                  std::sqrt(f.misfit_scale));
-  } else {
-    return "";
-  }
-  return b;
+  };
+  estimation::MisfitInput in;
+  in.noise = &options.noise;
+  in.robust = estimation::IsRobust(options.robust.loss);
+  in.skip = dof <= 0;
+  in.dof = dof;
+  in.chi2_given = [&] {
+    Eigen::VectorXd r0;
+    NormJacobian(data, *sigma, g, *cal, &r0);
+    return r0.squaredNorm();
+  };
+  return estimation::ResolveMisfit(NormMisfitKind(), in, solve_at, restore, data.source, fit);
 }
 
 }  // namespace
@@ -448,42 +422,39 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data, const GravityFit
     if (Status s = NormMisfit(data, options, g, dof, &cal, &sigma, &problem, &out.fit); !s.ok())
       return s;
   }
-  auto estimated = problem.Covariance();
-  if (!estimated.ok()) return estimated.status();
+  // The tail (estimation/conclude.h).
   Eigen::VectorXd r;
-  const Eigen::MatrixXd jw = NormJacobian(data, sigma, g, cal, &r);
-  auto info = estimation::InformationAt(jw, 1, r.cwiseAbs2(), problem.options(), src);
-  if (!info.ok()) return info.status();
-  out.cov_estimated = *estimated;
-  out.cov_predicted = info->predicted;
-  if (options.robust.loss != "none") {  // the M-estimator's sandwich (estimation/problem.h)
-    auto sandwich = estimation::SandwichCovariance(jw, 1, r.cwiseAbs2(), problem.options(), src);
-    if (!sandwich.ok()) return sandwich.status();
-    out.cov_estimated = *sandwich;
-  }
-  out.cov_estimated *= out.fit.misfit_scale;
-  out.cov_predicted *= out.fit.misfit_scale;
-
-  out.model = "gravity_norm";
+  estimation::Tail t;
+  t.problem = &problem;
+  t.source = src;
+  t.covariance_first = true;
+  t.evaluate = [&](estimation::Tail* at) {
+    at->jw = NormJacobian(data, sigma, g, cal, &r);
+    at->whitened_sq = r.cwiseAbs2();
+  };
+  t.rows_per_observation = 1;
   SetReadingUnits(options, &out);
-  out.calibration = cal;
-  out.estimated = free;
   out.held = GravityNormHeld();
-  out.K = KFromCalibration(cal);
-  out.K_inv = out.K.inverse();
-  out.solver = problem.Info();
-
-  const Eigen::Vector3d ss = NormResiduals(data, cal, g, *noise, r, jw, *info,
-                                           options.robust.outlier_threshold, &out.residuals);
-  estimation::SetFitStatistics(n, data.total_samples, dof, ss, r.squaredNorm(),
-                               noise->SigmaSource(), noise->sample_sigma, &out.fit);
-
-  out.warnings.push_back(GaugeWarning(options));
-  for (const std::string& w : noise->warnings) out.warnings.push_back(w);
-  out.fit.correlation_ratio = noise->correlation_ratio;
-  if (std::string w = NormMisfitWarning(out.fit, dof); !w.empty()) out.warnings.push_back(w);
-  FinishFitDiagnostics("still interval", "the model or the noise model does not fit the data",
-                       &out);
+  t.model = "gravity_norm";
+  t.calibration = &cal;
+  t.estimated = free;
+  t.residuals = [&](const estimation::Tail& at, const estimation::Information& info,
+                    CalibrationResult* o, Eigen::Vector3d* ss) {
+    *ss = NormResiduals(data, cal, g, *noise, r, at.jw, info, options.robust.outlier_threshold,
+                        &o->residuals);
+    return r.squaredNorm();
+  };
+  t.samples = data.total_samples;
+  t.dof = dof;
+  t.sigma_source = noise->SigmaSource();
+  t.noise_sigma = noise->sample_sigma;
+  t.before = {GaugeWarning(options)};
+  t.noise_warnings = &noise->warnings;
+  t.correlation_ratio = noise->correlation_ratio;
+  t.misfit = &NormMisfitKind();
+  t.item = "still interval";
+  auto joint = estimation::Conclude(std::move(t), &out);
+  if (!joint.ok()) return joint.status();
   return out;
 }
 
@@ -502,101 +473,6 @@ NormCheck CheckGravityNorm(const Calibration& c, const std::vector<Eigen::Vector
   const double unit = GravityUnitMs2(gravity);
   out.rms_ms2 = out.rms_g * unit;
   out.max_abs_ms2 = out.max_abs_g * unit;
-  return out;
-}
-
-Status ReadImuTkText(const std::string& path, const CsvRowFn& on_row) {
-  auto opened = OpenInputFile(path);
-  if (!opened.ok()) return opened.status();
-  FilePtr f = std::move(*opened);
-  std::string line;
-  long line_no = 0;
-  double values[5];
-  values[4] = NAN;  // no temperature column
-  bool eof = false;
-  while (!eof) {
-    line.clear();
-    int ch;
-    while ((ch = std::fgetc(f.get())) != EOF && ch != '\n') line += static_cast<char>(ch);
-    eof = ch == EOF;
-    if (eof && line.empty()) break;
-    ++line_no;
-    size_t pos = 0;
-    int field = 0;
-    const auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
-    while (pos < line.size() && is_space(line[pos])) ++pos;
-    if (pos == line.size() || line[pos] == '#') continue;
-    while (pos < line.size()) {
-      const size_t begin = pos;
-      while (pos < line.size() && !is_space(line[pos])) ++pos;
-      const std::string token = line.substr(begin, pos - begin);
-      const std::string where =
-          path + ":" + std::to_string(line_no) + ":" + std::to_string(begin + 1) + ": ";
-      if (field >= 4) {
-        return InvalidInput(where + "more than 4 fields; an imu_tk log has `t x y z` per line");
-      }
-      char* end = nullptr;
-      errno = 0;
-      const double v = std::strtod(token.c_str(), &end);
-      if (end != token.c_str() + token.size() || errno == ERANGE || !std::isfinite(v)) {
-        return InvalidInput(where + "field " + std::to_string(field + 1) + " ('" + "txyz"[field] +
-                            "') is '" + Printable(token) + "', not a finite number");
-      }
-      values[field++] = v;
-      while (pos < line.size() && is_space(line[pos])) ++pos;
-    }
-    if (field != 4) {
-      return InvalidInput(path + ":" + std::to_string(line_no) + ": " + std::to_string(field) +
-                          " fields; an imu_tk log has `t x y z` per line");
-    }
-    CsvRow row;
-    row.line = line_no;
-    row.values = values;
-    Status s = on_row(row);
-    if (!s.ok()) return s;
-  }
-  if (std::ferror(f.get())) return IoError(path + ": read error");
-  return Status::Ok();
-}
-
-Expected<std::string> SniffLogFormat(const std::string& path) {
-  auto opened = OpenInputFile(path);
-  if (!opened.ok()) return opened.status();
-  FilePtr f = std::move(*opened);
-  std::string line;
-  for (int c = 0; (c = std::fgetc(f.get())) != EOF;) {
-    if (c != '\n') {
-      if (line.size() < (1u << 16)) line += static_cast<char>(c);
-      continue;
-    }
-    const size_t b = line.find_first_not_of(" \t\r");
-    if (b != std::string::npos && line[b] != '#') break;
-    line.clear();
-  }
-  // A CSV (',' or ';' separated; an imu_tk log is `t x y z`, blank separated).
-  return std::string(line.find_first_of(",;") != std::string::npos ? "csv" : "imu_tk");
-}
-
-Expected<TumbleLog> DetectTumbleLog(const std::string& path, const std::string& format,
-                                    const StaticDetectOptions& options, const CsvColumns& columns) {
-  TumbleLog out;
-  out.format = format;
-  if (format == "auto") {
-    auto sniffed = SniffLogFormat(path);
-    if (!sniffed.ok()) return sniffed.status();
-    out.format = *sniffed;
-  }
-  ContinuousReadFn read;
-  if (out.format == "csv") {
-    read = ContinuousCsvReader(path, columns);
-  } else if (out.format == "imu_tk") {
-    read = [path](const CsvRowFn& fn, CsvHeaderInfo*) { return ReadImuTkText(path, fn); };
-  } else {
-    return InvalidInput("unknown log format '" + format + "' (expected auto, csv or imu_tk)");
-  }
-  auto det = DetectStaticIntervals(path, options, read, &out.scheme);
-  if (!det.ok()) return det.status();
-  out.detection = std::move(*det);
   return out;
 }
 
