@@ -512,7 +512,7 @@ TEST(AllanCli, WritesTheNoiseFileAndReport) {
   EXPECT_NEAR(model->axis[2].white.value, 0.5e-4, 4 * model->axis[2].white.sigma);
   // The fit's note: generalised least squares, its widening and the terms' correlation.
   const std::string yaml = test::ReadText(dir.File("n.yaml"));
-  EXPECT_NE(yaml.find("fit: {method: gls, chi2: "), std::string::npos);
+  EXPECT_NE(yaml.find("fit: {method: gls, converged: true, chi2: "), std::string::npos);
   EXPECT_NE(yaml.find(", widened: "), std::string::npos);
   EXPECT_NE(yaml.find(", correlation: [[0, 0, 0, 0], [0, 1, 0, 0], "), std::string::npos);
   const std::string html = test::ReadText(dir.File("n.html"));

@@ -111,6 +111,11 @@ struct AxisNoise {
   double chi2 = 0.0;                    // r^T C^-1 r of the GLS fit (C: the points' covariance)
   int dof = 0;                          // points - terms
   double widened = 1.0;  // the sigmas' Birge widening sqrt(chi2 / dof) (1: chi2 not too large)
+  // False: the GLS iteration did not reach its fixed point (fit_failure says
+  // why); the terms are then not the GLS estimates, and calibrate and design
+  // refuse them. Written as fit.converged (and fit.reason) in the noise file.
+  bool converged = true;
+  std::string fit_failure;
   // Correlation of the squared terms' estimates (Q^2, N^2, B^2, K^2; 0 for an absent term).
   Eigen::Matrix4d correlation = Eigen::Matrix4d::Zero();
   bool any() const {

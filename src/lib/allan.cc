@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <string>
 
 #include <Eigen/Dense>
 
@@ -142,7 +144,11 @@ enum Term { kQuant = 0, kWhite = 1, kFlicker = 2, kWalk = 3 };
 // the model does not describe the points within their covariance, and the
 // sigmas are widened by the Birge ratio sqrt(chi2 / dof).
 constexpr double kBirgeQuantile = 0.95;
-constexpr int kGlsIterations = 10;
+// The GLS iteration (the covariance at the current model, refitted): at most
+// this many steps, converged when no term moves by more than kGlsTolerance of
+// its own sigma in a step.
+constexpr int kGlsIterations = 200;
+constexpr double kGlsTolerance = 1e-6;
 
 // Regressors of AVAR in the squared terms (Q^2, N^2, B^2, K^2).
 Eigen::Vector4d Regressors(double tau) {
@@ -168,6 +174,8 @@ struct GlsFit {
   Eigen::Matrix4d cov = Eigen::Matrix4d::Zero();
   double chi2 = 0.0;
   int dof = 0;
+  bool converged = false;
+  std::string failure;  // why not converged
 };
 
 // One least-squares solve of y = X c with the residuals whitened by `white`
@@ -192,9 +200,40 @@ void SolveWhitened(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, const std
   fit->chi2 = (as * cs - b).squaredNorm();
 }
 
-// Generalised least squares of the points' AVAR on the active terms, with the
-// points' covariance C at the current model (negative squares taken as 0),
-// iterated from a fit of the relative residuals; chi2 = r^T C^-1 r.
+// The whitening of the points at a model (squared terms, negative ones taken
+// as 0): C(model) scaled to a correlation matrix (the diagonal spans many
+// decades), then its Cholesky factor. A model whose covariance is singular (a
+// term alone that leaves the points' covariance rank deficient, or all terms
+// at 0) gains the white term of the start's scale, whose covariance is
+// positive definite: the step's weights are then still those of a model near
+// the current one.
+bool Whiten(const AllanCovariance& covariance, Eigen::Vector4d model, double white_floor,
+            const Eigen::MatrixXd& x, const Eigen::VectorXd& y, Eigen::MatrixXd* a,
+            Eigen::VectorXd* b) {
+  const int n = static_cast<int>(y.size());
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (attempt == 1) model[kWhite] = std::max(model[kWhite], white_floor);
+    if (model.isZero()) continue;
+    const Eigen::MatrixXd c = covariance.At(model);
+    Eigen::VectorXd d(n);
+    for (int j = 0; j < n; ++j) d[j] = 1.0 / std::sqrt(std::max(c(j, j), 1e-300));
+    const Eigen::LLT<Eigen::MatrixXd> llt(d.asDiagonal() * c * d.asDiagonal());
+    if (llt.info() != Eigen::Success) continue;
+    *a = llt.matrixL().solve(d.asDiagonal() * x);
+    *b = llt.matrixL().solve(d.cwiseProduct(y));
+    if (a->allFinite() && b->allFinite()) return true;
+  }
+  return false;
+}
+
+// Generalised least squares of the points' AVAR on the active terms: the
+// fixed point c = GLS(C(c)), C the points' covariance at the model c
+// (negative squares taken as 0), iterated from a fit of the relative
+// residuals. Each step moves towards the refit by a factor lambda, halved
+// when a step is not shorter than the one before (the undamped iteration can
+// cycle), doubled back towards 1 when it is; converged when no term moves by
+// more than kGlsTolerance of its sigma. chi2 = r^T C^-1 r. A fit that does not
+// converge says why (fit.failure); it is never returned as if it had.
 GlsFit FitActive(const std::vector<AllanPoint>& pts, int axis, const std::vector<bool>& active,
                  const AllanCovariance& covariance) {
   std::vector<int> cols;
@@ -212,23 +251,40 @@ GlsFit FitActive(const std::vector<AllanPoint>& pts, int axis, const std::vector
   fit.dof = n - p;
   const Eigen::VectorXd w0 = y.cwiseInverse();
   SolveWhitened(w0.asDiagonal() * x, w0.cwiseProduct(y), cols, &fit);
+  // The white term that alone fits the points' scale (relative residuals):
+  // the covariance's floor when the model's own is singular.
+  double white_floor = 0.0;
+  for (int j = 0; j < n; ++j) white_floor += y[j] * pts[j].tau_s / n;
+  white_floor *= 1e-3;
+  Eigen::Vector4d c = fit.c;
+  double lambda = 1.0, last_step = std::numeric_limits<double>::infinity();
   for (int iter = 0; iter < kGlsIterations; ++iter) {
-    const Eigen::Vector4d model = fit.c.cwiseMax(0.0);
-    if (model.isZero()) return fit;
-    const Eigen::MatrixXd c = covariance.At(model);
-    // Scaled to a correlation matrix before the factorisation (the diagonal
-    // spans many decades).
-    Eigen::VectorXd d(n);
-    for (int j = 0; j < n; ++j) d[j] = 1.0 / std::sqrt(std::max(c(j, j), 1e-300));
-    const Eigen::MatrixXd r = d.asDiagonal() * c * d.asDiagonal();
-    const Eigen::LLT<Eigen::MatrixXd> llt(r);
-    if (llt.info() != Eigen::Success) return fit;
-    const Eigen::MatrixXd a = llt.matrixL().solve(d.asDiagonal() * x);
-    const Eigen::VectorXd b = llt.matrixL().solve(d.cwiseProduct(y));
-    const Eigen::Vector4d before = fit.c;
+    Eigen::MatrixXd a;
+    Eigen::VectorXd b;
+    if (!Whiten(covariance, c.cwiseMax(0.0), white_floor, x, y, &a, &b)) {
+      fit.converged = false;
+      fit.failure = "the points' covariance at the model is not positive definite";
+      return fit;
+    }
     SolveWhitened(a, b, cols, &fit);
-    if ((fit.c - before).cwiseAbs().maxCoeff() <= 1e-12 * fit.c.cwiseAbs().maxCoeff()) break;
+    double step = 0.0;  // the refit's move, in sigmas of the terms
+    for (int t : cols)
+      step = std::max(step, std::abs(fit.c[t] - c[t]) / std::sqrt(std::max(fit.cov(t, t), 1e-300)));
+    if (!std::isfinite(step)) break;
+    if (step <= kGlsTolerance) {
+      fit.converged = true;
+      return fit;
+    }
+    lambda = step < last_step ? std::min(1.0, 2.0 * lambda) : std::max(1.0 / 64, 0.5 * lambda);
+    last_step = step;
+    c += lambda * (fit.c - c);
   }
+  fit.converged = false;
+  char why[160];
+  std::snprintf(why, sizeof why,
+                "the GLS iteration did not converge in %d steps (last step %.2g sigma)",
+                kGlsIterations, last_step);
+  fit.failure = why;
   return fit;
 }
 
@@ -265,6 +321,8 @@ AxisNoise TermsFromFit(const GlsFit& fit, const std::vector<bool>& active, doubl
   }
   out.chi2 = fit.chi2;
   out.dof = fit.dof;
+  out.converged = fit.converged;
+  out.fit_failure = fit.failure;
   out.widened = widen;
   if (out.bias_instability.present) {
     // The floor: the smallest fitted sigma_A over the points' tau range.
@@ -339,6 +397,9 @@ AllanAnalysis AnalyzeAllan(const AllanAccumulator& acc, double sample_interval_s
   for (int axis = 0; axis < 3; ++axis) {
     const AxisNoise model = FitNoiseTerms(a.points, axis, covariance);
     a.axis[axis] = model;
+    if (!model.converged)
+      a.warnings.push_back(std::string("axis ") + "xyz"[axis] +
+                           ": the noise fit did not converge: " + model.fit_failure);
     // EDF: 2 AVAR^2 / Var(AVAR) of the model (the covariance's diagonal).
     const Eigen::MatrixXd c = covariance.At(model);
     const double lo_p = 0.5 * (1.0 + options.confidence), hi_p = 0.5 * (1.0 - options.confidence);

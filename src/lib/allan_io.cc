@@ -57,8 +57,10 @@ std::string AllanToYaml(const AllanAnalysis& a) {
       << TermYaml(n.bias_instability, ", tau_s: " + G(n.bias_instability_tau_s)) << "\n";
     o << "    random_walk: " << TermYaml(n.random_walk) << "\n";
     o << "    quantization: " << TermYaml(n.quantization) << "\n";
-    o << "    fit: {method: gls, chi2: " << G(n.chi2) << ", dof: " << n.dof
-      << ", widened: " << G(n.widened) << ", correlation: [";
+    o << "    fit: {method: gls, converged: " << (n.converged ? "true" : "false");
+    if (!n.converged) o << ", reason: " << QuoteYamlString(n.fit_failure);
+    o << ", chi2: " << G(n.chi2) << ", dof: " << n.dof << ", widened: " << G(n.widened)
+      << ", correlation: [";
     for (int t = 0; t < 4; ++t) {
       o << (t ? ", [" : "[");
       for (int u = 0; u < 4; ++u) o << (u ? ", " : "") << G(n.correlation(t, u));
@@ -195,6 +197,18 @@ Expected<NoiseModel> ParseNoiseModelYaml(const std::string& text, const std::str
       if (s.ok()) s = ReadTerm(ax["quantization"], w + ".quantization", &a.quantization, nullptr);
       if (!s.ok()) return s;
       if (!a.any()) return InvalidInput(w + ": no noise term present");
+      // A fit that did not converge: its terms are not the estimates.
+      const YAML::Node fit = ax["fit"];
+      if (fit && fit.IsMap() && fit["converged"] && !fit["converged"].as<bool>()) {
+        std::string why = fit["reason"] ? fit["reason"].as<std::string>() : "no reason given";
+        if (why.size() > 200) why.resize(200);
+        for (char& ch : why)
+          if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) > 0x7e)
+            ch = '?';
+        return InvalidInput(w + ": the noise fit did not converge (" + why +
+                            "); its terms are not estimates to use: record a longer log, or "
+                            "write the terms by hand without fit.converged: false");
+      }
     }
   } catch (const YAML::Exception& e) {
     return InvalidInput(source + ": " + e.what());
