@@ -25,6 +25,8 @@ find_package(Threads REQUIRED)
 # The calibration registry (docs/registry.md): SQLite always (libsqlite3-dev),
 # PostgreSQL when libpq (libpq-dev) is found.
 find_package(SQLite3 REQUIRED)
+# SHA-256 of provenance by OpenSSL's EVP (libssl-dev): the CPU's SHA extensions.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_path(ABICAL_LIBPQ_INCLUDE_DIR libpq-fe.h PATH_SUFFIXES postgresql)
 find_library(ABICAL_LIBPQ_LIBRARY pq)
 if(ABICAL_LIBPQ_INCLUDE_DIR AND ABICAL_LIBPQ_LIBRARY)
@@ -77,7 +79,7 @@ target_link_libraries(abical
   PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE Ceres::ceres yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(abical PRIVATE -Wall -Wextra)
-target_link_libraries(abical PRIVATE SQLite::SQLite3)
+target_link_libraries(abical PRIVATE SQLite::SQLite3 OpenSSL::Crypto)
 if(ABICAL_HAVE_POSTGRES)
   # Only the PostgreSQL backend sees libpq (the other sources' flags stay as they are).
   set_source_files_properties(${PROJECT_SOURCE_DIR}/src/lib/registry/postgres_backend.cc

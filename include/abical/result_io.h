@@ -30,6 +30,10 @@ Expected<CalibrationResult> LoadResultFile(const std::string& path);
 // UTC time (SOURCE_DATE_EPOCH when set, so that two runs can be byte-identical),
 // `command_line`, each input (role, path) with its size and SHA-256, and the
 // unit: section. `config_path` (one of the inputs, or "") gives config_sha256.
+// Inside the command's input-digest scope (internal/io_util.h, as calibrate
+// runs) each digest is the one recorded while the readers parsed the file, so
+// it is that of the bytes the numbers came from; outside one, the files are
+// read now (HashFile).
 Expected<Provenance> RecordProvenance(
     const std::string& command_line, const std::vector<std::pair<std::string, std::string>>& inputs,
     const std::string& config_path, const UnitInfo& unit);

@@ -237,6 +237,8 @@ int RunCalibrate(const std::vector<std::string>& args) {
   }
   const std::string config_path = flags->positional()[0];
   const std::string data_path = flags->positional()[1];
+  // Every input is hashed as it is read (provenance: the digests of the bytes parsed).
+  const InputDigestScope digests;
   auto config = LoadConfigFile(config_path);
   if (!config.ok()) return Fail("calibrate", config.status());
   Config c = *config;
@@ -262,7 +264,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   PrintIntervals(*obs);
   Expected<CalibrationResult> result = Calibrate(*obs, c);
   if (!result.ok()) return Fail("calibrate", result.status());
-  // Where the result came from: the inputs' digests as read now.
+  // Where the result came from: the inputs' digests as they were read.
   std::vector<std::pair<std::string, std::string>> roles = {{"config", config_path},
                                                             {"data", data_path}};
   if (c.ingest.scheme != "eight" && c.ingest.scheme != "twelve")

@@ -584,8 +584,11 @@ Status ReadCsvFile(const std::string& path, const CsvSpec& spec, const CsvRowFn&
   std::vector<char> buf(kChunk);
   std::string carry;  // a line split across two chunks
   int64_t size = 0, read = 0;
+  // The size for the progress line (a hashing stream has no descriptor: the path's).
   if (struct stat st;
-      spec.columns.progress && fstat(fileno(f.get()), &st) == 0 && S_ISREG(st.st_mode)) {
+      spec.columns.progress &&
+      (fileno(f.get()) >= 0 ? fstat(fileno(f.get()), &st) : stat(path.c_str(), &st)) == 0 &&
+      S_ISREG(st.st_mode)) {
     size = static_cast<int64_t>(st.st_size);
   }
   while (true) {

@@ -14,6 +14,8 @@
 #include <cstring>
 #include <mutex>
 
+#include "internal/sha256.h"
+
 namespace abical {
 namespace {
 
@@ -178,6 +180,70 @@ Status CheckOutputTarget(const std::string& path, const std::string& flag) {
   return Status::Ok();
 }
 
+// The live digest scope (InputDigestScope), guarded by g_digest_mutex.
+std::mutex g_digest_mutex;
+InputDigestScope* g_digest_scope = nullptr;
+
+bool DigestsWanted() {
+  std::lock_guard<std::mutex> lock(g_digest_mutex);
+  return g_digest_scope != nullptr;
+}
+
+void RecordDigest(const std::string& canonical, long long size, const std::string& sha256) {
+  std::lock_guard<std::mutex> lock(g_digest_mutex);
+  if (g_digest_scope != nullptr) g_digest_scope->Record(canonical, size, sha256);
+}
+
+// A stream over a descriptor that hashes every byte it hands to stdio's
+// buffer, i.e. exactly the bytes the reader parses (fopencookie).
+struct HashedFile {
+  int fd = -1;
+  std::string canonical;
+  Sha256 sha;
+  long long size = 0;
+  bool eof = false, error = false;
+};
+
+ssize_t HashedRead(void* cookie, char* buf, size_t n) {
+  auto* h = static_cast<HashedFile*>(cookie);
+  for (;;) {
+    const ssize_t r = ::read(h->fd, buf, n);
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) {
+      h->error = true;
+      return -1;
+    }
+    if (r == 0) h->eof = true;
+    h->sha.Update(buf, static_cast<size_t>(r));
+    h->size += r;
+    return r;
+  }
+}
+
+int HashedClose(void* cookie) {
+  auto* h = static_cast<HashedFile*>(cookie);
+  if (h->eof && !h->error) RecordDigest(h->canonical, h->size, h->sha.HexDigest());
+  const int rc = ::close(h->fd);
+  delete h;
+  return rc;
+}
+
+FILE* OpenHashed(int fd, const std::string& path) {
+  auto* h = new HashedFile;
+  h->fd = fd;
+  h->canonical = CanonicalPath(path);
+  cookie_io_functions_t io{};
+  io.read = HashedRead;
+  io.close = HashedClose;
+  FILE* f = ::fopencookie(h, "rb", io);
+  if (f == nullptr) {
+    delete h;
+    return nullptr;
+  }
+  std::setvbuf(f, nullptr, _IOFBF, 1 << 20);
+  return f;
+}
+
 }  // namespace
 
 Status CheckRegularInput(const std::string& path) {
@@ -199,6 +265,7 @@ Expected<std::string> ReadWholeFile(const std::string& path) {
   }
   std::string out;
   char buf[1 << 16];
+  const bool hash = DigestsWanted();
   while (true) {
     const ssize_t n = ::read(*fd, buf, sizeof(buf));
     if (n < 0) {
@@ -216,13 +283,14 @@ Expected<std::string> ReadWholeFile(const std::string& path) {
     }
   }
   ::close(*fd);
+  if (hash) RecordDigest(CanonicalPath(path), static_cast<long long>(out.size()), Sha256Hex(out));
   return out;
 }
 
 Expected<FilePtr> OpenInputFile(const std::string& path) {
   auto fd = OpenRegular(path);
   if (!fd.ok()) return fd.status();
-  FILE* f = ::fdopen(*fd, "rb");
+  FILE* f = DigestsWanted() ? OpenHashed(*fd, path) : ::fdopen(*fd, "rb");
   if (f == nullptr) {
     const std::string why = std::strerror(errno);
     ::close(*fd);
@@ -426,6 +494,54 @@ std::string Printable(std::string_view s) {
   }
   if (s.size() > 40) out += "...";
   return out;
+}
+
+}  // namespace abical
+
+namespace abical {
+
+InputDigestScope::InputDigestScope() {
+  std::lock_guard<std::mutex> lock(g_digest_mutex);
+  outer_ = g_digest_scope;
+  g_digest_scope = this;
+}
+
+InputDigestScope::~InputDigestScope() {
+  std::lock_guard<std::mutex> lock(g_digest_mutex);
+  g_digest_scope = outer_;
+}
+
+InputDigestScope* InputDigestScope::Current() {
+  std::lock_guard<std::mutex> lock(g_digest_mutex);
+  return g_digest_scope;
+}
+
+void InputDigestScope::Record(const std::string& canonical, long long size,
+                              const std::string& sha256) {
+  for (auto& [path, e] : files_) {
+    if (path != canonical) continue;
+    if (e.digest.sha256 != sha256 || e.digest.size != size) e.other = sha256;
+    return;
+  }
+  files_.push_back({canonical, Entry{{size, sha256}, ""}});
+}
+
+Expected<InputDigestScope::Digest> InputDigestScope::Find(const std::string& path) const {
+  const std::string canonical = CanonicalPath(path);
+  std::lock_guard<std::mutex> lock(g_digest_mutex);
+  for (const auto& [p, e] : files_) {
+    if (p != canonical) continue;
+    if (!e.other.empty()) {
+      return InvalidInput(path + ": changed while abical was reading it (two reads gave SHA-256 " +
+                          e.digest.sha256 + " and " + e.other +
+                          "): the result would mix two files; run again on a file that is not "
+                          "being written");
+    }
+    return e.digest;
+  }
+  return IoError(path +
+                 ": its SHA-256 was not recorded when it was read (internal: not read "
+                 "through the hashing reader)");
 }
 
 }  // namespace abical

@@ -9,6 +9,7 @@
 
 #include "abical/result_io.h"
 #include "abical/version.h"
+#include "internal/io_util.h"
 #include "internal/sha256.h"
 
 namespace abical {
@@ -86,12 +87,24 @@ Expected<Provenance> RecordProvenance(
   p.run_utc = RunTimeUtc();
   p.command_line = command_line;
   p.unit = unit;
+  const InputDigestScope* scope = InputDigestScope::Current();
   for (const auto& [role, path] : inputs) {
-    auto f = HashFile(path);
-    if (!f.ok()) return f.status();
-    f->role = role;
-    if (path == config_path) p.config_sha256 = f->sha256;
-    p.inputs.push_back(*f);
+    InputFile f;
+    if (scope != nullptr) {
+      // The digest of the bytes the readers parsed, recorded in that read.
+      auto d = scope->Find(path);
+      if (!d.ok()) return d.status();
+      f.path = path;
+      f.size = d->size;
+      f.sha256 = d->sha256;
+    } else {
+      auto h = HashFile(path);
+      if (!h.ok()) return h.status();
+      f = *h;
+    }
+    f.role = role;
+    if (path == config_path) p.config_sha256 = f.sha256;
+    p.inputs.push_back(f);
   }
   return p;
 }

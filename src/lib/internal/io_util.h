@@ -41,6 +41,41 @@ std::string Printable(std::string_view s);
 using FilePtr = std::unique_ptr<FILE, int (*)(FILE*)>;
 Expected<FilePtr> OpenInputFile(const std::string& path);
 
+// The inputs' digests for provenance (issue 26 class 10). While a scope is
+// alive, every file read through OpenInputFile or ReadWholeFile is hashed
+// (SHA-256) over exactly the bytes the reader is given, in the same read, and
+// recorded when the read reaches the end of the file (a sniff of the first
+// lines records nothing). The recorded digest is then that of the data the
+// numbers came from, whatever happens to the file afterwards; two whole reads
+// of one file that disagree (it was written meanwhile) are refused by Find.
+// Outside a scope nothing is hashed. One scope at a time (the innermost wins).
+class InputDigestScope {
+ public:
+  InputDigestScope();
+  ~InputDigestScope();
+  InputDigestScope(const InputDigestScope&) = delete;
+  InputDigestScope& operator=(const InputDigestScope&) = delete;
+  struct Digest {
+    long long size = 0;
+    std::string sha256;
+  };
+  // The digest of `path` (compared by canonical path) as read in this scope:
+  // kInternal when it was not read whole, kInvalidInput when two reads differed.
+  Expected<Digest> Find(const std::string& path) const;
+  // The live scope, or nullptr.
+  static InputDigestScope* Current();
+  // Called by the readers (the canonical path).
+  void Record(const std::string& canonical, long long size, const std::string& sha256);
+
+ private:
+  struct Entry {
+    Digest digest;
+    std::string other;  // a second read's differing digest
+  };
+  std::vector<std::pair<std::string, Entry>> files_;
+  InputDigestScope* outer_;
+};
+
 // Writes `contents` to `path` atomically: a temporary file beside it, then
 // rename. Refuses to write over any of `inputs` (compared as canonical paths)
 // and over anything that is not a regular file.

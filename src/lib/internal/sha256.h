@@ -1,30 +1,30 @@
-// SHA-256 (FIPS 180-4), self-contained: the provenance of a result names each
-// input file by its digest. Checked against the FIPS 180-4 / NIST test vectors
-// in tests/provenance_test.cc.
+// SHA-256 (FIPS 180-4) through OpenSSL's EVP interface (libcrypto, which uses
+// the CPU's SHA extensions where it has them): the provenance of a result
+// names each input file by its digest. Checked against the FIPS 180-4 / NIST
+// test vectors in tests/qa_test.cc.
 #ifndef ABICAL_INTERNAL_SHA256_H_
 #define ABICAL_INTERNAL_SHA256_H_
 
-#include <array>
 #include <cstddef>
-#include <cstdint>
 #include <string>
+
+struct evp_md_ctx_st;  // OpenSSL's EVP_MD_CTX
 
 namespace abical {
 
 class Sha256 {
  public:
   Sha256();
+  ~Sha256();
+  Sha256(const Sha256&) = delete;
+  Sha256& operator=(const Sha256&) = delete;
   void Update(const void* data, size_t size);
   void Update(const std::string& s) { Update(s.data(), s.size()); }
   // The digest as 64 lower-case hex digits; the object is spent after it.
   std::string HexDigest();
 
  private:
-  void Block(const uint8_t* p);
-  std::array<uint32_t, 8> h_;
-  std::array<uint8_t, 64> buf_{};
-  size_t used_ = 0;
-  uint64_t bits_ = 0;
+  evp_md_ctx_st* ctx_;
 };
 
 std::string Sha256Hex(const std::string& bytes);
