@@ -2,9 +2,14 @@
 // at parse time and blamed on the flag, --version on every command, `abical
 // help CMD` equal to `abical CMD --help`, typed placeholders, defaults and
 // examples in --help, and the messages of the old parser kept.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <stdlib.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -134,6 +139,27 @@ TEST(CliConventions, TurntableAllInCalibrateAsInDesign) {
   EXPECT_NE(bad.err.find("unknown turntable error 'al'"), std::string::npos) << bad.err;
 }
 
+// Whether a pseudo-terminal can be made here (a container may have no
+// /dev/pts); the reason when not.
+bool CanMakePty(std::string* why) {
+  const int master = posix_openpt(O_RDWR | O_NOCTTY);
+  if (master < 0) {
+    *why = std::string("posix_openpt: ") + std::strerror(errno);
+    return false;
+  }
+  bool ok = grantpt(master) == 0 && unlockpt(master) == 0;
+  if (!ok) *why = std::string("grantpt/unlockpt: ") + std::strerror(errno);
+  const char* name = ok ? ptsname(master) : nullptr;
+  const int slave = name != nullptr ? open(name, O_RDWR | O_NOCTTY) : -1;
+  if (ok && slave < 0) {
+    *why = std::string("opening the pseudo-terminal's slave: ") + std::strerror(errno);
+    ok = false;
+  }
+  if (slave >= 0) close(slave);
+  close(master);
+  return ok;
+}
+
 // Progress with an ETA on a terminal only: under a pseudo-terminal (util-linux
 // `script`) the optimiser's line shows and is erased before the result; with
 // stderr captured (a pipe, as in every other test) there is none.
@@ -146,10 +172,17 @@ TEST(CliConventions, ProgressOnATerminalOnly) {
   EXPECT_EQ(piped.err.find("starts)"), std::string::npos) << piped.err;
   EXPECT_EQ(piped.err.find('\r'), std::string::npos);
   if (!test::FileExists("/usr/bin/script")) GTEST_SKIP() << "no /usr/bin/script for a terminal";
+  if (std::string why; !CanMakePty(&why))
+    GTEST_SKIP() << "no pseudo-terminal can be made on this machine (" << why
+                 << "): the terminal half is not checked";
   test::TempDir dir;
-  const std::string cmd =
-      "/usr/bin/script -qec '" + design + "' /dev/null > " + dir.File("tty.txt");
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string cmd = "/usr/bin/script -qec '" + design + "' /dev/null > " +
+                          dir.File("tty.txt") + " 2> " + dir.File("script.err");
+  const int rc = std::system(cmd.c_str());
+  const std::string script_err = test::ReadText(dir.File("script.err"));
+  if (rc != 0 && script_err.find("failed to create pseudo-terminal") != std::string::npos)
+    GTEST_SKIP() << "script could not make a pseudo-terminal: " << script_err;
+  ASSERT_EQ(rc, 0) << script_err;
   const std::string tty = test::ReadText(dir.File("tty.txt"));
   EXPECT_NE(tty.find("design: "), std::string::npos) << tty;
   EXPECT_NE(tty.find("/20 starts), about "), std::string::npos) << tty;

@@ -45,6 +45,26 @@ constexpr int kMaxDatasetPositions = 1'000'000;
 // Columns of a CSV header.
 constexpr int kMaxCsvColumns = 10'000;
 
+// report --pdf: the PDF Chromium may write (a certificate is ~100 KB), and
+// the longest --pdf-timeout.
+constexpr long long kMaxPdfBytes = 256LL << 20;
+constexpr double kMaxPdfTimeoutS = 3600.0;
+
+// Values of flags that enter the arithmetic of simulate, design and noise:
+// ranges that keep every number written finite (simulate --sigma 1e308
+// overflowed to -inf, noise --rate 1e-308 gave NaN times). Generous for any
+// instrument: output units may be counts.
+constexpr double kMaxNoiseSigma = 1e6;              // --sigma, --vibration (output units)
+constexpr double kMaxAngleSigmaArcsec = 1'296'000;  // one turn
+constexpr double kMinSampleRateHz = 1e-6;           // one sample in 11.6 days
+constexpr double kMaxSampleRateHz = 1e9;
+constexpr double kMaxAbsTiltDeg = 360.0;         // --tilt, --overshoot
+constexpr double kMaxAbsTemperatureC = 1000.0;   // --temps
+constexpr double kMaxTemperatureNoiseC = 100.0;  // --temp-noise
+constexpr double kMaxDurationS = 1e9;            // --dwell, --dwell-s, --move-s: 31 years
+constexpr double kMinNominalScale = 1e-12;       // --nominal-scale (output units per g)
+constexpr double kMaxNominalScale = 1e12;
+
 }  // namespace abical::limits
 
 #endif  // ABICAL_LIMITS_H_

@@ -16,6 +16,7 @@
 #include "abical/static_detect.h"
 #include "abical/summary.h"
 #include "cli.h"
+#include "internal/strict_parse.h"
 #include "internal/io_util.h"
 #include "progress.h"
 
@@ -235,6 +236,8 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (flags->positional().size() != 2) {
     return UsageError("calibrate", "expected CONFIG.yaml and DATA.csv", kUsage);
   }
+  // The run's time goes into the result: a bad SOURCE_DATE_EPOCH is refused before any work.
+  if (auto epoch = SourceDateEpoch(); !epoch.ok()) return Fail("calibrate", epoch.status());
   const std::string config_path = flags->positional()[0];
   const std::string data_path = flags->positional()[1];
   auto config = LoadConfigFile(config_path);

@@ -8,6 +8,8 @@
 #include <iostream>
 
 #include "abical/json.h"
+#include "internal/io_util.h"
+#include "internal/strict_parse.h"
 
 namespace abical::cli {
 
@@ -122,9 +124,20 @@ Expected<double> Flags::GetDouble(const std::string& name, double fallback) cons
   if (it == values_.end()) return fallback;
   double v = 0.0;
   const std::string& s = it->second;
-  auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v)) {
+  if (!ParseDecimal(s, &v)) {  // decimal only: no hex float, inf, nan or 1e999
     return InvalidInput("flag '" + name + "': expected a number, found '" + s + "'");
+  }
+  return v;
+}
+
+Expected<double> Flags::GetDoubleIn(const std::string& name, double fallback, double min,
+                                    double max) const {
+  auto v = GetDouble(name, fallback);
+  if (!v.ok()) return v;
+  if (!(*v >= min && *v <= max)) {
+    return InvalidInput("flag '" + name + "': " + (Has(name) ? Get(name) : FormatDouble(*v)) +
+                        (Has(name) ? "" : " (from the config)") + " is out of range (" +
+                        FormatDouble(min) + ".." + FormatDouble(max) + ")");
   }
   return v;
 }

@@ -48,6 +48,10 @@ class Flags {
   bool Has(const std::string& name) const { return values_.count(name) > 0; }
   std::string Get(const std::string& name, const std::string& fallback = "") const;
   Expected<double> GetDouble(const std::string& name, double fallback) const;
+  // A number in [min, max] (include/abical/limits.h), else "flag '--sigma':
+  // 1e308 is out of range (0..1e6)"; the fallback (a config's value) too.
+  Expected<double> GetDoubleIn(const std::string& name, double fallback, double min,
+                               double max) const;
   // A count in the type it is used in: an integer (also written as 1e6) in
   // [min, max], else "flag '--samples': 4294967297 is out of range (1..N)".
   // There is no unchecked integer accessor: every count flag has its limits.

@@ -13,6 +13,7 @@
 #include "abical/limits.h"
 #include "abical/scheme.h"
 #include "cli.h"
+#include "internal/strict_parse.h"
 #include "internal/io_util.h"
 #include "progress.h"
 
@@ -105,15 +106,8 @@ const std::vector<FlagSpec> kFlags = {
 Expected<AngleRange> ParseAngleRange(const std::string& flag, const std::string& s) {
   const size_t colon = s.find(':');
   AngleRange r;
-  try {
-    if (colon == std::string::npos) throw std::invalid_argument(s);
-    size_t used = 0;
-    const std::string a = s.substr(0, colon), b = s.substr(colon + 1);
-    r.from_deg = std::stod(a, &used);
-    if (used != a.size()) throw std::invalid_argument(a);
-    r.to_deg = std::stod(b, &used);
-    if (used != b.size()) throw std::invalid_argument(b);
-  } catch (const std::exception&) {
+  if (colon == std::string::npos || !ParseDecimal(s.substr(0, colon), &r.from_deg) ||
+      !ParseDecimal(s.substr(colon + 1), &r.to_deg)) {
     return InvalidInput(flag + ": expected FROM:TO in degrees, found '" + s + "'");
   }
   if (!std::isfinite(r.from_deg) || !std::isfinite(r.to_deg) ||
@@ -136,10 +130,11 @@ Expected<DesignModel> ModelFromFlags(const Flags& f, const Config& c) {
     m.turntable = *ids;
   }
   m.nonlinearity = c.model.nonlinearity || f.Has("--nonlinearity");
-  auto sigma = f.GetDouble("--sigma", c.noise.sigma);
+  auto sigma = f.GetDoubleIn("--sigma", c.noise.sigma, 0.0, limits::kMaxNoiseSigma);
   auto samples =
       f.GetCount("--samples", c.plan.samples_per_position, 1, limits::kMaxSamplesPerPosition);
-  auto angle = f.GetDouble("--angle-sigma-arcsec", c.noise.angle_sigma_arcsec);
+  auto angle = f.GetDoubleIn("--angle-sigma-arcsec", c.noise.angle_sigma_arcsec, 0.0,
+                             limits::kMaxAngleSigmaArcsec);
   for (const Status* s : {&sigma.status(), &samples.status(), &angle.status()})
     if (!s->ok()) return *s;
   m.sigma = *sigma;
@@ -319,7 +314,7 @@ int RunDwell(const Flags& f, const Config& c, const Scheme& scheme,
   if (!model.ok()) return Fail("design", model.status());
   auto targets = ParseSigmaTargets(f.Get("--target"));
   if (!targets.ok()) return UsageError("design", targets.status().message(), kUsage);
-  auto move = f.GetDouble("--move-s", 0.0);
+  auto move = f.GetDoubleIn("--move-s", 0.0, 0.0, limits::kMaxDurationS);
   if (!move.ok()) return UsageError("design", move.status().message(), kUsage);
   inputs.push_back(f.Get("--noise"));
   if (Status s = CheckOutputs({f.Get("-o")}, {"-o"}, inputs); !s.ok()) return Fail("design", s);
@@ -343,13 +338,9 @@ Expected<std::vector<double>> ParseRange(const std::string& s) {
   std::stringstream ss(s);
   std::string item;
   while (std::getline(ss, item, ':')) {
-    try {
-      size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      return InvalidInput("--sweep-tilt: '" + item + "' is not a number");
-    }
+    double x = 0.0;
+    if (!ParseDecimal(item, &x)) return InvalidInput("--sweep-tilt: '" + item + "' is not a number");
+    v.push_back(x);
   }
   if (v.size() != 3 || !(v[2] > 0) || v[1] < v[0]) {
     return InvalidInput("--sweep-tilt: expected FROM:TO:STEP with FROM <= TO and STEP > 0");
@@ -435,7 +426,8 @@ int RunDesign(const std::vector<std::string>& args) {
       return UsageError("design", std::string(only) + " needs --optimize", kUsage);
     }
   }
-  auto tilt = flags->GetDouble("--tilt", c.plan.tilt_deg);
+  auto tilt = flags->GetDoubleIn("--tilt", c.plan.tilt_deg, -limits::kMaxAbsTiltDeg,
+                                 limits::kMaxAbsTiltDeg);
   if (!tilt.ok()) return UsageError("design", tilt.status().message(), kUsage);
   auto scheme = ResolveScheme(flags->Get("--scheme", c.plan.scheme), *tilt);
   if (!scheme.ok()) return Fail("design", scheme.status());

@@ -6,6 +6,7 @@
 #include "abical/design.h"
 #include "abical/design_drift.h"
 #include "abical/scheme.h"
+#include "abical/limits.h"
 #include "cli.h"
 #include "internal/io_util.h"
 
@@ -64,8 +65,8 @@ int RunDesignDrift(const Flags& f, const DesignModel& model, const Scheme& schem
                       "[--order-for-drift]");
   }
   RunTiming timing;
-  auto dwell = f.GetDouble("--dwell-s", 0.0);
-  auto move = f.GetDouble("--move-s", 0.0);
+  auto dwell = f.GetDoubleIn("--dwell-s", 0.0, 0.0, limits::kMaxDurationS);
+  auto move = f.GetDoubleIn("--move-s", 0.0, 0.0, limits::kMaxDurationS);
   for (const Status* s : {&dwell.status(), &move.status()})
     if (!s->ok()) return Fail("design", *s);
   timing.dwell_s = *dwell;

@@ -1,5 +1,8 @@
 // abical: calibration of accelerometer triads on two-axis turntables.
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -62,11 +65,40 @@ void QuietSolverLogging(const char* argv0) {
   google::InitGoogleLogging(argv0);
 }
 
+// Standard output is checked at exit, for every command: a write that failed
+// (a full disk, /dev/full, a closed stream) means the output is truncated, so
+// the exit is 2 (or the command's own code when that is worse) with a message
+// naming standard output, never 0.
+int CheckStandardOutput(const std::string& who, int code) {
+  std::cout.flush();
+  errno = 0;
+  const bool flushed = std::fflush(stdout) == 0;
+  const int err = errno;
+  if (flushed && std::cout.good() && std::ferror(stdout) == 0) return code;
+  std::cerr << who << ": cannot write to standard output"
+            << (!flushed && err != 0 ? std::string(": ") + std::strerror(err) : std::string())
+            << "; the output is incomplete\n";
+  return code == 0 || code == 1 ? 2 : code;
+}
+
+int Run(const std::vector<std::string>& args);
+
 }  // namespace
 
 int main(int argc, char** argv) {
   QuietSolverLogging(argv[0]);
-  std::vector<std::string> args(argv + 1, argv + argc);
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  const int code = Run(args);
+  std::string who = "abical";
+  for (const auto& c : kCommands)
+    if (!args.empty() && args[0] == c.name) who += std::string(" ") + c.name;
+  return CheckStandardOutput(who, code);
+}
+
+namespace {
+
+int Run(const std::vector<std::string>& in) {
+  std::vector<std::string> args = in;
   if (args.empty()) {
     PrintHelp(std::cerr);
     return 2;
@@ -100,3 +132,5 @@ int main(int argc, char** argv) {
   PrintHelp(std::cerr);
   return 2;
 }
+
+}  // namespace

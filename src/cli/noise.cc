@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "abical/allan.h"
+#include "abical/limits.h"
 #include "cli.h"
 #include "internal/io_util.h"
 
@@ -33,14 +34,17 @@ const std::vector<FlagSpec> kFlags = {
 Status ReadOptions(const Flags& f, AllanOptions* o, double* nominal) {
   auto rate = f.GetDouble("--rate", o->rate_hz);
   if (!rate.ok()) return rate.status();
+  if (f.Has("--rate") && !(*rate >= limits::kMinSampleRateHz && *rate <= limits::kMaxSampleRateHz))
+    return InvalidInput("flag '--rate': " + f.Get("--rate") + " is out of range (" +
+                        FormatDouble(limits::kMinSampleRateHz) + ".." +
+                        FormatDouble(limits::kMaxSampleRateHz) + " Hz)");
   auto from = f.GetDouble("--from-s", o->from_s);
   if (!from.ok()) return from.status();
   auto to = f.GetDouble("--to-s", o->to_s);
   if (!to.ok()) return to.status();
-  auto scale = f.GetDouble("--nominal-scale", 1.0);
+  auto scale =
+      f.GetDoubleIn("--nominal-scale", 1.0, limits::kMinNominalScale, limits::kMaxNominalScale);
   if (!scale.ok()) return scale.status();
-  if (!(std::isfinite(*scale) && *scale > 0))
-    return InvalidInput("flag '--nominal-scale': must be finite and > 0");
   o->rate_hz = *rate, o->from_s = *from, o->to_s = *to;
   o->longest_still = f.Has("--longest-still");
   o->format = f.Get("--format", "auto");

@@ -1,15 +1,10 @@
 // abical report RESULT.yaml -o report.html [--config CONFIG.yaml] [--no-plots]
-#include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdio>
-#include <cstdlib>
 #include <iostream>
 #include <optional>
 
 #include "abical/compare.h"
 #include "abical/config.h"
+#include "abical/limits.h"
 #include "abical/montecarlo.h"
 #include "abical/report.h"
 #include "abical/result.h"
@@ -17,6 +12,7 @@
 #include "abical/split_check.h"
 #include "cli.h"
 #include "internal/io_util.h"
+#include "internal/pdf_print.h"
 
 namespace abical::cli {
 namespace {
@@ -32,6 +28,8 @@ const std::vector<FlagSpec> kFlags = {
     {"--pdf", true,
      "also print the page to this PDF (A4) with headless Chromium, where it is installed",
      "FILE.pdf"},
+    {"--pdf-timeout", true,
+     "stop Chromium after this long; no PDF then (default 120, at most 3600)", "S", "120"},
     {"--montecarlo", true,
      "MC.yaml of abical montecarlo for the same plan: shown as an independent check, and a "
      "verdict item"},
@@ -42,79 +40,6 @@ const std::vector<FlagSpec> kFlags = {
      "abical-registry.sqlite)"},
     {"--serial", true, "S: the serial to look up (default the result's provenance.unit.serial)"},
 };
-
-// The first of chromium, chromium-browser, google-chrome on PATH, or "".
-std::string FindChromium() {
-  const char* path = std::getenv("PATH");
-  if (path == nullptr) return "";
-  for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
-    std::string dirs = path;
-    for (size_t b = 0, e; b <= dirs.size(); b = e + 1) {
-      e = dirs.find(':', b);
-      if (e == std::string::npos) e = dirs.size();
-      const std::string f = (e > b ? dirs.substr(b, e - b) : ".") + "/" + name;
-      if (access(f.c_str(), X_OK) == 0) return f;
-    }
-  }
-  return "";
-}
-
-// Prints `html_path` to `pdf_path` (through a temporary beside it, renamed
-// when Chromium wrote a non-empty file). No shell: argv as given.
-Status PrintPdf(const std::string& html_path, const std::string& pdf_path) {
-  const std::string chromium = FindChromium();
-  if (chromium.empty()) {
-    return IoError(
-        "--pdf needs headless Chromium (chromium, chromium-browser or google-chrome on "
-        "PATH; on Debian: apt-get install chromium); the HTML page was written to " +
-        html_path + ": print it from a browser instead");
-  }
-  char* abs = realpath(html_path.c_str(), nullptr);
-  if (abs == nullptr) return IoError(html_path + ": cannot resolve its path for Chromium");
-  const std::string url = std::string("file://") + abs;
-  std::free(abs);
-  const std::string tmp = pdf_path + ".partial";
-  // A profile of its own: two prints at once must not share one.
-  char profile[] = "/tmp/abical-chromium-XXXXXX";
-  if (mkdtemp(profile) == nullptr) return IoError("cannot make a temporary profile for Chromium");
-  std::vector<std::string> argv = {chromium,
-                                   "--headless",
-                                   "--no-sandbox",
-                                   "--disable-gpu",
-                                   "--no-pdf-header-footer",
-                                   std::string("--user-data-dir=") + profile,
-                                   "--print-to-pdf=" + tmp,
-                                   url};
-  const pid_t pid = fork();
-  if (pid < 0) return IoError("cannot start Chromium");
-  if (pid == 0) {
-    std::vector<char*> a;
-    for (auto& x : argv) a.push_back(x.data());
-    a.push_back(nullptr);
-    std::FILE* null = std::freopen("/dev/null", "w", stdout);
-    null = std::freopen("/dev/null", "w", stderr);
-    (void)null;
-    execv(a[0], a.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  const std::string rm = std::string("rm -rf '") + profile + "'";
-  if (std::system(rm.c_str()) != 0) {
-    // A profile left in /tmp is harmless; the PDF is what counts.
-  }
-  struct stat st {};
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || stat(tmp.c_str(), &st) != 0 ||
-      st.st_size == 0) {
-    std::remove(tmp.c_str());
-    return IoError("Chromium (" + chromium + ") did not print " + html_path + " to a PDF");
-  }
-  if (std::rename(tmp.c_str(), pdf_path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return IoError(pdf_path + ": cannot write it");
-  }
-  return Status::Ok();
-}
 
 }  // namespace
 
@@ -162,6 +87,14 @@ int RunReport(const std::vector<std::string>& args) {
   }
   if (flags->Has("--montecarlo")) inputs.push_back(flags->Get("--montecarlo"));
   const std::string pdf_path = flags->Get("--pdf");
+  PdfPrintOptions pdf_options;
+  if (auto t = flags->GetDouble("--pdf-timeout", pdf_options.timeout_s); !t.ok()) {
+    return UsageError("report", t.status().message(), kUsage);
+  } else if (!(*t > 0 && *t <= limits::kMaxPdfTimeoutS)) {
+    return UsageError("report", "flag '--pdf-timeout': must be > 0 and at most 3600 s", kUsage);
+  } else {
+    pdf_options.timeout_s = *t;
+  }
   if (Status s = CheckOutputs({out_path, pdf_path}, {"-o", "--pdf"}, inputs); !s.ok())
     return Fail("report", s);
   auto result = LoadResultFile(result_path);
@@ -201,7 +134,15 @@ int RunReport(const std::vector<std::string>& args) {
   Status s = WriteFileAtomic(out_path, rep.html, inputs);
   if (!s.ok()) return Fail("report", s);
   if (!pdf_path.empty()) {
-    if (Status p = PrintPdf(out_path, pdf_path); !p.ok()) return Fail("report", p);
+    std::vector<std::string> pdf_inputs = inputs;
+    pdf_inputs.push_back(out_path);
+    std::vector<std::string> pdf_notes;
+    const Status p = PrintHtmlToPdf(rep.html, pdf_path, pdf_inputs, pdf_options, &pdf_notes);
+    for (const auto& n : pdf_notes) std::cerr << "note: " << n << "\n";
+    if (!p.ok()) {
+      return Fail("report", Status(p.code(), p.message() + "; the HTML page was written to " +
+                                                 out_path + ": print it from a browser instead"));
+    }
     std::cout << "certificate written to " << pdf_path << "\n";
   }
   std::cout << FormatVerdict(rep.verdict);

@@ -1,4 +1,5 @@
 // abical simulate --truth TRUTH.yaml [--scheme ...] --samples N --sigma S --seed K -o DATA.csv
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,6 +13,7 @@
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
 #include "cli.h"
+#include "internal/strict_parse.h"
 #include "internal/io_util.h"
 #include "internal/thermal.h"
 
@@ -61,10 +63,10 @@ Expected<std::vector<double>> ParseTemps(const std::string& list) {
   std::stringstream ss(list);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double t = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(t)) {
-      return InvalidInput("--temps: '" + item + "' is not a temperature in degC");
+    double t = 0.0;
+    if (!ParseDecimal(item, &t) || std::abs(t) > limits::kMaxAbsTemperatureC) {
+      return InvalidInput("--temps: '" + item + "' is not a temperature in degC (within +-" +
+                          FormatDouble(limits::kMaxAbsTemperatureC) + ")");
     }
     if (temps.size() == static_cast<size_t>(limits::kMaxTemperaturePlateaus)) {
       return InvalidInput("--temps: more than " + std::to_string(limits::kMaxTemperaturePlateaus) +
@@ -86,10 +88,19 @@ int RunContinuous(const Flags& flags, const Calibration& truth, const Scheme& sc
   co.seed = o.seed;
   co.overshoot_deg = 0.2;
   co.vibration = 1e-3;
-  for (auto [flag, field] :
-       {std::pair{"--dwell", &co.dwell_s}, std::pair{"--dwell-jitter", &co.dwell_jitter},
-        std::pair{"--overshoot", &co.overshoot_deg}, std::pair{"--vibration", &co.vibration}}) {
-    auto v = flags.GetDouble(flag, *field);
+  struct Ranged {
+    const char* flag;
+    double* field;
+    double min, max;
+  };
+  for (const Ranged& r :
+       {Ranged{"--dwell", &co.dwell_s, 0.0, limits::kMaxDurationS},
+        Ranged{"--dwell-jitter", &co.dwell_jitter, 0.0, 1.0},
+        Ranged{"--overshoot", &co.overshoot_deg, -limits::kMaxAbsTiltDeg, limits::kMaxAbsTiltDeg},
+        Ranged{"--vibration", &co.vibration, 0.0, limits::kMaxNoiseSigma}}) {
+    const char* flag = r.flag;
+    double* field = r.field;
+    auto v = flags.GetDoubleIn(flag, *field, r.min, r.max);
     if (!v.ok()) return UsageError("simulate", v.status().message(), kUsage);
     *field = *v;
   }
@@ -140,10 +151,8 @@ int RunSimulate(const std::vector<std::string>& args) {
     if (!parsed.ok()) return UsageError("simulate", parsed.status().message(), kUsage);
     temps = std::move(*parsed);
   }
-  auto temp_noise = flags->GetDouble("--temp-noise", 0.0);
-  if (!temp_noise.ok() || *temp_noise < 0) {
-    return UsageError("simulate", "--temp-noise must be a number >= 0", kUsage);
-  }
+  auto temp_noise = flags->GetDoubleIn("--temp-noise", 0.0, 0.0, limits::kMaxTemperatureNoiseC);
+  if (!temp_noise.ok()) return UsageError("simulate", temp_noise.status().message(), kUsage);
   Expected<ThermalTruth> thermal_truth = InvalidInput("no thermal truth");
   Expected<Calibration> truth = InvalidInput("no truth");
   if (!temps.empty()) {
@@ -153,13 +162,17 @@ int RunSimulate(const std::vector<std::string>& args) {
     truth = LoadTruthFile(flags->Get("--truth"));
     if (!truth.ok()) return Fail("simulate", truth.status());
   }
-  auto tilt = flags->GetDouble("--tilt", c.plan.tilt_deg);
+  // Ranges (limits.h) that keep every number of the log finite.
+  auto tilt = flags->GetDoubleIn("--tilt", c.plan.tilt_deg, -limits::kMaxAbsTiltDeg,
+                                 limits::kMaxAbsTiltDeg);
   auto samples =
       flags->GetCount("--samples", c.plan.samples_per_position, 1, limits::kMaxSamplesPerPosition);
-  auto sigma = flags->GetDouble("--sigma", c.noise.sigma);
-  auto angle = flags->GetDouble("--angle-sigma-arcsec", c.noise.angle_sigma_arcsec);
+  auto sigma = flags->GetDoubleIn("--sigma", c.noise.sigma, 0.0, limits::kMaxNoiseSigma);
+  auto angle = flags->GetDoubleIn("--angle-sigma-arcsec", c.noise.angle_sigma_arcsec, 0.0,
+                                  limits::kMaxAngleSigmaArcsec);
   auto seed = flags->GetSeed("--seed", 1);
-  auto rate = flags->GetDouble("--rate", 100.0);
+  auto rate =
+      flags->GetDoubleIn("--rate", 100.0, limits::kMinSampleRateHz, limits::kMaxSampleRateHz);
   for (const Status* s : {&tilt.status(), &samples.status(), &sigma.status(), &angle.status(),
                           &seed.status(), &rate.status()}) {
     if (!s->ok()) return UsageError("simulate", s->message(), kUsage);
@@ -206,14 +219,30 @@ int RunSimulate(const std::vector<std::string>& args) {
                      std::to_string(static_cast<long long>(limits::kMaxSimulatedRows))));
   }
   // Streamed: the rows go to the temporary file as they are made.
-  Status s = WriteFileAtomicStreamed(
+  // Every value finite before it is written (the ranges above should see to
+  // it): after the header a number's text has no letter but e, and the
+  // plateau labels only C_ (FormatDouble writes inf and nan in lower case).
+  Status s = WriteFileAtomicChecked(
       flags->Get("-o"),
       [&](const std::function<void(std::string_view)>& sink) {
+        bool header = true, finite = true;
+        auto checked = [&](std::string_view piece) {
+          const size_t body = header ? std::min(piece.find('\n'), piece.size()) : 0;
+          header = header && body == piece.size();
+          const std::string_view rest = piece.substr(body);
+          if (rest.find("inf") != std::string_view::npos ||
+              rest.find("nan") != std::string_view::npos)
+            finite = false;
+          if (finite) sink(piece);
+        };
         if (temps.empty()) {
-          SimulateCsvTo(*truth, *scheme, o, sink);
+          SimulateCsvTo(*truth, *scheme, o, checked);
         } else {
-          SimulateThermalCsvTo(*thermal_truth, *scheme, temps, o, *temp_noise, sink);
+          SimulateThermalCsvTo(*thermal_truth, *scheme, temps, o, *temp_noise, checked);
         }
+        return finite ? Status::Ok()
+                      : InvalidInput("the simulation gave a value that is not a finite number "
+                                     "(a flag too large for the arithmetic); nothing written");
       },
       inputs);
   if (!s.ok()) return Fail("simulate", s);

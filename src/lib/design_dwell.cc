@@ -13,6 +13,7 @@
 #include "internal/jacobian.h"
 #include "internal/mean_covariance.h"
 #include "internal/noise.h"
+#include "internal/strict_parse.h"
 
 namespace abical {
 namespace {
@@ -138,12 +139,14 @@ Expected<std::vector<SigmaTarget>> ParseSigmaTargets(const std::string& spec) {
     } else {
       return InvalidInput("--target: '" + t.name + "' is not bias, scale, mis or a parameter name");
     }
-    size_t used = 0;
-    try {
-      t.people = std::stod(v, &used);
-    } catch (const std::exception&) {
-      used = 0;
+    for (const SigmaTarget& seen : out) {
+      if (seen.name == t.name)
+        return InvalidInput("--target: '" + t.name + "' is given twice ('" + spec +
+                            "'); give each target once");
     }
+    // A decimal number (no hex float, inf or nan), then the unit.
+    size_t used = DecimalPrefix(v);
+    if (used == 0 || !ParseDecimal(std::string_view(v).substr(0, used), &t.people)) used = 0;
     const std::string unit = used ? v.substr(used) : "";
     const std::string want = PeopleUnit(t.params.front());
     if (!used || !(std::isfinite(t.people) && t.people > 0))
@@ -155,6 +158,7 @@ Expected<std::vector<SigmaTarget>> ParseSigmaTargets(const std::string& spec) {
     out.push_back(t);
   }
   if (out.empty()) return InvalidInput("--target: no target given");
+  if (spec.back() == ',') return InvalidInput("--target: '" + spec + "' ends with a comma");
   return out;
 }
 

@@ -10,25 +10,23 @@
 #include "abical/result_io.h"
 #include "abical/version.h"
 #include "internal/sha256.h"
+#include "internal/strict_parse.h"
 
 namespace abical {
 namespace {
 
-// SOURCE_DATE_EPOCH (reproducible-builds.org) when it is a whole number of
-// seconds, else now.
-std::string RunTimeUtc() {
-  std::time_t t = std::time(nullptr);
-  if (const char* e = std::getenv("SOURCE_DATE_EPOCH"); e != nullptr && *e != '\0') {
-    char* end = nullptr;
-    errno = 0;
-    const long long v = std::strtoll(e, &end, 10);
-    if (errno == 0 && end != nullptr && *end == '\0' && v >= 0) t = static_cast<std::time_t>(v);
-  }
+// SOURCE_DATE_EPOCH (reproducible-builds.org) when set, else now; a value
+// that is not a whole number of seconds in 0..9999-12-31 is an error naming
+// the variable (never a silent fall back to the clock).
+Expected<std::string> RunTimeUtc() {
+  auto fixed = SourceDateEpoch();
+  if (!fixed.ok()) return fixed.status();
+  const std::time_t t = *fixed ? static_cast<std::time_t>(**fixed) : std::time(nullptr);
   std::tm tm{};
   gmtime_r(&t, &tm);
   char b[32];
   std::strftime(b, sizeof(b), "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return b;
+  return std::string(b);
 }
 
 bool Plain(const std::string& a) {
@@ -83,7 +81,9 @@ Expected<Provenance> RecordProvenance(
   p.present = true;
   p.abical_version = ABICAL_VERSION;
   p.git_hash = ABICAL_GIT_HASH;
-  p.run_utc = RunTimeUtc();
+  auto when = RunTimeUtc();
+  if (!when.ok()) return when.status();
+  p.run_utc = *when;
   p.command_line = command_line;
   p.unit = unit;
   for (const auto& [role, path] : inputs) {

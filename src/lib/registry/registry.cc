@@ -15,6 +15,7 @@
 #include "internal/csv_text.h"
 #include "internal/io_util.h"
 #include "internal/sha256.h"
+#include "internal/strict_parse.h"
 #include "registry/backend.h"
 
 namespace abical {
@@ -290,31 +291,7 @@ Expected<std::optional<RegistryRecord>> Registry::Previous(const std::string& se
 }
 
 Expected<int64_t> ParseUtc(const std::string& text, const std::string& what) {
-  int y = 0, mo = 0, d = 0, h = 0, mi = 0, s = 0;
-  char tail[8] = {0};
-  int n = std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%7s", &y, &mo, &d, &h, &mi, &s, tail);
-  const bool date_only =
-      text.size() == 10 && std::sscanf(text.c_str(), "%4d-%2d-%2d", &y, &mo, &d) == 3;
-  const bool ok = date_only || (n == 6 && text.size() == 19) ||
-                  (n == 7 && std::string(tail) == "Z" && text.size() == 20);
-  if (!ok || y < 1970 || y > 9999 || mo < 1 || mo > 12 || d < 1 || d > 31 || h > 23 || mi > 59 ||
-      s > 60) {
-    return InvalidInput(what + ": '" + text + "' is not a UTC time YYYY-MM-DDTHH:MM:SSZ");
-  }
-  std::tm tm{};
-  tm.tm_year = y - 1900;
-  tm.tm_mon = mo - 1;
-  tm.tm_mday = d;
-  tm.tm_hour = date_only ? 0 : h;
-  tm.tm_min = date_only ? 0 : mi;
-  tm.tm_sec = date_only ? 0 : s;
-  const std::time_t t = timegm(&tm);
-  std::tm back{};
-  gmtime_r(&t, &back);
-  if (back.tm_mday != d || back.tm_mon != mo - 1) {
-    return InvalidInput(what + ": '" + text + "' is not a date of the calendar");
-  }
-  return static_cast<int64_t>(t);
+  return ParseRfc3339(text, what);  // strict: every field its digits, no sign, no space
 }
 
 std::string FormatUtc(int64_t epoch) {
