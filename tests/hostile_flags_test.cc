@@ -36,7 +36,7 @@ TEST(HostileStdout, WriteErrorsOnStandardOutputAreExit2) {
   if (!test::FileExists("/dev/full")) GTEST_SKIP() << "no /dev/full";
   const std::string cfg = Src("configs/eight_position.yaml");
   const std::string data = Src("datasets/abi_eight.csv");
-  for (const std::string args :
+  for (const std::string& args :
        {std::string("design --format json"), std::string("design"), std::string("design --help"),
         std::string("--version"), std::string("--help"), "calibrate " + cfg + " " + data,
         std::string("report --help")}) {
@@ -70,17 +70,37 @@ TEST(HostileTimes, Rfc3339IsParsedStrictly) {
     ASSERT_TRUE(t.ok()) << g.text << ": " << t.status().message();
     EXPECT_EQ(*t, g.epoch) << g.text;
   }
-  for (const char* bad :
-       {"2020-01-02T01:-1:00Z", "2020-+1-+2T+1:+2:+3Z", "abc", "1.5", "-1", "", "2020-1-02",
-        "2020-01-02T1:02:03Z", " 2020-01-02T01:02:03Z", "2020-01-02T01:02:03Z ",
-        "2020-01-02 01:02:03Z", "2020-01-02T01:02:03ZZ", "2020-01-02T01:02:03+1:00",
-        "2020-01-02T01:02:03+24:00", "2020-01-02T01:02:03.Z", "2020-02-30T00:00:00Z",
-        "2021-02-29", "1969-12-31T23:59:59Z", "1970-01-01T00:00:00+00:01", "2020-13-01",
-        "2020-01-02T24:00:00Z", "2020-01-02T01:60:00Z", "+2020-01-02", "2020-01-02T01:02:03.1234567890Z",
-        "9999-12-31T23:59:59-00:01", "2020\n-01-02"}) {
+  for (const char* bad : {"2020-01-02T01:-1:00Z",
+                          "2020-+1-+2T+1:+2:+3Z",
+                          "abc",
+                          "1.5",
+                          "-1",
+                          "",
+                          "2020-1-02",
+                          "2020-01-02T1:02:03Z",
+                          " 2020-01-02T01:02:03Z",
+                          "2020-01-02T01:02:03Z ",
+                          "2020-01-02 01:02:03Z",
+                          "2020-01-02T01:02:03ZZ",
+                          "2020-01-02T01:02:03+1:00",
+                          "2020-01-02T01:02:03+24:00",
+                          "2020-01-02T01:02:03.Z",
+                          "2020-02-30T00:00:00Z",
+                          "2021-02-29",
+                          "1969-12-31T23:59:59Z",
+                          "1970-01-01T00:00:00+00:01",
+                          "2020-13-01",
+                          "2020-01-02T24:00:00Z",
+                          "2020-01-02T01:60:00Z",
+                          "+2020-01-02",
+                          "2020-01-02T01:02:03.1234567890Z",
+                          "9999-12-31T23:59:59-00:01",
+                          "2020\n-01-02"}) {
     auto t = ParseRfc3339(bad, "--time");
     EXPECT_FALSE(t.ok()) << "accepted '" << bad << "' as " << (t.ok() ? *t : 0);
-    if (!t.ok()) EXPECT_NE(t.status().message().find("--time"), std::string::npos);
+    if (!t.ok()) {
+      EXPECT_NE(t.status().message().find("--time"), std::string::npos);
+    }
   }
 }
 
@@ -110,8 +130,7 @@ TEST(HostileTimes, RegistryAddRefusesMalformedTimes) {
 TEST(HostileTimes, SourceDateEpochIsCheckedNamingTheVariable) {
   test::TempDir dir;
   const std::string calibrate = "calibrate '" + Src("configs/eight_position.yaml") + "' '" +
-                                Src("datasets/abi_eight.csv") + "' -o '" + dir.File("r.yaml") +
-                                "'";
+                                Src("datasets/abi_eight.csv") + "' -o '" + dir.File("r.yaml") + "'";
   for (const std::string bad : {"abc", "1.5", "-1", "+5", " 5", "5 ", "0x10", "253402300800",
                                 "6918840403200000", "99999999999999999999999"}) {
     setenv("SOURCE_DATE_EPOCH", bad.c_str(), 1);
@@ -137,7 +156,9 @@ TEST(HostileTargets, DuplicatesAndHexFloatsAreRefused) {
                           "mis:2arcsec,scale:1ppm,mis:3arcsec", "bias:1e999ug", "bias:.ug"}) {
     auto t = ParseSigmaTargets(bad);
     EXPECT_FALSE(t.ok()) << bad;
-    if (!t.ok()) EXPECT_NE(t.status().message().find("--target"), std::string::npos);
+    if (!t.ok()) {
+      EXPECT_NE(t.status().message().find("--target"), std::string::npos);
+    }
   }
   auto ok = ParseSigmaTargets("bias:5ug,bias_z:2.5e0ug,mis:+.5arcsec");
   ASSERT_TRUE(ok.ok()) << ok.status().message();
@@ -171,13 +192,24 @@ TEST(HostileNumbers, DecimalOnly) {
 TEST(HostileNumbers, EveryNumberFlagRefusesHexInfAndNan) {
   test::TempDir dir;
   const std::string truth = Src("datasets/abi_truth.yaml");
-  const std::string sim = "simulate --truth " + truth + " --seed 1 --samples 3 -o " + dir.File("s.csv");
+  const std::string sim =
+      "simulate --truth " + truth + " --seed 1 --samples 3 -o " + dir.File("s.csv");
   const std::vector<std::string> commands = {
-      sim + " --sigma ", sim + " --angle-sigma-arcsec ", sim + " --rate ", sim + " --tilt ",
-      sim + " --temps 20,", sim + " --temps 20,40 --temp-noise ", sim + " --continuous --dwell ",
-      sim + " --continuous --vibration ", "design --sigma ", "design --tilt ",
-      "design --sweep-tilt 20:60:", "design --optimize --grid-step ",
-      "design --optimize --tilt-range 0:", "design --dwell-s ", "design --dwell-s 10 --move-s ",
+      sim + " --sigma ",
+      sim + " --angle-sigma-arcsec ",
+      sim + " --rate ",
+      sim + " --tilt ",
+      sim + " --temps 20,",
+      sim + " --temps 20,40 --temp-noise ",
+      sim + " --continuous --dwell ",
+      sim + " --continuous --vibration ",
+      "design --sigma ",
+      "design --tilt ",
+      "design --sweep-tilt 20:60:",
+      "design --optimize --grid-step ",
+      "design --optimize --tilt-range 0:",
+      "design --dwell-s ",
+      "design --dwell-s 10 --move-s ",
       "noise " + Src("datasets/abi_eight.csv") + " --rate ",
       "noise " + Src("datasets/abi_eight.csv") + " --nominal-scale "};
   for (const std::string& c : commands) {
@@ -202,24 +234,24 @@ TEST(HostileNumbers, ExtremeFiniteValuesAreRefusedWhereTheyEnter) {
   struct Case {
     std::string args, flag;
   };
-  for (const Case& c : std::vector<Case>{
-           {sim + " --sigma 1e308", "--sigma"},
-           {sim + " --sigma 1e7", "--sigma"},
-           {sim + " --angle-sigma-arcsec 1e308", "--angle-sigma-arcsec"},
-           {sim + " --rate 1e-308", "--rate"},
-           {sim + " --rate 1e308", "--rate"},
-           {sim + " --tilt 1e308", "--tilt"},
-           {sim + " --temps 20,1e308", "--temps"},
-           {sim + " --temps 20,40 --temp-noise 1e308", "--temp-noise"},
-           {sim + " --continuous --vibration 1e308", "--vibration"},
-           {sim + " --continuous --overshoot 1e308", "--overshoot"},
-           {sim + " --continuous --dwell 1e308", "--dwell"},
-           {"design --sigma 1e308", "--sigma"},
-           {"design --tilt 1e308", "--tilt"},
-           {"design --dwell-s 1e308", "--dwell-s"},
-           {"noise " + Src("datasets/abi_eight.csv") + " --rate 1e-308", "--rate"},
-           {"noise " + Src("datasets/abi_eight.csv") + " --nominal-scale 1e-308",
-            "--nominal-scale"}}) {
+  for (const Case& c :
+       std::vector<Case>{{sim + " --sigma 1e308", "--sigma"},
+                         {sim + " --sigma 1e7", "--sigma"},
+                         {sim + " --angle-sigma-arcsec 1e308", "--angle-sigma-arcsec"},
+                         {sim + " --rate 1e-308", "--rate"},
+                         {sim + " --rate 1e308", "--rate"},
+                         {sim + " --tilt 1e308", "--tilt"},
+                         {sim + " --temps 20,1e308", "--temps"},
+                         {sim + " --temps 20,40 --temp-noise 1e308", "--temp-noise"},
+                         {sim + " --continuous --vibration 1e308", "--vibration"},
+                         {sim + " --continuous --overshoot 1e308", "--overshoot"},
+                         {sim + " --continuous --dwell 1e308", "--dwell"},
+                         {"design --sigma 1e308", "--sigma"},
+                         {"design --tilt 1e308", "--tilt"},
+                         {"design --dwell-s 1e308", "--dwell-s"},
+                         {"noise " + Src("datasets/abi_eight.csv") + " --rate 1e-308", "--rate"},
+                         {"noise " + Src("datasets/abi_eight.csv") + " --nominal-scale 1e-308",
+                          "--nominal-scale"}}) {
     const test::CliRun r = test::RunCli(c.args);
     EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.err;
     EXPECT_NE(r.err.find(c.flag), std::string::npos) << c.args << ": " << r.err;

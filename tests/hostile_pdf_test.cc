@@ -86,13 +86,20 @@ class HostilePdf : public ::testing::Test {
     mkdir(rec.c_str(), 0755);
     const std::string script =
         "#!/bin/sh\n"
-        "for a in \"$@\"; do printf '%s\\n' \"$a\" >> '" + rec + "/argv'; done\n"
+        "for a in \"$@\"; do printf '%s\\n' \"$a\" >> '" +
+        rec +
+        "/argv'; done\n"
         "for a in \"$@\"; do case \"$a\" in --print-to-pdf=*) out=\"${a#--print-to-pdf=}\";; "
         "--user-data-dir=*) prof=\"${a#--user-data-dir=}\";; file://*) page=\"${a#file://}\";; "
         "esac; done\n"
-        "cp \"$page\" '" + rec + "/page.html'\n"
-        "stat -c %a \"$(dirname \"$page\")\" > '" + rec + "/mode'\n"
-        "cp \"$prof/Default/Preferences\" '" + rec + "/prefs'\n" + body + "\n";
+        "cp \"$page\" '" +
+        rec +
+        "/page.html'\n"
+        "stat -c %a \"$(dirname \"$page\")\" > '" +
+        rec +
+        "/mode'\n"
+        "cp \"$prof/Default/Preferences\" '" +
+        rec + "/prefs'\n" + body + "\n";
     test::WriteText(bin_ + "/chromium", script);
     chmod((bin_ + "/chromium").c_str(), 0755);
   }
@@ -130,13 +137,29 @@ TEST_F(HostilePdf, PrintsAPrivateCopyAndMovesThePdfIntoPlace) {
   EXPECT_EQ(Rec("mode"), "700\n");
   EXPECT_EQ(argv.find("allow-file-access"), std::string::npos) << argv;
   EXPECT_EQ(argv.find("--no-sandbox") != std::string::npos, geteuid() == 0) << argv;
-  if (geteuid() == 0) EXPECT_NE(run.err.find("without its sandbox"), std::string::npos);
+  if (geteuid() == 0) {
+    EXPECT_NE(run.err.find("without its sandbox"), std::string::npos) << run.err;
+  }
   // Script off in the profile, and the copy forbids script and every load.
   EXPECT_NE(Rec("prefs").find("\"javascript\":2"), std::string::npos);
   const std::string page = Rec("page.html");
   EXPECT_NE(page.find("Content-Security-Policy"), std::string::npos);
   EXPECT_NE(page.find("script-src 'none'"), std::string::npos);
   EXPECT_NE(page.find("SN-PDF-4711"), std::string::npos);
+}
+
+// A TMPDIR others may write in (not sticky): another user could rename the
+// private folder and put a link in its place, so /tmp is used instead.
+TEST_F(HostilePdf, ATmpdirOthersCanWriteInIsNotUsed) {
+  FakeChromium(kWritePdf);
+  ASSERT_EQ(chmod(tmp_.c_str(), 0777), 0);
+  auto run = Report(dir_.File("r.html"), dir_.File("cert.pdf"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(Rec("argv").find("--user-data-dir=/tmp/abical-pdf-"), std::string::npos) << Rec("argv");
+  ExpectTmpEmpty();
+  run = test::RunCli("report '" + result_ + "' -o '" + dir_.File("e.html") + "' --pdf ''");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("'--pdf': empty"), std::string::npos) << run.err;
 }
 
 // Class 2: nothing is written by name beside the PDF: a planted link, an
@@ -232,11 +255,10 @@ TEST_F(HostilePdf, SignalDuringThePrintLeavesNothing) {
   FakeChromium("sleep 300 & echo $! > '" + pid_file + "'; exec sleep 300");
   EnvGuard path("PATH", bin_ + ":" + std::getenv("PATH"));
   EnvGuard tmpdir("TMPDIR", tmp_);
-  const std::string cmd = "'" + std::string(ABICAL_CLI) + "' report '" + result_ + "' -o '" +
-                          dir_.File("a.html") + "' --pdf '" + dir_.File("cert.pdf") +
-                          "' >/dev/null 2>&1 & p=$!; while [ ! -s '" + pid_file +
-                          "' ]; do sleep 0.1; done; kill -TERM $p; wait $p; echo $? > '" +
-                          dir_.File("rc") + "'";
+  const std::string cmd =
+      "'" + std::string(ABICAL_CLI) + "' report '" + result_ + "' -o '" + dir_.File("a.html") +
+      "' --pdf '" + dir_.File("cert.pdf") + "' >/dev/null 2>&1 & p=$!; while [ ! -s '" + pid_file +
+      "' ]; do sleep 0.1; done; kill -TERM $p; wait $p; echo $? > '" + dir_.File("rc") + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(test::ReadText(dir_.File("rc")), "143\n");  // died of SIGTERM
   EXPECT_FALSE(test::FileExists(dir_.File("cert.pdf")));
@@ -244,8 +266,7 @@ TEST_F(HostilePdf, SignalDuringThePrintLeavesNothing) {
 }
 
 TEST(PdfPrint, FileUrlEncodesEverythingButThePath) {
-  EXPECT_EQ(FileUrl("/a b/c#d?e%41&f'g\"h\n"),
-            "file:///a%20b/c%23d%3Fe%2541%26f%27g%22h%0A");
+  EXPECT_EQ(FileUrl("/a b/c#d?e%41&f'g\"h\n"), "file:///a%20b/c%23d%3Fe%2541%26f%27g%22h%0A");
   EXPECT_EQ(FileUrl("/tmp/abical-pdf-Xy_z9/page.html"), "file:///tmp/abical-pdf-Xy_z9/page.html");
   const std::string locked = LockedDownHtml("<html><head><title>t</title></head></html>");
   EXPECT_EQ(locked.find("<html><head><meta http-equiv=\"Content-Security-Policy\""), 0u);
@@ -277,8 +298,12 @@ TEST_F(HostilePdf, RealChromiumPrintsOnlyThePageWithoutScript) {
       "<p>STATIC-TEXT</p><p id=\"x\">NOSCRIPT-TEXT</p>"
       "<script>document.getElementById('x').textContent='SCRIPT-RAN';</script>"
       "<img src=\"nothing\" onerror=\"document.body.append('HANDLER-RAN')\">"
-      "<iframe src=\"" + url + "\"></iframe><object data=\"" + url + "\"></object>"
-      "<embed src=\"" + url + "\"><link rel=\"stylesheet\" href=\"" + url + "\">"
+      "<iframe src=\"" +
+      url + "\"></iframe><object data=\"" + url +
+      "\"></object>"
+      "<embed src=\"" +
+      url + "\"><link rel=\"stylesheet\" href=\"" + url +
+      "\">"
       "<a href=\"javascript:document.body.append('LINK-RAN')\">l</a></body></html>";
   std::vector<std::string> notes;
   const std::string out = dir_.File("hostile.pdf");

@@ -16,8 +16,8 @@
 #include "abical/static_detect.h"
 #include "abical/summary.h"
 #include "cli.h"
-#include "internal/strict_parse.h"
 #include "internal/io_util.h"
+#include "internal/strict_parse.h"
 #include "progress.h"
 
 namespace abical::cli {

@@ -13,8 +13,8 @@
 #include "abical/limits.h"
 #include "abical/scheme.h"
 #include "cli.h"
-#include "internal/strict_parse.h"
 #include "internal/io_util.h"
+#include "internal/strict_parse.h"
 #include "progress.h"
 
 namespace abical::cli {
@@ -339,7 +339,8 @@ Expected<std::vector<double>> ParseRange(const std::string& s) {
   std::string item;
   while (std::getline(ss, item, ':')) {
     double x = 0.0;
-    if (!ParseDecimal(item, &x)) return InvalidInput("--sweep-tilt: '" + item + "' is not a number");
+    if (!ParseDecimal(item, &x))
+      return InvalidInput("--sweep-tilt: '" + item + "' is not a number");
     v.push_back(x);
   }
   if (v.size() != 3 || !(v[2] > 0) || v[1] < v[0]) {

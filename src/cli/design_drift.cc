@@ -5,8 +5,8 @@
 
 #include "abical/design.h"
 #include "abical/design_drift.h"
-#include "abical/scheme.h"
 #include "abical/limits.h"
+#include "abical/scheme.h"
 #include "cli.h"
 #include "internal/io_util.h"
 

@@ -87,6 +87,8 @@ int RunReport(const std::vector<std::string>& args) {
   }
   if (flags->Has("--montecarlo")) inputs.push_back(flags->Get("--montecarlo"));
   const std::string pdf_path = flags->Get("--pdf");
+  if (flags->Has("--pdf") && pdf_path.empty())
+    return UsageError("report", "flag '--pdf': empty (name the PDF to write)", kUsage);
   PdfPrintOptions pdf_options;
   if (auto t = flags->GetDouble("--pdf-timeout", pdf_options.timeout_s); !t.ok()) {
     return UsageError("report", t.status().message(), kUsage);

@@ -13,8 +13,8 @@
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
 #include "cli.h"
-#include "internal/strict_parse.h"
 #include "internal/io_util.h"
+#include "internal/strict_parse.h"
 #include "internal/thermal.h"
 
 namespace abical::cli {
@@ -76,6 +76,36 @@ Expected<std::vector<double>> ParseTemps(const std::string& list) {
   }
   if (temps.empty()) return InvalidInput("--temps: no temperatures");
   return temps;
+}
+
+// Writes the CSV `produce` makes, atomically, with every value checked finite
+// before it is written (the flag ranges should see to it): after the header a
+// number's text has no letter but e, and the plateau labels only C_
+// (FormatDouble writes inf and nan in lower case). Nothing is written when
+// one is not.
+Status WriteFiniteCsv(
+    const std::string& path,
+    const std::function<void(const std::function<void(std::string_view)>&)>& produce,
+    const std::vector<std::string>& inputs) {
+  return WriteFileAtomicChecked(
+      path,
+      [&](const std::function<void(std::string_view)>& sink) {
+        bool header = true, finite = true;
+        produce([&](std::string_view piece) {
+          const size_t body = header ? std::min(piece.find('\n'), piece.size()) : 0;
+          header = header && body == piece.size();
+          const std::string_view rest = piece.substr(body);
+          if (rest.find("inf") != std::string_view::npos ||
+              rest.find("nan") != std::string_view::npos)
+            finite = false;
+          if (finite) sink(piece);
+        });
+        if (finite) return Status::Ok();
+        return InvalidInput(
+            "the simulation gave a value that is not a finite number (a flag "
+            "too large for the arithmetic); nothing written");
+      },
+      inputs);
 }
 
 // simulate --continuous: the log with table motion between the positions.
@@ -219,30 +249,14 @@ int RunSimulate(const std::vector<std::string>& args) {
                      std::to_string(static_cast<long long>(limits::kMaxSimulatedRows))));
   }
   // Streamed: the rows go to the temporary file as they are made.
-  // Every value finite before it is written (the ranges above should see to
-  // it): after the header a number's text has no letter but e, and the
-  // plateau labels only C_ (FormatDouble writes inf and nan in lower case).
-  Status s = WriteFileAtomicChecked(
+  Status s = WriteFiniteCsv(
       flags->Get("-o"),
       [&](const std::function<void(std::string_view)>& sink) {
-        bool header = true, finite = true;
-        auto checked = [&](std::string_view piece) {
-          const size_t body = header ? std::min(piece.find('\n'), piece.size()) : 0;
-          header = header && body == piece.size();
-          const std::string_view rest = piece.substr(body);
-          if (rest.find("inf") != std::string_view::npos ||
-              rest.find("nan") != std::string_view::npos)
-            finite = false;
-          if (finite) sink(piece);
-        };
         if (temps.empty()) {
-          SimulateCsvTo(*truth, *scheme, o, checked);
+          SimulateCsvTo(*truth, *scheme, o, sink);
         } else {
-          SimulateThermalCsvTo(*thermal_truth, *scheme, temps, o, *temp_noise, checked);
+          SimulateThermalCsvTo(*thermal_truth, *scheme, temps, o, *temp_noise, sink);
         }
-        return finite ? Status::Ok()
-                      : InvalidInput("the simulation gave a value that is not a finite number "
-                                     "(a flag too large for the arithmetic); nothing written");
       },
       inputs);
   if (!s.ok()) return Fail("simulate", s);

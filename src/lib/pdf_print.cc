@@ -41,17 +41,25 @@ constexpr char kPolicy[] =
 constexpr char kPreferences[] =
     "{\"profile\":{\"default_content_setting_values\":{\"javascript\":2}}}\n";
 
-// A fresh folder (mkdtemp, mode 0700) under TMPDIR (else /tmp), removed with
+// TMPDIR when it is a folder no one else can rename our folder in (ours or
+// root's, and not writable by others unless sticky, as /tmp is), else /tmp.
+std::string TempBase() {
+  const char* t = std::getenv("TMPDIR");
+  struct stat st;
+  if (t == nullptr || t[0] != '/' || ::stat(t, &st) != 0 || !S_ISDIR(st.st_mode)) return "/tmp";
+  const bool owner_ok = st.st_uid == ::geteuid() || st.st_uid == 0;
+  const bool others_cannot_rename =
+      (st.st_mode & (S_IWGRP | S_IWOTH)) == 0 || (st.st_mode & S_ISVTX);
+  return owner_ok && others_cannot_rename ? t : "/tmp";
+}
+
+// A fresh folder (mkdtemp, mode 0700) under TempBase(), removed with
 // everything in it when the object goes away. Links inside are removed, never
 // followed.
 class PrivateDir {
  public:
   PrivateDir() {
-    std::string base = "/tmp";
-    struct stat st;
-    if (const char* t = std::getenv("TMPDIR");
-        t != nullptr && t[0] == '/' && ::stat(t, &st) == 0 && S_ISDIR(st.st_mode))
-      base = t;
+    const std::string base = TempBase();
     std::string tmpl = base + "/abical-pdf-XXXXXX";
     std::vector<char> name(tmpl.begin(), tmpl.end());
     name.push_back('\0');
@@ -230,8 +238,7 @@ RunOutcome RunBounded(const std::vector<std::string>& argv, const std::vector<st
   }
   out.started = true;
   ::setpgid(pid, pid);  // also here: no window where the group does not exist
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   bool reaped = false;
   while (true) {
     const pid_t r = ::waitpid(pid, &out.status, WNOHANG);
@@ -331,8 +338,8 @@ Status PrintHtmlToPdf(const std::string& html, const std::string& pdf_path,
                       std::vector<std::string>* notes) {
   if (Status s = CheckOutputs({pdf_path}, {"--pdf"}, inputs); !s.ok()) return s;
   if (!(options.timeout_s > 0 && options.timeout_s <= limits::kMaxPdfTimeoutS))
-    return InvalidInput("the PDF timeout must be in (0, " +
-                        FormatDouble(limits::kMaxPdfTimeoutS) + "] s");
+    return InvalidInput("the PDF timeout must be in (0, " + FormatDouble(limits::kMaxPdfTimeoutS) +
+                        "] s");
   const std::string chromium = options.chromium.empty() ? FindChromium() : options.chromium;
   if (chromium.empty()) {
     return IoError(
@@ -341,7 +348,8 @@ Status PrintHtmlToPdf(const std::string& html, const std::string& pdf_path,
   }
   PrivateDir dir;
   if (dir.path().empty())
-    return IoError("cannot make a private folder for Chromium: " + std::string(std::strerror(dir.error())));
+    return IoError("cannot make a private folder for Chromium: " +
+                   std::string(std::strerror(dir.error())));
   const std::string page = dir.File("page.html"), pdf = dir.File("page.pdf");
   if (Status s = WriteNewFile(page, LockedDownHtml(html)); !s.ok()) return s;
   const bool root = ::geteuid() == 0;
@@ -396,8 +404,8 @@ Status PrintHtmlToPdf(const std::string& html, const std::string& pdf_path,
   auto bytes = ReadPrintedPdf(pdf);
   if (!WIFEXITED(run.status) || WEXITSTATUS(run.status) != 0 || !bytes.ok()) {
     const std::string why = WhyFromLog(log);
-    return IoError("Chromium (" + chromium + ") did not print the page to a PDF (" +
-                   ExitText(run) + (bytes.ok() ? "" : "; " + bytes.status().message()) +
+    return IoError("Chromium (" + chromium + ") did not print the page to a PDF (" + ExitText(run) +
+                   (bytes.ok() ? "" : "; " + bytes.status().message()) +
                    (why.empty() ? "" : "; it said: " + why) + ")");
   }
   if (Status s = WriteFileAtomic(pdf_path, *bytes, inputs); !s.ok()) return s;

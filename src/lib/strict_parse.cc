@@ -78,8 +78,8 @@ bool ParseDecimal(std::string_view s, double* v) {
 Expected<int64_t> ParseRfc3339(const std::string& text, const std::string& what) {
   const std::string_view s = text;
   auto bad = [&](const std::string& why) {
-    return InvalidInput(what + ": '" + text +
-                        "' is not an RFC 3339 time YYYY-MM-DDTHH:MM:SSZ (" + why + ")");
+    return InvalidInput(what + ": '" + text + "' is not an RFC 3339 time YYYY-MM-DDTHH:MM:SSZ (" +
+                        why + ")");
   };
   const int y = Fixed(s, 0, 4), mo = Fixed(s, 5, 2), d = Fixed(s, 8, 2);
   if (s.size() < 10 || y < 0 || mo < 0 || d < 0 || s[4] != '-' || s[7] != '-')
@@ -121,7 +121,8 @@ Expected<std::optional<int64_t>> SourceDateEpoch() {
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
   if (Digits(s, 0) != s.size() || r.ec != std::errc() || v > kMaxEpochSeconds) {
     std::string shown;
-    for (unsigned char c : s.substr(0, 40)) shown += c >= 32 && c < 127 ? static_cast<char>(c) : '?';
+    for (unsigned char c : s.substr(0, 40))
+      shown += c >= 32 && c < 127 ? static_cast<char>(c) : '?';
     return InvalidInput("SOURCE_DATE_EPOCH: '" + shown + (s.size() > 40 ? "...'" : "'") +
                         " is not a whole number of seconds in 0.." +
                         std::to_string(kMaxEpochSeconds) +
