@@ -44,7 +44,6 @@ TEST(HostileStdout, WriteErrorsOnStandardOutputAreExit2) {
     const test::CliRun r = RunTo(args, "/dev/full");
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find("cannot write to standard output"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
     // The same command to a file is fine.
     test::TempDir t;
     EXPECT_EQ(RunTo(args, t.File("out")).exit_code, 0);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -262,6 +263,43 @@ TEST_F(HostilePdf, SignalDuringThePrintLeavesNothing) {
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(test::ReadText(dir_.File("rc")), "143\n");  // died of SIGTERM
   EXPECT_FALSE(test::FileExists(dir_.File("cert.pdf")));
+  ExpectTmpEmpty();
+}
+
+// Not root: the sandbox is kept; where Chromium finds none ("No usable
+// sandbox!") abical prints once more without it and says so. Run as nobody
+// (setpriv) when the tests run as root.
+TEST_F(HostilePdf, SandboxIsKeptUnlessChromiumHasNone) {
+  std::string as_user;
+  if (geteuid() == 0) {
+    if (!HaveCommand("setpriv") || std::system("id nobody >/dev/null 2>&1") != 0)
+      GTEST_SKIP() << "root without setpriv or user nobody: the root case is checked elsewhere";
+    as_user = "setpriv --reuid=nobody --regid=nogroup --clear-groups ";
+  }
+  FakeChromium(
+      "case \"$*\" in *--no-sandbox*) ;; *) echo '[1:1:FATAL:zygote_host_impl_linux.cc(128)] No "
+      "usable sandbox! Update your kernel' >&2; exit 1;; esac\n" +
+      std::string(kWritePdf));
+  if (!as_user.empty()) {
+    const std::string chown = "chown -R nobody '" + dir_.path() + "'";
+    ASSERT_EQ(std::system(chown.c_str()), 0);
+    ASSERT_EQ(chmod(dir_.path().c_str(), 0755), 0);
+  }
+  EnvGuard path("PATH", bin_ + ":" + std::getenv("PATH"));
+  EnvGuard tmpdir("TMPDIR", tmp_);
+  const std::string cmd = as_user + "'" + std::string(ABICAL_CLI) + "' report '" + result_ +
+                          "' -o '" + dir_.File("a.html") + "' --pdf '" + dir_.File("cert.pdf") +
+                          "' > '" + dir_.File("out") + "' 2> '" + dir_.File("err") + "'";
+  const int status = std::system(cmd.c_str());
+  const std::string err = test::ReadText(dir_.File("err"));
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << err;
+  EXPECT_NE(err.find("no usable sandbox on this machine"), std::string::npos) << err;
+  const std::string argv = Rec("argv");
+  // First with the sandbox, then without.
+  const size_t first = argv.find("--print-to-pdf="), no_sandbox = argv.find("--no-sandbox");
+  ASSERT_NE(no_sandbox, std::string::npos) << argv;
+  EXPECT_LT(argv.find("--print-to-pdf=", first + 1), no_sandbox) << argv;
+  EXPECT_EQ(test::ReadText(dir_.File("cert.pdf")), "%PDF-1.4\nfake\n%%EOF\n");
   ExpectTmpEmpty();
 }
 

@@ -76,7 +76,9 @@ int CheckStandardOutput(const std::string& who, int code) {
   const int err = errno;
   if (flushed && std::cout.good() && std::ferror(stdout) == 0) return code;
   std::cerr << who << ": cannot write to standard output"
-            << (!flushed && err != 0 ? std::string(": ") + std::strerror(err) : std::string())
+            << (!flushed && err != 0 ? std::string(": ") + std::strerror(err)
+                                     : std::string(" (a write failed: a full disk or a closed "
+                                                   "stream)"))
             << "; the output is incomplete\n";
   return code == 0 || code == 1 ? 2 : code;
 }
