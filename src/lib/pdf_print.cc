@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <ftw.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <stdlib.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -217,9 +218,13 @@ RunOutcome RunBounded(const std::vector<std::string>& argv, const std::vector<st
   const sigset_t set = WaitSignals();
   sigset_t old;
   ::pthread_sigmask(SIG_BLOCK, &set, &old);
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid == 0) {  // only async-signal-safe calls from here to exec
     ::setpgid(0, 0);
+    // Killed too if abical is (SIGKILL leaves abical no chance to clean up).
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(125);
     ::signal(SIGPIPE, SIG_DFL);
     ::signal(SIGXFSZ, SIG_DFL);
     ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
