@@ -233,24 +233,30 @@ TEST(HostileNumbers, ExtremeFiniteValuesAreRefusedWhereTheyEnter) {
   struct Case {
     std::string args, flag;
   };
-  for (const Case& c :
-       std::vector<Case>{{sim + " --sigma 1e308", "--sigma"},
-                         {sim + " --sigma 1e7", "--sigma"},
-                         {sim + " --angle-sigma-arcsec 1e308", "--angle-sigma-arcsec"},
-                         {sim + " --rate 1e-308", "--rate"},
-                         {sim + " --rate 1e308", "--rate"},
-                         {sim + " --tilt 1e308", "--tilt"},
-                         {sim + " --temps 20,1e308", "--temps"},
-                         {sim + " --temps 20,40 --temp-noise 1e308", "--temp-noise"},
-                         {sim + " --continuous --vibration 1e308", "--vibration"},
-                         {sim + " --continuous --overshoot 1e308", "--overshoot"},
-                         {sim + " --continuous --dwell 1e308", "--dwell"},
-                         {"design --sigma 1e308", "--sigma"},
-                         {"design --tilt 1e308", "--tilt"},
-                         {"design --dwell-s 1e308", "--dwell-s"},
-                         {"noise " + Src("datasets/abi_eight.csv") + " --rate 1e-308", "--rate"},
-                         {"noise " + Src("datasets/abi_eight.csv") + " --nominal-scale 1e-308",
-                          "--nominal-scale"}}) {
+  for (const Case& c : std::vector<Case>{
+           {sim + " --sigma 1e308", "--sigma"},
+           {sim + " --sigma 1e7", "--sigma"},
+           {sim + " --angle-sigma-arcsec 1e308", "--angle-sigma-arcsec"},
+           {sim + " --rate 1e-308", "--rate"},
+           {sim + " --rate 1e308", "--rate"},
+           {sim + " --tilt 1e308", "--tilt"},
+           {sim + " --temps 20,1e308", "--temps"},
+           {sim + " --temps 20,40 --temp-noise 1e308", "--temp-noise"},
+           {sim + " --continuous --vibration 1e308", "--vibration"},
+           {sim + " --continuous --overshoot 1e308", "--overshoot"},
+           {sim + " --continuous --dwell 1e308", "--dwell"},
+           {"calibrate " + Src("configs/eight_position.yaml") + " " +
+                Src("datasets/abi_eight.csv") + " --sigma-floor 1e308 -o " + out,
+            "--sigma-floor"},
+           {"calibrate " + Src("configs/eight_position.yaml") + " " +
+                Src("datasets/abi_eight.csv") + " --angle-sigma-arcsec 1e308 -o " + out,
+            "--angle-sigma-arcsec"},
+           {"design --sigma 1e308", "--sigma"},
+           {"design --tilt 1e308", "--tilt"},
+           {"design --dwell-s 1e308", "--dwell-s"},
+           {"noise " + Src("datasets/abi_eight.csv") + " --rate 1e-308", "--rate"},
+           {"noise " + Src("datasets/abi_eight.csv") + " --nominal-scale 1e-308",
+            "--nominal-scale"}}) {
     const test::CliRun r = test::RunCli(c.args);
     EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.err;
     EXPECT_NE(r.err.find(c.flag), std::string::npos) << c.args << ": " << r.err;

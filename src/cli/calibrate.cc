@@ -8,6 +8,7 @@
 #include "abical/choices.h"
 #include "abical/config.h"
 #include "abical/ingest.h"
+#include "abical/limits.h"
 #include "abical/qa.h"
 #include "abical/report.h"
 #include "abical/result.h"
@@ -159,7 +160,11 @@ std::optional<int> ApplyFlags(const Flags& flags, Config* c) {
                              std::pair{"--angle-sigma-arcsec", &c->noise.angle_sigma_arcsec},
                              std::pair{"--sigma-floor", &c->noise.sigma_floor}}) {
     if (angle_auto && field == &c->noise.angle_sigma_arcsec) continue;
-    auto v = flags.GetDouble(flag, *field);
+    const double max = field == &c->noise.angle_sigma_arcsec ? limits::kMaxAngleSigmaArcsec
+                       : field == &c->noise.sigma_floor      ? limits::kMaxNoiseSigma
+                                                             : 1e300;
+    auto v =
+        flags.Has(flag) ? flags.GetDoubleIn(flag, *field, -max, max) : Expected<double>(*field);
     if (!v.ok()) {
       const bool angle = field == &c->noise.angle_sigma_arcsec;
       return UsageError("calibrate",
