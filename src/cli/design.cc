@@ -108,7 +108,8 @@ Expected<AngleRange> ParseAngleRange(const std::string& flag, const std::string&
   AngleRange r;
   if (colon == std::string::npos || !ParseDecimal(s.substr(0, colon), &r.from_deg) ||
       !ParseDecimal(s.substr(colon + 1), &r.to_deg)) {
-    return InvalidInput(flag + ": expected FROM:TO in degrees, found '" + s + "'");
+    return InvalidInput(flag + ": expected FROM:TO in degrees (finite decimal numbers), found '" +
+                        s + "'");
   }
   if (!std::isfinite(r.from_deg) || !std::isfinite(r.to_deg) ||
       std::abs(r.from_deg) > limits::kMaxSweepAbsDeg ||
@@ -340,7 +341,8 @@ Expected<std::vector<double>> ParseRange(const std::string& s) {
   while (std::getline(ss, item, ':')) {
     double x = 0.0;
     if (!ParseDecimal(item, &x))
-      return InvalidInput("--sweep-tilt: '" + item + "' is not a number");
+      return InvalidInput("--sweep-tilt '" + s + "': '" + item +
+                          "' is not a finite decimal number");
     v.push_back(x);
   }
   if (v.size() != 3 || !(v[2] > 0) || v[1] < v[0]) {

@@ -124,7 +124,7 @@ int RunContinuous(const Flags& flags, const Calibration& truth, const Scheme& sc
     double min, max;
   };
   for (const Ranged& r :
-       {Ranged{"--dwell", &co.dwell_s, 0.0, limits::kMaxDurationS},
+       {Ranged{"--dwell", &co.dwell_s, 0.0, 1e300},  // bounded by the rows limit below
         Ranged{"--dwell-jitter", &co.dwell_jitter, 0.0, 1.0},
         Ranged{"--overshoot", &co.overshoot_deg, -limits::kMaxAbsTiltDeg, limits::kMaxAbsTiltDeg},
         Ranged{"--vibration", &co.vibration, 0.0, limits::kMaxNoiseSigma}}) {
