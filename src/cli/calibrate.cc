@@ -8,6 +8,7 @@
 #include "abical/choices.h"
 #include "abical/config.h"
 #include "abical/ingest.h"
+#include "abical/limits.h"
 #include "abical/qa.h"
 #include "abical/report.h"
 #include "abical/result.h"
@@ -17,6 +18,7 @@
 #include "abical/summary.h"
 #include "cli.h"
 #include "internal/io_util.h"
+#include "internal/strict_parse.h"
 #include "progress.h"
 
 namespace abical::cli {
@@ -158,7 +160,11 @@ std::optional<int> ApplyFlags(const Flags& flags, Config* c) {
                              std::pair{"--angle-sigma-arcsec", &c->noise.angle_sigma_arcsec},
                              std::pair{"--sigma-floor", &c->noise.sigma_floor}}) {
     if (angle_auto && field == &c->noise.angle_sigma_arcsec) continue;
-    auto v = flags.GetDouble(flag, *field);
+    const double max = field == &c->noise.angle_sigma_arcsec ? limits::kMaxAngleSigmaArcsec
+                       : field == &c->noise.sigma_floor      ? limits::kMaxNoiseSigma
+                                                             : 1e300;
+    auto v =
+        flags.Has(flag) ? flags.GetDoubleIn(flag, *field, -max, max) : Expected<double>(*field);
     if (!v.ok()) {
       const bool angle = field == &c->noise.angle_sigma_arcsec;
       return UsageError("calibrate",
@@ -235,6 +241,8 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (flags->positional().size() != 2) {
     return UsageError("calibrate", "expected CONFIG.yaml and DATA.csv", kUsage);
   }
+  // The run's time goes into the result: a bad SOURCE_DATE_EPOCH is refused before any work.
+  if (auto epoch = SourceDateEpoch(); !epoch.ok()) return Fail("calibrate", epoch.status());
   const std::string config_path = flags->positional()[0];
   const std::string data_path = flags->positional()[1];
   // Every input is hashed as it is read (provenance: the digests of the bytes parsed).
