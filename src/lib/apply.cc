@@ -163,7 +163,7 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
           if (with_temp) own += ",temp_c";
           out += own;
           for (const std::string& n : CarriedNames(header.extra_names, own))
-            out += "," + CsvQuote(n);
+            out += "," + CsvTextCell(n);
           out += "\n";
           first = false;
         }
@@ -186,7 +186,7 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
                               ": the reading is outside the calibration's range (k2 has no "
                               "real inverse there)");
         }
-        if (header.has_text_column) out += CsvQuote(row.text) + ",";
+        if (header.has_text_column) out += CsvTextCell(row.text) + ",";
         auto cell = [](double x) { return std::isfinite(x) ? FormatDouble(x) : std::string(""); };
         if (with_tilt) out += cell(row.values[3]) + ",";
         if (with_rotary) out += cell(row.values[4]) + ",";
@@ -198,7 +198,7 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
         if (with_time) out += "," + cell(row.values[6]);
         if (with_temp) out += "," + cell(row.values[5]);
         for (size_t k = 0; k < header.extra_names.size(); ++k)
-          out += "," + CsvQuote(CsvUnquote(row.extra[k]));
+          out += "," + CsvTextCell(CsvUnquote(row.extra[k]));
         out += "\n";
         if (out.size() >= kPiece) {
           sink(out);

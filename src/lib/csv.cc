@@ -1,3 +1,4 @@
+// The one CSV reader (csv.h) and the CSV field text both ways (csv_text.h).
 #include "abical/csv.h"
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 #include <sys/stat.h>
 
 #include "abical/limits.h"
+#include "abical/model.h"
 
 #include "internal/csv_text.h"
 #include "internal/io_util.h"
@@ -113,13 +115,24 @@ std::string DescribeHeaderShape(std::string_view line) {
 
 // The separator ending the field that starts at `start`, or npos. A field
 // that starts with '"' runs to its closing quote, so "1,5" stays one field
-// (and is then refused as a number with a decimal-comma hint, not miscounted).
+// (and is then refused as a number with a decimal-comma hint, not miscounted);
+// inside it a doubled quote ("") is one quote, not the end (RFC 4180), so
+// "a"",b" is one field, as CsvQuote writes it.
 size_t FieldEnd(std::string_view line, size_t start, char sep = ',') {
   size_t p = start;
   while (p < line.size() && (line[p] == ' ' || (line[p] == '\t' && sep != '\t'))) ++p;
   if (p < line.size() && line[p] == '"') {
-    const size_t close = line.find('"', p + 1);
-    if (close != std::string_view::npos) p = close + 1;
+    size_t q = p + 1;
+    while (true) {
+      const size_t close = line.find('"', q);
+      if (close == std::string_view::npos) break;  // not closed: read as written
+      if (close + 1 < line.size() && line[close + 1] == '"') {
+        q = close + 2;
+        continue;
+      }
+      p = close + 1;
+      break;
+    }
   }
   return line.find(sep, p);
 }
@@ -144,6 +157,43 @@ bool IsOutputUnitColumn(const std::string& name) {
          name == "sz";
 }
 
+// What a value in `unit` is multiplied by to be in the unit of the column
+// named `column` (its own name says it: tilt_deg, rotary_deg, time_s,
+// temp_c): 1 for its own unit, 0 when the unit is not one it can be given in
+// (the caller refuses it), -1 for a column whose unit is checked elsewhere or
+// not at all.
+double ColumnUnitScale(const std::string& column, const std::string& unit) {
+  const std::string u = UnitKey(unit);
+  if (column == "tilt_deg" || column == "rotary_deg") {
+    if (u == "deg" || u == "degree" || u == "degrees" || u == "\xc2\xb0") return 1.0;
+    if (u == "rad" || u == "radian" || u == "radians") return 180.0 / kPi;
+    if (u == "arcsec" || u == "\"") return 1.0 / 3600.0;
+    return 0.0;
+  }
+  if (column == "time_s") {
+    if (u == "s" || u == "sec" || u == "seconds") return 1.0;
+    if (u == "ms") return 1e-3;
+    if (u == "us" || u == "\xc2\xb5s" || u == "\xce\xbcs") return 1e-6;  // micro sign, mu
+    return 0.0;
+  }
+  if (column == "temp_c") {
+    if (u == "c" || u == "degc" ||
+        u == "\xc2\xb0"
+             "c" ||
+        u == "celsius")
+      return 1.0;
+    return 0.0;
+  }
+  return -1.0;
+}
+
+// The units ColumnUnitScale takes for `column`, for its message.
+const char* ColumnUnits(const std::string& column) {
+  if (column == "time_s") return "s, ms or us";
+  if (column == "temp_c") return "C (degC)";
+  return "deg, rad or arcsec";
+}
+
 // Parses the lines of a CSV; fed one complete line at a time.
 class LineParser {
  public:
@@ -152,6 +202,7 @@ class LineParser {
       : source_(source), spec_(spec), on_row_(on_row), header_(header) {
     ncols_ = spec.required.size() + spec.optional.size();
     values_.assign(ncols_, NAN);
+    scale_.assign(ncols_, 1.0);
   }
 
   Status Line(std::string_view line) {
@@ -162,8 +213,10 @@ class LineParser {
       line.remove_prefix(3);  // UTF-8 byte order mark
     }
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    std::string_view t = Trim(line);
-    if (t.empty() || t.front() == '#') return Status::Ok();
+    // A comment starts with '#' outside quotes: "#a",1,2,3 is a row (CsvQuote
+    // quotes a leading '#' so that it stays one).
+    const std::string_view t = TrimBlanks(line);
+    if (t.empty() || t == "\"\"" || t.front() == '#') return Status::Ok();
     if (!have_header_) return Header(line);
     return Data(line);
   }
@@ -232,9 +285,21 @@ class LineParser {
     return -2;
   }
 
-  // A "[unit]" on an output column against the config's sensor.output_unit.
-  Status CheckUnit(int col, std::string_view raw, const std::string& column,
-                   const std::string& unit) {
+  // A "[unit]" on an output column against the config's sensor.output_unit;
+  // on an angle, time or temperature column converted (scale_) or refused.
+  Status CheckUnit(int col, std::string_view raw, int target, const std::string& unit) {
+    const std::string& column = ColumnName(target);
+    const double scale = ColumnUnitScale(column, unit);
+    if (scale == 0.0) {
+      return InvalidInput(source_ + ":" + std::to_string(line_no_) + ":" + std::to_string(col) +
+                          ": column '" + Printable(raw) + "' is in '" + Printable(unit) +
+                          "', a unit abical does not convert for " + column + " (it takes " +
+                          ColumnUnits(column) + ")");
+    }
+    if (scale > 0.0) {
+      scale_[target] = scale;
+      return Status::Ok();
+    }
     if (!IsOutputUnitColumn(column)) return Status::Ok();
     const std::string& want = spec_.columns.output_unit;
     if (want.empty()) {
@@ -307,7 +372,7 @@ class LineParser {
       }
       if (target >= 0) header_->present[target] = true;
       if (target >= 0 && !unit.empty()) {
-        Status u = CheckUnit(col, raw, ColumnName(target), unit);
+        Status u = CheckUnit(col, raw, target, unit);
         if (!u.ok()) return u;
       }
       if (target == -2) {
@@ -370,6 +435,7 @@ class LineParser {
         const auto r = ParseDouble(b, end, v);
         const char* q = r.ptr;
         while (q < end && (*q == ' ' || (*q == '\t' && sep != '\t'))) ++q;
+        v *= scale_[target];
         if (r.ec == std::errc() && q > b && (q == end || *q == sep) && std::isfinite(v)) {
           values_[target] = v;
           next = q;
@@ -404,6 +470,11 @@ class LineParser {
     const int target = field_map_[col];
     if (target == -1) {
       *text = Trim(raw);
+      const std::string_view written = TrimBlanks(raw);
+      if (written.size() > text->size() && text->find('"') != std::string_view::npos) {
+        text_ = CsvUnquote(written);  // a quoted label with doubled quotes
+        *text = text_;
+      }
       if (text->empty()) return FieldError(col, "", "a non-empty position label");
     } else if (target >= 0) {
       std::string_view f = Trim(raw);
@@ -415,6 +486,7 @@ class LineParser {
       if (f.empty() || r.ec == std::errc::invalid_argument || r.ptr != e) {
         return FieldError(col, f, "a number");
       }
+      v *= scale_[target];
       if (r.ec == std::errc::result_out_of_range || !std::isfinite(v)) {
         return FieldError(col, f, "a finite number (NaN, Inf and overflow are refused)");
       }
@@ -451,7 +523,9 @@ class LineParser {
   CsvHeaderInfo* header_;
   size_t ncols_ = 0;
   std::vector<double> values_;
+  std::vector<double> scale_;            // per value column: its header's unit to the column's own
   std::vector<std::string_view> extra_;  // pass_extra: this row's other fields
+  std::string text_;                     // this row's label, when unquoting changed it
   std::vector<int> field_map_;
   long line_no_ = 0;
   long header_line_ = 0;
@@ -471,7 +545,8 @@ const std::vector<std::string>& KnownCsvColumns() {
 }
 
 std::string NormalizeCsvHeaderName(std::string_view field, std::string* unit) {
-  std::string_view f = Trim(field);
+  const std::string text = CsvUnquote(TrimBlanks(field));
+  std::string_view f = TrimBlanks(text);
   if (unit != nullptr) unit->clear();
   if (!f.empty() && f.back() == ']') {
     const size_t open = f.rfind('[');
@@ -625,10 +700,42 @@ Status ReadCsvFile(const std::string& path, const CsvSpec& spec, const CsvRowFn&
 }
 
 std::string CsvQuote(std::string_view text) {
-  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
+  // A leading '#' would make a first cell a comment line, blanks at either end
+  // would be trimmed: those are quoted too, so that the reader gets `text` back.
+  const bool edges =
+      !text.empty() && (text.front() == '#' || text.front() == ' ' || text.back() == ' ');
+  if (!edges && text.find_first_of(",;\t\"\r\n") == std::string_view::npos) {
+    return std::string(text);
+  }
   std::string q = "\"";
   for (char ch : text) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
   return q + "\"";
+}
+
+bool CsvLooksLikeFormula(std::string_view text) {
+  if (text.empty()) return false;
+  const char c = text.front();
+  if (c == '=' || c == '@' || c == '\t' || c == '\r') return true;
+  // U+FF1D, U+FF0B, U+FF0D, U+FF20 (full-width = + - @), which some
+  // spreadsheets read as their ASCII forms.
+  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
+      static_cast<unsigned char>(text[1]) == 0xBC) {
+    const unsigned char u = static_cast<unsigned char>(text[2]);
+    if (u == 0x9D || u == 0x8B || u == 0x8D || u == 0xA0) return true;
+  }
+  if (c != '+' && c != '-') return false;
+  // A sign followed by a plain finite decimal, the whole cell: a number.
+  const char* b = text.data() + 1;
+  const char* e = text.data() + text.size();
+  if (b == e || *b == '+' || *b == '-') return true;
+  double v = 0.0;
+  const auto r = std::from_chars(b, e, v, std::chars_format::general);
+  return r.ec != std::errc() || r.ptr != e || !std::isfinite(v);
+}
+
+std::string CsvTextCell(std::string_view text) {
+  if (CsvLooksLikeFormula(text)) return CsvQuote("'" + std::string(text));
+  return CsvQuote(text);
 }
 
 std::string CsvUnquote(std::string_view field) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "internal/csv_text.h"
 #include "internal/io_util.h"
 #include "internal/stats.h"
 #include "internal/thermal.h"
@@ -10,8 +11,11 @@
 namespace abical {
 namespace {
 
-std::string PlateauLabel(double temp_c, size_t k) {
-  return FormatDouble(temp_c) + "C_" + std::to_string(k + 1);
+// The position label of plateau temp_c's position k, as its CSV cell: a
+// plateau below 0 C starts with '-', which the one text-cell guard
+// (CsvTextCell) neutralises like any other formula-leading text.
+std::string PlateauCell(double temp_c, size_t k) {
+  return CsvTextCell(FormatDouble(temp_c) + "C_" + std::to_string(k + 1));
 }
 
 // Calls on_sample(plateau, position, temp_c, v) in file order.
@@ -52,7 +56,7 @@ void SimulateThermalCsvTo(const ThermalTruth& truth, const Scheme& scheme,
   GenerateThermal(truth, scheme, temps_c, o, temp_noise_c,
                   [&](size_t t, size_t k, double temp, const Eigen::Vector3d& v) {
                     const Position& p = scheme.positions[k];
-                    out += PlateauLabel(temps_c[t], k) + "," + FormatDouble(p.tilt_deg) + "," +
+                    out += PlateauCell(temps_c[t], k) + "," + FormatDouble(p.tilt_deg) + "," +
                            FormatDouble(p.rotary_deg) + "," +
                            FormatDouble(static_cast<double>(sample++) / o.sample_rate_hz) + "," +
                            FormatDouble(temp) + "," + FormatDouble(v[0]) + "," +
@@ -97,7 +101,7 @@ Dataset SimulateThermalDataset(const ThermalTruth& truth, const Scheme& scheme,
     for (size_t k = 0; k < np; ++k) {
       const size_t i = t * np + k;
       PositionData p;
-      p.label = PlateauLabel(temps_c[t], k);
+      p.label = CsvUnquote(PlateauCell(temps_c[t], k));  // as read back
       p.tilt_deg = scheme.positions[k].tilt_deg;
       p.rotary_deg = scheme.positions[k].rotary_deg;
       p.count = stats[i].count;

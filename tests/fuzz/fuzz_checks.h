@@ -21,6 +21,8 @@
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "internal/csv_text.h"
+#include "internal/io_util.h"
 #include "internal/svg_plot.h"
 
 namespace abical::fuzz {
@@ -40,7 +42,22 @@ inline std::string CheckCsv(const std::string& bytes) {
     total += p.count;
     if (!p.mean.allFinite() || !p.stddev.allFinite()) return "non-finite statistics";
   }
-  return total == d->total_samples ? "" : "total_samples disagrees with the positions";
+  if (total != d->total_samples) return "total_samples disagrees with the positions";
+  // What the reader read, written as abical's writers write it (CsvQuote),
+  // reads back the same: labels with quotes, separators, '#' or blanks too.
+  std::string again = "position,tilt_deg,rotary_deg,vx,vy,vz\n";
+  for (const auto& p : d->positions) {
+    again += CsvQuote(p.label) + "," + FormatDouble(p.tilt_deg) + "," + FormatDouble(p.rotary_deg);
+    for (int i = 0; i < 3; ++i) again += "," + FormatDouble(p.mean[i]);
+    again += "\n";
+  }
+  auto d2 = ParseDatasetCsv(again, "again.csv");
+  if (!d2.ok()) return "its labels written back do not read back: " + d2.status().message();
+  if (d2->positions.size() != d->positions.size()) return "the round trip changed the positions";
+  for (size_t k = 0; k < d->positions.size(); ++k) {
+    if (d2->positions[k].label != d->positions[k].label) return "the round trip changed a label";
+  }
+  return "";
 }
 
 // A valid Config, or an error naming the source.

@@ -331,18 +331,6 @@ std::string FormatUtcDate(double epoch) {
   return FormatUtc(static_cast<int64_t>(epoch)).substr(0, 10);
 }
 
-namespace {
-
-// A text cell for a spreadsheet: a leading = + - @ is neutralised (no formula
-// runs on opening the export), then quoted as CSV.
-std::string CsvField(const std::string& s) {
-  if (!s.empty() && (s[0] == '=' || s[0] == '+' || s[0] == '-' || s[0] == '@'))
-    return CsvQuote("'" + s);
-  return CsvQuote(s);
-}
-
-}  // namespace
-
 std::string HistoryCsv(const std::vector<RegistryRecord>& history) {
   std::vector<bool> used(kNumParams, false);
   for (const RegistryRecord& r : history) {
@@ -354,8 +342,9 @@ std::string HistoryCsv(const std::vector<RegistryRecord>& history) {
   }
   o += "\n";
   for (const RegistryRecord& r : history) {
-    o += std::to_string(r.id) + "," + CsvField(r.serial) + "," + CsvField(r.run_utc) + "," +
-         CsvField(r.model) + "," + CsvField(r.qa_verdict) + "," + CsvField(r.content_sha256);
+    o += std::to_string(r.id) + "," + CsvTextCell(r.serial) + "," + CsvTextCell(r.run_utc) + "," +
+         CsvTextCell(r.model) + "," + CsvTextCell(r.qa_verdict) + "," +
+         CsvTextCell(r.content_sha256);
     for (ParamId id : AllParams()) {
       if (!used[Index(id)]) continue;
       const RegistryParam* p = r.Find(id);
