@@ -6,10 +6,14 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "abical/abical.h"
+#include "internal/csv_text.h"
+#include "internal/io_util.h"
 
 namespace py = pybind11;
 
@@ -21,14 +25,17 @@ struct Error : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A message names files as given: bytes that are not UTF-8 as \xNN (the
+// names policy, EscapeNonUtf8), so that Python gets an abical.Error, not a
+// UnicodeDecodeError while raising it.
 template <typename T>
 T Value(Expected<T> e) {
-  if (!e.ok()) throw Error(e.status().message());
+  if (!e.ok()) throw Error(EscapeNonUtf8(e.status().message()));
   return std::move(*e);
 }
 
 void Check(const Status& s) {
-  if (!s.ok()) throw Error(s.message());
+  if (!s.ok()) throw Error(EscapeNonUtf8(s.message()));
 }
 
 // A config from a path, or from YAML text (a dict arrives as JSON, which is YAML).
@@ -73,17 +80,22 @@ std::string DesignText(const std::string& config, bool config_is_path) {
 
 // The CSV of `abical simulate CONFIG --truth TRUTH --seed S` (positions).
 std::string SimulateText(const std::string& config, bool config_is_path, const std::string& truth,
-                         bool truth_is_path, uint64_t seed, int samples, double sigma) {
+                         bool truth_is_path, uint64_t seed, std::optional<long long> samples,
+                         std::optional<double> sigma) {
   const Config c = config.empty() ? Config() : LoadConfig(config, config_is_path);
   const Calibration t =
       Value(truth_is_path ? LoadTruthFile(truth) : ParseTruthYaml(truth, "<truth>"));
   const Scheme scheme = Value(ResolveScheme(c.plan.scheme, c.plan.tilt_deg));
   Check(CheckCalibrationScheme(scheme, c.plan.scheme));
   SimulationOptions o;
-  o.samples_per_position = samples > 0 ? samples : c.plan.samples_per_position;
-  o.sigma = sigma >= 0 ? sigma : c.noise.sigma;
+  // Left out (None): the config's; given: checked as the CLI checks its flags.
+  const long long n = samples.value_or(c.plan.samples_per_position);
+  o.samples_per_position = static_cast<int>(
+      std::clamp<long long>(n, -1, static_cast<long long>(limits::kMaxSamplesPerPosition) + 1));
+  o.sigma = sigma.value_or(c.noise.sigma);
   o.angle_sigma_arcsec = c.noise.angle_sigma_arcsec;
   o.seed = seed;
+  Check(o.Validate());
   if (static_cast<double>(o.samples_per_position) * scheme.positions.size() >
       limits::kMaxSimulatedRows) {
     throw Error("samples x positions is beyond the limit of simulated rows");
@@ -97,10 +109,7 @@ py::dict Apply(const std::string& result_text, const Eigen::MatrixXd& v,
                const Eigen::Vector3d& row_sigma) {
   if (v.cols() != 3) throw Error("apply: readings must be N x 3 (vx, vy, vz)");
   const CalibrationResult r = ParseResult(result_text, "<result>");
-  Eigen::Vector3d s = row_sigma;
-  for (int k = 0; k < 3; ++k) {
-    if (s(k) < 0) s(k) = r.fit.noise_sigma(k);
-  }
+  const Eigen::Vector3d s = Value(ResolveRowSigma(r, row_sigma));
   const Eigen::Matrix3d cov = s.cwiseProduct(s).asDiagonal();
   Eigen::MatrixXd f(v.rows(), 3), fs(v.rows(), 3);
   Eigen::VectorXd inc(v.rows()), inc_s(v.rows()), tf(v.rows()), tf_s(v.rows());
@@ -130,6 +139,7 @@ std::string CompareText(const std::string& old_text, const std::string& new_text
   const CalibrationResult b = ParseResult(new_text, "<new>");
   DriftOptions o;
   o.z_threshold = z_threshold;
+  Check(o.Validate());  // the CLI's check of --z (CompareResults checks again)
   const DriftReport d = Value(CompareResults(a, b, o));
   return DriftToYaml(d);
 }
@@ -161,6 +171,9 @@ PYBIND11_MODULE(_abical, m) {
   m.def("design_text", &DesignText, py::call_guard<py::gil_scoped_release>());
   m.def("simulate_text", &SimulateText, py::call_guard<py::gil_scoped_release>());
   m.def("apply", &Apply);
+  // The CSV field quoting the library's reader reads back (for the data a
+  // dict of columns is written as).
+  m.def("csv_quote", [](const std::string& text) { return CsvQuote(text); });
   m.def("compare_text", &CompareText);
   m.def("noise_text", &NoiseText, py::arg("path"), py::arg("rate_hz"), py::arg("longest_still"),
         py::call_guard<py::gil_scoped_release>());

@@ -53,10 +53,26 @@ Read ParseText(const std::string& text) {
 
 // The strings an adversary puts in a cell (no CR/LF: the reader reads lines).
 const std::vector<std::string>& HostileStrings() {
-  static const std::vector<std::string> s = {
-      "a\",b",   "\"",      "\"\"",  "a\"\"b", "x;y",   "x\ty",       "#not a comment",
-      " edge ",  "=1+1",    "\t=1+1", "+SUM(A1)", "-2+3", "@cmd",      "SN-7;=cmd|' /C calc'!A0",
-      "\xef\xbc\x9d" "1+1", "\xe2\x82\xac", "'quoted", "\"\"\"",   "a,\"b\";c\td"};
+  static const std::vector<std::string> s = {"a\",b",
+                                             "\"",
+                                             "\"\"",
+                                             "a\"\"b",
+                                             "x;y",
+                                             "x\ty",
+                                             "#not a comment",
+                                             " edge ",
+                                             "=1+1",
+                                             "\t=1+1",
+                                             "+SUM(A1)",
+                                             "-2+3",
+                                             "@cmd",
+                                             "SN-7;=cmd|' /C calc'!A0",
+                                             "\xef\xbc\x9d"
+                                             "1+1",
+                                             "\xe2\x82\xac",
+                                             "'quoted",
+                                             "\"\"\"",
+                                             "a,\"b\";c\td"};
   return s;
 }
 
@@ -67,7 +83,10 @@ TEST(HostileCsv, FormulaLeadingCellsAreNeutralisedNumbersAreNot) {
   EXPECT_EQ(CsvTextCell("-2+3"), "'-2+3");
   EXPECT_EQ(CsvTextCell("\t=1+1"), "\"'\t=1+1\"");  // tab kept, quoted: not "=1+1"
   EXPECT_EQ(CsvTextCell("\r=1+1"), "\"'\r=1+1\"");
-  EXPECT_EQ(CsvTextCell("\xef\xbc\x9d" "1"), "'\xef\xbc\x9d" "1");  // full-width '='
+  EXPECT_EQ(CsvTextCell("\xef\xbc\x9d"
+                        "1"),
+            "'\xef\xbc\x9d"
+            "1");  // full-width '='
   EXPECT_EQ(CsvTextCell("-inf"), "'-inf");
   EXPECT_EQ(CsvTextCell("--1"), "'--1");
   // Numbers stay numbers (apply carries numeric columns through this).
@@ -181,13 +200,13 @@ TEST(HostileCsv, UnitsOnAngleAndTimeColumnsAreConverted) {
 }
 
 TEST(HostileCsv, AnUnknownUnitOnAnAngleOrTimeColumnIsRefusedNamingIt) {
-  for (const char* header : {"position,tilt_deg [grad],vx,vy,vz", "position,time_s [min],vx,vy,vz"}) {
+  for (const char* header :
+       {"position,tilt_deg [grad],vx,vy,vz", "position,time_s [min],vx,vy,vz"}) {
     const Read r = ParseText(std::string(header) + "\na,1,1,2,3\n");
     ASSERT_FALSE(r.status.ok()) << header;
     EXPECT_NE(r.status.message().find("t.csv:1:2: column '"), std::string::npos)
         << r.status.message();
-    EXPECT_NE(r.status.message().find("does not convert"), std::string::npos)
-        << r.status.message();
+    EXPECT_NE(r.status.message().find("does not convert"), std::string::npos) << r.status.message();
   }
   // A conversion that overflows is refused like any non-finite number.
   const Read big = ParseText("position,tilt_deg [rad],vx,vy,vz\na,1e307,1,2,3\n");

@@ -57,6 +57,13 @@ struct ApplyOptions {
   CsvColumns columns;
 };
 
+// The per-axis noise of one row that apply uses: options.row_sigma, its
+// negative entries replaced by the result's fit.noise_sigma; refused when an
+// entry is not finite (NaN, inf). ApplyCalibrationCsv and the Python module
+// both resolve it here.
+Expected<Eigen::Vector3d> ResolveRowSigma(const CalibrationResult& r,
+                                          const Eigen::Vector3d& row_sigma);
+
 // Reads a CSV with columns vx, vy, vz (required) and position, tilt_deg,
 // rotary_deg (optional, copied through), and returns the output CSV text:
 //   [position,][tilt_deg,][rotary_deg,]fx_g,fy_g,fz_g,fx_sigma_g,fy_sigma_g,fz_sigma_g,

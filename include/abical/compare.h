@@ -23,6 +23,9 @@ struct DriftOptions {
   double z_threshold = 3.0;           // |z| above this is significant
   std::map<ParamId, QaLimit> limits;  // qa section of a config (drift > 0 used)
   QaInputs qa;                        // the verdict (qa.h) applied to each result
+  // z_threshold finite and > 0 (named by its flag, --z): the CLI and the
+  // Python module check through this one function; CompareResults too.
+  Status Validate() const;
 };
 
 struct ParamDrift {

@@ -21,6 +21,10 @@ struct SimulationOptions {
   double angle_sigma_arcsec = 0.0;  // one random tilt and rotary error per position
   uint64_t seed = 1;
   double sample_rate_hz = 100.0;  // for the time_s column
+  // samples_per_position in 1..limits::kMaxSamplesPerPosition, the sigmas
+  // finite and >= 0, the rate finite and > 0 (one line per bad field, named by
+  // its flag): the CLI and the Python module check through this one function.
+  Status Validate() const;
 };
 
 // A truth file: a flat map of docs/model.md names to values (angles in rad); a

@@ -29,7 +29,7 @@ __all__ = ["Error", "Result", "calibrate", "read_result", "design", "simulate", 
 def _text_or_path(x, what):
     """(text, is_path) for a config or truth given as a path or a dict."""
     if isinstance(x, (str, _os.PathLike)):
-        return _os.fspath(x), True
+        return _os.fsencode(x), True  # bytes: any file name reaches the library
     if isinstance(x, dict):
         return _json.dumps(x), False  # JSON is YAML
     raise TypeError(f"{what}: expected a path or a dict, got {type(x).__name__}")
@@ -58,10 +58,10 @@ def _write_csv(cols, path):
     def cell(v):
         if isinstance(v, (float, _np.floating)):
             return repr(float(v))
-        return str(v)
+        return _abical.csv_quote(str(v))  # a label with ',', '"', ';' reads back as itself
 
     with open(path, "w") as f:
-        f.write(",".join(names) + "\n")
+        f.write(",".join(_abical.csv_quote(str(k)) for k in names) + "\n")
         for i in range(n):
             f.write(",".join(cell(cols[k][i]) for k in names) + "\n")
 
@@ -107,7 +107,7 @@ def calibrate(config, data):
     or a pandas DataFrame with those columns."""
     cfg, cfg_is_path = _text_or_path(config, "config")
     if isinstance(data, (str, _os.PathLike)):
-        return Result(_abical.calibrate_text(cfg, cfg_is_path, _os.fspath(data)))
+        return Result(_abical.calibrate_text(cfg, cfg_is_path, _os.fsencode(data)))
     cols = _columns(data)
     with _tempfile.TemporaryDirectory() as tmp:
         path = _os.path.join(tmp, "data.csv")
@@ -119,7 +119,9 @@ def read_result(path):
     """A result file (YAML as written by abical calibrate), checked as every reader checks it."""
     path = _os.fspath(path)
     try:
-        with open(path) as f:
+        # Bytes that are not UTF-8 as \xNN text, as abical writes names
+        # (the file then reads, or fails as abical.Error naming its line).
+        with open(path, encoding="utf-8", errors="backslashreplace") as f:
             text = f.read()
     except OSError as e:
         raise Error(f"{path}: {e.strerror}") from None
@@ -135,14 +137,16 @@ def design(config):
     return _json.loads(_abical.yaml_to_json(_abical.design_text(cfg, is_path), "<design>"))
 
 
-def simulate(truth, config=None, seed=1, samples=0, sigma=-1.0, path=None):
+def simulate(truth, config=None, seed=1, samples=None, sigma=None, path=None):
     """A simulated positions run (as `abical simulate`): a dict of numpy columns
     (position, tilt_deg, rotary_deg, time_s, vx, vy, vz); also written to `path` if given.
     truth: a truth file path or a dict of docs/model.md names; config: a path, a dict or None."""
     t, t_is_path = _text_or_path(truth, "truth")
     cfg, cfg_is_path = ("", False) if config is None else _text_or_path(config, "config")
-    text = _abical.simulate_text(cfg, cfg_is_path, t, t_is_path, int(seed), int(samples),
-                                 float(sigma))
+    # None: the config's; given, checked as the CLI checks --samples and --sigma.
+    text = _abical.simulate_text(cfg, cfg_is_path, t, t_is_path, int(seed),
+                                 None if samples is None else int(samples),
+                                 None if sigma is None else float(sigma))
     if path is not None:
         with open(path, "w") as f:
             f.write(text)

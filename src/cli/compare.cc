@@ -57,7 +57,11 @@ int RunCompare(const std::vector<std::string>& args) {
   }
   auto z = flags->GetDouble("--z", 3.0);
   if (!z.ok()) return UsageError("compare", z.status().message(), kUsage);
-  if (!(*z > 0.0)) return UsageError("compare", "--z must be > 0", kUsage);
+  {
+    DriftOptions check;  // the one check of the options (the Python module's too)
+    check.z_threshold = *z;
+    if (Status v = check.Validate(); !v.ok()) return UsageError("compare", v.message(), kUsage);
+  }
   const std::string new_path = flags->positional()[against ? 0 : 1];
   const std::string old_path = against ? std::string() : flags->positional()[0];
   const std::string out_path = flags->Get("-o");

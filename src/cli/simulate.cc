@@ -164,20 +164,20 @@ int RunSimulate(const std::vector<std::string>& args) {
                           &seed.status(), &rate.status()}) {
     if (!s->ok()) return UsageError("simulate", s->message(), kUsage);
   }
-  if (*sigma < 0 || *angle < 0) return UsageError("simulate", "sigmas must be >= 0", kUsage);
-  if (!(*rate > 0)) return UsageError("simulate", "--rate must be > 0", kUsage);
-  auto scheme = ResolveScheme(flags->Get("--scheme", c.plan.scheme), *tilt);
-  if (!scheme.ok()) return Fail("simulate", scheme.status());
-  if (Status enough = CheckCalibrationScheme(*scheme, flags->Get("--scheme", c.plan.scheme));
-      !enough.ok()) {
-    return Fail("simulate", enough);
-  }
   SimulationOptions o;
   o.samples_per_position = *samples;
   o.sigma = *sigma;
   o.angle_sigma_arcsec = *angle;
   o.seed = *seed;
   o.sample_rate_hz = *rate;
+  // The one check of the options (the Python module's too).
+  if (Status v = o.Validate(); !v.ok()) return UsageError("simulate", v.message(), kUsage);
+  auto scheme = ResolveScheme(flags->Get("--scheme", c.plan.scheme), *tilt);
+  if (!scheme.ok()) return Fail("simulate", scheme.status());
+  if (Status enough = CheckCalibrationScheme(*scheme, flags->Get("--scheme", c.plan.scheme));
+      !enough.ok()) {
+    return Fail("simulate", enough);
+  }
   std::vector<std::string> inputs = {flags->Get("--truth")};
   if (!flags->positional().empty()) inputs.push_back(flags->positional()[0]);
   if (const std::string spec = flags->Get("--scheme", c.plan.scheme);

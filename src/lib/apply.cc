@@ -113,17 +113,25 @@ AppliedReading ApplyCalibration(const CalibrationResult& r, const Eigen::Vector3
   return out;
 }
 
+Expected<Eigen::Vector3d> ResolveRowSigma(const CalibrationResult& r,
+                                          const Eigen::Vector3d& row_sigma) {
+  Eigen::Vector3d sigma = row_sigma;
+  for (int i = 0; i < 3; ++i) {
+    if (sigma[i] < 0.0 && !std::isinf(sigma[i])) sigma[i] = r.fit.noise_sigma[i];
+    if (!std::isfinite(sigma[i])) {
+      return InvalidInput("the per-row noise sigma of axis " + std::string(1, "xyz"[i]) +
+                          " is not finite (row_sigma, --row-sigma)");
+    }
+  }
+  return sigma;
+}
+
 Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_path,
                              const ApplyOptions& options,
                              const std::function<void(std::string_view)>& sink) {
-  Eigen::Vector3d sigma = options.row_sigma;
-  for (int i = 0; i < 3; ++i) {
-    if (sigma[i] < 0.0) sigma[i] = r.fit.noise_sigma[i];
-    if (!std::isfinite(sigma[i])) {
-      return InvalidInput("the per-row noise sigma of axis " + std::string(1, "xyz"[i]) +
-                          " is not finite");
-    }
-  }
+  auto resolved = ResolveRowSigma(r, options.row_sigma);
+  if (!resolved.ok()) return resolved.status();
+  const Eigen::Vector3d sigma = *resolved;
   const Eigen::Matrix3d v_cov = sigma.cwiseProduct(sigma).asDiagonal();
   CsvSpec spec;
   spec.required = {"vx", "vy", "vz"};

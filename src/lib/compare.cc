@@ -37,8 +37,17 @@ bool DriftReport::Failed() const {
   return Drift() || !old_verdict.Passed() || !new_verdict.Passed();
 }
 
+Status DriftOptions::Validate() const {
+  if (!(z_threshold > 0.0 && std::isfinite(z_threshold))) {
+    return InvalidInput("--z (z_threshold) must be a finite number > 0, not " +
+                        FormatDouble(z_threshold));
+  }
+  return Status::Ok();
+}
+
 Expected<DriftReport> CompareResults(const CalibrationResult& a, const CalibrationResult& b,
                                      const DriftOptions& options) {
+  if (Status v = options.Validate(); !v.ok()) return v;
   if (Status s = ValidateResult(a, "old result"); !s.ok()) return s;
   if (Status s = ValidateResult(b, "new result"); !s.ok()) return s;
   if (a.output_unit != b.output_unit || a.gravity_unit != b.gravity_unit) {

@@ -7,6 +7,8 @@
 #include <Eigen/QR>
 #include <nlohmann/json.hpp>
 
+#include "internal/io_util.h"
+
 namespace abical {
 namespace {
 
@@ -82,12 +84,12 @@ Expected<std::string> ToImucalJson(const CalibrationResult& r, double accel_per_
     K_a(i, i) = n / accel_per_g;
     R_a.row(i) /= n;
   }
-  j["acc_unit"] = accel_unit;
+  j["acc_unit"] = EscapeNonUtf8(accel_unit);  // names: \xNN for bytes not UTF-8
   j["gyr_unit"] = nullptr;
-  j["from_acc_unit"] = r.output_unit;
+  j["from_acc_unit"] = EscapeNonUtf8(r.output_unit);
   j["from_gyr_unit"] = nullptr;
   j["comment"] =
-      "exported by abical (model " + r.model +
+      "exported by abical (model " + EscapeNonUtf8(r.model) +
       "): accelerometer only; the gyroscope entries are identity and zero (not calibrated)";
   j["K_a"] = mat(K_a);
   j["R_a"] = mat(R_a);

@@ -384,7 +384,58 @@ std::string JoinLines(const std::vector<std::string>& lines) {
   return s;
 }
 
-std::string QuoteYamlString(const std::string& s) {
+namespace {
+
+// The length of the valid UTF-8 sequence at s[i] (1..4), or 0 (RFC 3629:
+// no overlong form, no surrogate, nothing above U+10FFFF).
+size_t Utf8Length(std::string_view s, size_t i) {
+  const unsigned char c = static_cast<unsigned char>(s[i]);
+  if (c < 0x80) return 1;
+  size_t n = 0;
+  unsigned char lo = 0x80, hi = 0xBF;  // the second byte's range
+  if (c >= 0xC2 && c <= 0xDF) {
+    n = 2;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    n = 3;
+    if (c == 0xE0) lo = 0xA0;
+    if (c == 0xED) hi = 0x9F;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    n = 4;
+    if (c == 0xF0) lo = 0x90;
+    if (c == 0xF4) hi = 0x8F;
+  } else {
+    return 0;
+  }
+  if (i + n > s.size()) return 0;
+  for (size_t k = 1; k < n; ++k) {
+    const unsigned char b = static_cast<unsigned char>(s[i + k]);
+    if (b < (k == 1 ? lo : 0x80) || b > (k == 1 ? hi : 0xBF)) return 0;
+  }
+  return n;
+}
+
+}  // namespace
+
+std::string EscapeNonUtf8(std::string_view s) {
+  std::string o;
+  o.reserve(s.size());
+  for (size_t i = 0; i < s.size();) {
+    const size_t n = Utf8Length(s, i);
+    if (n > 0) {
+      o.append(s.substr(i, n));
+      i += n;
+      continue;
+    }
+    char b[8];
+    std::snprintf(b, sizeof(b), "\\x%02x", static_cast<unsigned char>(s[i]));
+    o += b;
+    ++i;
+  }
+  return o;
+}
+
+std::string QuoteYamlString(const std::string& raw) {
+  const std::string s = EscapeNonUtf8(raw);
   std::string o = "\"";
   for (unsigned char c : s) {
     if (c == '"' || c == '\\') {

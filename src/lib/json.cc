@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
 
+#include "internal/io_util.h"
 #include "internal/yaml_util.h"
 
 namespace abical {
@@ -38,7 +39,7 @@ Json ToJson(const YAML::Node& n) {
   switch (n.Type()) {
     case YAML::NodeType::Map: {
       Json o = Json::object();
-      for (const auto& kv : n) o[kv.first.Scalar()] = ToJson(kv.second);
+      for (const auto& kv : n) o[EscapeNonUtf8(kv.first.Scalar())] = ToJson(kv.second);
       return o;
     }
     case YAML::NodeType::Sequence: {
@@ -48,7 +49,10 @@ Json ToJson(const YAML::Node& n) {
     }
     case YAML::NodeType::Scalar:
       // yaml-cpp tags a quoted scalar "!" and a plain one "?".
-      return n.Tag() == "!" ? Json(n.Scalar()) : PlainScalar(n.Scalar());
+      // Bytes that are not UTF-8 (a hand-edited file) as \xNN text, the
+      // policy of every writer (EscapeNonUtf8): JSON output is always possible.
+      return n.Tag() == "!" ? Json(EscapeNonUtf8(n.Scalar()))
+                            : PlainScalar(EscapeNonUtf8(n.Scalar()));
     default:
       return nullptr;
   }

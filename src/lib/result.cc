@@ -448,6 +448,54 @@ Status CheckCalibration(const std::string& source, CalibrationResult* r) {
   return Status::Ok();
 }
 
+// How far a written K, K_inv or bias may be from the one its parameters give:
+// the file's 17 digits round-trip exactly, 1e-9 of the block's largest entry
+// leaves room for a result written by hand with fewer digits, not for an edit.
+constexpr double kDerivedRelTol = 1e-9;
+
+// "" when `written` is `derived` up to rounding; else what differs.
+std::string DerivedMismatch(const Eigen::MatrixXd& written, const Eigen::MatrixXd& derived) {
+  if (!written.allFinite()) return "has a non-finite entry";
+  const double scale = std::max(derived.cwiseAbs().maxCoeff(), 1e-300);
+  Eigen::Index i = 0, j = 0;
+  const double diff = (written - derived).cwiseAbs().maxCoeff(&i, &j);
+  if (!(diff > kDerivedRelTol * scale)) return "";
+  return "entry (" + std::to_string(i + 1) + "," + std::to_string(j + 1) + ") is " +
+         FormatDouble(written(i, j)) + ", but the parameters give " + FormatDouble(derived(i, j));
+}
+
+// The blocks derived from the parameters, as written (K, K_inv, bias: what
+// other tools and the Python module read): each must be what the parameters
+// give, or the file was edited in one place and not the other. A block left
+// out is not checked (the reader derives it).
+Status CheckDerivedBlocks(const YAML::Node& root, const std::string& source,
+                          const CalibrationResult& r) {
+  const Eigen::Vector3d bias(r.calibration.bias[0], r.calibration.bias[1], r.calibration.bias[2]);
+  const std::pair<const char*, Eigen::MatrixXd> blocks[] = {
+      {"K", r.K}, {"K_inv", r.K_inv}, {"bias", bias.transpose()}};
+  for (const auto& [name, derived] : blocks) {
+    const YAML::Node n = root[name];
+    if (!n) continue;
+    Eigen::MatrixXd written;
+    const std::string what = source + ":" + std::to_string(n.Mark().line + 1) + ": " + name;
+    Status s = derived.rows() == 1 && n.IsSequence() && n.size() == 3 && !n[0].IsSequence()
+                   ? Status::Ok()
+                   : yaml::ReadMatrix(n, static_cast<int>(derived.rows()),
+                                      static_cast<int>(derived.cols()), what, &written);
+    if (!s.ok()) return s;
+    if (derived.rows() == 1) {
+      written.resize(1, 3);
+      for (int j = 0; j < 3; ++j) written(0, j) = n[j].as<double>();
+    }
+    if (std::string m = DerivedMismatch(written, derived); !m.empty()) {
+      return InvalidInput(what + " does not match the parameters: " + m +
+                          " (edit the parameters, and write the file again with abical; "
+                          "K, K_inv and bias follow from them)");
+    }
+  }
+  return Status::Ok();
+}
+
 Status ReadSolver(const YAML::Node& s, const std::string& source, SolverInfo* solver) {
   solver->used = true;
   if (Status w = ReadWord(s["termination"], "fit.solver.termination", source, &solver->termination);
@@ -597,6 +645,7 @@ Status ReadResultSections(const YAML::Node& root, const std::string& source, Cal
   if (Status s = ReadDrift(root, source, r); !s.ok()) return s;
   if (Status s = ReadCovariance(root, source, r); !s.ok()) return s;
   if (Status s = CheckCalibration(source, r); !s.ok()) return s;
+  if (Status s = CheckDerivedBlocks(root, source, *r); !s.ok()) return s;
   if (const YAML::Node fit = root["fit"]; fit && fit.IsMap()) {
     if (Status s = ReadFit(fit, source, r); !s.ok()) return s;
   }
@@ -693,6 +742,14 @@ Status ValidateResult(const CalibrationResult& r, const std::string& source) {
   if (r.fit.dof < 0) e.push_back(source + ": fit.dof must be >= 0");
   if (!std::isfinite(r.sigma_rel_diff) || r.sigma_rel_diff < 0.0) {
     e.push_back(source + ": covariance.max_sigma_rel_diff must be a finite number >= 0");
+  }
+  // K and K_inv as the parameters give them (a reader derives them; a result
+  // built in memory must hold the same).
+  const Eigen::Matrix3d k = KFromCalibration(r.calibration);
+  if (std::string m = DerivedMismatch(r.K, k); !m.empty()) {
+    e.push_back(source + ": K does not match the parameters: " + m);
+  } else if (std::string mi = DerivedMismatch(r.K_inv, k.inverse()); !mi.empty()) {
+    e.push_back(source + ": K_inv does not match the parameters: " + mi);
   }
   if (std::string p = CovarianceProblem(r.cov_estimated, r.estimated); !p.empty()) {
     e.push_back(source + ": covariance.estimated " + p);

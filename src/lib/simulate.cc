@@ -4,11 +4,31 @@
 #include <cmath>
 #include <sstream>
 
+#include "abical/limits.h"
 #include "internal/io_util.h"
 #include "internal/stats.h"
 #include "internal/yaml_util.h"
 
 namespace abical {
+
+Status SimulationOptions::Validate() const {
+  std::vector<std::string> bad;
+  if (samples_per_position < 1 || samples_per_position > limits::kMaxSamplesPerPosition) {
+    bad.push_back("--samples must be in 1.." + std::to_string(limits::kMaxSamplesPerPosition) +
+                  ", not " + std::to_string(samples_per_position));
+  }
+  if (!(sigma >= 0.0 && std::isfinite(sigma))) {
+    bad.push_back("--sigma must be a finite number >= 0, not " + FormatDouble(sigma));
+  }
+  if (!(angle_sigma_arcsec >= 0.0 && std::isfinite(angle_sigma_arcsec))) {
+    bad.push_back("--angle-sigma-arcsec must be a finite number >= 0, not " +
+                  FormatDouble(angle_sigma_arcsec));
+  }
+  if (!(sample_rate_hz > 0.0 && std::isfinite(sample_rate_hz))) {
+    bad.push_back("--rate must be a finite number > 0, not " + FormatDouble(sample_rate_hz));
+  }
+  return bad.empty() ? Status::Ok() : InvalidInput(JoinLines(bad));
+}
 
 Expected<Calibration> ParseTruthYaml(const std::string& text, const std::string& source) {
   auto root = yaml::Load(text, source);

@@ -209,6 +209,73 @@ class Errors(unittest.TestCase):
         self.assertTrue(issubclass(abical.Error, ValueError))
 
 
+class Hostile(unittest.TestCase):
+    """Issue 26, classes 6, 17 and 21: the CLI's checks, names not UTF-8, edited K."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = self.tmp.name
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def test_number_checks_as_the_cli(self):
+        r = abical.calibrate(EIGHT, D8)
+        for z in (float("nan"), float("inf"), -1.0, 0.0):
+            with self.assertRaises(abical.Error) as e:
+                abical.compare(r, r, z_threshold=z)
+            self.assertIn("--z", str(e.exception))
+        for sigma in (float("nan"), float("inf"), -1.0):
+            with self.assertRaises(abical.Error) as e:
+                abical.simulate(TRUTH, EIGHT, samples=5, sigma=sigma)
+            self.assertIn("--sigma", str(e.exception))
+        with self.assertRaises(abical.Error) as e:
+            abical.simulate(TRUTH, EIGHT, samples=-3)
+        self.assertIn("--samples", str(e.exception))
+        cols = abical.simulate(TRUTH, EIGHT, samples=5, sigma=0.0)
+        self.assertTrue(np.all(np.isfinite(cols["vx"])))
+        with self.assertRaises(abical.Error):
+            abical.apply(r, np.zeros((1, 3)), row_sigma=[float("nan"), 0.0, 0.0])
+
+    def test_non_utf8_names(self):
+        data = os.path.join(os.fsencode(self.dir), b"d\xe9.csv")
+        with open(D8, "rb") as f, open(data, "wb") as g:
+            g.write(f.read())
+        out = os.path.join(self.dir, "r.yaml")
+        subprocess.run([CLI, "calibrate", EIGHT, data, "-o", out], check=True,
+                       capture_output=True)
+        with open(out, "rb") as f:
+            text = f.read()
+        self.assertNotIn(b"\xe9", text)
+        self.assertIn(b"d\\\\xe9.csv", text)  # the text \xe9, in a YAML string
+        r = abical.read_result(out)
+        paths = [i["path"] for i in r.to_dict()["provenance"]["inputs"]]
+        self.assertTrue(any(p.endswith("d\\xe9.csv") for p in paths), paths)
+        self.assertEqual(abical.calibrate(EIGHT, data).K.shape, (3, 3))  # a bytes path
+        # A raw byte in a hand-edited file: abical.Error or a result, never UnicodeDecodeError.
+        with open(out, "ab") as f:
+            f.write(b"warnings: [\"caf\xe9\"]\n")
+        try:
+            abical.read_result(out)
+        except abical.Error:
+            pass
+        with self.assertRaises(abical.Error):
+            abical.calibrate(EIGHT, os.path.join(os.fsencode(self.dir), b"n\xe9"))
+
+    def test_edited_parameter_without_its_k_is_refused(self):
+        out = os.path.join(self.dir, "r.yaml")
+        cli("calibrate", EIGHT, D8, "-o", out)
+        with open(out) as f:
+            lines = f.read().splitlines(keepends=True)
+        lines = [("  mis_xy: {value: 1.5707963267948966, " + ln.split(", ", 1)[1])
+                 if ln.startswith("  mis_xy: {value:") else ln for ln in lines]
+        with open(out, "w") as f:
+            f.write("".join(lines))
+        with self.assertRaises(abical.Error) as e:
+            abical.read_result(out)
+        self.assertIn("K does not match the parameters", str(e.exception))
+
+
 class GilReleased(unittest.TestCase):
     """The fit runs with the GIL released: Python code on the main thread keeps
     running while another thread calibrates."""

@@ -80,8 +80,16 @@ Status CheckOutputs(const std::vector<std::string>& outputs, const std::vector<s
 
 std::string JoinLines(const std::vector<std::string>& lines);
 
+// `s` with every byte that is not part of valid UTF-8 (a Latin-1 file name,
+// a truncated sequence, an overlong form, a surrogate) as the text \xNN; valid
+// UTF-8 as is. The one policy for names in text and JSON output: a result,
+// its JSON and Python always read; the same name escapes the same way (so a
+// result written twice is the same text).
+std::string EscapeNonUtf8(std::string_view s);
+
 // `s` as a YAML double-quoted scalar that reads back to exactly `s`: quotes,
-// backslashes and control bytes escaped ("a: b" or "#x" stay text).
+// backslashes and control bytes escaped ("a: b" or "#x" stay text); bytes
+// that are not UTF-8 read back as \xNN text (EscapeNonUtf8).
 std::string QuoteYamlString(const std::string& s);
 
 // Shortest round-trip text of a double ("%.17g", trimmed).
