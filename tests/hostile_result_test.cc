@@ -25,8 +25,8 @@ CalibrationResult Fitted() {
   so.samples_per_position = 50;
   so.sigma = 2e-5;
   so.seed = 5;
-  auto r = FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), so),
-                         Config());
+  auto r =
+      FitWithConfig(SimulateDataset(test::QuartzFlexTruth(), EightPositionScheme(), so), Config());
   EXPECT_TRUE(r.ok()) << r.status().message();
   return *r;
 }
@@ -64,8 +64,8 @@ TEST(HostileResult, EditedKKInvOrBiasBlocksAreRefusedNamingEach) {
             std::string::npos)
       << ek.status().message();
   const std::string ki = "K_inv:\n  - [" + FormatDouble(r.K_inv(0, 0));
-  auto eki = ParseResultYaml(Replace(text, ki, "K_inv:\n  - [" + FormatDouble(-r.K_inv(0, 0))),
-                             "r");
+  auto eki =
+      ParseResultYaml(Replace(text, ki, "K_inv:\n  - [" + FormatDouble(-r.K_inv(0, 0))), "r");
   ASSERT_FALSE(eki.ok());
   EXPECT_NE(eki.status().message().find(": K_inv does not match"), std::string::npos)
       << eki.status().message();
@@ -93,12 +93,15 @@ TEST(HostileResult, ValidateResultChecksKOfAResultInMemory) {
 // The reproducer of class 17: a data file named d\xe9.csv.
 TEST(HostileResult, NamesThatAreNotUtf8AreEscapedInYamlJsonAndExports) {
   EXPECT_EQ(EscapeNonUtf8("d\xe9.csv"), "d\\xe9.csv");
-  EXPECT_EQ(EscapeNonUtf8("donn\xc3\xa9" "es.csv"), "donn\xc3\xa9" "es.csv");  // UTF-8 kept
-  EXPECT_EQ(EscapeNonUtf8("\xc0\xaf"), "\\xc0\\xaf");                         // overlong '/'
-  EXPECT_EQ(EscapeNonUtf8("\xed\xa0\x80"), "\\xed\\xa0\\x80");                // a surrogate
-  EXPECT_EQ(EscapeNonUtf8("\xe2\x82"), "\\xe2\\x82");                         // truncated
-  EXPECT_EQ(EscapeNonUtf8("\xf4\x90\x80\x80"), "\\xf4\\x90\\x80\\x80");       // > U+10FFFF
-  EXPECT_EQ(EscapeNonUtf8("\xf0\x9f\x98\x80"), "\xf0\x9f\x98\x80");           // an emoji
+  EXPECT_EQ(EscapeNonUtf8("donn\xc3\xa9"
+                          "es.csv"),
+            "donn\xc3\xa9"
+            "es.csv");                                                   // UTF-8 kept
+  EXPECT_EQ(EscapeNonUtf8("\xc0\xaf"), "\\xc0\\xaf");                    // overlong '/'
+  EXPECT_EQ(EscapeNonUtf8("\xed\xa0\x80"), "\\xed\\xa0\\x80");           // a surrogate
+  EXPECT_EQ(EscapeNonUtf8("\xe2\x82"), "\\xe2\\x82");                    // truncated
+  EXPECT_EQ(EscapeNonUtf8("\xf4\x90\x80\x80"), "\\xf4\\x90\\x80\\x80");  // > U+10FFFF
+  EXPECT_EQ(EscapeNonUtf8("\xf0\x9f\x98\x80"), "\xf0\x9f\x98\x80");      // an emoji
   CalibrationResult r = Fitted();
   r.provenance.present = true;
   r.provenance.command_line = "abical calibrate c.yaml d\xe9.csv";
@@ -154,8 +157,9 @@ TEST(HostileResult, OptionChecksSharedByTheCliAndPythonRefuseNanAndInf) {
   EXPECT_FALSE(o.Validate().ok());
   EXPECT_TRUE(SimulationOptions().Validate().ok());
   // The CLI refuses through the same check (exit 2, the flag named).
-  const test::CliRun run = test::RunCli("simulate --truth " + test::SourceDir() +
-                                        "/datasets/abi_truth.yaml --rate 0 -o /dev/null");
+  const test::CliRun run =
+      test::RunCli("simulate --truth " + test::SourceDir() +
+                   "/datasets/abi_truth.yaml --samples 5 --seed 1 --rate 0 -o /dev/null");
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("--rate must be a finite number > 0"), std::string::npos) << run.err;
 }

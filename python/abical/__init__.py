@@ -28,7 +28,7 @@ __all__ = ["Error", "Result", "calibrate", "read_result", "design", "simulate", 
 
 def _text_or_path(x, what):
     """(text, is_path) for a config or truth given as a path or a dict."""
-    if isinstance(x, (str, _os.PathLike)):
+    if isinstance(x, (str, bytes, _os.PathLike)):
         return _os.fsencode(x), True  # bytes: any file name reaches the library
     if isinstance(x, dict):
         return _json.dumps(x), False  # JSON is YAML
@@ -106,7 +106,7 @@ def calibrate(config, data):
     numpy array (the CSV's columns: position, tilt_deg, rotary_deg, vx, vy, vz, ...),
     or a pandas DataFrame with those columns."""
     cfg, cfg_is_path = _text_or_path(config, "config")
-    if isinstance(data, (str, _os.PathLike)):
+    if isinstance(data, (str, bytes, _os.PathLike)):
         return Result(_abical.calibrate_text(cfg, cfg_is_path, _os.fsencode(data)))
     cols = _columns(data)
     with _tempfile.TemporaryDirectory() as tmp:

@@ -284,7 +284,7 @@ class GilReleased(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             csv = os.path.join(tmp, "big.csv")
             # 8 positions x 80000 samples (60 MB): a read and fit of about 0.2 s.
-            text = abical._abical.simulate_text(EIGHT, True, TRUTH, True, 3, 80000, -1.0)
+            text = abical._abical.simulate_text(EIGHT, True, TRUTH, True, 3, 80000, None)
             with open(csv, "w") as f:
                 f.write(text)
             window = {}
