@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
+
+#include <Eigen/LU>
 #include <string>
 #include <thread>
 
@@ -30,6 +32,8 @@ inline std::string SyntheticResult(const std::string& serial, const std::string&
   CalibrationResult r;
   r.model = "linear";
   r.calibration = values;
+  r.K = KFromCalibration(values);  // the blocks the reader checks against the parameters
+  r.K_inv = r.K.inverse();
   r.output_unit = "mA";
   r.nominal_scale = 1.25;
   for (ParamId id : TriadLinearParams()) r.estimated.push_back(id);
