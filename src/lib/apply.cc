@@ -113,17 +113,25 @@ AppliedReading ApplyCalibration(const CalibrationResult& r, const Eigen::Vector3
   return out;
 }
 
+Expected<Eigen::Vector3d> ResolveRowSigma(const CalibrationResult& r,
+                                          const Eigen::Vector3d& row_sigma) {
+  Eigen::Vector3d sigma = row_sigma;
+  for (int i = 0; i < 3; ++i) {
+    if (sigma[i] < 0.0 && !std::isinf(sigma[i])) sigma[i] = r.fit.noise_sigma[i];
+    if (!std::isfinite(sigma[i])) {
+      return InvalidInput("the per-row noise sigma of axis " + std::string(1, "xyz"[i]) +
+                          " is not finite (row_sigma, --row-sigma)");
+    }
+  }
+  return sigma;
+}
+
 Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_path,
                              const ApplyOptions& options,
                              const std::function<void(std::string_view)>& sink) {
-  Eigen::Vector3d sigma = options.row_sigma;
-  for (int i = 0; i < 3; ++i) {
-    if (sigma[i] < 0.0) sigma[i] = r.fit.noise_sigma[i];
-    if (!std::isfinite(sigma[i])) {
-      return InvalidInput("the per-row noise sigma of axis " + std::string(1, "xyz"[i]) +
-                          " is not finite");
-    }
-  }
+  auto resolved = ResolveRowSigma(r, options.row_sigma);
+  if (!resolved.ok()) return resolved.status();
+  const Eigen::Vector3d sigma = *resolved;
   const Eigen::Matrix3d v_cov = sigma.cwiseProduct(sigma).asDiagonal();
   CsvSpec spec;
   spec.required = {"vx", "vy", "vz"};
@@ -163,7 +171,7 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
           if (with_temp) own += ",temp_c";
           out += own;
           for (const std::string& n : CarriedNames(header.extra_names, own))
-            out += "," + CsvQuote(n);
+            out += "," + CsvTextCell(n);
           out += "\n";
           first = false;
         }
@@ -186,7 +194,7 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
                               ": the reading is outside the calibration's range (k2 has no "
                               "real inverse there)");
         }
-        if (header.has_text_column) out += CsvQuote(row.text) + ",";
+        if (header.has_text_column) out += CsvTextCell(row.text) + ",";
         auto cell = [](double x) { return std::isfinite(x) ? FormatDouble(x) : std::string(""); };
         if (with_tilt) out += cell(row.values[3]) + ",";
         if (with_rotary) out += cell(row.values[4]) + ",";
@@ -198,7 +206,7 @@ Status ApplyCalibrationCsvTo(const CalibrationResult& r, const std::string& csv_
         if (with_time) out += "," + cell(row.values[6]);
         if (with_temp) out += "," + cell(row.values[5]);
         for (size_t k = 0; k < header.extra_names.size(); ++k)
-          out += "," + CsvQuote(CsvUnquote(row.extra[k]));
+          out += "," + CsvTextCell(CsvUnquote(row.extra[k]));
         out += "\n";
         if (out.size() >= kPiece) {
           sink(out);
