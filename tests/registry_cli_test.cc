@@ -135,7 +135,7 @@ void EightConcurrentWriters(const std::string& url) {
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
         << "writer " << w << ": " << test::ReadText(d.File("out" + std::to_string(w)));
   }
-  auto reg = Registry::Open(url);
+  auto reg = Registry::Open(url, RegistryAccess::kWrite);
   ASSERT_TRUE(reg.ok()) << reg.status().message();
   auto all = reg->List();
   ASSERT_TRUE(all.ok());

@@ -49,7 +49,7 @@ std::string UrlFor(bool postgres, const test::TempDir& dir, const std::string& d
   if ((url).empty()) return
 
 void RoundTrip(const std::string& url) {
-  auto reg = Registry::Open(url);
+  auto reg = Registry::Open(url, RegistryAccess::kWrite);
   ASSERT_TRUE(reg.ok()) << reg.status().message();
   EXPECT_EQ(reg->SchemaVersion(), 1);
   Calibration c = Truth();
@@ -97,7 +97,7 @@ void RoundTrip(const std::string& url) {
   for (int k = 0; k < 3; ++k) {
     const RegistryRecord& r = (*h)[k];
     EXPECT_EQ(r.run_utc, "202" + std::to_string(4 + k) + "-03-01T10:00:00Z");
-    EXPECT_EQ(r.result_yaml, texts[k]);  // the full text, byte for byte
+    EXPECT_TRUE(r.result_yaml.empty());  // checked against the row, not kept
     ASSERT_EQ(r.parameters.size(), 12u);
     const RegistryParam* bx = r.Find(ParamId::kBiasX);
     ASSERT_NE(bx, nullptr);
@@ -109,6 +109,7 @@ void RoundTrip(const std::string& url) {
   auto prev = reg->Previous("SN-A", (*h)[2].run_epoch, (*h)[2].content_sha256);
   ASSERT_TRUE(prev.ok() && prev->has_value());
   EXPECT_EQ((**prev).id, (*h)[1].id);
+  EXPECT_EQ((**prev).result_yaml, texts[1]);  // the full text, byte for byte
   const std::string csv = HistoryCsv(*h);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "id,serial,run_utc,model,qa_verdict,content_sha256,bias_x,bias_x_sigma,bias_y,"
@@ -117,7 +118,7 @@ void RoundTrip(const std::string& url) {
             "mis_yz_sigma,mis_zx,mis_zx_sigma,mis_zy,mis_zy_sigma");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);
   // Opened again (migrations already applied), the same rows.
-  auto again = Registry::Open(url);
+  auto again = Registry::Open(url, RegistryAccess::kWrite);
   ASSERT_TRUE(again.ok()) << again.status().message();
   EXPECT_EQ(again->List("SN-B")->size(), 1u);
 }
@@ -126,7 +127,7 @@ TEST(RegistryTest, SqliteRoundTrip) {
   test::TempDir d;
   RoundTrip(d.File("reg.sqlite"));
   // sqlite:///ABSOLUTE is the same file.
-  auto reg = Registry::Open("sqlite://" + d.File("reg.sqlite"));
+  auto reg = Registry::Open("sqlite://" + d.File("reg.sqlite"), RegistryAccess::kWrite);
   ASSERT_TRUE(reg.ok());
   EXPECT_EQ(reg->List()->size(), 4u);
 }
@@ -139,8 +140,8 @@ TEST(RegistryTest, PostgresRoundTrip) {
 }
 
 TEST(RegistryTest, RefusesBadUrlsAndTimes) {
-  EXPECT_FALSE(Registry::Open("mysql://x/y").ok());
-  EXPECT_FALSE(Registry::Open("/no/such/folder/reg.sqlite").ok());
+  EXPECT_FALSE(Registry::Open("mysql://x/y", RegistryAccess::kWrite).ok());
+  EXPECT_FALSE(Registry::Open("/no/such/folder/reg.sqlite", RegistryAccess::kWrite).ok());
   EXPECT_FALSE(ParseUtc("2026-02-30T00:00:00Z", "t").ok());
   EXPECT_FALSE(ParseUtc("yesterday", "t").ok());
   EXPECT_FALSE(ParseUtc("2026-12-17T04:30:00+01", "t").ok());
@@ -152,9 +153,9 @@ TEST(RegistryTest, RefusesBadUrlsAndTimes) {
 TEST(RegistryTest, SchemaVersionIsRecordedAndANewerOneRefused) {
   test::TempDir d;
   const std::string path = d.File("reg.sqlite");
-  ASSERT_TRUE(Registry::Open(path).ok());
+  ASSERT_TRUE(Registry::Open(path, RegistryAccess::kWrite).ok());
   {
-    auto db = registry::OpenSqlite(path);
+    auto db = registry::OpenSqlite(path, true);
     ASSERT_TRUE(db.ok());
     auto v = (*db)->Query("SELECT version FROM schema_version", {});
     ASSERT_TRUE(v.ok());
@@ -162,7 +163,7 @@ TEST(RegistryTest, SchemaVersionIsRecordedAndANewerOneRefused) {
     EXPECT_EQ((*v)[0].Int(0), registry::SchemaVersion());
     ASSERT_TRUE((*db)->Query("UPDATE schema_version SET version = ?", {int64_t{99}}).ok());
   }
-  auto reg = Registry::Open(path);
+  auto reg = Registry::Open(path, RegistryAccess::kWrite);
   ASSERT_FALSE(reg.ok());
   EXPECT_NE(reg.status().message().find("newer than this abical knows"), std::string::npos)
       << reg.status().message();
@@ -177,7 +178,7 @@ void KilledWriter(const std::string& url, bool sqlite) {
   const std::string killed =
       test::SyntheticResult("SN-K", "2026-01-01T00:00:00Z", Truth(), Sigmas());
   {
-    auto reg = Registry::Open(url);
+    auto reg = Registry::Open(url, RegistryAccess::kWrite);
     ASSERT_TRUE(reg.ok()) << reg.status().message();
     ASSERT_TRUE(reg->Add(first, {}).ok());
   }
@@ -187,7 +188,7 @@ void KilledWriter(const std::string& url, bool sqlite) {
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     close(fds[0]);
-    auto reg = Registry::Open(url);
+    auto reg = Registry::Open(url, RegistryAccess::kWrite);
     RegistryAddOptions o;
     o.before_commit = [&] {
       const char c = 'x';
@@ -207,7 +208,7 @@ void KilledWriter(const std::string& url, bool sqlite) {
   ASSERT_TRUE(WIFSIGNALED(status));
 
   if (sqlite) {
-    auto db = registry::OpenSqlite(url);
+    auto db = registry::OpenSqlite(url, true);
     ASSERT_TRUE(db.ok());
     auto check = (*db)->Query("PRAGMA integrity_check", {});
     ASSERT_TRUE(check.ok());
@@ -216,7 +217,7 @@ void KilledWriter(const std::string& url, bool sqlite) {
     ASSERT_TRUE(fk.ok());
     EXPECT_TRUE(fk->empty());
   }
-  auto reg = Registry::Open(url);
+  auto reg = Registry::Open(url, RegistryAccess::kWrite);
   ASSERT_TRUE(reg.ok()) << reg.status().message();
   auto h = reg->History("SN-K");
   ASSERT_TRUE(h.ok());
@@ -276,7 +277,7 @@ double Sd(const std::vector<double>& z) {
 // its QA max; a parameter without drift passes the no-drift chi2 test.
 TEST(RegistryTest, TrendRecoversKnownDriftOver20Seeds) {
   test::TempDir d;
-  auto reg = Registry::Open(d.File("reg.sqlite"));
+  auto reg = Registry::Open(d.File("reg.sqlite"), RegistryAccess::kWrite);
   ASSERT_TRUE(reg.ok()) << reg.status().message();
   const double scale_x = Truth().scale[0];
   const double bias0 = 3700e-6 * scale_x, rate_ug = 40.0, rate_ppm = -15.0;

@@ -9,6 +9,10 @@
 // connection URI), when abical was built with libpq. Both have the same
 // schema, with a schema_version table and migrations. Every write is one
 // transaction; a result whose text (SHA-256) is already stored is refused.
+// Only a writer (add, init) creates a registry; readers open it read-only
+// and refuse a database without abical's schema. Every row read is checked
+// against its stored result text (hash, ValidateResult, the indexed columns)
+// before it is used.
 #ifndef ABICAL_REGISTRY_H_
 #define ABICAL_REGISTRY_H_
 
@@ -54,7 +58,7 @@ struct RegistryRecord {
   std::string added_utc;     // when it was added
   // Filled by History and Previous (not by List):
   std::vector<RegistryParam> parameters;        // the estimated parameters, canonical order
-  std::string result_yaml;                      // the full result file as added
+  std::string result_yaml;                      // the full result file as added (Previous only)
   const RegistryParam* Find(ParamId id) const;  // nullptr when not estimated
 };
 
@@ -69,10 +73,20 @@ struct RegistryAddOptions {
   std::function<void()> before_commit;
 };
 
+enum class RegistryAccess {
+  // list, show, trend, export, --against-registry: opened read-only (SQLite
+  // SQLITE_OPEN_READONLY, immutable on read-only media; PostgreSQL read-only
+  // transactions); the database must exist and hold abical's schema at the
+  // version this abical knows. Nothing is created, migrated or switched.
+  kRead,
+  // add, init: created when absent (or an empty database) and migrated; a
+  // database with other tables, or a newer schema, is refused untouched.
+  kWrite,
+};
+
 class Registry {
  public:
-  // Opens (and creates or migrates) the registry at `url`.
-  static Expected<Registry> Open(const std::string& url);
+  static Expected<Registry> Open(const std::string& url, RegistryAccess access);
   Registry(Registry&&) noexcept;
   Registry& operator=(Registry&&) noexcept;
   ~Registry();
@@ -82,15 +96,22 @@ class Registry {
   // override), and one already stored (same SHA-256), naming the stored one.
   Expected<RegistryRecord> Add(const std::string& result_text, const RegistryAddOptions& o);
   // Every calibration (of `serial`, when not empty), by serial then time;
-  // without parameters and YAML.
+  // the indexed columns only (no parameters, no YAML; rows are not checked).
   Expected<std::vector<RegistryRecord>> List(const std::string& serial = "");
-  // The calibrations of `serial`, oldest first, with parameters and YAML.
-  Expected<std::vector<RegistryRecord>> History(const std::string& serial);
+  // The calibrations of `serial`, oldest first, with parameters (no YAML).
+  // Each row is checked against its stored result text, read one at a time
+  // (CheckStoredRow): memory does not grow with the length of the history.
+  // A row that fails is left out and described in `skipped` ("calibration 7:
+  // ..."); without `skipped`, the first such row is the error.
+  Expected<std::vector<RegistryRecord>> History(const std::string& serial,
+                                                std::vector<std::string>* skipped = nullptr);
   // The latest calibration of `serial` that ran before `before_epoch` and is
-  // not the result with `exclude_sha256`; nullopt when there is none.
+  // not the result with `exclude_sha256`, with its result text; nullopt when
+  // there is none. Rows that fail their check are skipped as in History.
   Expected<std::optional<RegistryRecord>> Previous(const std::string& serial, int64_t before_epoch,
-                                                   const std::string& exclude_sha256);
-  std::string Describe() const;  // the URL, without a password
+                                                   const std::string& exclude_sha256,
+                                                   std::vector<std::string>* skipped = nullptr);
+  std::string Describe() const;  // the URL, without a password (RedactUrl)
   int SchemaVersion() const;
 
  private:
@@ -98,6 +119,22 @@ class Registry {
   explicit Registry(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+// `url` for people: a PostgreSQL password, in the user-info form
+// (postgresql://user:PW@host) and as a query parameter (?password=PW, also
+// percent-encoded keys), replaced by ***. Use PGPASSFILE or PGPASSWORD.
+std::string RedactUrl(const std::string& url);
+// `message` with every password of `url` (as written and percent-decoded)
+// replaced by *** (libpq can quote parts of a URL it refuses).
+std::string ScrubPassword(const std::string& message, const std::string& url);
+// The local files a registry URL reads and writes: a SQLite file and its
+// -wal, -shm and -journal companions; none for PostgreSQL. Every command's
+// output check counts them as inputs.
+std::vector<std::string> RegistryFiles(const std::string& url);
+
+// The one rule for serials, on every backend: not empty, at most 200 bytes,
+// valid UTF-8 (PostgreSQL refuses other bytes), no control characters.
+Status CheckRegistrySerial(const std::string& serial, const std::string& source);
 
 // "2026-12-17T04:30:00Z" (also "...T04:30:00" and "2026-12-17") -> seconds
 // since 1970 UTC; refuses anything else, naming `what`.

@@ -124,11 +124,16 @@ int RunRegistry(const std::vector<std::string>& args);
 // The registry a command uses (registry.h): --registry, else the registry.path
 // of --config's file, else abical-registry.sqlite in the working folder.
 Expected<std::string> RegistryUrl(const Flags& f);
+// The local files of that registry (RegistryFiles: the SQLite file and its
+// -wal, -shm, -journal), for the output check: no output may be one of them.
+Expected<std::vector<std::string>> RegistryInputFiles(const Flags& f);
 // compare and report --against-registry: the latest calibration in the
 // registry of NEW's serial (--serial, else its provenance.unit.serial) that
-// ran before NEW and is not NEW itself; `old_name` names the entry.
+// ran before NEW and is not NEW itself; `old_name` names the entry. Stored
+// rows that fail their check are named on stderr and skipped, and
+// *rows_skipped set (the command then exits at least 1).
 Expected<CalibrationResult> PreviousFromRegistry(const Flags& f, const std::string& new_path,
-                                                 std::string* old_name);
+                                                 std::string* old_name, bool* rows_skipped);
 
 // design's drift part (design_drift.cc): --dwell-s, --move-s, --drift,
 // --order-for-drift. `emit` prints the table or writes the YAML as design does.

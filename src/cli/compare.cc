@@ -64,6 +64,12 @@ int RunCompare(const std::vector<std::string>& args) {
   std::vector<std::string> inputs = {new_path};
   if (!against) inputs.push_back(old_path);
   if (flags->Has("--config")) inputs.push_back(flags->Get("--config"));
+  if (against) {
+    // The registry is an input too: no output may replace the database.
+    auto files = RegistryInputFiles(*flags);
+    if (!files.ok()) return Fail("compare", files.status());
+    inputs.insert(inputs.end(), files->begin(), files->end());
+  }
   if (Status s = CheckOutputs({out_path}, {"-o"}, inputs); !s.ok()) return Fail("compare", s);
   DriftOptions o;
   o.z_threshold = *z;
@@ -74,8 +80,9 @@ int RunCompare(const std::vector<std::string>& args) {
     o.qa = QaInputsFromConfig(*config);
   }
   std::string old_name;
-  auto old_result =
-      against ? PreviousFromRegistry(*flags, new_path, &old_name) : LoadResultFile(old_path);
+  bool rows_skipped = false;
+  auto old_result = against ? PreviousFromRegistry(*flags, new_path, &old_name, &rows_skipped)
+                            : LoadResultFile(old_path);
   if (!old_result.ok()) return Fail("compare", old_result.status());
   auto new_result = LoadResultFile(new_path);
   if (!new_result.ok()) return Fail("compare", new_result.status());
@@ -90,8 +97,9 @@ int RunCompare(const std::vector<std::string>& args) {
     Status s = WriteFileAtomic(out_path, *text, inputs);
     if (!s.ok()) return Fail("compare", s);
   }
-  // Exit 1 on drift or when either result fails its QA verdict (as report does).
-  return d.Failed() ? 1 : 0;
+  // Exit 1 on drift or when either result fails its QA verdict (as report does)
+  // (and when a stored registry row failed its check and was skipped).
+  return d.Failed() || rows_skipped ? 1 : 0;
 }
 
 }  // namespace abical::cli

@@ -16,7 +16,9 @@ namespace abical::cli {
 namespace {
 
 const char kUsage[] =
-    "abical registry add RESULT.yaml... [--serial S] [--time UTC] [--config C] [--registry URL]\n"
+    "abical registry init [--registry URL]\n"
+    "       abical registry add RESULT.yaml... [--serial S] [--time UTC] [--config C] [--registry "
+    "URL]\n"
     "       abical registry list [--serial S] [--registry URL]\n"
     "       abical registry show SERIAL [--registry URL]\n"
     "       abical registry trend SERIAL [--config C] [--report trend.html] [--order 0|1|2] "
@@ -39,6 +41,7 @@ const std::map<std::string, std::vector<FlagSpec>>& SubFlags() {
          "UTC: when the calibration ran, YYYY-MM-DDTHH:MM:SSZ (default the result's "
          "provenance.run_utc)"},
         ConfigFlag("a config whose qa section and units give the stored QA verdict")}},
+      {"init", {RegistryFlag()}},
       {"list", {RegistryFlag(), {"--serial", true, "S: only this unit's calibrations"}}},
       {"show", {RegistryFlag()}},
       {"trend",
@@ -67,10 +70,24 @@ Expected<std::string> RegistryUrl(const Flags& f) {
   return std::string(kDefaultRegistryPath);
 }
 
+Expected<std::vector<std::string>> RegistryInputFiles(const Flags& f) {
+  auto url = RegistryUrl(f);
+  if (!url.ok()) return url.status();
+  return RegistryFiles(*url);
+}
+
+// Names each skipped row on stderr; true when there was one.
+bool ReportSkipped(const std::string& where, const std::vector<std::string>& skipped) {
+  for (const std::string& s : skipped) {
+    std::cerr << "registry: " << where << ": " << s << ": skipped (not used)\n";
+  }
+  return !skipped.empty();
+}
+
 // The latest calibration in the registry of NEW's serial that ran before NEW
 // (and is not NEW itself), as a result; its source names the registry entry.
 Expected<CalibrationResult> PreviousFromRegistry(const Flags& f, const std::string& new_path,
-                                                 std::string* old_name) {
+                                                 std::string* old_name, bool* rows_skipped) {
   auto text = ReadWholeFile(new_path);
   if (!text.ok()) return text.status();
   auto latest = ParseResultYaml(*text, new_path);
@@ -79,6 +96,7 @@ Expected<CalibrationResult> PreviousFromRegistry(const Flags& f, const std::stri
   if (serial.empty()) {
     return InvalidInput(new_path + ": no provenance.unit.serial to look up (give --serial S)");
   }
+  if (Status s = CheckRegistrySerial(serial, new_path); !s.ok()) return s;
   if (latest->provenance.run_utc.empty())
     return InvalidInput(new_path +
                         ": no provenance.run_utc: cannot tell which calibration is earlier");
@@ -86,10 +104,12 @@ Expected<CalibrationResult> PreviousFromRegistry(const Flags& f, const std::stri
   if (!when.ok()) return when.status();
   auto url = RegistryUrl(f);
   if (!url.ok()) return url.status();
-  auto reg = Registry::Open(*url);
+  auto reg = Registry::Open(*url, RegistryAccess::kRead);
   if (!reg.ok()) return reg.status();
-  auto prev = reg->Previous(serial, *when, Sha256Hex(*text));
+  std::vector<std::string> skipped;
+  auto prev = reg->Previous(serial, *when, Sha256Hex(*text), &skipped);
   if (!prev.ok()) return prev.status();
+  *rows_skipped = ReportSkipped(reg->Describe(), skipped);
   if (!*prev) {
     return InvalidInput("no calibration of serial '" + serial + "' before " +
                         latest->provenance.run_utc + " in " + reg->Describe());
@@ -133,32 +153,43 @@ int List(const Flags& f, Registry* reg) {
   if (!rows.ok()) return Fail("registry", rows.status());
   std::cout << "id\tserial\trun_utc\tmodel\tqa\tsha256\tsource\n";
   for (const RegistryRecord& r : *rows) {
-    std::cout << r.id << "\t" << r.serial << "\t" << r.run_utc << "\t" << r.model << "\t"
-              << r.qa_verdict << "\t" << r.content_sha256.substr(0, 12) << "\t" << r.source << "\n";
+    // Every stored string through one escape: a tab, newline or ESC in the
+    // database cannot forge a row or reach the terminal.
+    std::cout << r.id << "\t" << EscapeText(r.serial) << "\t" << EscapeText(r.run_utc) << "\t"
+              << EscapeText(r.model) << "\t" << EscapeText(r.qa_verdict) << "\t"
+              << EscapeText(r.content_sha256.substr(0, 12)) << "\t" << EscapeText(r.source) << "\n";
   }
-  std::cout << rows->size() << " calibration(s) in " << reg->Describe() << "\n";
+  std::cout << rows->size() << " calibration(s) in " << EscapeText(reg->Describe()) << "\n";
   return 0;
 }
 
-Expected<std::vector<RegistryRecord>> HistoryOf(const Flags& f, Registry* reg, const char* sub) {
+// The checked history of the SERIAL argument; rows that fail their check are
+// named on stderr and left out, and *skipped set (exit at least 1).
+Expected<std::vector<RegistryRecord>> HistoryOf(const Flags& f, Registry* reg, const char* sub,
+                                                bool* skipped) {
   if (f.positional().size() != 2) return InvalidInput(std::string(sub) + ": expected the SERIAL");
-  auto h = reg->History(f.positional()[1]);
+  std::vector<std::string> bad;
+  auto h = reg->History(f.positional()[1], &bad);
   if (!h.ok()) return h.status();
+  *skipped = ReportSkipped(EscapeText(reg->Describe()), bad);
   if (h->empty()) {
-    return InvalidInput("no calibration of serial '" + f.positional()[1] + "' in " +
-                        reg->Describe());
+    return InvalidInput("no " + std::string(bad.empty() ? "" : "usable ") +
+                        "calibration of serial '" + EscapeText(f.positional()[1]) + "' in " +
+                        EscapeText(reg->Describe()));
   }
   return h;
 }
 
 int Show(const Flags& f, Registry* reg) {
-  auto h = HistoryOf(f, reg, "show");
+  bool skipped = false;
+  auto h = HistoryOf(f, reg, "show", &skipped);
   if (!h.ok()) return Fail("registry", h.status());
+  const auto e = [](const std::string& s) { return EscapeText(s); };
   for (const RegistryRecord& r : *h) {
-    std::cout << "calibration " << r.id << ": serial " << r.serial << ", " << r.run_utc
-              << ", model " << r.model << ", " << r.qa_summary << "\n  source " << r.source
-              << ", SHA-256 " << r.content_sha256 << ", added " << r.added_utc << "\n";
-    if (!r.input_hashes.empty()) std::cout << "  inputs " << r.input_hashes << "\n";
+    std::cout << "calibration " << r.id << ": serial " << e(r.serial) << ", " << e(r.run_utc)
+              << ", model " << e(r.model) << ", " << e(r.qa_summary) << "\n  source " << e(r.source)
+              << ", SHA-256 " << e(r.content_sha256) << ", added " << e(r.added_utc) << "\n";
+    if (!r.input_hashes.empty()) std::cout << "  inputs " << e(r.input_hashes) << "\n";
     Calibration axes;
     for (const RegistryParam& p : r.parameters) axes.Set(p.id, p.value);
     for (const RegistryParam& p : r.parameters) {
@@ -169,16 +200,15 @@ int Show(const Flags& f, Registry* reg) {
                 << "\n";
     }
   }
-  return 0;
+  return skipped ? 1 : 0;
 }
 
 int Trend(const Flags& f, Registry* reg) {
-  auto h = HistoryOf(f, reg, "trend");
-  if (!h.ok()) return Fail("registry", h.status());
   TrendOptions o;
-  std::vector<std::string> inputs;
+  auto inputs = RegistryInputFiles(f);
+  if (!inputs.ok()) return Fail("registry", inputs.status());
   if (f.Has("--config")) {
-    inputs.push_back(f.Get("--config"));
+    inputs->push_back(f.Get("--config"));
     auto config = LoadConfigFile(f.Get("--config"));
     if (!config.ok()) return Fail("registry", config.status());
     o.limits = config->qa;
@@ -187,30 +217,45 @@ int Trend(const Flags& f, Registry* reg) {
   if (!order.ok()) return UsageError("registry", order.status().message(), kUsage);
   o.order = *order;
   const std::string report = f.Get("--report");
-  if (Status s = CheckOutputs({report}, {"--report"}, inputs); !s.ok()) return Fail("registry", s);
+  if (Status s = CheckOutputs({report}, {"--report"}, *inputs); !s.ok()) return Fail("registry", s);
+  bool skipped = false;
+  auto h = HistoryOf(f, reg, "trend", &skipped);
+  if (!h.ok()) return Fail("registry", h.status());
   auto t = ComputeTrend(f.positional()[1], *h, o);
   if (!t.ok()) return Fail("registry", t.status());
   std::cout << FormatTrend(*t);
   if (!report.empty()) {
-    if (Status s = WriteFileAtomic(report, TrendReportHtml(*t, *h, o), inputs); !s.ok())
+    if (Status s = WriteFileAtomic(report, TrendReportHtml(*t, *h, o), *inputs); !s.ok())
       return Fail("registry", s);
     std::cout << "trend report written to " << report << "\n";
   }
-  // Exit 1 when a parameter's trend is outside its QA limit at the latest calibration.
+  // Exit 1 when a parameter's trend is outside its QA limit at the latest
+  // calibration, or when a stored row failed its check and was left out.
   for (const ParamTrend& p : t->params) {
     if (p.crossing == Crossing::kOutside) return 1;
   }
-  return 0;
+  return skipped ? 1 : 0;
 }
 
 int Export(const Flags& f, Registry* reg) {
   if (!f.Has("-o")) return UsageError("registry", "export: -o history.csv is required", kUsage);
-  if (Status s = CheckOutputs({f.Get("-o")}, {"-o"}, {}); !s.ok()) return Fail("registry", s);
-  auto h = HistoryOf(f, reg, "export");
+  auto inputs = RegistryInputFiles(f);
+  if (!inputs.ok()) return Fail("registry", inputs.status());
+  if (Status s = CheckOutputs({f.Get("-o")}, {"-o"}, *inputs); !s.ok()) return Fail("registry", s);
+  bool skipped = false;
+  auto h = HistoryOf(f, reg, "export", &skipped);
   if (!h.ok()) return Fail("registry", h.status());
-  if (Status s = WriteFileAtomic(f.Get("-o"), HistoryCsv(*h)); !s.ok()) return Fail("registry", s);
-  std::cout << h->size() << " calibration(s) of serial " << f.positional()[1] << " written to "
-            << f.Get("-o") << "\n";
+  if (Status s = WriteFileAtomic(f.Get("-o"), HistoryCsv(*h), *inputs); !s.ok())
+    return Fail("registry", s);
+  std::cout << h->size() << " calibration(s) of serial " << EscapeText(f.positional()[1])
+            << " written to " << f.Get("-o") << "\n";
+  return skipped ? 1 : 0;
+}
+
+int Init(const Flags& f, Registry* reg) {
+  if (f.positional().size() != 1) return UsageError("registry", "init takes no argument", kUsage);
+  std::cout << "registry " << EscapeText(reg->Describe()) << " ready (schema version "
+            << reg->SchemaVersion() << ")\n";
   return 0;
 }
 
@@ -242,17 +287,21 @@ int RunRegistry(const std::vector<std::string>& args) {
     }
   }
   if (sub == SubFlags().end()) {
-    return UsageError("registry",
-                      "unknown subcommand '" + args[0] + "' (add, list, show, trend or export)",
-                      kUsage);
+    return UsageError(
+        "registry",
+        "unknown subcommand '" + EscapeText(args[0]) + "' (init, add, list, show, trend or export)",
+        kUsage);
   }
   auto flags = Flags::Parse(args, sub->second);
   if (!flags.ok()) return UsageError("registry", flags.status().message(), kUsage);
   auto url = RegistryUrl(*flags);
   if (!url.ok()) return Fail("registry", url.status());
-  auto reg = Registry::Open(*url);
-  if (!reg.ok()) return Fail("registry", reg.status());
   const std::string& s = sub->first;
+  // Only add and init may create or change a database; the rest read it.
+  const bool writes = s == "add" || s == "init";
+  auto reg = Registry::Open(*url, writes ? RegistryAccess::kWrite : RegistryAccess::kRead);
+  if (!reg.ok()) return Fail("registry", reg.status());
+  if (s == "init") return Init(*flags, &*reg);
   if (s == "add") return Add(*flags, &*reg);
   if (s == "list") return List(*flags, &*reg);
   if (s == "show") return Show(*flags, &*reg);

@@ -161,6 +161,12 @@ int RunReport(const std::vector<std::string>& args) {
     o.limits_source = flags->Get("--config");
   }
   if (flags->Has("--montecarlo")) inputs.push_back(flags->Get("--montecarlo"));
+  if (flags->Has("--against-registry")) {
+    // The registry is an input too: no output may replace the database.
+    auto files = RegistryInputFiles(*flags);
+    if (!files.ok()) return Fail("report", files.status());
+    inputs.insert(inputs.end(), files->begin(), files->end());
+  }
   const std::string pdf_path = flags->Get("--pdf");
   if (Status s = CheckOutputs({out_path, pdf_path}, {"-o", "--pdf"}, inputs); !s.ok())
     return Fail("report", s);
@@ -184,8 +190,9 @@ int RunReport(const std::vector<std::string>& args) {
   }
   // --against-registry: the change since the unit's previous calibration.
   std::optional<DriftReport> previous;
+  bool rows_skipped = false;
   if (flags->Has("--against-registry")) {
-    auto old = PreviousFromRegistry(*flags, result_path, &o.previous_source);
+    auto old = PreviousFromRegistry(*flags, result_path, &o.previous_source, &rows_skipped);
     if (!old.ok()) return Fail("report", old.status());
     DriftOptions d;
     d.limits = o.limits;
@@ -208,8 +215,9 @@ int RunReport(const std::vector<std::string>& args) {
   for (const auto& n : rep.verdict.notices) std::cout << n << "\n";
   std::cout << "report written to " << out_path << " ("
             << (rep.QaPassed() ? "QA pass" : "QA FAILED") << ")\n";
-  // One rule with `calibrate --report` and `compare`: exit 1 when a check fails.
-  return rep.QaPassed() ? 0 : 1;
+  // One rule with `calibrate --report` and `compare`: exit 1 when a check
+  // fails (or a stored registry row failed its check and was skipped).
+  return rep.QaPassed() && !rows_skipped ? 0 : 1;
 }
 
 }  // namespace abical::cli

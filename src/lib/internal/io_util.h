@@ -37,6 +37,16 @@ Expected<std::string> ReadWholeFile(const std::string& path);
 // \xNN, at most 40 characters (then "..."): binary junk never reaches a terminal raw.
 std::string Printable(std::string_view s);
 
+// Stored or foreign text for a terminal, a tab-separated line or a message,
+// whole: valid UTF-8 printable characters as they are; C0 controls (tab and
+// newline too), DEL, C1 controls, the bidirectional overrides and isolates
+// (U+202A..U+202E, U+2066..U+2069), U+2028/U+2029 and every byte that is not
+// part of valid shortest-form UTF-8 as \xNN per byte. A string that needs no
+// escape comes back unchanged, so escaping twice changes nothing more.
+std::string EscapeText(std::string_view s);
+// True when `s` is valid shortest-form UTF-8 (no surrogates, <= U+10FFFF).
+bool IsValidUtf8(std::string_view s);
+
 // A FILE* for streaming a regular input file ("rb"), or the refusal.
 using FilePtr = std::unique_ptr<FILE, int (*)(FILE*)>;
 Expected<FilePtr> OpenInputFile(const std::string& path);

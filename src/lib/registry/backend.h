@@ -49,19 +49,32 @@ class Backend {
   virtual Status BeginWrite() = 0;
   // Where the database is, for messages ("sqlite:///x.sqlite").
   virtual std::string Describe() const = 0;
+  // For writers, once the schema is known to be abical's: SQLite switches the
+  // file to the WAL journal (never done to a database abical refuses).
+  virtual Status UseWriteJournal() { return Status::Ok(); }
 };
 
-// `path` a file name; created when absent. WAL journal, 30 s busy timeout,
-// foreign keys on.
-Expected<std::unique_ptr<Backend>> OpenSqlite(const std::string& path);
+// `path` a file name. `writable`: opened read-write, created when absent;
+// UseWriteJournal switches it to the WAL journal (retrying only while another
+// process holds the file: SQLITE_BUSY / SQLITE_LOCKED). Otherwise opened read-only
+// (SQLITE_OPEN_READONLY): the file must exist and be a regular file; on
+// read-only media (no -shm beside it can be made) it is opened immutable.
+// 30 s busy timeout, foreign keys on.
+Expected<std::unique_ptr<Backend>> OpenSqlite(const std::string& path, bool writable);
 // `url` a libpq connection URI (postgresql://...); "abical was built without
-// PostgreSQL" when libpq was not found at build time.
-Expected<std::unique_ptr<Backend>> OpenPostgres(const std::string& url);
+// PostgreSQL" when libpq was not found at build time. Not `writable`: the
+// session's transactions are read-only (default_transaction_read_only).
+Expected<std::unique_ptr<Backend>> OpenPostgres(const std::string& url, bool writable = true);
 
 // Creates or upgrades the schema: schema_version and the migrations after
-// the recorded version, each in its own transaction (the version written in
-// it); refuses a database whose version is newer than this abical knows.
+// the recorded version, in one transaction (the version written in it). A
+// database is created only when it holds no table at all; one with tables but
+// not abical's schema is refused, as is a version newer than this abical knows.
 Status Migrate(Backend* db);
+// For read-only use: refuses (naming the database) one without abical's
+// schema, an empty one, and a schema_version that is not exactly one integer
+// equal to SchemaVersion() (read as 64 bits, never narrowed).
+Status CheckSchema(Backend* db);
 int SchemaVersion();  // the newest migration's number
 
 }  // namespace abical::registry

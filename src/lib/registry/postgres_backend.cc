@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 
+#include "abical/registry.h"
 #include "internal/io_util.h"
 #include "registry/backend.h"
 
@@ -32,16 +33,6 @@ std::string Numbered(const std::string& sql) {
   return out;
 }
 
-// The URL without its password, for messages.
-std::string Redacted(const std::string& url) {
-  const size_t scheme = url.find("://");
-  const size_t at = url.find('@');
-  if (scheme == std::string::npos || at == std::string::npos || at < scheme) return url;
-  const size_t colon = url.find(':', scheme + 3);
-  if (colon == std::string::npos || colon > at) return url;
-  return url.substr(0, colon) + ":***" + url.substr(at);
-}
-
 class PostgresBackend final : public Backend {
  public:
   PostgresBackend(PGconn* c, std::string url) : conn_(c), url_(std::move(url)) {}
@@ -50,7 +41,7 @@ class PostgresBackend final : public Backend {
   PostgresBackend& operator=(const PostgresBackend&) = delete;
 
   Dialect dialect() const override { return Dialect::kPostgres; }
-  std::string Describe() const override { return Redacted(url_); }
+  std::string Describe() const override { return RedactUrl(url_); }
   Status Exec(const std::string& sql) override {
     auto r = Query(sql, {});
     return r.ok() ? Status::Ok() : r.status();
@@ -84,7 +75,7 @@ class PostgresBackend final : public Backend {
       while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
       if (state != nullptr && std::string(state) == "23505")
         return InvalidInput(std::string(kUniqueViolation) + msg);
-      return IoError(Describe() + ": PostgreSQL: " + msg);
+      return IoError(Describe() + ": PostgreSQL: " + ScrubPassword(msg, url_));
     }
     std::vector<Row> rows;
     const int n = PQntuples(res), m = PQnfields(res);
@@ -113,27 +104,32 @@ void QuietNotice(void*, const char*) {}
 
 }  // namespace
 
-Expected<std::unique_ptr<Backend>> OpenPostgres(const std::string& url) {
+Expected<std::unique_ptr<Backend>> OpenPostgres(const std::string& url, bool writable) {
   PGconn* c = PQconnectdb(url.c_str());
-  if (c == nullptr) return IoError(Redacted(url) + ": cannot connect to PostgreSQL");
+  if (c == nullptr) return IoError(RedactUrl(url) + ": cannot connect to PostgreSQL");
   if (PQstatus(c) != CONNECTION_OK) {
     std::string msg = PQerrorMessage(c);
     while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
     PQfinish(c);
-    return IoError(Redacted(url) + ": cannot connect to PostgreSQL: " + msg);
+    return IoError(RedactUrl(url) + ": cannot connect to PostgreSQL: " + ScrubPassword(msg, url));
   }
   PQsetNoticeProcessor(c, QuietNotice, nullptr);
   auto backend = std::make_unique<PostgresBackend>(c, url);
   // UTC timestamps and shortest round-trip float text, whatever the server's defaults.
   if (Status s = backend->Exec("SET TIME ZONE 'UTC'"); !s.ok()) return s;
   if (Status s = backend->Exec("SET extra_float_digits = 3"); !s.ok()) return s;
+  // A read command cannot write, whatever the role may.
+  if (!writable) {
+    if (Status s = backend->Exec("SET default_transaction_read_only = on"); !s.ok()) return s;
+  }
   return std::unique_ptr<Backend>(std::move(backend));
 }
 
 #else
 
-Expected<std::unique_ptr<Backend>> OpenPostgres(const std::string& url) {
+Expected<std::unique_ptr<Backend>> OpenPostgres(const std::string& url, bool writable) {
   (void)url;
+  (void)writable;
   return InvalidInput(
       "abical was built without PostgreSQL (libpq was not found at build time): use a SQLite "
       "registry (a path or sqlite:///path), or rebuild with libpq-dev installed");

@@ -2,9 +2,14 @@
 // PostgreSQL (only the id column's type differs). Migration N upgrades a
 // database at version N - 1; all pending ones run in one transaction with
 // the new version, so a database is always at a version, never between two.
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
+#include "internal/io_util.h"
 #include "registry/backend.h"
 
 namespace abical::registry {
@@ -52,11 +57,68 @@ std::string ForDialect(std::string sql, Dialect d) {
   return sql;
 }
 
-Expected<int> ReadVersion(Backend* db) {
-  auto rows = db->Query("SELECT MAX(version) FROM schema_version", {});
+// The tables (and views) of the database, but SQLite's own.
+Expected<std::vector<std::string>> Tables(Backend* db) {
+  auto rows = db->Query(db->dialect() == Dialect::kSqlite
+                            ? "SELECT name FROM sqlite_master WHERE type IN ('table', 'view') "
+                              "AND name NOT LIKE 'sqlite\\_%' ESCAPE '\\' ORDER BY name"
+                            : "SELECT table_name FROM information_schema.tables WHERE "
+                              "table_schema = current_schema() ORDER BY table_name",
+                        {});
   if (!rows.ok()) return rows.status();
-  if (rows->empty()) return 0;
-  return static_cast<int>((*rows)[0].Int(0));
+  std::vector<std::string> names;
+  for (const Row& r : *rows) names.push_back(r.Text(0));
+  return names;
+}
+
+// The schema's version, read as 64 bits: 0 for a database without any table;
+// refuses one with tables but not abical's, and a schema_version table that
+// does not hold exactly one integer.
+Expected<int64_t> ReadVersion(Backend* db) {
+  auto tables = Tables(db);
+  if (!tables.ok()) return tables.status();
+  auto has = [&](const char* t) {
+    return std::find(tables->begin(), tables->end(), t) != tables->end();
+  };
+  if (tables->empty()) return int64_t{0};
+  if (!has("schema_version") || !has("calibrations") || !has("parameters")) {
+    std::string list;
+    for (size_t i = 0; i < tables->size() && i < 5; ++i)
+      list += (i ? ", " : "") + Printable((*tables)[i]);
+    if (tables->size() > 5) list += ", ...";
+    return InvalidInput(db->Describe() + ": not an abical registry (it holds other tables: " +
+                        list + "); abical neither reads nor changes it");
+  }
+  auto rows = db->Query("SELECT version FROM schema_version", {});
+  if (!rows.ok()) return rows.status();
+  if (rows->size() != 1) {
+    return InvalidInput(db->Describe() + ": the registry's schema_version holds " +
+                        std::to_string(rows->size()) +
+                        " rows, not one: not a registry abical knows");
+  }
+  const std::string text = (*rows)[0].Text(0);
+  errno = 0;
+  char* end = nullptr;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE ||
+      !std::isdigit(static_cast<unsigned char>(text[0]))) {
+    return InvalidInput(db->Describe() + ": the registry's schema version '" + Printable(text) +
+                        "' is not a whole number: not a registry abical knows");
+  }
+  return static_cast<int64_t>(v);
+}
+
+Status CheckKnownVersion(Backend* db, int64_t v) {
+  if (v > SchemaVersion()) {
+    return InvalidInput(db->Describe() + ": the registry's schema is version " + std::to_string(v) +
+                        ", newer than this abical knows (" + std::to_string(SchemaVersion()) +
+                        "): use a newer abical");
+  }
+  if (v < 1) {
+    return InvalidInput(db->Describe() + ": the registry's schema version " + std::to_string(v) +
+                        " is not one abical ever wrote");
+  }
+  return Status::Ok();
 }
 
 Status MigrateLocked(Backend* db) {
@@ -65,17 +127,16 @@ Status MigrateLocked(Backend* db) {
     auto lock = db->Query("SELECT pg_advisory_xact_lock(?)", {int64_t{0x61626963}});
     if (!lock.ok()) return lock.status();
   }
-  if (Status s = db->Exec("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL)");
-      !s.ok())
-    return s;
   auto v = ReadVersion(db);
   if (!v.ok()) return v.status();
-  if (*v > SchemaVersion()) {
-    return InvalidInput(db->Describe() + ": the registry's schema is version " +
-                        std::to_string(*v) + ", newer than this abical knows (" +
-                        std::to_string(SchemaVersion()) + "): use a newer abical");
+  if (*v != 0) {
+    if (Status s = CheckKnownVersion(db, *v); !s.ok()) return s;
   }
   if (*v == SchemaVersion()) return Status::Ok();
+  if (*v == 0) {
+    if (Status s = db->Exec("CREATE TABLE schema_version (version BIGINT NOT NULL)"); !s.ok())
+      return s;
+  }
   for (const Migration& m : Migrations()) {
     if (m.version <= *v) continue;
     for (const std::string& sql : m.statements) {
@@ -91,6 +152,23 @@ Status MigrateLocked(Backend* db) {
 }  // namespace
 
 int SchemaVersion() { return Migrations().back().version; }
+
+Status CheckSchema(Backend* db) {
+  auto v = ReadVersion(db);
+  if (!v.ok()) return v.status();
+  if (*v == 0) {
+    return InvalidInput(db->Describe() +
+                        ": an empty database, not yet a registry; `abical registry init` or "
+                        "`abical registry add` makes it one");
+  }
+  if (Status s = CheckKnownVersion(db, *v); !s.ok()) return s;
+  if (*v != SchemaVersion()) {
+    return InvalidInput(db->Describe() + ": the registry's schema is version " +
+                        std::to_string(*v) + "; `abical registry init` upgrades it to " +
+                        std::to_string(SchemaVersion()));
+  }
+  return Status::Ok();
+}
 
 Status Migrate(Backend* db) {
   // The common case, a registry at this version, reads without taking the write lock.

@@ -3,7 +3,13 @@
 // and BEGIN IMMEDIATE for every write transaction (a deferred one that
 // upgrades to a writer can fail with SQLITE_BUSY at once, past the timeout).
 #include <sqlite3.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 
 #include <chrono>
 #include <thread>
@@ -31,6 +37,7 @@ class SqliteBackend final : public Backend {
   }
 
   Status BeginWrite() override { return Exec("BEGIN IMMEDIATE"); }
+  Status UseWriteJournal() override;
 
   Expected<std::vector<Row>> Query(const std::string& sql,
                                    const std::vector<Value>& params) override {
@@ -98,36 +105,108 @@ class SqliteBackend final : public Backend {
 
 }  // namespace
 
-Expected<std::unique_ptr<Backend>> OpenSqlite(const std::string& path) {
-  if (path.empty()) return InvalidInput("registry: an empty SQLite file name");
+namespace {
+
+// What a path that is there but not a file is, for the refusal.
+const char* KindOf(mode_t m) {
+  if (S_ISDIR(m)) return "a directory";
+  if (S_ISFIFO(m)) return "a FIFO (pipe)";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a regular file";
+}
+
+// "file:" URI of `path` for sqlite3_open_v2 with SQLITE_OPEN_URI: every byte
+// but unreserved ones and '/' percent-encoded ('?', '#', '%' in a name stay
+// part of it).
+std::string FileUri(const std::string& path, const char* query) {
+  std::string o = path.empty() || path[0] != '/' ? "file:" : "file://";
+  for (unsigned char c : path) {
+    if (std::isalnum(c) || c == '/' || c == '-' || c == '_' || c == '.' || c == '~') {
+      o += static_cast<char>(c);
+    } else {
+      char b[4];
+      std::snprintf(b, sizeof(b), "%%%02X", c);
+      o += b;
+    }
+  }
+  return o + "?" + query;
+}
+
+Expected<sqlite3*> OpenHandle(const std::string& path, const std::string& name, int flags) {
   sqlite3* db = nullptr;
-  const int rc = sqlite3_open_v2(
-      path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
+  const int rc = sqlite3_open_v2(name.c_str(), &db, flags | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
     const std::string msg = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
     sqlite3_close_v2(db);
     return IoError("sqlite://" + path + ": cannot open the registry: " + msg);
   }
   sqlite3_busy_timeout(db, kBusyTimeoutMs);
-  auto backend = std::make_unique<SqliteBackend>(db, path);
-  // Switching to WAL needs a moment of exclusive access, and SQLite does not
-  // always wait for it through the busy handler: retry while another process
-  // holds the file (up to the busy timeout).
-  Status wal;
+  return db;
+}
+
+// Read-only: SQLITE_OPEN_READONLY, and on media where the -shm file of a WAL
+// database cannot be made (SQLITE_CANTOPEN / SQLITE_READONLY on the first
+// read), immutable (nothing can write there) when no -wal file holds pages.
+Expected<sqlite3*> OpenReadOnly(const std::string& path) {
+  auto db = OpenHandle(path, path, SQLITE_OPEN_READONLY);
+  if (!db.ok()) return db;
+  const int rc = sqlite3_exec(*db, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr);
+  const int primary = rc & 0xff;
+  if (primary != SQLITE_CANTOPEN && primary != SQLITE_READONLY) return db;
+  const std::string msg = sqlite3_errmsg(*db);
+  sqlite3_close_v2(*db);
+  struct stat wal;
+  if (::stat((path + "-wal").c_str(), &wal) == 0 && wal.st_size > 0) {
+    return IoError("sqlite://" + path + ": cannot read the registry (" + msg + "), and its " +
+                   path +
+                   "-wal holds changes not yet in the file: open it once where it is writable");
+  }
+  return OpenHandle(path, FileUri(path, "mode=ro&immutable=1"),
+                    SQLITE_OPEN_READONLY | SQLITE_OPEN_URI);
+}
+
+// Switching to WAL needs a moment of exclusive access, and SQLite does not
+// always wait for it through the busy handler: retry while another process
+// holds the file (SQLITE_BUSY / SQLITE_LOCKED only, up to the busy timeout);
+// any other error (not a database, read-only file system, disk full) at once.
+Status SwitchToWal(sqlite3* db, const std::string& path) {
   for (int waited_ms = 0;; waited_ms += 20) {
-    auto r = backend->Query("PRAGMA journal_mode=WAL", {});
-    if (r.ok()) {
-      wal = Status::Ok();
-      break;
-    }
-    wal = r.status();
-    if (waited_ms >= kBusyTimeoutMs) break;
+    const int rc = sqlite3_exec(db, "PRAGMA journal_mode=WAL", nullptr, nullptr, nullptr);
+    if (rc == SQLITE_OK) return Status::Ok();
+    const int primary = rc & 0xff;
+    if ((primary != SQLITE_BUSY && primary != SQLITE_LOCKED) || waited_ms >= kBusyTimeoutMs)
+      return IoError("sqlite://" + path + ": cannot use the registry: " + sqlite3_errmsg(db));
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  if (!wal.ok()) return wal;
+}
+
+}  // namespace
+
+Status SqliteBackend::UseWriteJournal() { return SwitchToWal(db_, path_); }
+
+Expected<std::unique_ptr<Backend>> OpenSqlite(const std::string& path, bool writable) {
+  if (path.empty()) return InvalidInput("registry: an empty SQLite file name");
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0) {
+    if (!S_ISREG(st.st_mode)) {
+      return InvalidInput("sqlite://" + path + ": is " + KindOf(st.st_mode) +
+                          ", not a registry file");
+    }
+  } else if (!writable) {
+    return InvalidInput("sqlite://" + path + ": no registry there (" + std::strerror(errno) +
+                        "); `abical registry init` or `abical registry add` creates one");
+  }
+  auto db = writable ? OpenHandle(path, path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE)
+                     : OpenReadOnly(path);
+  if (!db.ok()) return db.status();
+  auto backend = std::make_unique<SqliteBackend>(*db, path);
   if (Status s = backend->Exec("PRAGMA foreign_keys=ON"); !s.ok()) return s;
   // Every commit reaches the disk before `registry add` says it is stored.
-  if (Status s = backend->Exec("PRAGMA synchronous=FULL"); !s.ok()) return s;
+  if (writable) {
+    if (Status s = backend->Exec("PRAGMA synchronous=FULL"); !s.ok()) return s;
+  }
   return std::unique_ptr<Backend>(std::move(backend));
 }
 
