@@ -175,6 +175,11 @@ TEST(RegistryHostile, PasswordsAreRedactedOnALiveServer) {
   r = test::RunCli("registry show NOPE --registry " + Q(url));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err.find("s3cret"), std::string::npos) << r.err;
+  // Class 13 on PostgreSQL: a reader's session cannot write.
+  auto ro = registry::OpenPostgres(url, false);
+  ASSERT_TRUE(ro.ok()) << ro.status().message();
+  EXPECT_FALSE((*ro)->Exec("DELETE FROM calibrations").ok());
+  EXPECT_EQ(Registry::Open(url, RegistryAccess::kRead)->List()->size(), 1u);
 }
 
 // Class 11: stored strings reach the terminal escaped: a newline cannot forge
@@ -411,6 +416,7 @@ TEST(RegistryHostile, SerialsFollowOneRuleOnBothBackends) {
       EXPECT_EQ(rec.status().code(), StatusCode::kInvalidInput) << rec.status().message();
       messages.push_back(rec.status().message());
       EXPECT_FALSE(reg->History(serial).ok());
+      EXPECT_FALSE(reg->List(serial).ok());
     }
     RegistryAddOptions o;
     o.serial = "SN-\xc3\xa9";  // valid UTF-8 is a serial on both

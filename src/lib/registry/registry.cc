@@ -296,6 +296,9 @@ Expected<RegistryRecord> Registry::Add(const std::string& result_text,
 }
 
 Expected<std::vector<RegistryRecord>> Registry::List(const std::string& serial) {
+  if (!serial.empty()) {
+    if (Status s = CheckRegistrySerial(serial, "registry"); !s.ok()) return s;
+  }
   const std::string base = std::string("SELECT ") + kRecordColumns + " FROM calibrations";
   auto rows = serial.empty()
                   ? impl_->db->Query(base + " ORDER BY serial, run_epoch, id", {})
