@@ -188,11 +188,13 @@ TEST(RegistryHostile, StoredStringsArePrintedEscaped) {
   test::TempDir d;
   const std::string db = d.File("reg.sqlite");
   MakeRegistry(d, db, 3);
-  ASSERT_EQ(SqlExec(db, "UPDATE calibrations SET source = 'a.yaml' || char(10) || "
-                        "'99' || char(9) || 'FORGED' || char(27) || '[2J' WHERE id = 1"),
+  ASSERT_EQ(SqlExec(db,
+                    "UPDATE calibrations SET source = 'a.yaml' || char(10) || "
+                    "'99' || char(9) || 'FORGED' || char(27) || '[2J' WHERE id = 1"),
             "");
-  ASSERT_EQ(SqlExec(db, "UPDATE calibrations SET input_hashes = 'data' || char(27) || ']0;x' || "
-                        "char(7) WHERE id = 2"),
+  ASSERT_EQ(SqlExec(db,
+                    "UPDATE calibrations SET input_hashes = 'data' || char(27) || ']0;x' || "
+                    "char(7) WHERE id = 2"),
             "");
   test::CliRun r = test::RunCli("registry list --registry " + Q(db));
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -204,7 +206,7 @@ TEST(RegistryHostile, StoredStringsArePrintedEscaped) {
   EXPECT_EQ(r.out.find('\x1b'), std::string::npos);
   EXPECT_EQ(r.out.find('\x07'), std::string::npos);
   EXPECT_NE(r.out.find("data\\x1b]0;x\\x07"), std::string::npos) << r.out;
-  EXPECT_EQ(EscapeText("SN-\xc3\xa9"), "SN-\xc3\xa9");  // valid UTF-8 stays
+  EXPECT_EQ(EscapeText("SN-\xc3\xa9"), "SN-\xc3\xa9");           // valid UTF-8 stays
   EXPECT_EQ(EscapeText("a\xe9z\xc2\x9b"), "a\\xe9z\\xc2\\x9b");  // a lone byte, C1 CSI
   EXPECT_EQ(EscapeText(EscapeText("x\ny")), EscapeText("x\ny"));
 }
@@ -215,17 +217,21 @@ TEST(RegistryHostile, TamperedRowsAreNamedAndSkipped) {
   test::TempDir d;
   const std::string db = d.File("reg.sqlite");
   const auto files = MakeRegistry(d, db, 5);  // calibrations 1..4, files[4] is NEW
-  ASSERT_EQ(SqlExec(db, "UPDATE parameters SET sigma = -0.800832 WHERE calibration_id = 1 AND "
-                        "name = 'bias_x'"),
+  ASSERT_EQ(SqlExec(db,
+                    "UPDATE parameters SET sigma = -0.800832 WHERE calibration_id = 1 AND "
+                    "name = 'bias_x'"),
             "");
-  ASSERT_EQ(SqlExec(db, "UPDATE parameters SET sigma = 0 WHERE calibration_id = 2 AND "
-                        "name = 'bias_y'"),
+  ASSERT_EQ(SqlExec(db,
+                    "UPDATE parameters SET sigma = 0 WHERE calibration_id = 2 AND "
+                    "name = 'bias_y'"),
             "");
-  ASSERT_EQ(SqlExec(db, "UPDATE parameters SET sigma = 1e308 WHERE calibration_id = 3 AND "
-                        "name = 'bias_z'"),
+  ASSERT_EQ(SqlExec(db,
+                    "UPDATE parameters SET sigma = 1e308 WHERE calibration_id = 3 AND "
+                    "name = 'bias_z'"),
             "");
-  ASSERT_EQ(SqlExec(db, "UPDATE calibrations SET result_yaml = replace(result_yaml, 'linear', "
-                        "'linear ') WHERE id = 4"),
+  ASSERT_EQ(SqlExec(db,
+                    "UPDATE calibrations SET result_yaml = replace(result_yaml, 'linear', "
+                    "'linear ') WHERE id = 4"),
             "");
   test::CliRun r = test::RunCli("registry show SN-H --registry " + Q(db));
   EXPECT_EQ(r.exit_code, 2) << r.out << r.err;  // no usable row
@@ -251,8 +257,9 @@ TEST(RegistryHostile, TamperedRowsAreNamedAndSkipped) {
   const std::string csv = test::ReadText(d.File("h.csv"));
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3) << csv;  // header and 2 rows
   // --against-registry: the latest row is used; tampering with it skips to the one before.
-  ASSERT_EQ(SqlExec(db, "UPDATE parameters SET value = value + 1 WHERE calibration_id = 6 AND "
-                        "name = 'scale_x'"),
+  ASSERT_EQ(SqlExec(db,
+                    "UPDATE parameters SET value = value + 1 WHERE calibration_id = 6 AND "
+                    "name = 'scale_x'"),
             "");
   r = test::RunCli("compare " + Q(files[4]) + " --against-registry --registry " + Q(db));
   EXPECT_EQ(r.exit_code, 1) << r.err;
@@ -273,9 +280,8 @@ TEST(RegistryHostile, TamperedRowsAreNamedAndSkipped) {
   ASSERT_TRUE(w.ok());
   std::map<ParamId, double> tiny = Sigmas();
   tiny[ParamId::kBiasX] = 1e-160;
-  auto added = w->Add(test::SyntheticResult("SN-T", "2025-01-01T00:00:00Z", test::QuartzFlexTruth(),
-                                            tiny),
-                      {});
+  auto added = w->Add(
+      test::SyntheticResult("SN-T", "2025-01-01T00:00:00Z", test::QuartzFlexTruth(), tiny), {});
   EXPECT_FALSE(added.ok());
 }
 
@@ -284,9 +290,8 @@ TEST(RegistryHostile, TamperedRowsAreNamedAndSkipped) {
 TEST(RegistryHostile, OnlyWritersCreateAndReadersAreReadOnly) {
   test::TempDir d;
   const std::string typo = d.File("reg.sqlit");
-  for (const std::string& sub :
-       {std::string("list"), std::string("show SN"), std::string("trend SN"),
-        "export SN -o " + Q(d.File("x.csv"))}) {
+  for (const std::string& sub : {std::string("list"), std::string("show SN"),
+                                 std::string("trend SN"), "export SN -o " + Q(d.File("x.csv"))}) {
     const test::CliRun r = test::RunCli("registry " + sub + " --registry " + Q(typo));
     EXPECT_EQ(r.exit_code, 2) << sub;
     EXPECT_NE(r.err.find("no registry there"), std::string::npos) << r.err;
@@ -343,8 +348,7 @@ TEST(RegistryHostile, ErrorsDoNotStallAndReadOnlyFoldersAreListed) {
   for (const char* sub : {"add x.yaml", "list", "init"}) {
     const auto t0 = std::chrono::steady_clock::now();
     const test::CliRun r = test::RunCli(std::string("registry ") + sub + " --registry " + Q(junk));
-    const double s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_EQ(r.exit_code, 2) << sub;
     EXPECT_LT(s, 5.0) << sub << ": " << r.err;
   }
@@ -384,8 +388,7 @@ TEST(RegistryHostile, ErrorsDoNotStallAndReadOnlyFoldersAreListed) {
     chmod(dir.c_str(), 0700);
   }
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << test::ReadText(out);
-  EXPECT_NE(test::ReadText(out).find("2 calibration(s)"), std::string::npos)
-      << test::ReadText(out);
+  EXPECT_NE(test::ReadText(out).find("2 calibration(s)"), std::string::npos) << test::ReadText(out);
 }
 
 // Class 17: one serial rule for both backends: bytes that are not UTF-8 (which
@@ -403,9 +406,8 @@ TEST(RegistryHostile, SerialsFollowOneRuleOnBothBackends) {
   for (const std::string& url : urls) {
     auto reg = Registry::Open(url, RegistryAccess::kWrite);
     ASSERT_TRUE(reg.ok()) << reg.status().message();
-    for (const std::string& serial :
-         {std::string("SN-\xe9"), std::string("SN\x1b[2J"), std::string("SN\xc2\x9b"),
-          std::string("SN-\xed\xa0\x80")}) {
+    for (const std::string& serial : {std::string("SN-\xe9"), std::string("SN\x1b[2J"),
+                                      std::string("SN\xc2\x9b"), std::string("SN-\xed\xa0\x80")}) {
       RegistryAddOptions o;
       o.serial = serial;
       o.source = "r.yaml";

@@ -1,4 +1,4 @@
-// abical registry add|list|show|trend|export: the calibration registry
+// abical registry init|add|list|show|trend|export: the calibration registry
 // (include/abical/registry.h, docs/registry.md).
 #include <iostream>
 #include <map>
@@ -277,7 +277,8 @@ int RunRegistry(const std::vector<std::string>& args) {
       std::cout << HelpText(
           kUsage,
           "The calibration registry: every calibration of a unit in a SQLite file or a "
-          "PostgreSQL\nserver (docs/registry.md). add stores results (refusing one already "
+          "PostgreSQL\nserver (docs/registry.md). init creates an empty one (add does too; "
+          "the\nothers only read it); add stores results (refusing one already "
           "stored, by its SHA-256),\nlist and show read them back, trend fits each parameter "
           "against time (drift rate, chi2 of\nno drift, the date it leaves its QA limit, a "
           "recalibration interval), export writes a CSV.\nExit 0 ok; 1: trend finds a "
