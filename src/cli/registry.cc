@@ -282,7 +282,8 @@ int RunRegistry(const std::vector<std::string>& args) {
           "stored, by its SHA-256),\nlist and show read them back, trend fits each parameter "
           "against time (drift rate, chi2 of\nno drift, the date it leaves its QA limit, a "
           "recalibration interval), export writes a CSV.\nExit 0 ok; 1: trend finds a "
-          "parameter outside its limit; 2: bad input or usage.",
+          "parameter outside its limit, or a stored row fails its check\n(named, and left "
+          "out); 2: bad input or usage.",
           all);
       return 0;
     }
