@@ -143,6 +143,10 @@ Expected<sqlite3*> OpenHandle(const std::string& path, const std::string& name, 
     return IoError("sqlite://" + path + ": cannot open the registry: " + msg);
   }
   sqlite3_busy_timeout(db, kBusyTimeoutMs);
+  // The file may come from anyone: its schema (views, triggers) may call no
+  // function with side effects, and nothing can corrupt the file on purpose.
+  sqlite3_db_config(db, SQLITE_DBCONFIG_TRUSTED_SCHEMA, 0, nullptr);
+  sqlite3_db_config(db, SQLITE_DBCONFIG_DEFENSIVE, 1, nullptr);
   return db;
 }
 
