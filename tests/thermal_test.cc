@@ -5,10 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include "abical/allan.h"
 #include "abical/config.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/scheme.h"
+#include "abical/simulate.h"
 #include "internal/fit.h"
 #include "internal/stats.h"
 #include "internal/thermal.h"

@@ -27,13 +27,14 @@
 #include <string>
 #include <vector>
 
-#include "abical/allan.h"
 #include "abical/model.h"
 #include "abical/scheme.h"
 #include "abical/status.h"
 #include "abical/thermal_model.h"
 
 namespace abical {
+
+struct NoiseModel;  // allan.h: a noise model, held here by pointer only
 
 // The plan of a run: what simulate, design and montecarlo use.
 struct PlanOptions {

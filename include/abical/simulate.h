@@ -12,6 +12,7 @@
 #include "abical/model.h"
 #include "abical/scheme.h"
 #include "abical/status.h"
+#include "abical/thermal_model.h"
 
 namespace abical {
 
@@ -52,6 +53,22 @@ Dataset SimulateDataset(const Calibration& truth, const Scheme& scheme,
 // does not grow with the samples per position (docs/performance.md).
 Dataset SimulateDatasetStatistics(const Calibration& truth, const Scheme& scheme,
                                   const SimulationOptions& options);
+
+// Simulated plateaus: the scheme run once at each temperature of `temps_c`
+// with the parameters at that temperature; the CSV has a temp_c column and
+// positions labelled "<temp>C_<n>". Each sample's temperature is the
+// plateau's plus `temp_noise_c` white noise (0: exact).
+// The text goes to `sink` in pieces of about 1 MiB (constant memory).
+void SimulateThermalCsvTo(const ThermalTruth& truth, const Scheme& scheme,
+                          const std::vector<double>& temps_c, const SimulationOptions& options,
+                          double temp_noise_c, const std::function<void(std::string_view)>& sink);
+std::string SimulateThermalCsv(const ThermalTruth& truth, const Scheme& scheme,
+                               const std::vector<double>& temps_c, const SimulationOptions& options,
+                               double temp_noise_c = 0.0);
+// The same run as per-position statistics (no text), for tests.
+Dataset SimulateThermalDataset(const ThermalTruth& truth, const Scheme& scheme,
+                               const std::vector<double>& temps_c, const SimulationOptions& options,
+                               double temp_noise_c = 0.0);
 
 }  // namespace abical
 

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "abical/allan.h"
 #include "abical/config.h"
 #include "abical/design.h"
 #include "abical/design_dwell.h"

@@ -13,7 +13,6 @@
 #include "abical/simulate_continuous.h"
 #include "cli.h"
 #include "internal/io_util.h"
-#include "internal/thermal.h"
 
 namespace abical::cli {
 namespace {

@@ -1,4 +1,5 @@
 #include "abical/config.h"
+#include "abical/allan.h"
 
 #include "abical/choices.h"
 

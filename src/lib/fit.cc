@@ -11,6 +11,7 @@
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
 
+#include "abical/allan.h"
 #include "abical/model.h"
 #include "estimation/diagnostics.h"
 #include "estimation/problem.h"

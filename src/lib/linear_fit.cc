@@ -1,4 +1,5 @@
 #include "internal/linear_fit.h"
+#include "abical/allan.h"
 
 #include <algorithm>
 #include <array>

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <limits>
 
+#include "abical/simulate.h"
 #include "internal/io_util.h"
 #include "internal/stats.h"
-#include "internal/thermal.h"
 
 namespace abical {
 namespace {

@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "abical/allan.h"
 #include "abical/dataset.h"
 #include "abical/model.h"
 #include "abical/options.h"
