@@ -15,7 +15,6 @@
 #include "cli.h"
 #include "internal/io_util.h"
 #include "internal/strict_parse.h"
-#include "internal/thermal.h"
 
 namespace abical::cli {
 namespace {

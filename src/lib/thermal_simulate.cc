@@ -3,10 +3,10 @@
 #include <cmath>
 #include <limits>
 
+#include "abical/simulate.h"
 #include "internal/csv_text.h"
 #include "internal/io_util.h"
 #include "internal/stats.h"
-#include "internal/thermal.h"
 
 namespace abical {
 namespace {
