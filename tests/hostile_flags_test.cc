@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "abical/design_dwell.h"
-#include "internal/strict_parse.h"
+#include "abical/status.h"
 #include "test_support.h"
 
 namespace abical {

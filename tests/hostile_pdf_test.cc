@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "abical/calibrate.h"
+#include "abical/report.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
-#include "internal/pdf_print.h"
 #include "test_support.h"
 
 namespace abical {

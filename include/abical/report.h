@@ -67,6 +67,37 @@ struct Report {
 
 Report RenderReport(const CalibrationResult& r, const ReportOptions& options);
 
+// ---------------------------------------------------------------------------
+// The PDF certificate: the report page printed by a headless Chromium, locked down.
+// ---------------------------------------------------------------------------
+
+struct PdfPrintOptions {
+  // Chromium (or a program that takes its flags); empty: FindChromium().
+  std::string chromium;
+  // Chromium is killed (with every process it started) after this long.
+  double timeout_s = 120.0;
+};
+
+// The first of chromium, chromium-browser, google-chrome on PATH, or "".
+std::string FindChromium();
+
+// "file://" + the absolute `path`, every byte other than A-Z a-z 0-9 - . _ ~ /
+// percent-encoded (so '#', '?' or '%' in a name stay part of the path).
+std::string FileUrl(const std::string& path);
+
+// The page as printed: `html` with a Content-Security-Policy meta element
+// (no script, no frames, no loads but data: images and inline styles) first
+// in its head.
+std::string LockedDownHtml(const std::string& html);
+
+// Prints `html` to `pdf_path`: refuses an output over any of `inputs` or one
+// that is not a regular file (a link, a FIFO), like every other output. The
+// notes say how Chromium ran (without its sandbox as root, or where the
+// kernel does not allow one).
+Status PrintHtmlToPdf(const std::string& html, const std::string& pdf_path,
+                      const std::vector<std::string>& inputs, const PdfPrintOptions& options,
+                      std::vector<std::string>* notes);
+
 }  // namespace abical
 
 #endif  // ABICAL_REPORT_H_

@@ -1,12 +1,19 @@
 // Errors as values: every library call that can fail on user input returns a
-// Status or an Expected<T>; the library never prints and never exits.
+// Status or an Expected<T>; the library never prints and never exits. Also the
+// file rules every command follows (regular inputs, atomic outputs checked
+// against the inputs, the inputs' digests) and the strict grammar of numbers
+// and times, which the command line shares with the library.
 #ifndef ABICAL_STATUS_H_
 #define ABICAL_STATUS_H_
 
+#include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
+#include <vector>
 
 namespace abical {
 
@@ -78,6 +85,122 @@ class Expected {
   std::optional<T> value_;
   Status status_;
 };
+
+// ---------------------------------------------------------------------------
+// Files: what every command reads and writes by the same rules. Inputs are
+// regular files; outputs are written to a temporary beside the target
+// (mkstemp, O_EXCL) and renamed over it, never over an input, a link or
+// anything that is not a regular file.
+// ---------------------------------------------------------------------------
+
+Expected<std::string> ReadWholeFile(const std::string& path);
+
+// Stored or foreign text for a terminal, a tab-separated line or a message,
+// whole: valid UTF-8 printable characters as they are; C0 controls (tab and
+// newline too), DEL, C1 controls, the bidirectional overrides and isolates
+// (U+202A..U+202E, U+2066..U+2069), U+2028/U+2029 and every byte that is not
+// part of valid shortest-form UTF-8 as \xNN per byte. A string that needs no
+// escape comes back unchanged, so escaping twice changes nothing more.
+std::string EscapeText(std::string_view s);
+
+// The inputs' digests for provenance. While a scope is
+// alive, every file read through OpenInputFile or ReadWholeFile is hashed
+// (SHA-256) over exactly the bytes the reader is given, in the same read, and
+// recorded when the read reaches the end of the file (a sniff of the first
+// lines records nothing). The recorded digest is then that of the data the
+// numbers came from, whatever happens to the file afterwards; two whole reads
+// of one file that disagree (it was written meanwhile) are refused by Find.
+// Outside a scope nothing is hashed. One scope at a time (the innermost wins).
+class InputDigestScope {
+ public:
+  InputDigestScope();
+  ~InputDigestScope();
+  InputDigestScope(const InputDigestScope&) = delete;
+  InputDigestScope& operator=(const InputDigestScope&) = delete;
+  struct Digest {
+    long long size = 0;
+    std::string sha256;
+  };
+  // The digest of `path` (compared by canonical path) as read in this scope:
+  // kInternal when it was not read whole, kInvalidInput when two reads differed.
+  Expected<Digest> Find(const std::string& path) const;
+  // The live scope, or nullptr.
+  static InputDigestScope* Current();
+  // Called by the readers (the canonical path).
+  void Record(const std::string& canonical, long long size, const std::string& sha256);
+
+ private:
+  struct Entry {
+    Digest digest;
+    std::string other;  // a second read's differing digest
+  };
+  std::vector<std::pair<std::string, Entry>> files_;
+  InputDigestScope* outer_;
+};
+
+// Writes `contents` to `path` atomically: a temporary file beside it, then
+// rename. Refuses to write over any of `inputs` (compared as canonical paths)
+// and over anything that is not a regular file.
+Status WriteFileAtomic(const std::string& path, const std::string& contents,
+                       const std::vector<std::string>& inputs = {});
+
+// The same for output produced piece by piece (too large to hold in memory):
+// `produce` is given a sink that appends to the temporary file.
+Status WriteFileAtomicStreamed(
+    const std::string& path,
+    const std::function<void(const std::function<void(std::string_view)>&)>& produce,
+    const std::vector<std::string>& inputs = {});
+
+// The same for a producer that can fail part way (a bad input row): on an
+// error status the temporary file is removed, nothing appears at `path`, and
+// the status is returned.
+Status WriteFileAtomicChecked(
+    const std::string& path,
+    const std::function<Status(const std::function<void(std::string_view)>&)>& produce,
+    const std::vector<std::string>& inputs = {});
+
+// Checks a command's outputs before any work: each output (empty ones are
+// skipped) must differ from every input and from every other output (by
+// canonical path, existing or not) and be writable as a regular file
+// (absent or a regular file; its folder exists). `flags` names each output's
+// flag for the message ("-o", "--report"); same length as `outputs`.
+Status CheckOutputs(const std::vector<std::string>& outputs, const std::vector<std::string>& flags,
+                    const std::vector<std::string>& inputs);
+
+// The SHA-256 of `bytes` as 64 lowercase hex digits: the digest provenance
+// records for every input (OpenSSL's EVP SHA-256).
+std::string Sha256Hex(const std::string& bytes);
+
+// Shortest round-trip text of a double ("%.17g", trimmed).
+std::string FormatDouble(double v);
+
+// ---------------------------------------------------------------------------
+// Strict text: the one grammar of numbers and times every flag and file field takes.
+// ---------------------------------------------------------------------------
+
+// The length of the longest prefix of `s` that is a decimal number:
+// [+-]? (digits [. digits?] | . digits) ([eE] [+-]? digits)?; 0 when none.
+size_t DecimalPrefix(std::string_view s);
+
+// All of `s` as a finite decimal number (DecimalPrefix's grammar; 1e999,
+// 0x1p-2, inf, nan, " 1" are refused). False when it is not.
+bool ParseDecimal(std::string_view s, double* v);
+
+// The latest time abical writes or reads: 9999-12-31T23:59:59Z.
+constexpr int64_t kMaxEpochSeconds = 253402300799;
+
+// An RFC 3339 time -> seconds since 1970 UTC: YYYY-MM-DDTHH:MM:SS with an
+// optional fraction (dropped) and Z or +HH:MM / -HH:MM (T and Z also in
+// lower case); also the date alone (midnight UTC) and the time without an
+// offset (UTC), abical's older forms. Every field has its exact number of
+// digits (no sign, no space), the date is a date of the calendar, and the
+// result lies in 1970..9999. Refusals name `what`.
+Expected<int64_t> ParseRfc3339(const std::string& text, const std::string& what);
+
+// SOURCE_DATE_EPOCH (reproducible-builds.org): nullopt when unset or empty,
+// else a whole number of seconds in 0..kMaxEpochSeconds (digits only), or an
+// error naming the variable.
+Expected<std::optional<int64_t>> SourceDateEpoch();
 
 }  // namespace abical
 

@@ -4,8 +4,8 @@
 #include "abical/apply.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
+#include "abical/status.h"
 #include "cli.h"
-#include "internal/io_util.h"
 
 namespace abical::cli {
 namespace {

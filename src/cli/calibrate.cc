@@ -15,10 +15,9 @@
 #include "abical/result_io.h"
 #include "abical/split_check.h"
 #include "abical/static_detect.h"
+#include "abical/status.h"
 #include "abical/summary.h"
 #include "cli.h"
-#include "internal/io_util.h"
-#include "internal/strict_parse.h"
 #include "progress.h"
 
 namespace abical::cli {

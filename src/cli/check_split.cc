@@ -4,8 +4,8 @@
 #include "abical/config.h"
 #include "abical/ingest.h"
 #include "abical/split_check.h"
+#include "abical/status.h"
 #include "cli.h"
-#include "internal/io_util.h"
 #include "progress.h"
 
 namespace abical::cli {

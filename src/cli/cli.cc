@@ -8,8 +8,7 @@
 #include <iostream>
 
 #include "abical/json.h"
-#include "internal/io_util.h"
-#include "internal/strict_parse.h"
+#include "abical/status.h"
 
 namespace abical::cli {
 

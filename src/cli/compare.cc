@@ -5,8 +5,8 @@
 #include "abical/config.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
+#include "abical/status.h"
 #include "cli.h"
-#include "internal/io_util.h"
 
 namespace abical::cli {
 namespace {

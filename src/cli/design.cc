@@ -13,9 +13,8 @@
 #include "abical/json.h"
 #include "abical/limits.h"
 #include "abical/scheme.h"
+#include "abical/status.h"
 #include "cli.h"
-#include "internal/io_util.h"
-#include "internal/strict_parse.h"
 #include "progress.h"
 
 namespace abical::cli {

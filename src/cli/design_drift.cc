@@ -7,8 +7,8 @@
 #include "abical/design_drift.h"
 #include "abical/limits.h"
 #include "abical/scheme.h"
+#include "abical/status.h"
 #include "cli.h"
-#include "internal/io_util.h"
 
 namespace abical::cli {
 namespace {

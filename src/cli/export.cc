@@ -3,8 +3,8 @@
 
 #include "abical/export.h"
 #include "abical/result_io.h"
+#include "abical/status.h"
 #include "cli.h"
-#include "internal/io_util.h"
 
 namespace abical::cli {
 namespace {

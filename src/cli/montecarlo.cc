@@ -8,8 +8,8 @@
 #include "abical/limits.h"
 #include "abical/montecarlo.h"
 #include "abical/simulate.h"
+#include "abical/status.h"
 #include "cli.h"
-#include "internal/io_util.h"
 #include "progress.h"
 
 namespace abical::cli {

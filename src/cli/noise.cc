@@ -4,8 +4,8 @@
 
 #include "abical/allan.h"
 #include "abical/limits.h"
+#include "abical/status.h"
 #include "cli.h"
-#include "internal/io_util.h"
 
 namespace abical::cli {
 namespace {

@@ -7,10 +7,9 @@
 #include "abical/registry.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
+#include "abical/status.h"
 #include "abical/units.h"
 #include "cli.h"
-#include "internal/io_util.h"
-#include "internal/sha256.h"
 
 namespace abical::cli {
 namespace {

@@ -10,9 +10,8 @@
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/split_check.h"
+#include "abical/status.h"
 #include "cli.h"
-#include "internal/io_util.h"
-#include "internal/pdf_print.h"
 
 namespace abical::cli {
 namespace {

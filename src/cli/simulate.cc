@@ -12,9 +12,8 @@
 #include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
+#include "abical/status.h"
 #include "cli.h"
-#include "internal/io_util.h"
-#include "internal/strict_parse.h"
 
 namespace abical::cli {
 namespace {

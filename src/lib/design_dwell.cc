@@ -9,11 +9,11 @@
 #include <Eigen/Dense>
 
 #include "abical/design_drift.h"
+#include "abical/status.h"
 #include "estimation/problem.h"
 #include "internal/jacobian.h"
 #include "internal/mean_covariance.h"
 #include "internal/noise.h"
-#include "internal/strict_parse.h"
 
 namespace abical {
 namespace {

@@ -1,6 +1,6 @@
 // Printing an HTML page to a PDF with headless Chromium in a private folder
 // (internal/pdf_print.h): a bounded wait, the folder removed on every path.
-#include "internal/pdf_print.h"
+#include "abical/report.h"
 
 #include <fcntl.h>
 #include <ftw.h>

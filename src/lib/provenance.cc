@@ -8,10 +8,10 @@
 #include <ctime>
 
 #include "abical/result_io.h"
+#include "abical/status.h"
 #include "abical/version.h"
 #include "internal/io_util.h"
 #include "internal/sha256.h"
-#include "internal/strict_parse.h"
 
 namespace abical {
 namespace {

@@ -1,6 +1,6 @@
 // Strict parsers of numbers, RFC 3339 times and SOURCE_DATE_EPOCH
 // (internal/strict_parse.h).
-#include "internal/strict_parse.h"
+#include "abical/status.h"
 
 #include <charconv>
 #include <cmath>

@@ -8,6 +8,8 @@
 #include <cstddef>
 #include <string>
 
+#include "abical/status.h"  // Sha256Hex
+
 struct evp_md_ctx_st;  // OpenSSL's EVP_MD_CTX
 
 namespace abical {
@@ -26,8 +28,6 @@ class Sha256 {
  private:
   evp_md_ctx_st* ctx_;
 };
-
-std::string Sha256Hex(const std::string& bytes);
 
 }  // namespace abical
 

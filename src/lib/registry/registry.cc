@@ -13,10 +13,10 @@
 
 #include "abical/result.h"
 #include "abical/result_io.h"
+#include "abical/status.h"
 #include "internal/csv_text.h"
 #include "internal/io_util.h"
 #include "internal/sha256.h"
-#include "internal/strict_parse.h"
 #include "registry/backend.h"
 
 namespace abical {
