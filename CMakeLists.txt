@@ -62,8 +62,7 @@ add_custom_target(abical_version
   COMMENT "abical/version.h")
 
 # The library: every .cc under src/lib and src/lib/estimation (the estimation core).
-file(GLOB ABICAL_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/*.cc
-  ${PROJECT_SOURCE_DIR}/src/lib/estimation/*.cc ${PROJECT_SOURCE_DIR}/src/lib/registry/*.cc)
+file(GLOB ABICAL_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/*/*.cc)
 add_library(abical ${ABICAL_LIB_SOURCES})
 add_library(abical::abical ALIAS abical)
 add_dependencies(abical abical_version)

@@ -3,8 +3,8 @@
 #include <benchmark/benchmark.h>
 
 #include "abical/simulate.h"
-#include "internal/fit.h"
-#include "internal/linear_fit.h"
+#include "estimation/fit.h"
+#include "estimation/linear_fit.h"
 
 namespace abical {
 namespace {

@@ -7,7 +7,7 @@
 
 #include <cstdio>
 
-#include "internal/gravity_fit.h"
+#include "estimation/gravity_fit.h"
 
 namespace abical {
 namespace {

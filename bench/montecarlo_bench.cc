@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "abical/simulate.h"
-#include "internal/fit.h"
-#include "internal/noise.h"
+#include "estimation/fit.h"
+#include "noise/observation_noise.h"
 
 namespace abical {
 namespace {

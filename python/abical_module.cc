@@ -12,8 +12,8 @@
 #include <string>
 
 #include "abical/abical.h"
-#include "internal/csv_text.h"
-#include "internal/io_util.h"
+#include "ingest/csv_text.h"
+#include "util/io_util.h"
 
 namespace py = pybind11;
 

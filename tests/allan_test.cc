@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "internal/stats.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

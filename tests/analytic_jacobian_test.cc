@@ -1,7 +1,7 @@
 // The analytic model Jacobian (jacobian.cc) against Ceres' automatic
 // differentiation of the model's templates (model.h), at random points, every
 // block (bias, scale, misalignments, k2, turntable errors) and both angles.
-#include "internal/jacobian.h"
+#include "model/jacobian.h"
 
 #include <gtest/gtest.h>
 

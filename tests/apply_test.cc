@@ -12,8 +12,8 @@
 #include "abical/calibrate.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
-#include "internal/stats.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

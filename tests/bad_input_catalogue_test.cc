@@ -13,7 +13,7 @@
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
-#include "internal/linear_fit.h"
+#include "estimation/linear_fit.h"
 #include "test_support.h"
 
 namespace abical {

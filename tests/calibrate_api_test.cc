@@ -13,7 +13,7 @@
 #include "abical/ingest.h"
 #include "abical/scheme.h"
 #include "abical/simulate_continuous.h"
-#include "internal/gravity_fit.h"
+#include "estimation/gravity_fit.h"
 #include "test_support.h"
 
 namespace abical {

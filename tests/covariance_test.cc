@@ -1,5 +1,5 @@
 // Correlations and the 1 sigma of K and K^-1 in the result.
-#include "internal/covariance.h"
+#include "model/covariance.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
-#include "internal/stats.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "abical/simulate.h"
-#include "internal/linear_fit.h"
-#include "internal/stats.h"
+#include "estimation/linear_fit.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

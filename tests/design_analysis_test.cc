@@ -10,7 +10,7 @@
 
 #include "abical/scheme.h"
 #include "abical/simulate.h"
-#include "internal/fit.h"
+#include "estimation/fit.h"
 #include "test_support.h"
 
 namespace abical {

@@ -11,7 +11,7 @@
 #include "abical/design.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
-#include "internal/fit.h"
+#include "estimation/fit.h"
 #include "test_support.h"
 
 namespace abical {

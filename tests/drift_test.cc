@@ -18,10 +18,10 @@
 #include "abical/json.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
-#include "internal/fit.h"
-#include "internal/io_util.h"
-#include "internal/stats.h"
+#include "estimation/fit.h"
 #include "test_support.h"
+#include "util/io_util.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

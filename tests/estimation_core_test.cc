@@ -17,14 +17,14 @@
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "estimation/fit.h"
+#include "estimation/gravity_fit.h"
 #include "estimation/problem.h"
-#include "internal/fit.h"
-#include "internal/gravity_fit.h"
-#include "internal/noise.h"
-#include "internal/stats.h"
-#include "internal/thermal.h"
+#include "estimation/thermal.h"
+#include "noise/observation_noise.h"
 #include "test_schemes.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

@@ -12,7 +12,7 @@
 #include "abical/calibrate.h"
 #include "abical/config.h"
 #include "abical/simulate.h"
-#include "internal/noise.h"
+#include "noise/observation_noise.h"
 #include "test_schemes.h"
 #include "test_support.h"
 

@@ -1,5 +1,5 @@
 // The full nonlinear fit (fit.h) against synthetic truths with fixed seeds.
-#include "internal/fit.h"
+#include "estimation/fit.h"
 
 #include <gtest/gtest.h>
 
@@ -13,12 +13,12 @@
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
-#include "internal/jacobian.h"
-#include "internal/linear_fit.h"
-#include "internal/noise.h"
-#include "internal/stats.h"
+#include "estimation/linear_fit.h"
+#include "model/jacobian.h"
+#include "noise/observation_noise.h"
 #include "test_schemes.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

@@ -1,4 +1,4 @@
-#include "internal/gravity_fit.h"
+#include "estimation/gravity_fit.h"
 
 #include <algorithm>
 #include <array>
@@ -12,8 +12,8 @@
 #include "abical/result_io.h"
 #include "abical/simulate_continuous.h"
 #include "abical/static_detect.h"
-#include "internal/stats.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

@@ -17,8 +17,8 @@
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
-#include "internal/fit.h"
-#include "internal/noise.h"
+#include "estimation/fit.h"
+#include "noise/observation_noise.h"
 #include "test_schemes.h"
 #include "test_support.h"
 

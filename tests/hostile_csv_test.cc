@@ -11,8 +11,8 @@
 #include "abical/csv.h"
 #include "abical/registry.h"
 #include "abical/simulate.h"
-#include "internal/csv_text.h"
-#include "internal/thermal.h"
+#include "estimation/thermal.h"
+#include "ingest/csv_text.h"
 #include "test_support.h"
 
 namespace abical {

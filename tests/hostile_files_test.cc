@@ -23,9 +23,9 @@
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
-#include "internal/io_util.h"
-#include "internal/linear_fit.h"
+#include "estimation/linear_fit.h"
 #include "test_support.h"
+#include "util/io_util.h"
 
 namespace abical {
 namespace {

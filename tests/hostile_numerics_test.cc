@@ -16,13 +16,13 @@
 #include "abical/result.h"
 #include "abical/simulate.h"
 #include "abical/summary.h"
-#include "internal/fit.h"
-#include "internal/gravity_fit.h"
-#include "internal/io_util.h"
-#include "internal/linear_fit.h"
-#include "internal/stats.h"
-#include "internal/thermal.h"
+#include "estimation/fit.h"
+#include "estimation/gravity_fit.h"
+#include "estimation/linear_fit.h"
+#include "estimation/thermal.h"
 #include "test_support.h"
+#include "util/io_util.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

@@ -22,8 +22,8 @@
 #include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "fuzz/fuzz_checks.h"
-#include "internal/svg_plot.h"
 #include "test_support.h"
+#include "util/svg_plot.h"
 
 namespace abical {
 namespace {

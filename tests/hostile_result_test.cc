@@ -14,8 +14,8 @@
 #include "abical/json.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
-#include "internal/io_util.h"
 #include "test_support.h"
+#include "util/io_util.h"
 
 namespace abical {
 namespace {

@@ -2,7 +2,7 @@
 // recovery, noisy recovery within 4 sigma over many seeds with a chi-square
 // check of the spread, the residual-variance sigma of one-row positions, and
 // the refusals.
-#include "internal/linear_fit.h"
+#include "estimation/linear_fit.h"
 
 #include <gtest/gtest.h>
 
@@ -12,8 +12,8 @@
 #include <Eigen/Dense>
 
 #include "abical/simulate.h"
-#include "internal/stats.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

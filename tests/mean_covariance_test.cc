@@ -2,7 +2,7 @@
 // (internal/mean_covariance.h): its Allan variance is the model's, and it
 // matches simulated noise (SimulateNoise) by Monte Carlo, flicker and random
 // walk apart.
-#include "internal/mean_covariance.h"
+#include "noise/mean_covariance.h"
 
 #include <cmath>
 #include <cstdio>
@@ -14,7 +14,7 @@
 #include "abical/allan.h"
 #include "abical/design_drift.h"
 #include "abical/scheme.h"
-#include "internal/jacobian.h"
+#include "model/jacobian.h"
 
 namespace abical {
 namespace {

@@ -6,9 +6,9 @@
 
 #include <Eigen/Dense>
 
-#include "internal/jacobian.h"
-#include "internal/stats.h"
+#include "model/jacobian.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

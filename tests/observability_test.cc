@@ -1,6 +1,6 @@
 // What the positions can separate, found by computation (fit.h's
 // CheckObservability), and how a refusal reaches the user.
-#include "internal/observability.h"
+#include "model/observability.h"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 
 #include "abical/result_io.h"
 #include "abical/simulate.h"
-#include "internal/fit.h"
-#include "internal/noise.h"
+#include "estimation/fit.h"
+#include "noise/observation_noise.h"
 #include "test_schemes.h"
 #include "test_support.h"
 

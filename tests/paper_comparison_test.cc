@@ -17,7 +17,7 @@
 #include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "abical/summary.h"
-#include "internal/linear_fit.h"
+#include "estimation/linear_fit.h"
 #include "test_support.h"
 
 namespace abical {

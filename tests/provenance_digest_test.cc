@@ -9,10 +9,10 @@
 #include "abical/config.h"
 #include "abical/ingest.h"
 #include "abical/result_io.h"
-#include "internal/gravity_fit.h"
-#include "internal/io_util.h"
-#include "internal/sha256.h"
+#include "estimation/gravity_fit.h"
 #include "test_support.h"
+#include "util/io_util.h"
+#include "util/sha256.h"
 
 namespace abical {
 namespace {

@@ -19,9 +19,9 @@
 #include "abical/simulate.h"
 #include "abical/summary.h"
 #include "abical/version.h"
-#include "internal/io_util.h"
-#include "internal/sha256.h"
 #include "test_support.h"
+#include "util/io_util.h"
+#include "util/sha256.h"
 
 namespace abical {
 namespace {

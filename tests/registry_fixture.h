@@ -18,8 +18,8 @@
 #include "abical/model.h"
 #include "abical/result.h"
 #include "abical/result_io.h"
-#include "internal/sha256.h"
 #include "registry/backend.h"
+#include "util/sha256.h"
 
 namespace abical::test {
 

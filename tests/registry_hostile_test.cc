@@ -15,10 +15,10 @@
 #include <gtest/gtest.h>
 
 #include "abical/registry.h"
-#include "internal/io_util.h"
-#include "internal/sha256.h"
 #include "registry_fixture.h"
 #include "test_support.h"
+#include "util/io_util.h"
+#include "util/sha256.h"
 
 namespace abical {
 namespace {

@@ -14,10 +14,10 @@
 #include <gtest/gtest.h>
 
 #include "abical/units.h"
-#include "internal/stats.h"
 #include "registry/backend.h"
 #include "registry_fixture.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

@@ -12,8 +12,8 @@
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
-#include "internal/fit.h"
-#include "internal/linear_fit.h"
+#include "estimation/fit.h"
+#include "estimation/linear_fit.h"
 #include "test_support.h"
 
 namespace abical {

@@ -17,8 +17,8 @@
 #include "abical/model.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
-#include "internal/fit.h"
-#include "internal/gravity_fit.h"
+#include "estimation/fit.h"
+#include "estimation/gravity_fit.h"
 #include "test_schemes.h"
 #include "test_support.h"
 

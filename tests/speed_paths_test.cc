@@ -11,13 +11,13 @@
 
 #include <Eigen/Dense>
 
-#include "../src/lib/estimation/problem.h"
 #include "abical/simulate.h"
-#include "internal/jacobian.h"
-#include "internal/linear_fit.h"
-#include "internal/noise.h"
-#include "internal/stats.h"
+#include "estimation/linear_fit.h"
+#include "estimation/problem.h"
+#include "model/jacobian.h"
+#include "noise/observation_noise.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

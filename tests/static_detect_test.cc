@@ -9,10 +9,10 @@
 #include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "abical/simulate_continuous.h"
-#include "internal/batch_means.h"
-#include "internal/fit.h"
-#include "internal/stats.h"
+#include "estimation/fit.h"
 #include "test_support.h"
+#include "util/batch_means.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

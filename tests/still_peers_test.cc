@@ -11,7 +11,7 @@
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/static_detect.h"
-#include "internal/gravity_fit.h"
+#include "estimation/gravity_fit.h"
 #include "test_support.h"
 
 namespace abical {

@@ -15,11 +15,11 @@
 #include "abical/design.h"
 #include "abical/report.h"
 #include "abical/simulate.h"
-#include "internal/fit.h"
-#include "internal/report_table.h"
-#include "internal/stats.h"
+#include "estimation/fit.h"
+#include "report/report_table.h"
 #include "test_schemes.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

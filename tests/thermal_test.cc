@@ -11,10 +11,10 @@
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
-#include "internal/fit.h"
-#include "internal/stats.h"
-#include "internal/thermal.h"
+#include "estimation/fit.h"
+#include "estimation/thermal.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 // apply.h (issue: QA commands) may land after this test; the reading check
 // runs once it is there.

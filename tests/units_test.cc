@@ -20,9 +20,9 @@
 #include "abical/result.h"
 #include "abical/simulate_continuous.h"
 #include "abical/summary.h"
-#include "internal/gravity_fit.h"
-#include "internal/stats.h"
+#include "estimation/gravity_fit.h"
 #include "test_support.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

@@ -21,9 +21,9 @@
 #include "abical/result_io.h"
 #include "abical/scheme.h"
 #include "abical/simulate.h"
-#include "internal/csv_text.h"
-#include "internal/io_util.h"
-#include "internal/svg_plot.h"
+#include "ingest/csv_text.h"
+#include "util/io_util.h"
+#include "util/svg_plot.h"
 
 namespace abical::fuzz {
 

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "internal/io_util.h"
-#include "internal/linear_fit.h"
-#include "internal/noise.h"
-#include "internal/observability.h"
+#include "estimation/linear_fit.h"
+#include "model/observability.h"
+#include "noise/observation_noise.h"
+#include "util/io_util.h"
 
 namespace abical {
 namespace {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "internal/stats.h"
+#include "util/stats.h"
 
 namespace abical::estimation {
 namespace {

@@ -9,7 +9,7 @@
 #include "abical/result.h"
 #include "abical/status.h"
 #include "estimation/problem.h"
-#include "internal/noise.h"
+#include "noise/observation_noise.h"
 
 namespace abical::estimation {
 

@@ -6,10 +6,10 @@
 #include <cmath>
 #include <string>
 
-#include "internal/fit.h"
-#include "internal/io_util.h"
-#include "internal/jacobian.h"
-#include "internal/noise.h"
+#include "estimation/fit.h"
+#include "model/jacobian.h"
+#include "noise/observation_noise.h"
+#include "util/io_util.h"
 
 namespace abical {
 namespace estimation {

@@ -6,7 +6,7 @@
 
 #include <Eigen/Dense>
 
-#include "internal/stats.h"
+#include "util/stats.h"
 
 namespace abical::estimation {
 namespace {

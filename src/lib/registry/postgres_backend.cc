@@ -7,8 +7,8 @@
 #include <string>
 
 #include "abical/registry.h"
-#include "internal/io_util.h"
 #include "registry/backend.h"
+#include "util/io_util.h"
 
 #ifdef ABICAL_HAVE_POSTGRES
 #include <libpq-fe.h>

@@ -14,10 +14,10 @@
 #include "abical/result.h"
 #include "abical/result_io.h"
 #include "abical/status.h"
-#include "internal/csv_text.h"
-#include "internal/io_util.h"
-#include "internal/sha256.h"
+#include "ingest/csv_text.h"
 #include "registry/backend.h"
+#include "util/io_util.h"
+#include "util/sha256.h"
 
 namespace abical {
 

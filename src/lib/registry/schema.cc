@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "internal/io_util.h"
 #include "registry/backend.h"
+#include "util/io_util.h"
 
 namespace abical::registry {
 namespace {

@@ -11,7 +11,7 @@
 
 #include "abical/registry.h"
 #include "abical/units.h"
-#include "internal/stats.h"
+#include "util/stats.h"
 
 namespace abical {
 namespace {

@@ -8,8 +8,8 @@
 
 #include "abical/registry.h"
 #include "abical/units.h"
-#include "internal/report_sections.h"
-#include "internal/svg_plot.h"
+#include "report/report_sections.h"
+#include "util/svg_plot.h"
 
 namespace abical {
 namespace {

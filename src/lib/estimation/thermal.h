@@ -1,0 +1,56 @@
+// Thermal calibration: one joint Ceres fit over all temperature plateaus.
+//
+// Position k at mean temperature T_k (the CSV's temp_c, averaged over its
+// dwell) is predicted by model.h's PredictOutput with every triad parameter
+// evaluated at T_k (thermal_model.h):
+//   r_k = L_k^-1 (v_model(theta_k, psi_k; p(T_k), table) - vbar_k)
+// The unknowns are the order-0 parameters (docs/model.md names, at T_ref), the
+// turntable errors (constant) and the coefficients p_tk. Covariance by
+// ceres::Covariance, predicted covariance from the information matrix, as
+// for the isothermal fit (fit.h).
+//
+// Observability: a group of order n needs n + 1 distinct temperature
+// plateaus; fewer are refused with a message naming the group, as is any
+// other rank deficiency of the joint Jacobian.
+#ifndef ABICAL_ESTIMATION_THERMAL_H_
+#define ABICAL_ESTIMATION_THERMAL_H_
+
+#include <functional>
+#include <string_view>
+#include <vector>
+
+#include "abical/dataset.h"
+#include "abical/options.h"
+#include "abical/result.h"
+#include "abical/scheme.h"
+#include "abical/status.h"
+#include "abical/thermal_model.h"
+#include "estimation/fit.h"
+
+namespace abical {
+
+struct ThermalFitOptions {
+  FullFitOptions base;     // what the isothermal fit takes (noise, turntable, k2, ...)
+  ThermalOptions thermal;  // orders, T_ref, plateau tolerance, drift limit (options.h)
+};
+
+// Groups positions into plateaus: sorted by mean temperature, a gap larger
+// than `tolerance_c` starts a new plateau. `plateau_of` (optional) gets each
+// position's plateau index. Fails, naming the position and its line, when a
+// position has no temp_c.
+Expected<std::vector<ThermalPlateau>> FindPlateaus(const Dataset& data, double tolerance_c,
+                                                   std::vector<int>* plateau_of = nullptr);
+
+// result.model = "thermal"; result.calibration holds p_0 (at T_ref) and the
+// turntable errors; result.thermal the coefficients and the joint covariance.
+Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOptions& options);
+
+// The isothermal result at `temp_c`: parameters p(T) and their covariance
+// C(T) = A C_joint A^T over `estimated` (A = dp(T)/d(p_0, p_tk)). An
+// isothermal result comes back unchanged. What apply, summaries and reports
+// use to look at a thermal result at one temperature.
+CalibrationResult AtTemperature(const CalibrationResult& r, double temp_c);
+
+}  // namespace abical
+
+#endif  // ABICAL_ESTIMATION_THERMAL_H_
