@@ -61,14 +61,15 @@ add_custom_target(abical_version
   BYPRODUCTS ${ABICAL_GENERATED_INCLUDE}/abical/version.h
   COMMENT "abical/version.h")
 
-# The library: every .cc under src/lib and src/lib/estimation (the estimation core).
+# The library: every .cc of the module folders of src/lib (docs/architecture.md).
 file(GLOB ABICAL_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/*/*.cc)
 add_library(abical ${ABICAL_LIB_SOURCES})
 add_library(abical::abical ALIAS abical)
 add_dependencies(abical abical_version)
-# include/abical is the public API (installed); src/lib holds the internal
-# headers (internal/*.h, estimation/*.h), which the library, the CLI, the
-# tests and the benchmarks reach in the build tree and which are never installed.
+# include/abical is the public API (installed); src/lib holds the module
+# folders with their internal headers (#include "estimation/fit.h"), which the
+# library, the tests and the benchmarks reach in the build tree and which are
+# never installed (the CLI uses the public API only: scripts/check-layers).
 target_include_directories(abical PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${ABICAL_GENERATED_INCLUDE}>

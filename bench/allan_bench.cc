@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "abical/allan.h"
+#include "abical/noise.h"
 
 namespace abical {
 namespace {

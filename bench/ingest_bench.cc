@@ -19,10 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "abical/csv.h"
-#include "abical/dataset.h"
-#include "abical/simulate_continuous.h"
-#include "abical/static_detect.h"
+#include "abical/ingest.h"
+#include "abical/simulate.h"
 
 extern char** environ;
 

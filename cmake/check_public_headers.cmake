@@ -1,6 +1,6 @@
 # ctest public_headers: every installed header (include/abical) includes only
 # the standard library, Eigen and other installed abical headers, never the
-# library's internals (src/lib/internal, src/lib/estimation), so that what
+# library's internals (the module folders of src/lib), so that what
 # `cmake --install` puts in include/abical compiles on its own.
 # Usage: cmake -DSOURCE_DIR=... -P check_public_headers.cmake
 file(GLOB headers ${SOURCE_DIR}/include/abical/*.h)

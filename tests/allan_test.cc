@@ -1,6 +1,6 @@
 // The streaming Allan deviation and the noise-term fit (allan.h) against
 // brute force and against simulated logs of known noise.
-#include "abical/allan.h"
+#include "abical/noise.h"
 
 #include <algorithm>
 #include <cmath>

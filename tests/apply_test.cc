@@ -10,7 +10,7 @@
 #include <Eigen/Dense>
 
 #include "abical/calibrate.h"
-#include "abical/result_io.h"
+#include "abical/result.h"
 #include "abical/simulate.h"
 #include "test_support.h"
 #include "util/stats.h"

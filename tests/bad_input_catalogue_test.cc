@@ -9,9 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "abical/model.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
-#include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "estimation/linear_fit.h"
 #include "test_support.h"

@@ -11,8 +11,8 @@
 #include "abical/calibrate.h"
 #include "abical/config.h"
 #include "abical/ingest.h"
-#include "abical/scheme.h"
-#include "abical/simulate_continuous.h"
+#include "abical/model.h"
+#include "abical/simulate.h"
 #include "estimation/gravity_fit.h"
 #include "test_support.h"
 

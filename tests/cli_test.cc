@@ -5,7 +5,6 @@
 #include <string>
 
 #include "abical/result.h"
-#include "abical/result_io.h"
 #include "test_support.h"
 
 namespace abical {

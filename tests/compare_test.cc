@@ -1,10 +1,10 @@
 // Recalibration drift between two simulated calibrations.
-#include "abical/compare.h"
+#include "abical/qa.h"
 
 #include <gtest/gtest.h>
 
 #include "abical/calibrate.h"
-#include "abical/result_io.h"
+#include "abical/result.h"
 #include "abical/simulate.h"
 #include "test_support.h"
 

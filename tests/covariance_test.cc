@@ -7,7 +7,6 @@
 
 #include "abical/calibrate.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "test_support.h"
 #include "util/stats.h"

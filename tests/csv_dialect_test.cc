@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "abical/config.h"
-#include "abical/csv.h"
 #include "abical/ingest.h"
 #include "test_support.h"
 

@@ -1,6 +1,6 @@
 // The CSV reader's in-place number parsing must accept and refuse exactly
 // what the careful per-field path does, with the same messages.
-#include "abical/csv.h"
+#include "abical/ingest.h"
 
 #include <gtest/gtest.h>
 
@@ -11,8 +11,6 @@
 #include <cstring>
 #include <string>
 #include <vector>
-
-#include "abical/dataset.h"
 
 namespace abical {
 namespace {

@@ -1,7 +1,7 @@
 // The CSV reader and the per-position statistics (dataset.h, csv.h), and the
 // refusal of every bad input of issue 2 through the CLI: exit code 2, a
 // message naming file, line (and column) and the problem, no output written.
-#include "abical/dataset.h"
+#include "abical/ingest.h"
 
 #include <gtest/gtest.h>
 

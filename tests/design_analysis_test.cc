@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "abical/scheme.h"
+#include "abical/model.h"
 #include "abical/simulate.h"
 #include "estimation/fit.h"
 #include "test_support.h"

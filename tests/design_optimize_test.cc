@@ -1,15 +1,14 @@
 // Optimal design (design_optimize.h): the paper's theta1, D-optimal free
 // designs, the smallest N for the 15- and 18-parameter models, A and E, the
 // table's ranges, and the CLI (scheme YAML out, impossible requests refused).
-#include "abical/design_optimize.h"
+#include "abical/design.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
 
-#include "abical/design.h"
-#include "abical/scheme.h"
+#include "abical/model.h"
 #include "abical/simulate.h"
 #include "estimation/fit.h"
 #include "test_support.h"

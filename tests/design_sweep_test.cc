@@ -8,7 +8,7 @@
 #include <sstream>
 #include <string>
 
-#include "abical/scheme.h"
+#include "abical/model.h"
 #include "test_support.h"
 
 namespace abical {

@@ -14,9 +14,7 @@
 
 #include "abical/config.h"
 #include "abical/design.h"
-#include "abical/design_drift.h"
-#include "abical/json.h"
-#include "abical/result_io.h"
+#include "abical/result.h"
 #include "abical/simulate.h"
 #include "estimation/fit.h"
 #include "test_support.h"

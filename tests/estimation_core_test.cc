@@ -14,8 +14,6 @@
 
 #include "abical/model.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
-#include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "estimation/fit.h"
 #include "estimation/gravity_fit.h"

@@ -1,4 +1,4 @@
-// Export to imu_tk's .calib and imucal's JSON (abical/export.h): what the peer
+// Export to imu_tk's .calib and imucal's JSON (abical/result.h): what the peer
 // computes from the exported file is abical's specific force, times the unit
 // per g, to rounding (imucal: in abical's frame; imu_tk: in its own gauge, a
 // rotation of it, so norms and inner products agree).
@@ -11,8 +11,8 @@
 
 #include "abical/calibrate.h"
 #include "abical/config.h"
-#include "abical/export.h"
 #include "abical/ingest.h"
+#include "abical/result.h"
 #include "test_support.h"
 
 namespace abical {

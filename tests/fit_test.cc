@@ -11,7 +11,6 @@
 #include <Eigen/Dense>
 
 #include "abical/result.h"
-#include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "estimation/linear_fit.h"
 #include "model/jacobian.h"

@@ -8,10 +8,9 @@
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
+#include "abical/ingest.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
-#include "abical/simulate_continuous.h"
-#include "abical/static_detect.h"
+#include "abical/simulate.h"
 #include "test_support.h"
 #include "util/stats.h"
 

@@ -12,10 +12,9 @@
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
-#include "abical/dataset.h"
+#include "abical/ingest.h"
 #include "abical/model.h"
-#include "abical/result_io.h"
-#include "abical/scheme.h"
+#include "abical/result.h"
 #include "abical/simulate.h"
 #include "estimation/fit.h"
 #include "noise/observation_noise.h"

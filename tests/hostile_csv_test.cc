@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "abical/apply.h"
-#include "abical/csv.h"
+#include "abical/ingest.h"
 #include "abical/registry.h"
 #include "abical/simulate.h"
 #include "estimation/thermal.h"

@@ -18,10 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "abical/compare.h"
+#include "abical/model.h"
+#include "abical/qa.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
-#include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "estimation/linear_fit.h"
 #include "test_support.h"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "abical/design_dwell.h"
+#include "abical/design.h"
 #include "abical/status.h"
 #include "test_support.h"
 

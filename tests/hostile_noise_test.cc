@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "abical/allan.h"
+#include "abical/noise.h"
 #include "test_support.h"
 
 namespace abical {

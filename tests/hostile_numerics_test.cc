@@ -11,11 +11,11 @@
 
 #include <Eigen/Dense>
 
-#include "abical/compare.h"
 #include "abical/model.h"
+#include "abical/qa.h"
+#include "abical/report.h"
 #include "abical/result.h"
 #include "abical/simulate.h"
-#include "abical/summary.h"
 #include "estimation/fit.h"
 #include "estimation/gravity_fit.h"
 #include "estimation/linear_fit.h"

@@ -18,7 +18,7 @@
 
 #include "abical/calibrate.h"
 #include "abical/report.h"
-#include "abical/result_io.h"
+#include "abical/result.h"
 #include "abical/simulate.h"
 #include "test_support.h"
 

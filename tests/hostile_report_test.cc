@@ -1,6 +1,6 @@
 // Hostile input to the report: no value from a file, a flag or the
 // environment may ever be interpreted by another program. abical draws the
-// plots itself (src/lib/internal/svg_plot.h), so a gnuplot first on PATH is never run,
+// plots itself (src/lib/util/svg_plot.h), so a gnuplot first on PATH is never run,
 // a payload in sensor.output_unit or a position label renders literally
 // (XML-escaped), and a TMPDIR full of quotes changes nothing. Catalogue
 // style: exit code, the report written (or not), inputs unchanged, nothing
@@ -19,7 +19,6 @@
 #include "abical/calibrate.h"
 #include "abical/report.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "fuzz/fuzz_checks.h"
 #include "test_support.h"

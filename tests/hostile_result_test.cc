@@ -9,10 +9,8 @@
 #include <string>
 
 #include "abical/calibrate.h"
-#include "abical/compare.h"
-#include "abical/export.h"
-#include "abical/json.h"
-#include "abical/result_io.h"
+#include "abical/qa.h"
+#include "abical/result.h"
 #include "abical/simulate.h"
 #include "test_support.h"
 #include "util/io_util.h"

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "abical/limits.h"
+#include "abical/model.h"
 #include "abical/result.h"
-#include "abical/scheme.h"
 #include "abical/simulate.h"
+#include "abical/status.h"
 #include "test_support.h"
 
 namespace abical {

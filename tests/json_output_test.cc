@@ -1,4 +1,4 @@
-// --out-format json (abical/json.h): every file abical writes, as JSON with
+// --out-format json (abical/result.h): every file abical writes, as JSON with
 // the same content as its YAML. The JSON is derived from the YAML text, so
 // these tests are the guard that no key is lost and no number changes on
 // the way: the same keys in the same order, at every level, and every
@@ -11,7 +11,7 @@
 #include <sstream>
 #include <string>
 
-#include "abical/json.h"
+#include "abical/result.h"
 #include "test_support.h"
 
 namespace abical {

@@ -1,5 +1,5 @@
 // The covariance of the position means under a noise model
-// (internal/mean_covariance.h): its Allan variance is the model's, and it
+// (noise/mean_covariance.h): its Allan variance is the model's, and it
 // matches simulated noise (SimulateNoise) by Monte Carlo, flicker and random
 // walk apart.
 #include "noise/mean_covariance.h"
@@ -11,9 +11,9 @@
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
-#include "abical/allan.h"
-#include "abical/design_drift.h"
-#include "abical/scheme.h"
+#include "abical/design.h"
+#include "abical/model.h"
+#include "abical/noise.h"
 #include "model/jacobian.h"
 
 namespace abical {

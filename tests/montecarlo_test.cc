@@ -1,5 +1,5 @@
 // The reported covariance checked against simulated trials.
-#include "abical/montecarlo.h"
+#include "abical/calibrate.h"
 
 #include <gtest/gtest.h>
 

@@ -10,12 +10,12 @@
 
 #include <gtest/gtest.h>
 
-#include "abical/allan.h"
 #include "abical/calibrate.h"
 #include "abical/config.h"
-#include "abical/design_dwell.h"
-#include "abical/result_io.h"
-#include "abical/scheme.h"
+#include "abical/design.h"
+#include "abical/model.h"
+#include "abical/noise.h"
+#include "abical/result.h"
 #include "test_support.h"
 
 namespace abical {

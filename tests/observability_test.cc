@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "abical/result_io.h"
+#include "abical/result.h"
 #include "abical/simulate.h"
 #include "estimation/fit.h"
 #include "noise/observation_noise.h"

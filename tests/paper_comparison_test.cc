@@ -12,11 +12,10 @@
 #include <Eigen/Dense>
 
 #include "abical/config.h"
-#include "abical/dataset.h"
+#include "abical/ingest.h"
+#include "abical/report.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
 #include "abical/simulate.h"
-#include "abical/summary.h"
 #include "estimation/linear_fit.h"
 #include "test_support.h"
 

@@ -8,7 +8,7 @@
 
 #include "abical/config.h"
 #include "abical/ingest.h"
-#include "abical/result_io.h"
+#include "abical/result.h"
 #include "estimation/gravity_fit.h"
 #include "test_support.h"
 #include "util/io_util.h"

@@ -12,12 +12,10 @@
 
 #include "abical/apply.h"
 #include "abical/calibrate.h"
-#include "abical/compare.h"
 #include "abical/config.h"
 #include "abical/report.h"
-#include "abical/result_io.h"
+#include "abical/result.h"
 #include "abical/simulate.h"
-#include "abical/summary.h"
 #include "abical/version.h"
 #include "test_support.h"
 #include "util/io_util.h"

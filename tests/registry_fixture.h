@@ -17,7 +17,6 @@
 
 #include "abical/model.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
 #include "registry/backend.h"
 #include "util/sha256.h"
 

@@ -13,7 +13,7 @@
 
 #include <gtest/gtest.h>
 
-#include "abical/units.h"
+#include "abical/model.h"
 #include "registry/backend.h"
 #include "registry_fixture.h"
 #include "test_support.h"

@@ -8,9 +8,8 @@
 #include <cmath>
 #include <string>
 
+#include "abical/model.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
-#include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "estimation/fit.h"
 #include "estimation/linear_fit.h"

@@ -6,7 +6,7 @@
 #include <cstdlib>
 
 #include "abical/calibrate.h"
-#include "abical/result_io.h"
+#include "abical/result.h"
 #include "abical/simulate.h"
 #include "test_support.h"
 

@@ -12,10 +12,8 @@
 
 #include "abical/calibrate.h"
 #include "abical/config.h"
-#include "abical/dataset.h"
 #include "abical/ingest.h"
 #include "abical/model.h"
-#include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "estimation/fit.h"
 #include "estimation/gravity_fit.h"

@@ -7,9 +7,8 @@
 #include <cmath>
 #include <string>
 
-#include "abical/dataset.h"
+#include "abical/ingest.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
 #include "test_support.h"
 
 namespace abical {

@@ -1,6 +1,6 @@
 // The split check (split_check.h): two halves of one log must agree.
-#include "abical/split_check.h"
-#include "abical/result_io.h"
+#include "abical/calibrate.h"
+#include "abical/result.h"
 
 #include <cmath>
 #include <cstdio>
@@ -10,9 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "abical/calibrate.h"
 #include "abical/report.h"
-#include "abical/result.h"
 #include "abical/simulate.h"
 #include "test_schemes.h"
 #include "test_support.h"

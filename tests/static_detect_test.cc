@@ -1,14 +1,12 @@
-#include "abical/static_detect.h"
+#include "abical/ingest.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 
-#include "abical/ingest.h"
-#include "abical/result_io.h"
+#include "abical/result.h"
 #include "abical/simulate.h"
-#include "abical/simulate_continuous.h"
 #include "estimation/fit.h"
 #include "test_support.h"
 #include "util/batch_means.h"

@@ -9,8 +9,6 @@
 
 #include "abical/ingest.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
-#include "abical/static_detect.h"
 #include "estimation/gravity_fit.h"
 #include "test_support.h"
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "abical/compare.h"
 #include "abical/design.h"
+#include "abical/qa.h"
 #include "abical/report.h"
 #include "abical/simulate.h"
 #include "estimation/fit.h"

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <random>
 
-#include "abical/scheme.h"
+#include "abical/model.h"
 
 namespace abical::test {
 

@@ -5,11 +5,10 @@
 
 #include <gtest/gtest.h>
 
-#include "abical/allan.h"
 #include "abical/config.h"
+#include "abical/model.h"
+#include "abical/noise.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
-#include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "estimation/fit.h"
 #include "estimation/thermal.h"

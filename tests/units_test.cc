@@ -2,8 +2,8 @@
 // unit, the gravity-norm fit in m/s2 (readings in m/s2, people's units
 // sensible), and the fitted gravity direction a tumble interval stores and
 // prints instead of commanded angles it does not have.
-#include "abical/units.h"
-#include "abical/result_io.h"
+#include "abical/model.h"
+#include "abical/result.h"
 
 #include <cmath>
 #include <ostream>
@@ -14,12 +14,10 @@
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
-#include "abical/compare.h"
 #include "abical/design.h"
+#include "abical/qa.h"
 #include "abical/report.h"
-#include "abical/result.h"
-#include "abical/simulate_continuous.h"
-#include "abical/summary.h"
+#include "abical/simulate.h"
 #include "estimation/gravity_fit.h"
 #include "test_support.h"
 #include "util/stats.h"

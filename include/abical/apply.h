@@ -26,7 +26,7 @@
 
 #include <Eigen/Core>
 
-#include "abical/csv.h"
+#include "abical/ingest.h"
 #include "abical/result.h"
 #include "abical/status.h"
 

@@ -1,3 +1,7 @@
+// Designing a calibration: what a set of positions determines, the drift
+// aliases of a position order, the dwell from a noise model and the optimal
+// positions (sections in that order).
+//
 // Design analysis: the information matrix of a set of positions.
 //
 // For the paper's linear model with equal noise on every axis,
@@ -7,14 +11,15 @@
 #ifndef ABICAL_DESIGN_H_
 #define ABICAL_DESIGN_H_
 
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "abical/model.h"
-#include "abical/scheme.h"
+#include "abical/noise.h"
 #include "abical/status.h"
 
 namespace abical {
@@ -141,6 +146,216 @@ std::string FormatDesignAnalysis(const DesignAnalysis& a, const DesignModel& mod
 // YAML lines (indented by `indent` spaces) with the keys of docs/design.md's
 // "Design analysis" section: rank, condition_number, d_efficiency, ...
 std::string DesignAnalysisYaml(const DesignAnalysis& a, const DesignModel& model, int indent);
+
+}  // namespace abical
+
+// =============================================================================
+// The time order of a design and a linear bias drift (docs/design.md, "Position
+// order and a linear bias drift").
+//
+// A run visits its positions in order; a bias that drifts linearly in time,
+// bias_i(t) = bias_i + bias_i_dt (t - t_ref), puts bias_i_dt dt_k into the
+// mean of position k. A fit that does not estimate the drift takes it into
+// its parameters as
+//   A = (J^T W J)^-1 J^T W J_d,   J_d = dv / d(bias_x_dt, bias_y_dt, bias_z_dt)
+// (the same alias as the turntable errors' in design.h), where row k of J_d
+// is dt_k on the diagonal. J and W do not depend on the order, J_d does: an
+// order whose times are orthogonal (in W) to every column of J has A = 0.
+// =============================================================================
+namespace abical {
+
+// How long a run takes: the table holds each position for dwell_s and takes
+// move_s to go from one position to the next (the same definition as the
+// dwell design's --move-s).
+struct RunTiming {
+  double dwell_s = 0.0;
+  double move_s = 0.0;
+  Status Validate() const;  // dwell_s > 0, move_s >= 0, both finite
+};
+
+// The positions in the given order with their times: position k's mean time
+// is k (dwell_s + move_s) + dwell_s / 2, and dt_s is that about the mean of
+// those times (t_ref).
+std::vector<Position> TimedPositions(const std::vector<Position>& positions,
+                                     const RunTiming& timing);
+
+// The alias of a linear bias drift in a fit of `model` (whose drift field
+// is ignored: the fit without the drift) at timed positions.
+struct DriftAlias {
+  std::vector<ParamId> free;  // the model's free parameters, canonical order
+  // bias[a][c]: the bias in free[c] (people's units: ug, ppm, arcsec) per
+  // 1 ug/s of drift on axis a (bias_x_dt, bias_y_dt, bias_z_dt).
+  std::array<std::vector<double>, 3> bias_people;
+  double max_abs = 0.0;  // max |bias_people|: the criterion's scale
+  // sum of bias_people^2: what OrderForDrift minimises.
+  double sum_sq = 0.0;
+};
+Expected<DriftAlias> AnalyzeDriftAlias(const std::vector<Position>& timed,
+                                       const DesignModel& model);
+
+// The order of `scheme`'s positions with the smallest sum_sq for `timing`:
+// every order for up to kExhaustiveDriftOrder positions (8! = 40320 for the
+// eight), otherwise pairwise swaps from the given order until no swap helps
+// (a local optimum: `exhaustive` false). Ties keep the order found first
+// (lexicographic from the given one, so the first position stays first when
+// it can).
+constexpr int kExhaustiveDriftOrder = 9;
+struct DriftOrder {
+  std::vector<int> order;  // order[s]: the index in `scheme` of the s-th position visited
+  Scheme scheme;           // the positions in that order (name + "_drift_order")
+  DriftAlias given, proposed;
+  bool exhaustive = false;
+  long orders_tried = 0;
+};
+Expected<DriftOrder> OrderForDrift(const Scheme& scheme, const RunTiming& timing,
+                                   const DesignModel& model);
+
+// Tables for people and YAML lines (indented by `indent`) of an alias.
+std::string FormatDriftAlias(const DriftAlias& a, const std::string& title);
+std::string DriftAliasYaml(const DriftAlias& a, int indent);
+
+}  // namespace abical
+
+// =============================================================================
+// How long to hold each position: the design analysis (design.h) with the
+// variance of a position mean from a noise model (allan.h) instead of
+// sigma^2 / samples, against dwell time. docs/noise.md.
+//
+// At a dwell T, the positions held in the scheme's order for T each with
+// moves of M between them (position k over [k (T + M), k (T + M) + T], the
+// times of design_drift.h), the predicted sigma of every free parameter is
+// that of the estimator calibrate uses with the noise model: weighted by each
+// axis' own sigma_A^2(T) (the Allan variance at tau = T, as calibrate
+// weights), its covariance the sandwich with the position means' errors
+// correlated across positions as the noise model says (mean_covariance.h:
+// flicker and random walk; the bias is the bias averaged over the run). The
+// rest of the analysis (rank, criteria, aliases) is AnalyzeDesign's with the
+// noisiest axis' sigma_A(T).
+//
+// The floor dwell: the shortest T at which the worst sigma / target is
+// within 5 % of its smallest value over T: a longer dwell buys at most 5 % in
+// every target, or loses. None when the ratio still falls by more than that
+// over the last decade up to 10^6 s (white noise alone).
+// =============================================================================
+namespace abical {
+
+// A sigma target in people's units (design.h PeopleUnit: ug, ppm, arcsec).
+struct SigmaTarget {
+  std::string name;             // "bias", "scale", "mis" (a whole block) or a parameter name
+  std::vector<ParamId> params;  // what it applies to
+  double people = 0.0;          // the largest acceptable sigma, people's units
+};
+// "bias:5ug,mis:2arcsec,scale:10ppm" (a parameter name also: "bias_z:3ug"); the
+// unit must be the parameter's people's unit.
+Expected<std::vector<SigmaTarget>> ParseSigmaTargets(const std::string& spec);
+
+struct DwellDesign {
+  bool reached = false;     // every target met at some dwell up to 10^6 s
+  double dwell_s = 0.0;     // the shortest dwell meeting every target (or the best one)
+  double total_s = 0.0;     // positions x (dwell + move)
+  double mean_sigma = 0;    // sigma_A of the position means at that dwell (noisiest axis)
+  DesignAnalysis analysis;  // at that dwell
+  bool has_floor = false;
+  double floor_dwell_s = 0.0;  // see the top
+  double floor_ratio = 0.0;    // the smallest worst sigma / target over T
+  double floor_sigma = 0.0;    // min over T of sigma_A(T), noisiest axis (for information)
+  // The calibrated bias is the bias averaged over the run; after it the bias
+  // wanders by the bias instability: its Allan floor 0.664 B (noisiest axis;
+  // 0 without one), reported apart, not in the parameters' sigma.
+  double bias_instability_sigma = 0.0;
+  // The predicted sigma of each target against dwell (docs/noise.md's table):
+  // dwell, then the worst ratio sigma / target over the targets.
+  std::vector<std::pair<double, double>> curve;
+};
+
+// `base` gives the free parameters, angle noise and nominal scale; its sigma
+// and samples are replaced. `move_s` is the table's time between positions.
+Expected<DwellDesign> DesignDwell(const std::vector<Position>& positions, const DesignModel& base,
+                                  const NoiseModel& noise, const std::vector<SigmaTarget>& targets,
+                                  double move_s);
+
+std::string FormatDwellDesign(const DwellDesign& d, const DesignModel& base,
+                              const std::vector<SigmaTarget>& targets, int positions,
+                              double move_s);
+// YAML lines of the `dwell:` block (indented by `indent`).
+std::string DwellDesignYaml(const DwellDesign& d, const std::vector<SigmaTarget>& targets,
+                            double move_s, int indent);
+
+}  // namespace abical
+
+// =============================================================================
+// Optimal position design: which N (tilt, rotary) pairs give the most
+// information about the free parameters of a DesignModel (design.h).
+//
+// Free designs: a candidate-grid exchange (modified Fedorov: each design point
+// in turn is swapped for the grid candidate that improves the criterion most,
+// until no swap helps), from several random starts, each refined by BFGS on
+// the 2N continuous angles (central-difference gradient). Structured designs
+// ("eight": (t1, psi) and (t1 + 180, psi), psi = 0, 90, 180, 270) search t1
+// on the grid, then by golden section.
+//
+// Criteria, all maximised, on M in relative units (design.h):
+//   D: log |M|,  A: -log trace(M^-1),  E: log lambda_min(M).
+// =============================================================================
+namespace abical {
+
+enum class DesignCriterion { kD, kA, kE };
+enum class DesignStructure { kFree, kEight };
+
+// "D" | "A" | "E" (either case).
+Expected<DesignCriterion> ParseDesignCriterion(const std::string& s);
+const char* DesignCriterionName(DesignCriterion c);
+
+struct AngleRange {
+  double from_deg = 0.0;
+  double to_deg = 360.0;  // a span of 360 or more is the whole circle (no bounds)
+  bool FullCircle() const { return to_deg - from_deg >= 360.0 - 1e-9; }
+};
+
+struct DesignSearchOptions {
+  int num_positions = 8;
+  DesignCriterion criterion = DesignCriterion::kD;
+  DesignStructure structure = DesignStructure::kFree;
+  // The table's limits. For the eight structure `tilt` bounds t1 (the other
+  // tilt is t1 + 180); rotary is unused there.
+  AngleRange tilt;
+  AngleRange rotary;
+  double grid_step_deg = 15.0;  // candidate grid spacing on both axes
+  int starts = 8;               // random starts of the exchange
+  uint64_t seed = 1;            // the same seed gives the same design
+  bool refine = true;           // continuous refinement after the exchange
+  // Starts done of `starts` (SmallestObservableDesign: of every N it tries).
+  ProgressFn progress;
+
+  // Also the sizes (limits.h): positions, candidates, starts, ranges.
+  Status Validate() const;
+};
+
+// How many grid candidates the search would build (tilt x rotary values at
+// grid_step_deg over the ranges; tilt only for the eight structure); inf for
+// a step that is not a positive number. Validate refuses more than
+// limits::kMaxDesignCandidates.
+double DesignCandidateCount(const DesignSearchOptions& options);
+
+struct DesignSearchResult {
+  Scheme scheme;
+  double objective = 0.0;  // the criterion maximised (relative units)
+  double log_det = 0.0;    // natural log |M|, file units (design.h)
+  int starts_run = 0;
+  int starts_full_rank = 0;  // starts that ended at a design of full rank
+};
+
+// Fails with kInvalidInput when the request cannot be met by any design
+// (more free parameters than 3N measurements, bad ranges) and with
+// kUnobservable when no start found a design of full rank.
+Expected<DesignSearchResult> OptimizeDesign(const DesignModel& model,
+                                            const DesignSearchOptions& options);
+
+// The smallest N in [ceil(p / 3), max_positions] for which the search finds a
+// design of full rank, and that design (options.num_positions is ignored).
+Expected<DesignSearchResult> SmallestObservableDesign(const DesignModel& model,
+                                                      const DesignSearchOptions& options,
+                                                      int max_positions);
 
 }  // namespace abical
 

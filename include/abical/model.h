@@ -1,3 +1,6 @@
+// The model: parameters and the measurement model, people's units, position
+// schemes and the thermal model (sections in that order).
+//
 // The measurement model of docs/model.md, written once.
 //
 // Turntable:  f_b = Rz(psi_t)^T Ry(rotary_nonorth)^T Rx(theta_t)^T
@@ -17,13 +20,14 @@
 #ifndef ABICAL_MODEL_H_
 #define ABICAL_MODEL_H_
 
+#include <Eigen/Core>
 #include <array>
 #include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
+#include "abical/status.h"
 
 namespace abical {
 
@@ -280,6 +284,244 @@ Eigen::Matrix<double, kNumParams, 1> CanonicalizeAxisSigns(Calibration* c);
 // a = K^-1 (v - V0), and exactly per axis when k2 != 0 (the root of the
 // quadratic nearest the linear one).
 Eigen::Vector3d CorrectReading(const Calibration& c, const Eigen::Vector3d& v);
+
+}  // namespace abical
+
+// =============================================================================
+// People's units, written once: what summary, report, compare, design and the
+// command line print next to (or instead of) the file units of docs/model.md.
+//
+//   parameter  file unit            for people
+//   bias_i     output unit          bias_i / scale_i in ug: the acceleration it reads as
+//   scale_i    output unit per g    scale_i / (+-nominal_scale) - 1 in ppm, against the
+//                                   nominal with the axis' own sign (a reversed axis reads
+//                                   as its deviation from -nominal, not as -2e6 ppm)
+//   k2_i       output unit per g^2  k2_i / scale_i in ug/g^2
+//   angles     rad                  arcsec (misalignments and turntable errors)
+//
+// The "g" of every row is the g of the scale factors (gravity.unit: the local
+// g, or 9.80665 m/s^2). A bias or k2 is read against the fitted scale of its
+// own axis, so the people's value is right whatever the output unit (g, mA, V,
+// counts, m/s2) and whether or not nominal_scale was given; only the ppm of a
+// scale needs the nominal. Layer 0: depends on model.h only.
+// =============================================================================
+namespace abical {
+
+// One parameter value in people's units: "2100.3 ug", "+49.2 ppm", "2.55 arcsec".
+struct PeopleValue {
+  double value;
+  double sigma;
+  const char* unit;
+};
+
+// The unit of a parameter in files: bias `output_unit`, scale `output_unit/g`,
+// k2 `output_unit/g^2`, angles `rad`.
+std::string FileUnit(ParamId id, const std::string& output_unit);
+
+// The people's unit of a parameter: "ug", "ppm", "ug/g^2" or "arcsec".
+const char* PeopleUnitOf(ParamId id);
+
+// The scale a parameter is read against: the scale of its own axis for a
+// bias or k2 (and for a scale, the scale itself: its sign picks +-nominal);
+// 1 for angles.
+double AxisScaleOf(ParamId id, const Calibration& c);
+
+// People's units per file unit (signed): multiply a change by it. Bias, k2:
+// 1e6 / axis_scale; scale: 1e6 / (+-|nominal_scale|, the sign of axis_scale);
+// angles: arcsec per rad. A sigma converts with its absolute value.
+double PeopleFactorOf(ParamId id, double axis_scale, double nominal_scale);
+
+// The file value that reads as 0 for people: +-|nominal_scale| (the sign of
+// axis_scale) for a scale, 0 for everything else.
+double PeopleZeroOf(ParamId id, double axis_scale, double nominal_scale);
+
+// A value and its 1 sigma in people's units.
+PeopleValue PeopleValueOf(ParamId id, double value, double sigma, double axis_scale,
+                          double nominal_scale);
+// A change (new - old) and its sigma in people's units: no zero offset.
+PeopleValue PeopleChangeOf(ParamId id, double change, double sigma, double axis_scale,
+                           double nominal_scale);
+
+// The fixed formats every table uses: value "%+.3f", sigma "%.3f", and
+// "value +- sigma unit" ("+2100.300 +- 1.250 ug") for running text.
+std::string FormatPeopleNumber(double value);
+std::string FormatPeopleSigma(double sigma);
+std::string FormatValueSigma(const PeopleValue& p);
+
+// One sentence that says what the people's columns mean ("bias for people:
+// bias/scale in ug; scale: (scale/nominal - 1) in ppm against nominal 1.25 mA/g;
+// angles in arcsec."), plain text.
+std::string PeopleUnitsLegend(const std::string& output_unit, double nominal_scale);
+
+// The output unit and nominal scale of readings fitted against a gravity unit
+// (gravity.unit). With gravity.unit m/s2 and the sensor's units left at their
+// defaults (output unit "g", nominal scale 1), the readings are taken to be in
+// m/s2: output unit "m/s2", nominal 9.80665 m/s2 per g (the g of the scale
+// factors is then the standard g). Anything the user gave is kept as given.
+struct ReadingUnits {
+  std::string output_unit;
+  double nominal_scale;
+};
+ReadingUnits ResolveReadingUnits(const std::string& output_unit, double nominal_scale,
+                                 const std::string& gravity_unit);
+
+}  // namespace abical
+
+// =============================================================================
+// Position schemes: lists of commanded (tilt, rotary) pairs, in degrees.
+// =============================================================================
+namespace abical {
+
+// atan(1/sqrt(2)): the eight gravity directions are the corners of a cube.
+constexpr double kOptimalTiltDeg = 35.264389682754654;
+
+struct Position {
+  double tilt_deg = 0.0;    // commanded tilt (outer axis, about x_w)
+  double rotary_deg = 0.0;  // commanded rotary (inner axis, about z_b)
+  // Seconds from the run's reference time t_ref (the mean time of the
+  // positions) to this position's mean time: where the linear bias drift
+  // (bias_i_dt) enters. 0 when the positions carry no time.
+  double dt_s = 0.0;
+};
+
+struct Scheme {
+  std::string name;  // "eight", "twelve", or the file it came from
+  std::vector<Position> positions;
+};
+
+// The paper's scheme: (t1, psi) and (t1 + 180, psi), psi = 0, 90, 180, 270.
+Scheme EightPositionScheme(double tilt1_deg = kOptimalTiltDeg);
+// The classical 12-position tumble of docs/model.md.
+Scheme TwelvePositionScheme();
+
+// A scheme YAML:
+//   abical_scheme: 1            # optional
+//   name: my_design             # optional
+//   positions:                  # list of [tilt_deg, rotary_deg]
+//     - [35.26, 0]
+//     - {tilt_deg: 35.26, rotary_deg: 90}   # this form too
+Expected<Scheme> LoadSchemeFile(const std::string& path);
+Expected<Scheme> ParseSchemeYaml(const std::string& text, const std::string& source);
+// A calibration needs at least this many distinct positions: 12 parameters,
+// 3 readings per position (a design may still analyse fewer).
+constexpr int kMinCalibrationPositions = 4;
+// Positions with different (tilt, rotary), compared exactly.
+int DistinctPositions(const Scheme& scheme);
+// Refuses a scheme with fewer than kMinCalibrationPositions distinct
+// positions; `where` names it (the file) in the message.
+Status CheckCalibrationScheme(const Scheme& scheme, const std::string& where);
+
+// "eight" (with tilt1_deg), "twelve", or a path to a scheme YAML.
+Expected<Scheme> ResolveScheme(const std::string& spec, double tilt1_deg);
+// The YAML text of a scheme (the format above), with optional extra
+// top-level lines (e.g. the design criteria) appended verbatim.
+std::string SchemeToYaml(const Scheme& scheme, const std::string& extra = "");
+
+}  // namespace abical
+
+// =============================================================================
+// Temperature-dependent triad parameters (issue 9).
+//
+//   p(T) = p_0 + sum_{k=1..n_g} p_tk * dT^k,   dT = T - T_ref   [degC]
+//
+// for every triad parameter p of group g (bias, scale, mis, k2), with n_g in
+// 0..3 the group's order. p_0 keeps its docs/model.md name (bias_x, mis_xy, ...);
+// p_tk is named "<p_0's name>_t<k>" (bias_x_t1, scale_y_t2, mis_zx_t1) and is
+// in p_0's unit per degC^k. Turntable errors do not depend on temperature.
+// The evaluated parameters go through model.h's PredictOutput unchanged.
+// =============================================================================
+namespace abical {
+
+constexpr int kMaxThermalOrder = 3;
+constexpr int kNumThermalGroups = 4;  // bias, scale, mis, k2 (model.h blocks 0..3)
+
+// Polynomial order in dT of each group; 0 = constant (the isothermal model).
+struct ThermalOrders {
+  int bias = 0;
+  int scale = 0;
+  int mis = 0;
+  int k2 = 0;
+
+  int Of(Block b) const;  // 0 for the table block
+  int Max() const;
+  bool Any() const { return Max() > 0; }
+};
+
+// "bias:2,scale:2,mis:1" (groups left out are 0; "none" = all 0).
+Expected<ThermalOrders> ParseThermalOrders(const std::string& list);
+std::string FormatThermalOrders(const ThermalOrders& o);  // "bias:2,scale:2,mis:1,k2:0"
+
+// One coefficient p_tk.
+struct ThermalTerm {
+  ParamId param_id = ParamId::kBiasX;  // model.h id of p_0 (a triad parameter, id < 15)
+  int power = 1;                       // k, 1..3
+  double value = 0.0;                  // p_0's unit per degC^k
+};
+
+std::string ThermalTermName(ParamId param_id, int power);  // "bias_x_t1"
+// Parses a thermal name; nullopt for anything else (including order-0 names).
+std::optional<ThermalTerm> ThermalTermFromName(const std::string& name);
+
+// Every term the orders ask for, in canonical order: group (bias, scale, mis,
+// k2), then power, then the index in the block. This is also the layout of
+// the estimator's coefficient blocks: coeffs[(k - 1) * BlockSize(g) + i].
+std::vector<ThermalTerm> ThermalTermsFor(const ThermalOrders& orders);
+
+// out[i] = base[i] + sum_{k=1..order} coeffs[(k-1) size + i] dT^k, for
+// double and ceres::Jet alike (the one place the polynomial is written).
+template <typename T>
+void ThermalPolynomial(const T* base, const T* coeffs, int size, int order, const T& dt, T* out) {
+  for (int i = 0; i < size; ++i) {
+    T value = base[i];
+    T power = dt;
+    for (int k = 1; k <= order; ++k) {
+      value += coeffs[(k - 1) * size + i] * power;
+      power *= dt;
+    }
+    out[i] = value;
+  }
+}
+
+// A temperature plateau of the data: positions whose mean temperatures are
+// within the plateau tolerance of their neighbours.
+struct ThermalPlateau {
+  double temp_c = 0.0;  // mean of its positions' mean temperatures
+  int positions = 0;
+  double max_drift_c = 0.0;  // largest (max - min) temperature of a position during its dwell
+};
+
+// The temperature part of a thermal calibration result.
+struct ThermalCalibration {
+  double t_ref_c = 0.0;
+  ThermalOrders orders;
+  std::vector<ThermalTerm> terms;  // the coefficients, canonical order (ThermalTermsFor)
+  // Joint covariance over (the result's `estimated` parameters, then `terms`):
+  // the order-0 block equals the result's cov_estimated.
+  Eigen::MatrixXd cov_estimated;
+  Eigen::MatrixXd cov_predicted;  // the same from the information matrix
+  std::vector<ThermalPlateau> plateaus;
+
+  bool Empty() const { return terms.empty(); }
+  // The parameters at `temp_c`, p_0 taken from `base`.
+  Calibration At(const Calibration& base, double temp_c) const;
+  // Index of (param_id, power) in `terms`, or -1.
+  int IndexOf(ParamId param_id, int power) const;
+};
+
+// The result file's `thermal:` section (empty text for an isothermal result)
+// (its reader, over the already-parsed result document, is private to the
+// library: src/lib/model/thermal_yaml.h). `estimated` names the first rows of the
+// joint covariance.
+std::string ThermalToYaml(const ThermalCalibration& t, const std::vector<ParamId>& estimated);
+
+// A truth for thermal simulation: docs/model.md names, thermal names and t_ref_c
+// (default 25) in one flat YAML map.
+struct ThermalTruth {
+  Calibration base;  // p_0
+  ThermalCalibration thermal;
+};
+Expected<ThermalTruth> ParseThermalTruthYaml(const std::string& text, const std::string& source);
+Expected<ThermalTruth> LoadThermalTruthFile(const std::string& path);
 
 }  // namespace abical
 

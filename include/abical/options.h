@@ -1,3 +1,63 @@
+// The options of each part of a run (one struct per config section, each with
+// Validate()), after the words each enumerated option accepts.
+//
+// The words each enumerated option accepts: one list per option, read both by
+// the config's validation (options.h, ingest.h) and by the command line, which
+// checks a flag's word at parse time and blames the flag.
+#ifndef ABICAL_OPTIONS_H_
+#define ABICAL_OPTIONS_H_
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "abical/model.h"
+#include "abical/status.h"
+
+namespace abical::choices {
+
+inline constexpr std::array<const char*, 2> kModelType = {"full", "linear"};      // model.type
+inline constexpr std::array<const char*, 3> kLoss = {"none", "huber", "cauchy"};  // robust.loss
+inline constexpr std::array<const char*, 2> kGravityUnit = {"g", "m/s2"};         // gravity.unit
+inline constexpr std::array<const char*, 2> kOrientation = {"known",
+                                                            "unknown"};  // ingest.orientation
+inline constexpr std::array<const char*, 3> kLogFormat = {"auto", "csv",
+                                                          "imu_tk"};         // ingest.format
+inline constexpr std::array<const char*, 2> kRowSigma = {"mean", "sample"};  // ingest.row_sigma
+inline constexpr std::array<const char*, 3> kMisfit = {"estimate", "scale",
+                                                       "none"};  // noise.misfit
+
+template <std::size_t N>
+bool IsOneOf(std::string_view v, const std::array<const char*, N>& words) {
+  for (const char* w : words)
+    if (v == w) return true;
+  return false;
+}
+
+// "none, huber or cauchy"
+template <std::size_t N>
+std::string OrList(const std::array<const char*, N>& words) {
+  std::string s;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (i > 0) s += i + 1 == N ? " or " : ", ";
+    s += words[i];
+  }
+  return s;
+}
+
+template <std::size_t N>
+std::vector<std::string> ToVector(const std::array<const char*, N>& words) {
+  return std::vector<std::string>(words.begin(), words.end());
+}
+
+}  // namespace abical::choices
+
+// =============================================================================
 // The options of each part of a run, one struct per config section, each
 // next to nothing but the model types (layer 1: an estimator, the noise model
 // or a report includes this, never config.h). Every field has its default
@@ -18,20 +78,7 @@
 //   UnitInfo         the unit under test and the lab (unit:), recorded in the result
 // (ingest.* and static.* are IngestOptions, ingest.h, and
 // StaticDetectOptions, static_detect.h.)
-#ifndef ABICAL_OPTIONS_H_
-#define ABICAL_OPTIONS_H_
-
-#include <cmath>
-#include <map>
-#include <memory>
-#include <string>
-#include <vector>
-
-#include "abical/model.h"
-#include "abical/scheme.h"
-#include "abical/status.h"
-#include "abical/thermal_model.h"
-
+// =============================================================================
 namespace abical {
 
 struct NoiseModel;  // allan.h: a noise model, held here by pointer only

@@ -28,7 +28,6 @@
 #include "abical/options.h"
 #include "abical/qa.h"
 #include "abical/status.h"
-#include "abical/units.h"
 
 namespace abical {
 

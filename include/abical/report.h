@@ -1,3 +1,6 @@
+// For people: the HTML report and its PDF certificate, and the text summary
+// of a result.
+//
 // The calibration report for people: one self-contained HTML page (inline
 // CSS, inline SVG, no external resources) with the parameter table in the
 // units people read (ug, ppm, arcsec) and 1 sigma, K and K^-1 with their
@@ -17,11 +20,11 @@
 #include <string>
 #include <vector>
 
-#include "abical/compare.h"
+#include "abical/calibrate.h"
+#include "abical/model.h"
 #include "abical/options.h"
 #include "abical/qa.h"
 #include "abical/result.h"
-#include "abical/split_check.h"
 #include "abical/status.h"
 
 namespace abical {
@@ -97,6 +100,27 @@ std::string LockedDownHtml(const std::string& html);
 Status PrintHtmlToPdf(const std::string& html, const std::string& pdf_path,
                       const std::vector<std::string>& inputs, const PdfPrintOptions& options,
                       std::vector<std::string>* notes);
+
+}  // namespace abical
+
+// =============================================================================
+// The text summary of a calibration for people: units people read (ug, ppm,
+// arcsec; units.h), each with its 1 sigma.
+// =============================================================================
+namespace abical {
+
+std::string FormatSummary(const CalibrationResult& r);
+
+// Parameter `id` of `r` and its 1 sigma in people's units (units.h): "2100.3
+// ug", "+49.2 ppm", "2.55 arcsec".
+PeopleValue ToPeopleUnits(const CalibrationResult& r, ParamId id);
+// What `value` of parameter `id` would read as in `r`'s people's units (a QA
+// limit, say): a bias or k2 at `r`'s scale of its axis.
+PeopleValue ToPeopleUnitsAt(const CalibrationResult& r, ParamId id, double value);
+
+// A position's fitted gravity direction (gravity_norm) for people:
+// "(+0.57735, -0.57735, +0.57735)".
+std::string FormatDirection(const Eigen::Vector3d& d);
 
 }  // namespace abical
 

@@ -1,19 +1,22 @@
+// A calibration result (CalibrationResult, what every estimator returns), its
+// YAML file and provenance, every file as JSON, and the exports to imu_tk and
+// imucal (sections in that order).
+//
 // A calibration result: what every estimator returns. Its YAML file (the
 // contract every later part reads: calibrate writes it; report, compare,
 // apply and montecarlo read it) is result_io.h.
 #ifndef ABICAL_RESULT_H_
 #define ABICAL_RESULT_H_
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "abical/model.h"
 #include "abical/options.h"
 #include "abical/status.h"
-#include "abical/thermal_model.h"
 
 namespace abical {
 
@@ -149,6 +152,94 @@ struct CalibrationResult {
   // Index of `id` in `estimated`, or -1.
   int IndexOf(ParamId id) const;
 };
+
+}  // namespace abical
+
+// =============================================================================
+// The result file: CalibrationResult (result.h) to and from YAML, and the
+// checks a reader applies before anything is judged from it. Used by the CLI,
+// report, compare, apply and montecarlo; no estimator includes it.
+// =============================================================================
+namespace abical {
+
+// Fail closed: every number a consumer (report, compare, apply) relies on is
+// checked, so that none of them can judge from a result it cannot trust.
+// Refuses (kInvalidInput, "SOURCE: KEY: problem") a nominal_scale that is not
+// finite and non-zero, chi2 < 0 or not finite, a p-value outside [0, 1], a
+// covariance (estimated, and predicted when present) that is not of the
+// estimated parameters' size, not finite, not symmetric or not positive
+// semi-definite, and an estimated parameter whose variance is not > 0.
+Status ValidateResult(const CalibrationResult& r, const std::string& source);
+
+std::string ResultToYaml(const CalibrationResult& r);
+Expected<CalibrationResult> ParseResultYaml(const std::string& text, const std::string& source);
+Expected<CalibrationResult> LoadResultFile(const std::string& path);
+
+// The provenance of a run (result.h): this abical's version and git hash, the
+// UTC time (SOURCE_DATE_EPOCH when set, so that two runs can be byte-identical),
+// `command_line`, each input (role, path) with its size and SHA-256, and the
+// unit: section. `config_path` (one of the inputs, or "") gives config_sha256.
+// Inside the command's input-digest scope (status.h, as calibrate
+// runs) each digest is the one recorded while the readers parsed the file, so
+// it is that of the bytes the numbers came from; outside one, the files are
+// read now (HashFile).
+Expected<Provenance> RecordProvenance(
+    const std::string& command_line, const std::vector<std::pair<std::string, std::string>>& inputs,
+    const std::string& config_path, const UnitInfo& unit);
+// The file's size and SHA-256 (streamed; kIoError when it cannot be read).
+Expected<InputFile> HashFile(const std::string& path);
+// argv joined by spaces, each argument quoted ('...') when it holds anything
+// but [A-Za-z0-9_./=:,+-].
+std::string JoinCommandLine(const std::vector<std::string>& argv);
+
+}  // namespace abical
+
+// =============================================================================
+// Every abical file (result, design, Monte Carlo, split check) as JSON with
+// the same content as its YAML. The YAML writer is the one definition of a
+// file's keys; the JSON is derived from it, so that a key added to a YAML
+// writer is in the JSON too, with the same value.
+// =============================================================================
+namespace abical {
+
+// The YAML document `yaml_text` (as abical's writers produce it) as JSON,
+// indented by 2. Maps stay objects in the order of the file, sequences
+// arrays; a plain scalar that reads as a number is a number (the same double:
+// JSON holds it to the last digit), true/false are booleans, ~ and null are
+// null, .inf/.nan are null (JSON has neither), anything else (and every
+// quoted scalar) a string. "SOURCE:LINE:COLUMN: not valid YAML: ..." on a
+// document that does not parse.
+Expected<std::string> YamlToJson(const std::string& yaml_text, const std::string& source);
+
+}  // namespace abical
+
+// =============================================================================
+// A calibration in the formats the peers read, so that a user can move it into
+// the tool they already use. Both carry the linear part only (v = K f + bias):
+// a result with a nonlinearity k2 or thermal coefficients is refused.
+//
+// imu_tk (CalibratedTriad::save, text): the misalignment T, the scale K and
+// the bias b, read back as a = T K (raw - b). For accelerometers T is unit
+// upper triangular. abical's K^-1 is not (docs/estimators.md, "imu_tk
+// interoperation"), so the export takes the QR factorisation
+//   accel_per_g K^-1 = Q R,   R upper triangular with a positive diagonal,
+// and writes K_imu = diag(R), T = R K_imu^-1: imu_tk's a is then abical's
+// specific force (times accel_per_g) expressed in imu_tk's gauge, the frame
+// whose z is the z input axis and whose y lies in the y-z plane (Q^T a_abical).
+// Norms, the angles between input axes, scales and biases are preserved.
+//
+// imucal (CalibrationInfo.to_json, format 2.0.0, cal_type Ferraris): acc =
+// R_a^-1 K_a^-1 (raw - b_a), K_a diagonal, R_a with unit rows (the input
+// axes). From K: K_a = diag(|row i of K|) / accel_per_g, R_a = the rows of K
+// normalised; the frame is abical's body frame. The gyroscope entries, which
+// abical does not calibrate, are identity and zero, as the comment says.
+// =============================================================================
+namespace abical {
+
+// accel_per_g: the unit the peer's output is in, per g (9.80665 for m/s^2, 1 for g).
+Expected<std::string> ToImuTkCalib(const CalibrationResult& r, double accel_per_g);
+Expected<std::string> ToImucalJson(const CalibrationResult& r, double accel_per_g,
+                                   const std::string& accel_unit);
 
 }  // namespace abical
 

@@ -3,7 +3,6 @@
 
 #include "abical/apply.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
 #include "abical/status.h"
 #include "cli.h"
 

@@ -3,20 +3,15 @@
 #include <iostream>
 #include <optional>
 
-#include "abical/allan.h"
 #include "abical/calibrate.h"
-#include "abical/choices.h"
 #include "abical/config.h"
 #include "abical/ingest.h"
-#include "abical/limits.h"
+#include "abical/noise.h"
+#include "abical/options.h"
 #include "abical/qa.h"
 #include "abical/report.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
-#include "abical/split_check.h"
-#include "abical/static_detect.h"
 #include "abical/status.h"
-#include "abical/summary.h"
 #include "cli.h"
 #include "progress.h"
 

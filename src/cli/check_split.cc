@@ -1,9 +1,9 @@
 // abical check-split CONFIG DATA [-o SPLIT.yaml] [--z Z] [--p P]
 #include <iostream>
 
+#include "abical/calibrate.h"
 #include "abical/config.h"
 #include "abical/ingest.h"
-#include "abical/split_check.h"
 #include "abical/status.h"
 #include "cli.h"
 #include "progress.h"

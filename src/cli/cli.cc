@@ -7,7 +7,7 @@
 #include <cmath>
 #include <iostream>
 
-#include "abical/json.h"
+#include "abical/result.h"
 #include "abical/status.h"
 
 namespace abical::cli {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "abical/csv.h"
+#include "abical/ingest.h"
 #include "abical/status.h"
 
 namespace abical {
@@ -48,7 +48,7 @@ class Flags {
   bool Has(const std::string& name) const { return values_.count(name) > 0; }
   std::string Get(const std::string& name, const std::string& fallback = "") const;
   Expected<double> GetDouble(const std::string& name, double fallback) const;
-  // A number in [min, max] (include/abical/limits.h), else "flag '--sigma':
+  // A number in [min, max] (status.h's limits), else "flag '--sigma':
   // 1e308 is out of range (0..1e6)"; the fallback (a config's value) too.
   Expected<double> GetDoubleIn(const std::string& name, double fallback, double min,
                                double max) const;
@@ -110,7 +110,7 @@ Status ApplyColumnsFlag(const Flags& f, CsvColumns* columns);
 // checked right after parsing, before any work.
 Status CheckOutFormat(const Flags& f);
 // What -o gets: `yaml_text` itself, or the same content as JSON
-// (abical/json.h) when --out-format json or -o ends in .json.
+// (result.h's JSON) when --out-format json or -o ends in .json.
 Expected<std::string> OutputText(const Flags& f, const std::string& yaml_text);
 bool WantsJson(const Flags& f);
 

@@ -1,10 +1,9 @@
 // abical compare OLD.yaml NEW.yaml [--config C] [--z Z] [-o DRIFT.yaml]
 #include <iostream>
 
-#include "abical/compare.h"
 #include "abical/config.h"
+#include "abical/qa.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
 #include "abical/status.h"
 #include "cli.h"
 

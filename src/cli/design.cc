@@ -5,14 +5,11 @@
 #include <iostream>
 #include <sstream>
 
-#include "abical/allan.h"
 #include "abical/config.h"
 #include "abical/design.h"
-#include "abical/design_dwell.h"
-#include "abical/design_optimize.h"
-#include "abical/json.h"
-#include "abical/limits.h"
-#include "abical/scheme.h"
+#include "abical/model.h"
+#include "abical/noise.h"
+#include "abical/result.h"
 #include "abical/status.h"
 #include "cli.h"
 #include "progress.h"

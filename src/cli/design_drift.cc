@@ -4,9 +4,7 @@
 #include <sstream>
 
 #include "abical/design.h"
-#include "abical/design_drift.h"
-#include "abical/limits.h"
-#include "abical/scheme.h"
+#include "abical/model.h"
 #include "abical/status.h"
 #include "cli.h"
 

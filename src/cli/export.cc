@@ -1,8 +1,7 @@
 // abical export RESULT.yaml --to imu_tk|imucal -o FILE [--accel-unit m/s2|g]
 #include <iostream>
 
-#include "abical/export.h"
-#include "abical/result_io.h"
+#include "abical/result.h"
 #include "abical/status.h"
 #include "cli.h"
 
@@ -35,7 +34,7 @@ int RunExport(const std::vector<std::string>& args) {
       std::cout << HelpText(kUsage,
                             "Writes a calibration in the format imu_tk or imucal reads (the "
                             "linear part, v = K f + bias;\nthe conventions are in "
-                            "include/abical/export.h).",
+                            "include/abical/result.h).",
                             kFlags);
       return 0;
     }

@@ -4,9 +4,8 @@
 #include <cstdio>
 #include <iostream>
 
+#include "abical/calibrate.h"
 #include "abical/config.h"
-#include "abical/limits.h"
-#include "abical/montecarlo.h"
 #include "abical/simulate.h"
 #include "abical/status.h"
 #include "cli.h"

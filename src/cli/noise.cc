@@ -2,8 +2,7 @@
 #include <cmath>
 #include <iostream>
 
-#include "abical/allan.h"
-#include "abical/limits.h"
+#include "abical/noise.h"
 #include "abical/status.h"
 #include "cli.h"
 

@@ -9,7 +9,7 @@
 #include <mutex>
 #include <string>
 
-#include "abical/progress.h"
+#include "abical/status.h"
 
 namespace abical::cli {
 

@@ -4,11 +4,10 @@
 #include <map>
 
 #include "abical/config.h"
+#include "abical/model.h"
 #include "abical/registry.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
 #include "abical/status.h"
-#include "abical/units.h"
 #include "cli.h"
 
 namespace abical::cli {

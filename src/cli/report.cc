@@ -2,14 +2,11 @@
 #include <iostream>
 #include <optional>
 
-#include "abical/compare.h"
+#include "abical/calibrate.h"
 #include "abical/config.h"
-#include "abical/limits.h"
-#include "abical/montecarlo.h"
+#include "abical/qa.h"
 #include "abical/report.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
-#include "abical/split_check.h"
 #include "abical/status.h"
 #include "cli.h"
 

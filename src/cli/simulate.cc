@@ -8,10 +8,8 @@
 #include <utility>
 
 #include "abical/config.h"
-#include "abical/limits.h"
-#include "abical/scheme.h"
+#include "abical/model.h"
 #include "abical/simulate.h"
-#include "abical/simulate_continuous.h"
 #include "abical/status.h"
 #include "cli.h"
 

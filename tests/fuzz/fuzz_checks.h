@@ -15,11 +15,10 @@
 #include <vector>
 
 #include "abical/config.h"
-#include "abical/dataset.h"
+#include "abical/ingest.h"
+#include "abical/model.h"
 #include "abical/report.h"
 #include "abical/result.h"
-#include "abical/result_io.h"
-#include "abical/scheme.h"
 #include "abical/simulate.h"
 #include "ingest/csv_text.h"
 #include "util/io_util.h"

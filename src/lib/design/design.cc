@@ -8,9 +8,8 @@
 
 #include <Eigen/Dense>
 
-#include "abical/limits.h"
 #include "abical/model.h"
-#include "abical/units.h"
+#include "abical/status.h"
 #include "model/jacobian.h"
 #include "model/observability.h"
 #include "noise/observation_noise.h"

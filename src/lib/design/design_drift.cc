@@ -1,4 +1,4 @@
-#include "abical/design_drift.h"
+#include "abical/design.h"
 
 #include <algorithm>
 #include <cmath>

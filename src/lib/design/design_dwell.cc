@@ -1,5 +1,5 @@
 // The dwell design (design_dwell.h): sigma against dwell from a noise model.
-#include "abical/design_dwell.h"
+#include "abical/design.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,6 @@
 
 #include <Eigen/Dense>
 
-#include "abical/design_drift.h"
 #include "abical/status.h"
 #include "estimation/problem.h"
 #include "model/jacobian.h"

@@ -1,4 +1,4 @@
-#include "abical/design_optimize.h"
+#include "abical/design.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 
 #include <Eigen/Dense>
 
-#include "abical/limits.h"
 #include "abical/model.h"
+#include "abical/status.h"
 #include "util/golden_section.h"
 #include "util/io_util.h"
 #include "util/stats.h"

@@ -11,7 +11,7 @@
 
 #include <Eigen/Core>
 
-#include "abical/dataset.h"
+#include "abical/ingest.h"
 #include "abical/model.h"
 #include "abical/result.h"
 #include "abical/status.h"

@@ -11,8 +11,8 @@
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
 
-#include "abical/allan.h"
 #include "abical/model.h"
+#include "abical/noise.h"
 #include "estimation/conclude.h"
 #include "estimation/diagnostics.h"
 #include "estimation/linear_fit.h"

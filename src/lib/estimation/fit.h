@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "abical/dataset.h"
+#include "abical/ingest.h"
 #include "abical/options.h"
 #include "abical/result.h"
 #include "abical/status.h"

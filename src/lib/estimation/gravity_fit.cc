@@ -13,7 +13,7 @@
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
 
-#include "abical/units.h"
+#include "abical/model.h"
 #include "estimation/conclude.h"
 #include "estimation/misfit.h"
 #include "estimation/problem.h"

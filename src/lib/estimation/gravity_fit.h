@@ -31,13 +31,10 @@
 
 #include <Eigen/Core>
 
-#include "abical/csv.h"
-#include "abical/dataset.h"
+#include "abical/ingest.h"
 #include "abical/model.h"
 #include "abical/options.h"
 #include "abical/result.h"
-#include "abical/scheme.h"
-#include "abical/static_detect.h"
 #include "abical/status.h"
 #include "ingest/tumble_log.h"
 

@@ -1,5 +1,5 @@
 #include "estimation/linear_fit.h"
-#include "abical/allan.h"
+#include "abical/noise.h"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-// Which parameters the turntable positions separate (internal/fit.h's
+// Which parameters the turntable positions separate (estimation/fit.h's
 // CheckObservability) and what is held or refused (HoldOrRefuse).
 #include "estimation/observability_check.h"
 

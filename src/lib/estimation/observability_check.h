@@ -1,4 +1,4 @@
-// The turntable fits' observability check (declared in internal/fit.h:
+// The turntable fits' observability check (declared in estimation/fit.h:
 // CheckObservability, HoldOrRefuse) and the two helpers it shares with the
 // full fit (internal: not installed).
 #ifndef ABICAL_SRC_LIB_ESTIMATION_OBSERVABILITY_CHECK_H_

@@ -17,7 +17,7 @@
 #include <ceres/ceres.h>
 #include <Eigen/Core>
 
-#include "abical/dataset.h"
+#include "abical/ingest.h"
 #include "abical/model.h"
 #include "abical/result.h"
 #include "abical/status.h"

@@ -19,12 +19,11 @@
 #include <string_view>
 #include <vector>
 
-#include "abical/dataset.h"
+#include "abical/ingest.h"
+#include "abical/model.h"
 #include "abical/options.h"
 #include "abical/result.h"
-#include "abical/scheme.h"
 #include "abical/status.h"
-#include "abical/thermal_model.h"
 #include "estimation/fit.h"
 
 namespace abical {

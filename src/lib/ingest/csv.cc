@@ -1,5 +1,5 @@
 // The one CSV reader (csv.h) and the CSV field text both ways (csv_text.h).
-#include "abical/csv.h"
+#include "abical/ingest.h"
 
 #include <algorithm>
 #include <cctype>
@@ -14,8 +14,8 @@
 
 #include <sys/stat.h>
 
-#include "abical/limits.h"
 #include "abical/model.h"
+#include "abical/status.h"
 
 #include "ingest/csv_text.h"
 #include "util/io_util.h"

@@ -1,12 +1,11 @@
-#include "abical/dataset.h"
+#include "abical/ingest.h"
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <unordered_map>
 
-#include "abical/csv.h"
-#include "abical/limits.h"
+#include "abical/status.h"
 #include "ingest/dataset_read.h"
 #include "util/batch_means.h"
 

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "abical/dataset.h"
+#include "abical/ingest.h"
 #include "abical/status.h"
 
 namespace abical {

@@ -5,9 +5,8 @@
 #include <map>
 #include <utility>
 
-#include "abical/choices.h"
-#include "abical/csv.h"
 #include "abical/model.h"
+#include "abical/options.h"
 #include "ingest/dataset_read.h"
 #include "ingest/tumble_log.h"
 #include "util/io_util.h"

@@ -1,4 +1,4 @@
-#include "abical/static_detect.h"
+#include "abical/ingest.h"
 
 #include <algorithm>
 #include <array>
@@ -10,7 +10,6 @@
 #include <limits>
 #include <memory>
 
-#include "abical/csv.h"
 #include "abical/model.h"
 #include "util/batch_means.h"
 #include "util/io_util.h"

@@ -1,4 +1,4 @@
-// The readers of a handheld tumble log (internal/tumble_log.h).
+// The readers of a handheld tumble log (ingest/tumble_log.h).
 #include "ingest/tumble_log.h"
 
 #include <cerrno>

@@ -6,9 +6,8 @@
 
 #include <string>
 
-#include "abical/csv.h"
-#include "abical/scheme.h"
-#include "abical/static_detect.h"
+#include "abical/ingest.h"
+#include "abical/model.h"
 #include "abical/status.h"
 
 namespace abical {

@@ -7,7 +7,7 @@
 #include <ceres/jet.h>
 #include <Eigen/Dense>
 
-#include "abical/csv.h"
+#include "abical/ingest.h"
 #include "estimation/thermal.h"
 #include "ingest/csv_text.h"
 #include "util/io_util.h"

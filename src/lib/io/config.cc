@@ -1,7 +1,7 @@
 #include "abical/config.h"
-#include "abical/allan.h"
+#include "abical/noise.h"
 
-#include "abical/choices.h"
+#include "abical/options.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "abical/limits.h"
+#include "abical/status.h"
 #include "util/io_util.h"
 #include "util/yaml_util.h"
 

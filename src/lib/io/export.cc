@@ -1,4 +1,4 @@
-#include "abical/export.h"
+#include "abical/result.h"
 
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "abical/json.h"
+#include "abical/result.h"
 
 #include <charconv>
 #include <cmath>

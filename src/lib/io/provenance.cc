@@ -7,7 +7,7 @@
 #include <cstring>
 #include <ctime>
 
-#include "abical/result_io.h"
+#include "abical/result.h"
 #include "abical/status.h"
 #include "abical/version.h"
 #include "util/io_util.h"

@@ -1,4 +1,4 @@
-#include "abical/result_io.h"
+#include "abical/result.h"
 
 #include <algorithm>
 #include <cctype>

@@ -10,7 +10,6 @@
 #include <Eigen/Core>
 
 #include "abical/model.h"
-#include "abical/scheme.h"
 
 namespace abical {
 

@@ -1,4 +1,4 @@
-#include "abical/scheme.h"
+#include "abical/model.h"
 
 #include <algorithm>
 #include <cmath>

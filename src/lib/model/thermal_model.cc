@@ -1,4 +1,4 @@
-#include "abical/thermal_model.h"
+#include "abical/model.h"
 
 #include <algorithm>
 #include <cmath>

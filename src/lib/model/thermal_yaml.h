@@ -8,8 +8,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "abical/model.h"
 #include "abical/status.h"
-#include "abical/thermal_model.h"
 
 namespace abical {
 

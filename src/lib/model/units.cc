@@ -1,4 +1,4 @@
-#include "abical/units.h"
+#include "abical/model.h"
 
 #include <charconv>
 #include <cmath>

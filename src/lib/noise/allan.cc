@@ -1,5 +1,5 @@
 // The streaming overlapping Allan deviation and the noise-term fit (allan.h).
-#include "abical/allan.h"
+#include "abical/noise.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,7 @@
 
 #include <Eigen/Dense>
 
-#include "abical/csv.h"
-#include "abical/static_detect.h"
+#include "abical/ingest.h"
 #include "ingest/tumble_log.h"
 #include "util/io_util.h"
 #include "util/stats.h"

@@ -26,7 +26,7 @@
 #include <cmath>
 #include <vector>
 
-#include "abical/allan.h"
+#include "abical/noise.h"
 
 namespace abical {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "abical/allan.h"
+#include "abical/noise.h"
 #include "util/io_util.h"
 #include "util/svg_plot.h"
 

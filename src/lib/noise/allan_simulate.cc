@@ -5,7 +5,7 @@
 
 #include <unsupported/Eigen/FFT>
 
-#include "abical/allan.h"
+#include "abical/noise.h"
 #include "util/stats.h"
 
 namespace abical {

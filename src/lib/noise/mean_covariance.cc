@@ -1,4 +1,4 @@
-// The covariance of the position means' errors (internal/mean_covariance.h).
+// The covariance of the position means' errors (noise/mean_covariance.h).
 #include "noise/mean_covariance.h"
 
 #include <algorithm>

@@ -29,7 +29,7 @@
 
 #include <Eigen/Core>
 
-#include "abical/allan.h"
+#include "abical/noise.h"
 
 namespace abical {
 

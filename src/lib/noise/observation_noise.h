@@ -14,9 +14,9 @@
 
 #include <Eigen/Core>
 
-#include "abical/allan.h"
-#include "abical/dataset.h"
+#include "abical/ingest.h"
 #include "abical/model.h"
+#include "abical/noise.h"
 #include "abical/options.h"
 #include "abical/status.h"
 

@@ -1,12 +1,12 @@
-#include "abical/compare.h"
+#include "abical/qa.h"
 
 #include <cmath>
 #include <cstdio>
 
 #include <Eigen/Dense>
 
-#include "abical/result_io.h"
-#include "abical/units.h"
+#include "abical/model.h"
+#include "abical/result.h"
 #include "util/io_util.h"
 #include "util/stats.h"
 

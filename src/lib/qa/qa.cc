@@ -6,7 +6,7 @@
 
 #include "abical/config.h"
 #include "abical/design.h"
-#include "abical/units.h"
+#include "abical/model.h"
 #include "util/io_util.h"
 #include "util/stats.h"
 

@@ -12,7 +12,6 @@
 #include <map>
 
 #include "abical/result.h"
-#include "abical/result_io.h"
 #include "abical/status.h"
 #include "ingest/csv_text.h"
 #include "registry/backend.h"

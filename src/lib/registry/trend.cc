@@ -9,8 +9,8 @@
 
 #include <Eigen/Dense>
 
+#include "abical/model.h"
 #include "abical/registry.h"
-#include "abical/units.h"
 #include "util/stats.h"
 
 namespace abical {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "abical/model.h"
 #include "abical/registry.h"
-#include "abical/units.h"
 #include "report/report_sections.h"
 #include "util/svg_plot.h"
 

@@ -1,5 +1,5 @@
 // Printing an HTML page to a PDF with headless Chromium in a private folder
-// (internal/pdf_print.h): a bounded wait, the folder removed on every path.
+// (declared in report.h): a bounded wait, the folder removed on every path.
 #include "abical/report.h"
 
 #include <fcntl.h>
@@ -18,7 +18,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "abical/limits.h"
+#include "abical/status.h"
 #include "util/io_util.h"
 
 extern char** environ;

@@ -4,9 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "abical/montecarlo.h"
-#include "abical/summary.h"
-#include "abical/units.h"
+#include "abical/calibrate.h"
+#include "abical/model.h"
 #include "model/covariance.h"
 #include "report/report_sections.h"
 #include "report/report_table.h"

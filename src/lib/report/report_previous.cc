@@ -1,8 +1,8 @@
 // The report's section on the previous calibration of the same unit (report
 // --against-registry, docs/registry.md): each parameter's change with its
 // sigma from both covariances and its z-score, in people's units.
-#include "abical/compare.h"
-#include "abical/units.h"
+#include "abical/model.h"
+#include "abical/qa.h"
 #include "report/report_sections.h"
 
 namespace abical::report {

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "abical/summary.h"
-#include "abical/units.h"
+#include "abical/model.h"
+#include "abical/report.h"
 #include "util/io_util.h"
 #include "util/stats.h"
 #include "util/svg_plot.h"

@@ -8,7 +8,6 @@
 
 #include <string>
 
-#include "abical/compare.h"
 #include "abical/qa.h"
 #include "abical/result.h"
 

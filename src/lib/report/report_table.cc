@@ -13,8 +13,7 @@
 #include <Eigen/Core>
 
 #include "abical/model.h"
-#include "abical/summary.h"
-#include "abical/units.h"
+#include "abical/report.h"
 #include "util/svg_plot.h"
 
 namespace abical {

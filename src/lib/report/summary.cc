@@ -1,4 +1,4 @@
-#include "abical/summary.h"
+#include "abical/report.h"
 
 #include <cmath>
 #include <cstdio>

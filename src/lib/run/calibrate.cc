@@ -1,8 +1,8 @@
 #include "abical/calibrate.h"
 
+#include "abical/ingest.h"
 #include "abical/qa.h"
-#include "abical/result_io.h"
-#include "abical/static_detect.h"
+#include "abical/result.h"
 #include "estimation/fit.h"
 #include "estimation/gravity_fit.h"
 #include "estimation/linear_fit.h"

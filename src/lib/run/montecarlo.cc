@@ -1,4 +1,4 @@
-#include "abical/montecarlo.h"
+#include "abical/calibrate.h"
 
 #include <algorithm>
 #include <atomic>
@@ -10,10 +10,9 @@
 
 #include <Eigen/Dense>
 
-#include "abical/calibrate.h"
 #include "abical/ingest.h"
-#include "abical/limits.h"
 #include "abical/simulate.h"
+#include "abical/status.h"
 #include "estimation/fit.h"
 #include "model/jacobian.h"
 #include "noise/observation_noise.h"

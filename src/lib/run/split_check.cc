@@ -1,4 +1,4 @@
-#include "abical/split_check.h"
+#include "abical/calibrate.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,6 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "abical/calibrate.h"
 #include "util/io_util.h"
 #include "util/yaml_util.h"
 

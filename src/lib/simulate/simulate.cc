@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "abical/limits.h"
+#include "abical/status.h"
 #include "util/io_util.h"
 #include "util/stats.h"
 #include "util/yaml_util.h"

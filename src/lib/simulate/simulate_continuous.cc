@@ -1,4 +1,4 @@
-#include "abical/simulate_continuous.h"
+#include "abical/simulate.h"
 
 #include <unistd.h>
 #include <algorithm>

@@ -1,4 +1,4 @@
-// SHA-256 by OpenSSL's EVP (internal/sha256.h): ~4x the hand-written one this
+// SHA-256 by OpenSSL's EVP (util/sha256.h): ~4x the hand-written one this
 // replaced, through the CPU's SHA extensions.
 #include "util/sha256.h"
 

@@ -1,5 +1,5 @@
 // Strict parsers of numbers, RFC 3339 times and SOURCE_DATE_EPOCH
-// (internal/strict_parse.h).
+// (declared in status.h).
 #include "abical/status.h"
 
 #include <charconv>

@@ -28,18 +28,17 @@
 // Q quantisation (output units x s), N white noise / velocity random walk
 // (output units / sqrt(Hz)), B bias instability (output units; the flicker
 // floor sigma_A = 0.664 B), K rate random walk (output units x sqrt(Hz)).
-#ifndef ABICAL_ALLAN_H_
-#define ABICAL_ALLAN_H_
+#ifndef ABICAL_NOISE_H_
+#define ABICAL_NOISE_H_
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
-#include "abical/csv.h"
+#include "abical/ingest.h"
 #include "abical/status.h"
 
 namespace abical {
@@ -204,4 +203,4 @@ Expected<NoiseModel> LoadNoiseModelFile(const std::string& path);
 
 }  // namespace abical
 
-#endif  // ABICAL_ALLAN_H_
+#endif  // ABICAL_NOISE_H_
