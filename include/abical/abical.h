@@ -1,12 +1,15 @@
-// The whole public API of the abical library, in one include.
-//
-//   #include "abical/abical.h"
-//   auto config = abical::LoadConfigFile("configs/eight_position.yaml");
-//   auto obs = abical::LoadObservations("datasets/abi_eight.csv", config->ingest);
-//   auto result = abical::Calibrate(*obs, *config);
-//
-// Every header here is installed; the library's module folders (src/lib/*/)
-// are not. docs/architecture.md draws the layers.
+/// \file
+/// The whole public API of the abical library, in one include.
+///
+/// \code
+///   #include "abical/abical.h"
+///   auto config = abical::LoadConfigFile("configs/eight_position.yaml");
+///   auto obs = abical::LoadObservations("datasets/abi_eight.csv", config->ingest);
+///   auto result = abical::Calibrate(*obs, *config);
+/// \endcode
+///
+/// Every header here is installed; the library's internals (the headers under
+/// src/lib) are not. docs/architecture.md draws the layers.
 #ifndef ABICAL_ABICAL_H_
 #define ABICAL_ABICAL_H_
 
@@ -26,5 +29,14 @@
 #include "abical/result.h"     // CalibrationResult, its file, JSON, exports
 #include "abical/simulate.h"   // simulated runs
 #include "abical/status.h"     // Status, Expected<T>, limits, progress, the file rules
+
+/// \namespace abical
+/// The abical library: every public type and function.
+
+/// \namespace abical::choices
+/// The words each enumerated option accepts (options.h).
+
+/// \namespace abical::limits
+/// Upper limits on the sizes an input can ask for (status.h).
 
 #endif  // ABICAL_ABICAL_H_

@@ -1,9 +1,10 @@
-// The options of each part of a run (one struct per config section, each with
-// Validate()), after the words each enumerated option accepts.
-//
-// The words each enumerated option accepts: one list per option, read both by
-// the config's validation (options.h, ingest.h) and by the command line, which
-// checks a flag's word at parse time and blames the flag.
+/// \file
+/// The options of a run, one struct per config section with its defaults and
+/// Validate(), and the words each enumerated option accepts (abical::choices).
+///
+/// The words: one list per option, read both by
+/// the config's validation (options.h, ingest.h) and by the command line, which
+/// checks a flag's word at parse time and blames the flag.
 #ifndef ABICAL_OPTIONS_H_
 #define ABICAL_OPTIONS_H_
 
@@ -21,17 +22,18 @@
 
 namespace abical::choices {
 
-inline constexpr std::array<const char*, 2> kModelType = {"full", "linear"};      // model.type
-inline constexpr std::array<const char*, 3> kLoss = {"none", "huber", "cauchy"};  // robust.loss
-inline constexpr std::array<const char*, 2> kGravityUnit = {"g", "m/s2"};         // gravity.unit
+inline constexpr std::array<const char*, 2> kModelType = {"full", "linear"};      ///< model.type
+inline constexpr std::array<const char*, 3> kLoss = {"none", "huber", "cauchy"};  ///< robust.loss
+inline constexpr std::array<const char*, 2> kGravityUnit = {"g", "m/s2"};         ///< gravity.unit
 inline constexpr std::array<const char*, 2> kOrientation = {"known",
-                                                            "unknown"};  // ingest.orientation
+                                                            "unknown"};  ///< ingest.orientation
 inline constexpr std::array<const char*, 3> kLogFormat = {"auto", "csv",
-                                                          "imu_tk"};         // ingest.format
-inline constexpr std::array<const char*, 2> kRowSigma = {"mean", "sample"};  // ingest.row_sigma
+                                                          "imu_tk"};         ///< ingest.format
+inline constexpr std::array<const char*, 2> kRowSigma = {"mean", "sample"};  ///< ingest.row_sigma
 inline constexpr std::array<const char*, 3> kMisfit = {"estimate", "scale",
-                                                       "none"};  // noise.misfit
+                                                       "none"};  ///< noise.misfit
 
+/// True when `v` is one of `words`.
 template <std::size_t N>
 bool IsOneOf(std::string_view v, const std::array<const char*, N>& words) {
   for (const char* w : words)
@@ -39,7 +41,7 @@ bool IsOneOf(std::string_view v, const std::array<const char*, N>& words) {
   return false;
 }
 
-// "none, huber or cauchy"
+/// The words for a message: "none, huber or cauchy".
 template <std::size_t N>
 std::string OrList(const std::array<const char*, N>& words) {
   std::string s;
@@ -50,6 +52,7 @@ std::string OrList(const std::array<const char*, N>& words) {
   return s;
 }
 
+/// The words as strings (for the command line's choice checks).
 template <std::size_t N>
 std::vector<std::string> ToVector(const std::array<const char*, N>& words) {
   return std::vector<std::string>(words.begin(), words.end());
@@ -58,147 +61,249 @@ std::vector<std::string> ToVector(const std::array<const char*, N>& words) {
 }  // namespace abical::choices
 
 // =============================================================================
-// The options of each part of a run, one struct per config section, each
-// next to nothing but the model types (layer 1: an estimator, the noise model
-// or a report includes this, never config.h). Every field has its default
-// here; every struct checks itself with Validate() (one line per bad key,
-// without the file: Config::Validate, config.h, prefixes the source). The
-// bodies of the Validate()s are in config.cc, with the loader.
-//
-// What configures what:
-//   PlanOptions      simulate, design, montecarlo (the plan of a run)
-//   NoiseOptions     the noise model (noise.h) of every fit; the plan's prediction
-//   ModelOptions     which estimator and which parameters (calibrate.h dispatches)
-//   RobustOptions    the loss and outlier threshold of every fit
-//   SensorOptions    units of the result, summaries and reports
-//   GravityOptions   the gravity-norm fit (gravity_fit.h)
-//   ThermalOptions   the thermal fit (thermal.h)
-//   QaLimit          the pass/fail and drift limits of report.h and compare.h
-//   QaPolicy         the verdict's other checks and the declared uncertainties (qa.h)
-//   UnitInfo         the unit under test and the lab (unit:), recorded in the result
-// (ingest.* and static.* are IngestOptions, ingest.h, and
-// StaticDetectOptions, static_detect.h.)
+/// \file
+/// \details The options of each part of a run, one struct per config section, each
+/// next to nothing but the model types (layer 1: an estimator, the noise model
+/// or a report includes this, never config.h). Every field has its default
+/// here; every struct checks itself with Validate() (one line per bad key,
+/// without the file: Config::Validate, config.h, prefixes the source). The
+/// bodies of the Validate()s are in config.cc, with the loader.
+///
+/// What configures what:
+/// \verbatim
+///   PlanOptions      simulate, design, montecarlo (the plan of a run)
+///   NoiseOptions     the noise model (noise.h) of every fit; the plan's prediction
+///   ModelOptions     which estimator and which parameters (calibrate.h dispatches)
+///   RobustOptions    the loss and outlier threshold of every fit
+///   SensorOptions    units of the result, summaries and reports
+///   GravityOptions   the gravity-norm fit (a tumble log)
+///   ThermalOptions   the thermal fit (thermal orders set)
+///   QaLimit          the pass/fail and drift limits of report.h and qa.h
+///   QaPolicy         the verdict's other checks and the declared uncertainties (qa.h)
+///   UnitInfo         the unit under test and the lab (unit:), recorded in the result
+/// \endverbatim
+/// (ingest.* and static.* are IngestOptions, ingest.h, and
+/// StaticDetectOptions, both in ingest.h.)
 // =============================================================================
 namespace abical {
 
-struct NoiseModel;  // allan.h: a noise model, held here by pointer only
+struct NoiseModel;  ///< noise.h: a noise model, held here by pointer only
 
-// The plan of a run: what simulate, design and montecarlo use.
+/// The plan of a run: what simulate, design and montecarlo use (config
+/// section plan:).
 struct PlanOptions {
-  std::string scheme = "eight";       // eight | twelve | path to a scheme YAML
-  double tilt_deg = kOptimalTiltDeg;  // theta1 of the eight scheme
-  int samples_per_position = 100;     // samples averaged at each position
-  Status Validate() const;            // one line per bad key; Config::Validate adds the source
+  /// The calibration scheme: `eight` (the eight-position scheme at
+  /// `tilt_deg`), `twelve`, or the path of a scheme YAML. Default "eight".
+  std::string scheme = "eight";
+  /// Tilt theta1 of the eight-position scheme, deg. Default kOptimalTiltDeg
+  /// (35.26 deg = atan(1/sqrt 2), the D-optimal tilt of the linear model).
+  double tilt_deg = kOptimalTiltDeg;
+  /// Samples averaged at each position (simulated, or assumed by design's
+  /// prediction), 1 to limits::kMaxSamplesPerPosition. Default 100.
+  int samples_per_position = 100;
+  Status Validate() const;  ///< one line per bad key; Config::Validate adds the source
 };
 
+/// The noise model of every fit and of the plan's prediction (config section
+/// noise:).
 struct NoiseOptions {
-  double sigma = 1e-5;              // per-sample output noise, output units (plan, prediction)
-  double sigma_floor = 0.0;         // lower bound on each axis' per-sample scatter in the fit
-  double angle_sigma_arcsec = 0.0;  // table angle-setting error per position, 1 sigma
-  bool angle_sigma_auto = false;    // angle_sigma_arcsec: auto (estimated by REML)
-  // Correlated samples: a position mean's variance from batch means is used
-  // when its per-axis ratio to s^2/n exceeds this (docs/estimators.md).
+  /// Per-sample output noise (1 sigma, per axis), output units: what simulate
+  /// adds and what design and montecarlo's prediction assume. A fit uses the
+  /// scatter it observes instead. Must be >= 0. Default 1e-5 (output units).
+  double sigma = 1e-5;
+  /// Lower bound on each axis' per-sample scatter in the fit, output units: a
+  /// quantised output with zero scatter, or a position with a single sample,
+  /// is fitted at this sigma instead of being refused. Must be >= 0. Default 0
+  /// (no floor).
+  double sigma_floor = 0.0;
+  /// The table's angle-setting error per position, arcsec, 1 sigma: added to
+  /// each position mean's covariance through the model's angle derivatives.
+  /// Must be >= 0. Default 0 (the angles are exact).
+  double angle_sigma_arcsec = 0.0;
+  /// True when the config says `angle_sigma_arcsec: auto`: the angle-setting
+  /// sigma is estimated by REML (whatever chi2 says). Default false.
+  bool angle_sigma_auto = false;
+  /// Correlated samples: a position mean's variance from batch means is used
+  /// when its per-axis ratio to s^2/n exceeds this (docs/estimators.md).
+  /// Must be >= 1. Default 1.5.
   double correlation_ratio = 1.5;
-  std::string misfit = "estimate";  // estimate | scale | none, when chi2 rejects at misfit_p
+  /// What a fit does when chi2 rejects the noise model at `misfit_p`:
+  /// `estimate` adds a misfit component estimated by REML (an angle-setting
+  /// error per position in the turntable fits, an error of each interval's
+  /// |f| in the gravity-norm fit; not with a robust loss), `scale` multiplies
+  /// the covariance by chi2 / dof, `none` only warns (choices::kMisfit). The
+  /// thermal fit scales for both `estimate` and `scale`; the linear fit does
+  /// not read this option. Default "estimate".
+  std::string misfit = "estimate";
+  /// The p-value below which chi2 rejects the noise model (`misfit`), in
+  /// (0, 1). Default 0.01.
   double misfit_p = 0.01;
-  // A noise model (abical noise -o; allan.h), from noise.model (a path relative
-  // to the config) or calibrate --noise: a position mean's variance is at least
-  // the model's Allan variance at its dwell (docs/estimators.md). Null: none.
+  /// The path of a noise model (abical noise -o; noise.h) as given by
+  /// noise.model (relative to the config) or calibrate --noise. Default ""
+  /// (none).
   std::string model_path;
+  /// The noise model read from `model_path`: a position mean's variance is at
+  /// least the model's Allan variance at its dwell (docs/estimators.md).
+  /// Default null (none).
   std::shared_ptr<const NoiseModel> model;
-  Status Validate() const;  // one line per bad key; Config::Validate adds the source
+  Status Validate() const;  ///< one line per bad key; Config::Validate adds the source
 };
 
+/// Which estimator, and which parameters it estimates (config section model:).
 struct ModelOptions {
-  std::string type = "full";       // full | linear
-  std::vector<ParamId> turntable;  // turntable errors to estimate (model.h ids)
-  bool nonlinearity = false;       // estimate k2_x, k2_y, k2_z
-  // none | bias: estimate a linear bias drift in time, bias_x_dt.. (output
-  // units per second about the mean time of the positions; the positions need
-  // their times). The full fit only (DriftCompatibility).
+  /// The estimator for positions of known orientation: `full` (nonlinear) or
+  /// `linear` (choices::kModelType). Default "full".
+  std::string type = "full";
+  /// Turntable errors to estimate besides the triad's parameters (model.h ids,
+  /// e.g. from ParseTurntableList). Default empty (none).
+  std::vector<ParamId> turntable;
+  /// Estimate the second-order terms k2_x, k2_y, k2_z. Default false.
+  bool nonlinearity = false;
+  /// none | bias: estimate a linear bias drift in time, bias_x_dt.. (output
+  /// units per second about the mean time of the positions; the positions need
+  /// their times). The full fit only (DriftCompatibility). Default "none".
   std::string drift = "none";
-  bool hold_unobservable = false;  // hold, rather than refuse, what cannot be estimated
-  std::map<ParamId, double> held;  // values of parameters not estimated (default 0)
-  Status Validate() const;         // one line per bad key; Config::Validate adds the source
+  /// Hold, rather than refuse, the turntable and k2 parameters the positions
+  /// cannot estimate (at their `held` value; a warning says so). An
+  /// unobservable bias, scale or misalignment is refused either way. Default
+  /// false: an unobservable parameter is an error (kUnobservable).
+  bool hold_unobservable = false;
+  /// Values of parameters not estimated, in file units (model.h's FileUnit).
+  /// A parameter not listed is held at 0. Default empty.
+  std::map<ParamId, double> held;
+  Status Validate() const;  ///< one line per bad key; Config::Validate adds the source
 };
 
+/// The loss and the outlier threshold of every fit (config section robust:).
 struct RobustOptions {
-  std::string loss = "none";       // none | huber | cauchy
-  double loss_scale = 3.0;         // in sigma units of the whitened residual
-  double outlier_threshold = 4.0;  // a position whose normalised residual exceeds this is listed
-  Status Validate() const;         // one line per bad key; Config::Validate adds the source
+  /// The loss on the whitened residuals: `none` (least squares), `huber` or
+  /// `cauchy` (choices::kLoss); a robust loss gets a sandwich covariance.
+  /// Default "none".
+  std::string loss = "none";
+  /// The robust loss's scale, in sigma units of the whitened residual; > 0.
+  /// Default 3.
+  double loss_scale = 3.0;
+  /// A position whose normalised residual exceeds this is listed as an
+  /// outlier (it stays in the fit); > 0. Default 4.
+  double outlier_threshold = 4.0;
+  Status Validate() const;  ///< one line per bad key; Config::Validate adds the source
 };
 
+/// The sensor's units (config section sensor:).
 struct SensorOptions {
-  std::string output_unit = "g";  // V, mA, counts or g: for people only
-  double nominal_scale = 1.0;     // output units per g; ppm deviations are against it
-  Status Validate() const;        // one line per bad key; Config::Validate adds the source
+  /// The name of the output unit (V, mA, counts or g), for people and for
+  /// checking a CSV header's `vx [unit]`; it changes no number. Default "g".
+  std::string output_unit = "g";
+  /// Nominal scale, output units per g: ppm deviations of the scales are
+  /// against it. Finite and non-zero. Default 1.
+  double nominal_scale = 1.0;
+  Status Validate() const;  ///< one line per bad key; Config::Validate adds the source
 };
 
-// The field calibration without known orientations (model gravity_norm):
-// every still interval's |f_b| equals the local gravity, which is an input
-// (it cannot be estimated: it is indistinguishable from a common scale).
+/// The field calibration without known orientations (model gravity_norm):
+/// every still interval's |f_b| equals the local gravity, which is an input
+/// (it cannot be estimated: it is indistinguishable from a common scale).
+/// Config section gravity:.
 struct GravityOptions {
-  double local = 1.0;       // magnitude of local gravity, in `unit`
-  std::string unit = "g";   // g (scales per that g) | m/s2 (scales per 9.80665 m/s^2)
-  Status Validate() const;  // one line per bad key; Config::Validate adds the source
+  /// Magnitude of local gravity, in `unit`; finite and > 0. Default 1 (g).
+  double local = 1.0;
+  /// The unit of `local` and of the result's scales: `g` (scales per that g)
+  /// or `m/s2` (scales per 9.80665 m/s^2) (choices::kGravityUnit). Default "g".
+  std::string unit = "g";
+  Status Validate() const;  ///< one line per bad key; Config::Validate adds the source
 };
 
-// Temperature dependence of the triad (thermal_model.h, issue 9): each
-// group's parameters are polynomials in T - t_ref_c; all orders 0 = the
-// isothermal fit.
+/// Temperature dependence of the triad (model.h's thermal model): each
+/// group's parameters are polynomials in T - t_ref_c; all orders 0 = the
+/// isothermal fit. Config section thermal:.
 struct ThermalOptions {
-  double t_ref_c = NAN;  // reference temperature, degC; NaN (absent) = mean plateau temperature
-  ThermalOrders orders;  // keys bias, scale, mis, k2: order 0..3 of each group (default 0)
-  double plateau_tolerance_c =
-      2.0;                   // positions whose mean temperatures differ less are one plateau
-  double max_drift_c = 1.0;  // a position whose temp_c spans more during its dwell is flagged
-  Status Validate() const;   // one line per bad key; Config::Validate adds the source
+  /// Reference temperature, degC. Default NaN (absent): the mean plateau
+  /// temperature.
+  double t_ref_c = NAN;
+  /// Keys bias, scale, mis, k2: the polynomial order, 0 to kMaxThermalOrder, of
+  /// each group. Default 0 for every group (no thermal model).
+  ThermalOrders orders;
+  /// Positions whose mean temperatures differ by less than this, degC, are one
+  /// plateau; > 0. Default 2.
+  double plateau_tolerance_c = 2.0;
+  /// A position whose temp_c spans more than this, degC, during its dwell is
+  /// flagged; > 0. Default 1.
+  double max_drift_c = 1.0;
+  Status Validate() const;  ///< one line per bad key; Config::Validate adds the source
 };
 
-// model.drift bias with what cannot fit it: the linear model, a thermal
-// model, a tumble log (orientation unknown). One line, without the file.
+/// model.drift bias with what cannot fit it: the linear model, a thermal
+/// model, a tumble log (orientation unknown). One line, without the file.
 Status DriftCompatibility(const ModelOptions& model, const ThermalOptions& thermal,
                           const std::string& orientation);
 
+/// The QA limits of one parameter (config keys qa.NAME.min, qa.NAME.max,
+/// qa.NAME.drift), in file units: the pass/fail of report.h and the drift
+/// check of qa.h.
 struct QaLimit {
-  double min = -1e300;  // allowed range of the value, file units
+  /// The smallest allowed value, file units. Default -1e300 (no minimum).
+  double min = -1e300;
+  /// The largest allowed value, file units. Default 1e300 (no maximum).
   double max = 1e300;
-  double drift = 0.0;  // allowed |change| between calibrations (0: none set)
-  bool HasMin() const { return min > -1e299; }
-  bool HasMax() const { return max < 1e299; }
-  // min <= max, both finite when set (NaN is refused), drift >= 0 and finite.
+  /// The allowed |change| between calibrations, file units. Default 0 (no
+  /// drift limit set).
+  double drift = 0.0;
+  bool HasMin() const { return min > -1e299; }  ///< a minimum was set
+  bool HasMax() const { return max < 1e299; }   ///< a maximum was set
+  /// min <= max and neither NaN; drift >= 0 and finite.
   Status Validate() const;
 };
 
-// The qa.* keys that are not parameter names (docs/qa.md, "The verdict"):
-// what the verdict (qa.h) checks beyond the parameter limits, and what the
-// lab declares for the uncertainty budget (type B, as standard uncertainties).
+/// The qa.* keys that are not parameter names (docs/qa.md, "The verdict"):
+/// what the verdict (qa.h) checks beyond the parameter limits, and what the
+/// lab declares for the uncertainty budget (type B, as standard uncertainties).
 struct QaPolicy {
-  double min_p = 1e-3;      // qa.min_p: chi2's p-value (before any misfit handling) must exceed it
-  double max_misfit = 0.0;  // qa.max_misfit: accepted misfit component, arcsec (angle
-                            // setting) or ug (gravity norm); 0: a needed misfit fails
-  int max_outliers = 0;     // qa.max_outliers
-  double coverage_factor = 2.0;                 // qa.coverage_factor: U = k u
-  double table_angle_uncertainty_arcsec = 0.0;  // qa.table_angle_uncertainty_arcsec, 1 sigma
-  // qa.table_step_uncertainty_ppm, 1 sigma: the encoders' step-size accuracy
-  // (tilt_scale, rotary_scale), where table_angle_uncertainty_arcsec bounds
-  // the angle errors (zero, level, non-orthogonality, harmonics).
+  /// qa.min_p: chi2's p-value (before any misfit handling) must exceed it, in
+  /// [0, 1). Default 1e-3.
+  double min_p = 1e-3;
+  /// qa.max_misfit: the accepted misfit component, arcsec (angle setting) or
+  /// ug (gravity norm). Default 0: a fit that needed a misfit component fails.
+  double max_misfit = 0.0;
+  /// qa.max_outliers: the number of outlier positions allowed. Default 0.
+  int max_outliers = 0;
+  /// qa.coverage_factor: k of the expanded uncertainty U = k u; > 0.
+  /// Default 2.
+  double coverage_factor = 2.0;
+  /// qa.table_angle_uncertainty_arcsec, 1 sigma: the table's angle errors
+  /// (zero, level, non-orthogonality, harmonics). Default 0 (not declared).
+  double table_angle_uncertainty_arcsec = 0.0;
+  /// qa.table_step_uncertainty_ppm, 1 sigma: the encoders' step-size accuracy
+  /// (tilt_scale, rotary_scale), where table_angle_uncertainty_arcsec bounds
+  /// the angle errors (zero, level, non-orthogonality, harmonics). Default 0
+  /// (not declared).
   double table_step_uncertainty_ppm = 0.0;
-  double gravity_uncertainty_ppm = 0.0;    // qa.gravity_uncertainty_ppm, 1 sigma
-  double temperature_uncertainty_c = 0.0;  // qa.temperature_uncertainty_c, 1 sigma
+  /// qa.gravity_uncertainty_ppm, 1 sigma: of the local gravity. Default 0
+  /// (not declared).
+  double gravity_uncertainty_ppm = 0.0;
+  /// qa.temperature_uncertainty_c, 1 sigma, degC: of the temperature sensor.
+  /// Default 0 (not declared).
+  double temperature_uncertainty_c = 0.0;
+  /// Every value finite and >= 0 (min_p in [0, 1), coverage_factor > 0).
   Status Validate() const;
 };
 
-// The unit under test and the lab's set-up (config section unit:): every
-// field optional ("" / NaN: not given), printed and recorded when present.
+/// The unit under test and the lab's set-up (config section unit:): every
+/// field optional ("" / NaN: not given), printed and recorded when present.
 struct UnitInfo {
+  ///@{
+  /// Free text as given (unit.serial, unit.model, unit.operator,
+  /// unit.turntable_id, unit.gravity_source). Default "" (not given).
   std::string serial, model, operator_name, turntable_id, gravity_source;
-  double local_gravity = NAN;   // local gravity as the lab knows it, in gravity_unit
-  std::string gravity_unit;     // of local_gravity: g or m/s2 ("" when not given)
-  double ambient_temp_c = NAN;  // ambient temperature during the run, degC
-  bool Empty() const;
-  Status Validate() const;
+  ///@}
+  /// Local gravity as the lab knows it, in gravity_unit; > 0. Default NaN (not
+  /// given).
+  double local_gravity = NAN;
+  /// The unit of local_gravity: g or m/s2. Default "" (not given).
+  std::string gravity_unit;
+  /// Ambient temperature during the run, degC. Default NaN (not given).
+  double ambient_temp_c = NAN;
+  bool Empty() const;       ///< no field given
+  Status Validate() const;  ///< local_gravity > 0 and gravity_unit g or m/s2, when given
 };
 
 }  // namespace abical
