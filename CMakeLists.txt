@@ -22,6 +22,10 @@ find_package(Ceres 2.0 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # --format json (header-only; Debian's nlohmann-json3-dev)
 find_package(Threads REQUIRED)
+# abical run's table protocols: reply patterns are PCRE2 regular expressions with
+# named groups (Debian's libpcre2-dev), found through pkg-config (PCRE2 ships no CMake config).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PCRE2 REQUIRED IMPORTED_TARGET libpcre2-8)
 # The calibration registry (docs/registry.md): SQLite always (libsqlite3-dev),
 # PostgreSQL when libpq (libpq-dev) is found.
 find_package(SQLite3 REQUIRED)
@@ -61,7 +65,8 @@ add_custom_target(abical_version
 
 # The library: every .cc under src/lib and src/lib/estimation (the estimation core).
 file(GLOB ABICAL_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/*.cc
-  ${PROJECT_SOURCE_DIR}/src/lib/estimation/*.cc ${PROJECT_SOURCE_DIR}/src/lib/registry/*.cc)
+  ${PROJECT_SOURCE_DIR}/src/lib/estimation/*.cc ${PROJECT_SOURCE_DIR}/src/lib/registry/*.cc
+  ${PROJECT_SOURCE_DIR}/src/lib/lab/*.cc)
 add_library(abical ${ABICAL_LIB_SOURCES})
 add_library(abical::abical ALIAS abical)
 add_dependencies(abical abical_version)
@@ -78,6 +83,7 @@ target_link_libraries(abical
   PRIVATE Ceres::ceres yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(abical PRIVATE -Wall -Wextra)
 target_link_libraries(abical PRIVATE SQLite::SQLite3)
+target_link_libraries(abical PRIVATE PkgConfig::PCRE2)
 if(ABICAL_HAVE_POSTGRES)
   # Only the PostgreSQL backend sees libpq (the other sources' flags stay as they are).
   set_source_files_properties(${PROJECT_SOURCE_DIR}/src/lib/registry/postgres_backend.cc

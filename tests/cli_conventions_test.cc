@@ -13,9 +13,9 @@
 namespace abical {
 namespace {
 
-const std::vector<std::string> kCommands = {"calibrate",   "design",  "simulate", "montecarlo",
-                                            "report",      "compare", "apply",    "export",
-                                            "check-split", "noise",   "registry"};
+const std::vector<std::string> kCommands = {
+    "calibrate", "design",      "simulate", "montecarlo", "report", "compare",    "apply",
+    "export",    "check-split", "noise",    "registry",   "run",    "instruments"};
 
 std::string Src(const std::string& rel) { return test::SourceDir() + "/" + rel; }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "abical/ingest.h"
+#include "abical/lab.h"
 #include "abical/options.h"
 #include "abical/status.h"
 
@@ -29,6 +30,9 @@ struct Config {
   UnitInfo unit;                  // unit: serial, model, operator, ...
   std::string registry_path;      // registry.path: the calibration registry (registry.h); ""
                                   // for the default
+  TableOptions table;             // table: the turntable's line protocol (abical run; lab.h)
+  StreamOptions stream;           // stream: the triad's lines (abical run)
+  RunOptions run;                 // run: settle, dwell, direction check (abical run)
 
   // Every part's rules (ingest.Validate() among them) and the rules across
   // parts; one line per problem, each prefixed with `source`.

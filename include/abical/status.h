@@ -17,6 +17,7 @@ enum class StatusCode {
   kNotConverged,  // the solver failed: exit code 1
   kIoError,       // cannot read or write a file: exit code 2
   kCheckFailed,   // a QA check failed: exit code 1
+  kInstrument,    // a table or stream failed during a run (lab.h): exit code 1
 };
 
 class Status {
@@ -51,6 +52,7 @@ inline int ExitCode(const Status& s) {
       return 0;
     case StatusCode::kNotConverged:
     case StatusCode::kCheckFailed:
+    case StatusCode::kInstrument:
       return 1;
     default:
       return 2;

@@ -232,6 +232,13 @@ const std::map<std::string, std::vector<std::string>>& Examples() {
        {"abical noise static.csv --rate 100 -o noise.yaml --report noise.html",
         "abical design --scheme eight --noise noise.yaml --target bias:5ug,mis:2arcsec --move-s "
         "20"}},
+      {"run",
+       {"abical run configs/lab_sim.yaml -o lab.csv --result lab.yaml",
+        "abical run lab.yaml --dry-run",
+        "abical run lab.yaml -o lab.csv --resume --result lab.yaml"}},
+      {"instruments",
+       {"abical instruments --truth datasets/abi_truth.yaml",
+        "abical instruments --truth truth.yaml --pty --noise noise.yaml --rate 100"}},
       {"registry",
        {"abical registry add result.yaml --registry lab.sqlite",
         "abical registry trend SN1234 --config cfg.yaml --report trend.html",

@@ -137,6 +137,9 @@ bool DriftDesignRequested(const Flags& f);
 int RunDesignDrift(const Flags& f, const DesignModel& model, const Scheme& scheme,
                    const std::string& head, const DesignEmit& emit);
 int RunNoise(const std::vector<std::string>& args);
+// abical run (run.cc) and abical instruments (instruments.cc): docs/lab.md.
+int RunRun(const std::vector<std::string>& args);
+int RunInstruments(const std::vector<std::string>& args);
 
 }  // namespace abical::cli
 

@@ -31,6 +31,8 @@ const Command kCommands[] = {
     {"registry", abical::cli::RunRegistry,
      "keep calibrations in a database: the history and drift of each unit"},
     {"noise", abical::cli::RunNoise, "Allan deviation and noise terms of a static log"},
+    {"run", abical::cli::RunRun, "drive the turntable through the plan and record the triad"},
+    {"instruments", abical::cli::RunInstruments, "serve a simulated turntable and triad"},
 };
 
 void PrintHelp(std::ostream& o) {

@@ -260,9 +260,11 @@ Status Config::Validate() const {
   std::vector<std::string> e;
   const std::string where = source.empty() ? "config" : source;
   // The parts' own rules, in file order; then the rules across parts.
-  for (const Status& s : {plan.Validate(), noise.Validate(), model.Validate(), robust.Validate(),
-                          sensor.Validate(), gravity.Validate(), thermal.Validate(),
-                          ingest.Validate(), qa_policy.Validate(), unit.Validate()}) {
+  for (const Status& s :
+       {plan.Validate(), noise.Validate(), model.Validate(), robust.Validate(), sensor.Validate(),
+        gravity.Validate(), thermal.Validate(), ingest.Validate(), qa_policy.Validate(),
+        unit.Validate(), table.present() ? table.Validate() : Status::Ok(),
+        stream.present() ? stream.Validate() : Status::Ok(), run.Validate()}) {
     if (s.ok()) continue;
     std::stringstream lines(s.message());
     for (std::string line; std::getline(lines, line);) e.push_back(where + ": " + line);
@@ -545,6 +547,124 @@ void ParseRegistry(const YAML::Node& n, Loader& L, std::string* path) {
   L.Get(n, "path", "registry.path", path);
 }
 
+// A list of strings (or one string) into `out`.
+void GetStrings(const YAML::Node& map, const std::string& key, const std::string& path, Loader& L,
+                std::vector<std::string>* out) {
+  const YAML::Node n = map[key];
+  if (!n) return;
+  out->clear();
+  if (n.IsScalar()) {
+    out->push_back(n.Scalar());
+    return;
+  }
+  if (!n.IsSequence()) {
+    L.Error(n, "'" + path + "' must be a list of strings");
+    return;
+  }
+  for (const auto& item : n) {
+    if (!item.IsScalar()) {
+      L.Error(item, "'" + path + "' must be a list of strings");
+      continue;
+    }
+    out->push_back(item.Scalar());
+  }
+}
+
+// limits.tilt_deg: [min, max]
+void GetRange(const YAML::Node& map, const std::string& key, const std::string& path, Loader& L,
+              double* lo, double* hi) {
+  const YAML::Node n = map[key];
+  if (!n) return;
+  try {
+    if (!n.IsSequence() || n.size() != 2) throw YAML::Exception(n.Mark(), "");
+    *lo = n[0].as<double>();
+    *hi = n[1].as<double>();
+  } catch (const YAML::Exception&) {
+    L.Error(n, "'" + path + "' must be [min, max] in degrees");
+    return;
+  }
+  if (!std::isfinite(*lo) || !std::isfinite(*hi) || *lo > *hi)
+    L.Error(n, "'" + path + "' must be finite with min <= max");
+}
+
+// table: (lab.h, docs/formats.md)
+void ParseTable(const YAML::Node& n, Loader& L, TableOptions* o) {
+  L.OnlyKeys(n, "table",
+             {"connect", "eol", "timeout_s", "init", "move", "ack", "error", "position",
+              "in_position", "stop", "limits"});
+  if (!n.IsMap()) return;
+  L.Get(n, "connect", "table.connect", &o->connect);
+  if (n["connect"] && o->connect.empty()) L.Error(n["connect"], "'table.connect' is empty");
+  L.Get(n, "eol", "table.eol", &o->eol);
+  L.Get(n, "timeout_s", "table.timeout_s", &o->timeout_s);
+  GetStrings(n, "init", "table.init", L, &o->init);
+  GetStrings(n, "move", "table.move", L, &o->move);
+  L.Get(n, "ack", "table.ack", &o->ack);
+  L.Get(n, "error", "table.error", &o->error);
+  L.Get(n, "stop", "table.stop", &o->stop);
+  if (const YAML::Node p = n["position"]) {
+    L.OnlyKeys(p, "table.position", {"query", "reply"});
+    if (p.IsMap()) {
+      L.Get(p, "query", "table.position.query", &o->position_query);
+      L.Get(p, "reply", "table.position.reply", &o->position_reply);
+    }
+  }
+  if (const YAML::Node p = n["in_position"]) {
+    L.OnlyKeys(p, "table.in_position", {"query", "reply", "poll_s", "timeout_s"});
+    if (p.IsMap()) {
+      L.Get(p, "query", "table.in_position.query", &o->in_position_query);
+      L.Get(p, "reply", "table.in_position.reply", &o->in_position_reply);
+      L.Get(p, "poll_s", "table.in_position.poll_s", &o->in_position_poll_s);
+      L.Get(p, "timeout_s", "table.in_position.timeout_s", &o->in_position_timeout_s);
+    }
+  }
+  if (const YAML::Node p = n["limits"]) {
+    L.OnlyKeys(p, "table.limits", {"tilt_deg", "rotary_deg"});
+    if (p.IsMap()) {
+      GetRange(p, "tilt_deg", "table.limits.tilt_deg", L, &o->tilt_min_deg, &o->tilt_max_deg);
+      GetRange(p, "rotary_deg", "table.limits.rotary_deg", L, &o->rotary_min_deg,
+               &o->rotary_max_deg);
+    }
+  }
+}
+
+// stream: (lab.h)
+void ParseStream(const YAML::Node& n, Loader& L, StreamOptions* o) {
+  L.OnlyKeys(
+      n, "stream",
+      {"connect", "exec", "fields", "header", "separator", "rate_hz", "skip_invalid", "timeout_s"});
+  if (!n.IsMap()) return;
+  L.Get(n, "connect", "stream.connect", &o->connect);
+  if (n["connect"] && o->connect.empty()) L.Error(n["connect"], "'stream.connect' is empty");
+  GetStrings(n, "exec", "stream.exec", L, &o->exec);
+  GetStrings(n, "fields", "stream.fields", L, &o->fields);
+  L.Get(n, "header", "stream.header", &o->header);
+  L.Get(n, "separator", "stream.separator", &o->separator);
+  L.Get(n, "rate_hz", "stream.rate_hz", &o->rate_hz);
+  L.GetCount(n, "skip_invalid", "stream.skip_invalid", 0, 1000000, &o->skip_invalid);
+  L.Get(n, "timeout_s", "stream.timeout_s", &o->timeout_s);
+}
+
+// run: (lab.h)
+void ParseRun(const YAML::Node& n, Loader& L, RunOptions* o) {
+  L.OnlyKeys(n, "run",
+             {"settle_s", "settle_timeout_s", "still_window_s", "still_factor", "dwell_s",
+              "direction_tolerance_deg"});
+  if (!n.IsMap()) return;
+  L.Get(n, "settle_s", "run.settle_s", &o->settle_s);
+  L.Get(n, "settle_timeout_s", "run.settle_timeout_s", &o->settle_timeout_s);
+  L.Get(n, "still_window_s", "run.still_window_s", &o->still_window_s);
+  L.Get(n, "still_factor", "run.still_factor", &o->still_factor);
+  if (n["dwell_s"] && n["dwell_s"].IsScalar() && n["dwell_s"].Scalar() == "advised") {
+    L.Error(n["dwell_s"],
+            "'run.dwell_s: advised' is not computed by abical run yet: give the seconds "
+            "'abical design CONFIG --noise NOISE.yaml --target ...' advises");
+  } else {
+    L.Get(n, "dwell_s", "run.dwell_s", &o->dwell_s);
+  }
+  L.Get(n, "direction_tolerance_deg", "run.direction_tolerance_deg", &o->direction_tolerance_deg);
+}
+
 }  // namespace
 
 Expected<Config> ParseConfigYaml(const std::string& text, const std::string& source) {
@@ -558,7 +678,7 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   if (!root.IsMap()) return InvalidInput(source + ": a config file is a YAML map");
   L.OnlyKeys(root, "",
              {"abical_config", "plan", "noise", "model", "robust", "sensor", "gravity", "thermal",
-              "ingest", "static", "qa", "unit", "registry", "columns"});
+              "ingest", "static", "qa", "unit", "registry", "columns", "table", "stream", "run"});
   if (const YAML::Node n = root["plan"]) ParsePlan(n, L, &c.plan);
   if (const YAML::Node n = root["noise"]) ParseNoise(n, L, &c.noise);
   if (const YAML::Node n = root["model"]) ParseModel(n, L, &c.model);
@@ -578,6 +698,9 @@ Expected<Config> ParseConfigYaml(const std::string& text, const std::string& sou
   if (const YAML::Node n = root["qa"]) ParseQa(n, L, &c.qa, &c.qa_policy);
   if (const YAML::Node n = root["unit"]) ParseUnit(n, L, &c.unit);
   if (const YAML::Node n = root["registry"]) ParseRegistry(n, L, &c.registry_path);
+  if (const YAML::Node n = root["table"]) ParseTable(n, L, &c.table);
+  if (const YAML::Node n = root["stream"]) ParseStream(n, L, &c.stream);
+  if (const YAML::Node n = root["run"]) ParseRun(n, L, &c.run);
   if (!L.errors_.empty()) return InvalidInput(JoinLines(L.errors_));
   if (Status s = LoadNoiseModelOption(source, &c.noise); !s.ok()) return s;
   Status v = c.Validate();
