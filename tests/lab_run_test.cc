@@ -125,7 +125,7 @@ class Instruments {
 
 // configs/lab_sim.yaml's dialect, timings shortened for a test.
 std::string SimConfig(const std::string& extra_run = "") {
-  return R"(plan: {scheme: eight, tilt_deg: 35.264389682754654}
+  return R"cfg(plan: {scheme: eight, tilt_deg: 35.264389682754654}
 sensor: {output_unit: mA, nominal_scale: 1.25}
 table:
   connect: tcp://127.0.0.1:9
@@ -151,12 +151,12 @@ run:
   still_window_s: 0.1
   dwell_s: 0.3
   direction_tolerance_deg: 5
-)" + extra_run;
+)cfg" + extra_run;
 }
 
 // Another dialect: one move command, "\r" ends every line, ACK, BUSY? 0/1,
 // a stream of time_s;vz;vy;vx with semicolons.
-const char kOtherDialect[] = R"(abical_instruments: 1
+const char kOtherDialect[] = R"cfg(abical_instruments: 1
 table:
   eol: "\r"
   rules:
@@ -171,9 +171,9 @@ table:
 stream:
   eol: "\r\n"
   line: '{time_s:.5f};{vz:.10e};{vy:.10e};{vx:.10e}'
-)";
+)cfg";
 
-const char kOtherConfig[] = R"(plan: {scheme: eight, tilt_deg: 35.264389682754654}
+const char kOtherConfig[] = R"cfg(plan: {scheme: eight, tilt_deg: 35.264389682754654}
 sensor: {output_unit: mA, nominal_scale: 1.25}
 table:
   connect: tcp://127.0.0.1:9
@@ -192,7 +192,7 @@ stream:
   rate_hz: 500
   timeout_s: 1
 run: {settle_s: 0.05, still_window_s: 0.1, dwell_s: 0.3}
-)";
+)cfg";
 
 struct RunResult {
   int code = 0;
@@ -409,7 +409,7 @@ TEST(LabRun, AClockJumpInTheStreamsTimeStopsTheRun) {
   test::WriteText(dir.File("lab.yaml"), kOtherConfig);
   const RunResult r = RunCmd(dir.File("lab.yaml"), sim, dir.File("lab.csv"));
   EXPECT_EQ(r.code, 1) << r.err;
-  EXPECT_NE(r.err.find("time_s jumped"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("a clock jump"), std::string::npos) << r.err;
   EXPECT_EQ(CountLog(dir.File("lab.csv")).holds.size(), 2u);
 }
 

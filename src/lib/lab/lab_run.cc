@@ -199,6 +199,7 @@ bool StreamReader::Header(const std::string& line) {
   if (!sep_) sep_ = SniffSeparator(line);
   const std::vector<std::string> names = SplitFields(line, sep_);
   static const char* kNames[] = {"vx", "vy", "vz", "temp_c", "time_s"};
+  std::lock_guard<std::mutex> lock(mu_);
   field_of_.assign(5, -1);
   for (int k = 0; k < 5; ++k) {
     std::string want = kNames[k];
@@ -209,10 +210,8 @@ bool StreamReader::Header(const std::string& line) {
         field_of_[k] = static_cast<int>(i);
   }
   header_seen_ = field_of_[0] >= 0 && field_of_[1] >= 0 && field_of_[2] >= 0;
-  if (!header_seen_) {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (invalid_++ == 0) first_invalid_ = "a header without vx, vy, vz: " + Printable(line);
-  }
+  if (!header_seen_ && invalid_++ == 0)
+    first_invalid_ = "a header without vx, vy, vz: " + Printable(line);
   return true;
 }
 
@@ -265,7 +264,8 @@ double StreamReader::last_arrival() const {
 }
 
 bool StreamReader::has_temp() const {
-  return o_.header || std::find(o_.fields.begin(), o_.fields.end(), "temp_c") != o_.fields.end();
+  std::lock_guard<std::mutex> lock(mu_);
+  return field_of_.size() > 3 && field_of_[3] >= 0;
 }
 
 }  // namespace abical::lab

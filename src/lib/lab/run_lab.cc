@@ -1,6 +1,8 @@
 // RunLab (lab.h): the plan on the table, one position after another, each
 // hold appended to LOG.csv; every failure stops the table and leaves a log
 // that --resume continues.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -59,6 +61,7 @@ class Runner {
   Status Settle(int k);
   Status Record(int k, std::vector<lab::LogRow>* rows);
   Status CheckDirection(int k, const std::vector<lab::LogRow>& rows) const;
+  Status CheckClock(int k, const lab::Sample& x, const lab::LogRow* previous);
   Status DoPosition(int k, std::vector<lab::LogRow>* rows);
   Status StreamHealthy(int k, double since, long invalid_at_start);
   void Progress(int k, const std::string& phase, double recorded_s, double sigma);
@@ -70,6 +73,8 @@ class Runner {
   lab::TableClient table_;
   lab::StreamReader stream_;
   bool table_reconnected_ = false, stream_reconnected_ = false;
+  bool log_temp_ = false;                         // the log has a temp_c column
+  double clock_offset_ = NAN, clock_host_ = 0.0;  // stream time_s - host clock, at the first
   double started_ = 0.0;
   int done_this_run_ = 0;
   LabRunSummary summary_;
@@ -213,13 +218,10 @@ Status Runner::Record(int k, std::vector<lab::LogRow>* rows) {
     stream_.Take(from, &s);
     for (const lab::Sample& x : s) {
       if (static_cast<long>(rows->size()) >= want) break;
-      if (x.has_time && !rows->empty()) {
-        const double dt = x.time_s - rows->back().time_s;
-        if (!(dt > 0) || dt > std::max(1.0, 100.0 / c_.stream.rate_hz))
-          return InstrumentError("stream: time_s jumped from " + FormatDouble(rows->back().time_s) +
-                                 " to " + FormatDouble(x.time_s) + " s at " + Where(k) +
-                                 " (a clock jump: the hold is recorded again on --resume)");
-      }
+      if (Status j = CheckClock(k, x, rows->empty() ? nullptr : &rows->back()); !j.ok()) return j;
+      if (log_temp_ && !x.has_temp)
+        return InstrumentError("stream: a sample without temp_c at " + Where(k) + ", but " +
+                               r_.log_path + " has a temp_c column");
       lab::LogRow r;
       r.position = k + 1;
       r.tilt_deg = plan_.positions[k].tilt_deg;
@@ -238,6 +240,32 @@ Status Runner::Record(int k, std::vector<lab::LogRow>* rows) {
     }
     if (static_cast<long>(rows->size()) < want && !Wait(0.01)) return Interrupted(k);
   }
+  return Status::Ok();
+}
+
+// The stream's own time_s: increasing within a hold, and in step with the
+// host's clock over the run (1 s, plus 0.1 % of the time since the first
+// sample for a device clock's rate error). A jump either way stops the run.
+Status Runner::CheckClock(int k, const lab::Sample& x, const lab::LogRow* previous) {
+  if (!x.has_time) return Status::Ok();
+  const std::string what =
+      " at " + Where(k) + " (a clock jump: the hold is recorded again on --resume)";
+  if (previous) {
+    const double dt = x.time_s - previous->time_s;
+    if (!(dt > 0) || dt > std::max(1.0, 100.0 / c_.stream.rate_hz))
+      return InstrumentError("stream: time_s jumped from " + FormatDouble(previous->time_s) +
+                             " to " + FormatDouble(x.time_s) + " s" + what);
+  }
+  const double offset = x.time_s - x.host_s;
+  if (std::isnan(clock_offset_)) {
+    clock_offset_ = offset;
+    clock_host_ = x.host_s;
+  }
+  const double allowed = 1.0 + 1e-3 * (x.host_s - clock_host_);
+  if (std::abs(offset - clock_offset_) > allowed)
+    return InstrumentError("stream: time_s " + FormatDouble(x.time_s) + " s is " +
+                           FormatDouble(offset - clock_offset_) +
+                           " s away from the host's clock since the run began" + what);
   return Status::Ok();
 }
 
@@ -337,26 +365,50 @@ Expected<LabRunSummary> Runner::Run() {
   id.positions = summary_.positions;
   std::unique_ptr<lab::RunLog> log;
   int completed = 0;
-  if (!r_.dry_run) {
-    auto opened = r_.resume ? lab::RunLog::Resume(r_.log_path, id, &completed)
-                            : lab::RunLog::Create(r_.log_path, id, stream_.has_temp());
+  if (!r_.dry_run && r_.resume) {
+    auto opened = lab::RunLog::Resume(r_.log_path, id, &completed);
     if (!opened.ok()) return opened.status();
     log = std::move(*opened);
+    summary_.resumed_at = completed + 1;
     if (completed == summary_.positions) {
-      summary_.resumed_at = completed + 1;
       if (r_.note)
         r_.note(r_.log_path + ": all " + std::to_string(completed) + " holds are complete");
       return summary_;
     }
+  } else if (!r_.dry_run && ::access(r_.log_path.c_str(), F_OK) == 0) {
+    return InvalidInput(r_.log_path + " exists: continue it with --resume, or choose another -o");
   }
   summary_.resumed_at = completed + 1;
   if (Status s = table_.Connect(); !s.ok()) return s;
-  Status result = stream_.Start();
-  if (result.ok() && r_.dry_run) {
+  if (Status s = stream_.Start(); !s.ok()) return s;
+  if (r_.dry_run) {
     auto d = DryRun();
     table_.Stop();
     return d;
   }
+  if (!log) {
+    // A new log once the stream has said what it carries (temp_c, with a
+    // header): nothing is created when the instruments cannot be reached.
+    std::vector<lab::Sample> first;
+    const double end = MonotonicSeconds() + c_.stream.timeout_s;
+    while (first.empty() && MonotonicSeconds() < end && Wait(0.01)) stream_.Take(0, &first);
+    std::string why;
+    if (first.empty()) {
+      table_.Stop();
+      return InstrumentError(stream_.failed(&why) ? why
+                                                  : "stream: no sample that parses within " +
+                                                        FormatDouble(c_.stream.timeout_s) +
+                                                        " s (stream.timeout_s); nothing recorded");
+    }
+    auto created = lab::RunLog::Create(r_.log_path, id, stream_.has_temp());
+    if (!created.ok()) {
+      table_.Stop();
+      return created.status();
+    }
+    log = std::move(*created);
+  }
+  log_temp_ = log->temp();
+  Status result = Status::Ok();
   started_ = MonotonicSeconds();
   for (int k = completed; result.ok() && k < summary_.positions; ++k) {
     std::vector<lab::LogRow> rows;

@@ -142,7 +142,7 @@ Status RunLog::AppendHold(int position, const std::vector<LogRow>& rows) {
   for (const LogRow& r : rows) {
     s += std::to_string(r.position) + "," + Num(r.tilt_deg, "%.10g") + "," +
          Num(r.rotary_deg, "%.10g") + "," + Num(r.time_s, "%.6f");
-    for (double v : r.v) s += "," + Num(v, "%.17g");
+    for (double v : r.v) s += "," + FormatDouble(v);
     if (temp_) s += "," + (r.has_temp ? Num(r.temp_c, "%.6g") : std::string("nan"));
     s += "," + (r.has_table ? Num(r.table_tilt_deg, "%.10g") : std::string("nan"));
     s += "," + (r.has_table ? Num(r.table_rotary_deg, "%.10g") : std::string("nan"));
