@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cctype>
 #include <cstdlib>
 
 #include "internal/io_util.h"
@@ -230,7 +231,8 @@ Status CheckPattern(const std::string& pattern, const std::vector<std::string>& 
 }
 
 bool ParseNumber(const std::string& text, double* out) {
-  if (text.empty() || text.size() > 64) return false;
+  if (text.empty() || text.size() > 64 || std::isspace(static_cast<unsigned char>(text[0])))
+    return false;
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
