@@ -1,7 +1,7 @@
 # abical config: the eight-position run on the simulated instruments
 # (`abical instruments`, docs/lab.md), whose dialect this table: and stream:
 # speak. scripts/demo:
-#   abical instruments --truth datasets/abi_truth.yaml --slew 720 &   # prints its two endpoints
+#   abical instruments --truth datasets/abi_truth.yaml --slew 3000 &   # prints its two endpoints
 #   abical run configs/lab_sim.yaml -o build/lab.csv --result build/lab.yaml \
 #       --table tcp://127.0.0.1:PORT --stream tcp://127.0.0.1:PORT
 # A real table's config has the same keys with its own commands (docs/formats.md).
@@ -35,8 +35,8 @@ stream:
   timeout_s: 2                # no line for this long: the stream stopped
 
 run:
-  settle_s: 0.3               # after in position, then until the still check passes
+  settle_s: 0.1               # after in position, then until the still check passes
   settle_timeout_s: 30
-  still_window_s: 0.25
-  dwell_s: 1                  # seconds recorded per position (a real unit: design --noise's advice)
+  still_window_s: 0.1
+  dwell_s: 0.5                # seconds recorded per position (a real unit: design --noise's advice)
   direction_tolerance_deg: 5

@@ -3,8 +3,11 @@
 // through the same keys, kill -9 and --resume, the faults of issue 30 (each a
 // clear message, exit 1 and a log that resumes), SIGINT sends stop, the serial
 // path through a pseudo-terminal. Every wait is bounded in time.
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -449,6 +452,50 @@ TEST(LabRun, TheSerialPathThroughAPseudoTerminal) {
   auto result = LoadResultFile(dir.File("res.yaml"));
   ASSERT_TRUE(result.ok());
   ExpectWithin(*result, Truth(), 4.0, "serial");
+}
+
+// A free UDP port on the loopback (bound to :0, then released for the run).
+int FreeUdpPort() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof(a);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a));
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+TEST(LabRun, TheStreamOverUdpAndFromAProgramsOutput) {
+  test::TempDir dir;
+  const std::string udp = "udp://127.0.0.1:" + std::to_string(FreeUdpPort());
+  {
+    Instruments sim(dir, {"--stream", udp}, "udp");
+    ASSERT_TRUE(sim.ok()) << sim.err();
+    EXPECT_EQ(sim.stream(), udp);
+    test::WriteText(dir.File("lab.yaml"), SimConfig());
+    const RunResult r = RunCmd(dir.File("lab.yaml"), sim, dir.File("udp.csv"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(CountLog(dir.File("udp.csv")).holds.size(), 8u);
+  }
+  if (!test::FileExists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3 for exec:";
+  Instruments sim(dir, {}, "exec");
+  ASSERT_TRUE(sim.ok()) << sim.err();
+  const std::string port = sim.stream().substr(sim.stream().rfind(':') + 1);
+  // exec: a program that copies the triad's TCP stream to its standard output.
+  std::string cfg = SimConfig();
+  cfg.replace(cfg.find("stream:\n  connect: tcp://127.0.0.1:9"), 36,
+              "stream:\n  exec: [/usr/bin/python3, -u, -c, \"import socket, sys\\n"
+              "f = socket.create_connection(('127.0.0.1', " +
+                  port +
+                  ")).makefile('rb')\\n"
+                  "for line in f: sys.stdout.buffer.write(line)\"]");
+  test::WriteText(dir.File("exec.yaml"), cfg);
+  const test::CliRun r = test::RunCli("run '" + dir.File("exec.yaml") + "' -o '" +
+                                      dir.File("exec.csv") + "' --table '" + sim.table() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err << cfg;
+  EXPECT_EQ(CountLog(dir.File("exec.csv")).holds.size(), 8u);
 }
 
 TEST(LabRun, RefusalsBeforeAnythingMoves) {
