@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "abical/lab.h"
 #include "abical/result_io.h"
 #include "abical/simulate.h"
 #include "test_support.h"
@@ -197,6 +198,9 @@ stream:
 run: {settle_s: 0.05, still_window_s: 0.1, dwell_s: 0.3}
 )cfg";
 
+// The built-in dialect (configs/lab_sim.yaml's), as abical instruments has it.
+std::string DefaultDialectForTest() { return DefaultInstrumentsDialect(); }
+
 struct RunResult {
   int code = 0;
   std::string err;
@@ -304,6 +308,39 @@ TEST(LabRun, AnotherDialectThroughTheSameKeys) {
   EXPECT_NE(log.find("\n1,35.26438968,0,"), std::string::npos) << log.substr(0, 400);
 }
 
+// stream.header: true: the first line names the fields, read through the
+// config's columns: map; the log's columns carry the same names, so that
+// calibrate with that config reads it.
+TEST(LabRun, AStreamWithAHeaderLineReadThroughTheColumnsMap) {
+  test::TempDir dir;
+  std::string dialect = DefaultDialectForTest();
+  dialect.replace(dialect.find("stream:\n"), 8,
+                  "stream:\n  header: 'counter;temp;acc_z [mA];acc_y [mA];acc_x [mA]'\n");
+  dialect.replace(dialect.find("  line: "), std::string::npos,
+                  "  line: '{n};{temp_c:.3f};{vz:.9e};{vy:.9e};{vx:.9e}'\n");
+  test::WriteText(dir.File("dialect.yaml"), dialect);
+  Instruments sim(dir, {"--dialect", dir.File("dialect.yaml")});
+  ASSERT_TRUE(sim.ok()) << sim.err();
+  std::string cfg = SimConfig("columns: {vx: acc_x, vy: acc_y, vz: acc_z, temp_c: temp}\n");
+  cfg.replace(cfg.find("  fields: [\"-\", vx, vy, vz, temp_c]\n  separator: \",\"\n"), 53,
+              "  header: true\n");
+  test::WriteText(dir.File("lab.yaml"), cfg);
+  const RunResult r = RunCmd(dir.File("lab.yaml"), sim, dir.File("lab.csv"),
+                             "--result '" + dir.File("res.yaml") + "'");
+  ASSERT_EQ(r.code, 0) << r.err << cfg;
+  const std::string log = test::ReadText(dir.File("lab.csv"));
+  EXPECT_NE(log.find("\nposition,tilt_deg,rotary_deg,time_s,acc_x,acc_y,acc_z,temp,"),
+            std::string::npos)
+      << log.substr(0, 300);
+  auto result = LoadResultFile(dir.File("res.yaml"));
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  ExpectWithin(*result, Truth(), 4.0, "header stream");
+}
+
+// --hold-seeded: every arrival at a position starts the same noise sequence
+// of period 50 samples, and a hold is 150: both runs record the same hold
+// means wherever they started recording, so the two calibrations differ only
+// if a hold was lost, duplicated or mixed up by the resume.
 TEST(LabRun, KilledAfterThreePositionsResumesToTheSameCalibration) {
   test::TempDir dir;
   Instruments sim(dir, {"--hold-seeded"});

@@ -41,8 +41,9 @@ const std::vector<FlagSpec> kFlags = {
      "close-always, stream-stop, stream-garbage, clock-jump; stream-partial (always)",
      "NAME[:K],..."},
     {"--hold-seeded", false,
-     "the noise restarts at every arrival from a seed of the position (a position recorded "
-     "again sees the same noise)"},
+     "the noise restarts at every arrival from a seed of the position and repeats every 50 "
+     "samples: a hold of a multiple of 50 samples has the same mean wherever it starts (tests "
+     "that compare two runs hold by hold)"},
     {"--command-log", true, "append every command the table receives to this file", "FILE"},
 };
 

@@ -95,6 +95,9 @@ struct Client {
   std::string in, out;
 };
 
+// --hold-seeded: the period of the noise after an arrival, in samples.
+constexpr size_t kHoldPeriod = 50;
+
 class Server {
  public:
   Server(const InstrumentsOptions& o, Dialect d, Faults f)
@@ -251,6 +254,13 @@ void Server::NoiseBlock() {
   }
   ++noise_blocks_;
   noise_at_ = 0;
+  if (!o_.hold_seeded) return;
+  // The first kHoldPeriod values, repeated: a hold of any multiple of
+  // kHoldPeriod samples after an arrival has the same mean wherever it starts.
+  for (int a = 0; a < 3; ++a) {
+    for (size_t i = kHoldPeriod; i < noise_[a].size(); ++i)
+      noise_[a][i] = noise_[a][i % kHoldPeriod];
+  }
 }
 
 std::string Server::SampleLine(double t, long n) {

@@ -5,10 +5,10 @@
 #include <pcre2.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cctype>
 #include <cstdlib>
 
 #include "internal/io_util.h"

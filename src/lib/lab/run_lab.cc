@@ -366,7 +366,7 @@ Expected<LabRunSummary> Runner::Run() {
   std::unique_ptr<lab::RunLog> log;
   int completed = 0;
   if (!r_.dry_run && r_.resume) {
-    auto opened = lab::RunLog::Resume(r_.log_path, id, &completed);
+    auto opened = lab::RunLog::Resume(r_.log_path, id, c_.ingest.columns, &completed);
     if (!opened.ok()) return opened.status();
     log = std::move(*opened);
     summary_.resumed_at = completed + 1;
@@ -400,7 +400,7 @@ Expected<LabRunSummary> Runner::Run() {
                                                         FormatDouble(c_.stream.timeout_s) +
                                                         " s (stream.timeout_s); nothing recorded");
     }
-    auto created = lab::RunLog::Create(r_.log_path, id, stream_.has_temp());
+    auto created = lab::RunLog::Create(r_.log_path, id, c_.ingest.columns, stream_.has_temp());
     if (!created.ok()) {
       table_.Stop();
       return created.status();

@@ -14,10 +14,6 @@ namespace abical::lab {
 namespace {
 
 const char kMagic[] = "# abical run log:";
-const char kColumns[] =
-    "position,tilt_deg,rotary_deg,time_s,vx,vy,vz,temp_c,table_tilt_deg,table_rotary_deg";
-const char kColumnsNoTemp[] =
-    "position,tilt_deg,rotary_deg,time_s,vx,vy,vz,table_tilt_deg,table_rotary_deg";
 
 Status WriteAll(int fd, const std::string& s, const std::string& path) {
   size_t done = 0;
@@ -53,12 +49,25 @@ std::string LogHeaderLine(const RunIdentity& id) {
          " plan_sha256=" + id.plan_sha256 + " positions=" + std::to_string(id.positions);
 }
 
+std::string LogColumnLine(const CsvColumns& columns, bool temp) {
+  std::string line;
+  for (const char* c : {"position", "tilt_deg", "rotary_deg", "time_s", "vx", "vy", "vz", "temp_c",
+                        "table_tilt_deg", "table_rotary_deg"}) {
+    if (!temp && std::string(c) == "temp_c") continue;
+    std::string name = c;
+    for (const CsvColumnMap& m : columns.map)
+      if (m.target == c) name = m.source;
+    line += (line.empty() ? "" : ",") + name;
+  }
+  return line;
+}
+
 RunLog::~RunLog() {
   if (fd_ >= 0) ::close(fd_);
 }
 
 Expected<std::unique_ptr<RunLog>> RunLog::Create(const std::string& path, const RunIdentity& id,
-                                                 bool temp) {
+                                                 const CsvColumns& columns, bool temp) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_APPEND | O_CLOEXEC, 0644);
   if (fd < 0) {
     if (errno == EEXIST)
@@ -70,7 +79,7 @@ Expected<std::unique_ptr<RunLog>> RunLog::Create(const std::string& path, const 
   log->fd_ = fd;
   log->positions_ = id.positions;
   log->temp_ = temp;
-  const std::string head = LogHeaderLine(id) + "\n" + (temp ? kColumns : kColumnsNoTemp) + "\n";
+  const std::string head = LogHeaderLine(id) + "\n" + LogColumnLine(columns, temp) + "\n";
   if (Status s = WriteAll(fd, head, path); !s.ok()) return s;
   ::fsync(fd);
   SyncFolder(path);
@@ -78,7 +87,7 @@ Expected<std::unique_ptr<RunLog>> RunLog::Create(const std::string& path, const 
 }
 
 Expected<std::unique_ptr<RunLog>> RunLog::Resume(const std::string& path, const RunIdentity& id,
-                                                 int* completed) {
+                                                 const CsvColumns& columns, int* completed) {
   auto text = ReadWholeFile(path);
   if (!text.ok()) return text.status();
   const std::string& t = *text;
@@ -98,8 +107,10 @@ Expected<std::unique_ptr<RunLog>> RunLog::Resume(const std::string& path, const 
   const size_t cols_end = t.find('\n', eol + 1);
   if (cols_end == std::string::npos) return InvalidInput(path + ":2: the column line is torn");
   const std::string cols = t.substr(eol + 1, cols_end - eol - 1);
-  if (cols != kColumns && cols != kColumnsNoTemp)
-    return InvalidInput(path + ":2: not the columns abical run writes");
+  if (cols != LogColumnLine(columns, true) && cols != LogColumnLine(columns, false))
+    return InvalidInput(path +
+                        ":2: the columns are not those abical run writes with this config (" +
+                        LogColumnLine(columns, true) + ")");
   size_t keep = cols_end + 1;
   int done = 0;
   long line_no = 2;
@@ -131,7 +142,7 @@ Expected<std::unique_ptr<RunLog>> RunLog::Resume(const std::string& path, const 
   log->path_ = path;
   log->fd_ = fd;
   log->positions_ = id.positions;
-  log->temp_ = cols == kColumns;
+  log->temp_ = cols == LogColumnLine(columns, true);
   *completed = done;
   return log;
 }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "abical/csv.h"
 #include "abical/status.h"
 
 namespace abical::lab {
@@ -39,12 +40,12 @@ class RunLog {
   ~RunLog();
   // A new log (refused when `path` exists): header and column line, synced.
   static Expected<std::unique_ptr<RunLog>> Create(const std::string& path, const RunIdentity& id,
-                                                  bool temp);
+                                                  const CsvColumns& columns, bool temp);
   // An existing log of the same identity: the holds it completed (1..k in
   // order); the torn tail after the last complete hold is cut off (truncate
   // + fsync) so that appends continue it.
   static Expected<std::unique_ptr<RunLog>> Resume(const std::string& path, const RunIdentity& id,
-                                                  int* completed);
+                                                  const CsvColumns& columns, int* completed);
   // A hold's rows and its completion line, appended, flushed, fsync'd.
   Status AppendHold(int position, const std::vector<LogRow>& rows);
   bool temp() const { return temp_; }
@@ -58,6 +59,10 @@ class RunLog {
 };
 
 std::string LogHeaderLine(const RunIdentity& id);
+// The column line: position, tilt_deg, rotary_deg, time_s, vx, vy, vz,
+// [temp_c,] table_tilt_deg, table_rotary_deg, each under the header name the
+// config's columns: map gives it (so that calibrate with that config reads it).
+std::string LogColumnLine(const CsvColumns& columns, bool temp);
 
 }  // namespace abical::lab
 
