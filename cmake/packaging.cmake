@@ -25,7 +25,9 @@ if(HELP2MAN)
     "export|write a calibration as imu_tk's .calib or imucal's JSON"
     "check-split|calibrate two halves of one log and check that they agree"
     "registry|keep calibrations in a database: the history and drift of each unit"
-    "noise|Allan deviation and noise terms of a static log")
+    "noise|Allan deviation and noise terms of a static log"
+    "run|drive the turntable through the plan and record the triad"
+    "instruments|serve a simulated turntable and triad")
   set(ABICAL_MAN_PAGES)
   foreach(entry ${ABICAL_MAN_COMMANDS})
     string(FIND "${entry}" "|" bar)

@@ -16,7 +16,7 @@ need share/abical/datasets/abi_eight.csv
 need share/bash-completion/completions/abical
 need bin/abical
 if grep -q '^HELP2MAN:FILEPATH=/' "$build/CMakeCache.txt"; then
-  for c in "" -calibrate -design -simulate -montecarlo -report -compare -apply -export -check-split -registry -noise; do
+  for c in "" -calibrate -design -simulate -montecarlo -report -compare -apply -export -check-split -registry -noise -run -instruments; do
     need "share/man/man1/abical$c.1"
   done
   grep -q 'turntable' "$prefix/share/man/man1/abical-calibrate.1" ||

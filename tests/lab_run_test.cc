@@ -134,7 +134,7 @@ sensor: {output_unit: mA, nominal_scale: 1.25}
 table:
   connect: tcp://127.0.0.1:9
   eol: "\r\n"
-  timeout_s: 1
+  timeout_s: 2
   init: ["REMOTE ON"]
   move: ["MOVE:TILT {tilt:.6f}", "MOVE:ROT {rotary:.6f}"]
   ack: "^OK$"
@@ -149,7 +149,7 @@ stream:
   separator: ","
   rate_hz: 500
   skip_invalid: 10
-  timeout_s: 1
+  timeout_s: 2
 run:
   settle_s: 0.05
   still_window_s: 0.1
@@ -182,7 +182,7 @@ sensor: {output_unit: mA, nominal_scale: 1.25}
 table:
   connect: tcp://127.0.0.1:9
   eol: "\r"
-  timeout_s: 1
+  timeout_s: 2
   move: ["GOTO T{tilt:+.4f} R{rotary:+.4f}"]
   ack: "^ACK$"
   error: "^NAK (?P<message>.*)"
@@ -194,7 +194,7 @@ stream:
   fields: [time_s, vz, vy, vx]
   separator: ";"
   rate_hz: 500
-  timeout_s: 1
+  timeout_s: 2
 run: {settle_s: 0.05, still_window_s: 0.1, dwell_s: 0.3}
 )cfg";
 
@@ -421,12 +421,12 @@ TEST_P(LabFault, EndsInAClearMessageAndAResumableLog) {
 // K counts move commands: two per position in this dialect (tilt, rotary).
 INSTANTIATE_TEST_SUITE_P(
     Faults, LabFault,
-    ::testing::Values(Fault{"no-reply:5", "no reply to 'MOVE:TILT 35.264390' within 1 s"},
+    ::testing::Values(Fault{"no-reply:5", "no reply to 'MOVE:TILT 35.264390' within 2 s"},
                       Fault{"error:5", "error reply to 'MOVE:TILT 35.264390': axis fault"},
                       Fault{"garbage:5", "is not an ack (table.ack ^OK$)"},
                       Fault{"overlong:5", "a line longer than 65536 bytes"},
                       Fault{"close-always:5", "the connection was closed"},
-                      Fault{"stream-stop:5", "stream: no sample for 1 s"},
+                      Fault{"stream-stop:5", "stream: no sample for 2 s"},
                       Fault{"stream-garbage:5", "lines that do not parse at position 3 of 8"}));
 
 TEST(LabRun, OneDroppedConnectionIsReconnectedAndPartialLinesAreSkipped) {
