@@ -14,6 +14,7 @@
 #ifndef ABICAL_CALIBRATE_H_
 #define ABICAL_CALIBRATE_H_
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -23,6 +24,7 @@
 #include "abical/config.h"
 #include "abical/ingest.h"
 #include "abical/model.h"
+#include "abical/noise.h"
 #include "abical/qa.h"
 #include "abical/result.h"
 #include "abical/status.h"
@@ -66,7 +68,7 @@ struct MonteCarloOptions {
   int trials = 100;
   /// The run's seed: trial i uses TrialSeed(seed, i), so any thread count
   /// gives the same numbers. Default 1.
-  uint64_t seed = 1;
+  uint64_t seed = 1;  ///< the noise's seed
   /// Worker threads, up to limits::kMaxThreads. Default 0: one per core.
   int threads = 0;
   /// Two-sided level of the NEES acceptance interval. Default 0.05.
@@ -214,6 +216,92 @@ std::string SplitCheckToYaml(const SplitCheck& check);
 /// Refuses a section of the wrong shape, naming `source` and the line.
 Expected<std::optional<SplitCheck>> ParseSplitCheckYaml(const std::string& text,
                                                         const std::string& source);
+
+// =============================================================================
+/// \file
+/// \details Running the calibration on the table (docs/lab.md): `abical run` drives a
+/// turntable through the plan and records the triad into a log that calibrate reads
+/// and a crash cannot corrupt; `abical instruments` serves a simulated table and triad.
+// =============================================================================
+
+/// What a run reports while it runs (for a progress line).
+struct RunProgress {
+  int position = 0;         ///< 1-based, in run order
+  int total = 0;            ///< positions in the plan
+  std::string phase;        ///< moving | settling | recording
+  double tilt_deg = 0.0;    ///< commanded tilt (deg)
+  double rotary_deg = 0.0;  ///< commanded rotary (deg)
+  double recorded_s = 0.0;  ///< seconds of samples recorded at this position
+  double dwell_s = 0.0;     ///< seconds to record at this position
+  double sigma = 0.0;       ///< the hold's running per-sample sigma, largest axis, output units
+  double eta_s = 0.0;       ///< the run's remaining time, estimated
+};
+
+/// What `abical run` is asked to do: the log, resume or dry run, and how to
+/// report and stop.
+struct LabRunRequest {
+  std::string config_path;                  ///< its SHA-256 goes into the log's header
+  std::string log_path;                     ///< LOG.csv
+  bool resume = false;                      ///< continue LOG.csv at its first incomplete position
+  bool dry_run = false;                     ///< connect, check the limits, describe, move nothing
+  const std::atomic<bool>* stop = nullptr;  ///< set (by SIGINT/SIGTERM): stop the table, return
+  std::function<void(const RunProgress&)> progress;  ///< may be empty
+  std::function<void(const std::string&)> note;      ///< one line for people; may be empty
+};
+
+/// What a call of RunLab did.
+struct LabRunSummary {
+  int positions = 0;                  ///< in the plan
+  int recorded = 0;                   ///< recorded by this call
+  int resumed_at = 0;                 ///< 1-based position the call started at (1: a new log)
+  long samples = 0;                   ///< rows written by this call
+  long skipped_lines = 0;             ///< stream lines that did not parse (within skip_invalid)
+  std::vector<std::string> sequence;  ///< dry run: the moves, one line each
+};
+
+/// The config's plan on its table: every failure is a Status whose message
+/// names the position and the command, and says whether the log resumes
+/// (kInstrument: exit 1; bad config or log: kInvalidInput).
+Expected<LabRunSummary> RunLab(const Config& config, const Scheme& plan,
+                               const LabRunRequest& request);
+
+/// abical instruments: the simulated table and triad.
+struct InstrumentsOptions {
+  Calibration truth;           ///< the triad and the table errors (a truth file)
+  NoiseModel noise;            ///< white, flicker, random walk per axis (none: white only)
+  bool noise_model = false;    ///< `noise` was given
+  double sigma = 1e-5;         ///< white noise per sample, output units (no noise model)
+  double rate_hz = 200.0;      ///< the triad's sample rate (also the dialect's stream.rate_hz)
+  double slew_deg_s = 90.0;    ///< the table's speed on each axis
+  double settle_s = 0.2;       ///< the platform rings this long after arriving
+  double temp_c = 25.0;        ///< the triad's temperature
+  double temp_noise_c = 0.01;  ///< its noise, 1 sigma
+  uint64_t seed = 1;           ///< the noise's seed
+  std::string table = "tcp://127.0.0.1:0";   ///< where the table listens
+  std::string stream = "tcp://127.0.0.1:0";  ///< where the triad listens (udp://: sends to it)
+  bool pty = false;                          ///< the table on a pseudo-terminal instead
+  std::string dialect_path;                  ///< "" = configs/lab_sim.yaml's dialect, built in
+  /// Faults for tests (docs/lab.md): NAME:K at the K-th move (1-based), e.g.
+  /// no-reply:3, error:2, garbage:2, overlong:2, close:3, close-always:3,
+  /// stream-stop:3, stream-garbage:3, stream-partial.
+  std::vector<std::string> faults;
+  std::string command_log;  ///< every command received, one line each (tests)
+  /// The noise restarts at every arrival from a seed of the commanded angles,
+  /// so that a position recorded again sees the same noise (tests comparing a
+  /// resumed run with an uninterrupted one); off: one noise sequence.
+  bool hold_seeded = false;
+  /// Every bad option, one line each.
+  Status Validate() const;
+};
+
+/// Serves until `stop` is set; `bound` gets one line per endpoint
+/// ("table tcp://127.0.0.1:40123", "stream tcp://...") once listening.
+Status ServeInstruments(const InstrumentsOptions& options,
+                        const std::function<void(const std::string&)>& bound,
+                        const std::atomic<bool>* stop);
+
+/// The built-in dialect (configs/lab_sim.yaml's), as a dialect YAML.
+std::string DefaultInstrumentsDialect();
 
 }  // namespace abical
 

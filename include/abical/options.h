@@ -306,6 +306,70 @@ struct UnitInfo {
   Status Validate() const;  ///< local_gravity > 0 and gravity_unit g or m/s2, when given
 };
 
+// =============================================================================
+/// \file
+/// \details The options of `abical run` (docs/lab.md): the config's table:, stream:
+/// and run: sections.
+// =============================================================================
+
+/// table: the turntable's remote language as a line-protocol template
+/// (docs/formats.md). Commands come only from here; nothing a reply says is
+/// ever executed.
+struct TableOptions {
+  std::string connect;            ///< tcp://HOST:PORT | serial:///dev/X?baud=..; "" = no table:
+  std::string eol = "\r\n";       ///< written after every command; replies end with it or "\n"
+  double timeout_s = 5.0;         ///< for each reply (and the connection)
+  std::vector<std::string> init;  ///< sent once after connecting, each acked
+  std::vector<std::string> move;  ///< templates with {tilt} {rotary} (degrees), each acked
+  std::string ack;                ///< PCRE2 pattern every command's reply must match; "": none
+  std::string error;              ///< PCRE2 pattern of an error reply, group (?P<message>) optional
+  std::string position_query;     ///< position.query: the table's own angles; "": not asked
+  std::string position_reply;     ///< position.reply: groups (?P<tilt>) and (?P<rotary>)
+  std::string in_position_query;  ///< in_position.query; "": the move's ack means arrived
+  std::string in_position_reply;  ///< in_position.reply: the pattern of "arrived"
+  double in_position_poll_s = 0.2;       ///< in_position.poll_s
+  double in_position_timeout_s = 120.0;  ///< in_position.timeout_s: at most this per move
+  std::string stop;                ///< sent on SIGINT, SIGTERM, any error while moving, at exit
+  double tilt_min_deg = -400.0;    ///< limits.tilt_deg[0]: a plan below is refused
+  double tilt_max_deg = 400.0;     ///< limits.tilt_deg[1]
+  double rotary_min_deg = -400.0;  ///< limits.rotary_deg[0]
+  double rotary_max_deg = 400.0;   ///< limits.rotary_deg[1]
+  /// A table: section was given.
+  bool present() const { return !connect.empty(); }
+  /// Every bad key, one line each (patterns compiled, templates checked).
+  Status Validate() const;
+};
+
+/// stream: the triad's lines.
+struct StreamOptions {
+  std::string connect;  ///< tcp://, udp://, serial://; "" with exec; "" and no exec = none
+  std::vector<std::string> exec;  ///< exec: [prog, arg...]: the program's standard output
+  /// Positional fields of a header-less line: vx vy vz (required), temp_c,
+  /// time_s, "-" (ignored). Empty with header: true.
+  std::vector<std::string> fields;
+  bool header = false;     ///< the first line names the fields (columns: applies)
+  std::string separator;   ///< "," ";" "\t" " "; "" = sniffed from the first line
+  double rate_hz = 0.0;    ///< nominal sample rate (> 0): time-outs and the progress
+  int skip_invalid = 10;   ///< unparsable lines skipped per hold before it is an error
+  double timeout_s = 2.0;  ///< no line for this long is a stopped stream
+  /// A stream: section was given.
+  bool present() const { return !connect.empty() || !exec.empty(); }
+  /// Every bad key, one line each.
+  Status Validate() const;
+};
+
+/// run: what is done at each position.
+struct RunOptions {
+  double settle_s = 2.0;           ///< after in_position, before the still check
+  double settle_timeout_s = 30.0;  ///< still not still after this long: an error
+  double still_window_s = 0.5;     ///< the still check compares two windows this long
+  double still_factor = 5.0;       ///< still: window means within this many sigma of each other
+  double dwell_s = 30.0;           ///< recorded per position (seconds of samples)
+  double direction_tolerance_deg = 5.0;  ///< a hold's gravity direction against the plan's
+  /// Every bad key, one line each.
+  Status Validate() const;
+};
+
 }  // namespace abical
 
 #endif  // ABICAL_OPTIONS_H_

@@ -23,6 +23,7 @@ enum class StatusCode {
   kNotConverged,  ///< the solver failed: exit code 1
   kIoError,       ///< cannot read or write a file: exit code 2
   kCheckFailed,   ///< a QA check failed: exit code 1
+  kInstrument,    ///< a table or stream failed during a run: exit code 1
 };
 
 /// The outcome of a library call: kOk, or a code and a message for people
@@ -64,6 +65,7 @@ inline int ExitCode(const Status& s) {
       return 0;
     case StatusCode::kNotConverged:
     case StatusCode::kCheckFailed:
+    case StatusCode::kInstrument:
       return 1;
     default:
       return 2;
