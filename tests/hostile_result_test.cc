@@ -154,12 +154,13 @@ TEST(HostileResult, OptionChecksSharedByTheCliAndPythonRefuseNanAndInf) {
   o.samples_per_position = 0;
   EXPECT_FALSE(o.Validate().ok());
   EXPECT_TRUE(SimulationOptions().Validate().ok());
-  // The CLI refuses through the same check (exit 2, the flag named).
+  // The CLI refuses too (exit 2, the flag named): its range check on the flag
+  // (status.h's limits) comes first, SimulationOptions::Validate after it.
   const test::CliRun run =
       test::RunCli("simulate --truth " + test::SourceDir() +
                    "/datasets/abi_truth.yaml --samples 5 --seed 1 --rate 0 -o /dev/null");
   EXPECT_EQ(run.exit_code, 2);
-  EXPECT_NE(run.err.find("--rate must be a finite number > 0"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("flag '--rate': 0 is out of range"), std::string::npos) << run.err;
 }
 
 }  // namespace

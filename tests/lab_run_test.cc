@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "abical/calibrate.h"
-#include "abical/result_io.h"
+#include "abical/result.h"
 #include "abical/simulate.h"
 #include "test_support.h"
 
