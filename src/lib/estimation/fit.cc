@@ -19,6 +19,8 @@
 #include "estimation/misfit.h"
 #include "estimation/observability_check.h"
 #include "estimation/problem.h"
+#include "estimation/setup.h"
+#include "estimation/unit_scaling.h"
 #include "model/jacobian.h"
 #include "noise/observation_noise.h"
 #include "util/io_util.h"
@@ -93,86 +95,9 @@ class PositionCost final : public ceres::SizedCostFunction<3, 3, 3, 6, 3, kNumTa
   AngleTrigMemo* const memo_;
 };
 
-}  // namespace
-
-namespace {
-
-// Output-unit scaling of the full fit. Ceres' solver, its covariance (a
-// relative rank tolerance over the unscaled Jacobian) and the fit's tolerances
-// see bias, scale and k2 in output units next to angles in rad: at 1e9
-// counts/g (or 1e-12 units/g) the Jacobian's columns differ by 1e9 and more,
-// and the covariance is refused as rank-deficient. The full fit therefore runs
-// on readings divided by `unit`, a power of two near the linear start's mean
-// |scale|: dividing by it is exact in binary floating point, so the mapping
-// back is exact too, and a sensor near 1 unit/g (unit 1) is not touched.
-// Bias, scale and k2 (v = bias + scale p + k2 p^2, p in g) are in output units
-// and scale by `unit`; angles and turntable errors do not; whitened residuals,
-// chi2 and the solver's costs are dimensionless.
-double NormalisingUnit(const Calibration& linear_start) {
-  const double mean_abs_scale = (std::abs(linear_start.scale[0]) + std::abs(linear_start.scale[1]) +
-                                 std::abs(linear_start.scale[2])) /
-                                3.0;
-  if (!(mean_abs_scale > 0.0) || !std::isfinite(mean_abs_scale)) return 1.0;
-  return std::ldexp(1.0, static_cast<int>(std::lround(std::log2(mean_abs_scale))));
-}
-
-bool InOutputUnits(ParamId id) {
-  const Block b = BlockOf(id);
-  return b == Block::kBias || b == Block::kScale || b == Block::kK2 || b == Block::kDrift;
-}
-
 // The model at a position with its time (the drift at dt_s).
 Eigen::Vector3d Predict(const Calibration& c, const Position& p) {
   return PredictOutput(c, p.tilt_deg, p.rotary_deg, p.dt_s);
-}
-
-// Multiplies everything in output units by `f` (a power of two: exact).
-void ScaleCalibration(double f, Calibration* c) {
-  for (ParamId id : AllParams())
-    if (InOutputUnits(id)) c->Set(id, c->Get(id) * f);
-}
-
-void ScaleCovariance(double f, const std::vector<ParamId>& ids, Eigen::MatrixXd* cov) {
-  if (cov->rows() != static_cast<int>(ids.size())) return;
-  Eigen::VectorXd d(ids.size());
-  for (size_t i = 0; i < ids.size(); ++i) d[i] = InOutputUnits(ids[i]) ? f : 1.0;
-  *cov = d.asDiagonal() * *cov * d.asDiagonal();
-}
-
-void ScaleResult(double f, CalibrationResult* r) {
-  ScaleCalibration(f, &r->calibration);
-  ScaleCovariance(f, r->estimated, &r->cov_estimated);
-  ScaleCovariance(f, r->estimated, &r->cov_predicted);
-  r->K = KFromCalibration(r->calibration);
-  r->K_inv = r->K.inverse();
-  r->fit.rms *= f;
-  r->fit.noise_sigma *= f;
-  for (PositionResidual& p : r->residuals) p.residual *= f;
-}
-
-Dataset ScaledDataset(const Dataset& data, double f) {
-  Dataset out = data;
-  for (PositionData& p : out.positions) {
-    p.mean *= f;
-    p.stddev *= f;
-    p.mean_var *= f * f;
-  }
-  return out;
-}
-
-FullFitOptions ScaledOptions(const FullFitOptions& options, double f) {
-  FullFitOptions out = options;
-  out.noise.sigma_floor *= f;
-  if (out.noise.model) {  // in output units too
-    auto m = std::make_shared<NoiseModel>(*out.noise.model);
-    for (AxisNoise& a : m->axis)
-      for (NoiseTerm* t : {&a.quantization, &a.white, &a.bias_instability, &a.random_walk})
-        t->value *= f, t->sigma *= f;
-    out.noise.model = m;
-  }
-  for (auto& [id, v] : out.held)
-    if (InOutputUnits(id)) v *= f;
-  return out;
 }
 
 // What the full fit estimates from `data` and how, before the solve: the
@@ -192,28 +117,6 @@ struct FullSetup {
   ObservationNoise noise;  // as computed at the start: noise.model's correlation across positions
 };
 
-// options.drift: each position's mean time (the middle of its first and last
-// sample) about their mean t_ref, into positions[k].dt_s. Refused, naming the
-// file, when a position has no time (no time_s column).
-Status AssignPositionTimes(const Dataset& data, std::vector<Position>* positions, double* t_ref_s) {
-  double sum = 0.0;
-  std::vector<double> mid;
-  for (const PositionData& p : data.positions) {
-    const double t = 0.5 * (p.time_first_s + p.time_last_s);
-    if (!std::isfinite(t)) {
-      return InvalidInput(data.source + ":" + std::to_string(p.first_line) + ": position '" +
-                          p.label +
-                          "' has no time: a linear bias drift (--drift bias, model.drift: bias) "
-                          "needs the time of every position (a time_s column)");
-    }
-    mid.push_back(t);
-    sum += t;
-  }
-  *t_ref_s = mid.empty() ? 0.0 : sum / static_cast<double>(mid.size());
-  for (size_t k = 0; k < mid.size(); ++k) (*positions)[k].dt_s = mid[k] - *t_ref_s;
-  return Status::Ok();
-}
-
 // Single-row positions: every position's covariance from the per-axis sigma
 // of the residuals.
 void ResidualCovariance(FullSetup* s) {
@@ -227,16 +130,13 @@ Status SetUpFull(const Dataset& data, const FullFitOptions& options,
   // The start: the linear solution, with the configured values for what it lacks.
   s->cal = linear.calibration;
   for (const auto& [id, v] : options.held) s->cal.Set(id, v);
-  std::vector<ParamId> requested;
-  for (ParamId id : TriadLinearParams()) requested.push_back(id);
-  if (options.nonlinearity)
-    for (ParamId id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) requested.push_back(id);
-  for (ParamId id : options.turntable) requested.push_back(id);
+  std::vector<ParamId> requested = estimation::RequestedParams(options);
 
   const int n = static_cast<int>(data.positions.size());
   for (const auto& p : data.positions) s->positions.push_back({p.tilt_deg, p.rotary_deg});
   if (options.drift) {
-    if (Status st = AssignPositionTimes(data, &s->positions, &s->t_ref_s); !st.ok()) return st;
+    if (Status st = estimation::AssignPositionTimes(data, &s->positions, &s->t_ref_s); !st.ok())
+      return st;
     for (ParamId id : DriftParams()) requested.push_back(id);
   }
   auto noise = ComputeObservationNoise(data, s->cal, options.noise);
@@ -254,7 +154,7 @@ Status SetUpFull(const Dataset& data, const FullFitOptions& options,
 
   s->obs = CheckObservability(s->positions, s->cov, s->cal, requested);
   Calibration cal_in_output_units = s->cal;  // for the "held at" messages
-  ScaleCalibration(unit, &cal_in_output_units);
+  estimation::ScaleCalibration(unit, &cal_in_output_units);
   if (Status st = HoldOrRefuse(s->obs, options.hold_unobservable, options.held, cal_in_output_units,
                                data.source, out);
       !st.ok()) {
@@ -274,26 +174,12 @@ Status SetUpFull(const Dataset& data, const FullFitOptions& options,
   return Status::Ok();
 }
 
-// The square-root informations of the observation covariances.
-Status Whiten(const Dataset& data, const std::vector<Eigen::Matrix3d>& cov,
-              std::vector<Eigen::Matrix3d>* w) {
-  w->assign(cov.size(), Eigen::Matrix3d::Zero());
-  for (size_t k = 0; k < cov.size(); ++k) {
-    if (!SqrtInformation(cov[k], &(*w)[k])) {
-      return InvalidInput(data.source + ":" + std::to_string(data.positions[k].first_line) +
-                          ": position '" + data.positions[k].label +
-                          "' has an observation covariance that is not positive definite");
-    }
-  }
-  return Status::Ok();
-}
-
 // The solve schedule of the full fit on the estimation core: from the start,
 // then once more where the noise model depends on the solution.
 Status SolveFull(const Dataset& data, const FullFitOptions& options, FullSetup* s,
                  estimation::Problem* problem, std::vector<Eigen::Matrix3d>* w) {
   const int n = static_cast<int>(data.positions.size());
-  if (Status st = Whiten(data, s->cov, w); !st.ok()) return st;
+  if (Status st = estimation::Whiten(data, s->cov, w); !st.ok()) return st;
   if (Status st = problem->SolveFromStart(); !st.ok()) return st;
   // The observation covariance depends on the solution: with angle noise
   // through the model's sensitivity to the angles, with single-row positions
@@ -314,7 +200,7 @@ Status SolveFull(const Dataset& data, const FullFitOptions& options, FullSetup* 
   } else {
     return Status::Ok();
   }
-  if (Status st = Whiten(data, s->cov, w); !st.ok()) return st;
+  if (Status st = estimation::Whiten(data, s->cov, w); !st.ok()) return st;
   return problem->Refine();
 }
 
@@ -370,7 +256,7 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
     auto noise = ComputeObservationNoise(data, s->cal, at);
     if (!noise.ok()) return noise.status();
     s->cov = noise->cov;
-    if (Status st = Whiten(data, s->cov, w); !st.ok()) return st;
+    if (Status st = estimation::Whiten(data, s->cov, w); !st.ok()) return st;
     if (Status st = problem->Refine(); !st.ok()) return st;
     estimation::VarianceModel m;
     const std::vector<Eigen::Matrix3d> unit(n, Eigen::Matrix3d::Identity());
@@ -391,7 +277,7 @@ Status ModelMisfit(const Dataset& data, const FullFitOptions& options, FullSetup
   auto restore = [&]() -> Status {
     s->cal = before;
     s->cov = before_cov;
-    if (Status st = Whiten(data, s->cov, w); !st.ok()) return st;
+    if (Status st = estimation::Whiten(data, s->cov, w); !st.ok()) return st;
     problem->Rebuild();
     return Status::Ok();
   };
@@ -492,24 +378,21 @@ Expected<CalibrationResult> FitFullNormalised(const Dataset& data, const FullFit
 }  // namespace
 
 Expected<CalibrationResult> FitFull(const Dataset& data, const FullFitOptions& options) {
-  LinearFitOptions lo;
-  lo.noise = options.noise;
-  lo.outlier_threshold = options.robust.outlier_threshold;
-  lo.output_unit = options.output_unit;
-  lo.nominal_scale = options.nominal_scale;
+  LinearFitOptions lo = estimation::LinearStartOptions(options);
   lo.start_only = true;  // conditioning, covariance and residuals are the full fit's own
   auto linear = FitLinear(data, lo);
   if (!linear.ok()) return linear.status();
 
-  const double unit = NormalisingUnit(linear->calibration);
+  const double unit = estimation::NormalisingUnit(linear->calibration);
   RankAnalysis analysis;
   Expected<CalibrationResult> out = [&]() -> Expected<CalibrationResult> {
     if (unit == 1.0) return FitFullNormalised(data, options, *linear, unit, &analysis);
     CalibrationResult start = *linear;
-    ScaleResult(1.0 / unit, &start);
-    auto r = FitFullNormalised(ScaledDataset(data, 1.0 / unit), ScaledOptions(options, 1.0 / unit),
-                               start, unit, &analysis);
-    if (r.ok()) ScaleResult(unit, &*r);
+    estimation::ScaleResult(1.0 / unit, &start);
+    auto r =
+        FitFullNormalised(estimation::ScaledDataset(data, 1.0 / unit),
+                          estimation::ScaledOptions(options, 1.0 / unit), start, unit, &analysis);
+    if (r.ok()) estimation::ScaleResult(unit, &*r);
     return r;
   }();
   if (!out.ok()) return out;
