@@ -25,6 +25,8 @@
 #include "abical/result.h"
 #include "abical/status.h"
 #include "estimation/fit.h"
+#include "ingest/plateaus.h"
+#include "model/thermal_result.h"
 
 namespace abical {
 
@@ -33,22 +35,9 @@ struct ThermalFitOptions {
   ThermalOptions thermal;  // orders, T_ref, plateau tolerance, drift limit (options.h)
 };
 
-// Groups positions into plateaus: sorted by mean temperature, a gap larger
-// than `tolerance_c` starts a new plateau. `plateau_of` (optional) gets each
-// position's plateau index. Fails, naming the position and its line, when a
-// position has no temp_c.
-Expected<std::vector<ThermalPlateau>> FindPlateaus(const Dataset& data, double tolerance_c,
-                                                   std::vector<int>* plateau_of = nullptr);
-
 // result.model = "thermal"; result.calibration holds p_0 (at T_ref) and the
 // turntable errors; result.thermal the coefficients and the joint covariance.
 Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOptions& options);
-
-// The isothermal result at `temp_c`: parameters p(T) and their covariance
-// C(T) = A C_joint A^T over `estimated` (A = dp(T)/d(p_0, p_tk)). An
-// isothermal result comes back unchanged. What apply, summaries and reports
-// use to look at a thermal result at one temperature.
-CalibrationResult AtTemperature(const CalibrationResult& r, double temp_c);
 
 }  // namespace abical
 

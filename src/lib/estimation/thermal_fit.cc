@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <memory>
 #include <numeric>
 
@@ -17,6 +16,8 @@
 #include "estimation/linear_fit.h"
 #include "estimation/misfit.h"
 #include "estimation/problem.h"
+#include "estimation/setup.h"
+#include "estimation/thermal_checks.h"
 #include "model/observability.h"
 #include "noise/observation_noise.h"
 #include "util/io_util.h"
@@ -127,13 +128,6 @@ struct ThermalPositionCost {
   const Eigen::Matrix3d sqrt_info;
 };
 
-// One column of the joint Jacobian / covariance: a parameter in a block.
-struct Column {
-  int block = 0;
-  int index = 0;
-  std::string name;
-};
-
 // The noise model's covariances are positive definite by construction.
 Eigen::Matrix3d SqrtInformationOf(const Eigen::Matrix3d& cov) {
   Eigen::Matrix3d w = Eigen::Matrix3d::Zero();
@@ -151,7 +145,7 @@ struct Observation {
 // cost function itself.
 Eigen::MatrixXd JointJacobian(const std::vector<Observation>& obs,
                               const std::vector<Eigen::Matrix3d>& cov, ThermalBlocks& blocks,
-                              const std::vector<Column>& cols) {
+                              const std::vector<ThermalColumn>& cols) {
   std::vector<double*> ptrs = blocks.Pointers();
   const std::vector<int> sizes = blocks.Sizes();
   Eigen::MatrixXd j(3 * obs.size(), cols.size());
@@ -176,22 +170,11 @@ Eigen::MatrixXd JointJacobian(const std::vector<Observation>& obs,
   return j;
 }
 
-std::string DescribeNull(const NullDirection& d, const std::vector<Column>& cols) {
-  std::string s;
-  for (const auto& [c, w] : d.components) {
-    if (std::abs(w) < 0.05) continue;
-    char buf[32];
-    std::snprintf(buf, sizeof buf, " %+.2f", w);
-    s += (s.empty() ? "" : ", ") + cols[c].name + buf;
-  }
-  return s;
-}
-
 // The joint Jacobian's rank over `cols` at the start: refuses what the
 // positions and temperatures cannot separate.
 Status CheckJointRank(const Dataset& data, const std::vector<Observation>& obs,
                       const std::vector<Eigen::Matrix3d>& cov, ThermalBlocks& blocks,
-                      const std::vector<Column>& cols) {
+                      const std::vector<ThermalColumn>& cols) {
   std::vector<int> ids(cols.size());
   std::iota(ids.begin(), ids.end(), 0);  // column numbers, named by DescribeNull
   const RankAnalysis ra = AnalyzeRank(JointJacobian(obs, cov, blocks, cols), ids);
@@ -202,114 +185,6 @@ Status CheckJointRank(const Dataset& data, const std::vector<Observation>& obs,
                 DescribeNull(d, cols));
   return Unobservable(JoinLines(m));
 }
-
-// A k2 held as unobservable cannot carry thermal terms.
-Status RefuseHeldThermalK2(const ObservabilityCheck& check, const ThermalOrders& orders,
-                           const std::string& source) {
-  for (size_t i = 0; i < check.unobservable.size(); ++i) {
-    if (BlockOf(check.unobservable[i]) == Block::kK2 && orders.k2 > 0) {
-      return Unobservable(source + ": " + check.messages[i] +
-                          "; its thermal terms (thermal.k2) cannot be estimated either");
-    }
-  }
-  return Status::Ok();
-}
-
-// The orders a thermal fit accepts.
-Status CheckOrders(const Dataset& data, const FullFitOptions& fo, const ThermalOrders& orders) {
-  if (!orders.Any()) {
-    return InvalidInput(data.source +
-                        ": a thermal fit needs at least one group of order >= 1 "
-                        "(thermal.bias/scale/mis/k2 or --thermal bias:1,...)");
-  }
-  if (orders.Max() > kMaxThermalOrder) {
-    return InvalidInput("thermal orders must be 0.." + std::to_string(kMaxThermalOrder));
-  }
-  if (orders.k2 > 0 && !fo.nonlinearity) {
-    return InvalidInput(data.source +
-                        ": thermal k2 terms need k2 estimated "
-                        "(model.nonlinearity / --nonlinearity)");
-  }
-
-  return Status::Ok();
-}
-
-// Observability in temperature: order n needs n + 1 distinct plateaus.
-Status RefuseFewPlateaus(const Dataset& data, const ThermalOrders& orders,
-                         const std::vector<ThermalPlateau>& plateaus, double tolerance_c) {
-  const int num_plateaus = static_cast<int>(plateaus.size());
-
-  std::string temps;
-  for (const ThermalPlateau& p : plateaus)
-    temps += (temps.empty() ? "" : ", ") + FormatDouble(std::round(p.temp_c * 10) / 10);
-  std::vector<std::string> refusals;
-  for (auto [name, n] : {std::pair{"bias", orders.bias}, std::pair{"scale", orders.scale},
-                         std::pair{"mis", orders.mis}, std::pair{"k2", orders.k2}}) {
-    if (n + 1 > num_plateaus) {
-      refusals.push_back(
-          data.source + ": thermal " + name + " order " + std::to_string(n) + " needs " +
-          std::to_string(n + 1) + " distinct temperature plateaus, the data has " +
-          std::to_string(num_plateaus) + " (" + temps + " degC, plateaus closer than " +
-          FormatDouble(tolerance_c) + " degC merged): lower the order (--thermal) or add plateaus");
-    }
-  }
-  if (!refusals.empty()) return Unobservable(JoinLines(refusals));
-  return Status::Ok();
-}
-
-// A warning for each position whose temperature drifted beyond the limit.
-std::vector<std::string> DriftWarnings(const Dataset& data, const ThermalOptions& to) {
-  std::vector<std::string> out;
-  for (const PositionData& d : data.positions) {
-    const double drift = d.temp_max_c - d.temp_min_c;
-    if (drift > to.max_drift_c) {
-      out.push_back(data.source + ":" + std::to_string(d.first_line) + "-" +
-                    std::to_string(d.last_line) + ": position '" + d.label +
-                    "': temperature drifted " + FormatDouble(std::round(drift * 100) / 100) +
-                    " degC during its dwell (limit thermal.max_drift_c = " +
-                    FormatDouble(to.max_drift_c) + "); its mean is used");
-    }
-  }
-  return out;
-}
-
-}  // namespace
-
-Expected<std::vector<ThermalPlateau>> FindPlateaus(const Dataset& data, double tolerance_c,
-                                                   std::vector<int>* plateau_of) {
-  const int n = static_cast<int>(data.positions.size());
-  for (const PositionData& p : data.positions) {
-    if (!std::isfinite(p.temp_mean_c)) {
-      return InvalidInput(data.source + ":" + std::to_string(p.first_line) + ": position '" +
-                          p.label +
-                          "' has no temp_c: a thermal fit needs the temperature of every "
-                          "position (a temp_c column)");
-    }
-  }
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return data.positions[a].temp_mean_c < data.positions[b].temp_mean_c;
-  });
-  std::vector<ThermalPlateau> plateaus;
-  std::vector<int> of(n, 0);
-  double last = -INFINITY;
-  for (int k : order) {
-    const PositionData& p = data.positions[k];
-    if (plateaus.empty() || p.temp_mean_c - last > tolerance_c) plateaus.push_back({});
-    ThermalPlateau& pl = plateaus.back();
-    pl.temp_c += p.temp_mean_c;
-    ++pl.positions;
-    pl.max_drift_c = std::max(pl.max_drift_c, p.temp_max_c - p.temp_min_c);
-    of[k] = static_cast<int>(plateaus.size()) - 1;
-    last = p.temp_mean_c;
-  }
-  for (ThermalPlateau& pl : plateaus) pl.temp_c /= pl.positions;
-  if (plateau_of) *plateau_of = of;
-  return plateaus;
-}
-
-namespace {
 
 // What the thermal fit estimates and from where, before the solve.
 struct ThermalSetup {
@@ -322,7 +197,7 @@ struct ThermalSetup {
   bool from_residuals = false;
   const char* sigma_source = "scatter";
   ObservabilityCheck check;
-  std::vector<Column> cols;
+  std::vector<ThermalColumn> cols;
   int dof = 0;
   CalibrationResult out;  // held parameters and their warnings so far
 };
@@ -348,11 +223,9 @@ Status SetUpThermal(const Dataset& data, const ThermalFitOptions& options, Therm
   }
 
   // The start: the isothermal linear solution, coefficients zero.
-  LinearFitOptions lo;
-  lo.noise = fo.noise;
-  lo.outlier_threshold = fo.robust.outlier_threshold;
-  lo.output_unit = fo.output_unit;
-  lo.nominal_scale = fo.nominal_scale;
+  // Named (as `requested` below): it lives as long as before, so that the
+  // heap, and with it Ceres' order of the parameter blocks, is the same.
+  const LinearFitOptions lo = estimation::LinearStartOptions(fo);
   auto linear = FitLinear(data, lo);
   if (!linear.ok()) return linear.status();
   s->blocks = ThermalBlocks(orders);
@@ -378,11 +251,7 @@ Status SetUpThermal(const Dataset& data, const ThermalFitOptions& options, Therm
   const bool from_residuals = s->from_residuals;
 
   // Which order-0 parameters the positions separate (as the isothermal fit).
-  std::vector<ParamId> requested;
-  for (ParamId id : TriadLinearParams()) requested.push_back(id);
-  if (fo.nonlinearity)
-    for (ParamId id : {pid::kK2X, pid::kK2Y, pid::kK2Z}) requested.push_back(id);
-  for (ParamId id : fo.turntable) requested.push_back(id);
+  const std::vector<ParamId> requested = estimation::RequestedParams(fo);
   s->check = CheckObservability(positions, cov, blocks.base, requested);
   const ObservabilityCheck& check = s->check;
   if (Status st =
@@ -394,7 +263,7 @@ Status SetUpThermal(const Dataset& data, const ThermalFitOptions& options, Therm
   const std::vector<ParamId>& free = check.free;
 
   // The joint columns: free order-0 parameters, then every coefficient.
-  std::vector<Column>& cols = s->cols;
+  std::vector<ThermalColumn>& cols = s->cols;
   for (ParamId id : free)
     cols.push_back({static_cast<int>(BlockOf(id)), IndexInBlock(id), ParamName(id)});
   const std::vector<ThermalTerm> terms = ThermalTermsFor(orders);
@@ -480,7 +349,7 @@ Expected<CalibrationResult> SolveThermal(const Dataset& data, const ThermalFitOp
   const std::vector<Observation>& obs = s->obs;
   std::vector<Eigen::Matrix3d>& cov = s->cov;
   const std::vector<ParamId>& free = s->check.free;
-  const std::vector<Column>& cols = s->cols;
+  const std::vector<ThermalColumn>& cols = s->cols;
   const double t_ref = s->t_ref;
   const bool from_residuals = s->from_residuals;
   const int n = static_cast<int>(data.positions.size());
@@ -569,30 +438,6 @@ Expected<CalibrationResult> FitThermal(const Dataset& data, const ThermalFitOpti
   ThermalSetup setup;
   if (Status s = SetUpThermal(data, options, &setup); !s.ok()) return s;
   return SolveThermal(data, options, &setup);
-}
-
-CalibrationResult AtTemperature(const CalibrationResult& r, double temp_c) {
-  if (r.thermal.Empty()) return r;
-  CalibrationResult out = r;
-  const ThermalCalibration& th = r.thermal;
-  const double dt = temp_c - th.t_ref_c;
-  out.calibration = th.At(r.calibration, temp_c);
-  const int n0 = static_cast<int>(r.estimated.size());
-  const int m = static_cast<int>(th.terms.size());
-  // dp(T)/d(p_0, p_tk): identity on p_0, dT^k on the coefficients.
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n0, n0 + m);
-  a.leftCols(n0).setIdentity();
-  for (int j = 0; j < m; ++j) {
-    const int i = r.IndexOf(th.terms[j].param_id);
-    if (i >= 0) a(i, n0 + j) = std::pow(dt, th.terms[j].power);
-  }
-  if (th.cov_estimated.rows() == n0 + m) out.cov_estimated = a * th.cov_estimated * a.transpose();
-  if (th.cov_predicted.rows() == n0 + m) out.cov_predicted = a * th.cov_predicted * a.transpose();
-  out.K = KFromCalibration(out.calibration);
-  out.K_inv = out.K.inverse();
-  out.model = "full";
-  out.thermal = ThermalCalibration();
-  return out;
 }
 
 }  // namespace abical

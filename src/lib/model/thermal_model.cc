@@ -4,6 +4,9 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/Dense>
+
+#include "model/thermal_result.h"
 #include "model/thermal_yaml.h"
 #include "util/io_util.h"
 #include "util/yaml_util.h"
@@ -290,6 +293,30 @@ Expected<ThermalTruth> LoadThermalTruthFile(const std::string& path) {
   auto text = ReadWholeFile(path);
   if (!text.ok()) return text.status();
   return ParseThermalTruthYaml(*text, path);
+}
+
+CalibrationResult AtTemperature(const CalibrationResult& r, double temp_c) {
+  if (r.thermal.Empty()) return r;
+  CalibrationResult out = r;
+  const ThermalCalibration& th = r.thermal;
+  const double dt = temp_c - th.t_ref_c;
+  out.calibration = th.At(r.calibration, temp_c);
+  const int n0 = static_cast<int>(r.estimated.size());
+  const int m = static_cast<int>(th.terms.size());
+  // dp(T)/d(p_0, p_tk): identity on p_0, dT^k on the coefficients.
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n0, n0 + m);
+  a.leftCols(n0).setIdentity();
+  for (int j = 0; j < m; ++j) {
+    const int i = r.IndexOf(th.terms[j].param_id);
+    if (i >= 0) a(i, n0 + j) = std::pow(dt, th.terms[j].power);
+  }
+  if (th.cov_estimated.rows() == n0 + m) out.cov_estimated = a * th.cov_estimated * a.transpose();
+  if (th.cov_predicted.rows() == n0 + m) out.cov_predicted = a * th.cov_predicted * a.transpose();
+  out.K = KFromCalibration(out.calibration);
+  out.K_inv = out.K.inverse();
+  out.model = "full";
+  out.thermal = ThermalCalibration();
+  return out;
 }
 
 }  // namespace abical
