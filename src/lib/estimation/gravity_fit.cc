@@ -3,11 +3,7 @@
 #include "estimation/gravity_fit.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <memory>
 
 #include <ceres/ceres.h>
@@ -24,11 +20,6 @@
 
 namespace abical {
 namespace {
-
-// Quadric fits whose second-smallest singular value is below this fraction
-// of the largest have a second quadric through the readings: the ellipsoid
-// is not determined (readings on one plane or conic, e.g. turns about one axis).
-constexpr double kQuadricDegenerateTolerance = 1e-9;
 
 // r = (|K^-1 (vbar - bias)| - g) / sigma,  K = diag(scale) U(mis)  (model.h)
 struct GravityNormCost {
@@ -54,12 +45,6 @@ struct GravityNormCost {
   const double gravity_g;
   const double inv_sigma;
 };
-
-std::string Fixed(double v, int decimals) {
-  char b[48];
-  std::snprintf(b, sizeof(b), "%.*f", decimals, v);
-  return b;
-}
 
 // sigma_k of |f_k|: the interval mean's covariance carried through K^-1
 // onto the gravity direction.
@@ -93,158 +78,6 @@ Eigen::MatrixXd NormJacobian(const Dataset& data, const std::vector<double>& sig
   }
   return j;
 }
-
-// "the 18 gravity directions lie within 31.2 deg of (0.02, 0.99, 0.11)".
-std::string DescribeSpread(const Dataset& data, const Calibration& c) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  std::vector<Eigen::Vector3d> dirs;
-  for (const auto& p : data.positions) {
-    dirs.push_back(CorrectReading(c, p.mean).normalized());
-    sum += dirs.back();
-  }
-  const std::string count = std::to_string(dirs.size()) + " gravity directions";
-  if (sum.norm() < 1e-6 * static_cast<double>(dirs.size())) return "the " + count;
-  const Eigen::Vector3d axis = sum.normalized();
-  double max_deg = 0.0;
-  for (const auto& d : dirs)
-    max_deg = std::max(max_deg, std::acos(std::clamp(d.dot(axis), -1.0, 1.0)) / kDegToRad);
-  return "the " + count + " lie within " + Fixed(max_deg, 1) + " deg of (" + Fixed(axis.x(), 2) +
-         ", " + Fixed(axis.y(), 2) + ", " + Fixed(axis.z(), 2) + ") in the body frame";
-}
-
-// The whitened Jacobian's rank over GravityNormEstimated() at `cal`:
-// refuses directions the orientations cannot separate.
-Status CheckNormRank(const Dataset& data, const std::vector<double>& sigma, double g,
-                     const Calibration& cal) {
-  const RankAnalysis ra = AnalyzeRank(NormJacobian(data, sigma, g, cal, nullptr),
-                                      GravityNormEstimated(), kGravityRankTolerance);
-  if (ra.FullRank()) return Status::Ok();
-  std::string weak;
-  for (const auto& nd : ra.null_directions)
-    weak += (weak.empty() ? "" : "; ") + DescribeDirection(nd);
-  const Eigen::VectorXd& sv = ra.singular_values;
-  const double cond = sv.minCoeff() > 0.0 ? sv.maxCoeff() / sv.minCoeff() : INFINITY;
-  return Unobservable(data.source + ": " + DescribeSpread(data, cal) + ": they cannot separate " +
-                      weak + " (normalised condition number " + Fixed(cond, 0) + ", limit " +
-                      Fixed(1.0 / kGravityRankTolerance, 0) +
-                      "); tumble the unit so that each axis points up and down");
-}
-
-// What the gauge of the gravity-norm fit means, for people.
-std::string GaugeWarning(const GravityFitOptions& options) {
-  return "gravity_norm: the body frame is the instrument's own (x along the x input axis, y in "
-         "the plane of the x and y input axes), so mis_xy, mis_xz and mis_yz are 0 by "
-         "definition, not measured; the orientation of the triad against a mounting frame is "
-         "not determined, and the scales are per " +
-         std::string(options.gravity.unit == "m/s2" ? "9.80665 m/s^2"
-                                                    : "g of the given local gravity") +
-         " (local gravity " + FormatDouble(options.gravity.local) + " " + options.gravity.unit +
-         ", an input: it cannot be estimated); |f| cannot see the sign of an axis either, so every "
-         "scale is positive by this convention: an axis mounted reversed reads with a positive "
-         "scale (and, with one or three reversed, the instrument frame is mirrored); the magnitude "
-         "of the corrected readings is right either way";
-}
-
-// The readings' units as units.h resolves them: with gravity.unit m/s2 and
-// the sensor's units left at their defaults, the readings are in m/s2.
-void SetReadingUnits(const GravityFitOptions& options, CalibrationResult* out) {
-  const ReadingUnits units =
-      ResolveReadingUnits(options.output_unit, options.nominal_scale, options.gravity.unit);
-  out->output_unit = units.output_unit;
-  out->nominal_scale = units.nominal_scale;
-}
-
-}  // namespace
-
-const std::vector<ParamId>& GravityNormEstimated() {
-  static const std::vector<ParamId> ids = {pid::kBiasX,  pid::kBiasY,  pid::kBiasZ,
-                                           pid::kScaleX, pid::kScaleY, pid::kScaleZ,
-                                           pid::kMisYX,  pid::kMisZX,  pid::kMisZY};
-  return ids;
-}
-
-const std::vector<ParamId>& GravityNormHeld() {
-  static const std::vector<ParamId> ids = {pid::kMisXY, pid::kMisXZ, pid::kMisYZ};
-  return ids;
-}
-
-double GravityNormG(const GravityOptions& g) {
-  return g.unit == "m/s2" ? g.local / kStandardGravityMs2 : g.local;
-}
-
-double GravityUnitMs2(const GravityOptions& g) {
-  return g.unit == "m/s2" ? kStandardGravityMs2 : 0.0;
-}
-
-Expected<Calibration> EllipsoidFit(const std::vector<Eigen::Vector3d>& readings,
-                                   double gravity_norm_g, const std::string& source) {
-  const int n = static_cast<int>(readings.size());
-  if (n < kGravityMinIntervals) {
-    return Unobservable(source + ": " + std::to_string(n) +
-                        " still orientations; the ellipsoid needs at least " +
-                        std::to_string(kGravityMinIntervals));
-  }
-  // Centre and scale the readings (raw counts reach 1e4: their squares would
-  // swamp the linear terms).
-  Eigen::Vector3d c0 = Eigen::Vector3d::Zero();
-  for (const auto& v : readings) c0 += v;
-  c0 /= n;
-  double s0 = 0.0;
-  for (const auto& v : readings) s0 = std::max(s0, (v - c0).cwiseAbs().maxCoeff());
-  if (!(s0 > 0.0)) return Unobservable(source + ": every still interval reads the same");
-  // w^T A w + 2 p^T w + c = 0, coefficients up to scale: the smallest right
-  // singular vector.
-  Eigen::MatrixXd d(n, 10);
-  for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3d w = (readings[k] - c0) / s0;
-    d.row(k) << w.x() * w.x(), w.y() * w.y(), w.z() * w.z(), 2 * w.x() * w.y(), 2 * w.x() * w.z(),
-        2 * w.y() * w.z(), 2 * w.x(), 2 * w.y(), 2 * w.z(), 1.0;
-  }
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(d, Eigen::ComputeFullV);
-  const Eigen::VectorXd sv = svd.singularValues();
-  if (sv[8] <= kQuadricDegenerateTolerance * sv[0]) {
-    return Unobservable(source +
-                        ": the still readings lie on more than one quadric (one "
-                        "plane or conic: turns about a single axis?); the ellipsoid "
-                        "is not determined");
-  }
-  const Eigen::VectorXd a = svd.matrixV().col(9);
-  Eigen::Matrix3d A;
-  A << a[0], a[3], a[4], a[3], a[1], a[5], a[4], a[5], a[2];
-  const Eigen::Vector3d p(a[6], a[7], a[8]);
-  Eigen::FullPivLU<Eigen::Matrix3d> lu(A);
-  if (!lu.isInvertible()) {
-    return Unobservable(source +
-                        ": the quadric through the still readings has no centre: "
-                        "not an ellipsoid");
-  }
-  const Eigen::Vector3d bw = -lu.solve(p);
-  const double rho = bw.dot(A * bw) - a[9];
-  const Eigen::Matrix3d m = rho != 0.0 ? Eigen::Matrix3d(A / rho) : Eigen::Matrix3d::Zero();
-  // (w - bw)^T m (w - bw) = 1: an ellipsoid when m is positive definite.
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
-  if (eig.eigenvalues().minCoeff() <= 0.0) {
-    return Unobservable(source +
-                        ": the quadric through the still readings is not an "
-                        "ellipsoid (orientations too few or too close together)");
-  }
-  // In v: (v - b)^T (m / s0^2) (v - b) = 1 = |f|^2 / g^2 with |f|^2 =
-  // (v - b)^T K^-T K^-1 (v - b), so K K^T = s0^2 g^2 m^-1: K is its Cholesky
-  // factor (lower triangular: the gauge of the header).
-  const Eigen::Matrix3d kkt = (s0 * s0 * gravity_norm_g * gravity_norm_g) * m.inverse();
-  Eigen::LLT<Eigen::Matrix3d> llt(kkt);
-  if (llt.info() != Eigen::Success) {
-    return Unobservable(source + ": the ellipsoid through the still readings is degenerate");
-  }
-  const Eigen::Matrix3d k = llt.matrixL();
-  Calibration cal;
-  if (!CalibrationFromK(k, c0 + s0 * bw, &cal)) {
-    return Unobservable(source + ": the ellipsoid fit gave a singular scale matrix");
-  }
-  return cal;
-}
-
-namespace {
 
 // What the gravity-norm fit's misfit component is: an error of each
 // interval's |f|, in g, the same for every interval (0.05 g per interval is
@@ -395,7 +228,8 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data, const GravityFit
   }
 
   std::vector<double> sigma = NormSigmas(data, noise->cov, cal);
-  if (Status s = CheckNormRank(data, sigma, g, cal); !s.ok()) return s;
+  if (Status s = CheckNormRank(data, NormJacobian(data, sigma, g, cal, nullptr), cal); !s.ok())
+    return s;
 
   // The layout: bias, scale, mis; mis_xy, mis_xz, mis_yz held (the gauge).
   estimation::Layout layout;
@@ -455,24 +289,6 @@ Expected<CalibrationResult> FitGravityNorm(const Dataset& data, const GravityFit
   t.item = "still interval";
   auto joint = estimation::Conclude(std::move(t), &out);
   if (!joint.ok()) return joint.status();
-  return out;
-}
-
-NormCheck CheckGravityNorm(const Calibration& c, const std::vector<Eigen::Vector3d>& samples,
-                           const GravityOptions& gravity) {
-  NormCheck out;
-  const double g = GravityNormG(gravity);
-  double ss = 0.0;
-  for (const auto& v : samples) {
-    const double e = CorrectReading(c, v).norm() - g;
-    ss += e * e;
-    out.max_abs_g = std::max(out.max_abs_g, std::abs(e));
-  }
-  out.samples = static_cast<long>(samples.size());
-  if (out.samples > 0) out.rms_g = std::sqrt(ss / static_cast<double>(out.samples));
-  const double unit = GravityUnitMs2(gravity);
-  out.rms_ms2 = out.rms_g * unit;
-  out.max_abs_ms2 = out.max_abs_g * unit;
   return out;
 }
 

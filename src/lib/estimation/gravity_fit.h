@@ -81,6 +81,16 @@ double GravityUnitMs2(const GravityOptions& g);
 Expected<Calibration> EllipsoidFit(const std::vector<Eigen::Vector3d>& readings,
                                    double gravity_norm_g, const std::string& source);
 
+// The whitened Jacobian `jw`'s rank over GravityNormEstimated() at `cal`:
+// refuses directions the orientations cannot separate (ellipsoid.cc).
+Status CheckNormRank(const Dataset& data, const Eigen::MatrixXd& jw, const Calibration& cal);
+
+// What the gauge of the gravity-norm fit means, for people (gravity_norm.cc).
+std::string GaugeWarning(const GravityFitOptions& options);
+// The readings' units as units.h resolves them: with gravity.unit m/s2 and
+// the sensor's units left at their defaults, the readings are in m/s2.
+void SetReadingUnits(const GravityFitOptions& options, CalibrationResult* out);
+
 // The field calibration of the still intervals in `data` (tilt and rotary
 // ignored). Result: model "gravity_norm", estimated = GravityNormEstimated(),
 // held = GravityNormHeld() and a warning that says so. Residuals, per
