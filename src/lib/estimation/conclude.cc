@@ -65,14 +65,19 @@ Status Covariances(Tail& t, Information* info, JointCovariance* joint, Calibrati
   return Status::Ok();
 }
 
-// The result's solution fields and its covariances over the layout's result columns.
-void FillResult(const Tail& t, const JointCovariance& joint, CalibrationResult* out) {
+// The result's solution fields: model, calibration, estimated ids, K and K^-1, solver.
+void FillSolution(const Tail& t, CalibrationResult* out) {
   out->model = t.model;
   out->calibration = *t.calibration;
   out->estimated = t.estimated;
   out->K = KFromCalibration(*t.calibration);
   out->K_inv = out->K.inverse();
   out->solver = t.problem->Info();
+}
+
+// The result's solution fields and its covariances over the layout's result columns.
+void FillResult(const Tail& t, const JointCovariance& joint, CalibrationResult* out) {
+  FillSolution(t, out);
   if (t.result_columns < 0) {
     out->cov_estimated = joint.estimated;
     out->cov_predicted = joint.predicted;
@@ -94,12 +99,7 @@ Expected<JointCovariance> EstimatesOnly(const Tail& t, CalibrationResult* out) {
   if (!estimated.ok()) return estimated.status();
   JointCovariance joint;
   joint.estimated = *estimated * out->fit.misfit_scale;
-  out->model = t.model;
-  out->calibration = *t.calibration;
-  out->estimated = t.estimated;
-  out->K = KFromCalibration(*t.calibration);
-  out->K_inv = out->K.inverse();
-  out->solver = t.problem->Info();
+  FillSolution(t, out);
   out->cov_estimated = joint.estimated;
   Eigen::Vector3d ss = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& r : t.resid) ss += r.cwiseProduct(r);
